@@ -1,0 +1,32 @@
+// Registration functions of the nanobind module deltaquad._core, one per core
+// header, plus small helpers shared by the binding files.
+#pragma once
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dqb {
+
+namespace nb = nanobind;
+
+// Read-only float64 input of any shape, C-contiguous on the CPU (nanobind
+// converts other dtypes and layouts on the way in).
+using InArray = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
+using OutArray = nb::ndarray<nb::numpy, double>;
+
+// Number of points of an (..., 3) array; raises ValueError naming the shape.
+std::size_t batch_of_vec3(const InArray& a, const char* name);
+
+// A new float64 numpy array with the given shape, owning its buffer.
+OutArray new_array(const std::vector<std::size_t>& shape, double*& data);
+// Shape of `a` with its last axis replaced by `tail`.
+std::vector<std::size_t> shape_with_tail(const InArray& a, std::initializer_list<std::size_t> tail);
+
+void bind_types(nb::module_& m);
+void bind_delta_kinematics(nb::module_& m);
+
+}  // namespace dqb

@@ -1,0 +1,9 @@
+// deltaquad._core: the private extension module. The Pythonic surface lives in
+// src/deltaquad/*.py, which wraps these functions.
+#include "bindings.hpp"
+
+NB_MODULE(_core, m) {
+  m.doc() = "deltaquad flight core (C++), batched numpy in/out. Use the deltaquad package, not this module.";
+  dqb::bind_types(m);
+  dqb::bind_delta_kinematics(m);
+}

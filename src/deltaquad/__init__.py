@@ -1,0 +1,15 @@
+"""deltaquad: design, model, simulate, control and fly a quadcopter carrying a
+Delta parallel manipulator (after Haberfeld 2017).
+
+The flight math lives in the C++ core (``deltaquad._core``); these modules give
+it a Pythonic surface. Conventions (frames, units, geometry) are in DESIGN.md.
+"""
+
+from __future__ import annotations
+
+from . import delta
+from .errors import SingularError, UnreachableError
+from .geometry import DeltaGeometry
+
+__all__ = ["DeltaGeometry", "UnreachableError", "SingularError", "delta"]
+__version__ = "0.1.0"

@@ -1,0 +1,167 @@
+"""Delta manipulator: kinematics (thesis 3.2) over the C++ core.
+
+Every function takes a :class:`~deltaquad.DeltaGeometry` and arrays whose last
+axis has length 3, a single point ``(3,)`` or a batch ``(N, 3)``; the loop over
+points runs in C++. Positions are in the Delta base frame D (metres), joint
+angles in radians (DESIGN.md conventions).
+
+Reachability means: the loop closure has a real solution (knee-out branch),
+every actuated joint is within ``[theta_min, theta_max]`` and every passive
+joint's swing is within ``passive_max``. With ``strict=True`` (default) the
+first failing point raises :class:`~deltaquad.UnreachableError` naming it and
+the reason; with ``strict=False`` its row is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _core
+from .errors import SingularError, UnreachableError
+from .geometry import DeltaGeometry
+
+__all__ = [
+    "inverse_kinematics",
+    "forward_kinematics",
+    "jacobian",
+    "inverse_jacobian",
+    "singularity",
+    "passive_angles",
+    "reachability",
+    "joint_motion",
+    "ARM_AZIMUTH",
+]
+
+#: Arm azimuths phi_i about +z from +x [rad] (DESIGN.md).
+ARM_AZIMUTH = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)
+
+_STATUS = {s.value: s.name for s in _core.Status}
+
+
+def _arr(x) -> np.ndarray:
+    return x if type(x) is np.ndarray and x.dtype == np.float64 else np.asarray(x, dtype=np.float64)
+
+
+def _row(a: np.ndarray, k: int) -> np.ndarray:
+    return a.reshape(-1, 3)[k]
+
+
+def _explain(g: DeltaGeometry, p: np.ndarray, code: int) -> str:
+    """Why a reachable-looking point failed a limit: names joint, value, limit."""
+    reason = _STATUS.get(code, str(code))
+    if reason == "joint_limit":
+        th, *_ = _core.delta_ik(g.native, p, False)
+        for i, t in enumerate(th):
+            if not g.theta_min <= t <= g.theta_max:
+                return (f"joint {i + 1} angle {math.degrees(t):.2f} deg outside "
+                        f"[{math.degrees(g.theta_min):.2f}, {math.degrees(g.theta_max):.2f}] deg")
+    if reason == "passive_limit":
+        beta = _core.delta_passive_angles(g.native, p)
+        i = int(np.argmax(np.abs(beta)))
+        return (f"passive joint {i + 1} swing {math.degrees(beta[i]):.2f} deg beyond "
+                f"+-{math.degrees(g.passive_max):.2f} deg")
+    if reason == "unreachable":
+        return "outside the arms' reach (no real loop-closure solution)"
+    return reason
+
+
+def _raise_unreachable(g, what: str, a: np.ndarray, bad: int, code: int, nbad: int, explain: bool) -> None:
+    pt = _row(a, bad)
+    n = a.size // 3
+    where = f" (row {bad} of {n}; {nbad} failed)" if a.ndim > 1 else ""
+    detail = _explain(g, pt, code) if explain else _STATUS.get(code, str(code))
+    raise UnreachableError(
+        f"{what} [{pt[0]:.6g}, {pt[1]:.6g}, {pt[2]:.6g}]{where} is not reachable: {detail}",
+        index=bad, point=pt.copy(), reason=_STATUS.get(code, str(code)))
+
+
+def inverse_kinematics(g: DeltaGeometry, p, *, strict: bool = True, check_limits: bool = True) -> np.ndarray:
+    """Joint angles theta [rad] for platform position(s) p [m] in D.
+
+    Closed form per arm (eq. 3.2 re-derived, tangent half-angle), knee-out
+    branch. ``check_limits=False`` drops the joint and passive limits and keeps
+    only the geometric reach.
+    """
+    a = _arr(p)
+    theta, bad, code, nbad = _core.delta_ik(g.native, a, check_limits)
+    if bad >= 0 and strict:
+        _raise_unreachable(g, "point", a, bad, code, nbad, explain=True)
+    return theta
+
+
+def forward_kinematics(g: DeltaGeometry, theta, *, strict: bool = True, check_limits: bool = True) -> np.ndarray:
+    """Platform position(s) p [m] in D for joint angles theta [rad].
+
+    Closed form: the intersection of the three spheres of radius lower_arm
+    centred at the elbows shifted by the platform joint offsets, the solution
+    below the base (thesis 3.2.2 / appendix C, re-derived as trilateration).
+    """
+    a = _arr(theta)
+    p, bad, code, nbad = _core.delta_fk(g.native, a, check_limits)
+    if bad >= 0 and strict:
+        _raise_unreachable(g, "joint vector", a, bad, code, nbad, explain=False)
+    return p
+
+
+def _jac(g, theta, inverse: bool, strict: bool) -> np.ndarray:
+    a = _arr(theta)
+    J, bad, code, nbad = _core.delta_jacobian(g.native, a, inverse)
+    if bad >= 0 and strict:
+        pt = _row(a, bad)
+        reason = _STATUS.get(code, str(code))
+        msg = f"Jacobian at joint vector [{pt[0]:.6g}, {pt[1]:.6g}, {pt[2]:.6g}] rad failed: {reason}"
+        if reason == "singular":
+            raise SingularError(msg, index=bad, point=pt.copy())
+        raise UnreachableError(msg, index=bad, point=pt.copy(), reason=reason)
+    return J
+
+
+def jacobian(g: DeltaGeometry, theta, *, strict: bool = True) -> np.ndarray:
+    """J(theta) with pdot = J @ thetadot, (3,3) or (N,3,3) [m/rad].
+
+    eq. 3.6, J = J_p^-1 J_q, re-derived from |s_i|^2 = l^2: row i of J_p is the
+    link vector s_i, J_q = diag(s_i . d elbow_i / d theta_i). A (near-)singular
+    J_p raises :class:`~deltaquad.SingularError` (NaN rows with strict=False).
+    """
+    return _jac(g, theta, False, strict)
+
+
+def inverse_jacobian(g: DeltaGeometry, theta, *, strict: bool = True) -> np.ndarray:
+    """J^-1 = J_q^-1 J_p, thetadot = J^-1 @ pdot [rad/m]; singular when an arm is stretched or folded."""
+    return _jac(g, theta, True, strict)
+
+
+def singularity(g: DeltaGeometry, theta) -> np.ndarray:
+    """Singularity measures (..., 3): [sigma_min(J_p)/l, cond(J_p), min|J_q_i|/(L l)], dimensionless.
+
+    Small ``sigma_min`` / large ``cond``: direct (type-2) singularity, the
+    platform gains freedom. Small ``jq_min``: inverse (type-1), an arm is
+    stretched or folded and loses a direction of motion. NaN rows where FK fails.
+    """
+    out, *_ = _core.delta_singularity(g.native, _arr(theta))
+    return out
+
+
+def passive_angles(g: DeltaGeometry, p) -> np.ndarray:
+    """Passive-joint swing of each arm [rad], (..., 3): angle between lower link i and its upper arm's plane."""
+    return _core.delta_passive_angles(g.native, _arr(p))
+
+
+def reachability(g: DeltaGeometry, p) -> np.ndarray:
+    """Core status code per point (uint8): 0 reachable, else the first failed check (see ``_core.Status``)."""
+    return _core.delta_reachability(g.native, _arr(p))
+
+
+def joint_motion(g: DeltaGeometry, p, v, a, *, strict: bool = True, check_limits: bool = True):
+    """Joint angles, rates and accelerations (theta, theta_dot, theta_ddot) along a platform trajectory.
+
+    From the loop closure differentiated once and twice (see delta_kinematics.hpp):
+    theta_dot_i = s_i.v / (s_i.e_i), theta_ddot_i = (s_i.a + |sdot_i|^2 - s_i.e2_i theta_dot_i^2) / (s_i.e_i).
+    """
+    pa = _arr(p)
+    th, td, tdd, bad, code, nbad = _core.delta_joint_motion(g.native, pa, _arr(v), _arr(a), check_limits)
+    if bad >= 0 and strict:
+        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=True)
+    return th, td, tdd

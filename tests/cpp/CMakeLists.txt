@@ -1,0 +1,16 @@
+# GoogleTest suites of the core, built for both precisions from the same files.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB DQ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+
+foreach(prec double float)
+  set(tgt dq_tests_${prec})
+  add_executable(${tgt} ${DQ_TEST_SOURCES})
+  if(prec STREQUAL "float")
+    target_link_libraries(${tgt} PRIVATE dq_core_f GTest::gtest GTest::gtest_main)
+  else()
+    target_link_libraries(${tgt} PRIVATE dq_core GTest::gtest GTest::gtest_main)
+  endif()
+  target_compile_options(${tgt} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${tgt} TEST_PREFIX "${prec}." DISCOVERY_TIMEOUT 60)
+endforeach()

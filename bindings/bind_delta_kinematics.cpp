@@ -36,6 +36,13 @@ struct Counter {
   Tally tally() const { return {first, code, n}; }
 };
 
+// (first_bad, first_code, n_bad) of a status vector.
+Tally tally(const std::vector<Status>& st) {
+  Counter c;
+  for (std::size_t k = 0; k < st.size(); ++k) c.add(k, st[k]);
+  return c.tally();
+}
+
 inline Vec3 load3(const double* p) { return Vec3(p[0], p[1], p[2]); }
 inline void store3(double* p, const Vec3& v) {
   p[0] = v[0];
@@ -65,16 +72,13 @@ void bind_delta_kinematics(nb::module_& m) {
         const std::size_t n = batch_of_vec3(p, "p");
         double* out;
         OutArray theta = new_array(shape_with_tail(p, {3}), out);
-        Counter c;
-        const double* in = p.data();
-        for (std::size_t k = 0; k < n; ++k) {
-          Vec3 th;
-          const Status s = dq::delta_ik(g, load3(in + 3 * k), th, check_limits);
-          if (s != Status::ok) th.setConstant(kNaN);
-          store3(out + 3 * k, th);
-          c.add(k, s);
+        std::vector<Status> st(n);
+        {
+          parallel_for(n, [&](std::size_t a, std::size_t b) {
+            dq::delta_ik_batch(g, p.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits);
+          });
         }
-        return std::make_tuple(theta, c.first, c.code, c.n);
+        return std::tuple_cat(std::make_tuple(theta), tally(st));
       },
       nb::arg("g"), nb::arg("p"), nb::arg("check_limits") = true);
 
@@ -84,16 +88,13 @@ void bind_delta_kinematics(nb::module_& m) {
         const std::size_t n = batch_of_vec3(theta, "theta");
         double* out;
         OutArray p = new_array(shape_with_tail(theta, {3}), out);
-        Counter c;
-        const double* in = theta.data();
-        for (std::size_t k = 0; k < n; ++k) {
-          Vec3 pk;
-          const Status s = dq::delta_fk(g, load3(in + 3 * k), pk, check_limits);
-          if (s != Status::ok) pk.setConstant(kNaN);
-          store3(out + 3 * k, pk);
-          c.add(k, s);
+        std::vector<Status> st(n);
+        {
+          parallel_for(n, [&](std::size_t a, std::size_t b) {
+            dq::delta_fk_batch(g, theta.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits);
+          });
         }
-        return std::make_tuple(p, c.first, c.code, c.n);
+        return std::tuple_cat(std::make_tuple(p), tally(st));
       },
       nb::arg("g"), nb::arg("theta"), nb::arg("check_limits") = true);
 
@@ -103,23 +104,13 @@ void bind_delta_kinematics(nb::module_& m) {
         const std::size_t n = batch_of_vec3(theta, "theta");
         double* out;
         OutArray J = new_array(shape_with_tail(theta, {3, 3}), out);
-        Counter c;
-        const double* in = theta.data();
-        for (std::size_t k = 0; k < n; ++k) {
-          const Vec3 th = load3(in + 3 * k);
-          Vec3 p;
-          Mat3 Jk;
-          Status s = dq::delta_fk(g, th, p, false);
-          if (s == Status::ok) {
-            s = inverse ? dq::delta_inverse_jacobian(g, th, p, Jk) : dq::delta_jacobian(g, th, p, Jk);
-          }
-          if (s != Status::ok) Jk.setConstant(kNaN);
-          double* o = out + 9 * k;
-          for (int r = 0; r < 3; ++r)
-            for (int q = 0; q < 3; ++q) o[3 * r + q] = Jk(r, q);
-          c.add(k, s);
+        std::vector<Status> st(n);
+        {
+          parallel_for(n, [&](std::size_t a, std::size_t b) {
+            dq::delta_jacobian_batch(g, theta.data() + 3 * a, out + 9 * a, st.data() + a, b - a, inverse);
+          });
         }
-        return std::make_tuple(J, c.first, c.code, c.n);
+        return std::tuple_cat(std::make_tuple(J), tally(st));
       },
       nb::arg("g"), nb::arg("theta"), nb::arg("inverse") = false);
 
@@ -169,9 +160,13 @@ void bind_delta_kinematics(nb::module_& m) {
         nb::capsule owner(codes, [](void* q) noexcept { delete[] static_cast<std::uint8_t*>(q); });
         std::vector<std::size_t> shape = shape_with_tail(p, {});
         const double* in = p.data();
-        for (std::size_t k = 0; k < n; ++k) {
-          Vec3 th;
-          codes[k] = static_cast<std::uint8_t>(dq::delta_ik(g, load3(in + 3 * k), th, true));
+        {
+          parallel_for(n, [&](std::size_t a, std::size_t b) {
+            std::vector<Status> st(b - a);
+            std::vector<double> th(3 * (b - a));
+            dq::delta_ik_batch(g, in + 3 * a, th.data(), st.data(), b - a, true);
+            for (std::size_t k = a; k < b; ++k) codes[k] = static_cast<std::uint8_t>(st[k - a]);
+          });
         }
         return nb::ndarray<nb::numpy, std::uint8_t>(codes, shape.size(), shape.data(), owner);
       },

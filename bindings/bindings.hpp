@@ -7,6 +7,8 @@
 
 #include <cstddef>
 #include <string>
+#include <algorithm>
+#include <thread>
 #include <vector>
 
 namespace dqb {
@@ -26,7 +28,30 @@ OutArray new_array(const std::vector<std::size_t>& shape, double*& data);
 // Shape of `a` with its last axis replaced by `tail`.
 std::vector<std::size_t> shape_with_tail(const InArray& a, std::initializer_list<std::size_t> tail);
 
+// Run fn(begin, end) over [0, n) split across up to 2 threads with the GIL
+// released; small batches run inline, holding the GIL (cheaper than releasing).
+template <class Fn>
+void parallel_for(std::size_t n, Fn&& fn);
+
 void bind_types(nb::module_& m);
 void bind_delta_kinematics(nb::module_& m);
 
+}  // namespace dqb
+
+namespace dqb {
+template <class Fn>
+void parallel_for(std::size_t n, Fn&& fn) {
+  constexpr std::size_t kMinPerThread = 16384;
+  static const unsigned hw = std::thread::hardware_concurrency();  // a syscall: ask once
+  const std::size_t threads = std::min<std::size_t>(hw == 0 ? 1 : std::min(hw, 2u), n / kMinPerThread);
+  if (threads <= 1) {
+    fn(std::size_t(0), n);
+    return;
+  }
+  nb::gil_scoped_release release;
+  const std::size_t mid = n / 2;
+  std::thread t([&] { fn(mid, n); });
+  fn(std::size_t(0), mid);
+  t.join();
+}
 }  // namespace dqb

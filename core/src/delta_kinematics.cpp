@@ -44,9 +44,14 @@ Vec3 delta_elbow(const DeltaGeometry& g, int i, real theta_i) {
   return from_arm_plane(i, g.base_radius + g.upper_arm * std::cos(theta_i), -g.upper_arm * std::sin(theta_i));
 }
 
-Status delta_ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i) {
+namespace {
+
+// Loop closure of arm i solved for theta_i (see delta_ik_arm); y_local is the
+// platform joint's coordinate along the hinge axis (for the passive check).
+inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
   real x, y;
   to_arm_frame(i, p_D, x, y);
+  y_local = y;
   const real z = p_D.z();
   const real L = g.upper_arm;
   const real l = g.lower_arm;
@@ -59,91 +64,71 @@ Status delta_ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_
   const real F = 2 * z * L;
   const real G = u * u + y * y + z * z + L * L - l * l;
   const real disc = E * E + F * F - G * G;
-  if (!(disc >= 0)) return Status::unreachable;  // also catches NaN input
-  // Tangent half-angle t = tan(theta/2): (G - E) t^2 + 2 F t + (G + E) = 0,
-  // solved in the cancellation-free form q = -(F + sign(F) sqrt(disc)),
-  // t1 = q / (G - E), t2 = (G + E) / q.
+  if (!(disc >= 0)) return false;  // also catches NaN input
+  // Tangent half-angle t = tan(theta/2): P(t) = (G - E) t^2 + 2 F t + (G + E) = 0.
+  // On a root, d/dtheta of the closure residual equals P'(t)/2 = +-sqrt(disc)
+  // for t = (-F +- sqrt(disc)) / (G - E). The knee-out branch (elbow on the
+  // outer side of the hinge-to-joint line) is where the residual decreases,
+  // -u sin(theta) - z cos(theta) > 0, i.e. the root t = (-F - sqrt(disc)) / (G - E).
+  // Cancellation-free: for F < 0 use the equal form (G + E) / (sqrt(disc) - F).
   const real sq = std::sqrt(disc);
-  const real q = -(F + std::copysign(sq, F));
-  const real a = G - E;
-  const real c = G + E;
-  if (a == 0 && q == 0) return Status::unreachable;  // degenerate: point on the hinge axis
-  const real t1 = (a != 0) ? q / a : std::numeric_limits<real>::infinity();
-  const real t2 = (q != 0) ? c / q : std::numeric_limits<real>::infinity();
-  // Knee-out branch: the elbow lies on the outer side of the line from the
-  // hinge to the platform joint, i.e. d/dtheta of the closure residual is
-  // negative: -u sin(theta) - z cos(theta) > 0. In t this is
-  // k(t) = (z t^2 - 2 u t - z) / (1 + t^2) > 0 (k -> z as t -> inf).
-  auto knee = [u, z](real t) {
-    if (!std::isfinite(t)) return z;
-    return (z * t * t - 2 * u * t - z) / (1 + t * t);
-  };
-  const real t = (knee(t1) >= knee(t2)) ? t1 : t2;
-  theta_i = std::isfinite(t) ? 2 * std::atan(t) : kPi;
-  return Status::ok;
+  const real t = (F < 0) ? (G + E) / (sq - F) : -(F + sq) / (G - E);
+  theta_i = 2 * std::atan(t);  // t = -inf (G = E, F >= 0) gives -pi: the arm straight up
+  return true;
 }
 
-Vec3 delta_passive_angles(const DeltaGeometry& g, const Vec3& p_D) {
-  Vec3 beta;
-  for (int i = 0; i < 3; ++i) {
-    real x, y;
-    to_arm_frame(i, p_D, x, y);
-    // The hinge axis of arm i is its local y axis; the link's component along
-    // it is the platform joint's local y (the elbow has none), so
-    // sin(beta_i) = y_i / l.
-    real s = y / g.lower_arm;
-    s = s > 1 ? 1 : (s < -1 ? -1 : s);
-    beta[i] = std::asin(s);
-  }
-  return beta;
-}
-
-Status delta_check_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& theta) {
+inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real passive_bound) {
   for (int i = 0; i < 3; ++i) {
     if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
   }
-  const real smax = g.lower_arm * std::sin(g.passive_max);
   for (int i = 0; i < 3; ++i) {
-    real x, y;
-    to_arm_frame(i, p_D, x, y);
-    if (!(std::fabs(y) <= smax)) return Status::passive_limit;
+    if (!(std::fabs(y_local[i]) <= passive_bound)) return Status::passive_limit;
   }
   return Status::ok;
 }
 
-Status delta_ik(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits) {
+// |y_local| <= l sin(passive_max): the passive swing bound as a distance.
+inline real passive_bound(const DeltaGeometry& g) { return g.lower_arm * std::sin(g.passive_max); }
+
+inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits, real pbound) {
+  Vec3 y_local;
   for (int i = 0; i < 3; ++i) {
-    const Status s = delta_ik_arm(g, i, p_D, theta[i]);
-    if (s != Status::ok) {
+    if (!ik_arm(g, i, p_D, theta[i], y_local[i])) {
       theta.setConstant(kNaN);
-      return s;
+      return Status::unreachable;
     }
   }
-  return check_limits ? delta_check_limits(g, p_D, theta) : Status::ok;
+  return check_limits ? limits_status(g, theta, y_local, pbound) : Status::ok;
 }
 
-Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check_limits) {
+// Sphere centres C_i = elbow_i - Rz(phi_i)[r, 0, 0] and their trilateration.
+// The link vectors are then s_i = p - C_i.
+struct FkWork {
+  Vec3 C[3];
+  real c[3], s[3];  // cos, sin of theta_i
+};
+
+inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkWork& w) {
   if (!theta.allFinite()) {
     p_D.setConstant(kNaN);
     return Status::invalid_input;
   }
-  // Sphere centres: each elbow moved inward by the platform joint's offset.
-  Vec3 C[3];
   for (int i = 0; i < 3; ++i) {
-    C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * std::cos(theta[i]),
-                          -g.upper_arm * std::sin(theta[i]));
+    w.c[i] = std::cos(theta[i]);
+    w.s[i] = std::sin(theta[i]);
+    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
   }
   // Trilateration with equal radii l in the orthonormal frame (ex, ey, ez)
   // built on the centres: x = d/2, y = (i^2 + j^2 - 2 i x) / (2 j).
-  const Vec3 d12 = C[1] - C[0];
+  const Vec3 d12 = w.C[1] - w.C[0];
   const real d = d12.norm();
   const real scale = g.base_radius + g.upper_arm + g.lower_arm;
+  const Vec3 a13 = w.C[2] - w.C[0];
   if (!(d > singular_rcond() * scale)) {
     p_D.setConstant(kNaN);
     return Status::singular;
   }
   const Vec3 ex = d12 / d;
-  const Vec3 a13 = C[2] - C[0];
   const real ii = ex.dot(a13);
   const Vec3 eyv = a13 - ii * ex;
   const real j = eyv.norm();
@@ -162,28 +147,38 @@ Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check
     return Status::unreachable;
   }
   if (ez.z() > 0) ez = -ez;  // the solution below the base
-  p_D = C[0] + x * ex + y * ey + std::sqrt(z2) * ez;
-  return check_limits ? delta_check_limits(g, p_D, theta) : Status::ok;
+  p_D = w.C[0] + x * ex + y * ey + std::sqrt(z2) * ez;
+  return Status::ok;
 }
 
-DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {
-  DeltaJacobianParts out;
+inline Status fk_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& theta, real pbound) {
+  Vec3 y_local;
   for (int i = 0; i < 3; ++i) {
-    const real c = std::cos(theta[i]);
-    const real s = std::sin(theta[i]);
-    // s_i = p + Rz(phi_i)[r, 0, 0] - elbow_i, e_i = d elbow_i / d theta_i
-    const Vec3 si = p_D + from_arm_plane(i, g.platform_radius - g.base_radius - g.upper_arm * c, g.upper_arm * s);
-    const Vec3 ei = from_arm_plane(i, -g.upper_arm * s, -g.upper_arm * c);
+    real x;
+    to_arm_frame(i, p_D, x, y_local[i]);
+  }
+  return limits_status(g, theta, y_local, pbound);
+}
+
+// J_p (rows s_i^T), J_q (s_i . e_i) from a solved FK.
+inline void jacobian_parts_from(const DeltaGeometry& g, const Vec3& p_D, const FkWork& w, DeltaJacobianParts& out) {
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 si = p_D - w.C[i];
+    const Vec3 ei = from_arm_plane(i, -g.upper_arm * w.s[i], -g.upper_arm * w.c[i]);
     out.Jp.row(i) = si.transpose();
     out.Jq[i] = si.dot(ei);
   }
-  return out;
 }
 
-Status delta_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& J) {
-  const DeltaJacobianParts parts = delta_jacobian_parts(g, theta, p_D);
-  const DeltaSingularity sing = delta_singularity(g, theta, p_D);
-  if (!(sing.jp_sigma_min * sing.jp_condition > 0) || !(1 / sing.jp_condition > singular_rcond())) {
+// Scale-free conditioning of J_p: |det| / prod(row norms) (Hadamard ratio, in
+// [0, 1]; 0 exactly at a direct singularity).
+inline real hadamard_ratio(const Mat3& Jp) {
+  const real den = Jp.row(0).norm() * Jp.row(1).norm() * Jp.row(2).norm();
+  return den > 0 ? std::fabs(Jp.determinant()) / den : real(0);
+}
+
+inline Status jacobian_from_parts(const DeltaJacobianParts& parts, Mat3& J) {
+  if (!(hadamard_ratio(parts.Jp) > singular_rcond())) {
     J.setConstant(kNaN);
     return Status::singular;
   }
@@ -192,8 +187,7 @@ Status delta_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D
   return J.allFinite() ? Status::ok : Status::singular;
 }
 
-Status delta_inverse_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& Jinv) {
-  const DeltaJacobianParts parts = delta_jacobian_parts(g, theta, p_D);
+inline Status inverse_jacobian_from_parts(const DeltaGeometry& g, const DeltaJacobianParts& parts, Mat3& Jinv) {
   const real tol = singular_rcond() * g.upper_arm * g.lower_arm;
   for (int i = 0; i < 3; ++i) {
     if (!(std::fabs(parts.Jq[i]) > tol)) {
@@ -204,6 +198,135 @@ Status delta_inverse_jacobian(const DeltaGeometry& g, const Vec3& theta, const V
   // J^-1 = J_q^-1 J_p
   Jinv = parts.Jq.cwiseInverse().asDiagonal() * parts.Jp;
   return Status::ok;
+}
+
+}  // namespace
+
+Status delta_ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i) {
+  real y;
+  return ik_arm(g, i, p_D, theta_i, y) ? Status::ok : Status::unreachable;
+}
+
+Vec3 delta_passive_angles(const DeltaGeometry& g, const Vec3& p_D) {
+  Vec3 beta;
+  for (int i = 0; i < 3; ++i) {
+    real x, y;
+    to_arm_frame(i, p_D, x, y);
+    // The hinge axis of arm i is its local y axis; the link's component along
+    // it is the platform joint's local y (the elbow has none), so
+    // sin(beta_i) = y_i / l.
+    real s = y / g.lower_arm;
+    s = s > 1 ? 1 : (s < -1 ? -1 : s);
+    beta[i] = std::asin(s);
+  }
+  return beta;
+}
+
+Status delta_check_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& theta) {
+  return fk_limits(g, p_D, theta, passive_bound(g));
+}
+
+Status delta_ik(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits) {
+  return ik_point(g, p_D, theta, check_limits, passive_bound(g));
+}
+
+Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check_limits) {
+  FkWork w;
+  const Status s = fk_point(g, theta, p_D, w);
+  if (s != Status::ok || !check_limits) return s;
+  return fk_limits(g, p_D, theta, passive_bound(g));
+}
+
+DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {
+  FkWork w;
+  for (int i = 0; i < 3; ++i) {
+    w.c[i] = std::cos(theta[i]);
+    w.s[i] = std::sin(theta[i]);
+    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
+  }
+  DeltaJacobianParts out;
+  jacobian_parts_from(g, p_D, w, out);
+  return out;
+}
+
+Status delta_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& J) {
+  return jacobian_from_parts(delta_jacobian_parts(g, theta, p_D), J);
+}
+
+Status delta_inverse_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& Jinv) {
+  return inverse_jacobian_from_parts(g, delta_jacobian_parts(g, theta, p_D), Jinv);
+}
+
+namespace {
+inline void store(real* out, const Vec3& v) {
+  out[0] = v[0];
+  out[1] = v[1];
+  out[2] = v[2];
+}
+inline Vec3 load(const real* in) { return Vec3(in[0], in[1], in[2]); }
+}  // namespace
+
+std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta, Status* status, std::size_t n,
+                           bool check_limits) {
+  const real pbound = passive_bound(g);
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 th;
+    const Status s = ik_point(g, load(p_D + 3 * k), th, check_limits, pbound);
+    if (s != Status::ok) {
+      th.setConstant(kNaN);
+      ++bad;
+    }
+    store(theta + 3 * k, th);
+    status[k] = s;
+  }
+  return bad;
+}
+
+std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
+                           bool check_limits) {
+  const real pbound = passive_bound(g);
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 th = load(theta + 3 * k);
+    Vec3 p;
+    FkWork w;
+    Status s = fk_point(g, th, p, w);
+    if (s == Status::ok && check_limits) s = fk_limits(g, p, th, pbound);
+    if (s != Status::ok) {
+      p.setConstant(kNaN);
+      ++bad;
+    }
+    store(p_D + 3 * k, p);
+    status[k] = s;
+  }
+  return bad;
+}
+
+std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
+                                 bool inverse) {
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 th = load(theta + 3 * k);
+    Vec3 p;
+    FkWork w;
+    Mat3 Jk;
+    Status s = fk_point(g, th, p, w);
+    if (s == Status::ok) {
+      DeltaJacobianParts parts;
+      jacobian_parts_from(g, p, w, parts);
+      s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
+    }
+    if (s != Status::ok) {
+      Jk.setConstant(kNaN);
+      ++bad;
+    }
+    real* o = J + 9 * k;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) o[3 * r + c] = Jk(r, c);
+    status[k] = s;
+  }
+  return bad;
 }
 
 DeltaSingularity delta_singularity(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {

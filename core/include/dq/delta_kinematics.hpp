@@ -16,6 +16,8 @@
 // equations here are re-derived in the arm's own frame and checked by tests.
 #pragma once
 
+#include <cstddef>
+
 #include "dq/types.hpp"
 
 namespace dq {
@@ -103,6 +105,17 @@ struct DeltaJointMotion {
 };
 Status delta_joint_motion(const DeltaGeometry& g, const Vec3& p_D, const Vec3& v_D, const Vec3& a_D,
                           DeltaJointMotion& out, bool check_limits = true);
+
+// Batched forms over n points stored row-major ((n, 3) and (n, 3, 3) arrays):
+// one status per point, failed rows NaN; return the number of failed points.
+// Constants of the geometry are computed once per call. No allocation.
+std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta, Status* status, std::size_t n,
+                           bool check_limits = true);
+std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
+                           bool check_limits = true);
+// J (or J^-1 with inverse) at each joint vector, FK solved on the way.
+std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
+                                 bool inverse = false);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Set up a machine for deltaquad: system packages (apt, only what is missing),
+# a virtual environment in .venv with the pinned Python dependencies, and the
+# package itself (C++ core + nanobind extension) installed editable.
+# Idempotent: a second run only checks. Used by scripts/test.sh and
+# scripts/reproduce.sh; run it alone to get a development environment.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev git)
+missing=()
+for pkg in "${APT_PACKAGES[@]}"; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing system packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+PY=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv with $($PY --version)"
+  if ! $PY -m venv .venv 2>/dev/null; then
+    SUDO=""
+    [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq python3-venv >/dev/null
+    rm -rf .venv && $PY -m venv .venv
+  fi
+  .venv/bin/python -m pip install -q --upgrade pip
+fi
+# Build requirements in the venv too: the C++ test build takes Eigen from
+# cmeel-eigen, and a non-isolated editable build reuses them.
+.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1"
+.venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
+echo "setup: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

@@ -1,0 +1,1 @@
+"""Analysis: workspace maps, metrics, figures and reports."""

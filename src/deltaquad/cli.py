@@ -1,0 +1,67 @@
+"""Command line: ``deltaquad <command> ...``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def _cmd_workspace(args: argparse.Namespace) -> int:
+    from . import DeltaGeometry, delta
+    from .analysis.workspace import workspace
+    from .analysis.workspace_plot import plot_workspace
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    g = DeltaGeometry()
+    print(f"workspace: evaluating reachability (grid {args.spacing * 1000:.1f} mm) ...", flush=True)
+    ws = workspace(g, spacing=args.spacing)
+    start = np.array([0.0, 0.08, -0.18])
+    end = np.array([0.0, 0.0, -0.18])
+    path = np.linspace(start, end, 81)
+    theta = delta.inverse_kinematics(g, path)  # raises if the thesis move leaves the workspace
+    files = plot_workspace(ws, out / "workspace", marks={"move start": start, "move end": end})
+    report = {
+        "geometry": {k: getattr(g, k) for k in ("base_radius", "platform_radius", "upper_arm", "lower_arm",
+                                                 "theta_min", "theta_max", "passive_max")},
+        "reachable_volume_m3": ws.volume,
+        "cylinder": {"radius_m": ws.cylinder.radius, "z_min_m": ws.cylinder.z_min, "z_max_m": ws.cylinder.z_max,
+                     "volume_m3": ws.cylinder.volume},
+        "thesis_move": {
+            "start_m": start.tolist(), "end_m": end.tolist(),
+            "theta_start_deg": np.degrees(theta[0]).tolist(), "theta_end_deg": np.degrees(theta[-1]).tolist(),
+            "max_passive_deg": float(np.degrees(np.abs(delta.passive_angles(g, path)).max())),
+        },
+        "figures": [p.name for p in files],
+    }
+    (out / "workspace.json").write_text(json.dumps(report, indent=2))
+    c = ws.cylinder
+    print(f"workspace: reachable volume {ws.volume * 1e6:.0f} cm^3; inscribed cylinder r = {c.radius * 1000:.1f} mm, "
+          f"z = {c.z_min * 1000:.0f}..{c.z_max * 1000:.0f} mm")
+    print(f"workspace: thesis move theta {np.round(np.degrees(theta[0]), 1)} -> "
+          f"{np.round(np.degrees(theta[-1]), 1)} deg; wrote {', '.join(str(out / p.name) for p in files)}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="deltaquad", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+    w = sub.add_parser("workspace", help="Delta workspace map, inscribed cylinder and figure")
+    w.add_argument("--out", required=True, help="output directory")
+    w.add_argument("--spacing", type=float, default=0.004, help="grid spacing [m] (default 0.004)")
+    w.set_defaults(func=_cmd_workspace)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

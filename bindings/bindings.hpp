@@ -35,6 +35,7 @@ void parallel_for(std::size_t n, Fn&& fn);
 
 void bind_types(nb::module_& m);
 void bind_delta_kinematics(nb::module_& m);
+void bind_quadrotor(nb::module_& m);
 
 }  // namespace dqb
 

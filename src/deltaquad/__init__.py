@@ -10,6 +10,7 @@ from __future__ import annotations
 from . import delta
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
+from .vehicle import QuadParams
 
-__all__ = ["DeltaGeometry", "UnreachableError", "SingularError", "delta"]
+__all__ = ["DeltaGeometry", "QuadParams", "UnreachableError", "SingularError", "delta"]
 __version__ = "0.1.0"

@@ -1,0 +1,158 @@
+// The flight controller: the composition of the blocks (Haberfeld 2017, fig.
+// 4.1 and 4.4) behind one call a C++ loop (the simulator, the firmware) makes
+// without Python:
+//   FlightController fc;  fc.init(params);  out = fc.step(dt, sensors, setpoints);
+// No heap: the object holds every state and the L1 designs by value.
+//
+// Rates (DESIGN.md): call step() at the attitude rate, every 1/att_rate_hz
+// (500 Hz). The position loop runs on the calls where its accumulated dt
+// reaches 1/pos_rate_hz (100 Hz) and the servo command is refreshed when the
+// servo accumulator reaches 1/servo_rate_hz (bus rate, 100 Hz); in between
+// their last outputs are held. The L1 matrices are designed for
+// Ts = 1/att_rate_hz: a step whose dt differs by more than 1 % skips the L1
+// (l1_skipped flag).
+//
+// Parts (switchable): baseline attitude cascade (always), position loop (or
+// direct attitude + thrust setpoints), CTF, L1 on roll and pitch, end-effector
+// position hold (or direct joint commands).
+//
+// NaN safety: every input is checked. A non-finite sensor value is replaced by
+// the last finite one (sensor_hold); past sensor_timeout the controller gives
+// up attitude control and commands level, hover thrust with zero torque
+// (failsafe). A non-finite setpoint is replaced by the last finite one
+// (setpoint_hold). A non-finite block output is dropped (that block is reset
+// and flagged). Motor and servo outputs are always finite.
+#pragma once
+
+#include "dq/attitude_control.hpp"
+#include "dq/ctf.hpp"
+#include "dq/ee_hold.hpp"
+#include "dq/l1_adaptive.hpp"
+#include "dq/mixer.hpp"
+#include "dq/position_control.hpp"
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+struct FlightControllerParams {
+  QuadParams quad;            // airframe (mixer, motor lag)
+  Vec3 inertia_total;         // airframe + arm at rest, for the L1 design [kg m^2]
+  AttitudeParams attitude;
+  PositionParams position;
+  L1Params l1;
+  CtfParams ctf;
+  EeHoldParams ee_hold;
+  real att_rate_hz;           // attitude / rate loops [Hz]
+  real pos_rate_hz;           // position loop [Hz]
+  real servo_rate_hz;         // servo bus [Hz]
+  real sensor_timeout;        // [s]
+  bool enable_position;       // position loop on (else attitude + thrust setpoints)
+  bool enable_ctf;
+  bool enable_l1;
+  bool enable_ee_hold;        // end-effector world hold (else direct joint commands)
+};
+
+struct Sensors {
+  Vec3 pos_W = Vec3::Zero();    // [m]
+  Vec3 vel_W = Vec3::Zero();    // [m/s]
+  Vec3 att = Vec3::Zero();      // roll, pitch, yaw [rad]
+  Vec3 rate_B = Vec3::Zero();   // gyro [rad/s]
+  Vec3 accel_B = Vec3::Zero();  // kinematic acceleration of the airframe in B [m/s^2]
+};
+
+struct Setpoints {
+  Vec3 pos_W = Vec3::Zero(), vel_W = Vec3::Zero(), acc_W = Vec3::Zero();
+  real yaw = 0;                     // [rad]
+  Vec3 att = Vec3::Zero();          // direct attitude command (enable_position = false) [rad]
+  real thrust = 0;                  // direct thrust (enable_position = false) [N]
+  Vec3 ee_target_W = Vec3::Zero();  // end-effector target (enable_ee_hold) [m]
+  Vec3 theta = Vec3::Zero();        // direct joint command (enable_ee_hold = false) [rad]
+};
+
+// Flags, one bit each.
+enum FcFlag : std::uint32_t {
+  kFlagSensorHold = 1u << 0,
+  kFlagFailsafe = 1u << 1,
+  kFlagSetpointHold = 1u << 2,
+  kFlagL1Reset = 1u << 3,
+  kFlagL1Skipped = 1u << 4,
+  kFlagL1Limited = 1u << 5,
+  kFlagCtfFailed = 1u << 6,
+  kFlagCtfFallback = 1u << 7,
+  kFlagCtfLimited = 1u << 8,
+  kFlagEeHeld = 1u << 9,
+  kFlagMixerSaturated = 1u << 10,
+  kFlagThrustLimited = 1u << 11,
+  kFlagTiltLimited = 1u << 12,
+  kFlagNotInitialised = 1u << 13,
+  kFlagOutputGuard = 1u << 14,
+};
+
+struct Telemetry {
+  std::uint32_t flags = 0;
+  bool pos_tick = false, servo_tick = false;
+  PositionOutput position;
+  AttitudeOutput attitude;
+  L1Output l1[2];              // roll, pitch
+  CtfOutput ctf;
+  EeHoldOutput ee;
+  MixerOutput mixer;
+  Vec3 torque_baseline_B = Vec3::Zero();  // u_b [N m]
+  Vec3 torque_ff_B = Vec3::Zero();        // CTF [N m]
+  Vec3 torque_l1_B = Vec3::Zero();        // u_a (x, y) [N m]
+  Vec3 torque_cmd_B = Vec3::Zero();       // sum sent to the mixer [N m]
+  real thrust_cmd = 0;                    // [N]
+  Vec3 att_cmd = Vec3::Zero();            // [rad]
+};
+
+struct FlightControllerOutput {
+  Vec4 omega = Vec4::Zero();      // rotor speed commands [rad/s]
+  Vec4 omega_norm = Vec4::Zero(); // omega / omega_max
+  Vec3 theta_cmd = Vec3::Zero();  // servo commands [rad]
+  Telemetry telemetry;
+};
+
+struct FlightControllerState {
+  AttitudeState attitude;
+  PositionState position;
+  L1State l1[2];
+  CtfState ctf;
+  EeHoldState ee;
+  Sensors last_sensors;
+  Setpoints last_setpoints;
+  real sensor_bad_time = 0;
+  real pos_accum = 0, servo_accum = 0;
+  bool first = true;
+  PositionOutput last_pos;
+  Vec3 theta_cmd = Vec3::Zero();
+  Vec3 last_ff = Vec3::Zero();
+};
+
+// invalid_input when a part is invalid, singular when the L1 design fails.
+Status validate(const FlightControllerParams& p);
+
+class FlightController {
+ public:
+  // Designs the L1 for both axes; on failure the controller is not usable
+  // (step() then outputs idle with kFlagNotInitialised).
+  Status init(const FlightControllerParams& p);
+  void reset();
+  FlightControllerOutput step(real dt, const Sensors& sensors, const Setpoints& setpoints);
+  // The full arm model for the CTF (the dynamics issue's Delta model, or a serial arm's).
+  void set_arm_model(const ArmReactionModel& m) { arm_model_ = m; }
+
+  const FlightControllerParams& params() const { return p_; }
+  const FlightControllerState& state() const { return s_; }
+  const L1Design& l1_design_axis(int i) const { return l1d_[i]; }
+  bool initialised() const { return ok_; }
+
+ private:
+  FlightControllerParams p_{};
+  FlightControllerState s_{};
+  L1Design l1d_[2]{};
+  ArmReactionModel arm_model_{};
+  bool ok_ = false;
+};
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

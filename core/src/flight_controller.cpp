@@ -1,0 +1,237 @@
+#include "dq/flight_controller.hpp"
+
+#include <cmath>
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+namespace {
+L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.inertia_total[axis], p.quad.motor_tau}; }
+
+// Copy v into held when finite, else keep held; returns whether v was finite.
+template <class V>
+bool take(const V& v, V& held) {
+  if (v.allFinite()) {
+    held = v;
+    return true;
+  }
+  return false;
+}
+bool take_s(real v, real& held) {
+  if (std::isfinite(v)) {
+    held = v;
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+Status validate(const FlightControllerParams& p) {
+  if (validate(p.quad) != Status::ok || validate(p.attitude) != Status::ok || validate(p.position) != Status::ok ||
+      validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok)
+    return Status::invalid_input;
+  const real pos[] = {p.att_rate_hz, p.pos_rate_hz, p.servo_rate_hz, p.sensor_timeout,
+                      p.inertia_total[0], p.inertia_total[1], p.inertia_total[2]};
+  for (real v : pos)
+    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+  if (!p.ee_hold.delta_mount_B.allFinite()) return Status::invalid_input;
+  return Status::ok;
+}
+
+Status FlightController::init(const FlightControllerParams& p) {
+  ok_ = false;
+  Status st = validate(p);
+  if (st != Status::ok) return st;
+  p_ = p;
+  for (int i = 0; i < 2; ++i) {
+    st = l1_design(p.l1, l1_plant(p, i), p.attitude.axis[i], l1d_[i]);
+    if (st != Status::ok) return st;
+  }
+  reset();
+  ok_ = true;
+  return Status::ok;
+}
+
+void FlightController::reset() { s_ = FlightControllerState{}; }
+
+FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {
+  FlightControllerOutput out;
+  Telemetry& tm = out.telemetry;
+  if (!ok_ || !std::isfinite(dt) || !(dt > 0)) {
+    out.omega.setConstant(ok_ ? p_.quad.omega_min : real(0));
+    out.omega_norm = ok_ ? Vec4(out.omega / p_.quad.omega_max) : Vec4(Vec4::Zero());
+    out.theta_cmd = s_.theta_cmd;
+    tm.flags |= kFlagNotInitialised;
+    return out;
+  }
+  // --- inputs: a non-finite value is replaced by the last finite one
+  Sensors sn = s_.last_sensors;
+  bool sens_ok = take(sensors.att, sn.att);
+  sens_ok &= take(sensors.rate_B, sn.rate_B);
+  bool nav_ok = take(sensors.pos_W, sn.pos_W);
+  nav_ok &= take(sensors.vel_W, sn.vel_W);
+  const bool acc_ok = take(sensors.accel_B, sn.accel_B);
+  if (s_.first && !(sens_ok && nav_ok)) {
+    // nothing to hold yet: zeros stand in for the missing values
+  }
+  s_.last_sensors = sn;
+  if (!(sens_ok && nav_ok && acc_ok)) {
+    tm.flags |= kFlagSensorHold;
+    s_.sensor_bad_time += dt;
+  } else {
+    s_.sensor_bad_time = 0;
+  }
+  const bool failsafe = !sens_ok && s_.sensor_bad_time > p_.sensor_timeout;
+  Setpoints sp = s_.last_setpoints;
+  bool sp_ok = take(setpoints.pos_W, sp.pos_W);
+  sp_ok &= take(setpoints.vel_W, sp.vel_W);
+  sp_ok &= take(setpoints.acc_W, sp.acc_W);
+  sp_ok &= take_s(setpoints.yaw, sp.yaw);
+  sp_ok &= take(setpoints.att, sp.att);
+  sp_ok &= take_s(setpoints.thrust, sp.thrust);
+  sp_ok &= take(setpoints.ee_target_W, sp.ee_target_W);
+  sp_ok &= take(setpoints.theta, sp.theta);
+  s_.last_setpoints = sp;
+  if (!sp_ok) tm.flags |= kFlagSetpointHold;
+
+  // --- position loop (100 Hz)
+  real thrust = sp.thrust;
+  Vec3 att_cmd = sp.att;
+  s_.pos_accum += dt;
+  if (p_.enable_position) {
+    if (s_.first || s_.pos_accum >= real(1) / p_.pos_rate_hz - real(0.25) * dt) {
+      PositionInput pin;
+      pin.pos_ref_W = sp.pos_W;
+      pin.vel_ref_W = sp.vel_W;
+      pin.acc_ref_W = sp.acc_W;
+      pin.yaw_ref = sp.yaw;
+      pin.pos_W = sn.pos_W;
+      pin.vel_W = sn.vel_W;
+      const PositionOutput po = position_update(p_.position, s_.position, pin, s_.first ? dt : s_.pos_accum);
+      if (std::isfinite(po.thrust) && po.att_cmd.allFinite()) {
+        s_.last_pos = po;
+      } else {
+        position_reset(s_.position);
+        tm.flags |= kFlagOutputGuard;
+      }
+      s_.pos_accum = 0;
+      tm.pos_tick = true;
+    }
+    thrust = s_.last_pos.thrust;
+    att_cmd = s_.last_pos.att_cmd;
+    if (s_.last_pos.tilt_limited) tm.flags |= kFlagTiltLimited;
+  } else {
+    s_.pos_accum = 0;
+  }
+  tm.position = s_.last_pos;
+
+  // --- attitude cascade (500 Hz); integrator states at the start of the step for the L1
+  real xI1[2], xI2[2];
+  for (int i = 0; i < 2; ++i) {
+    xI1[i] = s_.attitude.rate[i].integral;
+    xI2[i] = s_.attitude.angle[i].integral;
+  }
+  AttitudeInput ain{att_cmd, sn.att, sn.rate_B};
+  tm.attitude = attitude_update(p_.attitude, s_.attitude, ain, dt);
+  if (!tm.attitude.torque_B.allFinite()) {
+    attitude_reset(s_.attitude);
+    tm.attitude.torque_B.setZero();
+    tm.flags |= kFlagOutputGuard;
+  }
+  Vec3 torque = tm.attitude.torque_B;
+  tm.torque_baseline_B = torque;
+
+  // --- L1 on roll and pitch
+  Vec3 ua = Vec3::Zero();
+  if (p_.enable_l1 && !failsafe) {
+    if (std::abs(dt - p_.l1.Ts) > real(0.01) * p_.l1.Ts) {
+      tm.flags |= kFlagL1Skipped;
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        L1Input lin{att_cmd[i], sn.att[i], sn.rate_B[i], xI1[i], xI2[i], s_.attitude.angle[i].d_filt};
+        L1Output lo = l1_update(l1d_[i], s_.l1[i], lin);
+        if (!std::isfinite(lo.u_a) || !s_.l1[i].x_hat.allFinite()) {
+          l1_reset(s_.l1[i]);
+          lo = L1Output{};
+          tm.flags |= kFlagL1Reset;
+        }
+        if (lo.limited) tm.flags |= kFlagL1Limited;
+        tm.l1[i] = lo;
+        ua[i] = lo.u_a;
+      }
+    }
+  }
+  tm.torque_l1_B = ua;
+
+  // --- servo commands at the bus rate (end-effector hold or direct)
+  s_.servo_accum += dt;
+  if (s_.first || s_.servo_accum >= real(1) / p_.servo_rate_hz - real(0.25) * dt) {
+    s_.servo_accum = 0;
+    tm.servo_tick = true;
+    if (p_.enable_ee_hold) {
+      EeHoldInput ein{sp.ee_target_W, sn.pos_W, rotation_from_euler(sn.att)};
+      tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
+      s_.theta_cmd = tm.ee.theta_cmd;
+    } else {
+      const DeltaGeometry& g = p_.ee_hold.geom;
+      s_.theta_cmd = sp.theta.cwiseMax(g.theta_min).cwiseMin(g.theta_max);
+    }
+  }
+  if (tm.ee.held) tm.flags |= kFlagEeHeld;
+
+  // --- CTF (every attitude step: the servo model integrates at this rate)
+  Vec3 ff = Vec3::Zero();
+  if (p_.enable_ctf) {
+    const Mat3 R = rotation_from_euler(sn.att);
+    CtfInput cin{s_.theta_cmd, R.transpose() * Vec3(0, 0, -p_.position.gravity), sn.accel_B};
+    tm.ctf = ctf_update(p_.ctf, s_.ctf, arm_model_, cin, dt);
+    if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
+      tm.flags |= kFlagCtfFailed;
+      if (!s_.ctf.servo.theta.allFinite() || !s_.ctf.servo.theta_dot.allFinite()) s_.ctf = CtfState{};
+    } else {
+      ff = tm.ctf.torque_ff_B;
+    }
+    if (tm.ctf.model_fallback) tm.flags |= kFlagCtfFallback;
+    if (tm.ctf.limited) tm.flags |= kFlagCtfLimited;
+  }
+  tm.torque_ff_B = ff;
+
+  // --- sum, mixer
+  torque += ua + ff;
+  if (failsafe) {
+    tm.flags |= kFlagFailsafe;
+    torque.setZero();
+    thrust = p_.position.mass * p_.position.gravity;
+    att_cmd.setZero();
+  }
+  if (!torque.allFinite() || !std::isfinite(thrust)) {
+    torque.setZero();
+    thrust = p_.position.mass * p_.position.gravity;
+    tm.flags |= kFlagOutputGuard;
+  }
+  tm.torque_cmd_B = torque;
+  tm.thrust_cmd = thrust;
+  tm.att_cmd = att_cmd;
+  const Vec4 wrench(thrust, torque[0], torque[1], torque[2]);
+  tm.mixer = mixer_update(MixerParams{p_.quad}, wrench);
+  if (tm.mixer.saturated) tm.flags |= kFlagMixerSaturated;
+  if (tm.mixer.thrust_limited) tm.flags |= kFlagThrustLimited;
+  // the L1 motor model sees the torque command of its loop (u_b + u_a)
+  if (p_.enable_l1 && !failsafe)
+    for (int i = 0; i < 2; ++i) l1_commit(l1d_[i], s_.l1[i], tm.torque_baseline_B[i] + ua[i]);
+
+  out.omega = tm.mixer.omega;
+  out.omega_norm = tm.mixer.omega_norm;
+  out.theta_cmd = s_.theta_cmd;
+  if (!out.omega.allFinite() || !out.theta_cmd.allFinite()) {
+    out.omega.setConstant(p_.quad.omega_min);
+    out.omega_norm = out.omega / p_.quad.omega_max;
+    out.theta_cmd.setZero();
+    tm.flags |= kFlagOutputGuard;
+  }
+  s_.first = false;
+  return out;
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

@@ -1,0 +1,212 @@
+#include "dq/l1_adaptive.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "control_math.hpp"
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+namespace {
+using M6 = Eigen::Matrix<double, 6, 6>;
+using V6 = Eigen::Matrix<double, 6, 1>;
+using M65 = Eigen::Matrix<double, 6, 5>;
+using cm::Poly;
+
+// C_m adj(sI - A) b = det(sI - A + b C_m) - det(sI - A), C_m = e_phi.
+Poly numerator(const M6& A, const V6& b, const Poly& delta) {
+  M6 Ab = A;
+  Ab.col(0) -= b;  // A - b C_m with C_m = [1 0 0 0 0 0]
+  Poly n = cm::charpoly<6>(Ab);
+  for (std::size_t k = 0; k < n.size(); ++k) n[k] -= delta[k];
+  return n;
+}
+
+// Number of zeros at s = 0 (up to 2), judged on coefficients scaled by w0^k.
+int origin_zeros(const Poly& n, double w0) {
+  double big = 0;
+  for (std::size_t k = 0; k < n.size(); ++k) big = std::max(big, std::abs(n[k]) * std::pow(w0, double(k)));
+  if (big == 0) return 2;  // identically zero: nothing to invert
+  int z = 0;
+  while (z < 2 && std::abs(n[z]) * std::pow(w0, double(z)) < 1e-9 * big) ++z;
+  return z;
+}
+
+Poly shift_down(const Poly& n, int k) {  // n / s^k (low coefficients ~0)
+  Poly out = cm::poly_zero();
+  for (std::size_t i = k; i < n.size(); ++i) out[i - k] = n[i];
+  return out;
+}
+}  // namespace
+
+Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& g, L1Design& d) {
+  const double vals[] = {p.omega_c, p.leak, p.u_limit, p.Ts, plant.inertia, plant.motor_tau};
+  for (double v : vals)
+    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+  if (validate(g.angle) != Status::ok || validate(g.rate) != Status::ok) return Status::invalid_input;
+  const double J0 = plant.inertia, tm = plant.motor_tau, T = p.Ts;
+  const double kP1 = g.rate.kp, kI1 = g.rate.ki, kP2 = g.angle.kp, kI2 = g.angle.ki, kD = g.angle.kd,
+               td = g.angle.tau_d;
+  // x = [phi, w, tau, x_I1, x_I2, x_D]
+  M6 A = M6::Zero();
+  A(0, 1) = 1;        // phi' = w
+  A(1, 2) = 1 / J0;   // w' = tau / J0
+  // tau' = (u_b - tau)/tm, u_b = kP1 (kP2 (r - phi) + kI2 x_I2 - kD x_D - w) + kI1 x_I1
+  A(2, 0) = -kP1 * kP2 / tm;
+  A(2, 1) = -kP1 / tm;
+  A(2, 2) = -1 / tm;
+  A(2, 3) = kI1 / tm;
+  A(2, 4) = kP1 * kI2 / tm;
+  A(2, 5) = -kP1 * kD / tm;
+  // x_I1' = kP2 (r - phi) + kI2 x_I2 - kD x_D - w
+  A(3, 0) = -kP2;
+  A(3, 1) = -1;
+  A(3, 4) = kI2;
+  A(3, 5) = -kD;
+  // x_I2' = r - phi
+  A(4, 0) = -1;
+  // x_D' = (w - x_D)/td
+  A(5, 1) = 1 / td;
+  A(5, 5) = -1 / td;
+  V6 Bm = V6::Zero();
+  Bm(2) = 1 / tm;
+  V6 Br;
+  Br << 0, 0, kP1 * kP2 / tm, kP2, 1, 0;
+  // B_um: Gram-Schmidt of the unit vectors against B_m, keeping five.
+  M65 Bum;
+  {
+    const V6 bm = Bm.normalized();
+    int c = 0;
+    for (int i = 0; i < 6 && c < 5; ++i) {
+      V6 v = V6::Unit(i) - bm * bm(i);
+      for (int j = 0; j < c; ++j) v -= Bum.col(j) * Bum.col(j).dot(v);
+      if (v.norm() < 1e-6) continue;
+      Bum.col(c++) = v.normalized();
+    }
+    if (c != 5) return Status::singular;
+  }
+  const Poly delta = cm::charpoly<6>(A);
+  if (!cm::hurwitz(delta, 6)) return Status::singular;
+
+  // e^{A Ts} and Phi = int_0^Ts e^{A t} dt from one exponential.
+  M6 eAT, Phi;
+  cm::zoh<6, 6>(A, M6::Identity(), T, eAT, Phi);
+  M6 Bfull;
+  Bfull.col(0) = Bm;
+  Bfull.rightCols<5>() = Bum;
+  // K = -[B_m B_um]^-1 Phi^-1 e^{A Ts}
+  const M6 K = -Bfull.partialPivLu().solve(Phi.partialPivLu().solve(eAT));
+
+  // H1^-1 H2 with C(s): common denominator (s+wc)^2 (s+leak)^2 M(s), N1 = s^2 M.
+  const double wc = p.omega_c, eps = p.leak;
+  const Poly N1 = numerator(A, Bm, delta);
+  if (origin_zeros(N1, wc) != 2) return Status::singular;
+  Poly M = shift_down(N1, 2);
+  const int degM = cm::poly_degree(M);
+  if (degM != 1) return Status::singular;  // structure of this loop: M ~ (td s + 1)
+  Poly den = cm::poly_mul(cm::poly_mul(cm::poly_linear(wc), cm::poly_linear(wc)),
+                          cm::poly_mul(cm::poly_linear(eps), cm::poly_linear(eps)));
+  den = cm::poly_mul(den, M);
+  const int n = cm::poly_degree(den);  // 5
+  if (n != 5) return Status::singular;
+  const double lead = den[n];
+  for (auto& c : den) c /= lead;
+  Eigen::Matrix<double, 5, 5> Ao = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 5> Bo;
+  Eigen::Matrix<double, 5, 1> Co = Eigen::Matrix<double, 5, 1>::Zero(), Do;
+  // observable canonical form: x1 is the output
+  for (int i = 0; i < n; ++i) {
+    Ao(i, 0) = -den[n - 1 - i];
+    if (i + 1 < n) Ao(i, i + 1) = 1;
+  }
+  Co(0) = 1;
+  for (int j = 0; j < 5; ++j) {
+    const Poly N2 = numerator(A, Bum.col(j), delta);
+    const int kz = origin_zeros(N2, wc);
+    d.origin_zeros[j] = kz;
+    // numerator: wc^2 (N2 / s^kz) (s + leak)^kz / lead
+    Poly num = shift_down(N2, kz);
+    for (int k = 0; k < kz; ++k) num = cm::poly_mul(num, cm::poly_linear(eps));
+    for (auto& c : num) c *= wc * wc / lead;
+    if (cm::poly_degree(num, 0) > n) return Status::singular;
+    Do(j) = num[n];
+    for (int i = 0; i < n; ++i) Bo(i, j) = num[n - 1 - i] - Do(j) * den[n - 1 - i];
+  }
+  Eigen::Matrix<double, 5, 5> Fu, Gu;
+  cm::zoh<5, 5>(Ao, Bo, T, Fu, Gu);
+  // C(s) = wc^2 / (s^2 + 2 wc s + wc^2), observable form
+  Eigen::Matrix<double, 2, 2> Ac;
+  Ac << -2 * wc, 1, -wc * wc, 0;
+  Eigen::Matrix<double, 2, 1> Bc(0, wc * wc), Fcb;
+  Eigen::Matrix<double, 2, 2> Fc;
+  cm::zoh<2, 1>(Ac, Bc, T, Fc, Fcb);
+
+  d.Am = A.cast<real>();
+  d.Bm = Bm.cast<real>();
+  d.Br = Br.cast<real>();
+  d.Bum = Bum.cast<real>();
+  d.eAT = eAT.cast<real>();
+  d.Phi = Phi.cast<real>();
+  d.K = K.cast<real>();
+  d.PhiBr = (Phi * Br).cast<real>();
+  d.PhiBm = (Phi * Bm).cast<real>();
+  d.PhiBum = (Phi * Bum).cast<real>();
+  d.Fc = Fc.cast<real>();
+  d.Gc = Fcb.cast<real>();
+  d.Hc = Vec2(1, 0);
+  d.Fu = Fu.cast<real>();
+  d.Gu = Gu.cast<real>();
+  d.Hu = Co.cast<real>();
+  d.Du = Do.cast<real>();
+  d.motor_alpha = real(1 - std::exp(-T / tm));
+  d.Ts = p.Ts;
+  d.u_limit = p.u_limit;
+  return Status::ok;
+}
+
+Vec6 l1_measured_state(const L1State& s, const L1Input& in) {
+  Vec6 x;
+  x << in.phi, in.w, s.tau_model, in.x_I1, in.x_I2, in.x_D;
+  return x;
+}
+
+L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
+  L1Output o;
+  const Vec6 x = l1_measured_state(s, in);
+  if (!s.primed) {
+    s.x_hat = x;  // xh(0) = x0
+    s.primed = true;
+  }
+  // x_tilde = xh - x
+  o.x_tilde = s.x_hat - x;
+  // [s1; s2] = -[B_m B_um]^-1 Phi^-1 e^{A Ts} x_tilde   (eq. 4.2)
+  const Vec6 sig = d.K * o.x_tilde;
+  o.sigma_m = sig(0);
+  o.sigma_um = sig.tail<5>();
+  // u_a = -C(s) s1 - C(s) H1^-1 H2 s2   (eq. 4.3)
+  s.zc = d.Fc * s.zc + d.Gc * o.sigma_m;
+  s.zu = d.Fu * s.zu + d.Gu * o.sigma_um;
+  o.u_matched = -d.Hc.dot(s.zc);
+  o.u_unmatched = -(d.Hu.dot(s.zu) + d.Du.dot(o.sigma_um));
+  real ua = o.u_matched + o.u_unmatched;
+  if (ua > d.u_limit) ua = d.u_limit, o.limited = true;
+  if (ua < -d.u_limit) ua = -d.u_limit, o.limited = true;
+  o.u_a = ua;
+  // xh(k+1) = e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2)
+  s.x_hat = d.eAT * s.x_hat + d.PhiBr * in.r + d.PhiBm * (ua + o.sigma_m) + d.PhiBum * o.sigma_um;
+  return o;
+}
+
+void l1_commit(const L1Design& d, L1State& s, real u_total) {
+  // motor model: tau(k+1) = tau + (1 - e^{-Ts/tm}) (u - tau)
+  s.tau_model += d.motor_alpha * (u_total - s.tau_model);
+}
+
+real l1_filter_dc_gain(const L1Design& d) {
+  // y = Hc (I - Fc)^-1 Gc at z = 1 (output read after the update)
+  return d.Hc.dot((Mat2::Identity() - d.Fc).partialPivLu().solve(d.Gc));
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

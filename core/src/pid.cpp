@@ -1,0 +1,54 @@
+#include "dq/pid.hpp"
+
+#include <cmath>
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+Status validate(const PidParams& p) {
+  const real nonneg[] = {p.kp, p.ki, p.kd};
+  for (real v : nonneg)
+    if (!std::isfinite(v) || v < 0) return Status::invalid_input;
+  const real pos[] = {p.tau_d, p.i_limit, p.out_limit};
+  for (real v : pos)
+    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+  return Status::ok;
+}
+
+namespace {
+inline real clampr(real v, real lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
+}  // namespace
+
+PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
+  PidOutput o;
+  // x_D' = (rate_meas - x_D)/tau_d, exact for a rate held over dt
+  if (!s.primed) {
+    s.d_filt = rate_meas;
+    s.primed = true;
+  } else {
+    s.d_filt += (real(1) - std::exp(-dt / p.tau_d)) * (rate_meas - s.d_filt);
+  }
+  o.p = p.kp * error;
+  o.i = p.ki * s.integral;
+  // D on measurement: -kd x_D (no derivative kick on a command step)
+  o.d = -p.kd * s.d_filt;
+  o.ff = ff;
+  const real raw = o.p + o.i + o.d + o.ff;
+  o.out = clampr(raw, p.out_limit);
+  o.saturated = o.out != raw;
+  // conditional integration: hold x_I while saturated and e pushes further
+  const bool winding = o.saturated && ((raw > 0) == (error > 0)) && error != 0;
+  if (winding) {
+    o.i_clamped = true;
+  } else if (p.ki > 0) {
+    // x_I(k+1) = x_I(k) + e dt, with |ki x_I| <= i_limit
+    const real next = s.integral + error * dt;
+    const real bound = p.i_limit / p.ki;
+    s.integral = clampr(next, bound);
+    o.i_clamped = s.integral != next;
+  }
+  return o;
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

@@ -26,6 +26,45 @@ bool take_s(real v, real& held) {
 }
 }  // namespace
 
+FlightControllerParams reference_flight_controller_params() {
+  FlightControllerParams p;
+  const real deg = kPi / 180;
+  p.quad = QuadParams{real(1.00), Vec3(real(3.5e-3), real(3.5e-3), real(6.0e-3)), real(0.15), real(3.0e-6),
+                      real(4.8e-8), real(1400), real(100), real(0.035), Vec3(0, 0, real(-0.04))};
+  p.inertia_total = real(1.1) * p.quad.inertia;
+  // roll, pitch: attitude PID (D on the filtered gyro) -> rate PI
+  for (int i = 0; i < 2; ++i) {
+    p.attitude.axis[i].angle = PidParams{real(3.5), real(1.05), real(0.05), real(0.005), real(0.5), real(4.0)};
+    p.attitude.axis[i].rate = PidParams{real(0.06), real(0.09), 0, real(0.005), real(0.15), real(0.6)};
+  }
+  p.attitude.axis[2].angle = PidParams{real(2.0), real(0.2), 0, real(0.005), real(0.2), real(2.0)};
+  p.attitude.axis[2].rate = PidParams{real(0.04), real(0.04), 0, real(0.005), real(0.05), real(0.1)};
+  for (int j = 0; j < 2; ++j)
+    p.position.axis[j] = PidParams{real(1.0), real(0.2), real(1.4), real(0.02), real(1.0), real(4.0)};
+  p.position.axis[2] = PidParams{real(2.0), real(0.5), real(2.0), real(0.02), real(2.0), real(5.0)};
+  p.position.mass = real(1.10);
+  p.position.gravity = real(9.80665);
+  p.position.tilt_max = real(0.5);
+  p.position.thrust_max = 4 * p.quad.k_F * p.quad.omega_max * p.quad.omega_max;
+  p.l1 = L1Params{real(100), real(2), real(0.3), real(0.002)};
+  const DeltaGeometry g{real(0.07), real(0.025), real(0.10), real(0.20), -20 * deg, 80 * deg, 81 * deg};
+  p.ctf.servo = ServoParams{real(40), real(0.8), real(13.2), real(150)};
+  p.ctf.thesis = DeltaThesisModel{g, real(0.015), real(0.05), real(5.0e-5), real(0.005), real(0.02)};
+  p.ctf.model = CtfModelKind::full;
+  p.ctf.inertia_cancellation = true;
+  p.ctf.torque_limit = real(0.2);
+  p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B};
+  p.att_rate_hz = 500;
+  p.pos_rate_hz = 100;
+  p.servo_rate_hz = 100;
+  p.sensor_timeout = real(0.1);
+  p.enable_position = true;
+  p.enable_ctf = true;
+  p.enable_l1 = true;
+  p.enable_ee_hold = false;
+  return p;
+}
+
 Status validate(const FlightControllerParams& p) {
   if (validate(p.quad) != Status::ok || validate(p.attitude) != Status::ok || validate(p.position) != Status::ok ||
       validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok)

@@ -128,6 +128,11 @@ struct FlightControllerState {
   Vec3 last_ff = Vec3::Zero();
 };
 
+// The reference vehicle's defaults (QuadParams defaults, the tuned gains).
+// src/deltaquad/control/params.py mirrors them field by field with units and
+// sources; a test checks that the two agree.
+FlightControllerParams reference_flight_controller_params();
+
 // invalid_input when a part is invalid, singular when the L1 design fails.
 Status validate(const FlightControllerParams& p);
 

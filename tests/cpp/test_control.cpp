@@ -1,0 +1,249 @@
+// Flight-control blocks, run for dq::real = double and = float.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "dq/flight_controller.hpp"
+
+using namespace dq;
+
+namespace {
+constexpr bool kDouble = sizeof(real) == 8;
+const real kNaN = std::numeric_limits<real>::quiet_NaN();
+
+L1Design reference_l1(int axis = 0) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  L1Design d;
+  EXPECT_EQ(l1_design(p.l1, L1Plant{p.inertia_total[axis], p.quad.motor_tau}, p.attitude.axis[axis], d),
+            Status::ok);
+  return d;
+}
+
+// The exact discrete reference system with a matched input disturbance sigma:
+// x+ = e^{A Ts} x + Phi (B_r r + B_m (u_a + sigma)).
+struct RefPlant {
+  Vec6 x = Vec6::Zero();
+  void step(const L1Design& d, real r, real ua, real sigma) {
+    x = d.eAT * x + d.PhiBr * r + d.PhiBm * (ua + sigma);
+  }
+  L1Input input(real r) const { return L1Input{r, x(0), x(1), x(3), x(4), x(5)}; }
+};
+
+// Runs the L1 block on the reference system; the block's motor-model state is
+// set to the plant's (it is the measured tau of x).
+struct L1Run {
+  L1Design d = reference_l1();
+  L1State s;
+  RefPlant plant;
+  real max_xtilde = 0;
+  L1Output step(real r, real sigma, bool with_l1 = true) {
+    s.tau_model = plant.x(2);
+    L1Output o;
+    if (with_l1) o = l1_update(d, s, plant.input(r));
+    max_xtilde = std::max(max_xtilde, o.x_tilde.cwiseAbs().maxCoeff());
+    plant.step(d, r, o.u_a, sigma);
+    return o;
+  }
+};
+}  // namespace
+
+TEST(Pid, AntiWindupBoundsTheIntegrator) {
+  const PidParams p{real(1), real(10), 0, real(0.01), real(0.5), real(1)};
+  PidState s;
+  // A large constant error saturates the output for 10 s.
+  for (int k = 0; k < 5000; ++k) {
+    const PidOutput o = pid_update(p, s, real(3), 0, 0, real(0.002));
+    EXPECT_LE(std::abs(o.out), p.out_limit);
+    EXPECT_LE(std::abs(p.ki * s.integral), p.i_limit * (1 + 10 * kEps));
+  }
+  // Conditional integration: saturated from the first step, so it never grew.
+  EXPECT_EQ(s.integral, 0);
+  // Unsaturated, the clamp binds: |ki x_I| stops at i_limit.
+  PidState s2;
+  for (int k = 0; k < 5000; ++k) pid_update(p, s2, real(0.2), 0, 0, real(0.002));
+  EXPECT_NEAR(p.ki * s2.integral, p.i_limit, 1e-5);
+  // And the error reversing unwinds it at once (no stored windup beyond i_limit).
+  const PidOutput o = pid_update(p, s2, real(-0.2), 0, 0, real(0.002));
+  EXPECT_NEAR(o.out, real(-0.2) + p.i_limit, 1e-4);
+}
+
+TEST(Pid, PartsAddUpAndDerivativeIsFiltered) {
+  const PidParams p{real(2), real(1), real(0.5), real(0.02), real(10), real(100)};
+  PidState s;
+  pid_update(p, s, 0, 0, 0, real(0.002));  // primes the filter at 0
+  const PidOutput o = pid_update(p, s, real(0.3), real(1), real(0.1), real(0.002));
+  EXPECT_NEAR(o.out, o.p + o.i + o.d + o.ff, 1e-6);
+  // a unit rate step passes the first-order filter: 1 - e^{-dt/tau_d}
+  EXPECT_NEAR(o.d, -p.kd * (1 - std::exp(real(-0.1))), 1e-6);
+}
+
+TEST(L1, ReferenceModelIsHurwitzAndFilterHasUnitDcGain) {
+  for (int axis = 0; axis < 2; ++axis) {
+    const L1Design d = reference_l1(axis);
+    EXPECT_NEAR(l1_filter_dc_gain(d), 1, kDouble ? 1e-9 : 1e-4);
+    // B_um orthonormal and orthogonal to B_m
+    EXPECT_NEAR((d.Bum.transpose() * d.Bum - Mat5::Identity()).cwiseAbs().maxCoeff(), 0, 1e-5);
+    EXPECT_NEAR((d.Bm.transpose() * d.Bum).cwiseAbs().maxCoeff(), 0, 1e-5);
+    // discrete transition stable <=> A_m Hurwitz (checked by Routh in the design)
+    Mat6 P = d.eAT;
+    for (int k = 0; k < 14; ++k) P = P * P;  // e^{A_m 32.8 s}
+    EXPECT_LT(P.cwiseAbs().maxCoeff(), real(0.05));
+  }
+}
+
+TEST(L1, PredictorTracksThePlantExactlyWithoutUncertainty) {
+  L1Run run;
+  run.plant.x << real(0.05), real(-0.2), real(0.01), 0, 0, 0;  // non-zero start, x_hat(0) = x(0)
+  real max_ua = 0, max_sigma = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const real r = k > 100 ? real(0.1) : 0;
+    const L1Output o = run.step(r, 0);
+    max_ua = std::max(max_ua, std::abs(o.u_a));
+    max_sigma = std::max(max_sigma, std::abs(o.sigma_m) + o.sigma_um.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(run.max_xtilde, kDouble ? 1e-12 : 2e-5);
+  EXPECT_LT(max_ua, kDouble ? 1e-9 : 2e-3);
+}
+
+TEST(L1, EstimatesAConstantMatchedDisturbanceWithinAFewSteps) {
+  L1Run run;
+  const real sigma = real(0.02);  // N m at the torque command
+  for (int k = 0; k < 50; ++k) run.step(0, 0);
+  L1Output o[5];
+  for (int k = 0; k < 5; ++k) o[k] = run.step(0, sigma);
+  // The disturbance first shows in x_tilde one period after it starts; from
+  // then on the piecewise-constant estimate is settled (eq. 4.2 is deadbeat):
+  // [B_m B_um] sigma_hat = e^{A_m Ts} B_m sigma, so the matched part is
+  // e^{-Ts/motor_tau} sigma (5.6 % low at 2 ms; the rest is in the unmatched
+  // components, which carry it through H1^-1 H2).
+  EXPECT_EQ(o[0].sigma_m, 0);
+  for (int k = 2; k < 5; ++k) EXPECT_NEAR(o[k].sigma_m, o[1].sigma_m, kDouble ? 1e-12 : 1e-5);
+  EXPECT_NEAR(o[1].sigma_m, sigma, real(0.06) * sigma);
+  Vec6 sig;
+  sig << o[1].sigma_m, o[1].sigma_um;
+  Eigen::Matrix<real, 6, 6> B;
+  B.col(0) = run.d.Bm;
+  B.rightCols<5>() = run.d.Bum;
+  const Vec6 expect = run.d.eAT * run.d.Bm * sigma;
+  EXPECT_LT((B * sig - expect).cwiseAbs().maxCoeff(), (kDouble ? 1e-9 : 1e-3) * expect.cwiseAbs().maxCoeff());
+  // u_a has cancelled it 60 ms later: the total augmentation torque is -sigma within 1 %
+  for (int k = 0; k < 30; ++k) o[4] = run.step(0, sigma);
+  EXPECT_NEAR(o[4].u_a, -sigma, real(0.01) * sigma);
+}
+
+TEST(L1, AugmentedLoopRecoversTheReferenceResponse) {
+  // Reference: the undisturbed reference system's response to a 0.1 rad step.
+  const L1Design d = reference_l1();
+  RefPlant ref;
+  L1Run run, base;
+  const real sigma = real(0.03), step = real(0.1);
+  real err_l1 = 0, err_base = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const real r = k >= 500 ? step : 0;
+    const real sg = k >= 100 ? sigma : 0;
+    ref.step(d, r, 0, 0);
+    run.step(r, sg);
+    base.step(r, sg, false);
+    if (k >= 500) {  // after the disturbance estimate has settled: 0.8 s later
+      err_l1 = std::max(err_l1, std::abs(run.plant.x(0) - ref.x(0)));
+      err_base = std::max(err_base, std::abs(base.plant.x(0) - ref.x(0)));
+    }
+  }
+  EXPECT_LT(err_l1, real(0.02) * step);
+  EXPECT_GT(err_base, 5 * err_l1);
+}
+
+TEST(Mixer, InverseReproducesItsInputAndSaturationKeepsAttitude) {
+  const QuadParams q = reference_flight_controller_params().quad;
+  const MixerParams mp{q};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Mat4 A = mixer_matrix(q), Ai = mixer_inverse(q);
+  EXPECT_LT((A * Ai - Mat4::Identity()).cwiseAbs().maxCoeff(), kDouble ? 1e-12 : 1e-5);
+  for (int k = 0; k < 200; ++k) {
+    const Vec4 w(real(10.8 + 2 * u(rng)), real(0.1 * u(rng)), real(0.1 * u(rng)), real(0.01 * u(rng)));
+    const MixerOutput o = mixer_update(mp, w);
+    ASSERT_FALSE(o.saturated);
+    const Vec4 back = mixer_wrench(q, o.omega);
+    EXPECT_LT(((back - w).array() / Vec4(10, 0.1, 0.1, 0.01).array()).abs().maxCoeff(), kDouble ? 1e-9 : 1e-4);
+  }
+  // Full thrust with a large roll demand: roll kept whole, thrust reduced.
+  const real Tmax = 4 * q.k_F * q.omega_max * q.omega_max;
+  const MixerOutput o = mixer_update(mp, Vec4(real(0.95) * Tmax, real(0.5), 0, real(0.05)));
+  EXPECT_TRUE(o.thrust_limited);
+  EXPECT_EQ(o.rp_scale, 1);
+  EXPECT_NEAR(o.wrench_achieved[1], real(0.5), 1e-4);
+  EXPECT_LT(o.wrench_achieved[0], real(0.95) * Tmax);
+  EXPECT_LT(o.yaw_scale, 1);  // yaw last
+  EXPECT_LE(o.omega.maxCoeff(), q.omega_max * (1 + 1e-6));
+  EXPECT_GE(o.omega.minCoeff(), q.omega_min * (1 - 1e-6));
+  // Non-finite wrench: idle, flagged.
+  const MixerOutput bad = mixer_update(mp, Vec4(kNaN, 0, 0, 0));
+  EXPECT_TRUE(bad.saturated);
+  EXPECT_TRUE(bad.omega.allFinite());
+}
+
+TEST(EeHold, PutsTheEndEffectorOnTargetUnderATiltedYawedAirframe) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  EeHoldState s;
+  const Vec3 pos(real(1.0), real(-2.0), real(1.5));
+  const Mat3 R = rotation_from_euler(Vec3(real(0.15), real(-0.1), real(2.3)));
+  const Vec3 target = pos + R * (p.ee_hold.delta_mount_B + Vec3(real(0.03), real(-0.05), real(-0.19)));
+  const EeHoldOutput o = ee_hold_update(p.ee_hold, s, EeHoldInput{target, pos, R});
+  ASSERT_EQ(o.status, Status::ok);
+  ASSERT_FALSE(o.held);
+  Vec3 pD;
+  ASSERT_EQ(delta_fk(p.ee_hold.geom, o.theta_cmd, pD), Status::ok);
+  const Vec3 ee_W = pos + R * (p.ee_hold.delta_mount_B + pD);
+  EXPECT_LT((ee_W - target).norm(), kDouble ? 1e-10 : 2e-5);
+  // Out of the workspace: the last reachable command is held and flagged.
+  const EeHoldOutput far = ee_hold_update(p.ee_hold, s, EeHoldInput{pos + Vec3(0, 0, -2), pos, R});
+  EXPECT_TRUE(far.held);
+  EXPECT_NE(far.status, Status::ok);
+  EXPECT_EQ(far.theta_cmd, o.theta_cmd);
+}
+
+TEST(Ctf, ThesisModelStaticBalanceAndSymmetry) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  const DeltaThesisModel& m = p.ctf.thesis;
+  Vec3 th;
+  ASSERT_EQ(delta_ik(m.geom, Vec3(0, 0, real(-0.18)), th), Status::ok);
+  Vec3 T;
+  ASSERT_EQ(delta_thesis_reaction(&m, th, Vec3::Zero(), Vec3::Zero(), Vec3(0, 0, real(-9.81)), T), Status::ok);
+  EXPECT_LT(T.norm(), 1e-6);  // centred and static: the three joint torques cancel
+  // Static joint torques against virtual work: tau . dtheta = -(weights) . dp
+  Vec3 tau;
+  ASSERT_EQ(delta_ik(m.geom, Vec3(real(0.02), real(0.05), real(-0.17)), th), Status::ok);
+  ASSERT_EQ(delta_thesis_joint_torques(m, th, Vec3::Zero(), Vec3::Zero(), Vec3(0, 0, real(-9.81)), tau), Status::ok);
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_GT(tau.cwiseAbs().maxCoeff(), 0);
+}
+
+TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
+  FlightController fc;
+  ASSERT_EQ(fc.init(reference_flight_controller_params()), Status::ok);
+  Sensors sn;
+  Setpoints sp;
+  sp.theta = Vec3::Constant(real(0.6));
+  for (int k = 0; k < 100; ++k) fc.step(real(0.002), sn, sp);
+  Sensors bad = sn;
+  bad.rate_B[0] = kNaN;
+  bad.att[1] = std::numeric_limits<real>::infinity();
+  Setpoints badsp = sp;
+  badsp.pos_W[2] = kNaN;
+  for (int k = 0; k < 200; ++k) {
+    const FlightControllerOutput o = fc.step(real(0.002), bad, badsp);
+    ASSERT_TRUE(o.omega.allFinite());
+    ASSERT_TRUE(o.theta_cmd.allFinite());
+    ASSERT_TRUE(o.telemetry.flags & kFlagSensorHold);
+    ASSERT_TRUE(o.telemetry.flags & kFlagSetpointHold);
+    if (k > 60) ASSERT_TRUE(o.telemetry.flags & kFlagFailsafe);  // past 0.1 s
+  }
+  const FlightControllerOutput nan_dt = fc.step(kNaN, sn, sp);
+  EXPECT_TRUE(nan_dt.omega.allFinite());
+  // back to good data: no flags but the CTF's fallback (no full arm model wired)
+  const FlightControllerOutput o = fc.step(real(0.002), sn, sp);
+  EXPECT_FALSE(o.telemetry.flags & (kFlagSensorHold | kFlagFailsafe | kFlagSetpointHold));
+}

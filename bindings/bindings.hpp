@@ -14,6 +14,7 @@
 namespace dqb {
 
 namespace nb = nanobind;
+using namespace nb::literals;
 
 // Read-only float64 input of any shape, C-contiguous on the CPU (nanobind
 // converts other dtypes and layouts on the way in).
@@ -55,4 +56,33 @@ void parallel_for(std::size_t n, Fn&& fn) {
   fn(std::size_t(0), mid);
   t.join();
 }
+}  // namespace dqb
+
+#include <array>
+#include <nanobind/stl/array.h>
+
+namespace dqb {
+// A C-array member T (C::*)[N] as a read/write property holding a list of copies.
+template <class C, class T, std::size_t N, class Cls>
+void def_array(Cls& cls, const char* name, T (C::*m)[N]) {
+  cls.def_prop_rw(
+      name,
+      [m](const C& c) {
+        std::array<T, N> a;
+        for (std::size_t i = 0; i < N; ++i) a[i] = (c.*m)[i];
+        return a;
+      },
+      [m](C& c, const std::array<T, N>& a) {
+        for (std::size_t i = 0; i < N; ++i) (c.*m)[i] = a[i];
+      });
+}
+void bind_pid(nb::module_& m);
+void bind_attitude_control(nb::module_& m);
+void bind_position_control(nb::module_& m);
+void bind_mixer(nb::module_& m);
+void bind_l1_adaptive(nb::module_& m);
+void bind_servo_model(nb::module_& m);
+void bind_ctf(nb::module_& m);
+void bind_ee_hold(nb::module_& m);
+void bind_flight_controller(nb::module_& m);
 }  // namespace dqb

@@ -7,4 +7,13 @@ NB_MODULE(_core, m) {
   dqb::bind_types(m);
   dqb::bind_delta_kinematics(m);
   dqb::bind_quadrotor(m);
+  dqb::bind_pid(m);
+  dqb::bind_attitude_control(m);
+  dqb::bind_position_control(m);
+  dqb::bind_mixer(m);
+  dqb::bind_l1_adaptive(m);
+  dqb::bind_servo_model(m);
+  dqb::bind_ctf(m);
+  dqb::bind_ee_hold(m);
+  dqb::bind_flight_controller(m);
 }

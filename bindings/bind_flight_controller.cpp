@@ -1,0 +1,95 @@
+// Bindings of core/include/dq/flight_controller.hpp (for tests and analysis;
+// the simulator's inner loop calls the C++ object directly).
+#include <nanobind/eigen/dense.h>
+
+#include "bindings.hpp"
+#include "dq/flight_controller.hpp"
+
+namespace dqb {
+void bind_flight_controller(nb::module_& m) {
+  using P = dq::FlightControllerParams;
+  nb::class_<P>(m, "FlightControllerParams")
+      .def(nb::init<>())
+      .def_rw("quad", &P::quad)
+      .def_rw("inertia_total", &P::inertia_total)
+      .def_rw("attitude", &P::attitude)
+      .def_rw("position", &P::position)
+      .def_rw("l1", &P::l1)
+      .def_rw("ctf", &P::ctf)
+      .def_rw("ee_hold", &P::ee_hold)
+      .def_rw("att_rate_hz", &P::att_rate_hz)
+      .def_rw("pos_rate_hz", &P::pos_rate_hz)
+      .def_rw("servo_rate_hz", &P::servo_rate_hz)
+      .def_rw("sensor_timeout", &P::sensor_timeout)
+      .def_rw("enable_position", &P::enable_position)
+      .def_rw("enable_ctf", &P::enable_ctf)
+      .def_rw("enable_l1", &P::enable_l1)
+      .def_rw("enable_ee_hold", &P::enable_ee_hold);
+  m.def("reference_flight_controller_params", &dq::reference_flight_controller_params);
+  m.def("flight_controller_validate", [](const P& p) { return dq::validate(p); });
+  nb::class_<dq::Sensors>(m, "Sensors")
+      .def(nb::init<>())
+      .def_rw("pos_W", &dq::Sensors::pos_W)
+      .def_rw("vel_W", &dq::Sensors::vel_W)
+      .def_rw("att", &dq::Sensors::att)
+      .def_rw("rate_B", &dq::Sensors::rate_B)
+      .def_rw("accel_B", &dq::Sensors::accel_B);
+  nb::class_<dq::Setpoints>(m, "Setpoints")
+      .def(nb::init<>())
+      .def_rw("pos_W", &dq::Setpoints::pos_W)
+      .def_rw("vel_W", &dq::Setpoints::vel_W)
+      .def_rw("acc_W", &dq::Setpoints::acc_W)
+      .def_rw("yaw", &dq::Setpoints::yaw)
+      .def_rw("att", &dq::Setpoints::att)
+      .def_rw("thrust", &dq::Setpoints::thrust)
+      .def_rw("ee_target_W", &dq::Setpoints::ee_target_W)
+      .def_rw("theta", &dq::Setpoints::theta);
+  auto t = nb::class_<dq::Telemetry>(m, "Telemetry")
+               .def_ro("flags", &dq::Telemetry::flags)
+               .def_ro("pos_tick", &dq::Telemetry::pos_tick)
+               .def_ro("servo_tick", &dq::Telemetry::servo_tick)
+               .def_ro("position", &dq::Telemetry::position)
+               .def_ro("attitude", &dq::Telemetry::attitude)
+               .def_ro("ctf", &dq::Telemetry::ctf)
+               .def_ro("ee", &dq::Telemetry::ee)
+               .def_ro("mixer", &dq::Telemetry::mixer)
+               .def_ro("torque_baseline_B", &dq::Telemetry::torque_baseline_B)
+               .def_ro("torque_ff_B", &dq::Telemetry::torque_ff_B)
+               .def_ro("torque_l1_B", &dq::Telemetry::torque_l1_B)
+               .def_ro("torque_cmd_B", &dq::Telemetry::torque_cmd_B)
+               .def_ro("thrust_cmd", &dq::Telemetry::thrust_cmd)
+               .def_ro("att_cmd", &dq::Telemetry::att_cmd);
+  t.def_prop_ro("l1", [](const dq::Telemetry& x) { return std::array<dq::L1Output, 2>{x.l1[0], x.l1[1]}; });
+  nb::class_<dq::FlightControllerOutput>(m, "FlightControllerOutput")
+      .def_ro("omega", &dq::FlightControllerOutput::omega)
+      .def_ro("omega_norm", &dq::FlightControllerOutput::omega_norm)
+      .def_ro("theta_cmd", &dq::FlightControllerOutput::theta_cmd)
+      .def_ro("telemetry", &dq::FlightControllerOutput::telemetry);
+  nb::enum_<dq::FcFlag>(m, "FcFlag", nb::is_flag(), nb::is_arithmetic())
+      .value("sensor_hold", dq::kFlagSensorHold)
+      .value("failsafe", dq::kFlagFailsafe)
+      .value("setpoint_hold", dq::kFlagSetpointHold)
+      .value("l1_reset", dq::kFlagL1Reset)
+      .value("l1_skipped", dq::kFlagL1Skipped)
+      .value("l1_limited", dq::kFlagL1Limited)
+      .value("ctf_failed", dq::kFlagCtfFailed)
+      .value("ctf_fallback", dq::kFlagCtfFallback)
+      .value("ctf_limited", dq::kFlagCtfLimited)
+      .value("ee_held", dq::kFlagEeHeld)
+      .value("mixer_saturated", dq::kFlagMixerSaturated)
+      .value("thrust_limited", dq::kFlagThrustLimited)
+      .value("tilt_limited", dq::kFlagTiltLimited)
+      .value("not_initialised", dq::kFlagNotInitialised)
+      .value("output_guard", dq::kFlagOutputGuard);
+  nb::class_<dq::FlightController>(m, "FlightController")
+      .def(nb::init<>())
+      .def("init", &dq::FlightController::init, "params"_a)
+      .def("reset", &dq::FlightController::reset)
+      .def("step", &dq::FlightController::step, "dt"_a, "sensors"_a, "setpoints"_a)
+      .def("l1_design_axis", [](const dq::FlightController& f, int i) {
+        if (i < 0 || i > 1) throw nb::index_error("axis must be 0 (roll) or 1 (pitch)");
+        return f.l1_design_axis(i);
+      })
+      .def_prop_ro("initialised", &dq::FlightController::initialised);
+}
+}  // namespace dqb

@@ -1,0 +1,198 @@
+"""Linear analysis of the roll/pitch loop: the baseline's gain and phase
+margins and the L1 loop's time-delay margin (docs/control.md).
+
+The loop is broken at the plant input (the torque command into the motors).
+Two models:
+
+* ``baseline_loop_continuous``: from the core's A_m and B_m (the L1 reference
+  model *is* the linearised baseline loop with the motor lag): with
+  k = motor_tau A_m[2, :] + e_2 the baseline's state feedback u_b = k x,
+  L(s) = -k (sI - (A_m - B_m k))^-1 B_m, times e^{-s Ts/2} for the
+  zero-order hold.
+* ``loop_discrete``: the exact sampled loop at Ts: the airframe axis and
+  motor lag discretised with a ZOH, the baseline PID/PI of pid.hpp and (with
+  ``l1=True``) the L1 of l1_adaptive.hpp with the core's own matrices, all as
+  one linear discrete-time system (``tests/python/test_control_analysis.py``
+  checks it step for step against the core).
+
+The time-delay margin is PM / w_gc of the discrete loop and is cross-checked
+by closing it with whole-sample delays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .. import _core
+from .params import FlightControllerParams
+
+
+@dataclass(frozen=True)
+class Margins:
+    gain_margin_db: float      # upper gain margin (phase crossover above w_gc) [dB]
+    phase_margin_deg: float    # [deg]
+    w_gc: float                # gain crossover [rad/s]
+    w_pc: float                # phase crossover used for the gain margin [rad/s]
+
+    @property
+    def delay_margin(self) -> float:
+        """PM / w_gc [s]."""
+        return np.radians(self.phase_margin_deg) / self.w_gc
+
+
+def _margins(w: np.ndarray, L: np.ndarray) -> Margins:
+    mag = np.abs(L)
+    ph = np.unwrap(np.angle(L))
+    # gain crossover: the last |L| = 1 crossing
+    i = np.nonzero(np.diff(np.sign(mag - 1)))[0]
+    k = i[-1]
+    f = (0 - np.log(mag[k])) / (np.log(mag[k + 1]) - np.log(mag[k]))
+    wgc = w[k] + f * (w[k + 1] - w[k])
+    phgc = ph[k] + f * (ph[k + 1] - ph[k])
+    pm = (np.degrees(phgc) + 180) % 360
+    pm = pm - 360 if pm > 180 else pm
+    # phase crossovers above w_gc: phase = -180 (mod 360)
+    x = (np.degrees(ph) + 180) / 360
+    j = [m for m in np.nonzero(np.diff(np.floor(x)))[0] if w[m] > wgc]
+    gm, wpc = np.inf, np.nan
+    for m in j:
+        g = -20 * np.log10(0.5 * (mag[m] + mag[m + 1]))
+        if g < gm:
+            gm, wpc = g, 0.5 * (w[m] + w[m + 1])
+    return Margins(float(gm), float(pm), float(wgc), float(wpc))
+
+
+def _axis_design(params: FlightControllerParams, axis: int) -> _core.L1Design:
+    p = params.native
+    plant = _core.L1Plant()
+    plant.inertia = float(params.inertia_total[axis])
+    plant.motor_tau = float(params.quad.motor_tau)
+    st, d = _core.l1_design(p.l1, plant, p.attitude.axis[axis])
+    if st != _core.Status.ok:
+        raise ValueError(f"L1 design failed: {st.name}")
+    return d
+
+
+def am_eigenvalues(params: FlightControllerParams | None = None, axis: int = 0) -> np.ndarray:
+    """Eigenvalues of A_m (the reference model) of axis 0 (roll) or 1 (pitch) [1/s]."""
+    d = _axis_design(params or FlightControllerParams(), axis)
+    return np.linalg.eigvals(np.asarray(d.Am))
+
+
+def baseline_loop_continuous(params: FlightControllerParams | None = None, axis: int = 0,
+                             w: np.ndarray | None = None):
+    """(w, L(jw)) of the baseline loop broken at the plant input, from A_m, with the ZOH's e^{-s Ts/2}."""
+    params = params or FlightControllerParams()
+    d = _axis_design(params, axis)
+    A, Bm = np.asarray(d.Am), np.asarray(d.Bm)
+    tm = params.quad.motor_tau
+    k = tm * A[2, :]
+    k[2] += 1.0
+    Aol = A - np.outer(Bm, k)
+    w = np.logspace(-2, np.log10(np.pi / d.Ts), 6000) if w is None else w
+    L = np.array([-k @ np.linalg.solve(1j * wi * np.eye(6) - Aol, Bm) for wi in w]) * np.exp(-1j * w * d.Ts / 2)
+    return w, L
+
+
+@dataclass
+class DiscreteLoop:
+    """x+ = A x + B u_p, u_c = C x + D u_p: plant input u_p to controller output u_c."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Ts: float
+
+    def response(self, w: np.ndarray) -> np.ndarray:
+        """L(e^{jwTs}) = -(C (zI - A)^-1 B + D)."""
+        n = self.A.shape[0]
+        z = np.exp(1j * w * self.Ts)
+        return np.array([-(self.C @ np.linalg.solve(zi * np.eye(n) - self.A, self.B) + self.D).item() for zi in z])
+
+    def closed_loop_radius(self, delay_steps: int = 0) -> float:
+        """Spectral radius of the loop closed (u_p = u_c) through delay_steps samples of delay."""
+        n = self.A.shape[0]
+        if delay_steps == 0:
+            M = self.A + self.B @ np.linalg.solve(np.eye(1) - self.D, self.C)
+            return float(max(abs(np.linalg.eigvals(M))))
+        # shift register q_1..q_d: u_p = q_d, q_1+ = u_c
+        N = n + delay_steps
+        M = np.zeros((N, N))
+        M[:n, :n] = self.A
+        M[:n, N - 1:N] = self.B
+        M[n:n + 1, :n] = self.C
+        M[n:n + 1, N - 1:N] = self.D
+        for i in range(1, delay_steps):
+            M[n + i, n + i - 1] = 1.0
+        return float(max(abs(np.linalg.eigvals(M))))
+
+
+def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = True) -> DiscreteLoop:
+    """The sampled roll (axis 0) or pitch (1) loop at Ts, baseline (+ L1), broken at the plant input."""
+    params = params or FlightControllerParams()
+    d = _axis_design(params, axis)
+    T = d.Ts
+    ax = (params.attitude.roll, params.attitude.pitch)[axis]
+    kP2, kI2, kD, td = ax.angle.kp, ax.angle.ki, ax.angle.kd, ax.angle.tau_d
+    kP1, kI1 = ax.rate.kp, ax.rate.ki
+    J, tm = params.inertia_total[axis], params.quad.motor_tau
+    # plant [phi, w, tau], ZOH
+    Ac = np.array([[0, 1, 0], [0, 0, 1 / J], [0, 0, -1 / tm]])
+    Bc = np.array([[0], [0], [1 / tm]])
+    E = sla.expm(np.block([[Ac, Bc], [np.zeros((1, 4))]]) * T)
+    Ap, Bp = E[:3, :3], E[:3, 3:]
+    ad = 1 - np.exp(-T / td)
+    eAT, K = np.asarray(d.eAT), np.asarray(d.K)
+    Fc, Gc, Hc = np.asarray(d.Fc), np.asarray(d.Gc), np.asarray(d.Hc)
+    Fu, Gu, Hu, Du = np.asarray(d.Fu), np.asarray(d.Gu), np.asarray(d.Hu), np.asarray(d.Du)
+    PhiBm, PhiBum = np.asarray(d.PhiBm), np.asarray(d.PhiBum)
+    n_l1 = 6 + 2 + 5 + 1 if l1 else 0
+    n = 3 + 3 + n_l1
+
+    def f(x, up):
+        phi, w, tau = x[0:3]
+        xI2, xD, xI1 = x[3:6]
+        # baseline, pid.hpp: D filter first, integrators after use (r = 0)
+        xD_new = xD + ad * (w - xD)
+        wc = kP2 * (-phi) + kI2 * xI2 - kD * xD_new
+        ub = kP1 * (wc - w) + kI1 * xI1
+        ua = 0.0
+        out = np.zeros(n)
+        if l1:
+            xh, zc, zu, tmod = x[6:12], x[12:14], x[14:19], x[19]
+            xm = np.array([phi, w, tmod, xI1, xI2, xD_new])
+            sig = K @ (xh - xm)
+            zc = Fc @ zc + Gc * sig[0]
+            zu = Fu @ zu + Gu @ sig[1:]
+            ua = -(Hc @ zc) - (Hu @ zu + Du @ sig[1:])
+            out[6:12] = eAT @ xh + PhiBm * (ua + sig[0]) + PhiBum @ sig[1:]
+            out[12:14], out[14:19] = zc, zu
+            out[19] = tmod + d.motor_alpha * (ub + ua - tmod)
+        out[0:3] = Ap @ x[0:3] + Bp[:, 0] * up
+        out[3:6] = [xI2 + T * (-phi), xD_new, xI1 + T * (wc - w)]
+        return out, ub + ua
+
+    A = np.zeros((n, n))
+    C = np.zeros((1, n))
+    for i in range(n):
+        e = np.zeros(n)
+        e[i] = 1.0
+        A[:, i], C[0, i] = f(e, 0.0)
+    b, dd = f(np.zeros(n), 1.0)
+    return DiscreteLoop(A, b[:, None], C, np.array([[dd]]), T)
+
+
+def margins(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = False) -> Margins:
+    """Gain/phase margins (and PM / w_gc) of the sampled loop at the plant input."""
+    loop = loop_discrete(params, axis, l1=l1)
+    w = np.logspace(-2, np.log10(0.999 * np.pi / loop.Ts), 8000)
+    return _margins(w, loop.response(w))
+
+
+def margins_continuous(params: FlightControllerParams | None = None, axis: int = 0) -> Margins:
+    w, L = baseline_loop_continuous(params, axis)
+    return _margins(w, L)

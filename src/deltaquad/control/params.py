@@ -1,0 +1,221 @@
+"""Parameter dataclasses of the flight controller, one per core struct, field
+for field (core/include/dq/{pid,attitude_control,position_control,l1_adaptive,
+servo_model,ctf,flight_controller}.hpp), each with a unit and a source.
+
+``native`` builds the core struct; the core's ``reference_flight_controller_params()``
+holds the same defaults (a test checks they agree). Gains were tuned on the
+reference vehicle (QuadParams defaults, total inertia +10 % for the arm at
+rest): margins and the step-torque figures are in docs/control.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .. import _core
+from ..geometry import DeltaGeometry
+from ..params import param
+from ..vehicle import G0, QuadParams
+
+_DEG = math.pi / 180
+_TUNE = "tuned: loop at the plant input PM >= 40 deg, GM >= 20 dB with motor lag and ZOH (docs/control.md)"
+
+
+def _fill(native, obj, names):
+    for n in names:
+        setattr(native, n, getattr(obj, n))
+    return native
+
+
+def _check(status, obj):
+    if status != _core.Status.ok:
+        raise ValueError(f"core rejected {obj!r}: {status.name}")
+
+
+@dataclass(frozen=True)
+class PidParams:
+    """One PID element (pid.hpp): out = sat(kp e + ki int e - kd x_D + ff)."""
+
+    kp: float = param(1.0, "out/err", "assumed")
+    ki: float = param(0.0, "out/(err s)", "assumed")
+    kd: float = param(0.0, "out/(err/s)", "assumed")
+    tau_d: float = param(0.005, "s", "assumed: derivative filter, 2.5 attitude periods")
+    i_limit: float = param(1.0, "out", "assumed")
+    out_limit: float = param(1.0, "out", "assumed")
+
+    @property
+    def native(self) -> _core.PidParams:
+        n = _fill(_core.PidParams(), self, [f.name for f in fields(self)])
+        _check(_core.pid_validate(n), self)
+        return n
+
+
+_ANGLE_RP = PidParams(3.5, 1.05, 0.05, 0.005, 0.5, 4.0)
+_RATE_RP = PidParams(0.06, 0.09, 0.0, 0.005, 0.15, 0.6)
+_ANGLE_Y = PidParams(2.0, 0.2, 0.0, 0.005, 0.2, 2.0)
+_RATE_Y = PidParams(0.04, 0.04, 0.0, 0.005, 0.05, 0.1)
+
+
+@dataclass(frozen=True)
+class AttitudeAxisParams:
+    """Attitude PID (rad -> rad/s, D on the filtered gyro) feeding a rate PI (rad/s -> N m)."""
+
+    angle: PidParams = param(_ANGLE_RP, "rad -> rad/s", _TUNE)
+    rate: PidParams = param(_RATE_RP, "rad/s -> N m", _TUNE)
+
+    @property
+    def native(self) -> _core.AttitudeAxisParams:
+        n = _core.AttitudeAxisParams()
+        n.angle, n.rate = self.angle.native, self.rate.native
+        return n
+
+
+@dataclass(frozen=True)
+class AttitudeParams:
+    """Baseline attitude controller (thesis 4.2), roll, pitch, yaw."""
+
+    roll: AttitudeAxisParams = param(AttitudeAxisParams(), "-", _TUNE)
+    pitch: AttitudeAxisParams = param(AttitudeAxisParams(), "-", _TUNE)
+    yaw: AttitudeAxisParams = param(AttitudeAxisParams(_ANGLE_Y, _RATE_Y), "-",
+                                    "tuned: yaw rate crossover ~6 rad/s (k_Q authority is small)")
+
+    @property
+    def native(self) -> _core.AttitudeParams:
+        n = _core.AttitudeParams()
+        n.axis = [self.roll.native, self.pitch.native, self.yaw.native]
+        return n
+
+
+_POS_XY = PidParams(1.0, 0.2, 1.4, 0.02, 1.0, 4.0)
+_POS_Z = PidParams(2.0, 0.5, 2.0, 0.02, 2.0, 5.0)
+
+
+@dataclass(frozen=True)
+class PositionParams:
+    """Position loop (100 Hz): PID per world axis -> acceleration -> thrust, roll/pitch."""
+
+    x: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: ~1 rad/s, a third of the attitude loop's 3.5 rad/s")
+    y: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: as x")
+    z: PidParams = param(_POS_Z, "m -> m/s^2", "tuned: ~2 rad/s, critically damped")
+    mass: float = param(1.10, "kg", "DESIGN.md: take-off mass with the arm (assumed)")
+    gravity: float = param(G0, "m/s^2", "standard gravity")
+    tilt_max: float = param(0.5, "rad", "assumed: ~29 deg, leaves roll/pitch authority at full tilt")
+    thrust_max: float = param(4 * 3.0e-6 * 1400.0**2, "N", "4 k_F omega_max^2 of QuadParams (thesis 2.1: 2.4 kgf)")
+
+    @property
+    def native(self) -> _core.PositionParams:
+        n = _fill(_core.PositionParams(), self, ["mass", "gravity", "tilt_max", "thrust_max"])
+        n.axis = [self.x.native, self.y.native, self.z.native]
+        _check(_core.position_validate(n), self)
+        return n
+
+
+@dataclass(frozen=True)
+class L1Params:
+    """L1 augmentation of roll and pitch (thesis 4.3; l1_adaptive.hpp)."""
+
+    omega_c: float = param(100.0, "rad/s",
+                           "tuned: C(s) = wc^2/(s+wc)^2; peak and recovery figures vs time-delay margin")
+    leak: float = param(2.0, "rad/s", "assumed: well below the attitude loop (3.5 rad/s), above its slowest mode")
+    u_limit: float = param(0.3, "N m", "assumed: half the roll torque authority at hover")
+    Ts: float = param(0.002, "s", "DESIGN.md: the 500 Hz attitude period")
+
+    @property
+    def native(self) -> _core.L1Params:
+        return _fill(_core.L1Params(), self, [f.name for f in fields(self)])
+
+
+@dataclass(frozen=True)
+class ServoParams:
+    """Servo model for the CTF's prediction (servo_model.hpp), Dynamixel RX-24F."""
+
+    omega_n: float = param(40.0, "rad/s", "assumed: RX-24F position loop")
+    zeta: float = param(0.8, "-", "assumed")
+    rate_max: float = param(13.2, "rad/s", "datasheet: 126 rpm no-load at 12 V")
+    acc_max: float = param(150.0, "rad/s^2", "assumed: 2.6 N m stall torque on the arm's ~10 g m^2 reflected inertia, derated")
+
+    @property
+    def native(self) -> _core.ServoParams:
+        n = _fill(_core.ServoParams(), self, [f.name for f in fields(self)])
+        _check(_core.servo_validate(n), self)
+        return n
+
+
+@dataclass(frozen=True)
+class DeltaThesisModel:
+    """The thesis' simplified Delta model (eq. 3.7-3.8, table 3.1), lumped masses."""
+
+    geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
+    m1: float = param(0.015, "kg", "assumed: 100 mm SLS-nylon upper arm")
+    l1c: float = param(0.05, "m", "assumed: uniform upper arm")
+    I1: float = param(5.0e-5, "kg m^2", "assumed: m1 L^2 / 3")
+    m2: float = param(0.005, "kg", "assumed: half of a 10 g parallelogram")
+    m_p: float = param(0.02, "kg", "assumed: platform and gripper (the payload is unknown to the controller)")
+
+    @property
+    def native(self) -> _core.DeltaThesisModel:
+        n = _fill(_core.DeltaThesisModel(), self, ["m1", "l1c", "I1", "m2", "m_p"])
+        n.geom = self.geom.native
+        return n
+
+
+@dataclass(frozen=True)
+class CtfParams:
+    """Computed-torque feedforward (thesis 3.3, 4.4; ctf.hpp)."""
+
+    servo: ServoParams = param(ServoParams(), "-", "see ServoParams")
+    thesis: DeltaThesisModel = param(DeltaThesisModel(), "-", "see DeltaThesisModel")
+    model: str = param("full", "-", "issue: the dynamics issue's full model by default, 'thesis' selectable")
+    inertia_cancellation: bool = param(True, "-", "thesis eq. 3.10")
+    torque_limit: float = param(0.2, "N m", "assumed: a third of the roll authority at hover")
+
+    @property
+    def native(self) -> _core.CtfParams:
+        if self.model not in ("full", "thesis"):
+            raise ValueError(f"CtfParams.model = {self.model!r} is invalid: must be 'full' or 'thesis'")
+        n = _fill(_core.CtfParams(), self, ["inertia_cancellation", "torque_limit"])
+        n.servo, n.thesis = self.servo.native, self.thesis.native
+        n.model = getattr(_core.CtfModelKind, self.model)
+        _check(_core.ctf_validate(n), self)
+        return n
+
+
+@dataclass(frozen=True)
+class FlightControllerParams:
+    """The whole flight controller (flight_controller.hpp)."""
+
+    quad: QuadParams = param(QuadParams(), "-", "QuadParams defaults (reference vehicle)")
+    inertia_total: tuple[float, float, float] = param(
+        (3.85e-3, 3.85e-3, 6.6e-3), "kg m^2", "lead: airframe inertia + ~10 % for the arm at rest")
+    attitude: AttitudeParams = param(AttitudeParams(), "-", "see AttitudeParams")
+    position: PositionParams = param(PositionParams(), "-", "see PositionParams")
+    l1: L1Params = param(L1Params(), "-", "see L1Params")
+    ctf: CtfParams = param(CtfParams(), "-", "see CtfParams")
+    ee_geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults (EeHoldParams.geom)")
+    att_rate_hz: float = param(500.0, "Hz", "DESIGN.md: Crazyflie attitude and rate loops")
+    pos_rate_hz: float = param(100.0, "Hz", "DESIGN.md")
+    servo_rate_hz: float = param(100.0, "Hz", "assumed: RX-24F RS-485 bus, 3 servos at 1 Mbps")
+    sensor_timeout: float = param(0.1, "s", "assumed: 50 attitude periods of held data before the failsafe")
+    enable_position: bool = param(True, "-", "issue: switchable parts")
+    enable_ctf: bool = param(True, "-", "issue: switchable parts")
+    enable_l1: bool = param(True, "-", "issue: switchable parts")
+    enable_ee_hold: bool = param(False, "-", "issue: switchable parts (direct joint commands by default)")
+
+    @property
+    def native(self) -> _core.FlightControllerParams:
+        n = _core.FlightControllerParams()
+        n.quad = self.quad.native
+        n.inertia_total = np.asarray(self.inertia_total, dtype=float)
+        n.attitude, n.position, n.l1, n.ctf = self.attitude.native, self.position.native, self.l1.native, self.ctf.native
+        ee = _core.EeHoldParams()
+        ee.geom = self.ee_geom.native
+        ee.delta_mount_B = np.asarray(self.quad.delta_mount_B, dtype=float)
+        n.ee_hold = ee
+        for name in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position",
+                     "enable_ctf", "enable_l1", "enable_ee_hold"):
+            setattr(n, name, getattr(self, name))
+        _check(_core.flight_controller_validate(n), self)
+        return n

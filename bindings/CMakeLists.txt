@@ -5,6 +5,21 @@ file(GLOB DQ_BIND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 nanobind_add_module(_core NB_STATIC ${DQ_BIND_SOURCES})
 target_link_libraries(_core PRIVATE dq_core)
 target_compile_options(_core PRIVATE -Wall -Wextra)
+
+# SLEEF (Debian's libsleef-dev): vectorised atan/sincos for the batch loops,
+# chosen at run time by CPU (simd_math.cpp). Without it the loops use std::.
+find_path(SLEEF_INCLUDE_DIR sleef.h PATH_SUFFIXES x86_64-linux-gnu)
+find_library(SLEEF_LIBRARY sleef)
+if(SLEEF_INCLUDE_DIR AND SLEEF_LIBRARY AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  message(STATUS "deltaquad: SLEEF ${SLEEF_LIBRARY} (vectorised batch kernels)")
+  target_include_directories(_core PRIVATE ${SLEEF_INCLUDE_DIR})
+  target_link_libraries(_core PRIVATE ${SLEEF_LIBRARY})
+  target_compile_definitions(_core PRIVATE DQ_HAVE_SLEEF)
+  set_source_files_properties(simd_math_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+  set_source_files_properties(simd_math_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+else()
+  message(WARNING "deltaquad: SLEEF not found (apt install libsleef-dev); batch kernels fall back to std::")
+endif()
 install(TARGETS _core LIBRARY DESTINATION deltaquad)
 nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi
                   PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core

@@ -11,6 +11,7 @@
 
 #include "bindings.hpp"
 #include "dq/delta_kinematics.hpp"
+#include "simd_math.hpp"
 
 namespace dqb {
 
@@ -64,6 +65,7 @@ void bind_delta_kinematics(nb::module_& m) {
       .def_rw("theta_max", &dq::DeltaGeometry::theta_max)
       .def_rw("passive_max", &dq::DeltaGeometry::passive_max);
 
+  m.def("simd_kernels", &simd_kernels_name, "Elementwise kernel set used by the batch functions.");
   m.def("delta_validate", [](const dq::DeltaGeometry& g) { return dq::validate(g); });
 
   m.def(
@@ -75,7 +77,7 @@ void bind_delta_kinematics(nb::module_& m) {
         std::vector<Status> st(n);
         {
           parallel_for(n, [&](std::size_t a, std::size_t b) {
-            dq::delta_ik_batch(g, p.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits);
+            dq::delta_ik_batch(g, p.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits, simd_kernels());
           });
         }
         return std::tuple_cat(std::make_tuple(theta), tally(st));
@@ -91,7 +93,7 @@ void bind_delta_kinematics(nb::module_& m) {
         std::vector<Status> st(n);
         {
           parallel_for(n, [&](std::size_t a, std::size_t b) {
-            dq::delta_fk_batch(g, theta.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits);
+            dq::delta_fk_batch(g, theta.data() + 3 * a, out + 3 * a, st.data() + a, b - a, check_limits, simd_kernels());
           });
         }
         return std::tuple_cat(std::make_tuple(p), tally(st));
@@ -107,7 +109,7 @@ void bind_delta_kinematics(nb::module_& m) {
         std::vector<Status> st(n);
         {
           parallel_for(n, [&](std::size_t a, std::size_t b) {
-            dq::delta_jacobian_batch(g, theta.data() + 3 * a, out + 9 * a, st.data() + a, b - a, inverse);
+            dq::delta_jacobian_batch(g, theta.data() + 3 * a, out + 9 * a, st.data() + a, b - a, inverse, simd_kernels());
           });
         }
         return std::tuple_cat(std::make_tuple(J), tally(st));
@@ -164,7 +166,7 @@ void bind_delta_kinematics(nb::module_& m) {
           parallel_for(n, [&](std::size_t a, std::size_t b) {
             std::vector<Status> st(b - a);
             std::vector<double> th(3 * (b - a));
-            dq::delta_ik_batch(g, in + 3 * a, th.data(), st.data(), b - a, true);
+            dq::delta_ik_batch(g, in + 3 * a, th.data(), st.data(), b - a, true, simd_kernels());
             for (std::size_t k = a; k < b; ++k) codes[k] = static_cast<std::uint8_t>(st[k - a]);
           });
         }

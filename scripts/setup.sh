@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev git)
+APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev libsleef-dev git)
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")

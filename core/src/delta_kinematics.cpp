@@ -46,9 +46,10 @@ Vec3 delta_elbow(const DeltaGeometry& g, int i, real theta_i) {
 
 namespace {
 
-// Loop closure of arm i solved for theta_i (see delta_ik_arm); y_local is the
-// platform joint's coordinate along the hinge axis (for the passive check).
-inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
+// Loop closure of arm i solved for t = tan(theta_i / 2) (the caller takes
+// theta_i = 2 atan(t)); y_local is the platform joint's coordinate along the
+// hinge axis (for the passive check). false when the point is out of reach.
+inline bool closure_half_angle(const DeltaGeometry& g, int i, const Vec3& p_D, real& t, real& y_local) {
   real x, y;
   to_arm_frame(i, p_D, x, y);
   y_local = y;
@@ -71,9 +72,16 @@ inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i
   // outer side of the hinge-to-joint line) is where the residual decreases,
   // -u sin(theta) - z cos(theta) > 0, i.e. the root t = (-F - sqrt(disc)) / (G - E).
   // Cancellation-free: for F < 0 use the equal form (G + E) / (sqrt(disc) - F).
+  // t = -inf (G = E, F >= 0) gives theta = -pi: the arm straight up.
   const real sq = std::sqrt(disc);
-  const real t = (F < 0) ? (G + E) / (sq - F) : -(F + sq) / (G - E);
-  theta_i = 2 * std::atan(t);  // t = -inf (G = E, F >= 0) gives -pi: the arm straight up
+  t = (F < 0) ? (G + E) / (sq - F) : -(F + sq) / (G - E);
+  return true;
+}
+
+inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
+  real t;
+  if (!closure_half_angle(g, i, p_D, t, y_local)) return false;
+  theta_i = 2 * std::atan(t);
   return true;
 }
 
@@ -108,14 +116,9 @@ struct FkWork {
   real c[3], s[3];  // cos, sin of theta_i
 };
 
-inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkWork& w) {
-  if (!theta.allFinite()) {
-    p_D.setConstant(kNaN);
-    return Status::invalid_input;
-  }
+// FK from cos/sin of the joint angles already in w.c, w.s.
+inline Status fk_from_trig(const DeltaGeometry& g, Vec3& p_D, FkWork& w) {
   for (int i = 0; i < 3; ++i) {
-    w.c[i] = std::cos(theta[i]);
-    w.s[i] = std::sin(theta[i]);
     w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
   }
   // Trilateration with equal radii l in the orthonormal frame (ex, ey, ez)
@@ -149,6 +152,18 @@ inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkW
   if (ez.z() > 0) ez = -ez;  // the solution below the base
   p_D = w.C[0] + x * ex + y * ey + std::sqrt(z2) * ez;
   return Status::ok;
+}
+
+inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkWork& w) {
+  if (!theta.allFinite()) {
+    p_D.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  for (int i = 0; i < 3; ++i) {
+    w.c[i] = std::cos(theta[i]);
+    w.s[i] = std::sin(theta[i]);
+  }
+  return fk_from_trig(g, p_D, w);
 }
 
 inline Status fk_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& theta, real pbound) {
@@ -266,65 +281,136 @@ inline void store(real* out, const Vec3& v) {
 inline Vec3 load(const real* in) { return Vec3(in[0], in[1], in[2]); }
 }  // namespace
 
+namespace {
+
+void std_atan(real* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) x[k] = std::atan(x[k]);
+}
+void std_sincos(const real* x, real* s, real* c, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    s[k] = std::sin(x[k]);
+    c[k] = std::cos(x[k]);
+  }
+}
+const DeltaMathKernels kStdKernels{&std_atan, &std_sincos};
+
+// Points per chunk: the elementwise kernels see 3 * kChunk values at a time.
+constexpr std::size_t kChunk = 32;
+
+inline const DeltaMathKernels& kernels_or_std(const DeltaMathKernels* k) { return k ? *k : kStdKernels; }
+
+// Fill trig of a chunk of joint vectors; invalid (non-finite) rows get zeros
+// and are flagged in `finite`.
+inline void chunk_trig(const DeltaMathKernels& km, const real* theta, std::size_t m, real* s, real* c,
+                       bool* finite) {
+  real x[3 * kChunk];
+  for (std::size_t j = 0; j < m; ++j) {
+    finite[j] = std::isfinite(theta[3 * j]) && std::isfinite(theta[3 * j + 1]) && std::isfinite(theta[3 * j + 2]);
+    for (int i = 0; i < 3; ++i) x[3 * j + i] = finite[j] ? theta[3 * j + i] : real(0);
+  }
+  km.sincos(x, s, c, 3 * m);
+}
+
+}  // namespace
+
 std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta, Status* status, std::size_t n,
-                           bool check_limits) {
+                           bool check_limits, const DeltaMathKernels* kernels) {
+  const DeltaMathKernels& km = kernels_or_std(kernels);
   const real pbound = passive_bound(g);
   std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    Vec3 th;
-    const Status s = ik_point(g, load(p_D + 3 * k), th, check_limits, pbound);
-    if (s != Status::ok) {
-      th.setConstant(kNaN);
-      ++bad;
+  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
+    real t[3 * kChunk];
+    real yl[3 * kChunk];
+    bool reach[kChunk];
+    for (std::size_t j = 0; j < m; ++j) {
+      const Vec3 p = load(p_D + 3 * (k0 + j));
+      reach[j] = true;
+      for (int i = 0; i < 3; ++i) {
+        if (!closure_half_angle(g, i, p, t[3 * j + i], yl[3 * j + i])) {
+          reach[j] = false;
+          t[3 * j + i] = 0;
+        }
+      }
     }
-    store(theta + 3 * k, th);
-    status[k] = s;
+    km.atan(t, 3 * m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const Vec3 th(2 * t[3 * j], 2 * t[3 * j + 1], 2 * t[3 * j + 2]);
+      Status s = Status::unreachable;
+      if (reach[j]) {
+        s = check_limits ? limits_status(g, th, Vec3(yl[3 * j], yl[3 * j + 1], yl[3 * j + 2]), pbound) : Status::ok;
+      }
+      store(theta + 3 * (k0 + j), s == Status::ok ? th : Vec3::Constant(kNaN));
+      status[k0 + j] = s;
+      bad += (s != Status::ok);
+    }
   }
   return bad;
 }
 
 std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
-                           bool check_limits) {
+                           bool check_limits, const DeltaMathKernels* kernels) {
+  const DeltaMathKernels& km = kernels_or_std(kernels);
   const real pbound = passive_bound(g);
   std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 th = load(theta + 3 * k);
-    Vec3 p;
-    FkWork w;
-    Status s = fk_point(g, th, p, w);
-    if (s == Status::ok && check_limits) s = fk_limits(g, p, th, pbound);
-    if (s != Status::ok) {
-      p.setConstant(kNaN);
-      ++bad;
+  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
+    real sn[3 * kChunk], cs[3 * kChunk];
+    bool finite[kChunk];
+    chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
+    for (std::size_t j = 0; j < m; ++j) {
+      Vec3 p;
+      Status s = Status::invalid_input;
+      if (finite[j]) {
+        FkWork w;
+        for (int i = 0; i < 3; ++i) {
+          w.s[i] = sn[3 * j + i];
+          w.c[i] = cs[3 * j + i];
+        }
+        s = fk_from_trig(g, p, w);
+        if (s == Status::ok && check_limits) s = fk_limits(g, p, load(theta + 3 * (k0 + j)), pbound);
+      }
+      store(p_D + 3 * (k0 + j), s == Status::ok ? p : Vec3::Constant(kNaN));
+      status[k0 + j] = s;
+      bad += (s != Status::ok);
     }
-    store(p_D + 3 * k, p);
-    status[k] = s;
   }
   return bad;
 }
 
 std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
-                                 bool inverse) {
+                                 bool inverse, const DeltaMathKernels* kernels) {
+  const DeltaMathKernels& km = kernels_or_std(kernels);
   std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 th = load(theta + 3 * k);
-    Vec3 p;
-    FkWork w;
-    Mat3 Jk;
-    Status s = fk_point(g, th, p, w);
-    if (s == Status::ok) {
-      DeltaJacobianParts parts;
-      jacobian_parts_from(g, p, w, parts);
-      s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
+  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
+    real sn[3 * kChunk], cs[3 * kChunk];
+    bool finite[kChunk];
+    chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
+    for (std::size_t j = 0; j < m; ++j) {
+      Mat3 Jk;
+      Status s = Status::invalid_input;
+      if (finite[j]) {
+        FkWork w;
+        for (int i = 0; i < 3; ++i) {
+          w.s[i] = sn[3 * j + i];
+          w.c[i] = cs[3 * j + i];
+        }
+        Vec3 p;
+        s = fk_from_trig(g, p, w);
+        if (s == Status::ok) {
+          DeltaJacobianParts parts;
+          jacobian_parts_from(g, p, w, parts);
+          s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
+        }
+      }
+      if (s != Status::ok) Jk.setConstant(kNaN);
+      real* o = J + 9 * (k0 + j);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) o[3 * r + c] = Jk(r, c);
+      status[k0 + j] = s;
+      bad += (s != Status::ok);
     }
-    if (s != Status::ok) {
-      Jk.setConstant(kNaN);
-      ++bad;
-    }
-    real* o = J + 9 * k;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o[3 * r + c] = Jk(r, c);
-    status[k] = s;
   }
   return bad;
 }

@@ -89,7 +89,8 @@ def test_joint_motion_matches_jacobian(geom, reachable_points):
     v = rng.normal(size=p.shape) * 0.3
     a = rng.normal(size=p.shape) * 3.0
     th, td, tdd = delta.joint_motion(geom, p, v, a)
-    assert np.allclose(th, delta.inverse_kinematics(geom, p), atol=0, rtol=0)
+    # the batch IK may use SLEEF's vectorised atan (1 ulp), joint_motion std::atan
+    assert np.abs(th - delta.inverse_kinematics(geom, p)).max() < 1e-15
     Jinv = delta.inverse_jacobian(geom, th)
     assert np.abs(td - np.einsum("nij,nj->ni", Jinv, v)).max() < 1e-9
     # pddot = J thetaddot + Jdot thetadot: check by differencing J along thetadot

@@ -106,16 +106,26 @@ struct DeltaJointMotion {
 Status delta_joint_motion(const DeltaGeometry& g, const Vec3& p_D, const Vec3& v_D, const Vec3& a_D,
                           DeltaJointMotion& out, bool check_limits = true);
 
+// Elementwise kernels the batch functions use for their transcendental
+// functions, so that a host can hand in SIMD versions (the Python extension
+// passes SLEEF's vectorised atan and sincos where the CPU has AVX2/AVX-512).
+// nullptr means plain std:: loops (the microcontroller's path).
+struct DeltaMathKernels {
+  void (*atan)(real* x, std::size_t n);                            // in place
+  void (*sincos)(const real* x, real* s, real* c, std::size_t n);  // s = sin x, c = cos x
+};
+
 // Batched forms over n points stored row-major ((n, 3) and (n, 3, 3) arrays):
 // one status per point, failed rows NaN; return the number of failed points.
-// Constants of the geometry are computed once per call. No allocation.
+// Same math as the single-point functions; constants of the geometry are
+// computed once per call, points go through the kernels in chunks. No heap.
 std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta, Status* status, std::size_t n,
-                           bool check_limits = true);
+                           bool check_limits = true, const DeltaMathKernels* kernels = nullptr);
 std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
-                           bool check_limits = true);
+                           bool check_limits = true, const DeltaMathKernels* kernels = nullptr);
 // J (or J^-1 with inverse) at each joint vector, FK solved on the way.
 std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
-                                 bool inverse = false);
+                                 bool inverse = false, const DeltaMathKernels* kernels = nullptr);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

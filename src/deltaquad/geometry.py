@@ -3,7 +3,10 @@
 The reference geometry is assumed (the thesis gives no dimensions): it is sized
 so that the platform reaches the thesis' scenario, an 80 mm lateral offset to
 directly below the base centre at z = -0.18 m, with every actuated joint inside
--20..80 deg and every passive joint inside the Bezier flexures' +-81 deg.
+-20..80 deg and every passive joint inside the Bezier flexures' +-81 deg. The
+actuated limits default wider (-30..100 deg, set by collisions, assumed; the
+RX-24F itself turns 300 deg) so that they cut the workspace as little as the
+airframe allows.
 """
 
 from __future__ import annotations
@@ -25,8 +28,10 @@ class DeltaGeometry:
     platform_radius: float = param(0.025, "m", "assumed: room for a small gripper")
     upper_arm: float = param(0.10, "m", "assumed: reaches the thesis' 80 mm lateral move")
     lower_arm: float = param(0.20, "m", "assumed: 2x upper arm, a common Delta ratio")
-    theta_min: float = param(-20 * _DEG, "rad", "DESIGN.md: actuated limits at least -20..80 deg")
-    theta_max: float = param(80 * _DEG, "rad", "DESIGN.md: actuated limits at least -20..80 deg")
+    theta_min: float = param(-30 * _DEG, "rad",
+                             "assumed: elbows stay below the propeller discs (DESIGN.md: at least -20 deg)")
+    theta_max: float = param(100 * _DEG, "rad",
+                             "assumed: before the upper arm folds onto its lower link (DESIGN.md: at least 80 deg)")
     passive_max: float = param(81 * _DEG, "rad", "thesis fig. 2.3: Bezier flexure joints, about +-81 deg")
 
     def __post_init__(self) -> None:

@@ -125,7 +125,7 @@ def test_unreachable_raises_naming_point(geom):
         delta.inverse_kinematics(geom, [0.0, 0.0, -0.5])
     assert isinstance(e.value, ValueError)
     assert e.value.reason == "unreachable"
-    with pytest.raises(dq.UnreachableError, match=r"joint 1 angle -30\.8\d deg outside \[-20\.00, 80\.00\]"):
+    with pytest.raises(dq.UnreachableError, match=r"joint 1 angle -30\.8\d deg outside \[-30\.00, 100\.00\]"):
         delta.inverse_kinematics(geom, [0.0, 0.0, -0.10])
     pts = np.array([[0.0, 0.0, -0.18], [0.0, 0.0, -0.5], [0.0, 0.0, -0.19]])
     with pytest.raises(dq.UnreachableError, match=r"row 1 of 3; 1 failed") as e:

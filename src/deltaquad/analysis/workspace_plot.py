@@ -49,6 +49,19 @@ def plot_workspace(ws: Workspace, path_stem: Path, *, marks: dict[str, np.ndarra
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title(title)
+    # Crop to the part of the grid where the loop closes at all, plus a margin.
+    closes = ws.codes != 2
+    if closes.any():
+        ix = np.where(closes.any(axis=(1, 2)))[0]
+        iy = np.where(closes.any(axis=(0, 2)))[0]
+        izs = np.where(closes.any(axis=(0, 1)))[0]
+        pad = 0.02 * mm
+        xr = (ws.x[ix[0]] * mm - pad, ws.x[ix[-1]] * mm + pad)
+        yr = (ws.y[iy[0]] * mm - pad, ws.y[iy[-1]] * mm + pad)
+        zr = (ws.z[izs[0]] * mm - pad, min(ws.z[izs[-1]] * mm + pad, 0.0))
+        for ax, (a, b) in zip(axes[:3], ((xr, zr), (yr, zr), (xr, yr))):
+            ax.set_xlim(*a)
+            ax.set_ylim(*b)
     for ax in axes[:2]:
         ax.add_patch(Rectangle((-cyl.radius * mm, cyl.z_min * mm), 2 * cyl.radius * mm, cyl.height * mm,
                                fill=False, ec="k", lw=1.5, ls="--"))
@@ -57,7 +70,8 @@ def plot_workspace(ws: Workspace, path_stem: Path, *, marks: dict[str, np.ndarra
         for name, p in marks.items():
             p = np.asarray(p) * mm
             axes[1].plot(p[1], p[2], "k^", ms=7)
-            axes[1].annotate(name, (p[1], p[2]), textcoords="offset points", xytext=(4, 4), fontsize=8)
+            axes[1].annotate(name, (p[1], p[2]), textcoords="offset points", xytext=(-10, 8), fontsize=8,
+                             rotation=30)
             axes[2].plot(p[0], p[1], "k^", ms=7)
     ok = ws.slice_radius >= 0
     axes[3].plot(ws.slice_radius[ok] * mm, ws.slice_z[ok] * mm, "-", color="#2b8cbe", label="largest disc r(z)")

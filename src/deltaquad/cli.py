@@ -48,6 +48,15 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    print(f"reproduce: wrote {Path(args.out) / 'index.md'} and metrics.json "
+          f"({len(rep.sections)} sections, {rep.metrics['_run']['wall_time_s']:.1f} s)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="deltaquad", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -55,6 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", required=True, help="output directory")
     w.add_argument("--spacing", type=float, default=0.004, help="grid spacing [m] (default 0.004)")
     w.set_defaults(func=_cmd_workspace)
+    r = sub.add_parser("reproduce", help="reproduce the thesis' results into a report (index.md, figures, metrics)")
+    r.add_argument("--out", required=True, help="output directory")
+    r.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(func=_cmd_reproduce)
     return ap
 
 

@@ -5,41 +5,26 @@
 #include <immintrin.h>
 #include <sleef.h>
 
+#include "simd_math_loops.hpp"
+
 namespace dqb::detail {
 
-// The tail goes through the same vector kernel (zero-padded), so a value gets
-// bit-identical results whether it comes alone or inside a batch.
-void atan_avx2(double* x, std::size_t n) {
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) _mm256_storeu_pd(x + i, Sleef_atand4_u10avx2(_mm256_loadu_pd(x + i)));
-  if (i < n) {
-    alignas(64) double buf[4] = {};
-    for (std::size_t k = i; k < n; ++k) buf[k - i] = x[k];
-    _mm256_storeu_pd(buf, Sleef_atand4_u10avx2(_mm256_loadu_pd(buf)));
-    for (std::size_t k = i; k < n; ++k) x[k] = buf[k - i];
+namespace {
+struct Avx2 {
+  static constexpr std::size_t width = 4;
+  static __m256d load(const double* p) { return _mm256_loadu_pd(p); }
+  static void store(double* p, __m256d v) { _mm256_storeu_pd(p, v); }
+  static __m256d atan(__m256d v) { return Sleef_atand4_u10avx2(v); }
+  static void sincos(__m256d v, double* s, double* c) {
+    const Sleef___m256d_2 r = Sleef_sincosd4_u10avx2(v);
+    _mm256_storeu_pd(s, r.x);
+    _mm256_storeu_pd(c, r.y);
   }
-}
+};
+}  // namespace
 
-void sincos_avx2(const double* x, double* s, double* c, std::size_t n) {
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    const Sleef___m256d_2 r = Sleef_sincosd4_u10avx2(_mm256_loadu_pd(x + i));
-    _mm256_storeu_pd(s + i, r.x);
-    _mm256_storeu_pd(c + i, r.y);
-  }
-  if (i < n) {
-    alignas(64) double buf[4] = {};
-    for (std::size_t k = i; k < n; ++k) buf[k - i] = x[k];
-    const Sleef___m256d_2 r = Sleef_sincosd4_u10avx2(_mm256_loadu_pd(buf));
-    alignas(64) double bs[4], bc[4];
-    _mm256_storeu_pd(bs, r.x);
-    _mm256_storeu_pd(bc, r.y);
-    for (std::size_t k = i; k < n; ++k) {
-      s[k] = bs[k - i];
-      c[k] = bc[k - i];
-    }
-  }
-}
+void atan_avx2(double* x, std::size_t n) { atan_loop<Avx2>(x, n); }
+void sincos_avx2(const double* x, double* s, double* c, std::size_t n) { sincos_loop<Avx2>(x, s, c, n); }
 
 }  // namespace dqb::detail
 #endif

@@ -5,41 +5,26 @@
 #include <immintrin.h>
 #include <sleef.h>
 
+#include "simd_math_loops.hpp"
+
 namespace dqb::detail {
 
-// The tail goes through the same vector kernel (zero-padded), so a value gets
-// bit-identical results whether it comes alone or inside a batch.
-void atan_avx512(double* x, std::size_t n) {
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) _mm512_storeu_pd(x + i, Sleef_atand8_u10avx512f(_mm512_loadu_pd(x + i)));
-  if (i < n) {
-    alignas(64) double buf[8] = {};
-    for (std::size_t k = i; k < n; ++k) buf[k - i] = x[k];
-    _mm512_storeu_pd(buf, Sleef_atand8_u10avx512f(_mm512_loadu_pd(buf)));
-    for (std::size_t k = i; k < n; ++k) x[k] = buf[k - i];
+namespace {
+struct Avx512 {
+  static constexpr std::size_t width = 8;
+  static __m512d load(const double* p) { return _mm512_loadu_pd(p); }
+  static void store(double* p, __m512d v) { _mm512_storeu_pd(p, v); }
+  static __m512d atan(__m512d v) { return Sleef_atand8_u10avx512f(v); }
+  static void sincos(__m512d v, double* s, double* c) {
+    const Sleef___m512d_2 r = Sleef_sincosd8_u10avx512f(v);
+    _mm512_storeu_pd(s, r.x);
+    _mm512_storeu_pd(c, r.y);
   }
-}
+};
+}  // namespace
 
-void sincos_avx512(const double* x, double* s, double* c, std::size_t n) {
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    const Sleef___m512d_2 r = Sleef_sincosd8_u10avx512f(_mm512_loadu_pd(x + i));
-    _mm512_storeu_pd(s + i, r.x);
-    _mm512_storeu_pd(c + i, r.y);
-  }
-  if (i < n) {
-    alignas(64) double buf[8] = {};
-    for (std::size_t k = i; k < n; ++k) buf[k - i] = x[k];
-    const Sleef___m512d_2 r = Sleef_sincosd8_u10avx512f(_mm512_loadu_pd(buf));
-    alignas(64) double bs[8], bc[8];
-    _mm512_storeu_pd(bs, r.x);
-    _mm512_storeu_pd(bc, r.y);
-    for (std::size_t k = i; k < n; ++k) {
-      s[k] = bs[k - i];
-      c[k] = bc[k - i];
-    }
-  }
-}
+void atan_avx512(double* x, std::size_t n) { atan_loop<Avx512>(x, n); }
+void sincos_avx512(const double* x, double* s, double* c, std::size_t n) { sincos_loop<Avx512>(x, s, c, n); }
 
 }  // namespace dqb::detail
 #endif

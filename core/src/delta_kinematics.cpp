@@ -348,38 +348,14 @@ std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta,
   return bad;
 }
 
-std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
-                           bool check_limits, const DeltaMathKernels* kernels) {
-  const DeltaMathKernels& km = kernels_or_std(kernels);
-  const real pbound = passive_bound(g);
-  std::size_t bad = 0;
-  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
-    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
-    real sn[3 * kChunk], cs[3 * kChunk];
-    bool finite[kChunk];
-    chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
-    for (std::size_t j = 0; j < m; ++j) {
-      Vec3 p;
-      Status s = Status::invalid_input;
-      if (finite[j]) {
-        FkWork w;
-        for (int i = 0; i < 3; ++i) {
-          w.s[i] = sn[3 * j + i];
-          w.c[i] = cs[3 * j + i];
-        }
-        s = fk_from_trig(g, p, w);
-        if (s == Status::ok && check_limits) s = fk_limits(g, p, load(theta + 3 * (k0 + j)), pbound);
-      }
-      store(p_D + 3 * (k0 + j), s == Status::ok ? p : Vec3::Constant(kNaN));
-      status[k0 + j] = s;
-      bad += (s != Status::ok);
-    }
-  }
-  return bad;
-}
+namespace {
 
-std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
-                                 bool inverse, const DeltaMathKernels* kernels) {
+// Solve FK chunk by chunk (trig through the kernels) and hand each point to
+// `use(k, p, w)`, which returns its final status and writes its output;
+// points whose FK failed get `fail(k)`.
+template <class Use, class Fail>
+std::size_t for_each_fk(const DeltaGeometry& g, const real* theta, Status* status, std::size_t n,
+                        const DeltaMathKernels* kernels, Use&& use, Fail&& fail) {
   const DeltaMathKernels& km = kernels_or_std(kernels);
   std::size_t bad = 0;
   for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
@@ -388,7 +364,7 @@ std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real
     bool finite[kChunk];
     chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
     for (std::size_t j = 0; j < m; ++j) {
-      Mat3 Jk;
+      const std::size_t k = k0 + j;
       Status s = Status::invalid_input;
       if (finite[j]) {
         FkWork w;
@@ -398,21 +374,48 @@ std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real
         }
         Vec3 p;
         s = fk_from_trig(g, p, w);
-        if (s == Status::ok) {
-          DeltaJacobianParts parts;
-          jacobian_parts_from(g, p, w, parts);
-          s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
-        }
+        if (s == Status::ok) s = use(k, p, w);
       }
-      if (s != Status::ok) Jk.setConstant(kNaN);
-      real* o = J + 9 * (k0 + j);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) o[3 * r + c] = Jk(r, c);
-      status[k0 + j] = s;
-      bad += (s != Status::ok);
+      if (s != Status::ok) {
+        fail(k);
+        ++bad;
+      }
+      status[k] = s;
     }
   }
   return bad;
+}
+
+}  // namespace
+
+std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
+                           bool check_limits, const DeltaMathKernels* kernels) {
+  const real pbound = passive_bound(g);
+  return for_each_fk(
+      g, theta, status, n, kernels,
+      [&](std::size_t k, const Vec3& p, const FkWork&) {
+        const Status s = check_limits ? fk_limits(g, p, load(theta + 3 * k), pbound) : Status::ok;
+        if (s == Status::ok) store(p_D + 3 * k, p);
+        return s;
+      },
+      [&](std::size_t k) { store(p_D + 3 * k, Vec3::Constant(kNaN)); });
+}
+
+std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
+                                 bool inverse, const DeltaMathKernels* kernels) {
+  return for_each_fk(
+      g, theta, status, n, kernels,
+      [&](std::size_t k, const Vec3& p, const FkWork& w) {
+        DeltaJacobianParts parts;
+        jacobian_parts_from(g, p, w, parts);
+        Mat3 Jk;
+        const Status s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
+        if (s == Status::ok) Eigen::Map<Eigen::Matrix<real, 3, 3, Eigen::RowMajor>>(J + 9 * k) = Jk;
+        return s;
+      },
+      [&](std::size_t k) {
+        for (int q = 0; q < 9; ++q) J[9 * k + q] = kNaN;
+      });
 }
 
 DeltaSingularity delta_singularity(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {

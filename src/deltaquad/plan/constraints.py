@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .obstacle import Obstacle
+from .obstacle import Obstacle, distance_and_gradient
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,10 +129,10 @@ def obstacle_constraint(
     """
     if not influence > 0:
         raise ValueError(f"region of influence = {influence} must be > 0 m")
-    d = float(obstacle.signed_distance(point)[0])
+    dist, grads = distance_and_gradient(obstacle, point)
+    d, grad = float(dist[0]), grads[0]
     if d >= influence:
         return None
-    grad = obstacle.gradient(point)[0]
     row = grad @ np.asarray(point_jacobian, float)
     target = min(repel_gain * (influence - d), rate_limit)
     return SoftConstraint(

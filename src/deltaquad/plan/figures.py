@@ -20,6 +20,7 @@ from .obstacle import SineCurve  # noqa: E402
 from .planner import PlanResult  # noqa: E402
 
 BODY_HALF_WIDTH = 0.6  # m, half the drawn quadcopter arm span (drawing only)
+MIN_SPAN = 10.0  # m, smallest plotted extent per axis
 
 
 def _draw_obstacles(ax, mission: Mission, xlim: tuple[float, float]) -> None:
@@ -59,6 +60,8 @@ def plot_mission(mission: Mission, result: PlanResult, n_poses: int = 8, ax=None
     s, x = result.q[:, :dim], result.x
     pts = np.vstack([s, x, mission.position.goal[None, :]])
     lo, hi = pts.min(axis=0) - 1.5, pts.max(axis=0) + 1.5
+    widen = np.maximum(0.0, MIN_SPAN - (hi - lo)) / 2.0  # keep some context around short paths
+    lo, hi = lo - widen, hi + widen
     _draw_obstacles(ax, mission, (lo[0], hi[0]))
     for k in np.linspace(0, len(result.q) - 1, n_poses).round().astype(int):
         _draw_vehicle(ax, mission, result.q[k], alpha=0.35 + 0.65 * k / max(1, len(result.q) - 1))

@@ -34,6 +34,15 @@ class Obstacle(Protocol):
     def gradient(self, points: np.ndarray) -> np.ndarray: ...
 
 
+def distance_and_gradient(obstacle: Obstacle, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(d, ∇d) of ``obstacle`` at ``points``; one search if the obstacle offers
+    ``distance_and_gradient`` itself, else its two protocol methods."""
+    both = getattr(obstacle, "distance_and_gradient", None)
+    if both is not None:
+        return both(points)
+    return obstacle.signed_distance(points), obstacle.gradient(points)
+
+
 def as_points(points: np.ndarray, dim: int) -> np.ndarray:
     """Points as a finite (N, dim) float array; ValueError naming the shape otherwise."""
     p = np.asarray(points, dtype=float)
@@ -100,40 +109,59 @@ class SineCurve:
         return -self.amplitude / self.length_scale**2 * np.sin(x / self.length_scale)
 
     def foot(self, points: np.ndarray) -> np.ndarray:
-        """Abscissa u* of the nearest curve point to each point, (N,) m."""
+        """Abscissa u* of the nearest curve point to each point, (N,) m.
+
+        Samples the window [x − D, x + D] at spacing ≤ L/20 (at least 9 and at
+        most ``samples`` points), then Newton steps kept inside the best
+        sample's bracket until the step is below 1e-13 m.
+        """
         p = as_points(points, 2)
         x, y = p[:, 0], p[:, 1]
         reach = np.abs(self.height(x) - y) + 1e-12
-        t = np.linspace(-1.0, 1.0, self.samples)
+        count = int(np.clip(np.ceil(2.0 * reach.max() / (self.length_scale / 20.0)) + 1, 9, self.samples))
+        t = np.linspace(-1.0, 1.0, count)
         u = x[:, None] + reach[:, None] * t[None, :]
         phi = (u - x[:, None]) ** 2 + (self.height(u) - y[:, None]) ** 2
         best = np.argmin(phi, axis=1)
         u0 = u[np.arange(len(x)), best]
-        spacing = 2.0 * reach / (self.samples - 1)
+        spacing = 2.0 * reach / (count - 1)
         lo, hi = u0 - spacing, u0 + spacing
-        uk = u0.copy()
-        for _ in range(20):
+        uk = u0
+        for _ in range(30):
             f, fp, fpp = self.height(uk), self.slope(uk), self._curvature_term(uk)
             grad = (uk - x) + (f - y) * fp
             hess = 1.0 + fp**2 + (f - y) * fpp
             hess = np.where(hess > 1e-9, hess, 1.0 + fp**2)
-            uk = np.clip(uk - grad / hess, lo, hi)
+            step = grad / hess
+            uk = np.clip(uk - step, lo, hi)
+            if np.max(np.abs(step)) < 1e-13:
+                break
         return uk
 
-    def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        """Signed Euclidean distance to the curve, (N,) m, > 0 on the free side."""
+    def distance_and_gradient(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(signed_distance, gradient) from one nearest-point search."""
         p = as_points(points, 2)
         u = self.foot(p)
+        return self._distance(p, u), self._gradient(u)
+
+    def _distance(self, p: np.ndarray, u: np.ndarray) -> np.ndarray:
         dist = np.hypot(u - p[:, 0], self.height(u) - p[:, 1])
         side = np.sign(self.height(p[:, 0]) - p[:, 1]) * self._sign
         return np.where(side >= 0, dist, -dist)
 
-    def gradient(self, points: np.ndarray) -> np.ndarray:
-        """∇d = ±(f'(u*), −1)/√(1 + f'(u*)²), (N, 2)."""
-        u = self.foot(points)
+    def _gradient(self, u: np.ndarray) -> np.ndarray:
         fp = self.slope(u)
         n = np.column_stack([fp, -np.ones_like(fp)]) / np.sqrt(1.0 + fp**2)[:, None]
         return self._sign * n
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        """Signed Euclidean distance to the curve, (N,) m, > 0 on the free side."""
+        p = as_points(points, 2)
+        return self._distance(p, self.foot(p))
+
+    def gradient(self, points: np.ndarray) -> np.ndarray:
+        """∇d = ±(f'(u*), −1)/√(1 + f'(u*)²), (N, 2)."""
+        return self._gradient(self.foot(points))
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve
 
 from .constraints import SoftConstraint
 
@@ -101,8 +100,8 @@ def weighted_step(
     Arguments: J_u (n, m); ẋ (n,) m/s; W (n, n) ⪰ 0 task weight; W_A (m, m) ≻ 0
     actuation cost (eq. 5.9); λ = ``damping`` > 0 (eq. 5.5); optional
     configuration task J_T (r, m), W_T (r, r) ⪰ 0, q̇_T (r,) (eq. 5.11–5.13).
-    Returns q̇ (m,) in the units of q per second. Solved by Cholesky of the
-    positive-definite normal matrix. ``check=False`` skips the (costly)
+    Returns q̇ (m,) in the units of q per second, from a dense solve of the
+    (positive-definite) normal matrix. ``check=False`` skips the (costly)
     symmetry/definiteness checks of the weights, for callers that validated
     them once.
     """
@@ -135,7 +134,7 @@ def weighted_step(
             raise ValueError(f"constraint {c.name}: row {c.row.shape} must be ({m},), weight >= 0")
         H = H + c.weight * np.outer(c.row, c.row)
         g = g + c.weight * c.target * c.row
-    return cho_solve(cho_factor(H), g)
+    return np.linalg.solve(H, g)
 
 
 def resolve_step(

@@ -198,7 +198,7 @@ def _verdict(mission, t, q, x, qdot, clearance, ending, config_on, dropped_by,
     if collision:
         unmet.append("obstacle")
     strongest = _strongest(last_active)
-    how = {"met": "all active tasks met", "stall": "planner stalled",
+    how = {"met": "remaining tasks met" if dropped_by else "all tasks met", "stall": "planner stalled",
            "time": f"time limit {mission.settings.t_max} s"}[ending]
     if collision:
         status, winner = INFEASIBLE, None

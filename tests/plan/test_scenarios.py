@@ -84,7 +84,9 @@ def test_6_14_without_relaxation_is_infeasible():
     r = plan(mission_from_dict(data, quick=True))
     assert r.status == "infeasible" and not r.collision
     assert set(r.unmet) == {"position", "configuration"}
-    assert r.winner.startswith("obstacle")
+    # W_T = 50 > W = 2: the configuration task beats the position task, the obstacle beats both.
+    assert r.winner == "configuration"
+    assert "obstacle:sine_wave blocks the configuration task" in r.reason
 
 
 def test_6_14_goal_premise():

@@ -29,6 +29,7 @@ from .step import (
     position_task_velocity,
     resolve_step,
     unified_jacobian,
+    weighted_step,
 )
 from .constraints import SoftConstraint, joint_limit_constraints, obstacle_constraint
 
@@ -102,8 +103,67 @@ def body_clearance(mission: Mission, s: np.ndarray) -> np.ndarray:
     return np.min([ob.obstacle.signed_distance(s) for ob in mission.obstacles], axis=0)
 
 
-def _strongest(active: list[SoftConstraint]) -> SoftConstraint | None:
-    return max(active, key=lambda c: c.weight) if active else None
+def _step(mission: Mission, q: np.ndarray, config_on: bool, exclude: object = None):
+    """One planner step at q (eq. 5.4, 5.13, 5.10 with the one-sided constraints).
+
+    Returns (q̇ before rate limiting, active constraints, the step's terms).
+    ``exclude`` drops one active constraint (by identity) or the configuration
+    task ("configuration") and re-solves: used to attribute a stall.
+    """
+    arm, st, pos, cfg = mission.arm, mission.settings, mission.position, mission.configuration
+    dim, n = arm.dim, arm.n_joints
+    qa = q[dim:]
+    x = q[:dim] + arm.position(qa)
+    terms = dict(J_u=unified_jacobian(arm.jacobian(qa)), W=np.diag(pos.weight),
+                 xdot=position_task_velocity(pos.goal, x, pos.gain, pos.speed_limit),
+                 W_A=mission.actuation.matrix(q))
+    if config_on and exclude != "configuration":
+        terms.update(J_T=configuration_jacobian(dim, n), W_T=np.diag(cfg.weight),
+                     qdot_T=configuration_task_velocity(cfg.target, qa, cfg.gain, cfg.rate_limit))
+    candidates = _constraints(mission, q)
+    qdot, active = resolve_step(
+        terms["J_u"], terms["xdot"], terms["W"], terms["W_A"], st.damping, candidates,
+        terms.get("J_T"), terms.get("W_T"), terms.get("qdot_T"), check=False,
+    )
+    if exclude is not None and exclude != "configuration":
+        active = [c for c in active if c.name != exclude]
+        qdot = weighted_step(terms["J_u"], terms["xdot"], terms["W"], terms["W_A"], st.damping,
+                             terms.get("J_T"), terms.get("W_T"), terms.get("qdot_T"), active,
+                             check=False)
+    return qdot, active, terms
+
+
+def blocking(mission: Mission, q: np.ndarray, config_on: bool, task: str) -> str | None:
+    """Name of what keeps ``task`` ("position" or "configuration") from progressing at q.
+
+    For each active constraint (and, for the position task, the configuration
+    task) re-solve the step without it; the one whose removal most reduces the
+    task's residual ‖J q̇ − (desired rate)‖ is the winner. None if removing
+    nothing helps.
+    """
+    cfg = mission.configuration
+    if task == "configuration" and cfg is None:
+        raise ValueError("mission has no configuration task")
+    dim, n = mission.arm.dim, mission.arm.n_joints
+    probe_cfg = config_on or task == "configuration"
+    qdot, active, terms = _step(mission, q, probe_cfg)
+    J_T = configuration_jacobian(dim, n)
+    qdot_T = (configuration_task_velocity(cfg.target, q[dim:], cfg.gain, cfg.rate_limit)
+              if cfg is not None else None)
+
+    def residual(qd: np.ndarray) -> float:
+        if task == "position":
+            return float(np.linalg.norm(terms["J_u"] @ qd - terms["xdot"]))
+        return float(np.linalg.norm(J_T @ qd - qdot_T))
+
+    base = residual(qdot)
+    options = [c.name for c in active] + (["configuration"] if task == "position" and config_on else [])
+    best, gain = None, 1e-9 * (1.0 + base)
+    for name in dict.fromkeys(options):
+        g = base - residual(_step(mission, q, probe_cfg, exclude=name)[0])
+        if g > gain:
+            best, gain = name, g
+    return best
 
 
 def plan(mission: Mission) -> PlanResult:
@@ -111,12 +171,9 @@ def plan(mission: Mission) -> PlanResult:
     arm, st, pos = mission.arm, mission.settings, mission.position
     dim, n = arm.dim, arm.n_joints
     m = dim + n
-    W = np.diag(pos.weight)
     cfg = mission.configuration
-    J_T = configuration_jacobian(dim, n)
-    W_T = np.diag(cfg.weight) if cfg is not None else None
     rate_max = st.rate_max
-    # Validate the weights once (weighted_step then skips the checks).
+    # Validate the weights once (the step then skips the checks).
     W_A0 = mission.actuation.matrix(mission.q_start)
     if W_A0.shape != (m, m) or np.linalg.eigvalsh(W_A0).min() <= 0:
         raise ValueError(f"actuation weights W_A must be ({m}, {m}) positive definite")
@@ -128,40 +185,27 @@ def plan(mission: Mission) -> PlanResult:
     config_on = cfg is not None
     dropped_by: str | None = None
     stall_steps, stall_limit = 0, max(1, int(round(st.stall_time / st.dt)))
-    last_active: list[SoftConstraint] = []
     ending = "time"
     for k in range(n_max):
         t = k * st.dt
-        s, qa = q[:dim], q[dim:]
-        x = xs[-1]
+        qa, x = q[dim:], xs[-1]
         pos_met = np.linalg.norm(pos.goal - x) <= pos.tolerance
         cfg_met = (not config_on) or np.max(np.abs(cfg.target - qa)) <= cfg.tolerance
         if pos_met and cfg_met:
             ending = "met"
             break
-        J_u = unified_jacobian(arm.jacobian(qa))
-        xdot = position_task_velocity(pos.goal, x, pos.gain, pos.speed_limit)
-        kw = {}
-        if config_on:
-            kw = dict(J_T=J_T, W_T=W_T, qdot_T=configuration_task_velocity(
-                cfg.target, qa, cfg.gain, cfg.rate_limit))
-        W_A = mission.actuation.matrix(q)
-        qdot, active = resolve_step(
-            J_u, xdot, W, W_A, st.damping, _constraints(mission, q), check=False, **kw
-        )
+        qdot, active, _ = _step(mission, q, config_on)
         if rate_max is not None:
             qdot, _ = limit_rates(qdot, rate_max)
         if not np.all(np.isfinite(qdot)):
             raise FloatingPointError(f"non-finite rate at t = {t:.4f} s, q = {q}")
-        last_active = active
         stall_steps = stall_steps + 1 if np.max(np.abs(qdot)) < st.stall_rate else 0
         if stall_steps >= stall_limit:
             if config_on and st.relax_on_stall and not cfg_met:
-                strongest = _strongest(active)
-                dropped_by = strongest.name if strongest else "position"
+                dropped_by = blocking(mission, q, True, "configuration") or "position"
                 config_on = False
                 stall_steps = 0
-                events.append((t, f"stall: configuration task dropped (held by {dropped_by})"))
+                events.append((t, f"stall: configuration task dropped (blocked by {dropped_by})"))
             else:
                 ending = "stall"
                 events.append((t, "stall"))
@@ -177,12 +221,12 @@ def plan(mission: Mission) -> PlanResult:
     clearance = body_clearance(mission, q_arr[:, :dim])
     return _verdict(
         mission, t_arr, q_arr, x_arr, np.array(qdots).reshape(-1, m), clearance,
-        ending, config_on, dropped_by, last_active, events, actives,
+        ending, config_on, dropped_by, events, actives,
     )
 
 
 def _verdict(mission, t, q, x, qdot, clearance, ending, config_on, dropped_by,
-             last_active, events, actives) -> PlanResult:
+             events, actives) -> PlanResult:
     """Classify a finished run (reached / relaxed / infeasible) and explain it."""
     pos, cfg, dim = mission.position, mission.configuration, mission.arm.dim
     pos_err = float(np.linalg.norm(pos.goal - x[-1]))
@@ -197,7 +241,6 @@ def _verdict(mission, t, q, x, qdot, clearance, ending, config_on, dropped_by,
         unmet.append("configuration")
     if collision:
         unmet.append("obstacle")
-    strongest = _strongest(last_active)
     how = {"met": "remaining tasks met" if dropped_by else "all tasks met", "stall": "planner stalled",
            "time": f"time limit {mission.settings.t_max} s"}[ending]
     if collision:
@@ -210,20 +253,21 @@ def _verdict(mission, t, q, x, qdot, clearance, ending, config_on, dropped_by,
             "" if cfg is None else f", configuration error {cfg_err:.3g} rad")
     elif pos_met:
         status = RELAXED
-        winner = dropped_by or (strongest.name if strongest else "position")
+        winner = dropped_by or blocking(mission, q[-1], config_on, "configuration") or "position"
         verb = "dropped after a stall" if dropped_by else "left unmet"
         reason = (f"{how}: position met (error {pos_err:.3g} m); configuration task {verb} "
                   f"(error {cfg_err:.3g} rad) because {winner} has priority")
     else:
         status = INFEASIBLE
-        if strongest is not None:
-            winner = strongest.name
-            why = f"{winner} (weight {strongest.weight:.3g}, margin {strongest.margin:.3g}) holds"
-        elif config_on and not cfg_met:
-            winner = "configuration"
-            why = "the configuration task outweighs the position task"
+        winner = blocking(mission, q[-1], config_on, "position")
+        if winner == "configuration":
+            behind = blocking(mission, q[-1], True, "configuration")
+            why = "the configuration task outweighs the position task" + (
+                f", and {behind} blocks the configuration task" if behind else "")
+        elif winner is not None:
+            why = f"{winner} blocks the position task"
         else:
-            winner, why = None, "the arm cannot reach further in the time given"
+            why = "no constraint blocks it: too little time, or out of reach"
         reason = f"{how}: position error {pos_err:.3g} m; {why}"
     return PlanResult(
         t=t, q=q, x=x, qdot=qdot, body_clearance=clearance, status=status,

@@ -56,9 +56,51 @@ def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     return sec, m
 
 
+_THESIS_6_2 = {
+    "6.11": ("go from start to end", "the arm does most of the motion"),
+    "6.12": ("the same, arm motion made costly (thesis' W_A)", "the quad does nearly all of it"),
+    "6.13": ("obstacle + desired final configuration", "reached, no collision, arm extended"),
+    "6.14": ("impossible mission", "collision avoided, configuration task unmet"),
+    "6.15": ("relaxed mission", "reached without collision"),
+}
+
+
+def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Thesis 6.2 / fig. 6.11-6.15: redundancy resolution for the planar quad + 2-link arm."""
+    from .plan import reproduce_6_2
+
+    m = reproduce_6_2(out, quick=quick)
+    rows = []
+    for key, (mission, thesis) in _THESIS_6_2.items():
+        r = m[key]
+        rows.append({"figure": key, "mission": mission, "thesis": thesis, "status": r["status"],
+                     "reached": r["reached"], "final error": r["final_error"],
+                     "min clearance": r["min_obstacle_clearance"] if r["min_obstacle_clearance"] is not None else "-",
+                     "arm travel [rad]": r["arm_joint_travel_rad"], "quad travel": r["quad_travel"],
+                     "steps": r["steps"]})
+    ke = m["6.12"]
+    text = (
+        "The planar example of thesis 6.2 (its y-z plane written x-y as in its appendix D; lengths in the "
+        "thesis' units), solved with the weighted, damped redundancy resolution of eq. 5.3-5.13 "
+        "(`deltaquad.plan`, derivation and the thesis' typos in `docs/planner.md`). "
+        f"6.12 uses the thesis' own arm cost W_A = diag(1, 1, 501, 501): arm travel "
+        f"{ke['arm_joint_travel_rad']:.3f} rad vs {m['6.11']['arm_joint_travel_rad']:.3f} rad in 6.11. "
+        "**Where we differ:** with *physical* kinetic-energy weights (the moving masses' kinetic energy) the "
+        "arm stays the cheaper mover, because it moves far less mass than the whole vehicle: arm travel "
+        f"{ke['ke_arm_joint_travel_rad']:.3f} rad (reported as `ke_*` in metrics.json). The thesis' figure "
+        "6.12 therefore reflects a large, non-physical arm weight (as its appendix listing has), not kinetic "
+        "energy. Only the quad body is kept clear of the obstacle (as in the thesis); the arm may cross it.")
+    figs = []
+    for stem in ("fig6_11", "fig6_12", "fig6_13", "fig6_14", "fig6_15", "fig6_12_kinetic_energy"):
+        figs += [f"{stem}.png", f"{stem}.svg"]
+    sec = Section("planner", "Optimal trajectory generation (thesis 6.2, fig. 6.11-6.15)", text, figs,
+                  [markdown_table(rows)])
+    return sec, {k: m[k] for k in _THESIS_6_2}
+
+
 def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
-    return [("workspace", workspace_experiment)]
+    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:

@@ -11,3 +11,10 @@ def test_reproduce_quick_writes_report(tmp_path):
     assert metrics["workspace"]["cylinder_radius_m"] > 0.05
     assert metrics["_run"]["quick"] is True
     assert (tmp_path / "workspace.svg").exists()
+    # thesis 6.2: the five missions' outcomes land in the report
+    assert [metrics[k]["reached"] for k in ("6.11", "6.12", "6.13", "6.14", "6.15")] == [True, True, True, False,
+                                                                                          True]
+    assert metrics["6.14"]["status"] == "relaxed"
+    assert metrics["6.12"]["arm_joint_travel_rad"] <= 0.1 * metrics["6.11"]["arm_joint_travel_rad"]
+    for stem in ("fig6_11", "fig6_15"):
+        assert f"{stem}.png" in index and (tmp_path / f"{stem}.svg").exists()

@@ -1,6 +1,9 @@
 // Run-time choice of the vectorised kernels (see simd_math.hpp).
 #include "simd_math.hpp"
 
+#include <cstdlib>
+#include <string>
+
 namespace dqb {
 
 namespace {
@@ -10,6 +13,7 @@ struct Choice {
 };
 
 Choice choose() {
+  if (const char* env = std::getenv("DQ_SIMD"); env && std::string(env) == "std") return {nullptr, "std"};
 #if defined(DQ_HAVE_SLEEF) && (defined(__x86_64__) || defined(__i386__))
   static const dq::DeltaMathKernels avx512{&detail::atan_avx512, &detail::sincos_avx512};
   static const dq::DeltaMathKernels avx2{&detail::atan_avx2, &detail::sincos_avx2};
@@ -27,6 +31,7 @@ const Choice& choice() {
 }  // namespace
 
 const dq::DeltaMathKernels* simd_kernels() { return choice().kernels; }
+
 const char* simd_kernels_name() { return choice().name; }
 
 }  // namespace dqb

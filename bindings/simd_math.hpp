@@ -9,7 +9,8 @@
 namespace dqb {
 
 const dq::DeltaMathKernels* simd_kernels();
-// Name of the kernel set in use: "sleef-avx512", "sleef-avx2" or "std".
+// Name of the kernel set in use: "sleef-avx512", "sleef-avx2" or "std"
+// (DQ_SIMD=std in the environment forces the plain std:: loops).
 const char* simd_kernels_name();
 
 

@@ -23,8 +23,18 @@ struct Avx2 {
 };
 }  // namespace
 
-void atan_avx2(double* x, std::size_t n) { atan_loop<Avx2>(x, n); }
-void sincos_avx2(const double* x, double* s, double* c, std::size_t n) { sincos_loop<Avx2>(x, s, c, n); }
+// vzeroupper on the way out: the callers' scalar code is legacy SSE and pays a
+// merge penalty on every instruction while the upper register halves are dirty
+// (measured: batch IK 26 -> 98 ns per point when the compiler, at -Os, left
+// the instruction out).
+void atan_avx2(double* x, std::size_t n) {
+  atan_loop<Avx2>(x, n);
+  _mm256_zeroupper();
+}
+void sincos_avx2(const double* x, double* s, double* c, std::size_t n) {
+  sincos_loop<Avx2>(x, s, c, n);
+  _mm256_zeroupper();
+}
 
 }  // namespace dqb::detail
 #endif

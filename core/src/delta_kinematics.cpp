@@ -121,36 +121,38 @@ inline Status fk_from_trig(const DeltaGeometry& g, Vec3& p_D, FkWork& w) {
   for (int i = 0; i < 3; ++i) {
     w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
   }
-  // Trilateration with equal radii l in the orthonormal frame (ex, ey, ez)
-  // built on the centres: x = d/2, y = (i^2 + j^2 - 2 i x) / (2 j).
-  const Vec3 d12 = w.C[1] - w.C[0];
-  const real d = d12.norm();
+  // Intersection of the three spheres |p - C_i| = l. Differences of the
+  // sphere equations give two planes a_k . p = b_k (k = 1, 2):
+  //   a_1 = C_2 - C_1, b_1 = (|C_2|^2 - |C_1|^2) / 2, likewise a_2, b_2 with C_3;
+  // they meet in the line p = p0 + t n, n = a_1 x a_2, with
+  //   p0 = (b_1 (a_2 x n) + b_2 (n x a_1)) / |n|^2,
+  // and |p0 + t n - C_1|^2 = l^2 is a quadratic in t. A short dependency chain
+  // (one division, one square root) keeps the batch loop fast.
+  const Vec3 a1 = w.C[1] - w.C[0];
+  const Vec3 a2 = w.C[2] - w.C[0];
+  const real b1 = (w.C[1].squaredNorm() - w.C[0].squaredNorm()) / 2;
+  const real b2 = (w.C[2].squaredNorm() - w.C[0].squaredNorm()) / 2;
+  const Vec3 n = a1.cross(a2);
+  const real nn = n.squaredNorm();
   const real scale = g.base_radius + g.upper_arm + g.lower_arm;
-  const Vec3 a13 = w.C[2] - w.C[0];
-  if (!(d > singular_rcond() * scale)) {
+  const real tol = singular_rcond() * scale * scale;
+  if (!(nn > tol * tol)) {  // coincident or collinear centres
     p_D.setConstant(kNaN);
     return Status::singular;
   }
-  const Vec3 ex = d12 / d;
-  const real ii = ex.dot(a13);
-  const Vec3 eyv = a13 - ii * ex;
-  const real j = eyv.norm();
-  if (!(j > singular_rcond() * scale)) {
-    p_D.setConstant(kNaN);
-    return Status::singular;
-  }
-  const Vec3 ey = eyv / j;
-  Vec3 ez = ex.cross(ey);
-  const real x = d / 2;
-  const real y = (ii * ii + j * j - 2 * ii * x) / (2 * j);
+  const Vec3 p0 = (b1 * a2.cross(n) + b2 * n.cross(a1)) / nn;
+  const Vec3 wv = p0 - w.C[0];
+  const real nw = n.dot(wv);
   const real l = g.lower_arm;
-  const real z2 = l * l - x * x - y * y;
-  if (!(z2 >= 0)) {
+  const real disc = nw * nw - nn * (wv.squaredNorm() - l * l);
+  if (!(disc >= 0)) {
     p_D.setConstant(kNaN);
     return Status::unreachable;
   }
-  if (ez.z() > 0) ez = -ez;  // the solution below the base
-  p_D = w.C[0] + x * ex + y * ey + std::sqrt(z2) * ez;
+  // The solution below the base: the root whose t n has the lower z.
+  const real sq = std::sqrt(disc);
+  const real t = (n.z() > 0 ? -nw - sq : -nw + sq) / nn;
+  p_D = p0 + t * n;
   return Status::ok;
 }
 

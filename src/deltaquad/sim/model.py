@@ -1,0 +1,185 @@
+"""Assemble robot and scene MJCF (robot file separate from the scene file) and load them.
+
+``robot_xml``: airframe on a free joint with the arm under it (or, with ``fixed_base``,
+the arm alone on a stand welded to the world, for validation). ``scene_xml``: floor,
+light and the robot as an included file. ``load`` compiles both into an ``MjModel``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..inertia import RX24F_MASS, RX24F_SIZE
+from .mjcf import HOME_D, PHI, _f, _quat, _rz, delta_home, delta_home_qpos, delta_xml, serial_xml
+from .params import Airframe, PhysicsOptions, ServoLoop
+
+ROBOT_FILE = "robot.xml"
+
+
+def _defaults() -> str:
+    return '''
+  <default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="2" density="0" rgba="0.6 0.6 0.65 1"/>
+    </default>
+    <default class="collision">
+      <geom contype="1" conaffinity="1" group="3" density="0" rgba="0.8 0.3 0.3 0.3"/>
+    </default>
+    <site rgba="0.2 0.8 0.2 1" group="4"/>
+  </default>'''
+
+
+def _options(opts: PhysicsOptions, contact: bool) -> str:
+    flags = []
+    if opts.energy:
+        flags.append('energy="enable"')
+    if not contact:
+        flags.append('contact="disable"')
+    flag = f"\n    <flag {' '.join(flags)}/>" if flags else ""
+    return (f'''
+  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
+  <option timestep="{opts.timestep:.12g}" integrator="{opts.integrator}" solver="{opts.solver}"
+          iterations="{opts.iterations}" tolerance="{opts.tolerance:.6g}" jacobian="dense">{flag}
+  </option>''')
+
+
+def _servo_housings(g, m) -> str:
+    """RX-24F housings of the Delta, rigid with the airframe, behind each hinge."""
+    a, b, c = RX24F_SIZE
+    inertia = (m.actuator_mass * (b * b + c * c) / 12, m.actuator_mass * (a * a + c * c) / 12,
+               m.actuator_mass * (a * a + b * b) / 12)
+    out = []
+    for i in range(3):
+        pos = _rz(PHI[i]) @ np.array([g.base_radius - a / 2, 0.0, c / 2])
+        R = _rz(PHI[i])
+        out.append(f'''
+      <body name="servo_housing_{i}" pos="{_f(pos)}" quat="{_f(_quat(R))}">
+        <inertial pos="0 0 0" mass="{m.actuator_mass:.12g}" diaginertia="{_f(inertia)}"/>
+        <geom class="visual" type="box" size="{a / 2:.6g} {b / 2:.6g} {c / 2:.6g}" rgba="0.1 0.1 0.1 1"/>
+      </body>''')
+    return "".join(out)
+
+
+def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: ServoLoop | None = None,
+              options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
+              tilt_gravity_D=None, serial_home_q=(0.0, 0.0, 0.0)) -> str:
+    """MJCF of the robot.
+
+    arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
+    :class:`~deltaquad.SerialArm`. ``fixed_base``: the arm's base (frame D) welded to the
+    world with no airframe, for validation; ``tilt_gravity_D`` then sets gravity in D
+    (default (0, 0, -9.81)), which is how an airframe tilt is represented on the stand.
+    """
+    servo = servo or ServoLoop()
+    opts = options or PhysicsOptions()
+    if isinstance(arm, str):
+        if arm != "delta":
+            raise ValueError(f"arm = {arm!r} is invalid: must be 'delta' or a SerialArm")
+        if g is None or m is None:
+            raise ValueError("arm = 'delta' needs the DeltaGeometry g and the DeltaInertia m")
+        parts = delta_xml(g, m, servo, opts, delta_home(g, home_D))
+        base = "delta_base"
+        housings = _servo_housings(g, m)
+    else:
+        parts = serial_xml(arm, servo, serial_home_q)
+        base = "serial_base"
+        a, b, c = RX24F_SIZE
+        ms = m.actuator_mass if m is not None else RX24F_MASS  # the yaw servo, on the base
+        housings = f'''
+      <body name="servo_housing_yaw" pos="0 0 {c / 2:.6g}">
+        <inertial pos="0 0 0" mass="{ms:.12g}" diaginertia="{_f([ms * (b * b + c * c) / 12, ms * (a * a + c * c) / 12, ms * (a * a + b * b) / 12])}"/>
+      </body>'''
+    arm_body = f'''
+      <body name="{base}">
+        <site name="{base}" size="0.005"/>{parts["bodies"]}
+      </body>'''
+    sensors = f'''
+    <force name="arm_force" site="{base}"/>
+    <torque name="arm_torque" site="{base}"/>
+    <framepos name="platform_pos" objtype="site" objname="platform"/>'''
+    if fixed_base:
+        gvec = np.array([0.0, 0.0, -9.81]) if tilt_gravity_D is None else np.asarray(tilt_gravity_D, float)
+        world = f'''
+  <worldbody>{arm_body}
+  </worldbody>'''
+        opt = _options(opts, contact=False).replace("<option ", f'<option gravity="{_f(gvec)}" ', 1)
+    else:
+        af = airframe or Airframe()
+        rotors = []
+        for k in range(4):
+            az = math.pi / 4 + k * math.pi / 2
+            rotors.append(f'\n        <site name="rotor_{k}" pos="{_f([af.rotor_radius * math.cos(az), af.rotor_radius * math.sin(az), af.rotor_height])}" size="0.01"/>')
+        world = f'''
+  <worldbody>
+    <body name="airframe" pos="0 0 0.5">
+      <freejoint name="airframe"/>
+      <inertial pos="0 0 0" mass="{af.mass:.12g}" diaginertia="{_f(af.inertia)}"/>
+      <geom class="collision" type="box" size="{_f(af.collision_half_size)}"/>
+      <geom class="visual" type="box" size="{_f([af.collision_half_size[0], af.collision_half_size[1], 0.01])}"/>
+      <site name="imu" size="0.005"/>{"".join(rotors)}
+      <body name="arm_mount" pos="{_f(af.mount_offset)}">{housings}{arm_body}
+      </body>
+    </body>
+  </worldbody>'''
+        opt = _options(opts, contact=True)
+        sensors += '''
+    <accelerometer name="imu_acc" site="imu"/>
+    <gyro name="imu_gyro" site="imu"/>'''
+        rot = []
+        for k in range(4):
+            spin = 1 if k % 2 == 0 else -1  # rotors 0, 2 counter-clockwise seen from above
+            rot.append(f'<motor name="rotor_{k}" site="rotor_{k}" gear="0 0 1 0 0 {-spin * af.yaw_moment_ratio:.6g}" '
+                       f'ctrlrange="0 {af.max_thrust:.12g}"/>')
+        parts["actuator"] = "\n    ".join(rot) + "\n    " + parts["actuator"]
+    key = ""
+    if not fixed_base:
+        qarm = (" ".join(f"{th:.12g} 0 0" for th in parts["home_theta"]) + " " + _f(parts["home_p"])
+                if isinstance(arm, str) else _f(parts["home_q"]))
+        hover = total_mass(arm, m, af) * 9.81 / 4
+        ctrl = " ".join([f"{hover:.12g}"] * 4 + [f"{x:.12g}" for x in parts["home_ctrl"]])
+        key = (f'\n  <keyframe>\n    <key name="hover" qpos="0 0 0.5 1 0 0 0 {qarm}" ctrl="{ctrl}"/>'
+               '\n  </keyframe>')
+    eq = f"\n  <equality>\n    {parts['equality']}\n  </equality>" if parts["equality"] else ""
+    return f'''<mujoco model="deltaquad_{'delta' if isinstance(arm, str) else 'serial'}">{opt}{_defaults()}{world}{eq}
+  <actuator>
+    {parts["actuator"]}
+  </actuator>
+  <sensor>{sensors}
+  </sensor>{key}
+</mujoco>
+'''
+
+
+def total_mass(arm, m, airframe: Airframe) -> float:
+    """Take-off mass of the robot [kg]: airframe, actuator housings, moving arm."""
+    if isinstance(arm, str):
+        return airframe.mass + 3 * m.actuator_mass + m.moving_mass
+    ms = m.actuator_mass if m is not None else RX24F_MASS
+    return airframe.mass + ms + sum(arm.link_mass) + arm.payload_mass
+
+
+def scene_xml(robot_file: str = ROBOT_FILE) -> str:
+    """Scene: floor, light, and the robot file included."""
+    return f'''<mujoco model="deltaquad_scene">
+  <include file="{robot_file}"/>
+  <visual><headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3"/></visual>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1"/>
+    <geom name="floor" type="plane" size="5 5 0.1" class="collision" rgba="0.8 0.8 0.8 1"/>
+  </worldbody>
+</mujoco>
+'''
+
+
+def load(robot: str, scene: bool = True):
+    """Compile the robot (inside the scene by default) into an ``mujoco.MjModel``."""
+    import mujoco
+
+    if not scene:
+        return mujoco.MjModel.from_xml_string(robot)
+    return mujoco.MjModel.from_xml_string(scene_xml(), assets={ROBOT_FILE: robot.encode()})
+
+
+__all__ = ["robot_xml", "scene_xml", "load", "delta_home_qpos", "ROBOT_FILE"]

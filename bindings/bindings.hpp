@@ -28,5 +28,7 @@ std::vector<std::size_t> shape_with_tail(const InArray& a, std::initializer_list
 
 void bind_types(nb::module_& m);
 void bind_delta_kinematics(nb::module_& m);
+void bind_delta_dynamics(nb::module_& m);
+void bind_serial_arm(nb::module_& m);
 
 }  // namespace dqb

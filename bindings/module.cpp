@@ -6,4 +6,6 @@ NB_MODULE(_core, m) {
   m.doc() = "deltaquad flight core (C++), batched numpy in/out. Use the deltaquad package, not this module.";
   dqb::bind_types(m);
   dqb::bind_delta_kinematics(m);
+  dqb::bind_delta_dynamics(m);
+  dqb::bind_serial_arm(m);
 }

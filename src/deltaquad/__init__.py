@@ -7,9 +7,10 @@ it a Pythonic surface. Conventions (frames, units, geometry) are in DESIGN.md.
 
 from __future__ import annotations
 
-from . import delta
+from . import delta, serial
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
+from .inertia import DeltaInertia, SerialArm
 
-__all__ = ["DeltaGeometry", "UnreachableError", "SingularError", "delta"]
+__all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "UnreachableError", "SingularError", "delta", "serial"]
 __version__ = "0.1.0"

@@ -1,4 +1,4 @@
-"""Delta manipulator: kinematics (thesis 3.2) over the C++ core.
+"""Delta manipulator: kinematics (thesis 3.2) and dynamics (thesis 3.3) over the C++ core.
 
 Every function takes a :class:`~deltaquad.DeltaGeometry` and arrays whose last
 axis has length 3, a single point ``(3,)`` or a batch ``(N, 3)``; the loop over
@@ -14,6 +14,7 @@ the reason; with ``strict=False`` its row is NaN.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,6 +32,11 @@ __all__ = [
     "passive_angles",
     "reachability",
     "joint_motion",
+    "actuator_torques",
+    "base_reaction",
+    "inertia_cancellation",
+    "BaseReaction",
+    "MODELS",
     "ARM_AZIMUTH",
 ]
 
@@ -165,3 +171,93 @@ def joint_motion(g: DeltaGeometry, p, v, a, *, strict: bool = True, check_limits
     if bad >= 0 and strict:
         _raise_unreachable(g, "point", pa, bad, code, nbad, explain=True)
     return th, td, tdd
+
+
+# ----------------------------------------------------------------------------- dynamics (thesis 3.3)
+
+#: Dynamics variants (docs/dynamics.md, "Model variants").
+MODELS = ("full", "lumped", "thesis")
+GRAVITY_D = (0.0, 0.0, -9.81)
+
+
+@dataclasses.dataclass(frozen=True)
+class BaseReaction:
+    """Wrench the arm exerts on the airframe, weight included, per sample (N,3) arrays.
+
+    ``force_D`` [N] and ``torque_D`` [N m] about the Delta base origin in frame D;
+    ``force_B``, ``torque_B`` the same wrench about the vehicle's centre of mass in the
+    body frame (torque_B = torque_D + r_BD x force_D, r_BD the mount offset); ``tau``
+    the actuator torques [N m]; ``rod_tension`` [N] and ``couple`` [N m] the internal
+    loads (force of the platform on each rod along it, > 0 tension; the couple each
+    parallelogram carries about u_i x s_i).
+    """
+
+    force_D: np.ndarray
+    torque_D: np.ndarray
+    force_B: np.ndarray
+    torque_B: np.ndarray
+    tau: np.ndarray
+    rod_tension: np.ndarray
+    couple: np.ndarray
+
+
+def _model(model: str) -> "_core.DeltaModel":
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r} is invalid: must be one of {MODELS}")
+    return getattr(_core.DeltaModel, model)
+
+
+def _dynamics(g, m, p, v, a, gravity_D, model, mount_offset_B, strict, check_limits):
+    pa = _arr(p)
+    out = _core.delta_dynamics(g.native, m.native, pa, _arr(v), _arr(a), _arr(gravity_D), _model(model),
+                               _arr(mount_offset_B), check_limits)
+    bad, code, nbad = out[-3:]
+    if bad >= 0 and strict:
+        if _STATUS.get(code) == "singular":
+            pt = _row(pa, bad)
+            raise SingularError(f"dynamics at point [{pt[0]:.6g}, {pt[1]:.6g}, {pt[2]:.6g}] failed: singular "
+                                f"(rod directions or parallelogram couple axes coplanar)", index=bad, point=pt.copy())
+        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=_STATUS.get(code) != "invalid_input")
+    return out[:-3]
+
+
+def actuator_torques(g: DeltaGeometry, m, p, v, a, *, gravity_D=GRAVITY_D, model: str = "full",
+                     strict: bool = True, check_limits: bool = True) -> np.ndarray:
+    """Actuator torques tau [N m] (..., 3) for a platform trajectory (p [m], v [m/s], a [m/s^2]) in D.
+
+    eq. 3.7 with theta_dot, theta_ddot from the Jacobian and its derivative and the
+    rod forces from the platform's force balance (eq. 3.8 in matrix form, re-derived as
+    a Newton-Euler solve, see delta_dynamics.hpp). ``gravity_D`` [m/s^2], (3,) or (N,3):
+    gravity expressed in D (the airframe tilts). ``model``: ``"full"`` (default),
+    ``"lumped"`` or ``"thesis"`` (same torques as lumped: eq. 3.7-3.8).
+    """
+    return _dynamics(g, m, p, v, a, gravity_D, model, (0.0, 0.0, 0.0), strict, check_limits)[0]
+
+
+def base_reaction(g: DeltaGeometry, m, p, v, a, *, gravity_D=GRAVITY_D, model: str = "full",
+                  mount_offset_B=(0.0, 0.0, 0.0), strict: bool = True, check_limits: bool = True) -> BaseReaction:
+    """Reaction wrench of the arm on the airframe (:class:`BaseReaction`), weight included.
+
+    ``"full"``: Newton-Euler of every moving body, parallelogram couples and the lower
+    links' rotational inertia included (equals weight minus the arm's momentum rate).
+    ``"lumped"``: thesis table 3.1 lumping, same mechanics. ``"thesis"``: eq. 3.9, the
+    torque is only the reaction of the actuator torques, -sum tau_i u_i (no z part).
+    ``mount_offset_B`` [m]: position of the D origin in the body frame B.
+    """
+    tau, fD, tD, fB, tB, T, K = _dynamics(g, m, p, v, a, gravity_D, model, mount_offset_B, strict, check_limits)
+    return BaseReaction(force_D=fD, torque_D=tD, force_B=fB, torque_B=tB, tau=tau, rod_tension=T, couple=K)
+
+
+def inertia_cancellation(g: DeltaGeometry, m, p, a_W, *, R_WB=None, strict: bool = True,
+                         check_limits: bool = True) -> np.ndarray:
+    """Inertia-cancellation torques tau_I [N m] (..., 3), eq. 3.10: tau_I = J^T (m_p + m_payload) a_p.
+
+    ``a_W`` [m/s^2]: the platform's acceleration in the world frame, rotated into D by
+    ``R_WB`` (body to world, (3,3) or (N,3,3); identity by default; D axes = B axes).
+    """
+    pa = _arr(p)
+    R = np.eye(3) if R_WB is None else _arr(R_WB)
+    tau, bad, code, nbad = _core.delta_inertia_cancellation(g.native, m.native, pa, _arr(a_W), R, check_limits)
+    if bad >= 0 and strict:
+        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=_STATUS.get(code) != "invalid_input")
+    return tau

@@ -1,0 +1,223 @@
+// Bindings of core/include/dq/serial_arm.hpp, batched over a leading axis with
+// the loop in C++. Results plus (first_bad, first_code, n_bad); failed rows NaN.
+#include <nanobind/stl/array.h>
+#include <nanobind/stl/tuple.h>
+
+#include <array>
+#include <limits>
+#include <string>
+#include <tuple>
+
+#include "bindings.hpp"
+#include "dq/serial_arm.hpp"
+
+namespace dqb {
+
+namespace {
+
+using dq::Mat3;
+using dq::Status;
+using dq::Vec3;
+
+inline Vec3 ld3(const double* p) { return Vec3(p[0], p[1], p[2]); }
+inline void st3(double* p, const Vec3& v) {
+  p[0] = v[0];
+  p[1] = v[1];
+  p[2] = v[2];
+}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Tally {
+  long first = -1;
+  int code = 0;
+  long n = 0;
+  void add(std::size_t k, Status s) {
+    if (s == Status::ok) return;
+    if (first < 0) {
+      first = static_cast<long>(k);
+      code = static_cast<int>(s);
+    }
+    ++n;
+  }
+};
+
+std::size_t stride_of(const InArray& a, std::size_t n, const char* name) {
+  const std::size_t m = batch_of_vec3(a, name);
+  if (m == 1) return 0;
+  if (m == n) return 3;
+  throw nb::value_error((std::string(name) + " must have 3 or 3N elements").c_str());
+}
+
+void check_same(std::size_t n, const InArray& a, const char* name) {
+  if (batch_of_vec3(a, name) != n) throw nb::value_error((std::string(name) + " must have as many rows").c_str());
+}
+
+using Row3 = std::array<double, 3>;
+using Rows3 = std::array<Row3, 3>;
+
+}  // namespace
+
+void bind_serial_arm(nb::module_& m) {
+  nb::class_<dq::SerialArmParams>(m, "SerialArmParams", "Core serial-arm parameters (SI).")
+      .def(nb::init<>())
+      .def_rw("shoulder_drop", &dq::SerialArmParams::shoulder_drop)
+      .def_rw("upper_link", &dq::SerialArmParams::upper_link)
+      .def_rw("fore_link", &dq::SerialArmParams::fore_link)
+      .def_rw("payload_mass", &dq::SerialArmParams::payload_mass)
+      .def_prop_rw(
+          "link_mass", [](const dq::SerialArmParams& s) { return Row3{s.link_mass[0], s.link_mass[1], s.link_mass[2]}; },
+          [](dq::SerialArmParams& s, Row3 v) {
+            for (int k = 0; k < 3; ++k) s.link_mass[k] = v[k];
+          })
+      .def_prop_rw(
+          "link_com",
+          [](const dq::SerialArmParams& s) {
+            Rows3 r;
+            for (int k = 0; k < 3; ++k) r[k] = Row3{s.link_com[k][0], s.link_com[k][1], s.link_com[k][2]};
+            return r;
+          },
+          [](dq::SerialArmParams& s, Rows3 v) {
+            for (int k = 0; k < 3; ++k) s.link_com[k] = Vec3(v[k][0], v[k][1], v[k][2]);
+          })
+      .def_prop_rw(
+          "link_inertia",
+          [](const dq::SerialArmParams& s) {
+            Rows3 r;
+            for (int k = 0; k < 3; ++k) r[k] = Row3{s.link_inertia[k][0], s.link_inertia[k][1], s.link_inertia[k][2]};
+            return r;
+          },
+          [](dq::SerialArmParams& s, Rows3 v) {
+            for (int k = 0; k < 3; ++k) s.link_inertia[k] = Vec3(v[k][0], v[k][1], v[k][2]);
+          });
+
+  m.def("serial_validate", [](const dq::SerialArmParams& s) { return dq::validate(s); });
+
+  m.def(
+      "serial_fk",
+      [](const dq::SerialArmParams& s, InArray q) {
+        const std::size_t n = batch_of_vec3(q, "q");
+        double* out;
+        OutArray p = new_array(shape_with_tail(q, {3}), out);
+        for (std::size_t k = 0; k < n; ++k) st3(out + 3 * k, dq::serial_fk(s, ld3(q.data() + 3 * k)));
+        return p;
+      },
+      nb::arg("s"), nb::arg("q"));
+
+  m.def(
+      "serial_ik",
+      [](const dq::SerialArmParams& s, InArray p, double yaw_hint) {
+        const std::size_t n = batch_of_vec3(p, "p");
+        double* out;
+        OutArray q = new_array(shape_with_tail(p, {3}), out);
+        Tally c;
+        double prev = yaw_hint;
+        for (std::size_t k = 0; k < n; ++k) {
+          Vec3 qk(prev, 0, 0);
+          const Status st = dq::serial_ik(s, ld3(p.data() + 3 * k), qk);
+          if (st == Status::ok) prev = qk[0];  // on the axis a row keeps the previous row's yaw
+          st3(out + 3 * k, st == Status::ok ? qk : Vec3::Constant(kNaN));
+          c.add(k, st);
+        }
+        return std::make_tuple(q, c.first, c.code, c.n);
+      },
+      nb::arg("s"), nb::arg("p"), nb::arg("yaw_hint") = 0.0);
+
+  m.def(
+      "serial_jacobian",
+      [](const dq::SerialArmParams& s, InArray q) {
+        const std::size_t n = batch_of_vec3(q, "q");
+        double* out;
+        OutArray J = new_array(shape_with_tail(q, {3, 3}), out);
+        Tally c;
+        for (std::size_t k = 0; k < n; ++k) {
+          Mat3 Jk;
+          const Status st = dq::serial_jacobian(s, ld3(q.data() + 3 * k), Jk);
+          for (int r = 0; r < 3; ++r)
+            for (int col = 0; col < 3; ++col) out[9 * k + 3 * r + col] = st == Status::ok ? Jk(r, col) : kNaN;
+          c.add(k, st);
+        }
+        return std::make_tuple(J, c.first, c.code, c.n);
+      },
+      nb::arg("s"), nb::arg("q"));
+
+  m.def(
+      "serial_joint_motion",
+      [](const dq::SerialArmParams& s, InArray p, InArray v, InArray a, double yaw_hint) {
+        const std::size_t n = batch_of_vec3(p, "p");
+        check_same(n, v, "v");
+        check_same(n, a, "a");
+        const auto shape = shape_with_tail(p, {3});
+        double *q, *qd, *qdd;
+        OutArray aq = new_array(shape, q), aqd = new_array(shape, qd), aqdd = new_array(shape, qdd);
+        Tally c;
+        double prev = yaw_hint;
+        for (std::size_t k = 0; k < n; ++k) {
+          dq::SerialJointMotion jm;
+          jm.q = Vec3(prev, 0, 0);
+          const Status st =
+              dq::serial_joint_motion(s, ld3(p.data() + 3 * k), ld3(v.data() + 3 * k), ld3(a.data() + 3 * k), jm);
+          if (st == Status::ok) prev = jm.q[0];
+          st3(q + 3 * k, st == Status::ok ? jm.q : Vec3::Constant(kNaN));
+          st3(qd + 3 * k, st == Status::ok ? jm.qd : Vec3::Constant(kNaN));
+          st3(qdd + 3 * k, st == Status::ok ? jm.qdd : Vec3::Constant(kNaN));
+          c.add(k, st);
+        }
+        return std::make_tuple(aq, aqd, aqdd, c.first, c.code, c.n);
+      },
+      nb::arg("s"), nb::arg("p"), nb::arg("v"), nb::arg("a"), nb::arg("yaw_hint") = 0.0);
+
+  m.def(
+      "serial_inverse_dynamics",
+      [](const dq::SerialArmParams& s, InArray q, InArray qd, InArray qdd, InArray grav) {
+        const std::size_t n = batch_of_vec3(q, "q");
+        check_same(n, qd, "qd");
+        check_same(n, qdd, "qdd");
+        const std::size_t gs = stride_of(grav, n, "gravity_D");
+        const auto shape = shape_with_tail(q, {3});
+        double *tau, *f, *t;
+        OutArray at = new_array(shape, tau), af = new_array(shape, f), att = new_array(shape, t);
+        Tally c;
+        for (std::size_t k = 0; k < n; ++k) {
+          dq::SerialDynamics out;
+          const Status st = dq::serial_inverse_dynamics(s, ld3(q.data() + 3 * k), ld3(qd.data() + 3 * k),
+                                                        ld3(qdd.data() + 3 * k), ld3(grav.data() + gs * k), out);
+          st3(tau + 3 * k, out.tau);
+          st3(f + 3 * k, out.force_D);
+          st3(t + 3 * k, out.torque_D);
+          c.add(k, st);
+        }
+        return std::make_tuple(at, af, att, c.first, c.code, c.n);
+      },
+      nb::arg("s"), nb::arg("q"), nb::arg("qd"), nb::arg("qdd"), nb::arg("gravity_D"));
+
+  m.def(
+      "serial_inertia_cancellation",
+      [](const dq::SerialArmParams& s, InArray q, InArray a_W, InArray R_WB) {
+        const std::size_t n = batch_of_vec3(q, "q");
+        check_same(n, a_W, "a_W");
+        std::size_t rs;
+        if (R_WB.size() == 9) {
+          rs = 0;
+        } else if (R_WB.size() == 9 * n) {
+          rs = 9;
+        } else {
+          throw nb::value_error("R_WB must have shape (3, 3) or (N, 3, 3)");
+        }
+        double* tau;
+        OutArray at = new_array(shape_with_tail(q, {3}), tau);
+        Tally c;
+        for (std::size_t k = 0; k < n; ++k) {
+          const double* r = R_WB.data() + rs * k;
+          Mat3 R;
+          R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+          Vec3 t;
+          const Status st = dq::serial_inertia_cancellation(s, ld3(q.data() + 3 * k), ld3(a_W.data() + 3 * k), R, t);
+          st3(tau + 3 * k, st == Status::ok ? t : Vec3::Constant(kNaN));
+          c.add(k, st);
+        }
+        return std::make_tuple(at, c.first, c.code, c.n);
+      },
+      nb::arg("s"), nb::arg("q"), nb::arg("a_W"), nb::arg("R_WB"));
+}
+
+}  // namespace dqb

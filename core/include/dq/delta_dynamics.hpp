@@ -1,0 +1,98 @@
+// Delta manipulator dynamics (Haberfeld 2017, section 3.3): actuator torques
+// (eq. 3.7-3.8), the reaction wrench on the airframe (eq. 3.9 and the full
+// mechanics), inertia cancellation (eq. 3.10). Derivations: docs/dynamics.md.
+//
+// Bodies. Upper arm i: rotates about its hinge axis u_i = Rz(phi_i) e_y through
+// B_i = Rz(phi_i)[R,0,0]; mass m1, centre of mass at l1c along the arm, inertia I1
+// about the hinge axis (the arm is symmetric about its plane of motion, so u_i is
+// a principal axis at the hinge). Lower link i (one whole parallelogram): both
+// rods have the same velocity field, so the pair moves like one thin rod of the
+// whole mass m2 from the elbow E_i to the platform joint P_i, centre halfway,
+// transverse inertia I2 about its centre, no spin about its axis; its angular
+// velocity is w_i = s_i x sdot_i / l^2 with s_i = P_i - E_i. Platform and payload:
+// translate only (the parallelograms keep them parallel to the base).
+//
+// Newton-Euler of every body, unknowns solved as two 3x3 systems:
+//   rod i about E_i:  s_i x f_Pi = I2 wdot_i + s_i/2 x m2 (a_ci - g)   -> f_Pi = T_i s^_i + f_perp_i
+//   platform forces:  sum_i T_i s^_i = -M (a - g) - sum_i f_perp_i      -> T (rod tensions)
+//   platform moments: sum_i kappa_i w^_i = sum_i (P_i - c_p) x f_Pi, w^_i = u_i x s^_i
+//                     -> kappa (the couples the parallelograms carry, as antiparallel
+//                        rod forces, from the upper arms to the platform)
+//   upper arm i about u_i: tau_i = I1 thetaddot_i + u_i.[(E_i - B_i) x f_Ei] - u_i.[(c1_i - B_i) x m1 g]
+//                          with f_Ei = m2 (a_ci - g) - f_Pi (elbow -> rod force)
+// Base wrench = minus what the three hinges and servo stators pass to the base:
+//   force_D  = sum_i [ -m1 (a1_i - g) - f_Ei ]
+//   torque_D = sum_i [ B_i x force_i + (E_i - B_i) x (-f_Ei) - kappa_i w^_i
+//                      + (c1_i - B_i) x m1 g - I1 thetaddot_i u_i ]
+// which equals minus the rate of change of the arm's momentum plus its weight
+// (cross-checked by the tests).
+//
+// Variants (docs/dynamics.md, "Model variants"):
+//  full   - the above.
+//  lumped - thesis table 3.1 lumping: half of each link's mass at the elbow (riding
+//           on the upper arm), half on the platform, massless rods; same mechanics.
+//           Exact for the force and in statics; misses the links' rotational inertia.
+//  thesis - eq. 3.7/3.8 torques (= lumped torques) and eq. 3.9's base torque, the
+//           reaction of the actuator torques alone, -sum_i tau_i u_i (no z part);
+//           force as lumped. Drops the hinge bearing moments, the forces' lever arms
+//           about the base origin and the parallelogram couples.
+#pragma once
+
+#include <cstdint>
+
+#include "dq/delta_kinematics.hpp"
+#include "dq/types.hpp"
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+// Mass properties of the moving parts (thesis table 3.1). SI units.
+struct DeltaInertia {
+  real upper_arm_mass;      // m1 [kg]
+  real upper_arm_com;       // l1c: CoM distance from the actuated axis [m]
+  real upper_arm_inertia;   // I1: about the actuated axis [kg m^2]
+  real lower_link_mass;     // whole parallelogram (thesis m2 = half of it) [kg]
+  real lower_link_inertia;  // transverse, about the link centre [kg m^2]
+  real platform_mass;       // mp [kg]
+  real payload_mass;        // [kg]
+  Vec3 payload_offset;      // payload CoM from the platform centre, D axes [m]
+};
+
+// invalid_input unless masses are finite and positive (payload >= 0), l1c > 0,
+// I1 >= m1 l1c^2, I2 >= 0 and the offset finite.
+Status validate(const DeltaInertia& m);
+
+enum class DeltaModel : std::uint8_t { full = 0, lumped = 1, thesis = 2 };
+
+struct DeltaDynamics {
+  Vec3 tau;          // actuator torques [N m], positive along +theta (eq. 3.7)
+  Vec3 force_D;      // force of the arm on the base, D axes [N] (weight included)
+  Vec3 torque_D;     // torque of the arm on the base about the D origin [N m]
+  Vec3 rod_tension;  // T_i, force of the platform on rod i along s^_i [N] (> 0: tension)
+  Vec3 couple;       // kappa_i, parallelogram couple about u_i x s^_i on the platform [N m]
+  DeltaJointMotion joints;
+};
+
+// Dynamics along a platform trajectory (p, v, a) in D with gravity g_D in D
+// (the airframe's tilt; (0,0,-9.81) when level; non-inertial effects of a moving
+// airframe enter as an extra -a_D of the base in g_D). Status of the kinematics
+// (joint_limit / passive_limit still fill the outputs), or singular when the rod
+// directions or the couple axes are (nearly) coplanar; outputs are NaN on
+// unreachable / invalid_input / singular.
+Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D, const Vec3& v_D,
+                      const Vec3& a_D, const Vec3& gravity_D, DeltaModel model, DeltaDynamics& out,
+                      bool check_limits = true);
+
+// Wrench about the D origin transferred to the vehicle's centre of mass, body
+// frame: D axes are parallel to B (DESIGN.md), r_BD is D's origin in B.
+//   force_B = force_D,  torque_B = torque_D + r_BD x force_D
+void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
+                          Vec3& torque_B);
+
+// Inertia cancellation, eq. 3.10: tau_I = J^T F_I, F_I = (mp + m_payload) a_D,
+// a_D = R_WB^T a_W the platform's acceleration in the world frame expressed in D.
+Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,
+                                  const Vec3& a_W, const Mat3& R_WB, Vec3& tau_I, bool check_limits = true);
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

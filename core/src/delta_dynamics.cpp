@@ -1,0 +1,204 @@
+// Delta dynamics (Haberfeld 2017, section 3.3), Newton-Euler of every body.
+// Equations and variants: delta_dynamics.hpp and docs/dynamics.md.
+#include "dq/delta_dynamics.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+namespace {
+
+const real kNaN = std::numeric_limits<real>::quiet_NaN();
+
+inline Vec3 radial(int i) { return Vec3(kDeltaCos[i], kDeltaSin[i], 0); }
+inline Vec3 hinge_axis(int i) { return Vec3(-kDeltaSin[i], kDeltaCos[i], 0); }
+
+void fill_nan(DeltaDynamics& out) {
+  out.tau.setConstant(kNaN);
+  out.force_D.setConstant(kNaN);
+  out.torque_D.setConstant(kNaN);
+  out.rod_tension.setConstant(kNaN);
+  out.couple.setConstant(kNaN);
+}
+
+// The bodies' parameters after the variant's lumping (thesis table 3.1: m2 is half
+// a link; half rides at the elbow on the upper arm, half on the platform).
+struct Bodies {
+  real m1, l1c, I1, m2, I2, M;  // M: platform + payload (+ lumped link halves)
+  Vec3 c_off;                   // platform group CoM - p [m]
+};
+
+Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
+  Bodies b{};
+  if (model == DeltaModel::full) {
+    b.m1 = m.upper_arm_mass;
+    b.l1c = m.upper_arm_com;
+    b.I1 = m.upper_arm_inertia;
+    b.m2 = m.lower_link_mass;
+    b.I2 = m.lower_link_inertia;
+    b.M = m.platform_mass + m.payload_mass;
+  } else {
+    const real h = m.lower_link_mass / 2;
+    b.m1 = m.upper_arm_mass + h;
+    b.l1c = (m.upper_arm_mass * m.upper_arm_com + h * L) / b.m1;
+    b.I1 = m.upper_arm_inertia + h * L * L;
+    b.m2 = 0;
+    b.I2 = 0;
+    b.M = m.platform_mass + m.payload_mass + 3 * h;  // halves at P_i: their CoM is p
+  }
+  b.c_off = m.payload_offset * (m.payload_mass / b.M);
+  return b;
+}
+
+// |det| of a matrix of unit columns below this: coplanar directions.
+inline real coplanar_tol() { return std::sqrt(kEps); }
+
+}  // namespace
+
+Status validate(const DeltaInertia& m) {
+  const real pos[5] = {m.upper_arm_mass, m.upper_arm_com, m.upper_arm_inertia, m.lower_link_mass, m.platform_mass};
+  for (real v : pos) {
+    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+  }
+  if (!std::isfinite(m.payload_mass) || m.payload_mass < 0) return Status::invalid_input;
+  if (!std::isfinite(m.lower_link_inertia) || m.lower_link_inertia < 0) return Status::invalid_input;
+  if (!m.payload_offset.allFinite()) return Status::invalid_input;
+  // parallel-axis theorem: the inertia about the CoM cannot be negative
+  if (m.upper_arm_inertia < m.upper_arm_mass * m.upper_arm_com * m.upper_arm_com * (1 - 16 * kEps))
+    return Status::invalid_input;
+  return Status::ok;
+}
+
+Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D, const Vec3& v_D,
+                      const Vec3& a_D, const Vec3& gravity_D, DeltaModel model, DeltaDynamics& out,
+                      bool check_limits) {
+  if (!gravity_D.allFinite() || validate(m) != Status::ok) {
+    fill_nan(out);
+    out.joints.theta.setConstant(kNaN);
+    out.joints.theta_dot.setConstant(kNaN);
+    out.joints.theta_ddot.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  const Status st = delta_joint_motion(g, p_D, v_D, a_D, out.joints, check_limits);
+  if (st == Status::unreachable || st == Status::invalid_input || st == Status::singular) {
+    fill_nan(out);
+    return st;
+  }
+  const real L = g.upper_arm;
+  const real l = g.lower_arm;
+  const Bodies b = bodies_of(m, L, model);
+  const Vec3& gv = gravity_D;
+  const Vec3 c_p = p_D + b.c_off;
+
+  Vec3 E[3], Edd[3], P[3], f_perp[3];
+  Mat3 S, W;  // columns: rod directions s^_i, couple axes w^_i = u_i x s^_i
+  Vec3 fperp_sum = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const real th = out.joints.theta[i];
+    const real td = out.joints.theta_dot[i];
+    const real tdd = out.joints.theta_ddot[i];
+    const real c = std::cos(th);
+    const real s = std::sin(th);
+    const Vec3 r = radial(i);
+    E[i] = g.base_radius * r + L * (c * r - s * Vec3::UnitZ());
+    const Vec3 e1 = L * (-s * r - c * Vec3::UnitZ());  // d E / d theta
+    const Vec3 e2 = L * (-c * r + s * Vec3::UnitZ());  // d^2 E / d theta^2
+    Edd[i] = e1 * tdd + e2 * (td * td);
+    P[i] = p_D + g.platform_radius * r;
+    const Vec3 si = P[i] - E[i];
+    const Vec3 sdd = a_D - Edd[i];
+    // rod centre acceleration (midpoint of the ends) and angular acceleration
+    // wdot = s x sddot / l^2 (no spin about the rod: w . s = 0 at all times)
+    const Vec3 a_c = (Edd[i] + a_D) / 2;
+    const Vec3 wdot = si.cross(sdd) / (l * l);
+    // moment of the rod about E: s x f_P = I2 wdot + s/2 x m2 (a_c - g)
+    const Vec3 mom_E = b.I2 * wdot + (si / 2).cross(b.m2 * (a_c - gv));
+    // its transverse solution (mom_E . s = 0): f_perp = (mom_E x s) / l^2
+    f_perp[i] = mom_E.cross(si) / (l * l);
+    fperp_sum += f_perp[i];
+    S.col(i) = si / l;
+    W.col(i) = hinge_axis(i).cross(S.col(i));
+  }
+  if (!(std::fabs(S.determinant()) > coplanar_tol())) {
+    fill_nan(out);
+    return Status::singular;
+  }
+  // platform forces: sum_i (-f_Pi) + M g = M a  ->  S T = -M (a - g) - sum f_perp
+  out.rod_tension = S.inverse() * (-b.M * (a_D - gv) - fperp_sum);
+  Vec3 f_P[3];
+  Vec3 moment = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    f_P[i] = out.rod_tension[i] * S.col(i) + f_perp[i];
+    // platform moments about its CoM: sum (P_i - c_p) x (-f_Pi) + sum kappa_i w^_i = 0
+    moment += (P[i] - c_p).cross(f_P[i]);
+  }
+  if (!(std::fabs(W.determinant()) > coplanar_tol())) {
+    fill_nan(out);
+    return Status::singular;
+  }
+  out.couple = W.inverse() * moment;
+  out.force_D.setZero();
+  out.torque_D.setZero();
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 u = hinge_axis(i);
+    const Vec3 B = g.base_radius * radial(i);
+    const real tdd = out.joints.theta_ddot[i];
+    const Vec3 f_E = b.m2 * ((Edd[i] + a_D) / 2 - gv) - f_P[i];  // elbow -> rod
+    const Vec3 arm = E[i] - B;
+    const Vec3 c1 = B + (b.l1c / L) * arm;
+    const Vec3 a1 = (b.l1c / L) * Edd[i];
+    // eq. 3.7 (re-derived): tau + u.[(E-B) x (-f_E)] + u.[(c1-B) x m1 g] = I1 thetaddot
+    out.tau[i] = b.I1 * tdd + u.dot(arm.cross(f_E)) - u.dot((c1 - B).cross(b.m1 * gv));
+    // hinge i passes to the base -F_B (force) and -(M_B + tau u) (moment about B):
+    //   F_B = m1 (a1 - g) + f_E
+    //   M_B + tau u = (E-B) x f_E + kappa w^ - (c1-B) x m1 g + I1 thetaddot u
+    const Vec3 F_base = -(b.m1 * (a1 - gv) + f_E);
+    const Vec3 M_base = -(arm.cross(f_E) + out.couple[i] * W.col(i) - (c1 - B).cross(b.m1 * gv) + b.I1 * tdd * u);
+    out.force_D += F_base;
+    out.torque_D += B.cross(F_base) + M_base;
+  }
+  if (model == DeltaModel::thesis) {
+    // eq. 3.9: only the reaction of the actuator torques on the stators,
+    // torque_D = -sum_i tau_i u_i; the force stays the lumped model's
+    out.torque_D.setZero();
+    for (int i = 0; i < 3; ++i) out.torque_D -= out.tau[i] * hinge_axis(i);
+  }
+  return st;
+}
+
+void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
+                          Vec3& torque_B) {
+  force_B = force_D;
+  torque_B = torque_D + r_BD.cross(force_D);
+}
+
+Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,
+                                  const Vec3& a_W, const Mat3& R_WB, Vec3& tau_I, bool check_limits) {
+  if (!a_W.allFinite() || !R_WB.allFinite() || validate(m) != Status::ok) {
+    tau_I.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  Vec3 theta;
+  const Status st = delta_ik(g, p_D, theta, check_limits);
+  if (st == Status::unreachable || st == Status::invalid_input) {
+    tau_I.setConstant(kNaN);
+    return st;
+  }
+  Mat3 J;
+  const Status sj = delta_jacobian(g, theta, p_D, J);
+  if (sj != Status::ok) {
+    tau_I.setConstant(kNaN);
+    return sj;
+  }
+  // eq. 3.10: tau_I = J^T F_I, F_I = (mp + ml) a_p, a_p in D (D axes = B axes)
+  const Vec3 F_I = (m.platform_mass + m.payload_mass) * (R_WB.transpose() * a_W);
+  tau_I = J.transpose() * F_I;
+  return st;
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

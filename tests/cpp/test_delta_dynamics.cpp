@@ -1,0 +1,252 @@
+// Delta dynamics (thesis 3.3): statics, momentum cross-check, power balance,
+// variants. Run for dq::real = double and = float.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <random>
+
+#include "dq/delta_dynamics.hpp"
+
+using namespace dq;
+
+namespace {
+
+constexpr bool kDouble = sizeof(real) == 8;
+constexpr real kTolRel = kDouble ? real(1e-9) : real(2e-3);
+
+DeltaGeometry geometry() {
+  const real deg = kPi / 180;
+  return DeltaGeometry{real(0.07), real(0.025), real(0.10), real(0.20), -20 * deg, 80 * deg, 81 * deg};
+}
+
+DeltaInertia inertia(const Vec3& off = Vec3::Zero()) {
+  return DeltaInertia{real(0.015), real(0.053), real(6.8e-5), real(0.010), real(3.3333e-5),
+                      real(0.030), real(0.025), off};
+}
+
+Vec3 radial(int i) { return Vec3(kDeltaCos[i], kDeltaSin[i], 0); }
+Vec3 hinge(int i) { return Vec3(-kDeltaSin[i], kDeltaCos[i], 0); }
+
+// Smooth 3D trajectory inside the workspace and its derivatives.
+void traj(double t, Vec3& p, Vec3& v, Vec3& a) {
+  const double w = 2 * 3.141592653589793 * 2;
+  const double A[3] = {0.05, 0.04, 0.03}, f[3] = {1, 2, 3}, ph[3] = {0, 0.3, 1.1};
+  const double c[3] = {0, 0, -0.2};
+  for (int k = 0; k < 3; ++k) {
+    const double x = w * f[k] * t + ph[k];
+    p[k] = real(c[k] + A[k] * std::sin(x));
+    v[k] = real(A[k] * w * f[k] * std::cos(x));
+    a[k] = real(-A[k] * w * w * f[k] * f[k] * std::sin(x));
+  }
+}
+
+// Weight minus rate of change of momentum of every moving body, about the D
+// origin: an independent route to the base wrench (test reference).
+void momentum_wrench(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p, const Vec3& v, const Vec3& a,
+                     const Vec3& gv, Vec3& F, Vec3& T) {
+  DeltaJointMotion jm;
+  ASSERT_EQ(delta_joint_motion(g, p, v, a, jm, false), Status::ok);
+  const real L = g.upper_arm, l = g.lower_arm;
+  const real M = m.platform_mass + m.payload_mass;
+  const Vec3 cp = p + m.payload_offset * (m.payload_mass / M);
+  F = M * (gv - a);
+  T = cp.cross(M * (gv - a));
+  for (int i = 0; i < 3; ++i) {
+    const real th = jm.theta[i], td = jm.theta_dot[i], tdd = jm.theta_ddot[i];
+    const Vec3 r = radial(i), B = g.base_radius * r;
+    const Vec3 E = B + L * (std::cos(th) * r - std::sin(th) * Vec3::UnitZ());
+    const Vec3 e1 = L * (-std::sin(th) * r - std::cos(th) * Vec3::UnitZ());
+    const Vec3 e2 = L * (-std::cos(th) * r + std::sin(th) * Vec3::UnitZ());
+    const Vec3 Edd = e1 * tdd + e2 * td * td;
+    const Vec3 c1 = B + (m.upper_arm_com / L) * (E - B), a1 = (m.upper_arm_com / L) * Edd;
+    F += m.upper_arm_mass * (gv - a1);
+    const real Ic = m.upper_arm_inertia - m.upper_arm_mass * m.upper_arm_com * m.upper_arm_com;
+    T += c1.cross(m.upper_arm_mass * (gv - a1)) - Ic * tdd * hinge(i);
+    const Vec3 P = p + g.platform_radius * r, s = P - E, sdd = a - Edd;
+    const Vec3 c2 = (E + P) / 2, a2 = (Edd + a) / 2;
+    F += m.lower_link_mass * (gv - a2);
+    T += c2.cross(m.lower_link_mass * (gv - a2)) - m.lower_link_inertia * s.cross(sdd) / (l * l);
+  }
+}
+
+// Kinetic plus potential energy of the arm (test reference).
+double energy(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p, const Vec3& v, const Vec3& gv) {
+  DeltaJointMotion jm;
+  EXPECT_EQ(delta_joint_motion(g, p, v, Vec3::Zero(), jm, false), Status::ok);
+  const double L = g.upper_arm, l = g.lower_arm;
+  const double M = m.platform_mass + m.payload_mass;
+  const Vec3 cp = p + m.payload_offset * (m.payload_mass / M);
+  double KE = 0.5 * M * v.squaredNorm(), PE = -M * gv.dot(cp);
+  for (int i = 0; i < 3; ++i) {
+    const real th = jm.theta[i], td = jm.theta_dot[i];
+    const Vec3 r = radial(i), B = g.base_radius * r;
+    const Vec3 E = B + g.upper_arm * (std::cos(th) * r - std::sin(th) * Vec3::UnitZ());
+    const Vec3 Ed = td * g.upper_arm * (-std::sin(th) * r - std::cos(th) * Vec3::UnitZ());
+    KE += 0.5 * m.upper_arm_inertia * td * td;
+    PE += -m.upper_arm_mass * gv.dot(B + (m.upper_arm_com / g.upper_arm) * (E - B));
+    const Vec3 P = p + g.platform_radius * r, s = P - E, sd = v - Ed;
+    const Vec3 w = s.cross(sd) / real(l * l);
+    KE += 0.5 * m.lower_link_mass * ((Ed + v) / 2).squaredNorm() + 0.5 * m.lower_link_inertia * w.squaredNorm();
+    PE += -m.lower_link_mass * gv.dot((E + P) / 2);
+    (void)L;
+  }
+  return KE + PE;
+}
+
+real rel(const Vec3& x, const Vec3& ref) { return (x - ref).norm() / std::max(ref.norm(), real(1e-12)); }
+
+}  // namespace
+
+TEST(DeltaDynamics, ValidateRejectsBadInertia) {
+  EXPECT_EQ(validate(inertia()), Status::ok);
+  DeltaInertia b = inertia();
+  b.upper_arm_inertia = b.upper_arm_mass * b.upper_arm_com * b.upper_arm_com / 2;  // below parallel axis
+  EXPECT_EQ(validate(b), Status::invalid_input);
+  b = inertia();
+  b.payload_mass = -1;
+  EXPECT_EQ(validate(b), Status::invalid_input);
+  b = inertia();
+  b.lower_link_mass = std::numeric_limits<real>::quiet_NaN();
+  EXPECT_EQ(validate(b), Status::invalid_input);
+  DeltaDynamics out;
+  EXPECT_EQ(delta_dynamics(geometry(), b, Vec3(0, 0, real(-0.2)), Vec3::Zero(), Vec3::Zero(),
+                           Vec3(0, 0, real(-9.81)), DeltaModel::full, out),
+            Status::invalid_input);
+  EXPECT_TRUE(std::isnan(out.tau[0]));
+}
+
+// With no motion, every variant's torques are J^T F for the weight of platform,
+// payload and half of each link, plus the upper arms' and the other link halves'
+// own weight (virtual work): tau_i = J^T(-(M + 3 m2/2) g) - (m1 l1c/L + m2/2) g.e1_i.
+TEST(DeltaDynamics, StaticTorquesAreJacobianTransposeOfWeights) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia();
+  const Vec3 gv(real(0.8), real(-1.3), real(-9.7));  // a tilted airframe
+  const Vec3 pts[3] = {Vec3(0, real(0.08), real(-0.18)), Vec3(0, 0, real(-0.18)), Vec3(real(0.03), real(-0.04), real(-0.24))};
+  for (const Vec3& p : pts) {
+    Vec3 th;
+    ASSERT_EQ(delta_ik(g, p, th), Status::ok);
+    Mat3 J;
+    ASSERT_EQ(delta_jacobian(g, th, p, J), Status::ok);
+    const real Mp = m.platform_mass + m.payload_mass + real(1.5) * m.lower_link_mass;
+    Vec3 expect = J.transpose() * (-Mp * gv);
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 e1 = g.upper_arm * (-std::sin(th[i]) * radial(i) - std::cos(th[i]) * Vec3::UnitZ());
+      expect[i] -= (m.upper_arm_mass * m.upper_arm_com / g.upper_arm + m.lower_link_mass / 2) * gv.dot(e1);
+    }
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      DeltaDynamics out;
+      ASSERT_EQ(delta_dynamics(g, m, p, Vec3::Zero(), Vec3::Zero(), gv, model, out), Status::ok);
+      EXPECT_LT((out.tau - expect).cwiseAbs().maxCoeff(), kDouble ? real(1e-9) : real(2e-6))
+          << "model " << int(model) << " at " << p.transpose();
+    }
+  }
+}
+
+// The base wrench from the joint forces equals weight minus momentum rate.
+TEST(DeltaDynamics, BaseWrenchEqualsMomentumBalance) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.004), real(-0.003), real(-0.012)));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01(0, 1);
+  for (int k = 0; k < 50; ++k) {
+    Vec3 p, v, a;
+    traj(0.013 * k, p, v, a);
+    v *= real(1 + 0.3 * n01(rng));
+    const Vec3 gv(real(n01(rng)), real(n01(rng)), real(-9.81));
+    DeltaDynamics out;
+    ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::full, out, false), Status::ok);
+    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+    momentum_wrench(g, m, p, v, a, gv, F, T);
+    EXPECT_LT(rel(out.force_D, F), kTolRel) << k;
+    EXPECT_LT(rel(out.torque_D, T), kDouble ? kTolRel : real(5e-3)) << k;
+  }
+}
+
+// Actuator power equals the rate of change of the arm's kinetic plus potential energy.
+TEST(DeltaDynamics, PowerBalance) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(0, real(0.01), real(-0.01)));
+  const Vec3 gv(real(0.5), 0, real(-9.8));
+  const double h = kDouble ? 1e-5 : 1e-3;
+  for (double t : {0.01, 0.07, 0.19, 0.33}) {
+    Vec3 p, v, a, pp, vp, ap, pm, vm, am;
+    traj(t, p, v, a);
+    traj(t + h, pp, vp, ap);
+    traj(t - h, pm, vm, am);
+    DeltaDynamics out;
+    ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::full, out, false), Status::ok);
+    const double power = out.tau.dot(out.joints.theta_dot);
+    const double dE = (energy(g, m, pp, vp, gv) - energy(g, m, pm, vm, gv)) / (2 * h);
+    EXPECT_NEAR(power, dE, kDouble ? 1e-6 * std::fabs(dE) + 1e-9 : 0.05 * std::fabs(dE) + 1e-3) << t;
+  }
+}
+
+TEST(DeltaDynamics, VariantsKeepAndDropTheRightTerms) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia();
+  const Vec3 gv(0, 0, real(-9.81));
+  Vec3 p, v, a;
+  traj(0.11, p, v, a);
+  DeltaDynamics full, lumped, thesis;
+  ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::full, full, false), Status::ok);
+  ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::lumped, lumped, false), Status::ok);
+  ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::thesis, thesis, false), Status::ok);
+  // the link halves carry the exact linear momentum: force identical
+  EXPECT_LT(rel(lumped.force_D, full.force_D), kTolRel);
+  EXPECT_LT(rel(thesis.force_D, full.force_D), kTolRel);
+  // thesis torques are the lumped ones; eq. 3.9 has no z part
+  EXPECT_LT(rel(thesis.tau, lumped.tau), kTolRel);
+  EXPECT_NEAR(thesis.torque_D.z(), 0, kDouble ? 1e-15 : 1e-7);
+  Vec3 proj = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) proj -= thesis.tau[i] * hinge(i);
+  EXPECT_LT(rel(thesis.torque_D, proj), kTolRel);
+  // on this fast state the links' rotational inertia matters: > 1 % torque difference
+  EXPECT_GT(rel(lumped.torque_D, full.torque_D), real(0.01));
+}
+
+TEST(DeltaDynamics, SingularAndUnreachableGiveNaN) {
+  DeltaDynamics out;
+  const Status s = delta_dynamics(geometry(), inertia(), Vec3(0, 0, real(-0.5)), Vec3::Zero(), Vec3::Zero(),
+                                  Vec3(0, 0, real(-9.81)), DeltaModel::full, out);
+  EXPECT_EQ(s, Status::unreachable);
+  EXPECT_TRUE(std::isnan(out.force_D[0]) && std::isnan(out.torque_D[2]) && std::isnan(out.tau[1]));
+}
+
+TEST(DeltaDynamics, WrenchToBodyMovesTheMomentPoint) {
+  Vec3 fB, tB;
+  delta_wrench_to_body(Vec3(0, 0, real(-2)), Vec3(real(0.1), 0, 0), Vec3(real(0.01), 0, real(-0.04)), fB, tB);
+  EXPECT_NEAR(fB.z(), -2, 1e-6);
+  // r x F = (0.01, 0, -0.04) x (0, 0, -2) = (0, 0.02, 0)
+  EXPECT_NEAR(tB.x(), 0.1, 1e-6);
+  EXPECT_NEAR(tB.y(), 0.02, 1e-6);
+  EXPECT_NEAR(tB.z(), 0, 1e-6);
+}
+
+// eq. 3.10: tau_I = J^T (mp + ml) R_WB^T a_W; checked by virtual power with J from the
+// finite-difference of FK (independent of the core Jacobian).
+TEST(DeltaDynamics, InertiaCancellation) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia();
+  const Vec3 p(real(0.02), real(0.03), real(-0.21));
+  const real c = std::cos(real(0.3)), s = std::sin(real(0.3));
+  Mat3 R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  const Vec3 aW(real(0.5), real(-1), real(2));
+  Vec3 tau;
+  ASSERT_EQ(delta_inertia_cancellation(g, m, p, aW, R, tau), Status::ok);
+  Vec3 th;
+  ASSERT_EQ(delta_ik(g, p, th), Status::ok);
+  const real h = kDouble ? real(1e-6) : real(1e-3);
+  const Vec3 F = (m.platform_mass + m.payload_mass) * (R.transpose() * aW);
+  for (int j = 0; j < 3; ++j) {
+    Vec3 tp = th, tm = th, pp, pm;
+    tp[j] += h;
+    tm[j] -= h;
+    ASSERT_EQ(delta_fk(g, tp, pp, false), Status::ok);
+    ASSERT_EQ(delta_fk(g, tm, pm, false), Status::ok);
+    EXPECT_NEAR(tau[j], F.dot((pp - pm) / (2 * h)), kDouble ? 1e-8 : 2e-4);
+  }
+}

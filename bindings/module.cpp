@@ -8,4 +8,5 @@ NB_MODULE(_core, m) {
   dqb::bind_delta_kinematics(m);
   dqb::bind_delta_dynamics(m);
   dqb::bind_serial_arm(m);
+  dqb::bind_quadrotor(m);
 }

@@ -11,6 +11,8 @@ from . import delta, serial
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
 from .inertia import DeltaInertia, SerialArm
+from .vehicle import QuadParams
 
-__all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "UnreachableError", "SingularError", "delta", "serial"]
+__all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "QuadParams", "UnreachableError", "SingularError",
+           "delta", "serial"]
 __version__ = "0.1.0"

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Airframe, PhysicsOptions, ServoLoop
+from .params import PhysicsOptions, ServoLoop
 
 PHI = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)  # DESIGN.md arm azimuths
 HOME_D = (0.0, 0.0, -0.18)  # thesis 6.1.1: end of the move, below the centre of mass

@@ -7,13 +7,15 @@ light and the robot as an included file. ``load`` compiles both into an ``MjMode
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..inertia import RX24F_MASS, RX24F_SIZE
 from .mjcf import HOME_D, PHI, _f, _quat, _rz, delta_home, delta_home_qpos, delta_xml, serial_xml
-from .params import Airframe, PhysicsOptions, ServoLoop
+from ..vehicle import QuadParams
+from .params import PhysicsOptions, ServoLoop
+
+#: Half sizes of the airframe's collision box (landing gear) [m], assumed: 7-inch frame.
+COLLISION_HALF_SIZE = (0.12, 0.12, 0.03)
 
 ROBOT_FILE = "robot.xml"
 
@@ -46,25 +48,22 @@ def _options(opts: PhysicsOptions, contact: bool) -> str:
 
 
 def _servo_housings(g, m) -> str:
-    """RX-24F housings of the Delta, rigid with the airframe, behind each hinge."""
+    """RX-24F housings of the Delta behind each hinge: visual only, their mass is in
+    QuadParams.mass (the airframe includes the servo housings)."""
     a, b, c = RX24F_SIZE
-    inertia = (m.actuator_mass * (b * b + c * c) / 12, m.actuator_mass * (a * a + c * c) / 12,
-               m.actuator_mass * (a * a + b * b) / 12)
     out = []
     for i in range(3):
         pos = _rz(PHI[i]) @ np.array([g.base_radius - a / 2, 0.0, c / 2])
         R = _rz(PHI[i])
         out.append(f'''
-      <body name="servo_housing_{i}" pos="{_f(pos)}" quat="{_f(_quat(R))}">
-        <inertial pos="0 0 0" mass="{m.actuator_mass:.12g}" diaginertia="{_f(inertia)}"/>
-        <geom class="visual" type="box" size="{a / 2:.6g} {b / 2:.6g} {c / 2:.6g}" rgba="0.1 0.1 0.1 1"/>
-      </body>''')
+      <geom name="servo_housing_{i}" class="visual" type="box" pos="{_f(pos)}" quat="{_f(_quat(R))}"
+            size="{a / 2:.6g} {b / 2:.6g} {c / 2:.6g}" rgba="0.1 0.1 0.1 1"/>''')
     return "".join(out)
 
 
-def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: ServoLoop | None = None,
+def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: ServoLoop | None = None,
               options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
-              tilt_gravity_D=None, serial_home_q=(0.0, 0.0, 0.0)) -> str:
+              tilt_gravity_D=None, serial_home_q=None) -> str:
     """MJCF of the robot.
 
     arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
@@ -83,14 +82,15 @@ def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: S
         base = "delta_base"
         housings = _servo_housings(g, m)
     else:
+        if serial_home_q is None:  # the tool at home_D, from the core's IK
+            from .. import serial as _serial
+            serial_home_q = _serial.inverse_kinematics(arm, home_D)
         parts = serial_xml(arm, servo, serial_home_q)
         base = "serial_base"
         a, b, c = RX24F_SIZE
-        ms = m.actuator_mass if m is not None else RX24F_MASS  # the yaw servo, on the base
         housings = f'''
-      <body name="servo_housing_yaw" pos="0 0 {c / 2:.6g}">
-        <inertial pos="0 0 0" mass="{ms:.12g}" diaginertia="{_f([ms * (b * b + c * c) / 12, ms * (a * a + c * c) / 12, ms * (a * a + b * b) / 12])}"/>
-      </body>'''
+      <geom name="servo_housing_yaw" class="visual" type="box" pos="0 0 {c / 2:.6g}"
+            size="{a / 2:.6g} {b / 2:.6g} {c / 2:.6g}" rgba="0.1 0.1 0.1 1"/>'''
     arm_body = f'''
       <body name="{base}">
         <site name="{base}" size="0.005"/>{parts["bodies"]}
@@ -106,20 +106,18 @@ def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: S
   </worldbody>'''
         opt = _options(opts, contact=False).replace("<option ", f'<option gravity="{_f(gvec)}" ', 1)
     else:
-        af = airframe or Airframe()
-        rotors = []
-        for k in range(4):
-            az = math.pi / 4 + k * math.pi / 2
-            rotors.append(f'\n        <site name="rotor_{k}" pos="{_f([af.rotor_radius * math.cos(az), af.rotor_radius * math.sin(az), af.rotor_height])}" size="0.01"/>')
+        q = vehicle or QuadParams()
+        body_mass = airframe_mass(arm, m, q)
+        rotors = [f'\n        <site name="rotor_{k}" pos="{_f(r)}" size="0.01"/>' for k, r in enumerate(q.rotor_positions())]
         world = f'''
   <worldbody>
     <body name="airframe" pos="0 0 0.5">
       <freejoint name="airframe"/>
-      <inertial pos="0 0 0" mass="{af.mass:.12g}" diaginertia="{_f(af.inertia)}"/>
-      <geom class="collision" type="box" size="{_f(af.collision_half_size)}"/>
-      <geom class="visual" type="box" size="{_f([af.collision_half_size[0], af.collision_half_size[1], 0.01])}"/>
+      <inertial pos="0 0 0" mass="{body_mass:.12g}" diaginertia="{_f(q.inertia)}"/>
+      <geom class="collision" type="box" size="{_f(COLLISION_HALF_SIZE)}"/>
+      <geom class="visual" type="box" size="{_f([COLLISION_HALF_SIZE[0], COLLISION_HALF_SIZE[1], 0.01])}"/>
       <site name="imu" size="0.005"/>{"".join(rotors)}
-      <body name="arm_mount" pos="{_f(af.mount_offset)}">{housings}{arm_body}
+      <body name="arm_mount" pos="{_f(q.delta_mount_B)}">{housings}{arm_body}
       </body>
     </body>
   </worldbody>'''
@@ -127,17 +125,15 @@ def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: S
         sensors += '''
     <accelerometer name="imu_acc" site="imu"/>
     <gyro name="imu_gyro" site="imu"/>'''
-        rot = []
-        for k in range(4):
-            spin = 1 if k % 2 == 0 else -1  # rotors 0, 2 counter-clockwise seen from above
-            rot.append(f'<motor name="rotor_{k}" site="rotor_{k}" gear="0 0 1 0 0 {-spin * af.yaw_moment_ratio:.6g}" '
-                       f'ctrlrange="0 {af.max_thrust:.12g}"/>')
+        # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
+        rot = [f'<motor name="rotor_{k}" site="rotor_{k}" gear="0 0 1 0 0 {-spin * q.k_Q / q.k_F:.9g}" '
+               f'ctrlrange="0 {q.max_thrust / 4:.12g}"/>' for k, spin in enumerate(q.rotor_spins())]
         parts["actuator"] = "\n    ".join(rot) + "\n    " + parts["actuator"]
     key = ""
     if not fixed_base:
         qarm = (" ".join(f"{th:.12g} 0 0" for th in parts["home_theta"]) + " " + _f(parts["home_p"])
                 if isinstance(arm, str) else _f(parts["home_q"]))
-        hover = total_mass(arm, m, af) * 9.81 / 4
+        hover = total_mass(arm, m, q) * 9.81 / 4
         ctrl = " ".join([f"{hover:.12g}"] * 4 + [f"{x:.12g}" for x in parts["home_ctrl"]])
         key = (f'\n  <keyframe>\n    <key name="hover" qpos="0 0 0.5 1 0 0 0 {qarm}" ctrl="{ctrl}"/>'
                '\n  </keyframe>')
@@ -152,12 +148,21 @@ def robot_xml(arm, g=None, m=None, *, airframe: Airframe | None = None, servo: S
 '''
 
 
-def total_mass(arm, m, airframe: Airframe) -> float:
-    """Take-off mass of the robot [kg]: airframe, actuator housings, moving arm."""
+def airframe_mass(arm, m, vehicle: QuadParams) -> float:
+    """Mass of the airframe body [kg]. QuadParams.mass includes the Delta's three servo
+    housings; with the serial arm two of those servos ride on its links instead (their
+    mass is in SerialArm.link_mass), so they leave the airframe."""
     if isinstance(arm, str):
-        return airframe.mass + 3 * m.actuator_mass + m.moving_mass
+        return vehicle.mass
     ms = m.actuator_mass if m is not None else RX24F_MASS
-    return airframe.mass + ms + sum(arm.link_mass) + arm.payload_mass
+    return vehicle.mass - 2 * ms
+
+
+def total_mass(arm, m, vehicle: QuadParams) -> float:
+    """Take-off mass of the robot [kg]: airframe (with the housings on it) and moving arm."""
+    if isinstance(arm, str):
+        return airframe_mass(arm, m, vehicle) + m.moving_mass
+    return airframe_mass(arm, m, vehicle) + sum(arm.link_mass) + arm.payload_mass
 
 
 def scene_xml(robot_file: str = ROBOT_FILE) -> str:

@@ -1,7 +1,7 @@
-"""Parameters of the MuJoCo plant that are not the arm's (the arm's are
-:class:`~deltaquad.DeltaGeometry`, :class:`~deltaquad.DeltaInertia`,
-:class:`~deltaquad.SerialArm`): airframe, servo position loop, and physics options.
-A unit and a source on every field.
+"""Parameters of the MuJoCo plant that are neither the arm's
+(:class:`~deltaquad.DeltaGeometry`, :class:`~deltaquad.DeltaInertia`,
+:class:`~deltaquad.SerialArm`) nor the airframe's (:class:`~deltaquad.QuadParams`):
+the servo position loop and the physics options. A unit and a source on every field.
 """
 
 from __future__ import annotations
@@ -11,39 +11,6 @@ from dataclasses import dataclass
 
 from ..params import check_finite, check_finite_positive, fail, param
 
-_G = 9.81
-
-
-@dataclass(frozen=True)
-class Airframe:
-    """Rigid airframe: everything but the moving arm and the arm's actuator housings.
-
-    Body frame B: x forward, y left, z up, origin at the airframe's centre of mass
-    (DESIGN.md). Rotors in X configuration, rotor k at azimuth 45 + 90 k deg.
-    """
-
-    mass: float = param(0.77, "kg", "assumed: 1.1 kg take-off (DESIGN.md) minus Delta (0.33 kg with servos)")
-    inertia: tuple = param((6.0e-3, 6.0e-3, 1.1e-2), "kg m^2", "assumed: 7-inch frame, principal about the CoM, B axes")
-    rotor_radius: float = param(0.15, "m", "assumed: 7-inch frame, ~300 mm motor-to-motor diagonal")
-    rotor_height: float = param(0.02, "m", "assumed: rotor plane above the CoM")
-    max_thrust: float = param(2.4 * _G / 4, "N", "thesis 2.1: ~2.4 kg-force total, per rotor")
-    yaw_moment_ratio: float = param(0.016, "m", "assumed: rotor drag torque / thrust of 7-inch two-blade propellers")
-    mount_offset: tuple = param((0.0, 0.0, -0.04), "m", "assumed: D origin below the CoM (frame B)")
-    collision_half_size: tuple = param((0.12, 0.12, 0.03), "m", "assumed: landing-gear box for floor contact")
-
-    def __post_init__(self) -> None:
-        for name in ("mass", "rotor_radius", "max_thrust"):
-            check_finite_positive(self, name)
-        for name in ("rotor_height", "yaw_moment_ratio"):
-            check_finite(self, name)
-        for name in ("inertia", "mount_offset", "collision_half_size"):
-            v = tuple(float(x) for x in getattr(self, name))
-            if len(v) != 3 or not all(math.isfinite(x) for x in v):
-                raise fail(self, name, getattr(self, name), "3 finite numbers")
-            object.__setattr__(self, name, v)
-        a, b, c = self.inertia
-        if min(self.inertia) <= 0 or a + b < c or b + c < a or a + c < b:
-            raise fail(self, "inertia", self.inertia, "positive principal moments obeying the triangle inequality")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,87 @@
+"""MJCF builder: every robot and scene loads, steps with bounded random controls, and
+raises no MuJoCo warning; sites and sensors exist; numbers come from the parameters."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import deltaquad as dq
+from deltaquad import sim
+
+G, M = dq.DeltaGeometry(), dq.DeltaInertia()
+S = dq.SerialArm()
+CASES = {
+    "delta_scene": lambda: sim.load(sim.robot_xml("delta", G, M)),
+    "serial_scene": lambda: sim.load(sim.robot_xml(S, m=M)),
+    "delta_stand": lambda: sim.load(sim.robot_xml("delta", G, M, fixed_base=True), scene=False),
+    "serial_stand": lambda: sim.load(sim.robot_xml(S, fixed_base=True), scene=False),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_load_and_step_without_warnings(name):
+    model = CASES[name]()
+    data = mujoco.MjData(model)
+    if model.nkey:
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+    elif "delta" in name:
+        data.qpos[:] = sim.delta_home_qpos(model, G, sim.HOME_D)
+    rng = np.random.default_rng(0)
+    lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
+    home = data.ctrl.copy() if model.nkey else np.clip(data.qpos[model.actuator_trnid[:, 0]], lo, hi)
+    for step in range(400):
+        if step % 20 == 0:  # bounded random servo targets around home, random thrusts
+            ctrl = home + rng.uniform(-0.15, 0.15, model.nu)
+            ctrl[:model.nu - 3] = rng.uniform(0.8, 1.2, model.nu - 3) * home[:model.nu - 3]
+            data.ctrl[:] = np.clip(ctrl, lo, hi)
+        mujoco.mj_step(model, data)
+    assert all(w.number == 0 for w in data.warning), [(i, w.number) for i, w in enumerate(data.warning) if w.number]
+    assert np.isfinite(data.qpos).all()
+
+
+def test_named_sites_and_sensors():
+    model = CASES["delta_scene"]()
+    for site in ("imu", "rotor_0", "rotor_1", "rotor_2", "rotor_3", "platform", "end_effector", "delta_base"):
+        model.site(site)
+    for sensor in ("arm_force", "arm_torque", "imu_acc", "imu_gyro"):
+        model.sensor(sensor)
+    serial = CASES["serial_scene"]()
+    for site in ("imu", "rotor_0", "platform", "end_effector", "serial_base"):
+        serial.site(site)
+
+
+def test_model_numbers_come_from_the_parameters():
+    q = dq.QuadParams()
+    model = CASES["delta_scene"]()
+    np.testing.assert_allclose(model.body("airframe").mass, q.mass)
+    np.testing.assert_allclose(model.body("upper_arm_1").mass, M.upper_arm_mass)
+    np.testing.assert_allclose(model.body("lower_link_2").mass, M.lower_link_mass)
+    np.testing.assert_allclose(model.body("payload").mass, M.payload_mass)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    for k, r in enumerate(q.rotor_positions()):
+        np.testing.assert_allclose(data.site(f"rotor_{k}").xpos - data.body("airframe").xpos, r, atol=1e-12)
+    np.testing.assert_allclose(data.site("delta_base").xpos - data.body("airframe").xpos, q.delta_mount_B, atol=1e-12)
+    np.testing.assert_allclose(data.site("platform").xpos - data.site("delta_base").xpos, sim.HOME_D, atol=1e-12)
+    # upper-arm inertia about its hinge axis = I1 (parallel-axis from the CoM value)
+    ic = model.body_inertia[model.body("upper_arm_0").id]
+    assert ic.max() + M.upper_arm_mass * M.upper_arm_com**2 == pytest.approx(M.upper_arm_inertia, rel=1e-9)
+    # the keyframe hovers: total thrust = total weight
+    assert data.ctrl[:4].sum() == pytest.approx(9.81 * sim.total_mass("delta", M, q))
+
+
+def test_hover_keyframe_holds_the_delta_vehicle():
+    model = CASES["delta_scene"]()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    z0 = data.qpos[2]
+    for _ in range(300):
+        mujoco.mj_step(model, data)
+    assert abs(data.qpos[2] - z0) < 2e-3  # 0.3 s of hover, arm symmetric at home
+
+
+def test_home_off_axis_is_rejected():
+    with pytest.raises(ValueError, match=r"home p_D = \[0.01, 0.0, -0.18\] is invalid"):
+        sim.robot_xml("delta", G, M, home_D=(0.01, 0.0, -0.18))

@@ -71,6 +71,8 @@ def test_power_balance_delta_and_serial():
 @pytest.mark.parametrize("tilt", sorted(TILTS))
 def test_serial_rnea_is_exact(move, tilt):
     c = V.serial_case(S, move, gravity_D=V.tilt_gravity(*TILTS[tilt]))
+    # The RNEA is exact for this arm and the payload is a point mass in both
+    # models: agreement to numerical precision (measured ~5e-10 % of the truth).
     for what in ("torque", "force", "tau"):
         rms, peak = c[what]
-        assert rms < 0.02 and peak < 0.03, (what, rms, peak)
+        assert rms < 1e-7 and peak < 1e-7, (what, rms, peak)

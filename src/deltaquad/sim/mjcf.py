@@ -146,7 +146,7 @@ def delta_xml(g, m, servo: ServoLoop, opts: PhysicsOptions, home: DeltaHome | No
     if m.payload_mass > 0:
         payload = f'''
         <body name="payload" pos="{_f(off)}">
-          <inertial pos="0 0 0" mass="{m.payload_mass:.12g}" diaginertia="1e-7 1e-7 1e-7"/>
+          <inertial pos="0 0 0" mass="{m.payload_mass:.12g}" diaginertia="0 0 0"/>
           <geom class="visual" type="sphere" size="0.012"/>
         </body>'''
     bodies.append(f'''
@@ -206,7 +206,7 @@ def serial_xml(s, servo: ServoLoop, home_q=(0.0, 0.0, 0.0), theta_range=(-math.p
     if s.payload_mass > 0:
         payload = f'''
             <body name="payload" pos="{s.fore_link:.12g} 0 0">
-              <inertial pos="0 0 0" mass="{s.payload_mass:.12g}" diaginertia="1e-7 1e-7 1e-7"/>
+              <inertial pos="0 0 0" mass="{s.payload_mass:.12g}" diaginertia="0 0 0"/>
               <geom class="visual" type="sphere" size="0.012"/>
             </body>'''
     bodies = f'''

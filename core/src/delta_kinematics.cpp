@@ -46,9 +46,10 @@ Vec3 delta_elbow(const DeltaGeometry& g, int i, real theta_i) {
 
 namespace {
 
-// Loop closure of arm i solved for theta_i (see delta_ik_arm); y_local is the
-// platform joint's coordinate along the hinge axis (for the passive check).
-inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
+// Loop closure of arm i solved for t = tan(theta_i / 2) (the caller takes
+// theta_i = 2 atan(t)); y_local is the platform joint's coordinate along the
+// hinge axis (for the passive check). false when the point is out of reach.
+inline bool closure_half_angle(const DeltaGeometry& g, int i, const Vec3& p_D, real& t, real& y_local) {
   real x, y;
   to_arm_frame(i, p_D, x, y);
   y_local = y;
@@ -71,9 +72,16 @@ inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i
   // outer side of the hinge-to-joint line) is where the residual decreases,
   // -u sin(theta) - z cos(theta) > 0, i.e. the root t = (-F - sqrt(disc)) / (G - E).
   // Cancellation-free: for F < 0 use the equal form (G + E) / (sqrt(disc) - F).
+  // t = -inf (G = E, F >= 0) gives theta = -pi: the arm straight up.
   const real sq = std::sqrt(disc);
-  const real t = (F < 0) ? (G + E) / (sq - F) : -(F + sq) / (G - E);
-  theta_i = 2 * std::atan(t);  // t = -inf (G = E, F >= 0) gives -pi: the arm straight up
+  t = (F < 0) ? (G + E) / (sq - F) : -(F + sq) / (G - E);
+  return true;
+}
+
+inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
+  real t;
+  if (!closure_half_angle(g, i, p_D, t, y_local)) return false;
+  theta_i = 2 * std::atan(t);
   return true;
 }
 
@@ -108,6 +116,46 @@ struct FkWork {
   real c[3], s[3];  // cos, sin of theta_i
 };
 
+// FK from cos/sin of the joint angles already in w.c, w.s.
+inline Status fk_from_trig(const DeltaGeometry& g, Vec3& p_D, FkWork& w) {
+  for (int i = 0; i < 3; ++i) {
+    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
+  }
+  // Intersection of the three spheres |p - C_i| = l. Differences of the
+  // sphere equations give two planes a_k . p = b_k (k = 1, 2):
+  //   a_1 = C_2 - C_1, b_1 = (|C_2|^2 - |C_1|^2) / 2, likewise a_2, b_2 with C_3;
+  // they meet in the line p = p0 + t n, n = a_1 x a_2, with
+  //   p0 = (b_1 (a_2 x n) + b_2 (n x a_1)) / |n|^2,
+  // and |p0 + t n - C_1|^2 = l^2 is a quadratic in t. A short dependency chain
+  // (one division, one square root) keeps the batch loop fast.
+  const Vec3 a1 = w.C[1] - w.C[0];
+  const Vec3 a2 = w.C[2] - w.C[0];
+  const real b1 = (w.C[1].squaredNorm() - w.C[0].squaredNorm()) / 2;
+  const real b2 = (w.C[2].squaredNorm() - w.C[0].squaredNorm()) / 2;
+  const Vec3 n = a1.cross(a2);
+  const real nn = n.squaredNorm();
+  const real scale = g.base_radius + g.upper_arm + g.lower_arm;
+  const real tol = singular_rcond() * scale * scale;
+  if (!(nn > tol * tol)) {  // coincident or collinear centres
+    p_D.setConstant(kNaN);
+    return Status::singular;
+  }
+  const Vec3 p0 = (b1 * a2.cross(n) + b2 * n.cross(a1)) / nn;
+  const Vec3 wv = p0 - w.C[0];
+  const real nw = n.dot(wv);
+  const real l = g.lower_arm;
+  const real disc = nw * nw - nn * (wv.squaredNorm() - l * l);
+  if (!(disc >= 0)) {
+    p_D.setConstant(kNaN);
+    return Status::unreachable;
+  }
+  // The solution below the base: the root whose t n has the lower z.
+  const real sq = std::sqrt(disc);
+  const real t = (n.z() > 0 ? -nw - sq : -nw + sq) / nn;
+  p_D = p0 + t * n;
+  return Status::ok;
+}
+
 inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkWork& w) {
   if (!theta.allFinite()) {
     p_D.setConstant(kNaN);
@@ -116,39 +164,8 @@ inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkW
   for (int i = 0; i < 3; ++i) {
     w.c[i] = std::cos(theta[i]);
     w.s[i] = std::sin(theta[i]);
-    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
   }
-  // Trilateration with equal radii l in the orthonormal frame (ex, ey, ez)
-  // built on the centres: x = d/2, y = (i^2 + j^2 - 2 i x) / (2 j).
-  const Vec3 d12 = w.C[1] - w.C[0];
-  const real d = d12.norm();
-  const real scale = g.base_radius + g.upper_arm + g.lower_arm;
-  const Vec3 a13 = w.C[2] - w.C[0];
-  if (!(d > singular_rcond() * scale)) {
-    p_D.setConstant(kNaN);
-    return Status::singular;
-  }
-  const Vec3 ex = d12 / d;
-  const real ii = ex.dot(a13);
-  const Vec3 eyv = a13 - ii * ex;
-  const real j = eyv.norm();
-  if (!(j > singular_rcond() * scale)) {
-    p_D.setConstant(kNaN);
-    return Status::singular;
-  }
-  const Vec3 ey = eyv / j;
-  Vec3 ez = ex.cross(ey);
-  const real x = d / 2;
-  const real y = (ii * ii + j * j - 2 * ii * x) / (2 * j);
-  const real l = g.lower_arm;
-  const real z2 = l * l - x * x - y * y;
-  if (!(z2 >= 0)) {
-    p_D.setConstant(kNaN);
-    return Status::unreachable;
-  }
-  if (ez.z() > 0) ez = -ez;  // the solution below the base
-  p_D = w.C[0] + x * ex + y * ey + std::sqrt(z2) * ez;
-  return Status::ok;
+  return fk_from_trig(g, p_D, w);
 }
 
 inline Status fk_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& theta, real pbound) {
@@ -266,67 +283,141 @@ inline void store(real* out, const Vec3& v) {
 inline Vec3 load(const real* in) { return Vec3(in[0], in[1], in[2]); }
 }  // namespace
 
+namespace {
+
+void std_atan(real* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) x[k] = std::atan(x[k]);
+}
+void std_sincos(const real* x, real* s, real* c, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    s[k] = std::sin(x[k]);
+    c[k] = std::cos(x[k]);
+  }
+}
+const DeltaMathKernels kStdKernels{&std_atan, &std_sincos};
+
+// Points per chunk: the elementwise kernels see 3 * kChunk values at a time.
+constexpr std::size_t kChunk = 32;
+
+inline const DeltaMathKernels& kernels_or_std(const DeltaMathKernels* k) { return k ? *k : kStdKernels; }
+
+// Fill trig of a chunk of joint vectors; invalid (non-finite) rows get zeros
+// and are flagged in `finite`.
+inline void chunk_trig(const DeltaMathKernels& km, const real* theta, std::size_t m, real* s, real* c,
+                       bool* finite) {
+  real x[3 * kChunk];
+  for (std::size_t j = 0; j < m; ++j) {
+    finite[j] = std::isfinite(theta[3 * j]) && std::isfinite(theta[3 * j + 1]) && std::isfinite(theta[3 * j + 2]);
+    for (int i = 0; i < 3; ++i) x[3 * j + i] = finite[j] ? theta[3 * j + i] : real(0);
+  }
+  km.sincos(x, s, c, 3 * m);
+}
+
+}  // namespace
+
 std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta, Status* status, std::size_t n,
-                           bool check_limits) {
+                           bool check_limits, const DeltaMathKernels* kernels) {
+  const DeltaMathKernels& km = kernels_or_std(kernels);
   const real pbound = passive_bound(g);
   std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    Vec3 th;
-    const Status s = ik_point(g, load(p_D + 3 * k), th, check_limits, pbound);
-    if (s != Status::ok) {
-      th.setConstant(kNaN);
-      ++bad;
+  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
+    real t[3 * kChunk];
+    real yl[3 * kChunk];
+    bool reach[kChunk];
+    for (std::size_t j = 0; j < m; ++j) {
+      const Vec3 p = load(p_D + 3 * (k0 + j));
+      reach[j] = true;
+      for (int i = 0; i < 3; ++i) {
+        if (!closure_half_angle(g, i, p, t[3 * j + i], yl[3 * j + i])) {
+          reach[j] = false;
+          t[3 * j + i] = 0;
+        }
+      }
     }
-    store(theta + 3 * k, th);
-    status[k] = s;
+    km.atan(t, 3 * m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const Vec3 th(2 * t[3 * j], 2 * t[3 * j + 1], 2 * t[3 * j + 2]);
+      Status s = Status::unreachable;
+      if (reach[j]) {
+        s = check_limits ? limits_status(g, th, Vec3(yl[3 * j], yl[3 * j + 1], yl[3 * j + 2]), pbound) : Status::ok;
+      }
+      store(theta + 3 * (k0 + j), s == Status::ok ? th : Vec3::Constant(kNaN));
+      status[k0 + j] = s;
+      bad += (s != Status::ok);
+    }
   }
   return bad;
 }
 
-std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
-                           bool check_limits) {
-  const real pbound = passive_bound(g);
+namespace {
+
+// Solve FK chunk by chunk (trig through the kernels) and hand each point to
+// `use(k, p, w)`, which returns its final status and writes its output;
+// points whose FK failed get `fail(k)`.
+template <class Use, class Fail>
+std::size_t for_each_fk(const DeltaGeometry& g, const real* theta, Status* status, std::size_t n,
+                        const DeltaMathKernels* kernels, Use&& use, Fail&& fail) {
+  const DeltaMathKernels& km = kernels_or_std(kernels);
   std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 th = load(theta + 3 * k);
-    Vec3 p;
-    FkWork w;
-    Status s = fk_point(g, th, p, w);
-    if (s == Status::ok && check_limits) s = fk_limits(g, p, th, pbound);
-    if (s != Status::ok) {
-      p.setConstant(kNaN);
-      ++bad;
+  for (std::size_t k0 = 0; k0 < n; k0 += kChunk) {
+    const std::size_t m = (n - k0 < kChunk) ? n - k0 : kChunk;
+    real sn[3 * kChunk], cs[3 * kChunk];
+    bool finite[kChunk];
+    chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t k = k0 + j;
+      Status s = Status::invalid_input;
+      if (finite[j]) {
+        FkWork w;
+        for (int i = 0; i < 3; ++i) {
+          w.s[i] = sn[3 * j + i];
+          w.c[i] = cs[3 * j + i];
+        }
+        Vec3 p;
+        s = fk_from_trig(g, p, w);
+        if (s == Status::ok) s = use(k, p, w);
+      }
+      if (s != Status::ok) {
+        fail(k);
+        ++bad;
+      }
+      status[k] = s;
     }
-    store(p_D + 3 * k, p);
-    status[k] = s;
   }
   return bad;
+}
+
+}  // namespace
+
+std::size_t delta_fk_batch(const DeltaGeometry& g, const real* theta, real* p_D, Status* status, std::size_t n,
+                           bool check_limits, const DeltaMathKernels* kernels) {
+  const real pbound = passive_bound(g);
+  return for_each_fk(
+      g, theta, status, n, kernels,
+      [&](std::size_t k, const Vec3& p, const FkWork&) {
+        const Status s = check_limits ? fk_limits(g, p, load(theta + 3 * k), pbound) : Status::ok;
+        if (s == Status::ok) store(p_D + 3 * k, p);
+        return s;
+      },
+      [&](std::size_t k) { store(p_D + 3 * k, Vec3::Constant(kNaN)); });
 }
 
 std::size_t delta_jacobian_batch(const DeltaGeometry& g, const real* theta, real* J, Status* status, std::size_t n,
-                                 bool inverse) {
-  std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 th = load(theta + 3 * k);
-    Vec3 p;
-    FkWork w;
-    Mat3 Jk;
-    Status s = fk_point(g, th, p, w);
-    if (s == Status::ok) {
-      DeltaJacobianParts parts;
-      jacobian_parts_from(g, p, w, parts);
-      s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
-    }
-    if (s != Status::ok) {
-      Jk.setConstant(kNaN);
-      ++bad;
-    }
-    real* o = J + 9 * k;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o[3 * r + c] = Jk(r, c);
-    status[k] = s;
-  }
-  return bad;
+                                 bool inverse, const DeltaMathKernels* kernels) {
+  return for_each_fk(
+      g, theta, status, n, kernels,
+      [&](std::size_t k, const Vec3& p, const FkWork& w) {
+        DeltaJacobianParts parts;
+        jacobian_parts_from(g, p, w, parts);
+        Mat3 Jk;
+        const Status s = inverse ? inverse_jacobian_from_parts(g, parts, Jk) : jacobian_from_parts(parts, Jk);
+        if (s == Status::ok) Eigen::Map<Eigen::Matrix<real, 3, 3, Eigen::RowMajor>>(J + 9 * k) = Jk;
+        return s;
+      },
+      [&](std::size_t k) {
+        for (int q = 0; q < 9; ++q) J[9 * k + q] = kNaN;
+      });
 }
 
 DeltaSingularity delta_singularity(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {

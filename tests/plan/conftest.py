@@ -1,0 +1,5 @@
+"""Planner tests: non-interactive plots."""
+
+import matplotlib
+
+matplotlib.use("Agg")

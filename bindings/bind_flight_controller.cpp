@@ -73,7 +73,7 @@ void bind_flight_controller(nb::module_& m) {
       .value("l1_skipped", dq::kFlagL1Skipped)
       .value("l1_limited", dq::kFlagL1Limited)
       .value("ctf_failed", dq::kFlagCtfFailed)
-      .value("ctf_fallback", dq::kFlagCtfFallback)
+      .value("ctf_external", dq::kFlagCtfExternal)
       .value("ctf_limited", dq::kFlagCtfLimited)
       .value("ee_held", dq::kFlagEeHeld)
       .value("mixer_saturated", dq::kFlagMixerSaturated)

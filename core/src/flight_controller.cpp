@@ -49,8 +49,12 @@ FlightControllerParams reference_flight_controller_params() {
   p.l1 = L1Params{real(100), real(2), real(0.3), real(0.002)};
   const DeltaGeometry g{real(0.07), real(0.025), real(0.10), real(0.20), -20 * deg, 80 * deg, 81 * deg};
   p.ctf.servo = ServoParams{real(40), real(0.8), real(13.2), real(150)};
-  p.ctf.thesis = DeltaThesisModel{g, real(0.015), real(0.05), real(5.0e-5), real(0.005), real(0.02)};
-  p.ctf.model = CtfModelKind::full;
+  p.ctf.geom = g;
+  // src/deltaquad/inertia.py DeltaInertia defaults, payload unknown to the controller (0)
+  p.ctf.inertia = DeltaInertia{real(0.015), real(0.053), real(6.8e-5), real(0.010), real(3.3333e-5), real(0.030), 0,
+                               Vec3::Zero()};
+  p.ctf.mount_B = p.quad.delta_mount_B;
+  p.ctf.model = DeltaModel::full;
   p.ctf.inertia_cancellation = true;
   p.ctf.torque_limit = real(0.2);
   p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B};
@@ -230,7 +234,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     } else {
       ff = tm.ctf.torque_ff_B;
     }
-    if (tm.ctf.model_fallback) tm.flags |= kFlagCtfFallback;
+    if (tm.ctf.external_model) tm.flags |= kFlagCtfExternal;
     if (tm.ctf.limited) tm.flags |= kFlagCtfLimited;
   }
   tm.torque_ff_B = ff;

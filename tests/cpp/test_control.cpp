@@ -205,20 +205,41 @@ TEST(EeHold, PutsTheEndEffectorOnTargetUnderATiltedYawedAirframe) {
   EXPECT_EQ(far.theta_cmd, o.theta_cmd);
 }
 
-TEST(Ctf, ThesisModelStaticBalanceAndSymmetry) {
-  const FlightControllerParams p = reference_flight_controller_params();
-  const DeltaThesisModel& m = p.ctf.thesis;
+TEST(Ctf, BuiltInDeltaModelStaticsAndVariants) {
+  FlightControllerParams p = reference_flight_controller_params();
+  const Vec3 g_B(0, 0, real(-9.81));
+  // centred and static: no torque about x or y for every variant
   Vec3 th;
-  ASSERT_EQ(delta_ik(m.geom, Vec3(0, 0, real(-0.18)), th), Status::ok);
+  ASSERT_EQ(delta_ik(p.ctf.geom, Vec3(0, 0, real(-0.18)), th), Status::ok);
+  for (DeltaModel m : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+    p.ctf.model = m;
+    Vec3 T;
+    ASSERT_EQ(delta_arm_reaction(&p.ctf, th, Vec3::Zero(), Vec3::Zero(), g_B, T), Status::ok);
+    EXPECT_LT(T.head<2>().norm(), 1e-6);
+  }
+  // platform 80 mm to +y: the arm's weight pulls about -x; the full model's torque
+  // is at least the platform's weight moment, m_p g y
+  ASSERT_EQ(delta_ik(p.ctf.geom, Vec3(0, real(0.08), real(-0.18)), th), Status::ok);
+  p.ctf.model = DeltaModel::full;
   Vec3 T;
-  ASSERT_EQ(delta_thesis_reaction(&m, th, Vec3::Zero(), Vec3::Zero(), Vec3(0, 0, real(-9.81)), T), Status::ok);
-  EXPECT_LT(T.norm(), 1e-6);  // centred and static: the three joint torques cancel
-  // Static joint torques against virtual work: tau . dtheta = -(weights) . dp
-  Vec3 tau;
-  ASSERT_EQ(delta_ik(m.geom, Vec3(real(0.02), real(0.05), real(-0.17)), th), Status::ok);
-  ASSERT_EQ(delta_thesis_joint_torques(m, th, Vec3::Zero(), Vec3::Zero(), Vec3(0, 0, real(-9.81)), tau), Status::ok);
-  EXPECT_TRUE(tau.allFinite());
-  EXPECT_GT(tau.cwiseAbs().maxCoeff(), 0);
+  ASSERT_EQ(delta_arm_reaction(&p.ctf, th, Vec3::Zero(), Vec3::Zero(), g_B, T), Status::ok);
+  EXPECT_LT(T.x(), -p.ctf.inertia.platform_mass * real(9.81) * real(0.08));
+  EXPECT_LT(std::abs(T.y()), real(0.1) * std::abs(T.x()));
+  // the platform motion used by the adapter matches the kinematics' joint motion
+  Vec3 pD, vD, aD;
+  const Vec3 thd(real(0.3), real(-0.2), real(0.1)), thdd(real(1), real(2), real(-1));
+  ASSERT_EQ(delta_platform_motion(p.ctf.geom, th, thd, thdd, pD, vD, aD), Status::ok);
+  DeltaJointMotion jm;
+  ASSERT_EQ(delta_joint_motion(p.ctf.geom, pD, vD, aD, jm, false), Status::ok);
+  EXPECT_LT((jm.theta_dot - thd).norm(), kDouble ? 1e-9 : 1e-3);
+  EXPECT_LT((jm.theta_ddot - thdd).norm(), kDouble ? 1e-8 : 1e-2);
+  // CTF output cancels it: u_ff = -T once the servo model sits at the command
+  CtfState cs;
+  CtfOutput o;
+  for (int k = 0; k < 2000; ++k) o = ctf_update(p.ctf, cs, ArmReactionModel{}, CtfInput{th, g_B, Vec3::Zero()}, real(0.002));
+  EXPECT_EQ(o.status, Status::ok);
+  EXPECT_FALSE(o.external_model);
+  EXPECT_LT((o.torque_ff_B + T).norm(), kDouble ? 1e-9 : 1e-4);
 }
 
 TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
@@ -243,7 +264,7 @@ TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
   }
   const FlightControllerOutput nan_dt = fc.step(kNaN, sn, sp);
   EXPECT_TRUE(nan_dt.omega.allFinite());
-  // back to good data: no flags but the CTF's fallback (no full arm model wired)
+  // back to good data: no hold or failsafe flags
   const FlightControllerOutput o = fc.step(real(0.002), sn, sp);
   EXPECT_FALSE(o.telemetry.flags & (kFlagSensorHold | kFlagFailsafe | kFlagSetpointHold));
 }

@@ -41,8 +41,10 @@ def test_python_defaults_mirror_the_core_reference():
         assert getattr(py.l1, f) == pytest.approx(getattr(core.l1, f), rel=1e-12), f
     for f in ("omega_n", "zeta", "rate_max", "acc_max"):
         assert getattr(py.ctf.servo, f) == pytest.approx(getattr(core.ctf.servo, f)), f
-    for f in ("m1", "l1c", "I1", "m2", "m_p"):
-        assert getattr(py.ctf.thesis, f) == pytest.approx(getattr(core.ctf.thesis, f)), f
+    for f in ("upper_arm_mass", "upper_arm_com", "upper_arm_inertia", "lower_link_mass", "lower_link_inertia",
+              "platform_mass", "payload_mass"):
+        assert getattr(py.ctf.inertia, f) == pytest.approx(getattr(core.ctf.inertia, f)), f
+    np.testing.assert_allclose(py.ctf.mount_B, core.ctf.mount_B)
     assert py.ctf.model == core.ctf.model and py.ctf.inertia_cancellation == core.ctf.inertia_cancellation
     np.testing.assert_allclose(py.inertia_total, core.inertia_total, rtol=1e-12)
     for f in ("mass", "arm_length", "k_F", "k_Q", "omega_max", "omega_min", "motor_tau"):

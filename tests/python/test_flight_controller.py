@@ -23,7 +23,9 @@ def test_hover_commands_hover_speeds_and_rates():
     hover = math.sqrt(p.position.mass * p.position.gravity / (4 * p.quad.k_F))
     np.testing.assert_allclose(omega, hover, rtol=1e-3)
     np.testing.assert_allclose(theta, 0.6)
-    assert "ctf_fallback" in flag_names(tm.flags)  # full Delta model not wired from Python
+    assert "ctf_external" not in flag_names(tm.flags)  # the built-in full Delta model
+    # the arm at rest, centred: CTF torque ~0 about x, y
+    assert np.abs(np.asarray(tm.torque_ff_B)[:2]).max() < 1e-3
     # multi-rate: the position loop ticks every 5th call at 500/100 Hz
     ticks = [fc.step(0.002, {}, {"pos_W": [0, 0, 1]})[2].pos_tick for _ in range(20)]
     assert sum(ticks) == 4
@@ -95,3 +97,22 @@ def test_unknown_fields_rejected():
     fc = FlightController()
     with pytest.raises(TypeError, match="unknown sensor field"):
         fc.step(0.002, {"gyro": [0, 0, 0]}, {})
+
+
+def test_ctf_feeds_forward_the_arm_weight_moment():
+    """Platform 80 mm to +y (the thesis' scenario start): the full model's weight moment about -x is
+    cancelled by a +x feedforward, and the thesis variant (actuator torques only) gives a different figure."""
+    import deltaquad as dq
+    p = FlightControllerParams()
+    th = dq.delta.inverse_kinematics(p.ctf.geom, [0.0, 0.08, -0.18])
+    ff = {}
+    for model in ("full", "thesis"):
+        import dataclasses
+        fc = FlightController(dataclasses.replace(p, ctf=dataclasses.replace(p.ctf, model=model)))
+        for _ in range(600):  # servo model settles at the command
+            _, _, tm = fc.step(0.002, {"att": [0, 0, 0], "rate_B": [0, 0, 0], "pos_W": [0, 0, 1]},
+                               {"pos_W": [0, 0, 1], "theta": th})
+        ff[model] = np.asarray(tm.torque_ff_B)
+    m_arm = p.ctf.inertia.platform_mass
+    assert ff["full"][0] > m_arm * 9.8 * 0.08
+    assert abs(ff["full"][0] - ff["thesis"][0]) > 1e-3

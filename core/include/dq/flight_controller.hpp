@@ -78,7 +78,7 @@ enum FcFlag : std::uint32_t {
   kFlagL1Skipped = 1u << 4,
   kFlagL1Limited = 1u << 5,
   kFlagCtfFailed = 1u << 6,
-  kFlagCtfFallback = 1u << 7,
+  kFlagCtfExternal = 1u << 7,   // the CTF used the arm model given by set_arm_model
   kFlagCtfLimited = 1u << 8,
   kFlagEeHeld = 1u << 9,
   kFlagMixerSaturated = 1u << 10,
@@ -143,7 +143,7 @@ class FlightController {
   Status init(const FlightControllerParams& p);
   void reset();
   FlightControllerOutput step(real dt, const Sensors& sensors, const Setpoints& setpoints);
-  // The full arm model for the CTF (the dynamics issue's Delta model, or a serial arm's).
+  // Replaces the CTF's built-in Delta model (a serial arm's own model, say).
   void set_arm_model(const ArmReactionModel& m) { arm_model_ = m; }
 
   const FlightControllerParams& params() const { return p_; }

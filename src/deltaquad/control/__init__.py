@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from . import analysis
 from .controller import FlightController, flag_names
-from .params import (AttitudeAxisParams, AttitudeParams, CtfParams, DeltaThesisModel, FlightControllerParams,
+from .params import (AttitudeAxisParams, AttitudeParams, CtfParams, FlightControllerParams,
                      L1Params, PidParams, PositionParams, ServoParams)
 
 __all__ = ["FlightController", "FlightControllerParams", "AttitudeParams", "AttitudeAxisParams", "PidParams",
-           "PositionParams", "L1Params", "ServoParams", "DeltaThesisModel", "CtfParams", "flag_names", "analysis"]
+           "PositionParams", "L1Params", "ServoParams", "CtfParams", "flag_names", "analysis"]

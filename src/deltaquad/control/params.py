@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import _core
 from ..geometry import DeltaGeometry
+from ..inertia import DeltaInertia
 from ..params import param
 from ..vehicle import G0, QuadParams
 
@@ -145,42 +146,31 @@ class ServoParams:
 
 
 @dataclass(frozen=True)
-class DeltaThesisModel:
-    """The thesis' simplified Delta model (eq. 3.7-3.8, table 3.1), lumped masses."""
-
-    geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
-    m1: float = param(0.015, "kg", "assumed: 100 mm SLS-nylon upper arm")
-    l1c: float = param(0.05, "m", "assumed: uniform upper arm")
-    I1: float = param(5.0e-5, "kg m^2", "assumed: m1 L^2 / 3")
-    m2: float = param(0.005, "kg", "assumed: half of a 10 g parallelogram")
-    m_p: float = param(0.02, "kg", "assumed: platform and gripper (the payload is unknown to the controller)")
-
-    @property
-    def native(self) -> _core.DeltaThesisModel:
-        n = _fill(_core.DeltaThesisModel(), self, ["m1", "l1c", "I1", "m2", "m_p"])
-        n.geom = self.geom.native
-        return n
-
-
-@dataclass(frozen=True)
 class CtfParams:
-    """Computed-torque feedforward (thesis 3.3, 4.4; ctf.hpp)."""
+    """Computed-torque feedforward (thesis 3.3, 4.4; ctf.hpp) over the Delta model of delta_dynamics.hpp."""
 
     servo: ServoParams = param(ServoParams(), "-", "see ServoParams")
-    thesis: DeltaThesisModel = param(DeltaThesisModel(), "-", "see DeltaThesisModel")
-    model: str = param("full", "-", "issue: the dynamics issue's full model by default, 'thesis' selectable")
+    geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
+    inertia: DeltaInertia = param(DeltaInertia(payload_mass=0.0), "-",
+                                  "DeltaInertia defaults with payload_mass = 0: the payload is unknown to the controller")
+    model: str = param("full", "-", "issue: the full model by default; 'lumped', 'thesis' (eq. 3.7-3.9) selectable")
     inertia_cancellation: bool = param(True, "-", "thesis eq. 3.10")
     torque_limit: float = param(0.2, "N m", "assumed: a third of the roll authority at hover")
 
-    @property
-    def native(self) -> _core.CtfParams:
-        if self.model not in ("full", "thesis"):
-            raise ValueError(f"CtfParams.model = {self.model!r} is invalid: must be 'full' or 'thesis'")
+    def native_with_mount(self, mount_B) -> _core.CtfParams:
+        if self.model not in ("full", "lumped", "thesis"):
+            raise ValueError(f"CtfParams.model = {self.model!r} is invalid: must be 'full', 'lumped' or 'thesis'")
         n = _fill(_core.CtfParams(), self, ["inertia_cancellation", "torque_limit"])
-        n.servo, n.thesis = self.servo.native, self.thesis.native
-        n.model = getattr(_core.CtfModelKind, self.model)
+        n.servo, n.geom, n.inertia = self.servo.native, self.geom.native, self.inertia.native
+        n.mount_B = np.asarray(mount_B, dtype=float)
+        n.model = getattr(_core.DeltaModel, self.model)
         _check(_core.ctf_validate(n), self)
         return n
+
+    @property
+    def native(self) -> _core.CtfParams:
+        """With the reference Delta mount (QuadParams().delta_mount_B)."""
+        return self.native_with_mount(QuadParams().delta_mount_B)
 
 
 @dataclass(frozen=True)
@@ -209,7 +199,8 @@ class FlightControllerParams:
         n = _core.FlightControllerParams()
         n.quad = self.quad.native
         n.inertia_total = np.asarray(self.inertia_total, dtype=float)
-        n.attitude, n.position, n.l1, n.ctf = self.attitude.native, self.position.native, self.l1.native, self.ctf.native
+        n.attitude, n.position, n.l1 = self.attitude.native, self.position.native, self.l1.native
+        n.ctf = self.ctf.native_with_mount(self.quad.delta_mount_B)
         ee = _core.EeHoldParams()
         ee.geom = self.ee_geom.native
         ee.delta_mount_B = np.asarray(self.quad.delta_mount_B, dtype=float)

@@ -1,5 +1,6 @@
 # deltaquad: the C++ flight core, its tests, and (under scikit-build-core) the
-# Python extension deltaquad._core.
+# Python extensions deltaquad._core and (the simulated world, with MuJoCo)
+# deltaquad._plant.
 cmake_minimum_required(VERSION 3.18)
 project(deltaquad LANGUAGES CXX VERSION 0.1.0)
 
@@ -37,5 +38,6 @@ if(DQ_BUILD_TESTS)
 endif()
 
 if(DQ_BUILD_PYTHON)
+  add_subdirectory(plant)
   add_subdirectory(bindings)
 endif()

@@ -11,3 +11,5 @@ nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi
                   MARKER_FILE py.typed)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_core.pyi ${CMAKE_CURRENT_BINARY_DIR}/py.typed
         DESTINATION deltaquad)
+
+add_subdirectory(plant)

@@ -1,0 +1,138 @@
+// The stepping loop of the simulated world: MuJoCo (an mjModel/mjData built
+// and kept alive by Python) as the rigid-body truth, with the environment
+// models of this directory around it and a flight controller plugged in
+// through ControllerPort. A multi-rate scheduler on integer physics ticks:
+// every task runs when tick % period == 0, so a run is bit-for-bit
+// reproducible from the seed. Per tick:
+//   mj_step1 (kinematics, velocities) -> truth -> wind, air density -> radio ->
+//   mocap -> IMU -> estimator -> controller -> servo bus -> propulsion, servo
+//   torques, battery -> applied wrenches -> events -> log, metrics -> mj_step2.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "dqp/atmosphere.hpp"
+#include "dqp/battery.hpp"
+#include "dqp/controller_port.hpp"
+#include "dqp/estimator.hpp"
+#include "dqp/imu.hpp"
+#include "dqp/log_buffer.hpp"
+#include "dqp/mocap.hpp"
+#include "dqp/propulsion.hpp"
+#include "dqp/radio.hpp"
+#include "dqp/servo.hpp"
+#include "dqp/wind.hpp"
+
+namespace dqp {
+
+struct Waypoint {
+  double t;
+  Setpoint sp;
+};
+
+struct PlantEvent {
+  long tick;
+  int kind;  // 0 release payload, 1 grasp payload
+};
+
+struct SimConfig {
+  std::uint64_t seed = 0;
+  int airframe_body = -1;
+  int imu_site = -1;            // -1: the airframe's frame
+  double rotor_pos_B[4][3] = {};
+  double rotor_spin[4] = {1, -1, 1, -1};
+  int n_servos = 0;
+  int servo_qpos[3] = {-1, -1, -1}, servo_dof[3] = {-1, -1, -1};
+  int payload_eq = -1;
+  long imu_every = 1, ctrl_every = 2, mocap_every = 10, radio_every = 10, bus_every = 10;
+  long mocap_latency_ticks = 10;
+  long log_every[4] = {1, 1, 1, 1};  // truth, motors, battery, air
+  bool perfect_sensors = false;
+  double crash_height = -0.5;   // airframe below this height [m] = crashed
+  double max_tilt = 1.4;        // tilt beyond this [rad] = crashed
+};
+
+enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4 };
+
+enum StreamId : int { kTruth, kMotors, kBattery, kAir, kImu, kMocap, kEstimate, kControl, kRadio, kServo, kNumStreams };
+
+struct Metrics {
+  long ticks = 0;
+  double max_position_error = 0;  // truth vs ground reference [m]
+  double sum_sq_attitude_error = 0;  // [rad^2]
+  double min_voltage = 1e9;
+  long mujoco_warnings = 0;
+};
+
+class Sim {
+ public:
+  Sim(const mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop, const BatteryParams& bat,
+      const AtmosphereParams& atm, const WindParams& wind, const ImuParams& imu, const MocapParams& mocap,
+      const EstimatorParams& est, const RadioParams& radio, const ServoParams& servo,
+      std::vector<Waypoint> trajectory, std::vector<PlantEvent> events);
+
+  void set_controller(ControllerPort* c) { ctrl_ = c; }
+  // State from mjData (qpos/qvel set by Python), rotors at rotor_omega.
+  void reset(double rotor_omega);
+  // Size the log buffers for chunks of up to n ticks.
+  void reserve_logs(long n_ticks);
+  // Advance up to n ticks; stops early on termination.
+  Termination run(long n_ticks);
+
+  double time() const { return tick_ * dt_; }
+  long tick() const { return tick_; }
+  Termination termination() const { return term_; }
+  const Metrics& metrics() const { return met_; }
+  const BatteryState& battery() const { return bat_s_; }
+  const RadioState& radio() const { return radio_s_; }
+  const RotorState& rotors() const { return rotor_s_; }
+  const MocapState& mocap() const { return mocap_s_; }
+  LogStream& stream(int i) { return logs_[i]; }
+  Setpoint reference(double t) const;
+  bool needs_gil() const { return ctrl_ && ctrl_->needs_gil(); }
+
+ private:
+  void step_once();
+  const mjModel* m_;
+  mjData* d_;
+  SimConfig cfg_;
+  PropulsionParams prop_;
+  BatteryParams bat_;
+  AtmosphereParams atm_;
+  WindParams wind_;
+  ImuParams imu_;
+  MocapParams mocap_;
+  EstimatorParams est_;
+  RadioParams radio_;
+  ServoParams servo_;
+  std::vector<Waypoint> traj_;
+  std::vector<PlantEvent> events_;
+  std::size_t next_event_ = 0;
+
+  double dt_;
+  long tick_ = 0;
+  Termination term_ = Termination::running;
+  ControllerPort* ctrl_ = nullptr;
+  RotorState rotor_s_;
+  BatteryState bat_s_;
+  WindState wind_s_;
+  ImuState imu_s_;
+  MocapState mocap_s_;
+  EstimatorState est_s_;
+  RadioState radio_s_;
+  ControllerInput cin_{};
+  ControllerOutput cout_{};
+  double bus_goal_[3] = {0, 0, 0};
+  double servo_tau_[3] = {0, 0, 0}, servo_current_ = 0;
+  double rho_ = 1.225;
+  double v_site_prev_[3] = {0, 0, 0};
+  bool have_v_prev_ = false;
+  int warn_base_[mjNWARNING] = {};
+  Metrics met_;
+  LogStream logs_[kNumStreams];
+};
+
+}  // namespace dqp

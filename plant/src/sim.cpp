@@ -1,0 +1,342 @@
+// The stepping loop (see dqp/sim.hpp for the order of the work in a tick).
+#include "dqp/sim.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace dqp {
+
+namespace {
+
+const char* kStreamNames[kNumStreams] = {"truth", "motors", "battery", "air", "imu",
+                                         "mocap", "estimate", "control", "radio", "servo"};
+
+std::vector<std::string> cols(std::initializer_list<const char*> names) {
+  std::vector<std::string> out;
+  for (const char* n : names) out.emplace_back(n);
+  return out;
+}
+
+// v_local = R^T v_world for MuJoCo's row-major xmat (v_world = xmat v_local).
+V3 mat_t_mul(const mjtNum* R, V3 v) {
+  return {R[0] * v.x + R[3] * v.y + R[6] * v.z, R[1] * v.x + R[4] * v.y + R[7] * v.z,
+          R[2] * v.x + R[5] * v.y + R[8] * v.z};
+}
+V3 mat_mul(const mjtNum* R, V3 v) {
+  return {R[0] * v.x + R[1] * v.y + R[2] * v.z, R[3] * v.x + R[4] * v.y + R[5] * v.z,
+          R[6] * v.x + R[7] * v.y + R[8] * v.z};
+}
+
+}  // namespace
+
+Sim::Sim(const mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop,
+         const BatteryParams& bat, const AtmosphereParams& atm, const WindParams& wind, const ImuParams& imu,
+         const MocapParams& mocap, const EstimatorParams& est, const RadioParams& radio,
+         const ServoParams& servo, std::vector<Waypoint> trajectory, std::vector<PlantEvent> events)
+    : m_(m), d_(d), cfg_(cfg), prop_(prop), bat_(bat), atm_(atm), wind_(wind), imu_(imu), mocap_(mocap),
+      est_(est), radio_(radio), servo_(servo), traj_(std::move(trajectory)), events_(std::move(events)),
+      dt_(m->opt.timestep) {
+  if (cfg_.airframe_body < 1 || cfg_.airframe_body >= m->nbody) throw std::invalid_argument("airframe body id");
+  if (m->jnt_type[m->body_jntadr[cfg_.airframe_body]] != mjJNT_FREE)
+    throw std::invalid_argument("the airframe body's first joint must be a free joint");
+  if (m->opt.integrator == mjINT_RK4)
+    throw std::invalid_argument("integrator RK4 cannot be split into mj_step1/mj_step2; use Euler or implicitfast");
+  if (traj_.empty()) throw std::invalid_argument("the setpoint trajectory needs at least one waypoint");
+  std::sort(events_.begin(), events_.end(), [](const PlantEvent& a, const PlantEvent& b) { return a.tick < b.tick; });
+  logs_[kTruth].columns = cols({"t", "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
+                                "arm0", "arm1", "arm2"});
+  logs_[kMotors].columns = cols({"t", "u0", "u1", "u2", "u3", "omega0", "omega1", "omega2", "omega3", "thrust0",
+                                 "thrust1", "thrust2", "thrust3", "current"});
+  logs_[kBattery].columns = cols({"t", "voltage", "current", "soc", "energy_J", "charge_C", "loss_J"});
+  logs_[kAir].columns = cols({"t", "wind_x", "wind_y", "wind_z", "rho"});
+  logs_[kImu].columns = cols({"t", "gx", "gy", "gz", "ax", "ay", "az"});
+  logs_[kMocap].columns = cols({"t", "t_meas", "px", "py", "pz", "qw", "qx", "qy", "qz"});
+  logs_[kEstimate].columns = cols({"t", "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz"});
+  logs_[kControl].columns = cols({"t", "sp_px", "sp_py", "sp_pz", "sp_yaw", "u0", "u1", "u2", "u3", "goal0", "goal1",
+                                  "goal2"});
+  logs_[kRadio].columns = cols({"t", "seq", "lost", "received", "lost_seen", "late", "ref_px", "ref_py", "ref_pz",
+                                "ref_yaw"});
+  logs_[kServo].columns = cols({"t", "goal0", "goal1", "goal2", "theta0", "theta1", "theta2", "torque0", "torque1",
+                                "torque2", "current"});
+  for (int i = 0; i < kNumStreams; ++i) logs_[i].name = kStreamNames[i];
+  for (int i = 0; i < 4; ++i) logs_[i].every = std::max(1L, cfg_.log_every[i]);
+  logs_[kImu].every = cfg_.imu_every;
+  logs_[kMocap].every = cfg_.mocap_every;
+  logs_[kEstimate].every = cfg_.ctrl_every;
+  logs_[kControl].every = cfg_.ctrl_every;
+  logs_[kRadio].every = cfg_.radio_every;
+  logs_[kServo].every = std::max(1L, cfg_.log_every[0]);
+}
+
+Setpoint Sim::reference(double t) const {
+  if (t <= traj_.front().t || traj_.size() == 1) return traj_.front().sp;
+  if (t >= traj_.back().t) {
+    Setpoint s = traj_.back().sp;
+    for (double& v : s.vel_W) v = 0;
+    return s;
+  }
+  std::size_t k = 1;
+  while (traj_[k].t < t) ++k;
+  const Waypoint& a = traj_[k - 1];
+  const Waypoint& b = traj_[k];
+  const double T = b.t - a.t, f = (t - a.t) / T;
+  Setpoint s;
+  for (int i = 0; i < 3; ++i) {
+    s.pos_W[i] = a.sp.pos_W[i] + f * (b.sp.pos_W[i] - a.sp.pos_W[i]);
+    s.vel_W[i] = (b.sp.pos_W[i] - a.sp.pos_W[i]) / T;
+    s.arm[i] = a.sp.arm[i] + f * (b.sp.arm[i] - a.sp.arm[i]);
+  }
+  s.yaw = a.sp.yaw + f * (b.sp.yaw - a.sp.yaw);
+  return s;
+}
+
+void Sim::reserve_logs(long n) {
+  for (int i = 0; i < kNumStreams; ++i) logs_[i].reserve(n / std::max(1L, logs_[i].every) + 2 + kMocapQueue);
+}
+
+void Sim::reset(double rotor_omega) {
+  tick_ = 0;
+  term_ = Termination::running;
+  next_event_ = 0;
+  met_ = Metrics{};
+  for (double& w : rotor_s_.omega) w = rotor_omega;
+  battery_reset(bat_, bat_s_);
+  wind_reset(wind_, wind_s_, dt_, cfg_.seed);
+  imu_reset(imu_, imu_s_, cfg_.seed);
+  mocap_reset(mocap_s_, cfg_.seed);
+  radio_reset(radio_s_, cfg_.seed, reference(0.0));
+  d_->time = 0;
+  mj_forward(m_, d_);
+  const int b = cfg_.airframe_body;
+  const int dof = m_->jnt_dofadr[m_->body_jntadr[b]];
+  estimator_reset(est_s_, 0.0, v3(d_->xpos + 3 * b), v3(d_->qvel + dof), q4(d_->xquat + 4 * b));
+  have_v_prev_ = false;
+  for (int i = 0; i < 3; ++i) {
+    bus_goal_[i] = cfg_.n_servos ? d_->qpos[cfg_.servo_qpos[i]] : 0.0;
+    cout_.servo_goal[i] = bus_goal_[i];
+  }
+  const double hover_u = rotor_omega / (prop_.omega_max * bat_s_.voltage / prop_.v_nominal);
+  for (double& u : cout_.motor_cmd) u = hover_u;
+  for (int i = 0; i < mjNWARNING; ++i) warn_base_[i] = d_->warning[i].number;
+  if (ctrl_) ctrl_->reset();
+}
+
+Termination Sim::run(long n) {
+  for (long k = 0; k < n && term_ == Termination::running; ++k) step_once();
+  return term_;
+}
+
+void Sim::step_once() {
+  const mjModel* m = m_;
+  mjData* d = d_;
+  const long k = tick_;
+  const double t = k * dt_;
+  mj_step1(m, d);
+
+  // ---- truth ----
+  const int b = cfg_.airframe_body;
+  const int dof = m->jnt_dofadr[m->body_jntadr[b]];
+  const V3 pos_W = v3(d->xpos + 3 * b);
+  const V3 vel_W = v3(d->qvel + dof);
+  const V3 omega_B = v3(d->qvel + dof + 3);
+  const Quat q_WB = q4(d->xquat + 4 * b);
+  const mjtNum* R = d->xmat + 9 * b;
+  double arm[3] = {NAN, NAN, NAN};
+  for (int i = 0; i < cfg_.n_servos; ++i) arm[i] = d->qpos[cfg_.servo_qpos[i]];
+
+  // IMU site: specific force from the finite difference of its velocity (one tick behind).
+  const mjtNum* Rs = cfg_.imu_site >= 0 ? d->site_xmat + 9 * cfg_.imu_site : R;
+  mjtNum vel6[6];
+  if (cfg_.imu_site >= 0) mj_objectVelocity(m, d, mjOBJ_SITE, cfg_.imu_site, vel6, 0);
+  else mj_objectVelocity(m, d, mjOBJ_BODY, b, vel6, 0);
+  V3 acc_W{0, 0, 0};
+  if (have_v_prev_) acc_W = (1.0 / dt_) * (v3(vel6 + 3) - v3(v_site_prev_));
+  std::memcpy(v_site_prev_, vel6 + 3, sizeof(v_site_prev_));
+  have_v_prev_ = true;
+  const V3 g_W = v3(m->opt.gravity);
+  const V3 f_imu = mat_t_mul(Rs, acc_W - g_W);
+  const V3 w_imu = mat_t_mul(Rs, mat_mul(R, omega_B));
+
+  // ---- air ----
+  const V3 wind_W = wind_step(wind_, wind_s_);
+  rho_ = isa_density(atm_, pos_W.z);
+
+  // ---- radio: ground sends, vehicle receives ----
+  const Setpoint ref = reference(t);
+  bool sent = false, lost = false;
+  if (k % cfg_.radio_every == 0) {
+    const long before = radio_s_.dropped_in_air;
+    radio_send(radio_, radio_s_, k, dt_, ref);
+    sent = true;
+    lost = radio_s_.dropped_in_air != before;
+  }
+  radio_receive(radio_s_, k);
+
+  // ---- mocap and IMU into the estimator ----
+  if (k % cfg_.mocap_every == 0)
+    mocap_measure(mocap_, mocap_s_, k, cfg_.mocap_latency_ticks, t, pos_W, q_WB, cfg_.perfect_sensors);
+  MocapSample fix;
+  while (mocap_deliver(mocap_s_, k, fix)) {
+    if (!cfg_.perfect_sensors) estimator_correct(est_, est_s_, fix, cfg_.mocap_every * dt_);
+    if (double* r = logs_[kMocap].push()) {
+      r[0] = t; r[1] = fix.t_meas;
+      store(fix.pos_W, r + 2);
+      store(fix.q_WB, r + 5);
+    }
+  }
+  if (k % cfg_.imu_every == 0) {
+    if (cfg_.perfect_sensors) {
+      imu_s_.gyro = w_imu;
+      imu_s_.accel = f_imu;
+    } else {
+      imu_sample(imu_, imu_s_, w_imu, f_imu);
+      estimator_predict(est_s_, t, imu_s_.gyro, imu_s_.accel, g_W, cfg_.imu_every * dt_);
+    }
+    if (double* r = logs_[kImu].push()) {
+      r[0] = t;
+      store(imu_s_.gyro, r + 1);
+      store(imu_s_.accel, r + 4);
+    }
+  }
+
+  // ---- controller ----
+  if (k % cfg_.ctrl_every == 0) {
+    ControllerInput& c = cin_;
+    c.t = t;
+    c.dt = cfg_.ctrl_every * dt_;
+    if (cfg_.perfect_sensors) {
+      store(pos_W, c.pos_W); store(vel_W, c.vel_W); store(q_WB, c.quat_WB); store(omega_B, c.omega_B);
+    } else {
+      store(est_s_.pos_W, c.pos_W); store(est_s_.vel_W, c.vel_W); store(est_s_.q_WB, c.quat_WB);
+      store(est_s_.omega_B, c.omega_B);
+    }
+    const Setpoint& sp = radio_s_.current;
+    for (int i = 0; i < 3; ++i) {
+      c.sp_pos_W[i] = sp.pos_W[i];
+      c.sp_vel_W[i] = sp.vel_W[i];
+      c.sp_arm[i] = sp.arm[i];
+      c.arm_angle[i] = cfg_.n_servos ? servo_quantize(servo_, arm[i]) : 0.0;
+    }
+    c.sp_yaw = sp.yaw;
+    c.battery_V = bat_s_.voltage;
+    store(imu_s_.gyro, c.gyro_B);
+    store(imu_s_.accel, c.accel_B);
+    if (ctrl_) ctrl_->step(c, cout_);
+    if (double* r = logs_[kEstimate].push()) {
+      r[0] = t;
+      std::memcpy(r + 1, c.pos_W, 13 * sizeof(double));
+    }
+    if (double* r = logs_[kControl].push()) {
+      r[0] = t;
+      std::memcpy(r + 1, c.sp_pos_W, 3 * sizeof(double));
+      r[4] = c.sp_yaw;
+      std::memcpy(r + 5, cout_.motor_cmd, 7 * sizeof(double));
+    }
+  }
+  if (k % cfg_.bus_every == 0)
+    for (int i = 0; i < 3; ++i) bus_goal_[i] = cout_.servo_goal[i];
+
+  // ---- actuators and battery ----
+  const RotorOutput ro = propulsion_step(prop_, rotor_s_, cout_.motor_cmd, bat_s_.voltage, rho_, dt_);
+  servo_current_ = 0;
+  for (int i = 0; i < cfg_.n_servos; ++i) {
+    const ServoOutput so = servo_torque(servo_, bus_goal_[i], arm[i], d->qvel[cfg_.servo_dof[i]], bat_s_.voltage);
+    servo_tau_[i] = so.torque;
+    servo_current_ += so.current;
+    d->qfrc_applied[cfg_.servo_dof[i]] = so.torque;
+  }
+  battery_step(bat_, bat_s_, ro.current + servo_current_, dt_);
+
+  // ---- wrench on the airframe: rotors (thrust + drag torque) and body drag ----
+  V3 F_B{0, 0, 0}, tau_B{0, 0, 0};
+  for (int i = 0; i < 4; ++i) {
+    const V3 f{0, 0, ro.thrust[i]};
+    F_B = F_B + f;
+    tau_B = tau_B + cross(v3(cfg_.rotor_pos_B[i]), f);
+    tau_B.z -= cfg_.rotor_spin[i] * ro.torque[i];
+  }
+  F_B = F_B + body_drag(prop_, mat_t_mul(R, vel_W - wind_W), rho_);
+  const V3 F_W = mat_mul(R, F_B);
+  // xfrc_applied acts at the CoM (xipos): move the moment from the frame origin.
+  const V3 tau_W = mat_mul(R, tau_B) + cross(pos_W - v3(d->xipos + 3 * b), F_W);
+  store(F_W, d->xfrc_applied + 6 * b);
+  store(tau_W, d->xfrc_applied + 6 * b + 3);
+
+  // ---- events: grasp / release the payload ----
+  while (next_event_ < events_.size() && events_[next_event_].tick <= k) {
+    if (cfg_.payload_eq >= 0) d->eq_active[cfg_.payload_eq] = events_[next_event_].kind == 1 ? 1 : 0;
+    ++next_event_;
+  }
+
+  // ---- logs ----
+  if (k % logs_[kTruth].every == 0)
+    if (double* r = logs_[kTruth].push()) {
+      r[0] = t;
+      store(pos_W, r + 1); store(vel_W, r + 4); store(q_WB, r + 7); store(omega_B, r + 11);
+      for (int i = 0; i < 3; ++i) r[14 + i] = arm[i];
+    }
+  if (k % logs_[kMotors].every == 0)
+    if (double* r = logs_[kMotors].push()) {
+      r[0] = t;
+      for (int i = 0; i < 4; ++i) {
+        r[1 + i] = cout_.motor_cmd[i];
+        r[5 + i] = rotor_s_.omega[i];
+        r[9 + i] = ro.thrust[i];
+      }
+      r[13] = ro.current;
+    }
+  if (k % logs_[kBattery].every == 0)
+    if (double* r = logs_[kBattery].push()) {
+      r[0] = t; r[1] = bat_s_.voltage; r[2] = bat_s_.current; r[3] = bat_s_.soc;
+      r[4] = bat_s_.energy_J; r[5] = bat_s_.charge_C; r[6] = bat_s_.loss_J;
+    }
+  if (k % logs_[kAir].every == 0)
+    if (double* r = logs_[kAir].push()) {
+      r[0] = t;
+      store(wind_W, r + 1);
+      r[4] = rho_;
+    }
+  if (sent)
+    if (double* r = logs_[kRadio].push()) {
+      r[0] = t; r[1] = double(radio_s_.sent - 1); r[2] = lost ? 1.0 : 0.0; r[3] = double(radio_s_.received);
+      r[4] = double(radio_s_.lost_seen); r[5] = double(radio_s_.late);
+      std::memcpy(r + 6, ref.pos_W, 3 * sizeof(double));
+      r[9] = ref.yaw;
+    }
+  if (cfg_.n_servos && k % logs_[kServo].every == 0)
+    if (double* r = logs_[kServo].push()) {
+      r[0] = t;
+      for (int i = 0; i < 3; ++i) {
+        r[1 + i] = bus_goal_[i];
+        r[4 + i] = arm[i];
+        r[7 + i] = servo_tau_[i];
+      }
+      r[10] = servo_current_;
+    }
+
+  // ---- metrics and termination ----
+  const double ex = pos_W.x - ref.pos_W[0], ey = pos_W.y - ref.pos_W[1], ez = pos_W.z - ref.pos_W[2];
+  met_.max_position_error = std::max(met_.max_position_error, std::sqrt(ex * ex + ey * ey + ez * ez));
+  const Quat q_ref{std::cos(0.5 * ref.yaw), 0, 0, std::sin(0.5 * ref.yaw)};
+  const V3 e_att = qlog(qmul(qconj(q_ref), q_WB));
+  met_.sum_sq_attitude_error += dot(e_att, e_att);
+  met_.min_voltage = std::min(met_.min_voltage, bat_s_.voltage);
+  ++met_.ticks;
+  const double tilt = std::acos(std::min(1.0, std::max(-1.0, double(R[8]))));
+  if (bat_s_.empty) term_ = Termination::battery_empty;
+  else if (pos_W.z < cfg_.crash_height || tilt > cfg_.max_tilt) term_ = Termination::crashed;
+
+  mj_step2(m, d);
+  ++tick_;
+  long warnings = 0;
+  for (int i = 0; i < mjNWARNING; ++i) warnings += d->warning[i].number - warn_base_[i];
+  met_.mujoco_warnings = warnings;
+  if (term_ == Termination::running) {
+    if (warnings > 0) term_ = Termination::mujoco_warning;
+    else if (!std::isfinite(d->qpos[0]) || !std::isfinite(d->qvel[0])) term_ = Termination::nonfinite;
+  }
+}
+
+}  // namespace dqp

@@ -80,7 +80,7 @@ void bind_plant_sim(nb::module_& m) {
             new (h) SimHandle();
             h->model_obj = model;
             h->data_obj = data;
-            const mjModel* mm = address_of<const mjModel>(model, "model");
+            mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
             // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3)
             if (waypoints.shape(1) != 11) throw nb::value_error("waypoints must be (K, 11): t, pos, vel, yaw, arm");

@@ -31,7 +31,7 @@ V3 mat_mul(const mjtNum* R, V3 v) {
 
 }  // namespace
 
-Sim::Sim(const mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop,
+Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop,
          const BatteryParams& bat, const AtmosphereParams& atm, const WindParams& wind, const ImuParams& imu,
          const MocapParams& mocap, const EstimatorParams& est, const RadioParams& radio,
          const ServoParams& servo, std::vector<Waypoint> trajectory, std::vector<PlantEvent> events)
@@ -129,7 +129,7 @@ Termination Sim::run(long n) {
 }
 
 void Sim::step_once() {
-  const mjModel* m = m_;
+  mjModel* m = m_;
   mjData* d = d_;
   const long k = tick_;
   const double t = k * dt_;
@@ -266,7 +266,20 @@ void Sim::step_once() {
 
   // ---- events: grasp / release the payload ----
   while (next_event_ < events_.size() && events_[next_event_].tick <= k) {
-    if (cfg_.payload_eq >= 0) d->eq_active[cfg_.payload_eq] = events_[next_event_].kind == 1 ? 1 : 0;
+    const int e = cfg_.payload_eq;
+    if (e >= 0 && events_[next_event_].kind == 1) {
+      // grasp where the payload is now: weld relpose = pose of body2 in body1's frame
+      const int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
+      const Quat q1 = q4(d->xquat + 4 * b1), q2 = q4(d->xquat + 4 * b2);
+      const V3 rel = rotate_inv(q1, v3(d->xpos + 3 * b2) - v3(d->xpos + 3 * b1));
+      mjtNum* data = m->eq_data + mjNEQDATA * e;  // the model's copy (Python owns a private model)
+      data[0] = data[1] = data[2] = 0;
+      store(rel, data + 3);
+      store(qmul(qconj(q1), q2), data + 6);
+      d->eq_active[e] = 1;
+    } else if (e >= 0) {
+      d->eq_active[e] = 0;
+    }
     ++next_event_;
   }
 

@@ -55,6 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", required=True, help="output directory")
     w.add_argument("--spacing", type=float, default=0.004, help="grid spacing [m] (default 0.004)")
     w.set_defaults(func=_cmd_workspace)
+    from .sim.runner import add_parser as _add_run  # the simulator's `run`
+
+    _add_run(sub)
     return ap
 
 

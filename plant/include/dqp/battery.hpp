@@ -12,7 +12,7 @@ constexpr int kOcvPoints = 11;
 
 struct BatteryParams {
   int cells = 3;                 // in series [-]
-  double capacity_Ah = 0.856;    // rated capacity [A h]
+  double capacity_Ah = 0.841;    // rated capacity [A h]
   double resistance = 0.045;     // pack internal resistance [ohm]
   double soc_initial = 1.0;      // [-]
   double v_cutoff_cell = 3.3;    // loaded cut-off per cell [V]

@@ -69,7 +69,7 @@ struct Metrics {
 
 class Sim {
  public:
-  Sim(const mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop, const BatteryParams& bat,
+  Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop, const BatteryParams& bat,
       const AtmosphereParams& atm, const WindParams& wind, const ImuParams& imu, const MocapParams& mocap,
       const EstimatorParams& est, const RadioParams& radio, const ServoParams& servo,
       std::vector<Waypoint> trajectory, std::vector<PlantEvent> events);
@@ -96,7 +96,7 @@ class Sim {
 
  private:
   void step_once();
-  const mjModel* m_;
+  mjModel* m_;  // mutable: a grasp rewrites the weld's relpose (eq_data)
   mjData* d_;
   SimConfig cfg_;
   PropulsionParams prop_;

@@ -1,0 +1,70 @@
+"""The controller plug-in point of the simulator (``plant/include/dqp/controller_port.hpp``).
+
+Every control period the plant calls ``controller.step(inp, out)`` with two float64
+arrays: ``inp`` holds what the vehicle knows (fields and offsets in :data:`INPUT_FIELDS`),
+``out`` the ESC commands in [0, 1] and the servo goals [rad] (:data:`OUTPUT_FIELDS`),
+pre-filled with the previous command. ``controller.reset()`` (optional) runs at start.
+
+A controller is made by a factory ``factory(context: ControllerContext)``, named in the
+scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory"``.
+``controller.kind = "baseline"`` is the core's FlightController (core/, thesis ch. 4).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core, _plant
+from ..vehicle import QuadParams
+
+INPUT_FIELDS: dict[str, tuple[int, int]] = {}
+_off = 0
+for _name, _n in (("t", 1), ("dt", 1), ("pos_W", 3), ("vel_W", 3), ("quat_WB", 4), ("omega_B", 3),
+                  ("sp_pos_W", 3), ("sp_vel_W", 3), ("sp_yaw", 1), ("sp_arm", 3), ("battery_V", 1),
+                  ("arm_angle", 3), ("gyro_B", 3), ("accel_B", 3)):
+    INPUT_FIELDS[_name] = (_off, _n)
+    _off += _n
+OUTPUT_FIELDS = {"motor_cmd": (0, 4), "servo_goal": (4, 3)}
+assert _off == _plant.CONTROLLER_INPUT_SIZE and _plant.CONTROLLER_OUTPUT_SIZE == 7
+
+
+@dataclass(frozen=True)
+class ControllerContext:
+    """What a controller may know about the vehicle when it is made (SI)."""
+
+    quad: QuadParams
+    mass: float            # total mass the controller assumes [kg]
+    gravity: float         # [m/s^2]
+    control_dt: float      # [s]
+    v_nominal: float       # pack voltage at which quad.omega_max holds [V]
+    arm: str               # "none", "delta" or "serial"
+
+    def command_for_speed(self, omega: float, voltage: float) -> float:
+        """ESC command that gives rotor speed ``omega`` at pack ``voltage`` (the ESC's line)."""
+        return omega / (self.quad.omega_max * max(voltage, 1.0) / self.v_nominal)
+
+
+def load_controller(kind: str, entry: str, context: ControllerContext):
+    if kind == "python":
+        if ":" not in entry:
+            raise ValueError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
+        mod, attr = entry.split(":", 1)
+        return getattr(importlib.import_module(mod), attr)(context)
+    if kind == "baseline":
+        if not hasattr(_core, "FlightController"):
+            raise ValueError("controller.kind = 'baseline' is invalid in this build: it needs the core "
+                             "FlightController (deltaquad._core.FlightController), not built yet; use "
+                             "controller.kind = 'python' with controller.entry = 'module:factory'")
+        raise NotImplementedError("FlightController adapter: connect when core/ has it")
+    raise ValueError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
+
+
+def attach(sim: _plant.Sim, controller) -> tuple[np.ndarray, np.ndarray]:
+    """Plug a Python controller into the C++ loop; returns its (inp, out) buffers."""
+    inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
+    out = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE)
+    sim.set_python_controller(controller.step, inp, out, getattr(controller, "reset", None))
+    return inp, out

@@ -1,0 +1,105 @@
+"""Build the simulated world of a scenario: the MuJoCo model and data (kept alive
+here), the native parameter structs, the multi-rate schedule in physics ticks, and
+the C++ stepping loop (``deltaquad._plant.Sim``).
+
+Rates must divide the physics rate exactly (every task runs on whole ticks, which is
+what makes a run reproducible bit for bit); the error names the field otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .. import _plant
+from .airframe_mjcf import airframe_xml
+from .controller import ControllerContext
+from .scenario import Scenario, ScenarioError
+
+STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo")
+
+
+def ticks_per(physics_hz: float, rate_hz: float, where: str) -> int:
+    n = physics_hz / rate_hz
+    k = int(round(n))
+    if k < 1 or abs(n - k) > 1e-9 * n:
+        raise ScenarioError(f"{where} = {rate_hz:g} Hz is invalid: must divide the physics rate "
+                            f"{physics_hz:g} Hz (one task per whole tick)")
+    return k
+
+
+@dataclass
+class Plant:
+    """Everything one run needs; holds the MuJoCo objects for the C++ loop's lifetime."""
+
+    scenario: Scenario
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    sim: _plant.Sim
+    context: ControllerContext
+    hover_omega: float
+    total_mass: float
+
+
+def build_model(s: Scenario) -> mujoco.MjModel:
+    if s.arm != "none":
+        raise ScenarioError(f"arm = {s.arm!r} is invalid in this build: the arm models (deltaquad.sim.model) "
+                            "are not connected to the simulator yet; use arm = 'none'")
+    xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
+                       position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def build_plant(s: Scenario, model: mujoco.MjModel | None = None) -> Plant:
+    model = model if model is not None else build_model(s)
+    data = mujoco.MjData(model)
+    dt = float(model.opt.timestep)
+    hz = 1.0 / dt
+    q = s.vehicle
+    cfg = _plant.SimConfig()
+    cfg.seed = s.seed
+    cfg.airframe_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "airframe")
+    cfg.imu_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "imu")
+    cfg.rotor_pos_B = [float(v) for v in q.rotor_positions().ravel()]
+    cfg.rotor_spin = [float(v) for v in q.rotor_spins()]
+    cfg.payload_eq = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, "payload_grasp")
+    cfg.imu_every = ticks_per(hz, s.imu.rate_hz, "imu.rate_hz")
+    cfg.ctrl_every = ticks_per(hz, s.rates.control_hz, "rates.control_hz")
+    cfg.mocap_every = ticks_per(hz, s.mocap.rate_hz, "mocap.rate_hz")
+    cfg.radio_every = ticks_per(hz, s.radio.rate_hz, "radio.rate_hz")
+    cfg.bus_every = ticks_per(hz, s.servo.bus_rate_hz, "servo.bus_rate_hz")
+    cfg.mocap_latency_ticks = int(round(s.mocap.latency / dt))
+    if cfg.mocap_latency_ticks // cfg.mocap_every + 1 >= 64:
+        raise ScenarioError(f"mocap.latency = {s.mocap.latency:g} s is invalid: more than 63 samples in flight")
+    if (s.radio.latency + s.radio.jitter) * s.radio.rate_hz + 2 >= 128:
+        raise ScenarioError(f"radio.latency = {s.radio.latency:g} s is invalid: more than 126 packets in flight")
+    lg = s.logging
+    cfg.log_every = [ticks_per(hz, lg.truth_hz, "logging.truth_hz"), ticks_per(hz, lg.motors_hz, "logging.motors_hz"),
+                     ticks_per(hz, lg.battery_hz, "logging.battery_hz"), ticks_per(hz, lg.air_hz, "logging.air_hz")]
+    cfg.perfect_sensors = s.sensors.perfect
+    cfg.crash_height = s.termination.crash_height
+    cfg.max_tilt = s.termination.max_tilt
+    cfg.n_servos = 0
+
+    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm] for w in s.setpoint.waypoints], dtype=float)
+    dur_ticks = int(round(s.duration / dt))
+    events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
+                       if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)
+    if len(events) and cfg.payload_eq < 0:
+        raise ScenarioError("payload.events is invalid: the model has no payload (payload.mass = 0)")
+
+    sim = _plant.Sim(model, data, cfg, s.propulsion.native(q), s.battery.native(), s.atmosphere.native(),
+                     s.wind.native(), s.imu.native(), s.mocap.native(), s.estimator.native(), s.radio.native(),
+                     s.servo.native(), wps, events)
+    af = cfg.airframe_body
+    total_mass = float(model.body_subtreemass[af])
+    if cfg.payload_eq >= 0:
+        total_mass += float(s.payload.mass)
+    rho = s.atmosphere.density(s.initial.position[2])
+    hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
+    ctx = ControllerContext(quad=q, mass=float(model.body_subtreemass[af]), gravity=9.81,
+                            control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm)
+    return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

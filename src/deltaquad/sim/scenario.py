@@ -1,0 +1,298 @@
+"""Scenario files: TOML, one table per model, validated against the parameter
+dataclasses. Every error names the field (dotted path), the value and the limit.
+
+``load_scenario(path, overrides)``: ``overrides`` are ``"dotted.key=value"`` strings
+(``--set``), the value parsed as TOML (``[2, 0, 0]``, ``0.04``, ``true``, ``"text"``;
+a bare word is taken as a string), applied before validation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..params import param
+from ..vehicle import QuadParams
+from ._mirror import check_finite_positive, check_nonneg, check_rate, check_vector, fail
+from .atmosphere import AtmosphereParams, WindParams
+from .battery import BatteryParams
+from .propulsion import PropulsionParams
+from .radio import RadioParams
+from .sensors import EstimatorParams, ImuParams, MocapParams, SensorSwitch
+from .servo import ServoParams
+
+
+class ScenarioError(ValueError):
+    """A scenario field is unknown, of the wrong type or out of its limits."""
+
+
+@dataclass(frozen=True)
+class Physics:
+    timestep: float = param(1e-3, "s", "DESIGN.md: physics at 1 kHz or finer")
+    integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
+
+    def __post_init__(self) -> None:
+        check_finite_positive(self, "timestep")
+        if self.timestep > 1e-3:
+            raise fail(self, "timestep", self.timestep, "<= 0.001 s (physics at >= 1 kHz)")
+        if self.integrator not in ("Euler", "implicitfast", "implicit"):
+            raise fail(self, "integrator", self.integrator, "one of Euler, implicitfast, implicit")
+
+
+@dataclass(frozen=True)
+class Rates:
+    control_hz: float = param(500.0, "Hz", "DESIGN.md / Crazyflie: attitude and rate loops at 500 Hz")
+
+    def __post_init__(self) -> None:
+        check_rate(self, "control_hz")
+
+
+@dataclass(frozen=True)
+class Logging:
+    truth_hz: float = param(1000.0, "Hz", "physics rate: the truth as MuJoCo integrates it")
+    motors_hz: float = param(1000.0, "Hz", "physics rate")
+    battery_hz: float = param(1000.0, "Hz", "physics rate (energy balance checks use it)")
+    air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
+    chunk_s: float = param(1.0, "s", "simulated time between Parquet parts (what a crash can lose)")
+
+    def __post_init__(self) -> None:
+        for name in ("truth_hz", "motors_hz", "battery_hz", "air_hz"):
+            check_rate(self, name)
+        check_finite_positive(self, "chunk_s")
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    t: float = param(0.0, "s", "time of the waypoint")
+    position: tuple = param((0.0, 0.0, 1.0), "m", "setpoint in W")
+    yaw: float = param(0.0, "rad", "heading setpoint")
+    arm: tuple = param((0.0, 0.0, -0.18), "m or rad", "Delta platform in D (thesis 6.1.1 end point), or joints")
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "t")
+        check_vector(self, "position")
+        check_vector(self, "arm")
+
+
+def _hover() -> tuple:
+    return (Waypoint(),)
+
+
+@dataclass(frozen=True)
+class SetpointTrajectory:
+    waypoints: tuple = field(default_factory=_hover, metadata={
+        "unit": "-", "source": "piecewise-linear setpoints sent by the ground station; default hover at 1 m"})
+
+    def __post_init__(self) -> None:
+        wps = tuple(self.waypoints)
+        if not wps or not all(isinstance(w, Waypoint) for w in wps):
+            raise fail(self, "waypoints", self.waypoints, "a non-empty list of waypoints")
+        if any(b.t <= a.t for a, b in zip(wps, wps[1:])):
+            raise fail(self, "waypoints", [w.t for w in wps], "strictly increasing times t")
+        object.__setattr__(self, "waypoints", wps)
+
+
+@dataclass(frozen=True)
+class Initial:
+    position: tuple = param((0.0, 0.0, 1.0), "m", "start in hover at the first setpoint")
+    yaw: float = param(0.0, "rad", "initial heading")
+
+    def __post_init__(self) -> None:
+        check_vector(self, "position")
+
+
+@dataclass(frozen=True)
+class PayloadEvent:
+    t: float = param(0.0, "s", "time of the event")
+    action: str = param("release", "-", "'release' or 'grasp'")
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "t")
+        if self.action not in ("release", "grasp"):
+            raise fail(self, "action", self.action, "'release' or 'grasp'")
+
+
+@dataclass(frozen=True)
+class Payload:
+    mass: float = param(0.025, "kg", "thesis 6.1: 25 g payload, unknown to the controller")
+    events: tuple = field(default=(), metadata={"unit": "-", "source": "grasp/release at run time (weld on/off)"})
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "mass")
+        evs = tuple(self.events)
+        if not all(isinstance(e, PayloadEvent) for e in evs):
+            raise fail(self, "events", self.events, "a list of {t, action}")
+        object.__setattr__(self, "events", evs)
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    kind: str = param("baseline", "-", "'baseline' (core FlightController) or 'python' (a factory)")
+    entry: str = param("", "-", "'module:factory' for kind = 'python'")
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("baseline", "python"):
+            raise fail(self, "kind", self.kind, "'baseline' or 'python'")
+        if self.kind == "python" and ":" not in self.entry:
+            raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
+
+
+@dataclass(frozen=True)
+class Termination:
+    crash_height: float = param(0.1, "m", "assumed: airframe centre below this height = crashed")
+    max_tilt: float = param(1.4, "rad", "assumed: tilt beyond 80 deg = crashed")
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "max_tilt")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str = param("unnamed", "-", "label")
+    duration: float = param(10.0, "s", "simulated time")
+    seed: int = param(0, "-", "every random source derives from it")
+    arm: str = param("none", "-", "'none' (airframe only), 'delta' or 'serial'")
+    vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
+    physics: Physics = field(default_factory=Physics, metadata={"unit": "-", "source": "see Physics"})
+    rates: Rates = field(default_factory=Rates, metadata={"unit": "-", "source": "see Rates"})
+    propulsion: PropulsionParams = field(default_factory=PropulsionParams, metadata={"unit": "-", "source": "-"})
+    battery: BatteryParams = field(default_factory=BatteryParams, metadata={"unit": "-", "source": "-"})
+    atmosphere: AtmosphereParams = field(default_factory=AtmosphereParams, metadata={"unit": "-", "source": "-"})
+    wind: WindParams = field(default_factory=WindParams, metadata={"unit": "-", "source": "-"})
+    sensors: SensorSwitch = field(default_factory=SensorSwitch, metadata={"unit": "-", "source": "-"})
+    imu: ImuParams = field(default_factory=ImuParams, metadata={"unit": "-", "source": "-"})
+    mocap: MocapParams = field(default_factory=MocapParams, metadata={"unit": "-", "source": "-"})
+    estimator: EstimatorParams = field(default_factory=EstimatorParams, metadata={"unit": "-", "source": "-"})
+    radio: RadioParams = field(default_factory=RadioParams, metadata={"unit": "-", "source": "-"})
+    servo: ServoParams = field(default_factory=ServoParams, metadata={"unit": "-", "source": "-"})
+    payload: Payload = field(default_factory=Payload, metadata={"unit": "-", "source": "-"})
+    setpoint: SetpointTrajectory = field(default_factory=SetpointTrajectory, metadata={"unit": "-", "source": "-"})
+    initial: Initial = field(default_factory=Initial, metadata={"unit": "-", "source": "-"})
+    controller: ControllerSpec = field(default_factory=ControllerSpec, metadata={"unit": "-", "source": "-"})
+    termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
+    logging: Logging = field(default_factory=Logging, metadata={"unit": "-", "source": "-"})
+
+    def __post_init__(self) -> None:
+        check_finite_positive(self, "duration")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or not 0 <= self.seed < 2**63:
+            raise fail(self, "seed", self.seed, "an integer within [0, 2^63)")
+        if self.arm not in ("none", "delta", "serial"):
+            raise fail(self, "arm", self.arm, "'none', 'delta' or 'serial'")
+
+
+# ---------------------------------------------------------------- loading
+
+_LIST_ITEM = {("setpoint", "waypoints"): Waypoint, ("payload", "events"): PayloadEvent}
+
+
+def _convert(cls: type, raw: dict, path: str) -> Any:
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{path or 'scenario'} = {raw!r} is invalid: must be a table")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in raw.items():
+        where = f"{path}.{key}" if path else key
+        if key not in fields:
+            raise ScenarioError(f"{where} is not a field of {cls.__name__} (known: {', '.join(fields)})")
+        hint = hints[key]
+        default = fields[key].default
+        if dataclasses.is_dataclass(hint):
+            kwargs[key] = _convert(hint, value, where)
+        elif (cls.__name__, key) in (("SetpointTrajectory", "waypoints"), ("Payload", "events")):
+            item = Waypoint if key == "waypoints" else PayloadEvent
+            if not isinstance(value, list):
+                raise ScenarioError(f"{where} = {value!r} is invalid: must be a list of tables")
+            kwargs[key] = tuple(_convert(item, v, f"{where}[{i}]") for i, v in enumerate(value))
+        else:
+            kwargs[key] = _scalar(value, hint, default, where)
+    try:
+        return cls(**kwargs)
+    except ScenarioError:
+        raise
+    except (ValueError, TypeError) as e:
+        raise ScenarioError(f"{path or 'scenario'}: {e}") from None
+
+
+def _scalar(value: Any, hint: Any, default: Any, where: str) -> Any:
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must be true or false")
+        return value
+    if hint is int:
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must be an integer")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must be a number")
+        return float(value)
+    if hint is str:
+        if not isinstance(value, str):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must be a string")
+        return value
+    if isinstance(default, tuple) or typing.get_origin(hint) is tuple or hint is tuple:
+        if not isinstance(value, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                  for v in value):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must be a list of numbers")
+        if isinstance(default, tuple) and len(value) != len(default):
+            raise ScenarioError(f"{where} = {value!r} is invalid: must have {len(default)} numbers")
+        return tuple(float(v) for v in value)
+    return value
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``"a.b.c=value"`` -> (["a", "b", "c"], parsed value)."""
+    if "=" not in text:
+        raise ScenarioError(f"--set {text!r} is invalid: must be key=value")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ScenarioError(f"--set {text!r} is invalid: the key must be a dotted path")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    for text in overrides:
+        keys, value = parse_override(text)
+        node = raw
+        for k in keys[:-1]:
+            child = node.setdefault(k, {})
+            if not isinstance(child, dict):
+                raise ScenarioError(f"--set {text!r} is invalid: {k} is not a table")
+            node = child
+        node[keys[-1]] = value
+    return raw
+
+
+def scenario_from_dict(raw: dict, overrides: list[str] | None = None) -> Scenario:
+    return _convert(Scenario, apply_overrides(raw, list(overrides or [])), "")
+
+
+def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
+    p = Path(path)
+    try:
+        raw = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{p}: not valid TOML: {e}") from None
+    return scenario_from_dict(raw, overrides)
+
+
+def scenario_to_dict(obj: Any) -> Any:
+    """Plain data (for metrics.json / the log's metadata)."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: scenario_to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, tuple):
+        return [scenario_to_dict(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    return obj

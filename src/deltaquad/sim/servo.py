@@ -1,0 +1,54 @@
+"""Dynamixel RX-24F servo parameters (mirror of ``dqp::ServoParams``,
+``plant/include/dqp/servo.hpp``): compliance position loop, DC-motor torque-speed line
+scaled with the supply voltage, 0.29 deg resolution, bus rate.
+
+This is the plant's servo. The controller's own actuator model (CTF, thesis 4.4 step 2)
+is a separate, simpler model in core/.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .. import _plant
+from ..params import param
+from ._mirror import check_finite_positive, check_nonneg, check_range, check_rate, to_native
+
+STEP = math.radians(300.0 / 1023.0)  # one position step, 0.293 deg
+
+
+@dataclass(frozen=True)
+class ServoParams:
+    stall_torque: float = param(2.6, "N m", "RX-24F datasheet: 2.6 N m at 12 V")
+    no_load_speed: float = param(126 * 2 * math.pi / 60, "rad/s", "RX-24F datasheet: 126 rpm at 12 V")
+    stall_current: float = param(2.4, "A", "RX-24F datasheet: 2.4 A at 12 V, stall")
+    idle_current: float = param(0.05, "A", "RX-24F datasheet: 50 mA standby")
+    v_ref: float = param(12.0, "V", "RX-24F datasheet: ratings at 12 V (runs off the 3S pack, scaled)")
+    resolution: float = param(STEP, "rad", "RX-24F datasheet: 0.29 deg (300 deg / 1023 steps)")
+    compliance_margin: float = param(STEP, "rad", "RX-24F control table default: compliance margin 1 step")
+    compliance_slope: float = param(32 * STEP, "rad", "RX-24F control table default: compliance slope 32 steps")
+    punch: float = param(32 / 1023, "-", "RX-24F control table default: punch 32 of 1023")
+    torque_limit: float = param(1.0, "-", "RX-24F control table default: torque limit 1023 of 1023")
+    bus_rate_hz: float = param(100.0, "Hz", "assumed: goal positions synced over RS-485 at 100 Hz (thesis 2.1)")
+
+    def __post_init__(self) -> None:
+        for name in ("stall_torque", "no_load_speed", "stall_current", "v_ref"):
+            check_finite_positive(self, name)
+        for name in ("idle_current", "resolution", "compliance_margin"):
+            check_nonneg(self, name)
+        check_finite_positive(self, "compliance_slope")
+        check_range(self, "punch", 0.0, 1.0)
+        check_range(self, "torque_limit", 0.0, 1.0)
+        check_rate(self, "bus_rate_hz")
+
+    def native(self) -> _plant.ServoParams:
+        return to_native(self, _plant.ServoParams())
+
+    def speed_limit(self, voltage: float) -> float:
+        """No-load speed at the supply voltage [rad/s]."""
+        return self.no_load_speed * voltage / self.v_ref
+
+    def torque_max(self, voltage: float) -> float:
+        """Stall torque at the supply voltage, times the torque limit [N m]."""
+        return self.torque_limit * self.stall_torque * voltage / self.v_ref

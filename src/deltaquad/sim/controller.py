@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import _core, _plant
 from ..vehicle import QuadParams
+from .scenario import ScenarioError
 
 INPUT_FIELDS: dict[str, tuple[int, int]] = {}
 _off = 0
@@ -50,16 +51,16 @@ class ControllerContext:
 def load_controller(kind: str, entry: str, context: ControllerContext):
     if kind == "python":
         if ":" not in entry:
-            raise ValueError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
+            raise ScenarioError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
         mod, attr = entry.split(":", 1)
         return getattr(importlib.import_module(mod), attr)(context)
     if kind == "baseline":
         if not hasattr(_core, "FlightController"):
-            raise ValueError("controller.kind = 'baseline' is invalid in this build: it needs the core "
+            raise ScenarioError("controller.kind = 'baseline' is invalid in this build: it needs the core "
                              "FlightController (deltaquad._core.FlightController), not built yet; use "
                              "controller.kind = 'python' with controller.entry = 'module:factory'")
         raise NotImplementedError("FlightController adapter: connect when core/ has it")
-    raise ValueError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
+    raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
 
 
 def attach(sim: _plant.Sim, controller) -> tuple[np.ndarray, np.ndarray]:

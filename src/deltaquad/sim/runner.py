@@ -50,7 +50,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         from tqdm import tqdm
 
         bar = tqdm(total=round(s.duration, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
-                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}, {postfix}]")
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}{postfix}]")
     status = 0
     wall0 = time.perf_counter()
     state0 = sim.state()

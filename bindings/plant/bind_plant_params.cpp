@@ -121,7 +121,8 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("mocap_latency_ticks", &SimConfig::mocap_latency_ticks)
         .def_rw("perfect_sensors", &SimConfig::perfect_sensors)
         .def_rw("crash_height", &SimConfig::crash_height)
-        .def_rw("max_tilt", &SimConfig::max_tilt);
+        .def_rw("max_tilt", &SimConfig::max_tilt)
+        .def_rw("profile", &SimConfig::profile);
     array_field(c, "rotor_spin", &SimConfig::rotor_spin);
     c.def_prop_rw(
         "rotor_pos_B",

@@ -154,6 +154,9 @@ void bind_plant_sim(nb::module_& m) {
         d["sum_sq_attitude_error"] = mt.sum_sq_attitude_error;
         d["min_voltage"] = mt.min_voltage;
         d["mujoco_warnings"] = mt.mujoco_warnings;
+        d["seconds_mujoco"] = mt.seconds_mujoco;
+        d["seconds_controller"] = mt.seconds_controller;
+        d["seconds_total"] = mt.seconds_total;
         const BatteryState& b = s.battery();
         d["soc"] = b.soc;
         d["voltage"] = b.voltage;

@@ -124,7 +124,10 @@ void Sim::reset(double rotor_omega) {
 }
 
 Termination Sim::run(long n) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
   for (long k = 0; k < n && term_ == Termination::running; ++k) step_once();
+  if (cfg_.profile) met_.seconds_total += std::chrono::duration<double>(clock::now() - t0).count();
   return term_;
 }
 
@@ -133,7 +136,11 @@ void Sim::step_once() {
   mjData* d = d_;
   const long k = tick_;
   const double t = k * dt_;
+  using clock = std::chrono::steady_clock;
+  clock::time_point c0;
+  if (cfg_.profile) c0 = clock::now();
   mj_step1(m, d);
+  if (cfg_.profile) met_.seconds_mujoco += std::chrono::duration<double>(clock::now() - c0).count();
 
   // ---- truth ----
   const int b = cfg_.airframe_body;
@@ -223,7 +230,9 @@ void Sim::step_once() {
     c.battery_V = bat_s_.voltage;
     store(imu_s_.gyro, c.gyro_B);
     store(imu_s_.accel, c.accel_B);
+    if (cfg_.profile) c0 = clock::now();
     if (ctrl_) ctrl_->step(c, cout_);
+    if (cfg_.profile) met_.seconds_controller += std::chrono::duration<double>(clock::now() - c0).count();
     if (double* r = logs_[kEstimate].push()) {
       r[0] = t;
       std::memcpy(r + 1, c.pos_W, 13 * sizeof(double));
@@ -341,7 +350,9 @@ void Sim::step_once() {
   if (bat_s_.empty) term_ = Termination::battery_empty;
   else if (pos_W.z < cfg_.crash_height || tilt > cfg_.max_tilt) term_ = Termination::crashed;
 
+  if (cfg_.profile) c0 = clock::now();
   mj_step2(m, d);
+  if (cfg_.profile) met_.seconds_mujoco += std::chrono::duration<double>(clock::now() - c0).count();
   ++tick_;
   long warnings = 0;
   for (int i = 0; i < mjNWARNING; ++i) warnings += d->warning[i].number - warn_base_[i];

@@ -29,7 +29,10 @@ def test_run_hover_writes_log_and_metrics(tmp_path):
     meta = json.loads((tmp_path / "log" / "meta.json").read_text())
     assert meta["scenario"]["payload"]["mass"] == 0.04
     assert meta["scenario"]["wind"]["mean"] == [2.0, 0.0, 0.0]
-    assert (tmp_path / "log" / "truth.parquet").exists()
+    import pyarrow.parquet as pq
+
+    truth = pq.read_table(tmp_path / "log" / "truth")  # a stream directory reads as one table
+    assert truth.num_rows == 2000 and truth.column_names[:4] == ["t", "px", "py", "pz"]
 
 
 def test_bad_override_names_field_value_and_limit(tmp_path):

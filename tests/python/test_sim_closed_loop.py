@@ -97,7 +97,7 @@ def test_estimator_tracks_truth(hover30):
 
 
 def _logs(out):
-    return {n: read_stream_numpy(out, n) for n in STREAMS if (Path(out) / "log" / f"{n}.parquet").exists()}
+    return {n: read_stream_numpy(out, n) for n in STREAMS if any((Path(out) / "log" / n).glob("part-*"))}
 
 
 def test_bit_for_bit_reproducible(tmp_path):

@@ -11,6 +11,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -53,6 +54,7 @@ struct SimConfig {
   bool perfect_sensors = false;
   double crash_height = -0.5;   // airframe below this height [m] = crashed
   double max_tilt = 1.4;        // tilt beyond this [rad] = crashed
+  bool profile = false;         // time MuJoCo, the controller and the rest (steady_clock)
 };
 
 enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4 };
@@ -65,6 +67,7 @@ struct Metrics {
   double sum_sq_attitude_error = 0;  // [rad^2]
   double min_voltage = 1e9;
   long mujoco_warnings = 0;
+  double seconds_mujoco = 0, seconds_controller = 0, seconds_total = 0;  // with SimConfig::profile
 };
 
 class Sim {

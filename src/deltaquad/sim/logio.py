@@ -1,22 +1,25 @@
 """Columnar run logs in Parquet, written incrementally.
 
-During a run each stream (truth, motors, battery, ...) is a directory of parts
-``log/<stream>/part-NNNNN.parquet``, one per chunk, each written to a temporary name
-and renamed when complete: a run that crashes leaves every finished part readable.
-``LogWriter.close()`` compacts a finished run into ``log/<stream>.parquet``.
-:func:`read_stream` reads either form.
+Each stream (truth, motors, battery, ...) is a Parquet dataset: a directory
+``log/<stream>/`` of parts ``part-NNNNN.parquet``, one per chunk of simulated time,
+each written under a temporary name and renamed when complete. A run that crashes or is
+killed leaves every finished part readable; a finished run is the same layout (no
+rewrite at the end). Any Parquet reader opens a stream directory as one table
+(``pyarrow.parquet.read_table("out/log/truth")``, ``pandas.read_parquet``); parts sort
+by name in time order. :func:`read_stream` does that here.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+COMPRESSION = "snappy"  # cheap enough for the loop's chunk rate; zstd costs ~50 % more time
 
 
 class LogWriter:
@@ -30,46 +33,38 @@ class LogWriter:
             (self.root / "meta.json").write_text(json.dumps(metadata, indent=1, default=str))
 
     def append(self, stream: str, columns: list[str], rows: np.ndarray) -> None:
-        self.columns.setdefault(stream, list(columns))
+        if stream not in self.columns:
+            self.columns[stream] = list(columns)
+            (self.root / stream).mkdir(exist_ok=True)
         self.rows[stream] = self.rows.get(stream, 0) + len(rows)
         if len(rows) == 0:
             return
-        d = self.root / stream
-        d.mkdir(exist_ok=True)
         k = self.parts.get(stream, 0)
-        table = pa.table({c: rows[:, i] for i, c in enumerate(columns)})
+        cols = np.ascontiguousarray(rows.T)  # one transpose; each column then converts without a copy
+        table = pa.table({c: cols[i] for i, c in enumerate(columns)})
+        d = self.root / stream
         tmp = d / f".part-{k:05d}.parquet.tmp"
-        pq.write_table(table, tmp, compression="zstd")
+        pq.write_table(table, tmp, compression=COMPRESSION)
         os.replace(tmp, d / f"part-{k:05d}.parquet")
         self.parts[stream] = k + 1
 
-    def close(self, compact: bool = True) -> None:
-        if not compact:
-            return
-        for stream in list(self.columns):
-            d = self.root / stream
-            if not d.is_dir():
-                cols = self.columns[stream]
-                pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}), self.root / f"{stream}.parquet")
-                continue
-            parts = sorted(d.glob("part-*.parquet"))
-            with pq.ParquetWriter(self.root / f".{stream}.parquet.tmp", pq.read_schema(parts[0]),
-                                  compression="zstd") as w:
-                for p in parts:
-                    w.write_table(pq.read_table(p))
-            os.replace(self.root / f".{stream}.parquet.tmp", self.root / f"{stream}.parquet")
-            shutil.rmtree(d)
+    def close(self) -> None:
+        """Streams that got no rows get an empty part, so every stream reads as a table."""
+        for stream, cols in self.columns.items():
+            if self.parts.get(stream, 0) == 0:
+                pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}),
+                               self.root / stream / "part-00000.parquet")
+
+
+def stream_path(run_dir: str | Path, stream: str) -> Path:
+    return Path(run_dir) / "log" / stream
 
 
 def read_stream(run_dir: str | Path, stream: str) -> pa.Table:
-    """One stream of a run (compacted or still in parts, e.g. after a crash)."""
-    root = Path(run_dir) / "log"
-    f = root / f"{stream}.parquet"
-    if f.exists():
-        return pq.read_table(f)
-    parts = sorted((root / stream).glob("part-*.parquet"))
+    """One stream of a run (finished, or cut short by a crash), in time order."""
+    parts = sorted(stream_path(run_dir, stream).glob("part-*.parquet"))
     if not parts:
-        raise FileNotFoundError(f"no log for stream {stream!r} under {root}")
+        raise FileNotFoundError(f"no log for stream {stream!r} under {Path(run_dir) / 'log'}")
     return pa.concat_tables(pq.read_table(p) for p in parts)
 
 

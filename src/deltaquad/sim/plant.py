@@ -53,7 +53,8 @@ def build_model(s: Scenario) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(xml)
 
 
-def build_plant(s: Scenario, model: mujoco.MjModel | None = None) -> Plant:
+def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:
+    """``profile``: the loop times MuJoCo, the controller and itself (Sim.state())."""
     model = model if model is not None else build_model(s)
     data = mujoco.MjData(model)
     dt = float(model.opt.timestep)
@@ -80,6 +81,7 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None) -> Plant:
     cfg.log_every = [ticks_per(hz, lg.truth_hz, "logging.truth_hz"), ticks_per(hz, lg.motors_hz, "logging.motors_hz"),
                      ticks_per(hz, lg.battery_hz, "logging.battery_hz"), ticks_per(hz, lg.air_hz, "logging.air_hz")]
     cfg.perfect_sensors = s.sensors.perfect
+    cfg.profile = profile
     cfg.crash_height = s.termination.crash_height
     cfg.max_tilt = s.termination.max_tilt
     cfg.n_servos = 0

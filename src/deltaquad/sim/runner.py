@@ -26,10 +26,11 @@ TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warn
 
 
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 compact: bool = True) -> dict:
+                 profile: bool = False) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
-    ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``)."""
-    plant = build_plant(s)
+    ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
+    ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side)."""
+    plant = build_plant(s, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context)
     sim = plant.sim
@@ -99,8 +100,11 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows": dict(writer.rows) if writer is not None else {},
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
+    if profile:
+        metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
+                              "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
     if writer is not None:
-        writer.close(compact=compact)
+        writer.close()
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
     return metrics
 

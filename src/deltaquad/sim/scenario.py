@@ -58,7 +58,7 @@ class Logging:
     motors_hz: float = param(1000.0, "Hz", "physics rate")
     battery_hz: float = param(1000.0, "Hz", "physics rate (energy balance checks use it)")
     air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
-    chunk_s: float = param(1.0, "s", "simulated time between Parquet parts (what a crash can lose)")
+    chunk_s: float = param(2.0, "s", "simulated time between Parquet parts (at most what a crash loses)")
 
     def __post_init__(self) -> None:
         for name in ("truth_hz", "motors_hz", "battery_hz", "air_hz"):

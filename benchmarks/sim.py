@@ -1,0 +1,116 @@
+"""Simulator benchmark: real-time factor of the full closed loop (every model on,
+500 Hz control, 1 kHz physics, hover 20 s, log written to Parquet) against bare MuJoCo
+stepping of the same model in the same run, printed as ratios.
+
+Until the core FlightController lands, the controller in the loop is the test-only
+Python hover controller (tests/python/hover_controller.py), called from C++ through the
+Python plug-in point; its own cost is measured and reported apart, so that the plant's
+share is visible ("plant only" = the loop minus the time inside the Python controller).
+
+    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+
+from deltaquad import _plant  # noqa: E402
+from deltaquad.sim.plant import build_plant  # noqa: E402
+from deltaquad.sim.runner import run_scenario  # noqa: E402
+from deltaquad.sim.scenario import load_scenario  # noqa: E402
+
+import hover_controller  # noqa: E402,F401  (the scenario's controller.entry)
+
+
+def bare_mujoco(s, seconds: float) -> tuple[float, float]:
+    """(C++ loop, Python loop) wall time of mj_step on the same model, held in hover by a
+    constant wrench (so no contacts)."""
+    p = build_plant(s)
+    m, d = p.model, p.data
+    af = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "airframe")
+    pl = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    d.xfrc_applied[af, 2] = m.body_subtreemass[af] * -m.opt.gravity[2]
+    if pl >= 0:
+        d.xfrc_applied[pl, 2] = m.body_subtreemass[pl] * -m.opt.gravity[2]
+    n = int(round(seconds / m.opt.timestep))
+    t0 = time.perf_counter()
+    _plant.bare_step(m, d, n)
+    t_c = time.perf_counter() - t0
+    assert abs(d.qpos[2] - s.initial.position[2]) < 0.05, "bare model left hover"
+    mujoco.mj_resetData(m, d)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(m, d)
+    t_py = time.perf_counter() - t0
+    return t_c, t_py
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=20.0)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--json", help="write the figures here")
+    a = ap.parse_args(argv)
+    s = load_scenario(ROOT / "scenarios" / "hover.toml",
+                      ["controller.kind=python", "controller.entry=hover_controller:factory",
+                       f"duration={a.duration}"])
+    T = s.duration
+    ticks = int(round(T / s.physics.timestep))
+    runs = []
+    for _ in range(a.repeat):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            m = run_scenario(s, tmp, profile=True)
+            wall = time.perf_counter() - t0
+            assert m["termination"] == "completed"
+        t_c, t_py = bare_mujoco(s, T)
+        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"]))
+    wall, prof, t_c, t_py, err = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
+    t_c = min(r[2] for r in runs)
+    t_py = min(r[3] for r in runs)
+    mj, ctl, loop = prof["seconds_mujoco"], prof["seconds_controller"], prof["seconds_cpp_loop"]
+    models = loop - mj - ctl
+    io = wall - loop
+    us = lambda x: 1e6 * x / ticks  # noqa: E731
+    out = {
+        "sim_time_s": T, "physics_hz": 1 / s.physics.timestep, "control_hz": s.rates.control_hz,
+        "rtf_full_loop": T / wall,
+        "rtf_bare_mujoco_c": T / t_c,
+        "rtf_bare_mujoco_python_loop": T / t_py,
+        "ratio_full_to_bare": t_c / wall,
+        "rtf_plant_without_python_controller": T / (wall - ctl),
+        "ratio_plant_without_python_controller_to_bare": t_c / (wall - ctl),
+        "ratio_cpp_plant_loop_to_its_own_mujoco": mj / (loop - ctl),
+        "us_per_tick": {"mujoco": us(mj), "environment_models_and_scheduler": us(models),
+                        "python_test_controller": us(ctl), "python_log_io": us(io), "bare_mujoco": us(t_c)},
+        "max_position_error_m": err,
+    }
+    print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz, control {s.rates.control_hz:.0f} Hz,"
+          f" every model on, log to Parquet; best of {a.repeat} (shared machine: noisy)")
+    print(f"  full closed loop                     {out['rtf_full_loop']:7.1f}x real time  "
+          f"{out['ratio_full_to_bare']:6.1%} of bare MuJoCo")
+    print(f"  same, minus the Python stand-in controller "
+          f"{out['rtf_plant_without_python_controller']:5.1f}x real time  "
+          f"{out['ratio_plant_without_python_controller_to_bare']:6.1%} of bare MuJoCo")
+    print(f"  C++ loop: MuJoCo's share of (loop - controller)      {out['ratio_cpp_plant_loop_to_its_own_mujoco']:6.1%}")
+    print(f"  bare MuJoCo mj_step, C++ loop        {out['rtf_bare_mujoco_c']:7.1f}x real time  (the limit)")
+    print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")
+    print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
+    print("  goals: >= 50x real time with every model on; >= 60 % of bare MuJoCo")
+    if a.json:
+        Path(a.json).write_text(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,124 @@
+"""``deltaquad reproduce``: the thesis' results, one command.
+
+Runs each experiment in turn, adds its section to the report as soon as it
+finishes (``DIR/index.md`` with figures as PNG and SVG, ``DIR/metrics.json``),
+and shows progress. ``quick=True`` runs shortened versions (for tests).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .analysis.report import Report, Section, markdown_table
+
+Experiment = Callable[[Path, bool], tuple[Section, dict]]
+
+
+def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Thesis 3.2 / fig. 3.3: the Delta's workspace with joint limits."""
+    from . import DeltaGeometry, delta
+    from .analysis.workspace import workspace
+    from .analysis.workspace_plot import plot_workspace
+
+    g = DeltaGeometry()
+    ws = workspace(g, spacing=0.008 if quick else 0.004)
+    start, end = np.array([0.0, 0.08, -0.18]), np.array([0.0, 0.0, -0.18])
+    path = np.linspace(start, end, 81)
+    theta = delta.inverse_kinematics(g, path)
+    files = plot_workspace(ws, out / "workspace", marks={"move start": start, "move end": end})
+    c = ws.cylinder
+    m = {
+        "workspace": {
+            "reachable_volume_m3": ws.volume,
+            "cylinder_radius_m": c.radius,
+            "cylinder_z_min_m": c.z_min,
+            "cylinder_z_max_m": c.z_max,
+            "thesis_move_theta_start_deg": np.degrees(theta[0]),
+            "thesis_move_theta_end_deg": np.degrees(theta[-1]),
+            "thesis_move_max_passive_deg": float(np.degrees(np.abs(delta.passive_angles(g, path)).max())),
+        }
+    }
+    rows = [{"quantity": "reachable volume [L]", "value": ws.volume * 1e3},
+            {"quantity": "inscribed cylinder radius [mm]", "value": c.radius * 1e3},
+            {"quantity": "cylinder z range [mm]", "value": f"{c.z_min * 1e3:.0f} .. {c.z_max * 1e3:.0f}"},
+            {"quantity": "thesis move: theta at start [deg]", "value": str(np.round(np.degrees(theta[0]), 1))},
+            {"quantity": "thesis move: theta at end [deg]", "value": str(np.round(np.degrees(theta[-1]), 1))}]
+    text = ("Reachability of the reference Delta (assumed geometry, `DeltaGeometry()`), with the actuated limits "
+            f"[{np.degrees(g.theta_min):.0f}, {np.degrees(g.theta_max):.0f}] deg and the Bezier flexures' "
+            f"+-{np.degrees(g.passive_max):.0f} deg passive travel, and the largest vertical cylinder inside it. "
+            "The thesis' move (80 mm lateral offset to below the centre) lies inside.")
+    sec = Section("workspace", "Delta workspace (thesis 3.2)", text, [f.name for f in files],
+                  [markdown_table(rows)])
+    return sec, m
+
+
+_THESIS_6_2 = {
+    "6.11": ("go from start to end", "the arm does most of the motion"),
+    "6.12": ("the same, arm motion made costly (thesis' W_A)", "the quad does nearly all of it"),
+    "6.13": ("obstacle + desired final configuration", "reached, no collision, arm extended"),
+    "6.14": ("impossible mission", "collision avoided, configuration task unmet"),
+    "6.15": ("relaxed mission", "reached without collision"),
+}
+
+
+def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Thesis 6.2 / fig. 6.11-6.15: redundancy resolution for the planar quad + 2-link arm."""
+    from .plan import reproduce_6_2
+
+    m = reproduce_6_2(out, quick=quick)
+    rows = []
+    for key, (mission, thesis) in _THESIS_6_2.items():
+        r = m[key]
+        rows.append({"figure": key, "mission": mission, "thesis": thesis, "status": r["status"],
+                     "reached": r["reached"], "final error": r["final_error"],
+                     "min clearance": r["min_obstacle_clearance"] if r["min_obstacle_clearance"] is not None else "-",
+                     "arm travel [rad]": r["arm_joint_travel_rad"], "quad travel": r["quad_travel"],
+                     "steps": r["steps"]})
+    ke = m["6.12"]
+    text = (
+        "The planar example of thesis 6.2 (its y-z plane written x-y as in its appendix D; lengths in the "
+        "thesis' units), solved with the weighted, damped redundancy resolution of eq. 5.3-5.13 "
+        "(`deltaquad.plan`, derivation and the thesis' typos in `docs/planner.md`). "
+        f"6.12 uses the thesis' own arm cost W_A = diag(1, 1, 501, 501): arm travel "
+        f"{ke['arm_joint_travel_rad']:.3f} rad vs {m['6.11']['arm_joint_travel_rad']:.3f} rad in 6.11. "
+        "**Where we differ:** with *physical* kinetic-energy weights (the moving masses' kinetic energy) the "
+        "arm stays the cheaper mover, because it moves far less mass than the whole vehicle: arm travel "
+        f"{ke['ke_arm_joint_travel_rad']:.3f} rad (reported as `ke_*` in metrics.json). The thesis' figure "
+        "6.12 therefore reflects a large, non-physical arm weight (as its appendix listing has), not kinetic "
+        "energy. Only the quad body is kept clear of the obstacle (as in the thesis); the arm may cross it.")
+    figs = []
+    for stem in ("fig6_11", "fig6_12", "fig6_13", "fig6_14", "fig6_15", "fig6_12_kinetic_energy"):
+        figs += [f"{stem}.png", f"{stem}.svg"]
+    sec = Section("planner", "Optimal trajectory generation (thesis 6.2, fig. 6.11-6.15)", text, figs,
+                  [markdown_table(rows)])
+    return sec, {k: m[k] for k in _THESIS_6_2}
+
+
+def experiments() -> list[tuple[str, Experiment]]:
+    """The experiments, in order, as (name, function)."""
+    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment)]
+
+
+def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:
+    """Run every experiment into ``out_dir``; returns the report (already written)."""
+    from tqdm import tqdm
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rep = Report(out, "deltaquad: reproduction of Haberfeld 2017",
+                 intro=("Each section reproduces part of the thesis with deltaquad's models and states where and "
+                        "why the numbers differ. " + ("**Quick mode**: shortened runs." if quick else "")))
+    exps = experiments()
+    bar = tqdm(exps, desc="reproduce", unit="exp", disable=not progress)
+    t0 = time.perf_counter()
+    for name, fn in bar:
+        bar.set_postfix_str(name)
+        sec, m = fn(out, quick)
+        rep.add(sec, m)
+    rep.metrics["_run"] = {"quick": quick, "wall_time_s": time.perf_counter() - t0}
+    rep.write()
+    return rep

@@ -71,12 +71,13 @@ def test_energy_is_the_integral_of_v_i_and_soc_follows_capacity(hover30):
     assert b["voltage"].min() == pytest.approx(m["battery_voltage_min_V"])
     # the motors' current is what the battery carries, plus avionics (no servos here)
     mot = read_stream_numpy(out, "motors")
-    np.testing.assert_allclose(b["current"], mot["current"] + s.battery.avionics_current, rtol=1e-12)
+    sv = read_stream_numpy(out, "servo")
+    np.testing.assert_allclose(b["current"], mot["current"] + sv["current"] + s.battery.avionics_current, rtol=1e-12)
 
 
 def test_each_stream_at_its_own_rate(hover30):
     s, m, out = hover30
-    expect = {"truth": 1000, "motors": 1000, "battery": 1000, "air": 100, "imu": s.imu.rate_hz,
+    expect = {"truth": 1000, "motors": 1000, "battery": 1000, "servo": 1000, "air": 100, "imu": s.imu.rate_hz,
               "estimate": s.rates.control_hz, "control": s.rates.control_hz, "radio": s.radio.rate_hz}
     for name, hz in expect.items():
         t = read_stream_numpy(out, name)["t"]
@@ -136,7 +137,7 @@ def test_crash_ends_the_flight_cleanly(tmp_path):
         def step(self, inp, out):
             out[:4] = 0.0
 
-    m = run_scenario(hover(["duration=10", "payload.mass=0"]), tmp_path, controller=Off())
+    m = run_scenario(hover(["duration=10", "payload.mass=0", "arm=\"none\""]), tmp_path, controller=Off())
     assert m["termination"] == "crashed"
     assert 0.3 < m["sim_time_s"] < 1.0  # ~0.45 s to fall 0.9 m
 
@@ -182,7 +183,7 @@ def _run_plant(s, seconds):
 
 
 def test_payload_release_and_grasp():
-    s = hover(["payload.events=[{t = 0.5, action = \"release\"}, {t = 0.6, action = \"grasp\"}]"])
+    s = hover(["arm=\"none\"", "payload.events=[{t = 0.5, action = \"release\"}, {t = 0.6, action = \"grasp\"}]"])
     plant = _run_plant(s, 3)
     rel0, _ = _payload_rel(plant)
     assert plant.sim.run(550) == 0
@@ -200,7 +201,7 @@ def test_payload_release_and_grasp():
 
 
 def test_released_payload_drops_to_the_floor():
-    s = hover(["payload.events=[{t = 0.2, action = \"release\"}]"])
+    s = hover(["arm=\"none\"", "payload.events=[{t = 0.2, action = \"release\"}]"])
     plant = _run_plant(s, 2)
     assert plant.sim.run(2000) == 0
     _, pos = _payload_rel(plant)
@@ -217,3 +218,20 @@ def test_rms_attitude_error_definition(hover30):
     truth = read_stream_numpy(out, "truth")
     ang = 2 * np.arccos(np.clip(np.abs(truth["qw"]), 0, 1))
     assert m["rms_attitude_error_deg"] == pytest.approx(math.degrees(np.sqrt(np.mean(ang**2))), rel=1e-6)
+
+
+def test_delta_hover_servos_hold_and_draw_current(tmp_path):
+    """The Delta MJCF of deltaquad.sim.model in the loop: RX-24F torques on the actuated
+    joints, the pack carries motors + servos + avionics."""
+    s = hover(["duration=3"])
+    assert s.arm == "delta"
+    m = run_scenario(s, tmp_path)
+    assert m["termination"] == "completed" and m["mujoco_warnings"] == 0
+    assert m["max_position_error_m"] < 0.10
+    sv = read_stream_numpy(tmp_path, "servo")
+    for i in range(3):
+        assert np.ptp(sv[f"theta{i}"]) < 0.01  # arm at rest within ~2 servo steps
+        assert np.all(np.abs(sv[f"torque{i}"]) <= 2.6 * 12.6 / 12)
+    b = read_stream_numpy(tmp_path, "battery")
+    mot = read_stream_numpy(tmp_path, "motors")
+    np.testing.assert_allclose(b["current"], mot["current"] + sv["current"] + s.battery.avionics_current, rtol=1e-12)

@@ -40,3 +40,24 @@ def test_named_sites():
         assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, s) >= 0, s
     rotor = [m.site_pos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"rotor_{i}")] for i in range(1, 5)]
     np.testing.assert_allclose(rotor, dq.QuadParams().rotor_positions())
+
+
+def test_delta_scene_in_the_simulator_steps_without_warnings():
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.scenario import scenario_from_dict
+
+    p = build_plant(scenario_from_dict({"arm": "delta"}))
+    m, d = p.model, p.data
+    rng = np.random.default_rng(1)
+    af = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "airframe")
+    weight = m.body_subtreemass[af] * 9.81
+    for k in range(2000):
+        if k % 10 == 0:
+            d.xfrc_applied[af, :3] = [0, 0, weight] + rng.uniform(-0.3, 0.3, 3) * weight
+            d.qfrc_applied[:] = 0.0
+            for j in range(3):
+                d.qfrc_applied[m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"theta_{j}")]] = \
+                    rng.uniform(-0.3, 0.3)
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert np.all(np.isfinite(d.qpos))

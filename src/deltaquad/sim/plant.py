@@ -45,12 +45,46 @@ class Plant:
 
 
 def build_model(s: Scenario) -> mujoco.MjModel:
-    if s.arm != "none":
-        raise ScenarioError(f"arm = {s.arm!r} is invalid in this build: the arm models (deltaquad.sim.model) "
-                            "are not connected to the simulator yet; use arm = 'none'")
-    xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
-                       position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
-    return mujoco.MjModel.from_xml_string(xml)
+    """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
+    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
+    Delta dynamics engineer's builder; its payload rides on the platform)."""
+    if s.arm == "none":
+        xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
+                           position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
+        return mujoco.MjModel.from_xml_string(xml)
+    if s.arm == "delta":
+        from .. import DeltaGeometry, DeltaInertia
+        from . import model as mdl
+        from .params import PhysicsOptions
+
+        if s.payload.events:
+            raise ScenarioError("payload.events is invalid with arm = 'delta': its payload is fixed to the platform")
+        opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
+        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
+                            options=opts)
+        return mdl.load(xml)
+    raise ScenarioError(f"arm = {s.arm!r} is invalid in this build: the serial arm is not connected to the "
+                        "simulator yet; use arm = 'none' or 'delta'")
+
+
+def _prepare_delta(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
+    """Servo joints to the plant's RX-24F model: the builder's position-loop actuators are
+    switched off (their torque comes from dqp::servo_torque); start at the hover keyframe,
+    moved to the scenario's initial pose."""
+    names = [f"theta_{i}" for i in range(3)]
+    jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+    cfg.n_servos = 3
+    cfg.servo_qpos = [int(model.jnt_qposadr[j]) for j in jid]
+    cfg.servo_dof = [int(model.jnt_dofadr[j]) for j in jid]
+    for a in range(model.nu):
+        model.actuator_gainprm[a, :] = 0.0
+        model.actuator_biasprm[a, :] = 0.0
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
+    mujoco.mj_resetDataKeyframe(model, data, key)
+    data.ctrl[:] = 0.0
+    data.qpos[0:3] = s.initial.position
+    data.qpos[3:7] = [math.cos(s.initial.yaw / 2), 0.0, 0.0, math.sin(s.initial.yaw / 2)]
+    mujoco.mj_forward(model, data)
 
 
 def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:
@@ -85,6 +119,8 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     cfg.crash_height = s.termination.crash_height
     cfg.max_tilt = s.termination.max_tilt
     cfg.n_servos = 0
+    if s.arm == "delta":
+        _prepare_delta(s, model, data, cfg)
 
     wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm] for w in s.setpoint.waypoints], dtype=float)
     dur_ticks = int(round(s.duration / dt))
@@ -98,10 +134,11 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
                      s.servo.native(), wps, events)
     af = cfg.airframe_body
     total_mass = float(model.body_subtreemass[af])
-    if cfg.payload_eq >= 0:
+    if cfg.payload_eq >= 0 and s.arm == "none":
         total_mass += float(s.payload.mass)
     rho = s.atmosphere.density(s.initial.position[2])
     hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
-    ctx = ControllerContext(quad=q, mass=float(model.body_subtreemass[af]), gravity=9.81,
+    known_mass = float(model.body_subtreemass[af]) - (s.payload.mass if s.arm == "delta" else 0.0)
+    ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

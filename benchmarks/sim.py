@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 
 from deltaquad import _plant  # noqa: E402
-from deltaquad.sim.plant import build_plant  # noqa: E402
+from deltaquad.sim.plant import build_model  # noqa: E402
 from deltaquad.sim.runner import run_scenario  # noqa: E402
 from deltaquad.sim.scenario import load_scenario  # noqa: E402
 
@@ -33,21 +33,31 @@ import hover_controller  # noqa: E402,F401  (the scenario's controller.entry)
 
 
 def bare_mujoco(s, seconds: float) -> tuple[float, float]:
-    """(C++ loop, Python loop) wall time of mj_step on the same model, held in hover by a
-    constant wrench (so no contacts)."""
-    p = build_plant(s)
-    m, d = p.model, p.data
-    af = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "airframe")
-    pl = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "payload")
-    d.xfrc_applied[af, 2] = m.body_subtreemass[af] * -m.opt.gravity[2]
-    if pl >= 0:
-        d.xfrc_applied[pl, 2] = m.body_subtreemass[pl] * -m.opt.gravity[2]
+    """(C++ loop, Python loop) wall time of mj_step on the same model, held in hover
+    without contacts: the builder's hover keyframe (rotor thrusts and servo position
+    loops as MuJoCo actuators) for the Delta, a constant wrench for the airframe alone."""
+    m = build_model(s)
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "hover")
+
+    def reset():
+        if key >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, key)
+            d.qpos[0:3] = s.initial.position
+        else:
+            mujoco.mj_resetData(m, d)
+            for name in ("airframe", "payload"):
+                b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+                if b >= 0:
+                    d.xfrc_applied[b, 2] = m.body_subtreemass[b] * -m.opt.gravity[2]
+
     n = int(round(seconds / m.opt.timestep))
+    reset()
     t0 = time.perf_counter()
     _plant.bare_step(m, d, n)
     t_c = time.perf_counter() - t0
-    assert abs(d.qpos[2] - s.initial.position[2]) < 0.05, "bare model left hover"
-    mujoco.mj_resetData(m, d)
+    assert abs(d.qpos[2] - s.initial.position[2]) < 0.5 and d.qpos[2] > 0.3, "bare model left hover"
+    reset()
     t0 = time.perf_counter()
     for _ in range(n):
         mujoco.mj_step(m, d)

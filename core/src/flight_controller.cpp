@@ -41,7 +41,7 @@ FlightControllerParams reference_flight_controller_params() {
   p.attitude.axis[2].rate = PidParams{real(0.04), real(0.04), 0, real(0.005), real(0.05), real(0.1)};
   for (int j = 0; j < 2; ++j)
     p.position.axis[j] = PidParams{real(1.0), real(0.2), real(1.4), real(0.02), real(1.0), real(4.0)};
-  p.position.axis[2] = PidParams{real(2.0), real(0.5), real(2.0), real(0.02), real(2.0), real(5.0)};
+  p.position.axis[2] = PidParams{real(4.0), real(2.0), real(3.0), real(0.02), real(2.0), real(5.0)};
   p.position.mass = real(1.10);
   p.position.gravity = real(9.80665);
   p.position.tilt_max = real(0.5);

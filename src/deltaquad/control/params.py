@@ -91,7 +91,7 @@ class AttitudeParams:
 
 
 _POS_XY = PidParams(1.0, 0.2, 1.4, 0.02, 1.0, 4.0)
-_POS_Z = PidParams(2.0, 0.5, 2.0, 0.02, 2.0, 5.0)
+_POS_Z = PidParams(4.0, 2.0, 3.0, 0.02, 2.0, 5.0)
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,7 @@ class PositionParams:
 
     x: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: ~1 rad/s, a third of the attitude loop's 3.5 rad/s")
     y: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: as x")
-    z: PidParams = param(_POS_Z, "m -> m/s^2", "tuned: ~2 rad/s, critically damped")
+    z: PidParams = param(_POS_Z, "m -> m/s^2", "tuned: 2 rad/s, zeta 0.75, integrator at 0.5 rad/s (hover scenario in the simulator)")
     mass: float = param(1.10, "kg", "DESIGN.md: take-off mass with the arm (assumed)")
     gravity: float = param(G0, "m/s^2", "standard gravity")
     tilt_max: float = param(0.5, "rad", "assumed: ~29 deg, leaves roll/pitch authority at full tilt")

@@ -59,7 +59,9 @@ def load_controller(kind: str, entry: str, context: ControllerContext):
             raise ScenarioError("controller.kind = 'baseline' is invalid in this build: it needs the core "
                              "FlightController (deltaquad._core.FlightController), not built yet; use "
                              "controller.kind = 'python' with controller.entry = 'module:factory'")
-        raise NotImplementedError("FlightController adapter: connect when core/ has it")
+        from ..control.sim_adapter import factory
+
+        return factory(context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
 
 

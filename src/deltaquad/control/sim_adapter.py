@@ -1,0 +1,79 @@
+"""The core FlightController behind the simulator's controller port
+(``controller.kind = "baseline"``, deltaquad.sim.controller). A Python adapter
+over the binding: it works today; the C++ adapter to the same object
+(plant/include/dqp/controller_port.hpp) is the simulator's inner-loop version.
+
+Mapping: quat_WB (w, x, y, z) -> roll, pitch, yaw (ZYX, eq. 3.1); omega_B ->
+rate; accel_B is the IMU's specific force f_B, so the kinematic acceleration
+for the CTF's eq. 3.10 is f_B + R_WB^T g_W. sp_arm is the Delta platform
+target in D: the joint command is its inverse kinematics (an unreachable
+target is a non-finite setpoint: the controller holds the last one and flags
+it). Rotor speeds go to ESC commands through the context's ESC line at the
+measured pack voltage.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .. import _core
+from .. import delta as _delta
+from .params import FlightControllerParams
+
+
+def _euler(q):
+    w, x, y, z = q / np.linalg.norm(q)
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1, 1)),
+                     np.arctan2(R[1, 0], R[0, 0])]), R
+
+
+class CoreFlightControllerAdapter:
+    def __init__(self, ctx, params: FlightControllerParams | None = None):
+        from ..sim.controller import INPUT_FIELDS
+
+        p = params or FlightControllerParams()
+        p = dataclasses.replace(
+            p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
+            position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
+            l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt,
+            enable_ctf=p.enable_ctf and ctx.arm == "delta", enable_ee_hold=False)
+        self.ctx, self.params = ctx, p
+        self.fc = _core.FlightController()
+        st = self.fc.init(p.native)
+        if st != _core.Status.ok:
+            raise ValueError(f"FlightController init failed: {st.name}")
+        self._f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
+        self._g_W = np.array([0.0, 0.0, -ctx.gravity])
+        self.telemetry = None
+
+    def reset(self):
+        self.fc.reset()
+
+    def step(self, inp, out):
+        f = self._f
+        att, R = _euler(inp[f["quat_WB"]])
+        s = _core.Sensors()
+        s.pos_W, s.vel_W, s.att, s.rate_B = inp[f["pos_W"]], inp[f["vel_W"]], att, inp[f["omega_B"]]
+        s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W
+        sp = _core.Setpoints()
+        sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
+        arm = self.ctx.arm
+        if arm == "delta":
+            sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
+        r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
+        self.telemetry = r.telemetry
+        V = float(inp[f["battery_V"]][0])
+        out[0:4] = np.clip([self.ctx.command_for_speed(w, V) for w in np.asarray(r.omega)], 0.0, 1.0)
+        if arm == "delta":
+            out[4:7] = r.theta_cmd
+        elif arm == "serial":
+            out[4:7] = inp[f["sp_arm"]]  # joint angles pass through (no serial-arm CTF wired yet)
+
+
+def factory(ctx) -> CoreFlightControllerAdapter:
+    return CoreFlightControllerAdapter(ctx)

@@ -155,6 +155,19 @@ void bind_delta_kinematics(nb::module_& m) {
       nb::arg("g"), nb::arg("p"));
 
   m.def(
+      "delta_elbows",
+      [](const dq::DeltaGeometry& g, InArray theta) {
+        const std::size_t n = batch_of_vec3(theta, "theta");
+        double* out;
+        OutArray e = new_array(shape_with_tail(theta, {3, 3}), out);
+        const double* in = theta.data();
+        for (std::size_t k = 0; k < n; ++k)
+          for (int i = 0; i < 3; ++i) store3(out + 9 * k + 3 * i, dq::delta_elbow(g, i, in[3 * k + i]));
+        return e;
+      },
+      nb::arg("g"), nb::arg("theta"), "Elbow positions in D, row i = elbow of arm i [m].");
+
+  m.def(
       "delta_reachability",
       [](const dq::DeltaGeometry& g, InArray p) {
         const std::size_t n = batch_of_vec3(p, "p");

@@ -29,6 +29,7 @@ __all__ = [
     "inverse_jacobian",
     "singularity",
     "passive_angles",
+    "elbows",
     "reachability",
     "joint_motion",
     "ARM_AZIMUTH",
@@ -147,6 +148,11 @@ def singularity(g: DeltaGeometry, theta) -> np.ndarray:
 def passive_angles(g: DeltaGeometry, p) -> np.ndarray:
     """Passive-joint swing of each arm [rad], (..., 3): angle between lower link i and its upper arm's plane."""
     return _core.delta_passive_angles(g.native, _arr(p))
+
+
+def elbows(g: DeltaGeometry, theta) -> np.ndarray:
+    """Elbow positions in D [m], (..., 3, 3), row i the elbow of arm i (thesis 3.2, DESIGN.md)."""
+    return _core.delta_elbows(g.native, _arr(theta))
 
 
 def reachability(g: DeltaGeometry, p) -> np.ndarray:

@@ -72,6 +72,35 @@ class MassModel(Protocol):
     def mass_terms(self, q_a: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]: ...
 
 
+@dataclass(frozen=True, eq=False)
+class LimitMargins:
+    """Margins of an arm's extra (non-box) limits at one configuration.
+
+    ``names`` (K,) labels for reports; ``margin`` (K,) distance to each hard
+    limit, > 0 inside, in rad for angular limits; ``gradient`` (K, n_joints)
+    ∂margin/∂q_a, so that the margin's rate is gradient @ q̇_a. Only limits
+    whose margin is below the caller's ``buffer`` need carry a gradient (the
+    others may have NaN rows).
+    """
+
+    names: tuple[str, ...]
+    margin: np.ndarray
+    gradient: np.ndarray
+
+
+@runtime_checkable
+class LimitModel(Protocol):
+    """Optional: limits that are not boxes on q_a, e.g. the Delta's passive joints.
+
+    ``limit_margins(q_a, buffer)`` returns :class:`LimitMargins`; the planner
+    turns every margin below ``buffer`` into a one-sided soft row with the
+    smooth weight of eq. 5.7 (``constraints.margin_constraints``). Gradients
+    are checked against finite differences in ``tests/plan/test_delta_limits.py``.
+    """
+
+    def limit_margins(self, q_a: np.ndarray, buffer: float) -> LimitMargins: ...
+
+
 def check_joints(arm: ArmModel, q_a: np.ndarray) -> np.ndarray:
     """Return ``q_a`` as a float array of shape (n_joints,); ValueError otherwise."""
     q = np.asarray(q_a, dtype=float)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arm import LimitMargins
 from .obstacle import Obstacle, distance_and_gradient
 
 
@@ -101,6 +102,41 @@ def joint_limit_constraints(
                     margin=float(margin),
                 )
             )
+    return out
+
+
+def margin_constraints(
+    margins: LimitMargins,
+    n_body: int,
+    buffer: float,
+    weight: float,
+    return_gain: float,
+    rate_limit: float,
+) -> list[SoftConstraint]:
+    """Rows for general limits g_k(q_a) ≥ 0 inside their buffer (eq. 5.7, generalised).
+
+    The joint-limit rows above are the case g = q_i − q_min (gradient e_i).
+    Here a limit k with margin δ_k = g_k(q_a) < buffer gives the row
+    a = [0, ∇g_k] (so aᵀq̇ = ġ_k), b = 0 inside the limit, b = min(k_r(−δ), ρ̇)
+    past it, and w = buffer_weight(δ_k, buffer, weight). Used for the Delta's
+    passive-joint swing (g = passive_max − |β_i|). Units as the margins (rad).
+    """
+    if not buffer > 0:
+        raise ValueError(f"limit buffer = {buffer} must be > 0")
+    margin = np.asarray(margins.margin, float)
+    grad = np.asarray(margins.gradient, float)
+    if grad.ndim != 2 or grad.shape[0] != margin.shape[0] or len(margins.names) != margin.shape[0]:
+        raise ValueError(f"margins {margin.shape}, gradient {grad.shape}, {len(margins.names)} names disagree")
+    out: list[SoftConstraint] = []
+    for name, d, g in zip(margins.names, margin, grad):
+        if d >= buffer:
+            continue
+        if not np.all(np.isfinite(g)):
+            raise ValueError(f"limit {name}: gradient {g} not finite inside the buffer")
+        row = np.concatenate([np.zeros(n_body), g])
+        target = 0.0 if d >= 0 else min(return_gain * (-d), rate_limit)
+        out.append(SoftConstraint(name=f"limit:{name}", row=row, target=float(target),
+                                  weight=buffer_weight(d, buffer, weight), margin=float(d)))
     return out
 
 

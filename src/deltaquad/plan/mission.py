@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .arm import ArmModel
+from .arm import ArmModel, LimitModel
 from .obstacle import Obstacle
 from .weights import ActuationWeights
 
@@ -136,7 +136,13 @@ class Settings:
 
 @dataclass(frozen=True, eq=False)
 class Mission:
-    """Everything the planner needs for one run (thesis Problem 5.1)."""
+    """Everything the planner needs for one run (thesis Problem 5.1).
+
+    ``joint_limits``: the potential on the box limits joint_min/max (eq. 5.7);
+    ``arm_limits``: the same kind of potential on the arm's extra limits
+    (:class:`~deltaquad.plan.arm.LimitModel`, e.g. the Delta's passive joints;
+    buffer and rates in the margins' unit, rad).
+    """
 
     arm: ArmModel
     body_start: np.ndarray
@@ -145,6 +151,7 @@ class Mission:
     actuation: ActuationWeights
     configuration: ConfigurationTask | None = None
     joint_limits: JointLimitPotential | None = None
+    arm_limits: JointLimitPotential | None = None
     obstacles: tuple[ObstacleAvoidance, ...] = ()
     settings: Settings = field(default_factory=Settings)
     name: str = "mission"
@@ -166,6 +173,8 @@ class Mission:
         rm = self.settings.rate_max
         if rm is not None and rm.shape != (dim + n,):
             raise ValueError(f"rate_max has shape {rm.shape}, expected ({dim + n},)")
+        if self.arm_limits is not None and not isinstance(self.arm, LimitModel):
+            raise ValueError(f"arm_limits given but {type(self.arm).__name__} has no limit_margins()")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
 
     @property

@@ -31,7 +31,12 @@ from .step import (
     unified_jacobian,
     weighted_step,
 )
-from .constraints import SoftConstraint, joint_limit_constraints, obstacle_constraint
+from .constraints import (
+    SoftConstraint,
+    joint_limit_constraints,
+    margin_constraints,
+    obstacle_constraint,
+)
 
 REACHED = "reached"
 RELAXED = "relaxed"
@@ -76,7 +81,7 @@ class PlanResult:
 
 
 def _constraints(mission: Mission, q: np.ndarray) -> list[SoftConstraint]:
-    """Joint-limit (eq. 5.7) and obstacle rows active near q."""
+    """Joint-limit and arm-limit (eq. 5.7) and obstacle rows active near q."""
     arm, dim = mission.arm, mission.arm.dim
     out: list[SoftConstraint] = []
     if mission.joint_limits is not None:
@@ -85,6 +90,10 @@ def _constraints(mission: Mission, q: np.ndarray) -> list[SoftConstraint]:
             q[dim:], arm.joint_min, arm.joint_max, dim, jl.buffer, jl.weight,
             jl.return_gain, jl.rate_limit,
         )
+    if mission.arm_limits is not None:
+        al = mission.arm_limits
+        out += margin_constraints(arm.limit_margins(q[dim:], al.buffer), dim, al.buffer, al.weight,
+                                  al.return_gain, al.rate_limit)
     body_jac = np.hstack([np.eye(dim), np.zeros((dim, arm.n_joints))])
     for ob in mission.obstacles:
         c = obstacle_constraint(

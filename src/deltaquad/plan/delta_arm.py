@@ -104,17 +104,19 @@ class DeltaArm:
         return np.vstack([self.mount_B, self.position(q_a)])
 
     def links(self, q_a: np.ndarray) -> np.ndarray:
-        """Arm drawing points in B, (3, 3, 3): per arm i the hinge, elbow and platform joint, m.
+        """Arm drawing points in B: per arm i the hinge, elbow and platform joint, m.
 
+        q_a (3,) -> (3, 3, 3) [arm, point, xyz]; (N, 3) -> (N, 3, 3, 3).
         Hinge = centre of the elbow's circle, ½(elbow(θ_i) + elbow(θ_i + π)),
         from the core's elbows; platform joint = platform centre +
-        platform_radius along the hinge's radial direction (DESIGN.md). For figures.
+        platform_radius along the hinge's radial direction (DESIGN.md).
         """
-        theta = check_joints(self, q_a)
-        e = _delta.elbows(self.geometry, np.vstack([theta, theta + np.pi]))
-        elbow, hinge = e[0], 0.5 * (e[0] + e[1])
-        p = self.position(theta) - self.mount_B
-        # platform joint i lies radially from the platform centre, like the hinge from the base centre
-        radial = hinge / np.linalg.norm(hinge, axis=1, keepdims=True)
-        joint = p + self.geometry.platform_radius * radial
-        return self.mount_B + np.stack([hinge, elbow, joint], axis=1)
+        theta = np.asarray(q_a, float)
+        if theta.shape[-1:] != (3,) or theta.ndim > 2 or not np.all(np.isfinite(theta)):
+            raise ValueError(f"q_a has shape {theta.shape} (or is not finite), expected (3,) or (N, 3)")
+        elbow = _delta.elbows(self.geometry, theta)
+        hinge = 0.5 * (elbow + _delta.elbows(self.geometry, theta + np.pi))
+        p = _delta.forward_kinematics(self.geometry, theta, check_limits=False)
+        radial = hinge / np.linalg.norm(hinge, axis=-1, keepdims=True)
+        joint = p[..., None, :] + self.geometry.platform_radius * radial
+        return self.mount_B + np.stack([hinge, elbow, joint], axis=-2)

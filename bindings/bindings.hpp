@@ -35,6 +35,8 @@ void parallel_for(std::size_t n, Fn&& fn);
 
 void bind_types(nb::module_& m);
 void bind_delta_kinematics(nb::module_& m);
+void bind_delta_dynamics(nb::module_& m);
+void bind_serial_arm(nb::module_& m);
 void bind_quadrotor(nb::module_& m);
 
 }  // namespace dqb

@@ -1,4 +1,4 @@
-"""Kinetic-energy terms of the Delta (eq. 5.9 weights) against sampled part masses."""
+"""Kinetic-energy terms of the Delta (eq. 5.9 weights, from the core's dynamics) against sampled part masses."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,6 @@ pytest.importorskip("deltaquad.geometry", reason="compiled core not available")
 
 import deltaquad as dq  # noqa: E402
 from deltaquad.plan.delta_arm import DeltaArm  # noqa: E402
-from deltaquad.plan.delta_mass import DeltaMasses  # noqa: E402
 from deltaquad.plan.weights import MovingMassWeights, unified_mass_matrix  # noqa: E402
 
 PHI = np.deg2rad([-90.0, 30.0, 150.0])
@@ -38,7 +37,7 @@ def _points(g, m, body, q, k=801):
 
 
 def test_kinetic_energy_matches_sampled_parts():
-    g, m, body = dq.DeltaGeometry(), DeltaMasses(payload_mass=0.025), 1.0
+    g, m, body = dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.025), 1.0
     arm = DeltaArm(g, (0.0, 0.0, -0.04), m)
     rng = np.random.default_rng(5)
     h = 1e-6
@@ -55,7 +54,7 @@ def test_kinetic_energy_matches_sampled_parts():
 
 def test_weights_from_real_masses():
     """Body entries = airframe + moving arm mass; joint entries = diag of the arm's metric."""
-    quad, m = dq.QuadParams(), DeltaMasses()
+    quad, m = dq.QuadParams(), dq.DeltaInertia()
     arm = DeltaArm(dq.DeltaGeometry(), quad.delta_mount_B, m)
     th = dq.delta.inverse_kinematics(arm.geometry, [0.0, 0.0, -0.18])
     W = MovingMassWeights(arm, quad.mass).matrix(np.concatenate([np.zeros(3), th]))
@@ -68,9 +67,7 @@ def test_weights_from_real_masses():
 
 
 def test_bad_masses_raise():
-    with pytest.raises(ValueError, match="platform_mass"):
-        DeltaMasses(platform_mass=0.0)
-    with pytest.raises(ValueError, match="upper_arm_inertia"):
-        DeltaMasses(upper_arm_inertia=1e-6)
+    with pytest.raises(ValueError, match="DeltaInertia"):
+        DeltaArm(dq.DeltaGeometry(), masses=object())
     with pytest.raises(ValueError, match="no masses"):
         DeltaArm(dq.DeltaGeometry()).mass_terms(np.zeros(3))

@@ -19,9 +19,10 @@ Limits planned for:
   the core's FK + passive angles (h = 1e-6 rad; checked in
   ``tests/plan/test_delta_limits.py``).
 
-With ``masses`` (:class:`~deltaquad.plan.delta_mass.DeltaMasses` or a
-``DeltaInertia``) it is also a :class:`~deltaquad.plan.arm.MassModel`, for
-kinetic-energy actuation weights (eq. 5.9). Needs ``deltaquad._core``.
+With ``masses`` (a :class:`deltaquad.DeltaInertia`) it is also a
+:class:`~deltaquad.plan.arm.MassModel`, for kinetic-energy actuation weights
+(eq. 5.9), with the terms taken from the core's Newton–Euler dynamics (see
+:meth:`DeltaArm.mass_terms`). Needs ``deltaquad._core``.
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ import numpy as np
 
 from .. import delta as _delta
 from ..geometry import DeltaGeometry
+from ..inertia import DeltaInertia
 from .arm import LimitMargins, check_joints
-from .delta_mass import check_masses, delta_mass_terms
 
 _PASSIVE_NAMES = ("passive1", "passive2", "passive3")
 
@@ -46,8 +47,8 @@ class DeltaArm:
         mount = np.asarray(mount_B, dtype=float)
         if mount.shape != (3,) or not np.all(np.isfinite(mount)):
             raise ValueError(f"mount_B = {mount_B} must be a finite (3,) vector in m")
-        if masses is not None:
-            check_masses(masses)
+        if masses is not None and not isinstance(masses, DeltaInertia):
+            raise ValueError(f"masses = {masses!r} must be a DeltaInertia")
         self.geometry = geometry
         self.mount_B = mount
         self.masses = masses
@@ -93,11 +94,28 @@ class DeltaArm:
         return LimitMargins(names=_PASSIVE_NAMES, margin=margin, gradient=grad)
 
     def mass_terms(self, q_a: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """(m_arm, C, M_a) of the :class:`MassModel` (see ``delta_mass``); needs ``masses``."""
+        """(m_arm, C, M_a) of the :class:`MassModel` from the core's dynamics; needs ``masses``.
+
+        With the body translating at ṡ, T_arm = ½ m_arm|ṡ|² + ṡᵀC θ̇ + ½ θ̇ᵀM_a θ̇
+        (eq. 5.9's "moving mass or inertia"). At rest (θ̇ = 0, no gravity) the
+        core's full Newton–Euler model (``delta.base_reaction``, thesis 3.3)
+        gives, for a platform acceleration J e_j (θ̈ = e_j), the actuator torques
+        τ = M_a e_j and the force on the airframe f_D = −C e_j (minus the rate of
+        the arm's momentum m_arm ṡ + C θ̇). One batched call of three points.
+        m_arm = 3 (upper arm + lower link) + platform + payload, kg; C in
+        kg·m/rad, M_a in kg·m²/rad². Checked against sampled part masses in
+        ``tests/plan/test_delta_mass.py``.
+        """
         if self.masses is None:
-            raise ValueError("DeltaArm has no masses; pass masses=DeltaMasses(...) for mass_terms")
+            raise ValueError("DeltaArm has no masses; pass masses=DeltaInertia(...) for mass_terms")
         theta = check_joints(self, q_a)
-        return delta_mass_terms(self.geometry, self.masses, theta, self.jacobian(theta))
+        J = self.jacobian(theta)
+        p_D = _delta.forward_kinematics(self.geometry, theta, check_limits=False)
+        r = _delta.base_reaction(self.geometry, self.masses, np.repeat(p_D[None], 3, axis=0),
+                                 np.zeros((3, 3)), J.T.copy(), gravity_D=(0.0, 0.0, 0.0),
+                                 model="full", check_limits=False)
+        M_a = r.tau.T
+        return float(self.masses.moving_mass), -r.force_D.T, 0.5 * (M_a + M_a.T)
 
     def chain(self, q_a: np.ndarray) -> np.ndarray:
         """Mount and platform centre, (2, 3) m (for drawing; ``links`` draws the three arms)."""

@@ -26,7 +26,6 @@ import numpy as np
 import deltaquad as dq
 
 from .delta_arm import DeltaArm
-from .delta_mass import DeltaMasses
 from .mission import (
     ConfigurationTask,
     JointLimitPotential,
@@ -112,10 +111,9 @@ def _check(data: dict, source: str) -> None:
         raise ValueError(f"{source}: missing sections {sorted(missing)}")
 
 
-def _masses(table: dict):
-    """DeltaInertia(**table) once the dynamics branch is on main, else DeltaMasses(**table)."""
-    cls = getattr(dq, "DeltaInertia", None) or DeltaMasses
-    return cls(**{k: float(v) for k, v in table.items()})
+def _masses(table: dict) -> dq.DeltaInertia:
+    """DeltaInertia(**table); its own checks name a bad value."""
+    return dq.DeltaInertia(**{k: float(v) for k, v in table.items()})
 
 
 def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:

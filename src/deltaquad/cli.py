@@ -69,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_reproduce)
+    from .sim.runner import add_parser as _add_run  # the simulator's `run`
+
+    _add_run(sub)
     return ap
 
 

@@ -1,0 +1,144 @@
+"""Build the simulated world of a scenario: the MuJoCo model and data (kept alive
+here), the native parameter structs, the multi-rate schedule in physics ticks, and
+the C++ stepping loop (``deltaquad._plant.Sim``).
+
+Rates must divide the physics rate exactly (every task runs on whole ticks, which is
+what makes a run reproducible bit for bit); the error names the field otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .. import _plant
+from .airframe_mjcf import airframe_xml
+from .controller import ControllerContext
+from .scenario import Scenario, ScenarioError
+
+STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo")
+
+
+def ticks_per(physics_hz: float, rate_hz: float, where: str) -> int:
+    n = physics_hz / rate_hz
+    k = int(round(n))
+    if k < 1 or abs(n - k) > 1e-9 * n:
+        raise ScenarioError(f"{where} = {rate_hz:g} Hz is invalid: must divide the physics rate "
+                            f"{physics_hz:g} Hz (one task per whole tick)")
+    return k
+
+
+@dataclass
+class Plant:
+    """Everything one run needs; holds the MuJoCo objects for the C++ loop's lifetime."""
+
+    scenario: Scenario
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    sim: _plant.Sim
+    context: ControllerContext
+    hover_omega: float
+    total_mass: float
+
+
+def build_model(s: Scenario) -> mujoco.MjModel:
+    """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
+    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
+    Delta dynamics engineer's builder; its payload rides on the platform)."""
+    if s.arm == "none":
+        xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
+                           position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
+        return mujoco.MjModel.from_xml_string(xml)
+    if s.arm == "delta":
+        from .. import DeltaGeometry, DeltaInertia
+        from . import model as mdl
+        from .params import PhysicsOptions
+
+        if s.payload.events:
+            raise ScenarioError("payload.events is invalid with arm = 'delta': its payload is fixed to the platform")
+        opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
+        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
+                            options=opts)
+        return mdl.load(xml)
+    raise ScenarioError(f"arm = {s.arm!r} is invalid in this build: the serial arm is not connected to the "
+                        "simulator yet; use arm = 'none' or 'delta'")
+
+
+def _prepare_delta(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
+    """Servo joints to the plant's RX-24F model: the builder's position-loop actuators are
+    switched off (their torque comes from dqp::servo_torque); start at the hover keyframe,
+    moved to the scenario's initial pose."""
+    names = [f"theta_{i}" for i in range(3)]
+    jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+    cfg.n_servos = 3
+    cfg.servo_qpos = [int(model.jnt_qposadr[j]) for j in jid]
+    cfg.servo_dof = [int(model.jnt_dofadr[j]) for j in jid]
+    for a in range(model.nu):
+        model.actuator_gainprm[a, :] = 0.0
+        model.actuator_biasprm[a, :] = 0.0
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
+    mujoco.mj_resetDataKeyframe(model, data, key)
+    data.ctrl[:] = 0.0
+    data.qpos[0:3] = s.initial.position
+    data.qpos[3:7] = [math.cos(s.initial.yaw / 2), 0.0, 0.0, math.sin(s.initial.yaw / 2)]
+    mujoco.mj_forward(model, data)
+
+
+def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:
+    """``profile``: the loop times MuJoCo, the controller and itself (Sim.state())."""
+    model = model if model is not None else build_model(s)
+    data = mujoco.MjData(model)
+    dt = float(model.opt.timestep)
+    hz = 1.0 / dt
+    q = s.vehicle
+    cfg = _plant.SimConfig()
+    cfg.seed = s.seed
+    cfg.airframe_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "airframe")
+    cfg.imu_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "imu")
+    cfg.rotor_pos_B = [float(v) for v in q.rotor_positions().ravel()]
+    cfg.rotor_spin = [float(v) for v in q.rotor_spins()]
+    cfg.payload_eq = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, "payload_grasp")
+    cfg.imu_every = ticks_per(hz, s.imu.rate_hz, "imu.rate_hz")
+    cfg.ctrl_every = ticks_per(hz, s.rates.control_hz, "rates.control_hz")
+    cfg.mocap_every = ticks_per(hz, s.mocap.rate_hz, "mocap.rate_hz")
+    cfg.radio_every = ticks_per(hz, s.radio.rate_hz, "radio.rate_hz")
+    cfg.bus_every = ticks_per(hz, s.servo.bus_rate_hz, "servo.bus_rate_hz")
+    cfg.mocap_latency_ticks = int(round(s.mocap.latency / dt))
+    if cfg.mocap_latency_ticks // cfg.mocap_every + 1 >= 64:
+        raise ScenarioError(f"mocap.latency = {s.mocap.latency:g} s is invalid: more than 63 samples in flight")
+    if (s.radio.latency + s.radio.jitter) * s.radio.rate_hz + 2 >= 128:
+        raise ScenarioError(f"radio.latency = {s.radio.latency:g} s is invalid: more than 126 packets in flight")
+    lg = s.logging
+    cfg.log_every = [ticks_per(hz, lg.truth_hz, "logging.truth_hz"), ticks_per(hz, lg.motors_hz, "logging.motors_hz"),
+                     ticks_per(hz, lg.battery_hz, "logging.battery_hz"), ticks_per(hz, lg.air_hz, "logging.air_hz")]
+    cfg.perfect_sensors = s.sensors.perfect
+    cfg.profile = profile
+    cfg.crash_height = s.termination.crash_height
+    cfg.max_tilt = s.termination.max_tilt
+    cfg.n_servos = 0
+    if s.arm == "delta":
+        _prepare_delta(s, model, data, cfg)
+
+    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm] for w in s.setpoint.waypoints], dtype=float)
+    dur_ticks = int(round(s.duration / dt))
+    events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
+                       if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)
+    if len(events) and cfg.payload_eq < 0:
+        raise ScenarioError("payload.events is invalid: the model has no payload (payload.mass = 0)")
+
+    sim = _plant.Sim(model, data, cfg, s.propulsion.native(q), s.battery.native(), s.atmosphere.native(),
+                     s.wind.native(), s.imu.native(), s.mocap.native(), s.estimator.native(), s.radio.native(),
+                     s.servo.native(), wps, events)
+    af = cfg.airframe_body
+    total_mass = float(model.body_subtreemass[af])
+    if cfg.payload_eq >= 0 and s.arm == "none":
+        total_mass += float(s.payload.mass)
+    rho = s.atmosphere.density(s.initial.position[2])
+    hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
+    known_mass = float(model.body_subtreemass[af]) - (s.payload.mass if s.arm == "delta" else 0.0)
+    ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
+                            control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm)
+    return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

@@ -98,9 +98,30 @@ def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     return sec, {k: m[k] for k in _THESIS_6_2}
 
 
+def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Chapter 5 in 3-D: a shelf pick planned for the quad + Delta (scenarios/pick_shelf.toml)."""
+    from .plan import pick_shelf
+
+    m = pick_shelf(out, quick=quick)
+    rows = [{"quantity": k, "value": m[k]} for k in (
+        "status", "final_error_m", "min_clearance_m", "clearance_required_m", "no_obstacle_min_clearance_m",
+        "max_theta_deg", "min_theta_deg", "max_passive_deg", "quad_travel_m", "arm_joint_travel_rad",
+        "duration_s")]
+    text = ("The planner of chapter 5 on the real vehicle: quad + Delta, the shelf as an obstacle for the quad "
+            "body (a box around the rotors plus a margin), actuated and passive-joint limits as potentials, "
+            "energy weights from the real masses (the core's dynamics). Without the obstacle term the rotors would "
+            f"hit the shelf (clearance {m['no_obstacle_min_clearance_m'] * 1e3:.0f} mm). The plan is retimed into a "
+            "smooth 100 Hz reference (`pick_shelf_reference.npz`). **Not yet flown**: flying it in the simulator "
+            "with the flight controller is the remaining part of this experiment.")
+    figs = [f for f in ("pick_shelf.png", "pick_shelf.svg") if (out / f).exists()]
+    return Section("pick_shelf", "Shelf pick, planned in 3-D (chapter 5)", text, figs,
+                   [markdown_table(rows)]), {"pick_shelf": m}
+
+
 def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
-    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment)]
+    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment),
+            ("shelf pick", pick_shelf_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:

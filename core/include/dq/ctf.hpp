@@ -1,0 +1,85 @@
+// Computed-torque feedforward, CTF (Haberfeld 2017, 3.3 and 4.4).
+//
+// From the commanded joint trajectory the servo model (servo_model.hpp)
+// predicts theta, theta_dot, theta_ddot (4.4 step 2); an arm model gives the
+// reaction torque the arm exerts on the airframe about its CoM, in B, with
+// gravity in the current body frame (4.4 steps 3-4); the inertia-cancellation
+// term (eq. 3.10) adds the joint torques that keep the platform moving with
+// the accelerating airframe, tau_I = (m_p + m_payload) J^T a_D, whose reaction
+// on the base is -sum_i tau_I,i u_i (eq. 3.9 projection, u_i the hinge axis).
+// The feedforward body torque cancels both:
+//   u_ff = -(T_arm_B + T_I_B)
+//
+// The arm model is a plug-in point, ArmReactionModel (a function pointer with
+// a context). Built in: the Delta of delta_dynamics.hpp, the full model by
+// default, its lumped or thesis (eq. 3.7-3.9) variants selectable; the joint
+// trajectory is turned into the platform's (p, v, a) by the loop closure
+// differentiated twice, and the wrench about the D origin moved to the CoM
+// (delta_wrench_to_body). A serial arm (serial_arm.hpp) or any other arm is
+// plugged in through ArmReactionModel by the caller.
+#pragma once
+
+#include "dq/delta_dynamics.hpp"
+#include "dq/servo_model.hpp"
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+// Reaction torque on the airframe about its CoM, in B [N m], for the joint
+// state and gravity expressed in B (m/s^2). Returns ok or a failure status.
+struct ArmReactionModel {
+  using Fn = Status (*)(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                        const Vec3& gravity_B, Vec3& torque_B);
+  Fn fn = nullptr;
+  const void* ctx = nullptr;
+};
+
+// The platform's (p, v, a) in D from a joint trajectory (loop closure
+// differentiated: s_i.v = (s_i.e_i) thd_i, s_i.a = thdd_i s_i.e_i - |sdot_i|^2 + s_i.e2_i thd_i^2).
+Status delta_platform_motion(const DeltaGeometry& g, const Vec3& theta, const Vec3& theta_dot,
+                             const Vec3& theta_ddot, Vec3& p_D, Vec3& v_D, Vec3& a_D);
+
+struct CtfParams {
+  ServoParams servo;
+  DeltaGeometry geom;
+  DeltaInertia inertia;      // the controller's model: the payload is unknown (0)
+  Vec3 mount_B;              // D origin in B [m] (QuadParams::delta_mount_B)
+  DeltaModel model;          // full by default; lumped, thesis selectable
+  bool inertia_cancellation; // eq. 3.10 on/off
+  real torque_limit;         // |u_ff| bound per axis [N m]
+};
+
+// The built-in ArmReactionModel function (ctx: const CtfParams*): the Delta of
+// delta_dynamics.hpp in the variant p.model, torque about the CoM in B.
+Status delta_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                          const Vec3& gravity_B, Vec3& torque_B);
+
+struct CtfState {
+  ServoState servo;
+  bool primed = false;
+};
+
+struct CtfInput {
+  Vec3 theta_cmd;   // joint command [rad]
+  Vec3 gravity_B;   // gravity in the current body frame [m/s^2]
+  Vec3 accel_B;     // measured kinematic acceleration of the airframe, in B [m/s^2]
+};
+
+struct CtfOutput {
+  Vec3 torque_ff_B = Vec3::Zero();       // u_ff [N m]
+  Vec3 torque_arm_B = Vec3::Zero();      // model reaction T_arm_B [N m]
+  Vec3 torque_inertia_B = Vec3::Zero();  // T_I_B [N m]
+  Vec3 theta = Vec3::Zero(), theta_dot = Vec3::Zero(), theta_ddot = Vec3::Zero();  // predicted
+  Status status = Status::ok;            // of the arm model
+  bool external_model = false;           // an ArmReactionModel given by the caller was used
+  bool limited = false;
+};
+
+Status validate(const CtfParams& p);
+// external may be empty (fn == nullptr): the built-in Delta model is used.
+// On a model failure u_ff is zero and status says why.
+CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in,
+                     real dt);
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

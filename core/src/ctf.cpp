@@ -1,0 +1,124 @@
+#include "dq/ctf.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+namespace {
+// Hinge axis of arm i: h_i = (-sin phi_i, cos phi_i, 0); +theta turns the upper arm down about it.
+inline Vec3 hinge_axis(int i) { return Vec3(-kDeltaSin[i], kDeltaCos[i], 0); }
+// d elbow_i / d theta_i = Rz(phi_i) [-L sin th, 0, -L cos th]
+inline Vec3 elbow_d(const DeltaGeometry& g, int i, real th) {
+  return Vec3(-g.upper_arm * std::sin(th) * kDeltaCos[i], -g.upper_arm * std::sin(th) * kDeltaSin[i],
+              -g.upper_arm * std::cos(th));
+}
+inline Vec3 elbow_dd(const DeltaGeometry& g, int i, real th) {
+  return Vec3(-g.upper_arm * std::cos(th) * kDeltaCos[i], -g.upper_arm * std::cos(th) * kDeltaSin[i],
+              g.upper_arm * std::sin(th));
+}
+}  // namespace
+
+Status delta_platform_motion(const DeltaGeometry& g, const Vec3& th, const Vec3& thd, const Vec3& thdd, Vec3& p,
+                             Vec3& v, Vec3& a) {
+  if (!th.allFinite() || !thd.allFinite() || !thdd.allFinite()) return Status::invalid_input;
+  const Status st = delta_fk(g, th, p, false);
+  if (st != Status::ok) return st;
+  // s_i = p + Rz(phi_i)[r,0,0] - elbow_i, e_i = d elbow_i / d theta_i
+  Mat3 S;
+  Vec3 se, rhs;
+  Vec3 e[3];
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 s = p + Vec3(g.platform_radius * kDeltaCos[i], g.platform_radius * kDeltaSin[i], 0) -
+                   delta_elbow(g, i, th[i]);
+    S.row(i) = s.transpose();
+    e[i] = elbow_d(g, i, th[i]);
+    se[i] = s.dot(e[i]);
+  }
+  if (!(std::abs(S.determinant()) > real(1e-9) * g.lower_arm * g.lower_arm * g.lower_arm)) return Status::singular;
+  Eigen::PartialPivLU<Mat3> lu(S);
+  // s_i.v = (s_i.e_i) thd_i
+  v = lu.solve(se.cwiseProduct(thd));
+  // s_i.a = thdd_i (s_i.e_i) - |v - e_i thd_i|^2 + (s_i.e2_i) thd_i^2
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 sd = v - e[i] * thd[i];
+    rhs[i] = thdd[i] * se[i] - sd.squaredNorm() + S.row(i).dot(elbow_dd(g, i, th[i])) * thd[i] * thd[i];
+  }
+  a = lu.solve(rhs);
+  return Status::ok;
+}
+
+Status delta_arm_reaction(const void* ctx, const Vec3& th, const Vec3& thd, const Vec3& thdd, const Vec3& g_B,
+                          Vec3& torque_B) {
+  const auto& p = *static_cast<const CtfParams*>(ctx);
+  torque_B.setZero();
+  Vec3 pD, vD, aD;
+  Status st = delta_platform_motion(p.geom, th, thd, thdd, pD, vD, aD);
+  if (st != Status::ok) return st;
+  DeltaDynamics dyn;
+  // D axes parallel to B: gravity_D = gravity_B
+  st = delta_dynamics(p.geom, p.inertia, pD, vD, aD, g_B, p.model, dyn, false);
+  if (st != Status::ok) return st;
+  Vec3 force_B;
+  // torque_B = torque_D + r_BD x force_D
+  delta_wrench_to_body(dyn.force_D, dyn.torque_D, p.mount_B, force_B, torque_B);
+  return Status::ok;
+}
+
+Status validate(const CtfParams& p) {
+  if (validate(p.servo) != Status::ok || validate(p.geom) != Status::ok || validate(p.inertia) != Status::ok)
+    return Status::invalid_input;
+  if (!p.mount_B.allFinite()) return Status::invalid_input;
+  if (!std::isfinite(p.torque_limit) || !(p.torque_limit > 0)) return Status::invalid_input;
+  return Status::ok;
+}
+
+CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in,
+                     real dt) {
+  CtfOutput o;
+  if (!s.primed) {
+    s.servo.theta = in.theta_cmd;
+    s.primed = true;
+  }
+  // 4.4 step 2: theta, theta_dot, theta_ddot from the actuator model
+  const ServoOutput sv = servo_update(p.servo, s.servo, in.theta_cmd, dt);
+  o.theta = sv.theta;
+  o.theta_dot = sv.theta_dot;
+  o.theta_ddot = sv.theta_ddot;
+  // 4.4 step 3: the arm's reaction torque, gravity in the current body frame
+  ArmReactionModel model = external;
+  o.external_model = model.fn != nullptr;
+  if (!o.external_model) {
+    model.fn = &delta_arm_reaction;
+    model.ctx = &p;
+  }
+  o.status = model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B);
+  if (o.status != Status::ok || !o.torque_arm_B.allFinite()) {
+    if (o.status == Status::ok) o.status = Status::invalid_input;
+    o.torque_arm_B.setZero();
+    return o;
+  }
+  // eq. 3.10: tau_I = (m_p + m_payload) J^T a_D (the platform kept with the airframe),
+  // reacting on the base as -sum_i tau_I,i u_i (eq. 3.9)
+  if (p.inertia_cancellation && in.accel_B.allFinite()) {
+    Vec3 pD, tauI;
+    if (delta_fk(p.geom, o.theta, pD, false) == Status::ok &&
+        delta_inertia_cancellation(p.geom, p.inertia, pD, in.accel_B, Mat3::Identity(), tauI, false) == Status::ok) {
+      for (int i = 0; i < 3; ++i) o.torque_inertia_B -= tauI[i] * hinge_axis(i);
+    }
+  }
+  // u_ff = -(T_arm + T_I)
+  Vec3 u = -(o.torque_arm_B + o.torque_inertia_B);
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(u[i]) > p.torque_limit) {
+      u[i] = std::copysign(p.torque_limit, u[i]);
+      o.limited = true;
+    }
+  }
+  o.torque_ff_B = u;
+  return o;
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

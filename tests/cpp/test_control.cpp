@@ -260,7 +260,9 @@ TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
     ASSERT_TRUE(o.theta_cmd.allFinite());
     ASSERT_TRUE(o.telemetry.flags & kFlagSensorHold);
     ASSERT_TRUE(o.telemetry.flags & kFlagSetpointHold);
-    if (k > 60) ASSERT_TRUE(o.telemetry.flags & kFlagFailsafe);  // past 0.1 s
+    if (k > 60) {
+      ASSERT_TRUE(o.telemetry.flags & kFlagFailsafe);  // past 0.1 s
+    }
   }
   const FlightControllerOutput nan_dt = fc.step(kNaN, sn, sp);
   EXPECT_TRUE(nan_dt.omega.allFinite());

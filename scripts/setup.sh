@@ -31,8 +31,9 @@ if [ ! -x .venv/bin/python ]; then
   fi
   .venv/bin/python -m pip install -q --upgrade pip
 fi
-# Build requirements in the venv too: the C++ test build takes Eigen from
-# cmeel-eigen, and a non-isolated editable build reuses them.
-.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1"
+# Build requirements in the venv too (pyproject's [build-system] list): the C++
+# test build takes Eigen from cmeel-eigen, the plant links libmujoco from the
+# mujoco wheel, and the non-isolated editable build below reuses them.
+.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1" "mujoco==4.0.0"
 .venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
 echo "setup: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

@@ -33,7 +33,8 @@ def _euler(q):
 
 
 class CoreFlightControllerAdapter:
-    def __init__(self, ctx, params: FlightControllerParams | None = None):
+    def __init__(self, ctx, params: FlightControllerParams | None = None, *, enable_ctf: bool = True,
+                 enable_l1: bool = True):
         from ..sim.controller import INPUT_FIELDS
 
         p = params or FlightControllerParams()
@@ -41,7 +42,8 @@ class CoreFlightControllerAdapter:
             p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
             position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
             l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt,
-            enable_ctf=p.enable_ctf and ctx.arm == "delta", enable_ee_hold=False)
+            enable_ctf=p.enable_ctf and enable_ctf and ctx.arm == "delta",
+            enable_l1=p.enable_l1 and enable_l1, enable_ee_hold=False)
         self.ctx, self.params = ctx, p
         self.fc = _core.FlightController()
         st = self.fc.init(p.native)
@@ -75,5 +77,5 @@ class CoreFlightControllerAdapter:
             out[4:7] = inp[f["sp_arm"]]  # joint angles pass through (no serial-arm CTF wired yet)
 
 
-def factory(ctx) -> CoreFlightControllerAdapter:
-    return CoreFlightControllerAdapter(ctx)
+def factory(ctx, *, enable_ctf: bool = True, enable_l1: bool = True) -> CoreFlightControllerAdapter:
+    return CoreFlightControllerAdapter(ctx, enable_ctf=enable_ctf, enable_l1=enable_l1)

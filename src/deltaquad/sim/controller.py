@@ -48,7 +48,9 @@ class ControllerContext:
         return omega / (self.quad.omega_max * max(voltage, 1.0) / self.v_nominal)
 
 
-def load_controller(kind: str, entry: str, context: ControllerContext):
+def load_controller(kind: str, entry: str, context: ControllerContext, *, ctf: bool = True, l1: bool = True):
+    """``ctf``/``l1`` (``controller.ctf``/``controller.l1``) switch the core controller's parts
+    for ``kind = 'baseline'``: both off is the PI/PID cascade alone."""
     if kind == "python":
         if ":" not in entry:
             raise ScenarioError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
@@ -61,7 +63,7 @@ def load_controller(kind: str, entry: str, context: ControllerContext):
                              "controller.kind = 'python' with controller.entry = 'module:factory'")
         from ..control.sim_adapter import factory
 
-        return factory(context)
+        return factory(context, enable_ctf=ctf, enable_l1=l1)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
 
 

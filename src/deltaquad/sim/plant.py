@@ -82,6 +82,11 @@ def _prepare_delta(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg)
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
     mujoco.mj_resetDataKeyframe(model, data, key)
     data.ctrl[:] = 0.0
+    # the arm starts at the first waypoint's platform position (consistent closed-chain pose)
+    from .. import DeltaGeometry
+    from .mjcf import delta_home_qpos
+
+    data.qpos[7:] = delta_home_qpos(model, DeltaGeometry(), s.setpoint.waypoints[0].arm)[7:]
     data.qpos[0:3] = s.initial.position
     data.qpos[3:7] = [math.cos(s.initial.yaw / 2), 0.0, 0.0, math.sin(s.initial.yaw / 2)]
     mujoco.mj_forward(model, data)

@@ -134,6 +134,8 @@ class Payload:
 class ControllerSpec:
     kind: str = param("baseline", "-", "'baseline' (core FlightController) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
+    ctf: bool = param(True, "-", "kind = 'baseline': computed-torque feedforward on (thesis 4.3); false = PI/PID only")
+    l1: bool = param(True, "-", "kind = 'baseline': L1 augmentation on (thesis 4.4)")
 
     def __post_init__(self) -> None:
         if self.kind not in ("baseline", "python"):

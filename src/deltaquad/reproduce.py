@@ -118,10 +118,17 @@ def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
                    [markdown_table(rows)]), {"pick_shelf": m}
 
 
+def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Thesis 6.1 / fig. 6.2-6.10: the stabilisation runs in the full simulator (scenarios/ch6/)."""
+    from .analysis.ch6_report import reproduce_ch6
+
+    return reproduce_ch6(out, quick, progress=True)
+
+
 def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
-    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment),
-            ("shelf pick", pick_shelf_experiment)]
+    return [("workspace", workspace_experiment), ("stabilisation 6.1", stabilisation_experiment),
+            ("planner 6.2", planner_experiment), ("shelf pick", pick_shelf_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:

@@ -1,0 +1,220 @@
+"""The thesis 6.1 section of ``deltaquad reproduce``: fly every run of
+:data:`deltaquad.analysis.ch6.RUNS`, compute the metrics, draw fig. 6.2-6.10 and the
+serial-vs-parallel sensitivity figure, check the targets (docs/ch6.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import ch6, ch6_figures, ch6_metrics, ch6_serial
+from .report import Section, markdown_table
+
+# The issue's targets, on the excited axis (roll for the base move; the thesis' "pitch").
+TARGETS = (
+    ("6.3", "CTF cuts the peak excited-axis error >= 3x vs the baseline", "6.3/baseline", "6.3/ctf", "peak", 3.0),
+    ("6.5", "CTF+L1 peak <= 1/3 of CTF", "6.5/ctf", "6.5/ctf_l1", "peak", 3.0),
+    ("6.5", "CTF+L1 rms <= 1/3 of CTF", "6.5/ctf", "6.5/ctf_l1", "rms", 3.0),
+    ("6.5", "CTF+L1 peak <= 1/10 of baseline", "6.5/baseline", "6.5/ctf_l1", "peak", 10.0),
+    ("6.5", "CTF+L1 rms <= 1/10 of baseline", "6.5/baseline", "6.5/ctf_l1", "rms", 10.0),
+    ("6.6", "CTF+L1 peak <= 1/3 of CTF", "6.6/ctf", "6.6/ctf_l1", "peak", 3.0),
+    ("6.6", "CTF+L1 rms <= 1/3 of CTF", "6.6/ctf", "6.6/ctf_l1", "rms", 3.0),
+    ("6.6", "CTF+L1 peak <= 1/10 of baseline", "6.6/baseline", "6.6/ctf_l1", "peak", 10.0),
+    ("6.6", "CTF+L1 rms <= 1/10 of baseline", "6.6/baseline", "6.6/ctf_l1", "rms", 10.0),
+)
+
+
+def targets(metrics: dict) -> list[dict]:
+    """Each target with the measured ratio (reference / improved) and whether it holds."""
+    rows = []
+    for fig, text, ref, new, kind, need in TARGETS:
+        k = f"{kind}_excited_axis_error_deg"
+        a, b = metrics[ref][k], metrics[new][k]
+        ratio = a / b if b > 0 else math.inf
+        rows.append({"figure": fig, "target": text, "reference [deg]": a, "improved [deg]": b, "ratio": ratio,
+                     "needed": need, "holds": bool(ratio >= need)})
+    return rows
+
+
+def _serial_model_metrics(quick: bool) -> dict:
+    """6.7/serial when this simulator cannot fly the serial arm: tau_m of the model along the
+    reference path (flight-free); attitude metrics NaN."""
+    fp = ch6_serial.fair_pair()
+    t = fp["t"]
+    tau = fp["serial_mNm"][:, :2]
+    rate = np.linalg.norm(ch6_metrics.torque_rate(tau, t[1] - t[0]), axis=1)
+    nan = None  # not flown: null in metrics.json
+    return {"peak_pitch_error_deg": nan, "rms_pitch_error_deg": nan, "peak_roll_error_deg": nan,
+            "rms_roll_error_deg": nan, "excited_axis": "roll", "peak_excited_axis_error_deg": nan,
+            "rms_excited_axis_error_deg": nan, "peak_tau_m_mNm": float(np.linalg.norm(tau, axis=1).max()),
+            "peak_tau_m_change_mNm": float(np.linalg.norm(tau - tau[0], axis=1).max()),
+            "peak_tau_m_rate_mNm_per_s": float(rate.max()), "max_position_drift_mm": nan,
+            "max_ee_world_error_mm": nan, "energy_used_J": nan,
+            "tau_m_source": "serial-arm model (deltaquad.serial RNEA) on the reference path; NOT flown",
+            "flown": False}
+
+
+def _advantages() -> dict:
+    """Where the Delta's advantages lie, in numbers (same path, model)."""
+    from .. import DeltaInertia, serial
+
+    d = DeltaInertia(payload_mass=0.025)
+    arm, _ = ch6_serial.serial_design("compact")
+    moving_delta = 3 * (d.upper_arm_mass + d.lower_link_mass) + d.platform_mass + d.payload_mass
+    moving_serial = arm.link_mass[1] + arm.link_mass[2] + arm.payload_mass  # link 1 only yaws
+    t, p, v, a = ch6_serial._path(ch6.MOVE_DURATION)
+    q = serial.inverse_kinematics(arm, p, yaw_hint=math.pi / 2)
+    tool_pitch = np.degrees(q[:, 1] + q[:, 2])
+    return {"moving_mass_delta_kg": moving_delta, "moving_mass_serial_kg": moving_serial,
+            "actuators_moving_delta": 0, "actuators_moving_serial": 1,
+            "tool_orientation_change_delta_deg": 0.0,
+            "tool_orientation_change_serial_deg": float(tool_pitch.max() - tool_pitch.min())}
+
+
+def _l1_diagnostic(out: Path, quick: bool) -> dict:
+    """6.5/ctf_l1 flown again with the L1 filter bandwidth halved (omega_c 100 -> 50 rad/s):
+    a diagnostic of the limit cycle seen with the default, not a thesis run."""
+    from ..control.params import FlightControllerParams
+    from ..control.sim_adapter import CoreFlightControllerAdapter
+    from ..sim.plant import build_plant
+    from ..sim.runner import run_scenario
+
+    run = ch6.RUN_BY_KEY["6.5/ctf_l1"]
+    s = ch6.scenario(run, quick)
+    ctx = build_plant(s).context
+    p = FlightControllerParams()
+    p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
+    ctrl = CoreFlightControllerAdapter(ctx, p, enable_ctf=True, enable_l1=True)
+    d = out / "ch6" / "diag-6.5-ctf_l1-omega_c50"
+    run_scenario(s, d, controller=ctrl)
+    return ch6_metrics.run_metrics(run, d)
+
+
+_METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg", "peak_pitch_error_deg",
+                "peak_roll_error_deg", "pre_move_peak_excited_axis_error_deg", "peak_tau_m_mNm",
+                "peak_tau_m_change_mNm", "peak_tau_m_rate_mNm_per_s", "max_position_drift_mm",
+                "max_ee_world_error_mm", "energy_used_J")
+
+
+def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Section, dict]:
+    """Fly thesis 6.1, write its figures into ``out``; returns the report section and metrics."""
+    out = Path(out)
+    runs_dir = out / "ch6"
+    metrics, series, status = {}, {}, {}
+    it = ch6.RUNS
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(ch6.RUNS, desc="thesis 6.1 runs", unit="run", leave=False)
+    for run in it:
+        d = runs_dir / f"{run.figure}-{run.variant}"
+        m = ch6.fly(run, d, quick=quick)
+        status[run.key] = m.get("termination")
+        if m.get("termination") == "unsupported":
+            metrics[run.key] = dict(_serial_model_metrics(quick), reason=m["reason"])
+            continue
+        metrics[run.key] = dict(ch6_metrics.run_metrics(run, d), flown=True, termination=m["termination"],
+                                scenario=str(run.file.relative_to(ch6.SCENARIO_DIR.parent.parent)))
+        series[run.key] = ch6_metrics.series(run, d)
+
+    figs = []
+    figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
+    for f in ("6.3", "6.4", "6.5", "6.6"):
+        figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in ch6.RUNS
+                                                  if r.figure == f and r.key in series})
+    fp = ch6_serial.fair_pair()
+    figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series.get("6.7/serial"), fp)
+    serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
+    figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")
+                                                  if k in series}, note=serial_note)
+    figs += ch6_figures.fig_6_2(out, series.get("6.9/ctf_l1"), path="multi", stem="fig6_9", figure="6.9")
+    figs += ch6_figures.fig_attitude(out, "6.10", {"ctf_l1": series["6.9/ctf_l1"]})
+
+    sens = ch6_serial.sensitivity()
+    figs += ch6_figures.fig_sensitivity(out, sens)
+    metrics["6.7/sensitivity"] = sens
+    adv = _advantages()
+    metrics["6.7/delta_advantages"] = adv
+    diag = _l1_diagnostic(out, quick)
+    metrics["6.5/diagnostic_l1_omega_c_50"] = diag
+    tg = targets(metrics)
+    metrics["ch6/targets"] = tg
+
+    text = _text(metrics, tg, sens, adv, diag, quick)
+    mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
+             for k in (r.key for r in ch6.RUNS)]
+    srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
+             and r["move_duration_s"] in (0.5, 1.0)]
+    tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
+              markdown_table(mrows),
+              "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
+              "**Parallel vs serial, sensitivity** (a subset; all 84 rows in metrics.json `6.7/sensitivity`):\n\n" +
+              markdown_table(srows, ["design", "move_duration_s", "torque_definition", "parallel_change_mNm",
+                                     "serial_change_mNm", "ratio_peak_torque_change", "ratio_peak_total_torque",
+                                     "ratio_peak_dynamic_torque", "ratio_peak_torque_rate",
+                                     "ratio_peak_pitch_error"])]
+    sec = Section("ch6_1", "Stabilising controller (thesis 6.1, fig. 6.2-6.10)", text, figs, tables)
+    return sec, metrics
+
+
+def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, diag: dict, quick: bool) -> str:
+    def row(design, T, d):
+        return next(r for r in sens if r["design"] == design and r["move_duration_s"] == T
+                    and r["torque_definition"] == d)
+
+    fair = row("compact", 0.5, "total")
+    mixed = row("compact", 1.0, "mixed")
+    held = sum(r["holds"] for r in tg)
+    par = m["6.7/parallel"]
+    ser = m["6.7/serial"]
+    ser_txt = ("flown" if ser.get("flown") else
+               "**not flown**: the simulator has no serial arm yet (branch integ); its tau_m is the serial model's "
+               "on the reference path and its attitude metrics are NaN")
+    l1 = m["6.5/ctf_l1"]
+    return "\n\n".join([
+        "Every run is a scenario file `scenarios/ch6/<figure>-<variant>.toml` (runnable alone with `deltaquad run`). "
+        f"Base move: hover at 1 m; at t = {ch6.MOVE_T0:g} s the platform moves from 80 mm lateral offset (+y of the "
+        f"Delta base D, parallel to body B) to below the centre of mass, minimum jerk over {ch6.MOVE_DURATION:g} s. "
+        "Payload unknown to the controller; no wind; sensor noise only in 6.6 and 6.9. "
+        + (f"**Quick mode**: runs of {ch6.QUICK_DURATION:g} s. " if quick else f"Runs of {ch6.DURATION:g} s. ")
+        + "Metrics over t >= 2 s.",
+        "**Axis.** In our frames (B: x forward, y left, z up) the +y move torques the airframe about body x: that "
+        "is our **roll**; the thesis calls the same axis *pitch* in its frame. The figures show roll and pitch under "
+        "their real names; `peak_pitch_error_deg` etc. keep their true meaning (about body y, ~0 here for the base "
+        "move), `*_excited_axis_*` is the axis the move excites and is what the targets use.",
+        f"**Targets:** {held} of {len(tg)} hold (table). Where they do not, the simulator disagrees with the "
+        "thesis for reasons we can name: (1) the RX-24F servo model of the plant tracks the smooth command with ~25 ms "
+        "lag and a jerky, bus-rate torque, so the platform's true acceleration has spikes of several m/s^2 that the "
+        "CTF's smooth servo prediction does not contain (its feedforward and the true tau_m differ by tens of mN m "
+        "mid-move); (2) with the L1 filter at its design value omega_c = 100 rad/s the L1 output limit-cycles "
+        "(~170 Hz, +-70 mN m) whenever the arm holds a static load off-centre (never at the centred hover where the "
+        "L1 was proven): peak excited error "
+        f"{l1['peak_excited_axis_error_deg']:.2f} deg with it vs {diag['peak_excited_axis_error_deg']:.2f} deg with "
+        "omega_c = 50 rad/s (diagnostic run, `6.5/diagnostic_l1_omega_c_50`; the controller default is not "
+        "changed here - that is the controller owner's call); (3) the baseline alone does not settle within the 2 s "
+        "hover after starting with the arm's static torque (column pre_move_peak...), so its figures include that "
+        "transient; (4) tau_m is "
+        f"{par['tau_m_source']}.",
+        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. Fair pair (same three RX-24F, same path, "
+        f"compact serial arm with its elbow servo on the arm, total torque, {fair['move_duration_s']:g} s move): "
+        f"serial/parallel peak torque change {fair['ratio_peak_torque_change']:.2f}x, peak dynamic torque "
+        f"{fair['ratio_peak_dynamic_torque']:.2f}x, peak torque rate {fair['ratio_peak_torque_rate']:.2f}x, peak "
+        f"attitude error (linear loop model) {fair['ratio_peak_pitch_error']:.2f}x - not the thesis' ~6x. "
+        "The thesis' ratio appears only with a mismatched torque definition: the Delta's *dynamic* part (weight "
+        "excluded) against the serial arm's *total* reaction, on a slow move: "
+        f"{mixed['ratio_peak_torque_change']:.1f}x at 1 s ({mixed['parallel_change_mNm']:.1f} vs "
+        f"{mixed['serial_change_mNm']:.1f} mN m; thesis 5 vs 30 mN m). Long, low-hung serial arms reach 2-5x on "
+        "total torque; moving the elbow servo to the base makes the serial arm as good as or better than the Delta "
+        "(ratios < 1). Figure `fig6_7_sensitivity`.",
+        "**Where the Delta's advantages lie** (same path): the platform keeps its orientation (tool orientation "
+        f"change 0 deg vs {adv['tool_orientation_change_serial_deg']:.0f} deg for the 3-DoF serial arm, which cannot "
+        "hold it without a 4th joint); no actuator rides on the arm (0 vs 1 servo moving; moving mass "
+        f"{adv['moving_mass_delta_kg'] * 1e3:.0f} g vs {adv['moving_mass_serial_kg'] * 1e3:.0f} g); the third DoF "
+        "(z) comes without a wrist (fig. 6.9/6.10 fly all three).",
+    ])
+
+
+__all__ = ["reproduce_ch6", "targets", "TARGETS"]

@@ -1,0 +1,138 @@
+"""Thesis 6.1 (fig. 6.2-6.10) on the quick runs: scenario files, metrics, targets, the
+parallel-vs-serial sensitivity study. Targets the simulator does not meet are asserted
+as measured (docs/ch6.md says why), never loosened."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from deltaquad.analysis import ch6, ch6_metrics, ch6_serial
+from deltaquad.sim.scenario import load_scenario
+
+KEYS = ["6.3/baseline", "6.3/ctf", "6.4/baseline", "6.4/ctf", "6.5/baseline", "6.5/ctf", "6.5/ctf_l1",
+        "6.6/baseline", "6.6/ctf", "6.6/ctf_l1", "6.7/parallel", "6.7/serial", "6.9/ctf_l1"]
+FIELDS = ["peak_pitch_error_deg", "rms_pitch_error_deg", "peak_roll_error_deg", "rms_roll_error_deg",
+          "peak_tau_m_mNm", "peak_tau_m_rate_mNm_per_s", "max_position_drift_mm", "max_ee_world_error_mm",
+          "energy_used_J", "peak_excited_axis_error_deg"]
+
+
+def test_scenario_files_are_the_generated_ones(tmp_path):
+    files = ch6.write_scenarios(tmp_path)
+    assert [r.key for r in ch6.RUNS] == KEYS
+    for f, r in zip(files, ch6.RUNS):
+        assert r.file.read_text() == f.read_text(), f"{r.file} is stale: python -m deltaquad.analysis.ch6"
+        s = load_scenario(r.file)
+        assert s.controller.ctf == r.ctf and s.controller.l1 == r.l1
+        assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise)
+
+
+def test_min_jerk_profile_closed_form():
+    T = ch6.MOVE_DURATION
+    t = np.linspace(0, T, 2001)
+    p, v, a = ch6.min_jerk(ch6.MOVE_START, ch6.MOVE_END, T, t)
+    d = ch6.MOVE_END[1] - ch6.MOVE_START[1]
+    assert p[0, 1] == pytest.approx(0.08) and p[-1, 1] == pytest.approx(0.0, abs=1e-12)
+    assert np.abs(v[:, 1]).max() == pytest.approx(1.875 * abs(d) / T, rel=1e-5)
+    assert np.abs(a[:, 1]).max() == pytest.approx(10 / math.sqrt(3) * abs(d) / T**2, rel=1e-3)
+    assert np.allclose(np.gradient(p[:, 1], t), v[:, 1], atol=2e-3)
+
+
+def test_tau_rate_filter_on_a_ramp():
+    dt = 1e-3
+    t = np.arange(0, 2, dt)
+    x = np.column_stack([0.05 * t, np.zeros_like(t)])
+    r = ch6_metrics.torque_rate(x, dt)
+    assert np.allclose(r[200:-200, 0], 0.05, rtol=1e-6)
+
+
+def test_linear_loop_rejects_a_step_torque():
+    t = np.arange(0, 30, 1e-3)
+    y = ch6_serial.attitude_response(t, np.full_like(t, 0.0196))
+    assert abs(y[-1]) < 1e-3 * np.abs(y).max()  # integral action: zero steady-state error
+    assert 0.5 < math.degrees(np.abs(y).max()) < 20
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    from deltaquad.analysis.ch6_report import reproduce_ch6
+
+    out = tmp_path_factory.mktemp("ch6")
+    sec, m = reproduce_ch6(out, quick=True)
+    json.dumps(m)  # serialisable
+    return out, sec, m
+
+
+def test_every_run_has_the_issue_metrics(quick):
+    out, sec, m = quick
+    for k in KEYS:
+        assert all(f in m[k] for f in FIELDS), k
+    for k in KEYS:
+        if m[k].get("flown"):
+            assert m[k]["termination"] == "completed", k
+    for f in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6", "fig6_7", "fig6_8", "fig6_9", "fig6_10",
+              "fig6_7_sensitivity"):
+        assert (out / f"{f}.png").exists() and (out / f"{f}.svg").exists()
+
+
+def test_base_move_excites_roll_not_pitch(quick):
+    _, _, m = quick
+    for k in ("6.3/baseline", "6.5/ctf", "6.7/parallel"):
+        assert m[k]["excited_axis"] == "roll"
+        assert m[k]["peak_pitch_error_deg"] < 1e-3 * m[k]["peak_roll_error_deg"]
+
+
+def test_target_6_3_ctf_beats_baseline_3x(quick):
+    _, _, m = quick
+    r = m["6.3/baseline"]["peak_excited_axis_error_deg"] / m["6.3/ctf"]["peak_excited_axis_error_deg"]
+    assert r >= 3.0
+
+
+def test_targets_6_5_6_6_as_measured(quick):
+    """The issue's L1 targets (<= 1/3 of CTF, <= 1/10 of baseline) do NOT hold in this
+    simulator (servo-model jerk, L1 limit cycle at omega_c = 100 rad/s; docs/ch6.md). Asserted:
+    what is measured - CTF+L1 is still better than the baseline by >= 2x in peak, and the
+    targets table reports the misses."""
+    _, _, m = quick
+    tg = {(t["figure"], t["target"]): t for t in m["ch6/targets"]}
+    for fig in ("6.5", "6.6"):
+        b = m[f"{fig}/baseline"]["peak_excited_axis_error_deg"]
+        l1 = m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"]
+        assert b / l1 >= 2.0
+        assert tg[(fig, "CTF+L1 peak <= 1/10 of baseline")]["holds"] is False
+    # the halved L1 bandwidth removes most of the limit cycle (diagnostic, not the default)
+    assert (m["6.5/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
+            < 0.5 * m["6.5/ctf_l1"]["peak_excited_axis_error_deg"])
+
+
+def test_parallel_vs_serial_fair_pair_and_thesis_ratio(quick):
+    _, _, m = quick
+    rows = m["6.7/sensitivity"]
+
+    def row(design, T, d):
+        return next(r for r in rows if r["design"] == design and r["move_duration_s"] == T
+                    and r["torque_definition"] == d)
+
+    fair = row("compact", 0.5, "total")
+    assert 0.7 <= fair["ratio_peak_dynamic_torque"] <= 1.7  # the independent estimate's range
+    assert fair["ratio_peak_torque_change"] < 2.0
+    assert row("compact+elbow_at_base", 0.5, "dynamic")["ratio_peak_torque_change"] < 1.0
+    # the thesis' ~6x appears only with the mismatched definition on a slow move
+    assert row("compact", 1.0, "mixed")["ratio_peak_torque_change"] > 5.0
+    assert max(r["ratio_peak_torque_change"] for r in rows if r["torque_definition"] != "mixed") < 5.0
+    assert m["6.7/delta_advantages"]["tool_orientation_change_serial_deg"] > 10
+
+
+def test_serial_model_cross_check_static():
+    """Static serial reaction = arm weight times its CoM lever (closed form) at the start pose."""
+    from deltaquad import QuadParams
+
+    arm, _ = ch6_serial.serial_design("compact")
+    t, tau = ch6_serial.serial_reaction("compact", 1.0, "total")
+    import deltaquad as dq
+
+    q = dq.serial.inverse_kinematics(arm, np.array(ch6.MOVE_START), yaw_hint=math.pi / 2)
+    _, f, _ = dq.serial.inverse_dynamics(arm, q[None], np.zeros((1, 3)), np.zeros((1, 3)))
+    assert f[0, 2] == pytest.approx(-9.81 * (sum(arm.link_mass) + arm.payload_mass), rel=1e-9)
+    assert np.isfinite(tau).all() and QuadParams().delta_mount_B[2] < 0

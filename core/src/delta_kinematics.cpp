@@ -116,44 +116,71 @@ struct FkWork {
   real c[3], s[3];  // cos, sin of theta_i
 };
 
-// FK from cos/sin of the joint angles already in w.c, w.s.
-inline Status fk_from_trig(const DeltaGeometry& g, Vec3& p_D, FkWork& w) {
-  for (int i = 0; i < 3; ++i) {
-    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
-  }
-  // Intersection of the three spheres |p - C_i| = l. Differences of the
-  // sphere equations give two planes a_k . p = b_k (k = 1, 2):
-  //   a_1 = C_2 - C_1, b_1 = (|C_2|^2 - |C_1|^2) / 2, likewise a_2, b_2 with C_3;
-  // they meet in the line p = p0 + t n, n = a_1 x a_2, with
-  //   p0 = (b_1 (a_2 x n) + b_2 (n x a_1)) / |n|^2,
-  // and |p0 + t n - C_1|^2 = l^2 is a quadratic in t. A short dependency chain
-  // (one division, one square root) keeps the batch loop fast.
-  const Vec3 a1 = w.C[1] - w.C[0];
-  const Vec3 a2 = w.C[2] - w.C[0];
-  const real b1 = (w.C[1].squaredNorm() - w.C[0].squaredNorm()) / 2;
-  const real b2 = (w.C[2].squaredNorm() - w.C[0].squaredNorm()) / 2;
-  const Vec3 n = a1.cross(a2);
-  const real nn = n.squaredNorm();
+// Sphere centre i: the elbow moved inward by the platform joint's offset,
+// C_i = Rz(phi_i) [R - r + L cos(theta_i), 0, -L sin(theta_i)].
+inline Vec3 sphere_centre(const DeltaGeometry& g, int i, real c, real s) {
+  return from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * c, -g.upper_arm * s);
+}
+
+// Forward kinematics of m points from their joint angles' cosines and sines
+// (cs[3j+i], sn[3j+i]): the platform lies on the three spheres |p - C_i| = l.
+// Differences of the sphere equations give two planes a_k . p = b_k:
+//   a_1 = C_2 - C_1, b_1 = (|C_2|^2 - |C_1|^2) / 2, likewise a_2, b_2 with C_3;
+// they meet in the line p = p0 + t n, n = a_1 x a_2, with
+//   p0 = (b_1 (a_2 x n) + b_2 (n x a_1)) / |n|^2,
+// and |p0 + t n - C_1|^2 = l^2 is a quadratic in t; the root below the base is
+// kept. Coincident or collinear centres (|n| ~ 0): singular; no real root:
+// unreachable; rows that fail are NaN. Straight-line, branch-free code with a
+// short dependency chain (one division, one square root), so the compiler
+// pipelines (and vectorises) across points; single points go through it too.
+inline void fk_chunk(const DeltaGeometry& g, std::size_t m, const real* cs, const real* sn, const bool* finite,
+                     real* pout, Status* st) {
   const real scale = g.base_radius + g.upper_arm + g.lower_arm;
   const real tol = singular_rcond() * scale * scale;
-  if (!(nn > tol * tol)) {  // coincident or collinear centres
-    p_D.setConstant(kNaN);
-    return Status::singular;
+  const real tol2 = tol * tol;
+  const real l2 = g.lower_arm * g.lower_arm;
+  for (std::size_t j = 0; j < m; ++j) {
+    real cx[3], cy[3], cz[3];
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 c = sphere_centre(g, i, cs[3 * j + i], sn[3 * j + i]);
+      cx[i] = c.x();
+      cy[i] = c.y();
+      cz[i] = c.z();
+    }
+    const real a1x = cx[1] - cx[0], a1y = cy[1] - cy[0], a1z = cz[1] - cz[0];
+    const real a2x = cx[2] - cx[0], a2y = cy[2] - cy[0], a2z = cz[2] - cz[0];
+    const real q0 = cx[0] * cx[0] + cy[0] * cy[0] + cz[0] * cz[0];
+    const real b1 = (cx[1] * cx[1] + cy[1] * cy[1] + cz[1] * cz[1] - q0) / 2;
+    const real b2 = (cx[2] * cx[2] + cy[2] * cy[2] + cz[2] * cz[2] - q0) / 2;
+    const real nx = a1y * a2z - a1z * a2y, ny = a1z * a2x - a1x * a2z, nz = a1x * a2y - a1y * a2x;
+    const real nn = nx * nx + ny * ny + nz * nz;
+    const bool ok_n = nn > tol2;
+    const real inv = real(1) / (ok_n ? nn : real(1));
+    // p0 = (b1 (a2 x n) + b2 (n x a1)) / |n|^2
+    const real p0x = (b1 * (a2y * nz - a2z * ny) + b2 * (ny * a1z - nz * a1y)) * inv;
+    const real p0y = (b1 * (a2z * nx - a2x * nz) + b2 * (nz * a1x - nx * a1z)) * inv;
+    const real p0z = (b1 * (a2x * ny - a2y * nx) + b2 * (nx * a1y - ny * a1x)) * inv;
+    const real wx = p0x - cx[0], wy = p0y - cy[0], wz = p0z - cz[0];
+    const real nw = nx * wx + ny * wy + nz * wz;
+    const real disc = nw * nw - nn * (wx * wx + wy * wy + wz * wz - l2);
+    const bool ok_d = disc >= 0;
+    const real sq = std::sqrt(ok_d ? disc : real(0));
+    const real t = (nz > 0 ? -nw - sq : -nw + sq) * inv;
+    const bool ok = finite[j] && ok_n && ok_d;
+    pout[3 * j] = ok ? p0x + t * nx : kNaN;
+    pout[3 * j + 1] = ok ? p0y + t * ny : kNaN;
+    pout[3 * j + 2] = ok ? p0z + t * nz : kNaN;
+    st[j] = !finite[j] ? Status::invalid_input : (!ok_n ? Status::singular : (!ok_d ? Status::unreachable : Status::ok));
   }
-  const Vec3 p0 = (b1 * a2.cross(n) + b2 * n.cross(a1)) / nn;
-  const Vec3 wv = p0 - w.C[0];
-  const real nw = n.dot(wv);
-  const real l = g.lower_arm;
-  const real disc = nw * nw - nn * (wv.squaredNorm() - l * l);
-  if (!(disc >= 0)) {
-    p_D.setConstant(kNaN);
-    return Status::unreachable;
-  }
-  // The solution below the base: the root whose t n has the lower z.
-  const real sq = std::sqrt(disc);
-  const real t = (n.z() > 0 ? -nw - sq : -nw + sq) / nn;
-  p_D = p0 + t * n;
-  return Status::ok;
+}
+
+// FK of one point from cos/sin already in w.c, w.s; fills the centres w.C.
+inline Status fk_from_trig(const DeltaGeometry& g, Vec3& p_D, FkWork& w) {
+  for (int i = 0; i < 3; ++i) w.C[i] = sphere_centre(g, i, w.c[i], w.s[i]);
+  const bool finite = true;
+  Status st;
+  fk_chunk(g, 1, w.c, w.s, &finite, p_D.data(), &st);
+  return st;
 }
 
 inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkWork& w) {
@@ -259,7 +286,7 @@ DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& thet
   for (int i = 0; i < 3; ++i) {
     w.c[i] = std::cos(theta[i]);
     w.s[i] = std::sin(theta[i]);
-    w.C[i] = from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * w.c[i], -g.upper_arm * w.s[i]);
+    w.C[i] = sphere_centre(g, i, w.c[i], w.s[i]);
   }
   DeltaJacobianParts out;
   jacobian_parts_from(g, p_D, w, out);
@@ -365,18 +392,20 @@ std::size_t for_each_fk(const DeltaGeometry& g, const real* theta, Status* statu
     real sn[3 * kChunk], cs[3 * kChunk];
     bool finite[kChunk];
     chunk_trig(km, theta + 3 * k0, m, sn, cs, finite);
+    real pc[3 * kChunk];
+    Status sc[kChunk];
+    fk_chunk(g, m, cs, sn, finite, pc, sc);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = k0 + j;
-      Status s = Status::invalid_input;
-      if (finite[j]) {
+      Status s = sc[j];
+      if (s == Status::ok) {
         FkWork w;
         for (int i = 0; i < 3; ++i) {
           w.s[i] = sn[3 * j + i];
           w.c[i] = cs[3 * j + i];
+          w.C[i] = sphere_centre(g, i, w.c[i], w.s[i]);
         }
-        Vec3 p;
-        s = fk_from_trig(g, p, w);
-        if (s == Status::ok) s = use(k, p, w);
+        s = use(k, Vec3(pc[3 * j], pc[3 * j + 1], pc[3 * j + 2]), w);
       }
       if (s != Status::ok) {
         fail(k);

@@ -21,27 +21,6 @@ using dq::Mat3;
 using dq::Status;
 using dq::Vec3;
 
-inline Vec3 ld3(const double* p) { return Vec3(p[0], p[1], p[2]); }
-inline void st3(double* p, const Vec3& v) {
-  p[0] = v[0];
-  p[1] = v[1];
-  p[2] = v[2];
-}
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-struct Tally {
-  long first = -1;
-  int code = 0;
-  long n = 0;
-  void add(std::size_t k, Status s) {
-    if (s == Status::ok) return;
-    if (first < 0) {
-      first = static_cast<long>(k);
-      code = static_cast<int>(s);
-    }
-    ++n;
-  }
-};
 
 // (3,) broadcasts to every row, (N,3) gives one per row.
 const double* per_row(const InArray& a, std::size_t n, const char* name, std::size_t& stride) {
@@ -104,24 +83,24 @@ void bind_delta_dynamics(nb::module_& m) {
         OutArray a_tau = new_array(shape, tau), a_fD = new_array(shape, fD), a_tD = new_array(shape, tD),
                  a_fB = new_array(shape, fB), a_tB = new_array(shape, tB), a_T = new_array(shape, T),
                  a_K = new_array(shape, K);
-        Tally c;
+        StatusTally c;
         const double *pp = p.data(), *vp = v.data(), *ap = a.data();
         for (std::size_t k = 0; k < n; ++k) {
           dq::DeltaDynamics out;
-          const Status s = dq::delta_dynamics(g, mi, ld3(pp + 3 * k), ld3(vp + 3 * k), ld3(ap + 3 * k),
-                                              ld3(gp + gs * k), model, out, check_limits);
+          const Status s = dq::delta_dynamics(g, mi, load3(pp + 3 * k), load3(vp + 3 * k), load3(ap + 3 * k),
+                                              load3(gp + gs * k), model, out, check_limits);
           Vec3 fb, tb;
-          dq::delta_wrench_to_body(out.force_D, out.torque_D, ld3(rp + rs * k), fb, tb);
+          dq::delta_wrench_to_body(out.force_D, out.torque_D, load3(rp + rs * k), fb, tb);
           if (s != Status::ok) {
-            for (double* o : {tau, fD, tD, fB, tB, T, K}) st3(o + 3 * k, Vec3::Constant(kNaN));
+            for (double* o : {tau, fD, tD, fB, tB, T, K}) store3(o + 3 * k, Vec3::Constant(kNaN));
           } else {
-            st3(tau + 3 * k, out.tau);
-            st3(fD + 3 * k, out.force_D);
-            st3(tD + 3 * k, out.torque_D);
-            st3(fB + 3 * k, fb);
-            st3(tB + 3 * k, tb);
-            st3(T + 3 * k, out.rod_tension);
-            st3(K + 3 * k, out.couple);
+            store3(tau + 3 * k, out.tau);
+            store3(fD + 3 * k, out.force_D);
+            store3(tD + 3 * k, out.torque_D);
+            store3(fB + 3 * k, fb);
+            store3(tB + 3 * k, tb);
+            store3(T + 3 * k, out.rod_tension);
+            store3(K + 3 * k, out.couple);
           }
           c.add(k, s);
         }
@@ -142,9 +121,9 @@ void bind_delta_dynamics(nb::module_& m) {
         OutArray a_fB = new_array(shape, fB), a_tB = new_array(shape, tB);
         for (std::size_t k = 0; k < n; ++k) {
           Vec3 fb, tb;
-          dq::delta_wrench_to_body(ld3(f.data() + 3 * k), ld3(t.data() + 3 * k), ld3(rp + rs * k), fb, tb);
-          st3(fB + 3 * k, fb);
-          st3(tB + 3 * k, tb);
+          dq::delta_wrench_to_body(load3(f.data() + 3 * k), load3(t.data() + 3 * k), load3(rp + rs * k), fb, tb);
+          store3(fB + 3 * k, fb);
+          store3(tB + 3 * k, tb);
         }
         return std::make_tuple(a_fB, a_tB);
       },
@@ -166,15 +145,15 @@ void bind_delta_dynamics(nb::module_& m) {
         }
         double* tau;
         OutArray a_tau = new_array(shape_with_tail(p, {3}), tau);
-        Tally c;
+        StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
           const double* r = R_WB.data() + rs * k;
           Mat3 R;
           R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
           Vec3 t;
-          const Status s = dq::delta_inertia_cancellation(g, mi, ld3(p.data() + 3 * k), ld3(a_W.data() + 3 * k), R,
+          const Status s = dq::delta_inertia_cancellation(g, mi, load3(p.data() + 3 * k), load3(a_W.data() + 3 * k), R,
                                                           t, check_limits);
-          st3(tau + 3 * k, s == Status::ok ? t : Vec3::Constant(kNaN));
+          store3(tau + 3 * k, s == Status::ok ? t : Vec3::Constant(kNaN));
           c.add(k, s);
         }
         return std::make_tuple(a_tau, c.first, c.code, c.n);

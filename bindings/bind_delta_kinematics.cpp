@@ -22,35 +22,14 @@ using dq::Status;
 using dq::Vec3;
 using Tally = std::tuple<long, int, long>;
 
-struct Counter {
-  long first = -1;
-  int code = 0;
-  long n = 0;
-  void add(std::size_t k, Status s) {
-    if (s == Status::ok) return;
-    if (first < 0) {
-      first = static_cast<long>(k);
-      code = static_cast<int>(s);
-    }
-    ++n;
-  }
-  Tally tally() const { return {first, code, n}; }
-};
 
 // (first_bad, first_code, n_bad) of a status vector.
 Tally tally(const std::vector<Status>& st) {
-  Counter c;
+  StatusTally c;
   for (std::size_t k = 0; k < st.size(); ++k) c.add(k, st[k]);
-  return c.tally();
+  return {c.first, c.code, c.n};
 }
 
-inline Vec3 load3(const double* p) { return Vec3(p[0], p[1], p[2]); }
-inline void store3(double* p, const Vec3& v) {
-  p[0] = v[0];
-  p[1] = v[1];
-  p[2] = v[2];
-}
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
@@ -122,7 +101,7 @@ void bind_delta_kinematics(nb::module_& m) {
         const std::size_t n = batch_of_vec3(theta, "theta");
         double* out;
         OutArray r = new_array(shape_with_tail(theta, {3}), out);
-        Counter c;
+        StatusTally c;
         const double* in = theta.data();
         for (std::size_t k = 0; k < n; ++k) {
           const Vec3 th = load3(in + 3 * k);
@@ -198,7 +177,7 @@ void bind_delta_kinematics(nb::module_& m) {
         OutArray th = new_array(shape_with_tail(p, {3}), o1);
         OutArray td = new_array(shape_with_tail(p, {3}), o2);
         OutArray tdd = new_array(shape_with_tail(p, {3}), o3);
-        Counter c;
+        StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
           dq::DeltaJointMotion jm;
           const Status s = dq::delta_joint_motion(g, load3(p.data() + 3 * k), load3(v.data() + 3 * k),

@@ -19,27 +19,6 @@ using dq::Mat3;
 using dq::Status;
 using dq::Vec3;
 
-inline Vec3 ld3(const double* p) { return Vec3(p[0], p[1], p[2]); }
-inline void st3(double* p, const Vec3& v) {
-  p[0] = v[0];
-  p[1] = v[1];
-  p[2] = v[2];
-}
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-struct Tally {
-  long first = -1;
-  int code = 0;
-  long n = 0;
-  void add(std::size_t k, Status s) {
-    if (s == Status::ok) return;
-    if (first < 0) {
-      first = static_cast<long>(k);
-      code = static_cast<int>(s);
-    }
-    ++n;
-  }
-};
 
 std::size_t stride_of(const InArray& a, std::size_t n, const char* name) {
   const std::size_t m = batch_of_vec3(a, name);
@@ -98,7 +77,7 @@ void bind_serial_arm(nb::module_& m) {
         const std::size_t n = batch_of_vec3(q, "q");
         double* out;
         OutArray p = new_array(shape_with_tail(q, {3}), out);
-        for (std::size_t k = 0; k < n; ++k) st3(out + 3 * k, dq::serial_fk(s, ld3(q.data() + 3 * k)));
+        for (std::size_t k = 0; k < n; ++k) store3(out + 3 * k, dq::serial_fk(s, load3(q.data() + 3 * k)));
         return p;
       },
       nb::arg("s"), nb::arg("q"));
@@ -109,13 +88,13 @@ void bind_serial_arm(nb::module_& m) {
         const std::size_t n = batch_of_vec3(p, "p");
         double* out;
         OutArray q = new_array(shape_with_tail(p, {3}), out);
-        Tally c;
+        StatusTally c;
         double prev = yaw_hint;
         for (std::size_t k = 0; k < n; ++k) {
           Vec3 qk(prev, 0, 0);
-          const Status st = dq::serial_ik(s, ld3(p.data() + 3 * k), qk);
+          const Status st = dq::serial_ik(s, load3(p.data() + 3 * k), qk);
           if (st == Status::ok) prev = qk[0];  // on the axis a row keeps the previous row's yaw
-          st3(out + 3 * k, st == Status::ok ? qk : Vec3::Constant(kNaN));
+          store3(out + 3 * k, st == Status::ok ? qk : Vec3::Constant(kNaN));
           c.add(k, st);
         }
         return std::make_tuple(q, c.first, c.code, c.n);
@@ -128,10 +107,10 @@ void bind_serial_arm(nb::module_& m) {
         const std::size_t n = batch_of_vec3(q, "q");
         double* out;
         OutArray J = new_array(shape_with_tail(q, {3, 3}), out);
-        Tally c;
+        StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
           Mat3 Jk;
-          const Status st = dq::serial_jacobian(s, ld3(q.data() + 3 * k), Jk);
+          const Status st = dq::serial_jacobian(s, load3(q.data() + 3 * k), Jk);
           for (int r = 0; r < 3; ++r)
             for (int col = 0; col < 3; ++col) out[9 * k + 3 * r + col] = st == Status::ok ? Jk(r, col) : kNaN;
           c.add(k, st);
@@ -149,17 +128,17 @@ void bind_serial_arm(nb::module_& m) {
         const auto shape = shape_with_tail(p, {3});
         double *q, *qd, *qdd;
         OutArray aq = new_array(shape, q), aqd = new_array(shape, qd), aqdd = new_array(shape, qdd);
-        Tally c;
+        StatusTally c;
         double prev = yaw_hint;
         for (std::size_t k = 0; k < n; ++k) {
           dq::SerialJointMotion jm;
           jm.q = Vec3(prev, 0, 0);
           const Status st =
-              dq::serial_joint_motion(s, ld3(p.data() + 3 * k), ld3(v.data() + 3 * k), ld3(a.data() + 3 * k), jm);
+              dq::serial_joint_motion(s, load3(p.data() + 3 * k), load3(v.data() + 3 * k), load3(a.data() + 3 * k), jm);
           if (st == Status::ok) prev = jm.q[0];
-          st3(q + 3 * k, st == Status::ok ? jm.q : Vec3::Constant(kNaN));
-          st3(qd + 3 * k, st == Status::ok ? jm.qd : Vec3::Constant(kNaN));
-          st3(qdd + 3 * k, st == Status::ok ? jm.qdd : Vec3::Constant(kNaN));
+          store3(q + 3 * k, st == Status::ok ? jm.q : Vec3::Constant(kNaN));
+          store3(qd + 3 * k, st == Status::ok ? jm.qd : Vec3::Constant(kNaN));
+          store3(qdd + 3 * k, st == Status::ok ? jm.qdd : Vec3::Constant(kNaN));
           c.add(k, st);
         }
         return std::make_tuple(aq, aqd, aqdd, c.first, c.code, c.n);
@@ -176,14 +155,14 @@ void bind_serial_arm(nb::module_& m) {
         const auto shape = shape_with_tail(q, {3});
         double *tau, *f, *t;
         OutArray at = new_array(shape, tau), af = new_array(shape, f), att = new_array(shape, t);
-        Tally c;
+        StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
           dq::SerialDynamics out;
-          const Status st = dq::serial_inverse_dynamics(s, ld3(q.data() + 3 * k), ld3(qd.data() + 3 * k),
-                                                        ld3(qdd.data() + 3 * k), ld3(grav.data() + gs * k), out);
-          st3(tau + 3 * k, out.tau);
-          st3(f + 3 * k, out.force_D);
-          st3(t + 3 * k, out.torque_D);
+          const Status st = dq::serial_inverse_dynamics(s, load3(q.data() + 3 * k), load3(qd.data() + 3 * k),
+                                                        load3(qdd.data() + 3 * k), load3(grav.data() + gs * k), out);
+          store3(tau + 3 * k, out.tau);
+          store3(f + 3 * k, out.force_D);
+          store3(t + 3 * k, out.torque_D);
           c.add(k, st);
         }
         return std::make_tuple(at, af, att, c.first, c.code, c.n);
@@ -205,14 +184,14 @@ void bind_serial_arm(nb::module_& m) {
         }
         double* tau;
         OutArray at = new_array(shape_with_tail(q, {3}), tau);
-        Tally c;
+        StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
           const double* r = R_WB.data() + rs * k;
           Mat3 R;
           R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
           Vec3 t;
-          const Status st = dq::serial_inertia_cancellation(s, ld3(q.data() + 3 * k), ld3(a_W.data() + 3 * k), R, t);
-          st3(tau + 3 * k, st == Status::ok ? t : Vec3::Constant(kNaN));
+          const Status st = dq::serial_inertia_cancellation(s, load3(q.data() + 3 * k), load3(a_W.data() + 3 * k), R, t);
+          store3(tau + 3 * k, st == Status::ok ? t : Vec3::Constant(kNaN));
           c.add(k, st);
         }
         return std::make_tuple(at, c.first, c.code, c.n);

@@ -5,7 +5,10 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 
+#include "dq/types.hpp"
+
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <algorithm>
 #include <thread>
@@ -20,6 +23,31 @@ using namespace nb::literals;
 // converts other dtypes and layouts on the way in).
 using InArray = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
 using OutArray = nb::ndarray<nb::numpy, double>;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+inline dq::Vec3 load3(const double* p) { return dq::Vec3(p[0], p[1], p[2]); }
+inline void store3(double* p, const dq::Vec3& v) {
+  p[0] = v[0];
+  p[1] = v[1];
+  p[2] = v[2];
+}
+
+// The first failed point of a batch and how many failed: the binding
+// functions return (first, code, n) after their arrays, first = -1 if none.
+struct StatusTally {
+  long first = -1;
+  int code = 0;
+  long n = 0;
+  void add(std::size_t k, dq::Status s) {
+    if (s == dq::Status::ok) return;
+    if (first < 0) {
+      first = static_cast<long>(k);
+      code = static_cast<int>(s);
+    }
+    ++n;
+  }
+};
 
 // Number of points of an (..., 3) array; raises ValueError naming the shape.
 std::size_t batch_of_vec3(const InArray& a, const char* name);

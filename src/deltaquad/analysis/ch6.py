@@ -281,16 +281,24 @@ def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
     return load_scenario(run.file, ov)
 
 
-def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
+def hold_override(run: Run) -> str:
+    """``--set`` override that turns a run into its no-move twin: the arm held at its start."""
+    a = arm_setpoints(run, np.array([0.0]))[0]
+    return ("setpoint.waypoints=[{t=0.0, position=[%s], yaw=0.0, arm=[%s]}]"
+            % (", ".join(repr(float(x)) for x in HOVER_W), ", ".join(repr(float(x)) for x in a)))
+
+
+def fly(run: Run, out: Path, *, quick: bool = False, hold: bool = False) -> dict:
     """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
     runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
-    simulator cannot fly it (the serial arm before the plant has it)."""
+    simulator cannot fly it (the serial arm before the plant has it). ``hold``: the no-move
+    twin (same scenario and seed, the arm held at its start), which isolates the move's effect."""
     from ..sim.controller import load_controller
     from ..sim.plant import STREAMS, build_plant
     from ..sim.runner import run_scenario
     from ..sim.scenario import ScenarioError
 
-    s = scenario(run, quick)
+    s = scenario(run, quick, (hold_override(run),) if hold else ())
     try:
         plant = build_plant(s)
     except ScenarioError as e:

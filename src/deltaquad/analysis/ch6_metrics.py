@@ -111,6 +111,27 @@ def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     return p, r.torque_B, r0.torque_B
 
 
+def _excited(run, run_dir: Path):
+    from ..sim.logio import read_stream_numpy
+
+    tr = read_stream_numpy(run_dir, "truth")
+    roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
+    return tr["t"], roll, pitch
+
+
+def move_induced(run: "ch6.Run", run_dir: str | Path, twin_dir: str | Path) -> dict:
+    """Errors the MOVE causes: the run's attitude minus its no-move twin's (same seed, arm held
+    at its start), sample by sample; removes the hover transient the controllers start with."""
+    t, r, p = _excited(run, Path(run_dir))
+    t2, r2, p2 = _excited(run, Path(twin_dir))
+    n = min(len(t), len(t2))
+    dr, dp = r[:n] - r2[:n], p[:n] - p2[:n]
+    w = t[:n] >= ch6.MOVE_T0 - 1e-9
+    ex = np.abs(dr) if run.excited_axis == "roll" else np.hypot(dr, dp)
+    return {"move_induced_peak_excited_axis_error_deg": math.degrees(float(ex[w].max())),
+            "move_induced_rms_excited_axis_error_deg": math.degrees(float(np.sqrt(np.mean(ex[w] ** 2))))}
+
+
 def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
     from .. import QuadParams

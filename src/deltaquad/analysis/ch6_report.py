@@ -28,14 +28,19 @@ TARGETS = (
 
 
 def targets(metrics: dict) -> list[dict]:
-    """Each target with the measured ratio (reference / improved) and whether it holds."""
+    """Each target with the measured ratio (reference / improved) and whether it holds, on the
+    whole error after t = 2 s (the issue's definition) and on the move-induced error."""
     rows = []
     for fig, text, ref, new, kind, need in TARGETS:
         k = f"{kind}_excited_axis_error_deg"
         a, b = metrics[ref][k], metrics[new][k]
         ratio = a / b if b > 0 else math.inf
+        km = f"move_induced_{k}"
+        am, bm = metrics[ref][km], metrics[new][km]
+        rm = am / bm if bm > 0 else math.inf
         rows.append({"figure": fig, "target": text, "reference [deg]": a, "improved [deg]": b, "ratio": ratio,
-                     "needed": need, "holds": bool(ratio >= need)})
+                     "needed": need, "holds": bool(ratio >= need), "move-induced ratio": rm,
+                     "holds (move-induced)": bool(rm >= need)})
     return rows
 
 
@@ -52,7 +57,8 @@ def _serial_model_metrics(quick: bool) -> dict:
             "rms_excited_axis_error_deg": nan, "peak_tau_m_mNm": float(np.linalg.norm(tau, axis=1).max()),
             "peak_tau_m_change_mNm": float(np.linalg.norm(tau - tau[0], axis=1).max()),
             "peak_tau_m_rate_mNm_per_s": float(rate.max()), "max_position_drift_mm": nan,
-            "max_ee_world_error_mm": nan, "energy_used_J": nan,
+            "max_ee_world_error_mm": nan, "energy_used_J": nan, "move_induced_peak_excited_axis_error_deg": nan,
+            "move_induced_rms_excited_axis_error_deg": nan,
             "tau_m_source": "serial-arm model (deltaquad.serial RNEA) on the reference path; NOT flown",
             "flown": False}
 
@@ -83,17 +89,21 @@ def _l1_diagnostic(out: Path, quick: bool) -> dict:
     from ..sim.runner import run_scenario
 
     run = ch6.RUN_BY_KEY["6.5/ctf_l1"]
-    s = ch6.scenario(run, quick)
-    ctx = build_plant(s).context
     p = FlightControllerParams()
     p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
-    ctrl = CoreFlightControllerAdapter(ctx, p, enable_ctf=True, enable_l1=True)
-    d = out / "ch6" / "diag-6.5-ctf_l1-omega_c50"
-    run_scenario(s, d, controller=ctrl)
-    return ch6_metrics.run_metrics(run, d)
+    dirs = []
+    for hold in (False, True):
+        s = ch6.scenario(run, quick, (ch6.hold_override(run),) if hold else ())
+        ctrl = CoreFlightControllerAdapter(build_plant(s).context, p, enable_ctf=True, enable_l1=True)
+        d = out / "ch6" / ("diag-6.5-ctf_l1-omega_c50" + ("-hold" if hold else ""))
+        run_scenario(s, d, controller=ctrl)
+        dirs.append(d)
+    return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs), omega_c=50.0)
 
 
-_METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg", "peak_pitch_error_deg",
+_METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg",
+                "move_induced_peak_excited_axis_error_deg", "move_induced_rms_excited_axis_error_deg",
+                "peak_pitch_error_deg",
                 "peak_roll_error_deg", "pre_move_peak_excited_axis_error_deg", "peak_tau_m_mNm",
                 "peak_tau_m_change_mNm", "peak_tau_m_rate_mNm_per_s", "max_position_drift_mm",
                 "max_ee_world_error_mm", "energy_used_J")
@@ -118,6 +128,9 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
             continue
         metrics[run.key] = dict(ch6_metrics.run_metrics(run, d), flown=True, termination=m["termination"],
                                 scenario=str(run.file.relative_to(ch6.SCENARIO_DIR.parent.parent)))
+        dt = runs_dir / f"{run.figure}-{run.variant}-hold"
+        ch6.fly(run, dt, quick=quick, hold=True)
+        metrics[run.key].update(ch6_metrics.move_induced(run, d, dt))
         series[run.key] = ch6_metrics.series(run, d)
 
     figs = []
@@ -193,8 +206,14 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, diag: dict, quic
         "(~170 Hz, +-70 mN m) whenever the arm holds a static load off-centre (never at the centred hover where the "
         "L1 was proven): peak excited error "
         f"{l1['peak_excited_axis_error_deg']:.2f} deg with it vs {diag['peak_excited_axis_error_deg']:.2f} deg with "
-        "omega_c = 50 rad/s (diagnostic run, `6.5/diagnostic_l1_omega_c_50`; the controller default is not "
-        "changed here - that is the controller owner's call); (3) the baseline alone does not settle within the 2 s "
+        "omega_c = 50 rad/s (diagnostic run, `6.5/diagnostic_l1_omega_c_50`), which would meet the 6.5 targets: "
+        f"{m['6.5/ctf']['peak_excited_axis_error_deg'] / diag['peak_excited_axis_error_deg']:.1f}x below CTF and "
+        f"{m['6.5/baseline']['peak_excited_axis_error_deg'] / diag['peak_excited_axis_error_deg']:.1f}x below the "
+        "baseline in peak, "
+        f"{m['6.5/ctf']['rms_excited_axis_error_deg'] / diag['rms_excited_axis_error_deg']:.1f}x and "
+        f"{m['6.5/baseline']['rms_excited_axis_error_deg'] / diag['rms_excited_axis_error_deg']:.1f}x in rms. "
+        "The controller default is not changed here (the controller's margins and proofs are stated for "
+        "100 rad/s; that change is the controller owner's call); (3) the baseline alone does not settle within the 2 s "
         "hover after starting with the arm's static torque (column pre_move_peak...), so its figures include that "
         "transient; (4) tau_m is "
         f"{par['tau_m_source']}.",

@@ -101,9 +101,12 @@ def test_targets_6_5_6_6_as_measured(quick):
         l1 = m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"]
         assert b / l1 >= 2.0
         assert tg[(fig, "CTF+L1 peak <= 1/10 of baseline")]["holds"] is False
-    # the halved L1 bandwidth removes most of the limit cycle (diagnostic, not the default)
-    assert (m["6.5/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
-            < 0.5 * m["6.5/ctf_l1"]["peak_excited_axis_error_deg"])
+    # the halved L1 bandwidth removes most of the limit cycle (diagnostic, not the default) and
+    # then every 6.5/6.6 target holds
+    for fig in ("6.5", "6.6", "6.9"):
+        assert (m[f"{fig}/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
+                < 0.5 * m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"])
+    assert all(r["holds"] for r in m["ch6/targets_diagnostic_l1_omega_c_50"])
 
 
 def test_parallel_vs_serial_fair_pair_and_thesis_ratio(quick):

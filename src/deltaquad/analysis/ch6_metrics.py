@@ -95,6 +95,22 @@ def _find_tau_m(run_dir: Path):
     return None
 
 
+def _att_cmd(run_dir: Path):
+    """(t, roll_cmd, pitch_cmd) [rad] the controller commanded: the plant's telemetry stream
+    (``att_cmd_roll/pitch``) or the recorder's telemetry.npz; None if neither."""
+    from ..sim.logio import read_stream_numpy
+
+    if (run_dir / "log" / "telemetry").is_dir():
+        s = read_stream_numpy(run_dir, "telemetry")
+        if "att_cmd_roll" in s and len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
+            return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
+    f = run_dir / "telemetry.npz"
+    if f.exists():
+        z = np.load(f)
+        return z["t"], z["att_cmd_x"], z["att_cmd_y"]
+    return None
+
+
 def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     """(p_D, tau_m_B, tau_m_static_B) from the analytic Delta model along a joint trajectory."""
     from .. import DeltaGeometry, DeltaInertia, QuadParams, delta
@@ -179,6 +195,19 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     def rms(x):
         return float(np.sqrt(np.mean(x[w] ** 2)))
 
+    track = {}
+    cmd = _att_cmd(run_dir)
+    if cmd is not None:
+        tc, rc, pc = cmd
+        er = roll - np.interp(t, tc, rc)
+        ep = pitch - np.interp(t, tc, pc)
+        ex = np.abs(er) if run.excited_axis == "roll" else np.hypot(er, ep)
+        track = {"peak_excited_axis_tracking_error_deg": deg(float(ex[w].max())),
+                 "rms_excited_axis_tracking_error_deg": deg(rms(ex)),
+                 "peak_excited_axis_command_deg": deg(float(
+                     (np.abs(np.interp(t, tc, rc)) if run.excited_axis == "roll" else
+                      np.hypot(np.interp(t, tc, rc), np.interp(t, tc, pc)))[w].max()))}
+
     return {
         "peak_pitch_error_deg": deg(float(np.abs(pitch[w]).max())),
         "rms_pitch_error_deg": deg(rms(pitch)),
@@ -197,6 +226,7 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
         "max_ee_world_error_mm": 1e3 * float(ee_err[w].max()),
         "energy_used_J": float(bat["energy_J"][-1]) - e0,
         "window_s": [ch6.MOVE_T0, float(t[-1])],
+        **track,
     }
 
 

@@ -80,28 +80,35 @@ def _advantages() -> dict:
             "tool_orientation_change_serial_deg": float(tool_pitch.max() - tool_pitch.min())}
 
 
-def _l1_diagnostic(out: Path, quick: bool) -> dict:
-    """6.5/ctf_l1 flown again with the L1 filter bandwidth halved (omega_c 100 -> 50 rad/s):
-    a diagnostic of the limit cycle seen with the default, not a thesis run."""
+def _l1_diagnostic(out: Path, quick: bool, key: str) -> dict:
+    """Run ``key`` (a CTF + L1 run) flown again with the L1 filter bandwidth halved (omega_c
+    100 -> 50 rad/s), and its no-move twin: a diagnostic of the limit cycle seen with the
+    default, not a thesis run."""
     from ..control.params import FlightControllerParams
     from ..control.sim_adapter import CoreFlightControllerAdapter
     from ..sim.plant import build_plant
     from ..sim.runner import run_scenario
 
-    run = ch6.RUN_BY_KEY["6.5/ctf_l1"]
+    run = ch6.RUN_BY_KEY[key]
     p = FlightControllerParams()
     p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
     dirs = []
     for hold in (False, True):
         s = ch6.scenario(run, quick, (ch6.hold_override(run),) if hold else ())
-        ctrl = CoreFlightControllerAdapter(build_plant(s).context, p, enable_ctf=True, enable_l1=True)
-        d = out / "ch6" / ("diag-6.5-ctf_l1-omega_c50" + ("-hold" if hold else ""))
+        ctrl = ch6._Recorder(CoreFlightControllerAdapter(build_plant(s).context, p, enable_ctf=True, enable_l1=True))
+        d = out / "ch6" / (f"diag-{run.figure}-{run.variant}-omega_c50" + ("-hold" if hold else ""))
         run_scenario(s, d, controller=ctrl)
+        a = np.asarray(ctrl.rows)
+        np.savez_compressed(d / "telemetry.npz", **{c: a[:, i] for i, c in enumerate(ch6._Recorder.COLUMNS)})
         dirs.append(d)
     return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs), omega_c=50.0)
 
 
+DIAGNOSTIC_KEYS = ("6.5/ctf_l1", "6.6/ctf_l1", "6.9/ctf_l1")
+
+
 _METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg",
+                "peak_excited_axis_tracking_error_deg", "peak_excited_axis_command_deg",
                 "move_induced_peak_excited_axis_error_deg", "move_induced_rms_excited_axis_error_deg",
                 "peak_pitch_error_deg",
                 "peak_roll_error_deg", "pre_move_peak_excited_axis_error_deg", "peak_tau_m_mNm",
@@ -151,12 +158,18 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     metrics["6.7/sensitivity"] = sens
     adv = _advantages()
     metrics["6.7/delta_advantages"] = adv
-    diag = _l1_diagnostic(out, quick)
-    metrics["6.5/diagnostic_l1_omega_c_50"] = diag
+    for k in DIAGNOSTIC_KEYS:
+        metrics[f"{k.split('/')[0]}/diagnostic_l1_omega_c_50"] = _l1_diagnostic(out, quick, k)
+    diag = metrics["6.5/diagnostic_l1_omega_c_50"]
     tg = targets(metrics)
     metrics["ch6/targets"] = tg
+    dm = dict(metrics)
+    for k in DIAGNOSTIC_KEYS:
+        dm[k] = metrics[f"{k.split('/')[0]}/diagnostic_l1_omega_c_50"]
+    tgd = [dict(r, target=r["target"] + " (L1 omega_c = 50, diagnostic)") for r in targets(dm) if r["figure"] != "6.3"]
+    metrics["ch6/targets_diagnostic_l1_omega_c_50"] = tgd
 
-    text = _text(metrics, tg, sens, adv, diag, quick)
+    text = _text(metrics, tg, tgd, sens, adv, diag, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
              for k in (r.key for r in ch6.RUNS)]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
@@ -164,6 +177,8 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
               markdown_table(mrows),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
+              "**The same targets with the L1 bandwidth halved** (diagnostic runs, not the controller default):\n\n"
+              + markdown_table(tgd),
               "**Parallel vs serial, sensitivity** (a subset; all 84 rows in metrics.json `6.7/sensitivity`):\n\n" +
               markdown_table(srows, ["design", "move_duration_s", "torque_definition", "parallel_change_mNm",
                                      "serial_change_mNm", "ratio_peak_torque_change", "ratio_peak_total_torque",
@@ -173,7 +188,8 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     return sec, metrics
 
 
-def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, diag: dict, quick: bool) -> str:
+def _text(m: dict, tg: list[dict], tgd: list[dict], sens: list[dict], adv: dict, diag: dict,
+          quick: bool) -> str:
     def row(design, T, d):
         return next(r for r in sens if r["design"] == design and r["move_duration_s"] == T
                     and r["torque_definition"] == d)
@@ -206,12 +222,10 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, diag: dict, quic
         "(~170 Hz, +-70 mN m) whenever the arm holds a static load off-centre (never at the centred hover where the "
         "L1 was proven): peak excited error "
         f"{l1['peak_excited_axis_error_deg']:.2f} deg with it vs {diag['peak_excited_axis_error_deg']:.2f} deg with "
-        "omega_c = 50 rad/s (diagnostic run, `6.5/diagnostic_l1_omega_c_50`), which would meet the 6.5 targets: "
-        f"{m['6.5/ctf']['peak_excited_axis_error_deg'] / diag['peak_excited_axis_error_deg']:.1f}x below CTF and "
-        f"{m['6.5/baseline']['peak_excited_axis_error_deg'] / diag['peak_excited_axis_error_deg']:.1f}x below the "
-        "baseline in peak, "
-        f"{m['6.5/ctf']['rms_excited_axis_error_deg'] / diag['rms_excited_axis_error_deg']:.1f}x and "
-        f"{m['6.5/baseline']['rms_excited_axis_error_deg'] / diag['rms_excited_axis_error_deg']:.1f}x in rms. "
+        "omega_c = 50 rad/s (diagnostic runs `<figure>/diagnostic_l1_omega_c_50`; multi-axis 6.9: "
+        f"{m['6.9/ctf_l1']['peak_excited_axis_error_deg']:.2f} vs "
+        f"{m['6.9/diagnostic_l1_omega_c_50']['peak_excited_axis_error_deg']:.2f} deg); with it "
+        f"{sum(r['holds'] for r in tgd)} of {len(tgd)} of the 6.5/6.6 targets hold (second targets table). "
         "The controller default is not changed here (the controller's margins and proofs are stated for "
         "100 rad/s; that change is the controller owner's call); (3) the baseline alone does not settle within the 2 s "
         "hover after starting with the arm's static torque (column pre_move_peak...), so its figures include that "

@@ -32,7 +32,8 @@ if [ ! -x .venv/bin/python ]; then
   .venv/bin/python -m pip install -q --upgrade pip
 fi
 # Build requirements in the venv too: the C++ test build takes Eigen from
-# cmeel-eigen, and a non-isolated editable build reuses them.
-.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1"
+# cmeel-eigen, the plant links libmujoco of the mujoco wheel, and a
+# non-isolated editable build reuses them.
+.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1" "mujoco==4.0.0"
 .venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
 echo "setup: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

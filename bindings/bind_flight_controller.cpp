@@ -1,9 +1,13 @@
 // Bindings of core/include/dq/flight_controller.hpp (for tests and analysis;
 // the simulator's inner loop calls the C++ object directly).
 #include <nanobind/eigen/dense.h>
+#include <nanobind/stl/pair.h>
+
+#include <limits>
 
 #include "bindings.hpp"
 #include "dq/flight_controller.hpp"
+#include "dq/serial_arm.hpp"
 
 namespace dqb {
 void bind_flight_controller(nb::module_& m) {
@@ -81,6 +85,22 @@ void bind_flight_controller(nb::module_& m) {
       .value("tilt_limited", dq::kFlagTiltLimited)
       .value("not_initialised", dq::kFlagNotInitialised)
       .value("output_guard", dq::kFlagOutputGuard);
+  nb::class_<dq::SerialArmReactionContext>(
+      m, "SerialArmReactionModel",
+      "The serial arm as the CTF's arm model (serial_arm_reaction): arm params, D origin in B [m].")
+      .def(nb::init<>())
+      .def("__init__",
+           [](dq::SerialArmReactionContext* c, const dq::SerialArmParams& arm, const dq::Vec3& mount_B) {
+             new (c) dq::SerialArmReactionContext{arm, mount_B};
+           }, "arm"_a, "mount_B"_a)
+      .def_rw("arm", &dq::SerialArmReactionContext::arm)
+      .def_rw("mount_B", &dq::SerialArmReactionContext::mount_B)
+      .def("torque_B", [](const dq::SerialArmReactionContext& c, const dq::Vec3& q, const dq::Vec3& qd,
+                          const dq::Vec3& qdd, const dq::Vec3& gravity_B) {
+        dq::Vec3 t = dq::Vec3::Constant(std::numeric_limits<dq::real>::quiet_NaN());
+        const dq::Status st = dq::serial_arm_reaction(&c, q, qd, qdd, gravity_B, t);
+        return std::make_pair(st, t);
+      }, "q"_a, "qd"_a, "qdd"_a, "gravity_B"_a, "(status, reaction torque on the airframe about its CoM in B [N m]).");
   nb::class_<dq::FlightController>(m, "FlightController")
       .def(nb::init<>())
       .def("init", &dq::FlightController::init, "params"_a)
@@ -90,6 +110,11 @@ void bind_flight_controller(nb::module_& m) {
         if (i < 0 || i > 1) throw nb::index_error("axis must be 0 (roll) or 1 (pitch)");
         return f.l1_design_axis(i);
       })
-      .def_prop_ro("initialised", &dq::FlightController::initialised);
+      .def_prop_ro("initialised", &dq::FlightController::initialised)
+      .def("set_serial_arm_model",
+           [](dq::FlightController& f, const dq::SerialArmReactionContext& c) {
+             f.set_arm_model(dq::ArmReactionModel{dq::serial_arm_reaction, &c});
+           },
+           "model"_a, nb::keep_alive<1, 2>(), "The CTF uses this serial-arm model (kept alive with the controller).");
 }
 }  // namespace dqb

@@ -122,7 +122,14 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("perfect_sensors", &SimConfig::perfect_sensors)
         .def_rw("crash_height", &SimConfig::crash_height)
         .def_rw("max_tilt", &SimConfig::max_tilt)
-        .def_rw("profile", &SimConfig::profile);
+        .def_rw("profile", &SimConfig::profile)
+        .def_rw("arm_force_adr", &SimConfig::arm_force_adr)
+        .def_rw("arm_torque_adr", &SimConfig::arm_torque_adr)
+        .def_rw("arm_site", &SimConfig::arm_site)
+        .def_rw("ee_site", &SimConfig::ee_site)
+        .def_rw("dist_tick", &SimConfig::dist_tick)
+        .def_rw("dist_end_tick", &SimConfig::dist_end_tick);
+    array_field(c, "dist_torque_B", &SimConfig::dist_torque_B);
     array_field(c, "rotor_spin", &SimConfig::rotor_spin);
     c.def_prop_rw(
         "rotor_pos_B",

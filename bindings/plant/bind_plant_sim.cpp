@@ -9,6 +9,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "dq/flight_controller.hpp"
+#include "dqp/flight_controller_port.hpp"
 #include "dqp/sim.hpp"
 #include "plant_bindings.hpp"
 
@@ -50,6 +52,45 @@ class PyController final : public ControllerPort {
   nb::object fn_, reset_;
   nb::ndarray<double, nb::ndim<1>, nb::c_contig> in_, out_;
   nb::object in_obj_, out_obj_;
+};
+
+// The core's structs come from deltaquad._core (nanobind shares bound types
+// across extensions of one ABI); a clear error if that ever fails.
+template <class T>
+const T& core_struct(nb::handle obj, const char* what) {
+  try {
+    return nb::cast<const T&>(obj);
+  } catch (const nb::cast_error&) {
+    throw nb::type_error((std::string(what) + " must be a deltaquad._core object").c_str());
+  }
+}
+
+std::unique_ptr<FlightControllerPort> make_fc_port(nb::handle params, int arm, double omega_max, double v_nominal,
+                                                   double gravity, nb::handle serial, nb::handle serial_mount_B) {
+  FcPortConfig cfg;
+  if (arm < 0 || arm > 2) throw nb::value_error("arm must be 0 (none), 1 (delta) or 2 (serial)");
+  cfg.arm = FcArm(arm);
+  cfg.omega_max = omega_max;
+  cfg.v_nominal = v_nominal;
+  cfg.gravity = gravity;
+  cfg.serial_ctf = !serial.is_none();
+  if (cfg.serial_ctf) {
+    cfg.serial.arm = core_struct<dq::SerialArmParams>(serial, "serial");
+    const auto mb = nb::cast<std::vector<double>>(serial_mount_B);
+    if (mb.size() != 3) throw nb::value_error("serial_mount_B must have 3 numbers");
+    cfg.serial.mount_B = dq::Vec3(mb[0], mb[1], mb[2]);
+  }
+  try {
+    return std::make_unique<FlightControllerPort>(
+        core_struct<dq::FlightControllerParams>(params, "params"), cfg);
+  } catch (const std::invalid_argument& e) {
+    throw nb::value_error(e.what());
+  }
+}
+
+// Stand-alone port for tests and cross-checks: step(inp, out) on float64 arrays.
+struct FcPortHandle {
+  std::unique_ptr<FlightControllerPort> port;
 };
 
 struct SimHandle {
@@ -118,6 +159,19 @@ void bind_plant_sim(nb::module_& m) {
             h.sim->set_controller(h.controller.get());
           },
           nb::arg("fn"), nb::arg("inp"), nb::arg("out"), nb::arg("reset") = nb::none())
+      .def(
+          "set_flight_controller",
+          [](SimHandle& h, nb::handle params, int arm, double omega_max, double v_nominal, double gravity,
+             nb::handle serial, nb::handle serial_mount_B) {
+            h.controller = make_fc_port(params, arm, omega_max, v_nominal, gravity, serial, serial_mount_B);
+            h.sim->set_controller(h.controller.get());
+          },
+          nb::arg("params"), nb::arg("arm"), nb::arg("omega_max"), nb::arg("v_nominal"), nb::arg("gravity"),
+          nb::arg("serial") = nb::none(), nb::arg("serial_mount_B") = nb::none(),
+          "The core FlightController in the loop (C++, no Python per step): params a "
+          "deltaquad._core.FlightControllerParams, arm 0 none / 1 delta / 2 serial, the ESC line "
+          "(omega_max [rad/s] at v_nominal [V]), gravity [m/s^2]; serial: the controller's "
+          "_core.SerialArmParams for the CTF (None: no serial-arm model).")
       .def("reset", [](SimHandle& h, double omega) { h.sim->reset(omega); }, nb::arg("rotor_omega"))
       .def("reserve_logs", [](SimHandle& h, long n) { h.sim->reserve_logs(n); })
       .def("run",
@@ -175,6 +229,42 @@ void bind_plant_sim(nb::module_& m) {
         return d;
       });
 
+  nb::class_<FcPortHandle>(m, "FlightControllerPort",
+                           "The C++ adapter of the core FlightController to the controller port "
+                           "(plant/include/dqp/flight_controller_port.hpp), stand-alone.")
+      .def(
+          "__init__",
+          [](FcPortHandle* h, nb::handle params, int arm, double omega_max, double v_nominal, double gravity,
+             nb::handle serial, nb::handle serial_mount_B) {
+            new (h) FcPortHandle{make_fc_port(params, arm, omega_max, v_nominal, gravity, serial, serial_mount_B)};
+          },
+          nb::arg("params"), nb::arg("arm"), nb::arg("omega_max"), nb::arg("v_nominal"), nb::arg("gravity"),
+          nb::arg("serial") = nb::none(), nb::arg("serial_mount_B") = nb::none())
+      .def("reset", [](FcPortHandle& h) { h.port->reset(); })
+      .def(
+          "step",
+          [](FcPortHandle& h, nb::ndarray<const double, nb::ndim<1>, nb::c_contig> in,
+             nb::ndarray<double, nb::ndim<1>, nb::c_contig> out) {
+            if (in.shape(0) != std::size_t(kControllerInputSize) || out.shape(0) != std::size_t(kControllerOutputSize))
+              throw nb::value_error("controller buffers have the wrong size");
+            ControllerInput ci;
+            ControllerOutput co;
+            std::memcpy(&ci, in.data(), sizeof(ci));
+            std::memcpy(&co, out.data(), sizeof(co));
+            h.port->step(ci, co);
+            std::memcpy(out.data(), &co, sizeof(co));
+          },
+          nb::arg("inp"), nb::arg("out"))
+      .def("telemetry", [](FcPortHandle& h) {
+        std::vector<double> row(kTelemetrySize, NAN);
+        h.port->telemetry(row.data());
+        return row;
+      }, "The last step's telemetry row (TELEMETRY_COLUMNS).");
+  {
+    std::vector<std::string> tc;
+    for (const char* c : kTelemetryColumns) tc.emplace_back(c);
+    m.attr("TELEMETRY_COLUMNS") = nb::cast(tc);
+  }
   m.def(
       "bare_step",
       [](nb::object model, nb::object data, long n) {

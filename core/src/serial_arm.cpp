@@ -230,5 +230,17 @@ Status serial_inertia_cancellation(const SerialArmParams& s, const Vec3& q, cons
   return st;
 }
 
+Status serial_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                           const Vec3& gravity_B, Vec3& torque_B) {
+  if (ctx == nullptr) return Status::invalid_input;
+  const SerialArmReactionContext& c = *static_cast<const SerialArmReactionContext*>(ctx);
+  SerialDynamics dyn;
+  const Status st = serial_inverse_dynamics(c.arm, theta, theta_dot, theta_ddot, gravity_B, dyn);
+  if (st != Status::ok) return st;
+  // torque_B = torque_D + r_BD x force_D (the arm's wrench about D moved to the CoM)
+  torque_B = dyn.torque_D + c.mount_B.cross(dyn.force_D);
+  return Status::ok;
+}
+
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

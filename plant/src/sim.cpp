@@ -11,7 +11,8 @@ namespace dqp {
 namespace {
 
 const char* kStreamNames[kNumStreams] = {"truth", "motors", "battery", "air", "imu",
-                                         "mocap", "estimate", "control", "radio", "servo"};
+                                         "mocap", "estimate", "control", "radio", "servo",
+                                         "telemetry", "arm"};
 
 std::vector<std::string> cols(std::initializer_list<const char*> names) {
   std::vector<std::string> out;
@@ -60,6 +61,10 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
                                 "ref_yaw"});
   logs_[kServo].columns = cols({"t", "goal0", "goal1", "goal2", "theta0", "theta1", "theta2", "torque0", "torque1",
                                 "torque2", "current"});
+  logs_[kTelemetry].columns.emplace_back("t");
+  for (const char* c : kTelemetryColumns) logs_[kTelemetry].columns.emplace_back(c);
+  logs_[kArm].columns = cols({"t", "tau_m_x", "tau_m_y", "tau_m_z", "f_m_x", "f_m_y", "f_m_z", "ee_x", "ee_y", "ee_z",
+                              "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z"});
   for (int i = 0; i < kNumStreams; ++i) logs_[i].name = kStreamNames[i];
   for (int i = 0; i < 4; ++i) logs_[i].every = std::max(1L, cfg_.log_every[i]);
   logs_[kImu].every = cfg_.imu_every;
@@ -68,6 +73,12 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
   logs_[kControl].every = cfg_.ctrl_every;
   logs_[kRadio].every = cfg_.radio_every;
   logs_[kServo].every = std::max(1L, cfg_.log_every[0]);
+  logs_[kTelemetry].every = cfg_.ctrl_every;
+  logs_[kArm].every = std::max(1L, cfg_.log_every[0]);
+  if ((cfg_.arm_force_adr >= 0) != (cfg_.arm_torque_adr >= 0) || (cfg_.arm_force_adr >= 0 && cfg_.arm_site < 0) ||
+      (cfg_.arm_force_adr >= 0 && (cfg_.arm_force_adr + 3 > m->nsensordata || cfg_.arm_torque_adr + 3 > m->nsensordata)) ||
+      cfg_.arm_site >= m->nsite || cfg_.ee_site >= m->nsite)
+    throw std::invalid_argument("arm sensor / site ids");
 }
 
 Setpoint Sim::reference(double t) const {
@@ -243,6 +254,11 @@ void Sim::step_once() {
       r[4] = c.sp_yaw;
       std::memcpy(r + 5, cout_.motor_cmd, 7 * sizeof(double));
     }
+    if (double* r = logs_[kTelemetry].push()) {
+      r[0] = t;
+      if (!ctrl_ || !ctrl_->telemetry(r + 1))
+        for (int i = 0; i < kTelemetrySize; ++i) r[1 + i] = NAN;
+    }
   }
   if (k % cfg_.bus_every == 0)
     for (int i = 0; i < 3; ++i) bus_goal_[i] = cout_.servo_goal[i];
@@ -266,6 +282,8 @@ void Sim::step_once() {
     tau_B = tau_B + cross(v3(cfg_.rotor_pos_B[i]), f);
     tau_B.z -= cfg_.rotor_spin[i] * ro.torque[i];
   }
+  const bool dist_on = cfg_.dist_tick >= 0 && k >= cfg_.dist_tick && (cfg_.dist_end_tick < 0 || k < cfg_.dist_end_tick);
+  if (dist_on) tau_B = tau_B + v3(cfg_.dist_torque_B);
   F_B = F_B + body_drag(prop_, mat_t_mul(R, vel_W - wind_W), rho_);
   const V3 F_W = mat_mul(R, F_B);
   // xfrc_applied acts at the CoM (xipos): move the moment from the frame origin.
@@ -353,6 +371,30 @@ void Sim::step_once() {
   if (cfg_.profile) c0 = clock::now();
   mj_step2(m, d);
   if (cfg_.profile) met_.seconds_mujoco += std::chrono::duration<double>(clock::now() - c0).count();
+  // ---- arm truth: sensors of mj_step2 (state at t) ----
+  if (k % logs_[kArm].every == 0)
+    if (double* r = logs_[kArm].push()) {
+      r[0] = t;
+      if (cfg_.arm_force_adr >= 0) {
+        // the arm on the airframe: minus the sensed wrench; about the CoM (the
+        // airframe frame's origin): tau = -T_s + (p_site - p_B) x (-F_s), in B
+        const mjtNum* Rsite = d->site_xmat + 9 * cfg_.arm_site;
+        const V3 F_W = -1.0 * mat_mul(Rsite, v3(d->sensordata + cfg_.arm_force_adr));
+        const V3 T_W = -1.0 * mat_mul(Rsite, v3(d->sensordata + cfg_.arm_torque_adr));
+        const V3 r_W = v3(d->site_xpos + 3 * cfg_.arm_site) - pos_W;
+        store(mat_t_mul(R, T_W + cross(r_W, F_W)), r + 1);
+        store(mat_t_mul(R, F_W), r + 4);
+      } else {
+        for (int i = 1; i < 7; ++i) r[i] = 0;
+      }
+      if (cfg_.ee_site >= 0) store(v3(d->site_xpos + 3 * cfg_.ee_site), r + 7);
+      else for (int i = 7; i < 10; ++i) r[i] = NAN;
+      const double R21 = R[7], R22 = R[8], R20 = R[6], R10 = R[3], R00 = R[0];
+      r[10] = std::atan2(R21, R22);
+      r[11] = -std::asin(std::min(1.0, std::max(-1.0, double(R20))));
+      r[12] = std::atan2(R10, R00);
+      for (int i = 0; i < 3; ++i) r[13 + i] = dist_on ? cfg_.dist_torque_B[i] : 0.0;
+    }
   ++tick_;
   long warnings = 0;
   for (int i = 0; i < mjNWARNING; ++i) warnings += d->warning[i].number - warn_base_[i];

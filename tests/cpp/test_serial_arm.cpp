@@ -192,3 +192,25 @@ TEST(SerialArm, RneaMatchesMomentumReference) {
     EXPECT_LT((out.torque_D - T).norm(), tol * T.norm()) << t;
   }
 }
+
+// The CTF adapter: the RNEA wrench about D moved to the CoM, with a closed
+// form for the static horizontal arm hanging from a mount below the CoM.
+TEST(SerialArm, ReactionAdapterMovesTheWrenchToTheCoM) {
+  SerialArmReactionContext ctx{arm(), Vec3(real(0.01), real(-0.02), real(-0.04))};
+  const Vec3 q(real(0.3), real(0.7), real(0.4)), qd(real(0.5), real(-1.0), real(2.0)), qdd(real(3), real(-2), real(1));
+  const Vec3 g_B(real(0.5), real(-0.3), real(-9.78));
+  Vec3 tau;
+  ASSERT_EQ(serial_arm_reaction(&ctx, q, qd, qdd, g_B, tau), Status::ok);
+  SerialDynamics dyn;
+  ASSERT_EQ(serial_inverse_dynamics(ctx.arm, q, qd, qdd, g_B, dyn), Status::ok);
+  const Vec3 expect = dyn.torque_D + ctx.mount_B.cross(dyn.force_D);
+  const real tol = kDouble ? real(1e-14) : real(1e-6);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau[i], expect[i], tol);
+  // static, horizontal, level: the weight M g at the mount's x offset adds -M g * mount_y about x
+  const Vec3 z = Vec3::Zero();
+  ASSERT_EQ(serial_arm_reaction(&ctx, z, z, z, Vec3(0, 0, real(-9.81)), tau), Status::ok);
+  ASSERT_EQ(serial_inverse_dynamics(ctx.arm, z, z, z, Vec3(0, 0, real(-9.81)), dyn), Status::ok);
+  EXPECT_NEAR(tau.x(), dyn.torque_D.x() + ctx.mount_B.y() * dyn.force_D.z(), tol);
+  EXPECT_NEAR(tau.y(), dyn.torque_D.y() - ctx.mount_B.x() * dyn.force_D.z(), tol);
+  EXPECT_EQ(serial_arm_reaction(nullptr, z, z, z, z, tau), Status::invalid_input);
+}

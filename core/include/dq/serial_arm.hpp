@@ -80,5 +80,21 @@ Status serial_inverse_dynamics(const SerialArmParams& s, const Vec3& q, const Ve
 Status serial_inertia_cancellation(const SerialArmParams& s, const Vec3& q, const Vec3& a_W, const Mat3& R_WB,
                                    Vec3& tau_I);
 
+// ArmReactionModel adapter (ctf.hpp) for the serial arm: the CTF's reaction
+// torque on the airframe about its CoM, in B, from the RNEA above. D axes are
+// parallel to B, so gravity_B is gravity in D; the wrench about the D origin
+// moves to the CoM as for the Delta (delta_wrench_to_body):
+//   torque_B = torque_D + mount_B x force_D
+// Plug in with  ArmReactionModel{serial_arm_reaction, &ctx}  (ctx outlives the
+// controller). theta = (q1, q2, q3). The controller's model: payload_mass as
+// the caller sets it (0 when the payload is unknown). The CTF's inertia
+// cancellation (eq. 3.10) is the Delta's: switch it off with this model.
+struct SerialArmReactionContext {
+  SerialArmParams arm;
+  Vec3 mount_B;  // D origin in B [m]
+};
+Status serial_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                           const Vec3& gravity_B, Vec3& torque_B);
+
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

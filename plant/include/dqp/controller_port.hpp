@@ -3,7 +3,9 @@
 // (state estimate, latest radio setpoint, battery voltage, servo feedback, raw
 // IMU) and takes ESC commands in [0, 1] and servo goal angles [rad].
 // Implementations: a Python callable (bindings, for prototyping and tests) and
-// an adapter to the core's FlightController (core/, when it lands).
+// the adapter to the core's FlightController (flight_controller_port.hpp).
+// A controller may also fill the telemetry row (kTelemetryColumns, logged by
+// the plant at the control rate as stream "telemetry"; NaN where it has none).
 #pragma once
 
 namespace dqp {
@@ -33,6 +35,18 @@ struct ControllerOutput {
 };
 constexpr int kControllerOutputSize = sizeof(ControllerOutput) / sizeof(double);
 
+// Columns of the "telemetry" stream after t (docs/simulator.md): the
+// controller's torque parts [N m, B], thrust [N], attitude command [rad],
+// flags (bit word as a double), L1 matched estimates [N m], the CTF's model
+// arm reaction [N m, B], the attitude it used [rad].
+constexpr const char* kTelemetryColumns[] = {
+    "torque_baseline_x", "torque_baseline_y", "torque_baseline_z", "torque_ff_x", "torque_ff_y", "torque_ff_z",
+    "torque_l1_x",       "torque_l1_y",       "torque_l1_z",       "torque_cmd_x", "torque_cmd_y", "torque_cmd_z",
+    "thrust_cmd",        "att_cmd_roll",      "att_cmd_pitch",     "att_cmd_yaw",  "flags",        "l1_sigma_roll",
+    "l1_sigma_pitch",    "ctf_arm_x",         "ctf_arm_y",         "ctf_arm_z",    "att_roll",     "att_pitch",
+    "att_yaw"};
+constexpr int kTelemetrySize = sizeof(kTelemetryColumns) / sizeof(kTelemetryColumns[0]);
+
 class ControllerPort {
  public:
   virtual ~ControllerPort() = default;
@@ -40,6 +54,11 @@ class ControllerPort {
   virtual void step(const ControllerInput& in, ControllerOutput& out) = 0;
   // true if step() needs the Python interpreter (the loop then keeps the GIL)
   virtual bool needs_gil() const { return false; }
+  // Fill row[0..kTelemetrySize) after step(); false: no telemetry (NaN logged).
+  virtual bool telemetry(double* row) const {
+    (void)row;
+    return false;
+  }
 };
 
 }  // namespace dqp

@@ -6,7 +6,9 @@
 // reproducible from the seed. Per tick:
 //   mj_step1 (kinematics, velocities) -> truth -> wind, air density -> radio ->
 //   mocap -> IMU -> estimator -> controller -> servo bus -> propulsion, servo
-//   torques, battery -> applied wrenches -> events -> log, metrics -> mj_step2.
+//   torques, battery -> applied wrenches (+ disturbance) -> events -> log,
+//   metrics -> mj_step2 -> arm log (its sensors are computed in mj_step2, for
+//   the state at t).
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -55,11 +57,21 @@ struct SimConfig {
   double crash_height = -0.5;   // airframe below this height [m] = crashed
   double max_tilt = 1.4;        // tilt beyond this [rad] = crashed
   bool profile = false;         // time MuJoCo, the controller and the rest (steady_clock)
+  // Truth of the arm (stream "arm"): sensordata addresses of the force/torque
+  // sensors at the arm's base site (the wrench the airframe exerts on the arm,
+  // site frame = D axes, about the site), that site, the end-effector site.
+  int arm_force_adr = -1, arm_torque_adr = -1, arm_site = -1, ee_site = -1;
+  // External disturbance torque on the airframe, body frame [N m], applied
+  // from tick dist_tick (-1: none) until dist_end_tick (-1: to the end).
+  long dist_tick = -1, dist_end_tick = -1;
+  double dist_torque_B[3] = {0, 0, 0};
 };
 
 enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4 };
 
-enum StreamId : int { kTruth, kMotors, kBattery, kAir, kImu, kMocap, kEstimate, kControl, kRadio, kServo, kNumStreams };
+enum StreamId : int {
+  kTruth, kMotors, kBattery, kAir, kImu, kMocap, kEstimate, kControl, kRadio, kServo, kTelemetry, kArm, kNumStreams
+};
 
 struct Metrics {
   long ticks = 0;

@@ -1,20 +1,25 @@
 """The core FlightController behind the simulator's controller port
-(``controller.kind = "baseline"``, deltaquad.sim.controller). A Python adapter
-over the binding: it works today; the C++ adapter to the same object
-(plant/include/dqp/controller_port.hpp) is the simulator's inner-loop version.
+(deltaquad.sim.controller): the parameters a simulated vehicle's controller
+runs with (:func:`sim_params`), and the Python adapter over the binding
+(``controller.impl = "python"``), kept to cross-check the C++ port
+(plant/include/dqp/flight_controller_port.hpp, the default) step for step.
 
-Mapping: quat_WB (w, x, y, z) -> roll, pitch, yaw (ZYX, eq. 3.1); omega_B ->
-rate; accel_B is the IMU's specific force f_B, so the kinematic acceleration
-for the CTF's eq. 3.10 is f_B + R_WB^T g_W. sp_arm is the Delta platform
-target in D: the joint command is its inverse kinematics (an unreachable
-target is a non-finite setpoint: the controller holds the last one and flags
-it). Rotor speeds go to ESC commands through the context's ESC line at the
-measured pack voltage.
+Mapping (the same in the C++ port): quat_WB (w, x, y, z) -> roll, pitch, yaw
+(ZYX, eq. 3.1); omega_B -> rate; accel_B is the IMU's specific force f_B, so
+the kinematic acceleration for the CTF's eq. 3.10 is f_B + R_WB^T g_W. sp_arm
+is the Delta platform target in D: the joint command is its inverse
+kinematics (an unreachable target is a non-finite setpoint: the controller
+holds the last one and flags it); for the serial arm sp_arm is the joint
+angles. With the end-effector hold on, its world target is the platform
+setpoint seen from the position setpoint, level at the yaw setpoint:
+ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm). Rotor speeds go to
+ESC commands through the context's ESC line at the measured pack voltage.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -32,21 +37,54 @@ def _euler(q):
                      np.arctan2(R[1, 0], R[0, 0])]), R
 
 
+def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf: bool = True,
+               enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
+               ctf_model: str = "full") -> FlightControllerParams:
+    """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
+    its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
+    L1 designed for the control period, and the switches. Serial arm: the CTF uses the
+    serial-arm model (serial_arm_reaction), the Delta's inertia cancellation and end-effector
+    hold are off, the joint command limits are the serial joints' (+-pi)."""
+    p = params or FlightControllerParams()
+    arm = ctx.arm
+    ctf = dataclasses.replace(p.ctf, model=ctf_model)
+    ee_geom = p.ee_geom
+    if arm == "serial":
+        ctf = dataclasses.replace(ctf, inertia_cancellation=False)
+        ee_geom = dataclasses.replace(ee_geom, theta_min=-math.pi, theta_max=math.pi)
+        enable_ee_hold = False
+    if arm == "none":
+        enable_ctf = enable_ee_hold = False
+    return dataclasses.replace(
+        p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
+        position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
+        l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt, ctf=ctf,
+        ee_geom=ee_geom, enable_ctf=enable_ctf, enable_l1=enable_l1, enable_position=enable_position,
+        enable_ee_hold=enable_ee_hold)
+
+
+def ee_target_W(sp_pos_W, sp_yaw: float, mount_B, sp_arm) -> np.ndarray:
+    """ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm) [m]."""
+    c, s = math.cos(sp_yaw), math.sin(sp_yaw)
+    v = np.asarray(mount_B, float) + np.asarray(sp_arm, float)
+    return np.asarray(sp_pos_W, float) + np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+
+
 class CoreFlightControllerAdapter:
-    def __init__(self, ctx, params: FlightControllerParams | None = None):
+    def __init__(self, ctx, params: FlightControllerParams | None = None, serial=None):
+        """``params``: as made by :func:`sim_params` (default: sim_params(ctx)); ``serial``:
+        the controller's SerialArm model for the CTF (arm = 'serial')."""
         from ..sim.controller import INPUT_FIELDS
 
-        p = params or FlightControllerParams()
-        p = dataclasses.replace(
-            p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
-            position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
-            l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt,
-            enable_ctf=p.enable_ctf and ctx.arm == "delta", enable_ee_hold=False)
+        p = params if params is not None else sim_params(ctx)
         self.ctx, self.params = ctx, p
         self.fc = _core.FlightController()
         st = self.fc.init(p.native)
         if st != _core.Status.ok:
             raise ValueError(f"FlightController init failed: {st.name}")
+        if ctx.arm == "serial" and serial is not None and p.enable_ctf:
+            self._serial_model = _core.SerialArmReactionModel(serial.native, np.asarray(ctx.quad.delta_mount_B))
+            self.fc.set_serial_arm_model(self._serial_model)
         self._f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
         self._g_W = np.array([0.0, 0.0, -ctx.gravity])
         self.telemetry = None
@@ -65,14 +103,16 @@ class CoreFlightControllerAdapter:
         arm = self.ctx.arm
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
+            if self.params.enable_ee_hold:
+                sp.ee_target_W = ee_target_W(inp[f["sp_pos_W"]], sp.yaw, self.ctx.quad.delta_mount_B,
+                                             inp[f["sp_arm"]])
+        elif arm == "serial":
+            sp.theta = inp[f["sp_arm"]]
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])
         out[0:4] = np.clip([self.ctx.command_for_speed(w, V) for w in np.asarray(r.omega)], 0.0, 1.0)
-        if arm == "delta":
-            out[4:7] = r.theta_cmd
-        elif arm == "serial":
-            out[4:7] = inp[f["sp_arm"]]  # joint angles pass through (no serial-arm CTF wired yet)
+        out[4:7] = r.theta_cmd if arm != "none" else 0.0
 
 
 def factory(ctx) -> CoreFlightControllerAdapter:

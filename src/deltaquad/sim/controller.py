@@ -7,7 +7,11 @@ pre-filled with the previous command. ``controller.reset()`` (optional) runs at 
 
 A controller is made by a factory ``factory(context: ControllerContext)``, named in the
 scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory"``.
-``controller.kind = "baseline"`` is the core's FlightController (core/, thesis ch. 4).
+``controller.kind = "baseline"``, ``"ctf"``, ``"ctf_l1"`` are the core's FlightController
+(core/, thesis ch. 4) with those parts on (explicit ``ctf``/``l1``/``position``/``ee_hold``
+booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
+plant/include/dqp/flight_controller_port.hpp, no Python per step); ``controller.impl =
+"python"`` runs the Python adapter deltaquad.control.sim_adapter instead (cross-checks).
 """
 
 from __future__ import annotations
@@ -42,31 +46,69 @@ class ControllerContext:
     control_dt: float      # [s]
     v_nominal: float       # pack voltage at which quad.omega_max holds [V]
     arm: str               # "none", "delta" or "serial"
+    serial: object = None  # arm = "serial": the controller's SerialArm model (payload 0: unknown)
 
     def command_for_speed(self, omega: float, voltage: float) -> float:
         """ESC command that gives rotor speed ``omega`` at pack ``voltage`` (the ESC's line)."""
         return omega / (self.quad.omega_max * max(voltage, 1.0) / self.v_nominal)
 
 
-def load_controller(kind: str, entry: str, context: ControllerContext):
+@dataclass
+class CppFlightController:
+    """The core FlightController run by the C++ port inside the loop: ``attach`` hands
+    ``params`` (control.params.FlightControllerParams) to ``Sim.set_flight_controller``."""
+
+    params: object
+    context: ControllerContext
+
+    def attach(self, sim: _plant.Sim) -> None:
+        ctx = self.context
+        arm = {"none": 0, "delta": 1, "serial": 2}[ctx.arm]
+        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and self.params.enable_ctf) \
+            else None
+        sim.set_flight_controller(self.params.native, arm, float(ctx.quad.omega_max), float(ctx.v_nominal),
+                                  float(ctx.gravity), serial, [float(v) for v in ctx.quad.delta_mount_B])
+
+    def port(self) -> _plant.FlightControllerPort:
+        """The same port stand-alone (step(inp, out) on arrays), for cross-checks."""
+        ctx = self.context
+        arm = {"none": 0, "delta": 1, "serial": 2}[ctx.arm]
+        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and self.params.enable_ctf) \
+            else None
+        return _plant.FlightControllerPort(self.params.native, arm, float(ctx.quad.omega_max), float(ctx.v_nominal),
+                                           float(ctx.gravity), serial, [float(v) for v in ctx.quad.delta_mount_B])
+
+
+def load_controller(kind: str, entry: str, context: ControllerContext, spec=None):
+    """The controller of a scenario's ``[controller]`` table (``spec``: its ControllerSpec; when
+    absent, the kind's defaults with the C++ port)."""
     if kind == "python":
         if ":" not in entry:
             raise ScenarioError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
         mod, attr = entry.split(":", 1)
         return getattr(importlib.import_module(mod), attr)(context)
-    if kind == "baseline":
+    if kind in ("baseline", "ctf", "ctf_l1"):
         if not hasattr(_core, "FlightController"):
-            raise ScenarioError("controller.kind = 'baseline' is invalid in this build: it needs the core "
-                             "FlightController (deltaquad._core.FlightController), not built yet; use "
-                             "controller.kind = 'python' with controller.entry = 'module:factory'")
-        from ..control.sim_adapter import factory
+            raise ScenarioError(f"controller.kind = {kind!r} is invalid in this build: it needs the core "
+                                "FlightController (deltaquad._core.FlightController), not built yet; use "
+                                "controller.kind = 'python' with controller.entry = 'module:factory'")
+        from ..control.sim_adapter import CoreFlightControllerAdapter, sim_params
+        from .scenario import ControllerSpec
 
-        return factory(context)
-    raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline' or 'python'")
+        spec = spec if spec is not None else ControllerSpec(kind=kind)
+        params = sim_params(context, ctf_model=spec.ctf_model, **spec.switches())
+        if spec.impl == "python":
+            return CoreFlightControllerAdapter(context, params, serial=context.serial)
+        return CppFlightController(params, context)
+    raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 
 
-def attach(sim: _plant.Sim, controller) -> tuple[np.ndarray, np.ndarray]:
-    """Plug a Python controller into the C++ loop; returns its (inp, out) buffers."""
+def attach(sim: _plant.Sim, controller) -> tuple[np.ndarray, np.ndarray] | None:
+    """Plug a controller into the C++ loop: the C++ FlightController port directly, a Python
+    controller through its (inp, out) buffers (returned)."""
+    if isinstance(controller, CppFlightController):
+        controller.attach(sim)
+        return None
     inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
     out = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE)
     sim.set_python_controller(controller.step, inp, out, getattr(controller, "reset", None))

@@ -63,14 +63,29 @@ def _servo_housings(g, m) -> str:
 
 def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: ServoLoop | None = None,
               options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
-              tilt_gravity_D=None, serial_home_q=None) -> str:
+              tilt_gravity_D=None, serial_home_q=None, free_payload: bool = False) -> str:
     """MJCF of the robot.
 
     arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
     :class:`~deltaquad.SerialArm`. ``fixed_base``: the arm's base (frame D) welded to the
     world with no airframe, for validation; ``tilt_gravity_D`` then sets gravity in D
     (default (0, 0, -9.81)), which is how an airframe tilt is represented on the stand.
+    ``free_payload`` (on the airframe only): the payload is its own free body held at the
+    end effector by the weld equality ``payload_grasp`` (the simulator switches it off to
+    release and on to grasp); otherwise it is rigid with the platform / last link.
     """
+    import dataclasses
+
+    pay_mass, pay_off, carrier = 0.0, np.zeros(3), ""
+    if free_payload and not fixed_base:
+        if isinstance(arm, str):
+            pay_mass, pay_off = float(m.payload_mass), np.asarray(m.payload_offset, float)
+            m = dataclasses.replace(m, payload_mass=0.0)
+            carrier = "platform"
+        else:
+            pay_mass, pay_off = float(arm.payload_mass), np.array([arm.fore_link, 0.0, 0.0])
+            arm = dataclasses.replace(arm, payload_mass=0.0)
+            carrier = "link_2"
     servo = servo or ServoLoop()
     opts = options or PhysicsOptions()
     if isinstance(arm, str):
@@ -108,6 +123,17 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
     else:
         q = vehicle or QuadParams()
         body_mass = airframe_mass(arm, m, q)
+        payload_body = ""
+        if pay_mass > 0:
+            payload_body = f'''
+    <body name="payload" pos="0 0 0">
+      <freejoint name="payload"/>
+      <inertial pos="0 0 0" mass="{pay_mass:.12g}" diaginertia="2e-6 2e-6 2e-6"/>
+      <geom name="payload" type="sphere" size="0.012" density="0" contype="2" conaffinity="1" group="2"/>
+    </body>'''
+            weld = (f'<weld name="payload_grasp" body1="{carrier}" body2="payload" '
+                    f'relpose="{_f(pay_off)} 1 0 0 0" solref="0.004 1"/>')
+            parts["equality"] = (parts["equality"] + "\n    " + weld) if parts["equality"] else weld
         rotors = [f'\n        <site name="rotor_{k}" pos="{_f(r)}" size="0.01"/>' for k, r in enumerate(q.rotor_positions())]
         world = f'''
   <worldbody>
@@ -119,7 +145,7 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
       <site name="imu" size="0.005"/>{"".join(rotors)}
       <body name="arm_mount" pos="{_f(q.delta_mount_B)}">{housings}{arm_body}
       </body>
-    </body>
+    </body>{payload_body}
   </worldbody>'''
         opt = _options(opts, contact=True)
         sensors += '''
@@ -133,7 +159,9 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
     if not fixed_base:
         qarm = (" ".join(f"{th:.12g} 0 0" for th in parts["home_theta"]) + " " + _f(parts["home_p"])
                 if isinstance(arm, str) else _f(parts["home_q"]))
-        hover = total_mass(arm, m, q) * 9.81 / 4
+        if pay_mass > 0:  # the payload's free joint, placed by the simulator at reset
+            qarm += " 0 0 0 1 0 0 0"
+        hover = (total_mass(arm, m, q) + pay_mass) * 9.81 / 4
         ctrl = " ".join([f"{hover:.12g}"] * 4 + [f"{x:.12g}" for x in parts["home_ctrl"]])
         key = (f'\n  <keyframe>\n    <key name="hover" qpos="0 0 0.5 1 0 0 0 {qarm}" ctrl="{ctrl}"/>'
                '\n  </keyframe>')

@@ -19,7 +19,8 @@ from .airframe_mjcf import airframe_xml
 from .controller import ControllerContext
 from .scenario import Scenario, ScenarioError
 
-STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo")
+STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
+           "telemetry", "arm")
 
 
 def ticks_per(physics_hz: float, rate_hz: float, where: str) -> int:
@@ -47,31 +48,62 @@ class Plant:
 def build_model(s: Scenario) -> mujoco.MjModel:
     """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
     airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
-    Delta dynamics engineer's builder; its payload rides on the platform)."""
+    Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
+    arm the payload is a free body welded to the platform / tool point (``payload_grasp``)."""
     if s.arm == "none":
         xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
                            position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
         return mujoco.MjModel.from_xml_string(xml)
+    from . import model as mdl
+    from .params import PhysicsOptions
+
+    opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
+    free = s.payload.mass > 0
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
-        from . import model as mdl
-        from .params import PhysicsOptions
 
-        if s.payload.events:
-            raise ScenarioError("payload.events is invalid with arm = 'delta': its payload is fixed to the platform")
-        opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
         xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
-                            options=opts)
+                            options=opts, free_payload=free)
         return mdl.load(xml)
-    raise ScenarioError(f"arm = {s.arm!r} is invalid in this build: the serial arm is not connected to the "
-                        "simulator yet; use arm = 'none' or 'delta'")
+    if s.arm == "serial":
+        from .. import SerialArm
+
+        xml = mdl.robot_xml(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
+                            free_payload=free)
+        return mdl.load(xml)
+    raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
 
 
-def _prepare_delta(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
+def _place_payload(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
+    """The payload (free body) at the end effector, oriented as its carrier, the weld's
+    relative pose set to that (attached), or at ``payload.position`` (detached)."""
+    e = cfg.payload_eq
+    if e < 0 or s.arm == "none":
+        return
+    b1 = int(model.eq_obj1id[e])
+    jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "payload")
+    a, v = int(model.jnt_qposadr[jid]), int(model.jnt_dofadr[jid])
+    ee = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+    if s.payload.attached:
+        data.qpos[a:a + 3] = data.site_xpos[ee]
+        data.qpos[a + 3:a + 7] = data.xquat[b1]
+        R1 = data.xmat[b1].reshape(3, 3)
+        model.eq_data[e, 0:3] = 0.0
+        model.eq_data[e, 3:6] = R1.T @ (data.site_xpos[ee] - data.xpos[b1])
+        model.eq_data[e, 6:10] = [1.0, 0.0, 0.0, 0.0]
+    else:
+        data.qpos[a:a + 3] = s.payload.position
+        data.qpos[a + 3:a + 7] = [1.0, 0.0, 0.0, 0.0]
+    data.qvel[v:v + 6] = 0.0
+    data.eq_active[e] = 1 if s.payload.attached else 0
+    mujoco.mj_forward(model, data)
+
+
+def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
     """Servo joints to the plant's RX-24F model: the builder's position-loop actuators are
     switched off (their torque comes from dqp::servo_torque); start at the hover keyframe,
-    moved to the scenario's initial pose."""
-    names = [f"theta_{i}" for i in range(3)]
+    moved to the scenario's initial pose. Delta: theta_0..2; serial arm: q_0..2."""
+    names = [f"theta_{i}" for i in range(3)] if s.arm == "delta" else [f"q_{i}" for i in range(3)]
     jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
     cfg.n_servos = 3
     cfg.servo_qpos = [int(model.jnt_qposadr[j]) for j in jid]
@@ -85,6 +117,13 @@ def _prepare_delta(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg)
     data.qpos[0:3] = s.initial.position
     data.qpos[3:7] = [math.cos(s.initial.yaw / 2), 0.0, 0.0, math.sin(s.initial.yaw / 2)]
     mujoco.mj_forward(model, data)
+    base = "delta_base" if s.arm == "delta" else "serial_base"
+    cfg.arm_force_adr = int(model.sensor("arm_force").adr[0])
+    cfg.arm_torque_adr = int(model.sensor("arm_torque").adr[0])
+    cfg.arm_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, base)
+
+
+_prepare_delta = _prepare_arm  # the earlier name
 
 
 def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:
@@ -119,8 +158,15 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     cfg.crash_height = s.termination.crash_height
     cfg.max_tilt = s.termination.max_tilt
     cfg.n_servos = 0
-    if s.arm == "delta":
-        _prepare_delta(s, model, data, cfg)
+    cfg.ee_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+    if s.arm in ("delta", "serial"):
+        _prepare_arm(s, model, data, cfg)
+        _place_payload(s, model, data, cfg)
+    dist = s.disturbance
+    if any(v != 0.0 for v in dist.torque_B):
+        cfg.dist_tick = int(round(dist.t / dt))
+        cfg.dist_end_tick = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else -1
+        cfg.dist_torque_B = [float(v) for v in dist.torque_B]
 
     wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm] for w in s.setpoint.waypoints], dtype=float)
     dur_ticks = int(round(s.duration / dt))
@@ -133,12 +179,19 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
                      s.wind.native(), s.imu.native(), s.mocap.native(), s.estimator.native(), s.radio.native(),
                      s.servo.native(), wps, events)
     af = cfg.airframe_body
-    total_mass = float(model.body_subtreemass[af])
-    if cfg.payload_eq >= 0 and s.arm == "none":
+    # the payload is a separate body (welded while held): outside the airframe's subtree
+    known_mass = float(model.body_subtreemass[af])
+    total_mass = known_mass
+    if cfg.payload_eq >= 0 and (s.arm == "none" or s.payload.attached):
         total_mass += float(s.payload.mass)
     rho = s.atmosphere.density(s.initial.position[2])
     hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
-    known_mass = float(model.body_subtreemass[af]) - (s.payload.mass if s.arm == "delta" else 0.0)
+    serial = None
+    if s.arm == "serial":
+        from .. import SerialArm
+
+        serial = SerialArm(payload_mass=0.0)  # the controller's model: the payload is unknown
     ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
-                            control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm)
+                            control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
+                            serial=serial)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

@@ -32,7 +32,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side)."""
     plant = build_plant(s, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
-                                                                    plant.context)
+                                                                    plant.context, spec=s.controller)
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)

@@ -121,25 +121,76 @@ class PayloadEvent:
 class Payload:
     mass: float = param(0.025, "kg", "thesis 6.1: 25 g payload, unknown to the controller")
     events: tuple = field(default=(), metadata={"unit": "-", "source": "grasp/release at run time (weld on/off)"})
+    attached: bool = param(True, "-", "held at the start (weld on); false: it rests at payload.position")
+    position: tuple = param((0.3, 0.0, 0.012), "m", "assumed: where a detached payload starts, in W (on the floor)")
 
     def __post_init__(self) -> None:
         check_nonneg(self, "mass")
+        check_vector(self, "position")
         evs = tuple(self.events)
         if not all(isinstance(e, PayloadEvent) for e in evs):
             raise fail(self, "events", self.events, "a list of {t, action}")
         object.__setattr__(self, "events", evs)
 
 
+_KINDS = ("baseline", "ctf", "ctf_l1", "python")
+# The core FlightController's parts per kind (thesis ch. 6: baseline PID cascade,
+# + computed-torque feedforward, + L1 augmentation); explicit booleans override.
+KIND_SWITCHES = {"baseline": (False, False), "ctf": (True, False), "ctf_l1": (True, True)}
+
+
+def _opt_bool(obj, name: str) -> None:
+    v = getattr(obj, name)
+    if v is not None and not isinstance(v, bool):
+        raise fail(obj, name, v, "true, false or absent (from kind)")
+
+
 @dataclass(frozen=True)
 class ControllerSpec:
-    kind: str = param("baseline", "-", "'baseline' (core FlightController) or 'python' (a factory)")
+    kind: str = param("baseline", "-", "'baseline' (core FlightController: PID cascade), 'ctf' (+ CTF), "
+                      "'ctf_l1' (+ CTF + L1) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
+    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default) or 'python' "
+                      "(the Python adapter deltaquad.control.sim_adapter, for cross-checks)")
+    ctf: object = param(None, "-", "CTF on/off; absent: from kind")
+    l1: object = param(None, "-", "L1 on/off; absent: from kind")
+    position: object = param(None, "-", "position loop on/off; absent: on")
+    ee_hold: object = param(None, "-", "end-effector world hold on/off (Delta only); absent: off")
+    ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
 
     def __post_init__(self) -> None:
-        if self.kind not in ("baseline", "python"):
-            raise fail(self, "kind", self.kind, "'baseline' or 'python'")
+        if self.kind not in _KINDS:
+            raise fail(self, "kind", self.kind, "'baseline', 'ctf', 'ctf_l1' or 'python'")
         if self.kind == "python" and ":" not in self.entry:
             raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
+        if self.impl not in ("cpp", "python"):
+            raise fail(self, "impl", self.impl, "'cpp' or 'python'")
+        for name in ("ctf", "l1", "position", "ee_hold"):
+            _opt_bool(self, name)
+        if self.ctf_model not in ("full", "lumped", "thesis"):
+            raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
+
+    def switches(self) -> dict:
+        """The FlightController's enable_* flags this spec selects (kind, then explicit booleans)."""
+        ctf, l1 = KIND_SWITCHES.get(self.kind, (False, False))
+        return {"enable_ctf": ctf if self.ctf is None else self.ctf,
+                "enable_l1": l1 if self.l1 is None else self.l1,
+                "enable_position": True if self.position is None else self.position,
+                "enable_ee_hold": False if self.ee_hold is None else self.ee_hold}
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    t: float = param(0.0, "s", "onset of the torque step")
+    duration: float = param(math.inf, "s", "how long it acts (inf: to the end)")
+    torque_B: tuple = param((0.0, 0.0, 0.0), "N m", "external torque on the airframe, body axes (0: none); "
+                            "e.g. [0.0196, 0, 0], the thesis' 2 gf at 0.1 m")
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "t")
+        if not (self.duration > 0):
+            raise fail(self, "duration", self.duration, "> 0 s")
+        check_vector(self, "torque_B")
 
 
 @dataclass(frozen=True)
@@ -174,6 +225,7 @@ class Scenario:
     setpoint: SetpointTrajectory = field(default_factory=SetpointTrajectory, metadata={"unit": "-", "source": "-"})
     initial: Initial = field(default_factory=Initial, metadata={"unit": "-", "source": "-"})
     controller: ControllerSpec = field(default_factory=ControllerSpec, metadata={"unit": "-", "source": "-"})
+    disturbance: Disturbance = field(default_factory=Disturbance, metadata={"unit": "-", "source": "-"})
     termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
     logging: Logging = field(default_factory=Logging, metadata={"unit": "-", "source": "-"})
 

@@ -1,0 +1,58 @@
+// The core's FlightController (core/include/dq/flight_controller.hpp) behind
+// the plant's ControllerPort: the simulator's inner-loop controller, no
+// Python per step. The mapping mirrors deltaquad.control.sim_adapter (the
+// Python adapter, kept for cross-checks; a test holds the two to 1e-12):
+//   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1):
+//     roll = atan2(R21, R22), pitch = -asin(R20), yaw = atan2(R10, R00)
+//   omega_B -> rate_B;  pos_W, vel_W as given
+//   accel_B is the IMU's specific force f_B; the kinematic acceleration the
+//   CTF's inertia cancellation (eq. 3.10) wants is  a_B = f_B + R_WB^T g_W
+//   sp_arm: Delta platform target in D -> theta by the core IK (knee-out,
+//   limits checked; unreachable -> NaN: the controller holds the last finite
+//   command and flags kFlagSetpointHold); serial arm: joint angles as given
+//   omega -> ESC command u = omega / (omega_max V / V_nominal), clipped to
+//   [0, 1] (the ESC's line, ControllerContext.command_for_speed), V >= 1 V
+//   theta_cmd -> servo goals (arm = none: 0)
+//   end-effector hold on (Delta): ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm),
+//   the platform setpoint seen from the position setpoint, level
+// NaN safety is the FlightController's (every input checked, outputs finite);
+// this adapter adds only the NaN-safe clip of the ESC command.
+#pragma once
+
+#include "dq/flight_controller.hpp"
+#include "dq/serial_arm.hpp"
+#include "dqp/controller_port.hpp"
+
+namespace dqp {
+
+enum class FcArm : int { none = 0, delta = 1, serial = 2 };
+
+struct FcPortConfig {
+  FcArm arm = FcArm::delta;
+  double omega_max = 1400;  // rotor speed at full command and V_nominal [rad/s]
+  double v_nominal = 11.1;  // [V]
+  double gravity = 9.81;    // |g| of the accel_B conversion [m/s^2] (ControllerContext.gravity)
+  bool serial_ctf = true;   // arm = serial: plug serial_arm_reaction into the CTF
+  dq::SerialArmReactionContext serial{};  // the controller's serial-arm model (payload 0 unless told)
+};
+
+class FlightControllerPort final : public ControllerPort {
+ public:
+  // Throws std::invalid_argument when the core rejects the parameters.
+  FlightControllerPort(const dq::FlightControllerParams& p, const FcPortConfig& cfg);
+  void reset() override;
+  void step(const ControllerInput& in, ControllerOutput& out) override;
+  bool telemetry(double* row) const override;
+
+  const dq::FlightControllerOutput& last() const { return last_; }
+  const dq::FlightController& controller() const { return fc_; }
+
+ private:
+  dq::FlightController fc_;
+  FcPortConfig cfg_;
+  dq::FlightControllerOutput last_{};
+  dq::Vec3 att_ = dq::Vec3::Zero();
+  bool stepped_ = false;
+};
+
+}  // namespace dqp

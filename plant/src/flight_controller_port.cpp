@@ -1,0 +1,103 @@
+// The core FlightController behind ControllerPort (see flight_controller_port.hpp).
+#include "dqp/flight_controller_port.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "dq/delta_kinematics.hpp"
+
+namespace dqp {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}
+
+FlightControllerPort::FlightControllerPort(const dq::FlightControllerParams& p, const FcPortConfig& cfg)
+    : cfg_(cfg) {
+  if (!(cfg_.omega_max > 0) || !(cfg_.v_nominal > 0) || !std::isfinite(cfg_.gravity))
+    throw std::invalid_argument("FlightControllerPort: omega_max, v_nominal must be > 0, gravity finite");
+  const dq::Status st = fc_.init(p);
+  if (st != dq::Status::ok)
+    throw std::invalid_argument(std::string("FlightControllerPort: FlightController init failed: ") +
+                                dq::status_name(st));
+  if (cfg_.arm == FcArm::serial && cfg_.serial_ctf) {
+    if (dq::validate(cfg_.serial.arm) != dq::Status::ok)
+      throw std::invalid_argument("FlightControllerPort: invalid serial-arm model");
+    fc_.set_arm_model(dq::ArmReactionModel{dq::serial_arm_reaction, &cfg_.serial});
+  }
+}
+
+void FlightControllerPort::reset() {
+  fc_.reset();
+  last_ = dq::FlightControllerOutput{};
+  stepped_ = false;
+}
+
+void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out) {
+  // R_WB from the normalised quaternion (w, x, y, z)
+  const double n = std::sqrt(in.quat_WB[0] * in.quat_WB[0] + in.quat_WB[1] * in.quat_WB[1] +
+                             in.quat_WB[2] * in.quat_WB[2] + in.quat_WB[3] * in.quat_WB[3]);
+  const double w = in.quat_WB[0] / n, x = in.quat_WB[1] / n, y = in.quat_WB[2] / n, z = in.quat_WB[3] / n;
+  const double R00 = 1 - 2 * (y * y + z * z), R10 = 2 * (x * y + w * z), R20 = 2 * (x * z - w * y);
+  const double R21 = 2 * (y * z + w * x), R22 = 1 - 2 * (x * x + y * y);
+  // eq. 3.1 (ZYX): roll, pitch, yaw
+  att_ = dq::Vec3(std::atan2(R21, R22), -std::asin(std::clamp(R20, -1.0, 1.0)), std::atan2(R10, R00));
+  dq::Sensors s;
+  s.pos_W = dq::Vec3(in.pos_W[0], in.pos_W[1], in.pos_W[2]);
+  s.vel_W = dq::Vec3(in.vel_W[0], in.vel_W[1], in.vel_W[2]);
+  s.att = att_;
+  s.rate_B = dq::Vec3(in.omega_B[0], in.omega_B[1], in.omega_B[2]);
+  // a_B = f_B + R_WB^T g_W, g_W = (0, 0, -g): R^T g = -g (R20, R21, R22)
+  const double g = cfg_.gravity;
+  s.accel_B = dq::Vec3(in.accel_B[0] - g * R20, in.accel_B[1] - g * R21, in.accel_B[2] - g * R22);
+  dq::Setpoints sp;
+  sp.pos_W = dq::Vec3(in.sp_pos_W[0], in.sp_pos_W[1], in.sp_pos_W[2]);
+  sp.vel_W = dq::Vec3(in.sp_vel_W[0], in.sp_vel_W[1], in.sp_vel_W[2]);
+  sp.yaw = in.sp_yaw;
+  const dq::Vec3 arm_sp(in.sp_arm[0], in.sp_arm[1], in.sp_arm[2]);
+  if (cfg_.arm == FcArm::delta) {
+    dq::Vec3 th;
+    if (dq::delta_ik(fc_.params().ctf.geom, arm_sp, th, true) != dq::Status::ok) th.setConstant(kNaN);
+    sp.theta = th;
+    if (fc_.params().enable_ee_hold) {
+      // ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm)
+      const dq::Vec3 v = fc_.params().ee_hold.delta_mount_B + arm_sp;
+      const double c = std::cos(in.sp_yaw), sn = std::sin(in.sp_yaw);
+      sp.ee_target_W = sp.pos_W + dq::Vec3(c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]);
+    }
+  } else if (cfg_.arm == FcArm::serial) {
+    sp.theta = arm_sp;
+  }
+  last_ = fc_.step(in.dt, s, sp);
+  stepped_ = true;
+  // u = omega / (omega_max V / V_nominal), clipped to [0, 1]; NaN -> 0
+  const double scale = cfg_.omega_max * std::max(in.battery_V, 1.0) / cfg_.v_nominal;
+  for (int i = 0; i < 4; ++i) {
+    const double u = last_.omega[i] / scale;
+    out.motor_cmd[i] = std::isfinite(u) ? std::clamp(u, 0.0, 1.0) : 0.0;
+  }
+  for (int i = 0; i < 3; ++i) out.servo_goal[i] = cfg_.arm == FcArm::none ? 0.0 : last_.theta_cmd[i];
+}
+
+bool FlightControllerPort::telemetry(double* r) const {
+  if (!stepped_) return false;
+  const dq::Telemetry& t = last_.telemetry;
+  for (int i = 0; i < 3; ++i) {
+    r[i] = t.torque_baseline_B[i];
+    r[3 + i] = t.torque_ff_B[i];
+    r[6 + i] = t.torque_l1_B[i];
+    r[9 + i] = t.torque_cmd_B[i];
+    r[13 + i] = t.att_cmd[i];
+    r[19 + i] = t.ctf.torque_arm_B[i];
+    r[22 + i] = att_[i];
+  }
+  r[12] = t.thrust_cmd;
+  r[16] = double(t.flags);
+  r[17] = t.l1[0].sigma_m;
+  r[18] = t.l1[1].sigma_m;
+  return true;
+}
+
+}  // namespace dqp

@@ -1,0 +1,32 @@
+"""Shared helpers of the simulator tests: run a scenario in memory, streams as arrays."""
+
+from pathlib import Path
+
+from deltaquad.sim.controller import attach, load_controller
+from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+HOVER = ROOT / "scenarios" / "hover.toml"
+# deterministic calm: perfect sensors, no wind, no radio loss
+CALM = ["sensors.perfect=true", "wind.mean=[0,0,0]", "wind.sigma=[0,0,0]", "radio.loss=0.0"]
+
+
+def run_streams(overrides, scenario=HOVER, plant_out=None):
+    """(termination, {stream: (columns, rows)}) of a run of ``scenario`` with ``overrides``."""
+    s = load_scenario(scenario, list(overrides))
+    p = build_plant(s)
+    attach(p.sim, load_controller(s.controller.kind, s.controller.entry, p.context, spec=s.controller))
+    n = int(round(s.duration / float(p.model.opt.timestep)))
+    p.sim.reserve_logs(n)
+    p.sim.reset(p.hover_omega)
+    st = p.sim.run(n)
+    out = {name: (p.sim.columns(i), p.sim.take(i)) for i, name in enumerate(STREAMS)}
+    if plant_out is not None:
+        plant_out.append(p)
+    return st, out
+
+
+def col(stream, name):
+    c, rows = stream
+    return rows[:, c.index(name)]

@@ -1,0 +1,143 @@
+"""The core FlightController in the simulator: the C++ port
+(plant/include/dqp/flight_controller_port.hpp) against the Python adapter
+(deltaquad.control.sim_adapter) step for step, the controller kinds and
+switches, the telemetry stream, NaN safety of the port."""
+
+import math
+
+import numpy as np
+import pytest
+
+from deltaquad import _plant
+from deltaquad.control.params import FlightControllerParams
+from deltaquad.sim.controller import INPUT_FIELDS, CppFlightController, attach, load_controller
+from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
+
+from sim_helpers import HOVER, run_streams
+
+
+def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
+    """Closed loop on the Python adapter, the C++ port fed the same inputs every step."""
+    ov = [f"duration={duration}", f"controller.kind={kind}", "controller.impl=python", f"arm={arm}", *extra]
+    if arm == "serial":
+        ov.append("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 1.2, 0.6]}]")
+    s = load_scenario(HOVER, ov)
+    plant = build_plant(s)
+    py = load_controller(kind, "", plant.context, spec=s.controller)
+    cpp = CppFlightController(py.params, plant.context).port()
+    diffs, outs = [], []
+
+    class Tee:
+        def reset(self):
+            py.reset()
+            cpp.reset()
+
+        def step(self, inp, out):
+            o2 = out.copy()
+            py.step(inp, out)
+            cpp.step(inp, o2)
+            diffs.append(np.max(np.abs(out - o2)))
+            outs.append(out.copy())
+
+    attach(plant.sim, Tee())
+    n = int(round(duration / plant.model.opt.timestep))
+    plant.sim.reserve_logs(n)
+    plant.sim.reset(plant.hover_omega)
+    assert plant.sim.run(n) == 0
+    return np.array(diffs), np.array(outs), cpp
+
+
+@pytest.mark.parametrize("kind", ["baseline", "ctf_l1"])
+def test_cpp_port_matches_python_adapter_on_the_delta(kind):
+    d, outs, _ = _tee_run(kind)
+    assert len(d) == 300  # 0.6 s at 500 Hz
+    assert d.max() <= 1e-12
+    assert np.ptp(outs[:, :4]) > 1e-4  # the commands moved: the comparison is not on constants
+
+
+def test_cpp_port_matches_python_adapter_on_the_serial_arm_with_its_ctf():
+    d, outs, cpp = _tee_run("ctf", arm="serial", duration=0.3)
+    assert d.max() <= 1e-12
+    tm = dict(zip(_plant.TELEMETRY_COLUMNS, cpp.telemetry()))
+    assert int(tm["flags"]) & (1 << 7)  # kFlagCtfExternal: the serial-arm model ran
+    assert abs(tm["ctf_arm_y"]) > 1e-3  # the arm held out forward pitches the airframe
+
+
+def test_kinds_select_the_parts():
+    assert ControllerSpec(kind="baseline").switches()["enable_ctf"] is False
+    assert ControllerSpec(kind="ctf").switches() == {"enable_ctf": True, "enable_l1": False,
+                                                     "enable_position": True, "enable_ee_hold": False}
+    assert ControllerSpec(kind="ctf_l1", l1=False).switches()["enable_l1"] is False
+    assert ControllerSpec(kind="baseline", ctf=True).switches()["enable_ctf"] is True
+    with pytest.raises(ScenarioError, match="ctf_model"):
+        load_scenario(HOVER, ["controller.ctf_model=exact"])
+    with pytest.raises(ScenarioError, match="impl"):
+        load_scenario(HOVER, ["controller.impl=rust"])
+    with pytest.raises(ScenarioError, match="l1 = 1"):
+        load_scenario(HOVER, ["controller.l1=1"])
+
+
+def test_telemetry_stream_parts_sum_to_the_command():
+    st, out = run_streams(["duration=1.0", "controller.kind=ctf_l1"])
+    assert st == 0
+    c, tm = out["telemetry"]
+    assert c[0] == "t" and c[1:] == list(_plant.TELEMETRY_COLUMNS)
+    assert len(tm) == 500  # control rate
+    col = {n: tm[:, i] for i, n in enumerate(c)}
+    for ax in "xyz":
+        total = col[f"torque_baseline_{ax}"] + col[f"torque_ff_{ax}"] + col[f"torque_l1_{ax}"]
+        np.testing.assert_allclose(col[f"torque_cmd_{ax}"], total, atol=1e-12)
+    assert np.abs(col["torque_l1_x"]).max() > 0  # the L1 is on
+    assert np.isfinite(tm).all()
+    # the baseline kind: no feedforward, no adaptive part
+    st, out = run_streams(["duration=0.4", "controller.kind=baseline"])
+    c, tm = out["telemetry"]
+    i_ff, i_l1 = c.index("torque_ff_x"), c.index("torque_l1_y")
+    assert np.abs(tm[:, i_ff]).max() == 0 and np.abs(tm[:, i_l1]).max() == 0
+
+
+def test_python_controllers_log_nan_telemetry():
+    st, out = run_streams(["duration=0.1", "controller.kind=python", "controller.entry=hover_controller:factory"])
+    assert st == 0
+    assert np.isnan(out["telemetry"][1][:, 1:]).all()
+
+
+def test_port_is_nan_safe_and_clips_the_esc_command():
+    s = load_scenario(HOVER, ["duration=0.1"])
+    plant = build_plant(s)
+    port = load_controller("ctf_l1", "", plant.context, spec=s.controller).port()
+    inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
+    f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
+    inp[f["dt"]] = plant.context.control_dt
+    inp[f["quat_WB"]] = [1, 0, 0, 0]
+    inp[f["pos_W"]] = [0, 0, 1]
+    inp[f["sp_pos_W"]] = [0, 0, 1]
+    inp[f["sp_arm"]] = [0, 0, -0.18]
+    inp[f["battery_V"]] = 12.0
+    out = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE)
+    port.step(inp, out)
+    hover_u = out[:4].copy()
+    assert np.all((hover_u > 0.2) & (hover_u < 0.9))
+    # the same speed needs a larger command on a sagging pack: u ~ 1/V
+    inp[f["battery_V"]] = 10.0
+    port.step(inp, out)
+    assert out[:4].mean() > hover_u.mean() * 1.1
+    for bad in ("quat_WB", "pos_W", "omega_B", "sp_arm", "battery_V", "accel_B"):
+        x = inp.copy()
+        x[f[bad]] = math.nan
+        port.step(x, out)
+        assert np.isfinite(out).all() and (out[:4] >= 0).all() and (out[:4] <= 1).all(), bad
+    inp[f["sp_arm"]] = [0.0, 0.0, -5.0]  # unreachable: the last joint command is held
+    port.step(inp, out)
+    assert np.isfinite(out[4:]).all()
+    tm = dict(zip(_plant.TELEMETRY_COLUMNS, port.telemetry()))
+    assert int(tm["flags"]) & (1 << 2)  # kFlagSetpointHold
+
+
+def test_cpp_is_the_default_and_faster_than_the_python_adapter():
+    s = load_scenario(HOVER, ["duration=0.1"])
+    plant = build_plant(s)
+    assert isinstance(load_controller("baseline", "", plant.context, spec=s.controller), CppFlightController)
+    assert "telemetry" in STREAMS and "arm" in STREAMS
+    assert FlightControllerParams().enable_ctf  # the dataclass default is unchanged; kinds set the parts

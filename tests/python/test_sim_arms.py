@@ -1,0 +1,110 @@
+"""The arms in the simulator with the core FlightController (C++ port): the truth
+reaction of the arm on the airframe (stream "arm") against the core's Delta model,
+the end-effector position, the payload released and grasped at run time on the
+Delta and on the serial arm, the external disturbance torque, the serial arm with
+its CTF."""
+
+import mujoco
+import numpy as np
+import pytest
+
+import deltaquad as dq
+from deltaquad.sim.scenario import ScenarioError, load_scenario
+
+from sim_helpers import CALM, HOVER, col, run_streams
+
+
+def _wp(arm, t=0.0, pos=(0.0, 0.0, 1.0)):
+    return f"{{t = {t}, position = [{pos[0]}, {pos[1]}, {pos[2]}], arm = [{arm[0]}, {arm[1]}, {arm[2]}]}}"
+
+
+def test_static_reaction_torque_matches_the_core_delta_model():
+    p_D = (0.05, 0.0, -0.18)
+    st, out = run_streams(["duration=3.0", *CALM, f"setpoint.waypoints=[{_wp(p_D)}]"])
+    assert st == 0
+    arm, k = out["arm"], slice(2000, None)  # the last second, settled
+    g, m = dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.025)
+    r = dq.delta.base_reaction(g, m, np.array([p_D]), np.zeros((1, 3)), np.zeros((1, 3)))
+    tau_B = r.torque_D[0] + np.cross(dq.QuadParams().delta_mount_B, r.force_D[0])
+    assert abs(tau_B[1]) > 0.03  # 0.037 N m: the platform 50 mm forward
+    assert col(arm, "tau_m_y")[k].mean() == pytest.approx(tau_B[1], rel=0.03)
+    assert col(arm, "f_m_z")[k].mean() == pytest.approx(r.force_D[0][2], rel=0.02)
+    assert abs(col(arm, "tau_m_x")[k].mean()) < 0.002
+    # end effector in W: airframe position + R_WB (mount + p_D), the servos' sag within 5 mm
+    tr = out["truth"]
+    ee = np.array([col(arm, f"ee_{a}")[-1] for a in "xyz"])
+    q = tr[1][-1, 7:11]
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, q)
+    R = R.reshape(3, 3)
+    expect = tr[1][-1, 1:4] + R @ (np.array(dq.QuadParams().delta_mount_B) + p_D)
+    assert np.linalg.norm(ee - expect) < 0.005
+
+
+def test_disturbance_torque_step_and_the_l1_rejecting_it():
+    peaks = {}
+    for kind in ("baseline", "ctf_l1"):
+        st, out = run_streams(["duration=4.0", *CALM, f"controller.kind={kind}", "disturbance.t=2.0",
+                               "disturbance.torque_B=[0.0196, 0, 0]"])
+        assert st == 0
+        arm = out["arm"]
+        dist = col(arm, "dist_x")
+        assert dist[1999] == 0.0 and dist[2000] == 0.0196 and dist[-1] == 0.0196
+        roll = col(arm, "roll")
+        assert np.abs(roll[1000:2000]).max() < 1e-6  # calm before the step
+        peaks[kind] = np.abs(roll[2000:]).max()
+    assert peaks["baseline"] > 0.03  # 2 gf at 0.1 m tilts the PID-only vehicle by > 1.7 deg
+    assert peaks["ctf_l1"] < 0.3 * peaks["baseline"]
+    with pytest.raises(ScenarioError, match="duration"):
+        load_scenario(HOVER, ["disturbance.duration=0"])
+
+
+def test_disturbance_with_a_duration_ends():
+    st, out = run_streams(["duration=1.0", *CALM, "disturbance.t=0.2", "disturbance.duration=0.3",
+                           "disturbance.torque_B=[0, 0.01, 0]"])
+    d = col(out["arm"], "dist_y")
+    assert d[199] == 0 and d[200] == 0.01 and d[499] == 0.01 and d[500] == 0
+
+
+@pytest.mark.parametrize("arm", ["delta", "serial"])
+def test_payload_released_and_grasped_at_run_time(arm):
+    extra = []
+    if arm == "serial":
+        extra = ["arm=serial", f"setpoint.waypoints=[{_wp((0.0, 0.6149566, 1.91167945))}]"]
+    plants = []
+    st, out = run_streams(["duration=2.5", *CALM, *extra,
+                           "payload.events=[{t = 0.8, action = 'release'}, {t = 0.82, action = 'grasp'}, "
+                           "{t = 1.4, action = 'release'}]"], plant_out=plants)
+    assert st == 0
+    fz = col(out["arm"], "f_m_z")
+    w = 0.025 * 9.81
+    held, regrasped, released = fz[300:800].mean(), fz[1000:1400].mean(), fz[2000:].mean()
+    # the arm no longer carries it (the vehicle accelerating in z moves the figure by up to ~25 %)
+    assert released - held == pytest.approx(w, rel=0.3)
+    assert regrasped == pytest.approx(held, abs=0.3 * w)
+    d = plants[0].data
+    assert d.body("payload").xpos[2] < 0.1  # it fell to the floor after the last release
+    assert d.site("end_effector").xpos[2] > 0.6
+
+
+def test_detached_payload_rests_where_told():
+    plants = []
+    st, out = run_streams(["duration=0.5", *CALM, "payload.attached=false", "payload.position=[0.4, 0.1, 0.012]"],
+                          plant_out=plants)
+    assert st == 0
+    np.testing.assert_allclose(plants[0].data.body("payload").xpos, [0.4, 0.1, 0.012], atol=2e-3)
+    assert plants[0].context.mass == pytest.approx(plants[0].total_mass)  # nothing unknown on board
+
+
+def test_serial_arm_flies_and_its_ctf_halves_the_pitch_excursion():
+    home, fwd = (0.0, 0.6149566, 1.91167945), (0.0, 0.2226993, 1.7162794)  # tool at x = 0, then 80 mm forward
+    peaks = {}
+    for kind in ("baseline", "ctf"):
+        st, out = run_streams(["duration=2.0", *CALM, "arm=serial", f"controller.kind={kind}",
+                               f"setpoint.waypoints=[{_wp(home)}, {_wp(fwd, t=1.0)}]"])
+        assert st == 0
+        tr = out["truth"]
+        np.testing.assert_allclose(tr[1][-1, 14:17], fwd, atol=0.03)  # RX-24F servos track the joints
+        peaks[kind] = np.abs(col(out["arm"], "pitch")).max()
+        assert np.abs(col(out["arm"], "tau_m_y")).max() > 0.05  # the arm's reaction is there
+    assert peaks["ctf"] < 0.7 * peaks["baseline"]

@@ -2,12 +2,14 @@
 500 Hz control, 1 kHz physics, hover 20 s, log written to Parquet) against bare MuJoCo
 stepping of the same model in the same run, printed as ratios.
 
-Until the core FlightController lands, the controller in the loop is the test-only
-Python hover controller (tests/python/hover_controller.py), called from C++ through the
-Python plug-in point; its own cost is measured and reported apart, so that the plant's
-share is visible ("plant only" = the loop minus the time inside the Python controller).
+The controller in the loop is the core FlightController with every part on
+(``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
+L1), run by the C++ port (plant/include/dqp/flight_controller_port.hpp) inside the
+loop; ``--controller python`` runs the Python adapter over the same core object instead,
+``--controller stand-in`` the test-only Python hover controller. The controller's own
+time is measured and reported apart.
 
-    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--json out.json]
+    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--json out.json]
 """
 
 from __future__ import annotations
@@ -69,11 +71,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--controller", choices=("cpp", "python", "stand-in"), default="cpp",
+                    help="cpp: the core FlightController in the C++ port (default); python: the Python adapter "
+                         "over it; stand-in: the test-only Python hover controller")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
-    s = load_scenario(ROOT / "scenarios" / "hover.toml",
-                      ["controller.kind=python", "controller.entry=hover_controller:factory",
-                       f"duration={a.duration}"])
+    ctrl = {"cpp": ["controller.kind=ctf_l1", "controller.impl=cpp"],
+            "python": ["controller.kind=ctf_l1", "controller.impl=python"],
+            "stand-in": ["controller.kind=python", "controller.entry=hover_controller:factory"]}[a.controller]
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}"])
     T = s.duration
     ticks = int(round(T / s.physics.timestep))
     runs = []
@@ -98,20 +104,21 @@ def main(argv=None) -> int:
         "rtf_bare_mujoco_c": T / t_c,
         "rtf_bare_mujoco_python_loop": T / t_py,
         "ratio_full_to_bare": t_c / wall,
-        "rtf_plant_without_python_controller": T / (wall - ctl),
-        "ratio_plant_without_python_controller_to_bare": t_c / (wall - ctl),
+        "controller": a.controller,
+        "rtf_plant_without_controller": T / (wall - ctl),
+        "ratio_plant_without_controller_to_bare": t_c / (wall - ctl),
         "ratio_cpp_plant_loop_to_its_own_mujoco": mj / (loop - ctl),
         "us_per_tick": {"mujoco": us(mj), "environment_models_and_scheduler": us(models),
-                        "python_test_controller": us(ctl), "python_log_io": us(io), "bare_mujoco": us(t_c)},
+                        "controller": us(ctl), "python_log_io": us(io), "bare_mujoco": us(t_c)},
         "max_position_error_m": err,
     }
     print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz, control {s.rates.control_hz:.0f} Hz,"
-          f" every model on, log to Parquet; best of {a.repeat} (shared machine: noisy)")
+          f" every model on, controller {a.controller}, log to Parquet; best of {a.repeat} (shared machine: noisy)")
     print(f"  full closed loop                     {out['rtf_full_loop']:7.1f}x real time  "
           f"{out['ratio_full_to_bare']:6.1%} of bare MuJoCo")
-    print(f"  same, minus the Python stand-in controller "
-          f"{out['rtf_plant_without_python_controller']:5.1f}x real time  "
-          f"{out['ratio_plant_without_python_controller_to_bare']:6.1%} of bare MuJoCo")
+    print(f"  same, minus the controller ({a.controller:>8}) "
+          f"{out['rtf_plant_without_controller']:5.1f}x real time  "
+          f"{out['ratio_plant_without_controller_to_bare']:6.1%} of bare MuJoCo")
     print(f"  C++ loop: MuJoCo's share of (loop - controller)      {out['ratio_cpp_plant_loop_to_its_own_mujoco']:6.1%}")
     print(f"  bare MuJoCo mj_step, C++ loop        {out['rtf_bare_mujoco_c']:7.1f}x real time  (the limit)")
     print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")

@@ -7,12 +7,21 @@ killed leaves every finished part readable; a finished run is the same layout (n
 rewrite at the end). Any Parquet reader opens a stream directory as one table
 (``pyarrow.parquet.read_table("out/log/truth")``, ``pandas.read_parquet``); parts sort
 by name in time order. :func:`read_stream` does that here.
+
+Cost (benchmarks/sim.py): Parquet's dictionary encoding was most of the writing time
+(float columns rarely repeat); it is off, snappy stays (1.2 MB per 2 s chunk of every
+stream, 2.4 us per physics tick, was 7). The parts are written by a background thread
+(``background=True``, the default) while the C++ loop runs the next chunk (both release
+the GIL); at most ``queue_parts`` chunks wait, so memory stays bounded, and a killed
+run keeps every part already renamed into place.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import queue
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -20,19 +29,54 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 COMPRESSION = "snappy"  # cheap enough for the loop's chunk rate; zstd costs ~50 % more time
+USE_DICTIONARY = False  # dictionary encoding of float columns was ~70 % of the writing time
+
+
+def _write_part(path: Path, columns: list[str], rows: np.ndarray) -> None:
+    cols = np.ascontiguousarray(rows.T)  # one transpose; each column then converts without a copy
+    table = pa.table({c: cols[i] for i, c in enumerate(columns)})
+    tmp = path.with_name("." + path.name + ".tmp")
+    pq.write_table(table, tmp, compression=COMPRESSION, use_dictionary=USE_DICTIONARY)
+    os.replace(tmp, path)  # a part appears whole or not at all
 
 
 class LogWriter:
-    def __init__(self, root: str | Path, metadata: dict | None = None):
+    def __init__(self, root: str | Path, metadata: dict | None = None, *, background: bool = True,
+                 queue_parts: int = 24):
         self.root = Path(root) / "log"
         self.root.mkdir(parents=True, exist_ok=True)
         self.parts: dict[str, int] = {}
         self.rows: dict[str, int] = {}
         self.columns: dict[str, list[str]] = {}
+        self._error: BaseException | None = None
+        self._queue: queue.Queue | None = None
+        self._thread: threading.Thread | None = None
+        if background:
+            self._queue = queue.Queue(maxsize=max(1, queue_parts))
+            self._thread = threading.Thread(target=self._drain, name="deltaquad-log", daemon=True)
+            self._thread.start()
         if metadata is not None:
             (self.root / "meta.json").write_text(json.dumps(metadata, indent=1, default=str))
 
+    def _drain(self) -> None:
+        while True:
+            job = self._queue.get()
+            if job is None:
+                return
+            if self._error is None:
+                try:
+                    _write_part(*job)
+                except BaseException as e:  # noqa: BLE001  re-raised in the caller's thread
+                    self._error = e
+
+    def _check(self) -> None:
+        if self._error is not None:
+            e, self._error = self._error, None
+            raise e
+
     def append(self, stream: str, columns: list[str], rows: np.ndarray) -> None:
+        """Queue (or write) ``rows`` as the stream's next part; ``rows`` must not change afterwards."""
+        self._check()
         if stream not in self.columns:
             self.columns[stream] = list(columns)
             (self.root / stream).mkdir(exist_ok=True)
@@ -40,16 +84,26 @@ class LogWriter:
         if len(rows) == 0:
             return
         k = self.parts.get(stream, 0)
-        cols = np.ascontiguousarray(rows.T)  # one transpose; each column then converts without a copy
-        table = pa.table({c: cols[i] for i, c in enumerate(columns)})
-        d = self.root / stream
-        tmp = d / f".part-{k:05d}.parquet.tmp"
-        pq.write_table(table, tmp, compression=COMPRESSION)
-        os.replace(tmp, d / f"part-{k:05d}.parquet")
+        job = (self.root / stream / f"part-{k:05d}.parquet", self.columns[stream], rows)
+        if self._queue is not None:
+            self._queue.put(job)
+        else:
+            _write_part(*job)
         self.parts[stream] = k + 1
 
+    def flush(self) -> None:
+        """Wait until every queued part is on disk."""
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join()
+            self._thread = None
+            self._queue = None
+        self._check()
+
     def close(self) -> None:
-        """Streams that got no rows get an empty part, so every stream reads as a table."""
+        """Write what is queued; streams that got no rows get an empty part, so every stream
+        reads as a table."""
+        self.flush()
         for stream, cols in self.columns.items():
             if self.parts.get(stream, 0) == 0:
                 pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}),

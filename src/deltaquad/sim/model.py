@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..inertia import RX24F_MASS, RX24F_SIZE
-from .mjcf import HOME_D, PHI, _f, _quat, _rz, delta_home, delta_home_qpos, delta_xml, serial_xml
+from .mjcf import HOME_D, PHI, _f, _quat, _ry, _rz, delta_home, delta_home_qpos, delta_xml, serial_xml
 from ..vehicle import QuadParams
 from .params import PhysicsOptions, ServoLoop
 
@@ -159,8 +159,16 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
     if not fixed_base:
         qarm = (" ".join(f"{th:.12g} 0 0" for th in parts["home_theta"]) + " " + _f(parts["home_p"])
                 if isinstance(arm, str) else _f(parts["home_q"]))
-        if pay_mass > 0:  # the payload's free joint, placed by the simulator at reset
-            qarm += " 0 0 0 1 0 0 0"
+        if pay_mass > 0:  # the payload's free joint: held at the end effector at the hover pose
+            if isinstance(arm, str):
+                R_c = np.eye(3)
+                c_pos = np.asarray(parts["home_p"], float)
+            else:
+                q0, q1, q2 = parts["home_q"]
+                R_c = _rz(q0) @ _ry(q1 + q2)
+                c_pos = _rz(q0) @ (np.array([0.0, 0.0, -arm.shoulder_drop]) + _ry(q1) @ [arm.upper_link, 0.0, 0.0])
+            p_pay = np.array([0.0, 0.0, 0.5]) + np.asarray(q.delta_mount_B, float) + c_pos + R_c @ pay_off
+            qarm += f" {_f(p_pay)} {_f(_quat(R_c))}"
         hover = (total_mass(arm, m, q) + pay_mass) * 9.81 / 4
         ctrl = " ".join([f"{hover:.12g}"] * 4 + [f"{x:.12g}" for x in parts["home_ctrl"]])
         key = (f'\n  <keyframe>\n    <key name="hover" qpos="0 0 0.5 1 0 0 0 {qarm}" ctrl="{ctrl}"/>'

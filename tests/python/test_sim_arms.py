@@ -108,3 +108,17 @@ def test_serial_arm_flies_and_its_ctf_halves_the_pitch_excursion():
         peaks[kind] = np.abs(col(out["arm"], "pitch")).max()
         assert np.abs(col(out["arm"], "tau_m_y")).max() > 0.05  # the arm's reaction is there
     assert peaks["ctf"] < 0.7 * peaks["baseline"]
+
+
+def test_serial_scenario_file_holds_the_tool_where_it_says():
+    from sim_helpers import ROOT
+
+    scen = ROOT / "scenarios" / "hover_serial.toml"
+    st, out = run_streams(["duration=1.0"], scenario=scen)
+    assert st == 0
+    arm = out["arm"]
+    ee = np.array([col(arm, f"ee_{a}")[-1] for a in "xyz"])
+    pos = out["truth"][1][-1, 1:4]
+    mount = np.array(dq.QuadParams().delta_mount_B)
+    np.testing.assert_allclose(ee - pos, mount + [0.0, 0.0, -0.18], atol=0.01)  # the tool 0.18 m below D
+    assert load_scenario(scen).arm == "serial" and load_scenario(HOVER, ["arm=none"]).arm == "none"

@@ -207,7 +207,7 @@ class Scenario:
     name: str = param("unnamed", "-", "label")
     duration: float = param(10.0, "s", "simulated time")
     seed: int = param(0, "-", "every random source derives from it")
-    arm: str = param("none", "-", "'none' (airframe only), 'delta' or 'serial'")
+    arm: str = param("delta", "-", "'delta' (the thesis vehicle, the Chapter-6 runs), 'serial' (6.1.4) or 'none' (airframe only)")
     vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
     physics: Physics = field(default_factory=Physics, metadata={"unit": "-", "source": "see Physics"})
     rates: Rates = field(default_factory=Rates, metadata={"unit": "-", "source": "see Rates"})

@@ -53,6 +53,8 @@ def test_disturbance_torque_step_and_the_l1_rejecting_it():
         roll = col(arm, "roll")
         assert np.abs(roll[1000:2000]).max() < 1e-6  # calm before the step
         peaks[kind] = np.abs(roll[2000:]).max()
+        if kind == "ctf_l1":  # the L1's torque settles against the step (telemetry at 500 Hz)
+            assert col(out["telemetry"], "torque_l1_x")[1750:].mean() == pytest.approx(-0.0196, rel=0.2)
     assert peaks["baseline"] > 0.03  # 2 gf at 0.1 m tilts the PID-only vehicle by > 1.7 deg
     assert peaks["ctf_l1"] < 0.3 * peaks["baseline"]
     with pytest.raises(ScenarioError, match="duration"):

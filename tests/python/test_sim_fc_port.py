@@ -135,9 +135,17 @@ def test_port_is_nan_safe_and_clips_the_esc_command():
     assert int(tm["flags"]) & (1 << 2)  # kFlagSetpointHold
 
 
-def test_cpp_is_the_default_and_faster_than_the_python_adapter():
+def test_cpp_is_the_default():
     s = load_scenario(HOVER, ["duration=0.1"])
     plant = build_plant(s)
     assert isinstance(load_controller("baseline", "", plant.context, spec=s.controller), CppFlightController)
     assert "telemetry" in STREAMS and "arm" in STREAMS
     assert FlightControllerParams().enable_ctf  # the dataclass default is unchanged; kinds set the parts
+
+
+def test_cpp_controller_runs_are_reproducible_bit_for_bit():
+    runs = [run_streams(["duration=1.0", "controller.kind=ctf_l1", "seed=7"])[1] for _ in range(2)]
+    for name in ("truth", "telemetry", "arm", "motors"):
+        np.testing.assert_array_equal(runs[0][name][1], runs[1][name][1])
+    other = run_streams(["duration=1.0", "controller.kind=ctf_l1", "seed=8"])[1]
+    assert not np.array_equal(other["truth"][1], runs[0]["truth"][1])  # the seed matters (noise, wind, radio)

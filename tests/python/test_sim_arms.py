@@ -14,13 +14,15 @@ from deltaquad.sim.scenario import ScenarioError, load_scenario
 from sim_helpers import CALM, HOVER, col, run_streams
 
 
-def _wp(arm, t=0.0, pos=(0.0, 0.0, 1.0)):
-    return f"{{t = {t}, position = [{pos[0]}, {pos[1]}, {pos[2]}], arm = [{arm[0]}, {arm[1]}, {arm[2]}]}}"
+def _wp(arm, t=0.0, pos=(0.0, 0.0, 1.0), yaw=0.0):
+    return (f"{{t = {t}, position = [{pos[0]}, {pos[1]}, {pos[2]}], yaw = {yaw}, "
+            f"arm = [{arm[0]}, {arm[1]}, {arm[2]}]}}")
 
 
-def test_static_reaction_torque_matches_the_core_delta_model():
+@pytest.mark.parametrize("yaw", [0.0, 1.0])
+def test_static_reaction_torque_matches_the_core_delta_model(yaw):
     p_D = (0.05, 0.0, -0.18)
-    st, out = run_streams(["duration=3.0", *CALM, f"setpoint.waypoints=[{_wp(p_D)}]"])
+    st, out = run_streams(["duration=3.0", *CALM, f"initial.yaw={yaw}", f"setpoint.waypoints=[{_wp(p_D, yaw=yaw)}]"])
     assert st == 0
     arm, k = out["arm"], slice(2000, None)  # the last second, settled
     g, m = dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.025)

@@ -48,9 +48,10 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
     return np.array(diffs), np.array(outs), cpp
 
 
-@pytest.mark.parametrize("kind", ["baseline", "ctf_l1"])
-def test_cpp_port_matches_python_adapter_on_the_delta(kind):
-    d, outs, _ = _tee_run(kind)
+@pytest.mark.parametrize("kind,extra", [("baseline", ()), ("ctf_l1", ()),
+                                        ("ctf_l1", ("controller.ee_hold=true", "controller.ctf_model=thesis"))])
+def test_cpp_port_matches_python_adapter_on_the_delta(kind, extra):
+    d, outs, _ = _tee_run(kind, extra=extra)
     assert len(d) == 300  # 0.6 s at 500 Hz
     assert d.max() <= 1e-12
     assert np.ptp(outs[:, :4]) > 1e-4  # the commands moved: the comparison is not on constants
@@ -149,3 +150,15 @@ def test_cpp_controller_runs_are_reproducible_bit_for_bit():
         np.testing.assert_array_equal(runs[0][name][1], runs[1][name][1])
     other = run_streams(["duration=1.0", "controller.kind=ctf_l1", "seed=8"])[1]
     assert not np.array_equal(other["truth"][1], runs[0]["truth"][1])  # the seed matters (noise, wind, radio)
+
+
+def test_end_effector_hold_moves_the_joints_to_hold_the_world_target():
+    from sim_helpers import col
+
+    st, out = run_streams(["duration=2.0", "controller.kind=ctf_l1", "controller.ee_hold=true"])
+    assert st == 0
+    flags = col(out["telemetry"], "flags").astype(int)
+    assert ((flags >> 9) & 1).any()  # kFlagEeHeld
+    assert np.ptp(col(out["control"], "goal0")[250:]) > 0.05  # the joints work against the vehicle's motion
+    ee = out["arm"][1][-500:, 7:10].mean(axis=0)
+    np.testing.assert_allclose(ee, [0.0, 0.0, 1.0 - 0.04 - 0.18], atol=0.05)  # sp_pos + mount + sp_arm

@@ -11,7 +11,7 @@ by name in time order. :func:`read_stream` does that here.
 Cost (benchmarks/sim.py): Parquet's dictionary encoding was most of the writing time
 (float columns rarely repeat); it is off, snappy stays (1.2 MB per 2 s chunk of every
 stream, 2.4 us per physics tick, was 7). The parts are written by a background thread
-(``background=True``, the default) while the C++ loop runs the next chunk (both release
+(``background=True``, as the runner writes) while the C++ loop runs the next chunk (both release
 the GIL); at most ``queue_parts`` chunks wait, so memory stays bounded, and a killed
 run keeps every part already renamed into place.
 """
@@ -41,7 +41,7 @@ def _write_part(path: Path, columns: list[str], rows: np.ndarray) -> None:
 
 
 class LogWriter:
-    def __init__(self, root: str | Path, metadata: dict | None = None, *, background: bool = True,
+    def __init__(self, root: str | Path, metadata: dict | None = None, *, background: bool = False,
                  queue_parts: int = 24):
         self.root = Path(root) / "log"
         self.root.mkdir(parents=True, exist_ok=True)

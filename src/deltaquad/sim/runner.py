@@ -44,7 +44,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s)})
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     bar = None
     if progress:

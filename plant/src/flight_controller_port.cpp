@@ -15,7 +15,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
 FlightControllerPort::FlightControllerPort(const dq::FlightControllerParams& p, const FcPortConfig& cfg)
-    : cfg_(cfg) {
+    : cfg_(cfg), volt_(cfg.v_nominal) {
   if (!(cfg_.omega_max > 0) || !(cfg_.v_nominal > 0) || !std::isfinite(cfg_.gravity))
     throw std::invalid_argument("FlightControllerPort: omega_max, v_nominal must be > 0, gravity finite");
   const dq::Status st = fc_.init(p);
@@ -33,6 +33,7 @@ void FlightControllerPort::reset() {
   fc_.reset();
   last_ = dq::FlightControllerOutput{};
   stepped_ = false;
+  volt_ = cfg_.v_nominal;
 }
 
 void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out) {
@@ -72,8 +73,10 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   }
   last_ = fc_.step(in.dt, s, sp);
   stepped_ = true;
-  // u = omega / (omega_max V / V_nominal), clipped to [0, 1]; NaN -> 0
-  const double scale = cfg_.omega_max * std::max(in.battery_V, 1.0) / cfg_.v_nominal;
+  // u = omega / (omega_max V / V_nominal), clipped to [0, 1]; a non-finite
+  // voltage reading: the last finite one (V_nominal before any); NaN u -> 0
+  if (std::isfinite(in.battery_V)) volt_ = in.battery_V;
+  const double scale = cfg_.omega_max * std::max(volt_, 1.0) / cfg_.v_nominal;
   for (int i = 0; i < 4; ++i) {
     const double u = last_.omega[i] / scale;
     out.motor_cmd[i] = std::isfinite(u) ? std::clamp(u, 0.0, 1.0) : 0.0;

@@ -129,6 +129,8 @@ def test_port_is_nan_safe_and_clips_the_esc_command():
         x[f[bad]] = math.nan
         port.step(x, out)
         assert np.isfinite(out).all() and (out[:4] >= 0).all() and (out[:4] <= 1).all(), bad
+        if bad == "battery_V":  # the last finite voltage (10 V) stands in: the rotors keep turning
+            assert out[:4].mean() > hover_u.mean() * 1.1
     inp[f["sp_arm"]] = [0.0, 0.0, -5.0]  # unreachable: the last joint command is held
     port.step(inp, out)
     assert np.isfinite(out[4:]).all()

@@ -11,7 +11,8 @@
 //   limits checked; unreachable -> NaN: the controller holds the last finite
 //   command and flags kFlagSetpointHold); serial arm: joint angles as given
 //   omega -> ESC command u = omega / (omega_max V / V_nominal), clipped to
-//   [0, 1] (the ESC's line, ControllerContext.command_for_speed), V >= 1 V
+//   [0, 1] (the ESC's line, ControllerContext.command_for_speed), V >= 1 V;
+//   a non-finite V reading: the last finite one (V_nominal before any)
 //   theta_cmd -> servo goals (arm = none: 0)
 //   end-effector hold on (Delta): ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm),
 //   the platform setpoint seen from the position setpoint, level
@@ -52,6 +53,7 @@ class FlightControllerPort final : public ControllerPort {
   FcPortConfig cfg_;
   dq::FlightControllerOutput last_{};
   dq::Vec3 att_ = dq::Vec3::Zero();
+  double volt_;  // last finite pack voltage [V]
   bool stepped_ = false;
 };
 

@@ -88,9 +88,11 @@ class CoreFlightControllerAdapter:
         self._f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
         self._g_W = np.array([0.0, 0.0, -ctx.gravity])
         self.telemetry = None
+        self._volt = float(ctx.v_nominal)
 
     def reset(self):
         self.fc.reset()
+        self._volt = float(self.ctx.v_nominal)
 
     def step(self, inp, out):
         f = self._f
@@ -111,7 +113,10 @@ class CoreFlightControllerAdapter:
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])
-        out[0:4] = np.clip([self.ctx.command_for_speed(w, V) for w in np.asarray(r.omega)], 0.0, 1.0)
+        if math.isfinite(V):  # a bad reading: the last finite one
+            self._volt = V
+        u = np.clip([self.ctx.command_for_speed(w, self._volt) for w in np.asarray(r.omega)], 0.0, 1.0)
+        out[0:4] = np.where(np.isfinite(u), u, 0.0)
         out[4:7] = r.theta_cmd if arm != "none" else 0.0
 
 

@@ -24,7 +24,8 @@ def test_scenario_files_are_the_generated_ones(tmp_path):
     for f, r in zip(files, ch6.RUNS):
         assert r.file.read_text() == f.read_text(), f"{r.file} is stale: python -m deltaquad.analysis.ch6"
         s = load_scenario(r.file)
-        assert s.controller.ctf == r.ctf and s.controller.l1 == r.l1
+        sw = s.controller.switches()
+        assert sw["enable_ctf"] == r.ctf and sw["enable_l1"] == r.l1 and s.controller.kind == r.kind
         assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise)
 
 
@@ -69,8 +70,9 @@ def test_every_run_has_the_issue_metrics(quick):
     for k in KEYS:
         assert all(f in m[k] for f in FIELDS), k
     for k in KEYS:
-        if m[k].get("flown"):
-            assert m[k]["termination"] == "completed", k
+        assert m[k]["flown"] is True, k  # the serial arm too, since the plant has it
+        assert m[k]["termination"] == "completed", k
+        assert m[k]["tau_m_source"] == "truth (logged tau_m)", k
     for f in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6", "fig6_7", "fig6_8", "fig6_9", "fig6_10",
               "fig6_7_sensitivity"):
         assert (out / f"{f}.png").exists() and (out / f"{f}.svg").exists()
@@ -107,6 +109,10 @@ def test_targets_6_5_6_6_as_measured(quick):
         assert (m[f"{fig}/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
                 < 0.5 * m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"])
     assert all(r["holds"] for r in m["ch6/targets_diagnostic_l1_omega_c_50"])
+    # flown pair without the limit cycle: serial / parallel peak error inside the fair estimate
+    r = (m["6.7/serial_diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
+         / m["6.5/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"])
+    assert 0.7 <= r <= 1.7
 
 
 def test_parallel_vs_serial_fair_pair_and_thesis_ratio(quick):

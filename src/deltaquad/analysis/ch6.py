@@ -69,6 +69,11 @@ class Run:
         return SCENARIO_DIR / f"{self.figure}-{self.variant}.toml"
 
     @property
+    def kind(self) -> str:
+        """The scenario's ``controller.kind``."""
+        return {(False, False): "baseline", (True, False): "ctf", (True, True): "ctf_l1"}[(self.ctf, self.l1)]
+
+    @property
     def excited_axis(self) -> str:
         return "tilt" if self.path == "multi" else "roll"
 
@@ -213,9 +218,10 @@ def scenario_text(run: Run) -> str:
         "control_hz = 500.0",
         "",
         "[controller]",
-        'kind = "baseline"',
-        f"ctf = {str(run.ctf).lower()}",
-        f"l1 = {str(run.l1).lower()}",
+        f'kind = "{run.kind}"',
+        'impl = "cpp"            # the core FlightController in the C++ loop',
+        'ctf_model = "full"      # the CTF on the full Delta dynamics',
+        "position = true",
         "",
         "[initial]",
         f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
@@ -252,8 +258,8 @@ def write_scenarios(directory: Path | None = None) -> list[Path]:
 # ------------------------------------------------------------------ running
 
 class _Recorder:
-    """Wraps the Python controller adapter and keeps its telemetry per control step (the
-    stand-in for the plant's telemetry stream until the C++ controller port logs it)."""
+    """Wraps a Python controller adapter and keeps its telemetry per control step (for a
+    build whose plant has no telemetry stream)."""
 
     COLUMNS = ("t", "att_cmd_x", "att_cmd_y", "att_cmd_z", "ub_x", "ub_y", "ub_z", "ff_x", "ff_y", "ff_z",
                "l1_x", "l1_y", "l1_z", "cmd_x", "cmd_y", "cmd_z")
@@ -305,9 +311,8 @@ def fly(run: Run, out: Path, *, quick: bool = False, hold: bool = False) -> dict
         return {"termination": "unsupported", "reason": str(e)}
     ctrl = None
     rec = None
-    if "telemetry" not in STREAMS and s.controller.kind == "baseline":
-        ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, ctf=s.controller.ctf,
-                               l1=s.controller.l1)
+    if "telemetry" not in STREAMS and s.controller.kind != "python":
+        ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, s.controller)
         rec = ctrl = _Recorder(ctrl)
     del plant
     m = run_scenario(s, out, controller=ctrl)

@@ -72,7 +72,7 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
     return _save(fig, out, stem)
 
 
-def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = "") -> list[str]:
+def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = "", stem: str | None = None) -> list[str]:
     """Roll (excited axis; thesis 'pitch') and pitch of each variant against time."""
     import matplotlib.pyplot as plt
 
@@ -90,7 +90,7 @@ def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = ""
     axs[0].legend(fontsize=8)
     fig.suptitle(f"Figure {figure}: {ch6.TITLES[figure]}" + (f"\n{note}" if note else ""), fontsize=10)
     fig.tight_layout()
-    return _save(fig, out, f"fig{figure.replace('.', '_')}")
+    return _save(fig, out, stem or f"fig{figure.replace('.', '_')}")
 
 
 def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> list[str]:

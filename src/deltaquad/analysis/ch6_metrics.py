@@ -16,8 +16,13 @@ attitude. The analytic model treats the airframe as not accelerating or rotating
 these attitude rates the omitted terms are below 1 % of the torque (the metric says which
 source it used: ``tau_m_source``).
 
-tau_m rate: zero-phase 2nd-order Butterworth low-pass at 20 Hz (scipy filtfilt) of tau_m,
-then central differences.
+tau_m is low-passed before its peaks are taken: zero-phase 2nd-order Butterworth at
+``TAU_CUTOFF_HZ`` = 50 Hz (scipy filtfilt). The logged MuJoCo truth carries a ~480 Hz
+oscillation of about +-65 mN m (std) at hover with the Delta (the closed chain's constraint
+forces at the 1 kHz step; its mean matches the analytic model), far above anything the
+airframe responds to (rotor lag 35 ms); ``peak_tau_m_raw_mNm`` keeps the unfiltered peak.
+tau_m rate: zero-phase 2nd-order Butterworth low-pass at 20 Hz of tau_m, then central
+differences.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ import numpy as np
 from . import ch6
 
 TAU_RATE_CUTOFF_HZ = 20.0
+TAU_CUTOFF_HZ = 50.0
 SG_WINDOW_S = 0.041
 
 
@@ -74,6 +80,16 @@ def torque_rate(tau: np.ndarray, dt: float, cutoff_hz: float = TAU_RATE_CUTOFF_H
     b, a = butter(2, cutoff_hz * 2 * dt)
     f = filtfilt(b, a, tau, axis=0) if len(tau) > 12 else tau
     return np.gradient(f, dt, axis=0)
+
+
+def lowpass(x: np.ndarray, dt: float, cutoff_hz: float = TAU_CUTOFF_HZ) -> np.ndarray:
+    """Zero-phase 2nd-order Butterworth low-pass along axis 0."""
+    from scipy.signal import butter, filtfilt
+
+    if len(x) <= 12:
+        return x
+    b, a = butter(2, cutoff_hz * 2 * dt)
+    return filtfilt(b, a, x, axis=0)
 
 
 def _find_tau_m(run_dir: Path):
@@ -148,6 +164,27 @@ def move_induced(run: "ch6.Run", run_dir: str | Path, twin_dir: str | Path) -> d
             "move_induced_rms_excited_axis_error_deg": math.degrees(float(np.sqrt(np.mean(ex[w] ** 2))))}
 
 
+def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
+    """(p_D, tau_m_B, tau_m_static_B) from the serial-arm model (RNEA) along a joint trajectory."""
+    from .. import QuadParams, serial
+
+    arm = ch6.serial_arm()
+    p = serial.forward_kinematics(arm, q)
+    qd, qdd = derivatives(q, dt)
+    g_D = np.einsum("nji,j->ni", R_WB, np.array([0.0, 0.0, -9.81]))
+    mount = np.asarray(QuadParams().delta_mount_B)
+    _, f, t = serial.inverse_dynamics(arm, q, qd, qdd, gravity_D=g_D)
+    _, f0, t0 = serial.inverse_dynamics(arm, q, 0 * qd, 0 * qdd, gravity_D=g_D)
+    return p, t + np.cross(mount, f), t0 + np.cross(mount, f0)
+
+
+def arm_tau_m(run: "ch6.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
+    """The model's (p_D, tau_m_B, tau_m_static_B) for the run's arm."""
+    if run.arm == "serial":
+        return serial_tau_m(theta, R_WB, dt)
+    return delta_tau_m(theta, R_WB, dt, run.payload)
+
+
 def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
     from .. import QuadParams
@@ -167,14 +204,16 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
 
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
     found = _find_tau_m(run_dir)
-    p_D, tau_an, tau_static = delta_tau_m(theta, R, dt, run.payload)
+    p_D, tau_an, tau_static = arm_tau_m(run, theta, R, dt)
     if found is not None:
         tt, tau = found
         tau = np.column_stack([np.interp(t, tt, tau[:, k]) for k in range(3)])
         source = "truth (logged tau_m)"
     else:
         tau = tau_an
-        source = "analytic model on the true joint trajectory (deltaquad.delta.base_reaction)"
+        source = "analytic model on the true joint trajectory (deltaquad.delta / deltaquad.serial)"
+    raw_xy = np.linalg.norm(tau[:, :2], axis=1)
+    tau = lowpass(tau, dt)
     tau_xy = np.linalg.norm(tau[:, :2], axis=1)
     rate = np.linalg.norm(torque_rate(tau[:, :2], dt), axis=1)
     dyn = np.linalg.norm((tau - tau_static)[:, :2], axis=1)
@@ -218,6 +257,7 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
         "rms_excited_axis_error_deg": deg(rms(excited)),
         "pre_move_peak_excited_axis_error_deg": deg(float(excited[pre].max())) if pre.any() else math.nan,
         "peak_tau_m_mNm": 1e3 * float(tau_xy[w].max()),
+        "peak_tau_m_raw_mNm": 1e3 * float(raw_xy[w].max()),
         "peak_tau_m_change_mNm": 1e3 * float(change[w].max()),
         "peak_tau_m_dynamic_mNm": 1e3 * float(dyn[w].max()),
         "peak_tau_m_rate_mNm_per_s": 1e3 * float(rate[w].max()),
@@ -242,10 +282,11 @@ def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
     found = _find_tau_m(run_dir)
-    p_D, tau, _ = delta_tau_m(theta, R, dt, run.payload)
+    p_D, tau, _ = arm_tau_m(run, theta, R, dt)
     if found is not None:
         tt, tl = found
         tau = np.column_stack([np.interp(t, tt, tl[:, k]) for k in range(3)])
+    tau = lowpass(tau, dt)
     out = {"t": t, "roll_deg": np.degrees(roll), "pitch_deg": np.degrees(pitch), "tau_m_mNm": 1e3 * tau,
            "theta_deg": np.degrees(theta), "p_D_mm": 1e3 * p_D}
     tel = run_dir / "telemetry.npz"

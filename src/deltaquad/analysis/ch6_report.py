@@ -84,27 +84,32 @@ def _l1_diagnostic(out: Path, quick: bool, key: str) -> dict:
     """Run ``key`` (a CTF + L1 run) flown again with the L1 filter bandwidth halved (omega_c
     100 -> 50 rad/s), and its no-move twin: a diagnostic of the limit cycle seen with the
     default, not a thesis run."""
-    from ..control.params import FlightControllerParams
-    from ..control.sim_adapter import CoreFlightControllerAdapter
+    from ..control.sim_adapter import sim_params
+    from ..sim.controller import CppFlightController
     from ..sim.plant import build_plant
     from ..sim.runner import run_scenario
 
     run = ch6.RUN_BY_KEY[key]
-    p = FlightControllerParams()
-    p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
     dirs = []
     for hold in (False, True):
         s = ch6.scenario(run, quick, (ch6.hold_override(run),) if hold else ())
-        ctrl = ch6._Recorder(CoreFlightControllerAdapter(build_plant(s).context, p, enable_ctf=True, enable_l1=True))
+        ctx = build_plant(s).context
+        p = sim_params(ctx, enable_ctf=True, enable_l1=True)
+        p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
         d = out / "ch6" / (f"diag-{run.figure}-{run.variant}-omega_c50" + ("-hold" if hold else ""))
-        run_scenario(s, d, controller=ctrl)
-        a = np.asarray(ctrl.rows)
-        np.savez_compressed(d / "telemetry.npz", **{c: a[:, i] for i, c in enumerate(ch6._Recorder.COLUMNS)})
+        run_scenario(s, d, controller=CppFlightController(p, ctx))
         dirs.append(d)
     return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs), omega_c=50.0)
 
 
-DIAGNOSTIC_KEYS = ("6.5/ctf_l1", "6.6/ctf_l1", "6.9/ctf_l1")
+DIAGNOSTIC_KEYS = ("6.5/ctf_l1", "6.6/ctf_l1", "6.9/ctf_l1", "6.7/serial")
+
+
+def diag_key(key: str) -> str:
+    """metrics.json key of a run's L1-bandwidth diagnostic ("6.5/diagnostic_l1_omega_c_50",
+    "6.7/serial_diagnostic_l1_omega_c_50")."""
+    fig, variant = key.split("/")
+    return f"{fig}/serial_diagnostic_l1_omega_c_50" if variant == "serial" else f"{fig}/diagnostic_l1_omega_c_50"
 
 
 _METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg",
@@ -150,6 +155,11 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
     figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")
                                                   if k in series}, note=serial_note)
+    if all(diag_key(k) in metrics for k in ("6.5/ctf_l1", "6.7/serial")):
+        dser = {"parallel": ch6_metrics.series(ch6.RUN_BY_KEY["6.7/parallel"], runs_dir / "diag-6.5-ctf_l1-omega_c50"),
+                "serial": ch6_metrics.series(ch6.RUN_BY_KEY["6.7/serial"], runs_dir / "diag-6.7-serial-omega_c50")}
+        figs += ch6_figures.fig_attitude(out, "6.8", dser, note="diagnostic: L1 omega_c = 50 rad/s (no limit cycle)",
+                                         stem="fig6_8_l1_omega_c50")
     figs += ch6_figures.fig_6_2(out, series.get("6.9/ctf_l1"), path="multi", stem="fig6_9", figure="6.9")
     figs += ch6_figures.fig_attitude(out, "6.10", {"ctf_l1": series["6.9/ctf_l1"]})
 
@@ -159,13 +169,14 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     adv = _advantages()
     metrics["6.7/delta_advantages"] = adv
     for k in DIAGNOSTIC_KEYS:
-        metrics[f"{k.split('/')[0]}/diagnostic_l1_omega_c_50"] = _l1_diagnostic(out, quick, k)
+        if metrics[k].get("flown"):
+            metrics[diag_key(k)] = _l1_diagnostic(out, quick, k)
     diag = metrics["6.5/diagnostic_l1_omega_c_50"]
     tg = targets(metrics)
     metrics["ch6/targets"] = tg
     dm = dict(metrics)
-    for k in DIAGNOSTIC_KEYS:
-        dm[k] = metrics[f"{k.split('/')[0]}/diagnostic_l1_omega_c_50"]
+    for k in DIAGNOSTIC_KEYS[:3]:
+        dm[k] = metrics[diag_key(k)]
     tgd = [dict(r, target=r["target"] + " (L1 omega_c = 50, diagnostic)") for r in targets(dm) if r["figure"] != "6.3"]
     metrics["ch6/targets_diagnostic_l1_omega_c_50"] = tgd
 
@@ -231,7 +242,7 @@ def _text(m: dict, tg: list[dict], tgd: list[dict], sens: list[dict], adv: dict,
         "hover after starting with the arm's static torque (column pre_move_peak...), so its figures include that "
         "transient; (4) tau_m is "
         f"{par['tau_m_source']}.",
-        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. Fair pair (same three RX-24F, same path, "
+        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. {_flown_pair(m)} Fair pair (same three RX-24F, same path, "
         f"compact serial arm with its elbow servo on the arm, total torque, {fair['move_duration_s']:g} s move): "
         f"serial/parallel peak torque change {fair['ratio_peak_torque_change']:.2f}x, peak dynamic torque "
         f"{fair['ratio_peak_dynamic_torque']:.2f}x, peak torque rate {fair['ratio_peak_torque_rate']:.2f}x, peak "
@@ -248,6 +259,28 @@ def _text(m: dict, tg: list[dict], tgd: list[dict], sens: list[dict], adv: dict,
         f"{adv['moving_mass_delta_kg'] * 1e3:.0f} g vs {adv['moving_mass_serial_kg'] * 1e3:.0f} g); the third DoF "
         "(z) comes without a wrist (fig. 6.9/6.10 fly all three).",
     ])
+
+
+def _flown_pair(m: dict) -> str:
+    par, ser = m["6.7/parallel"], m["6.7/serial"]
+    if not ser.get("flown"):
+        return ""
+    txt = ("Flown with all controllers on, peak excited-axis (roll) error serial "
+           f"{ser['peak_excited_axis_error_deg']:.2f} deg vs parallel {par['peak_excited_axis_error_deg']:.2f} deg, "
+           f"peak tau_m change {ser['peak_tau_m_change_mNm']:.0f} vs {par['peak_tau_m_change_mNm']:.0f} mN m (truth, "
+           "50 Hz low-pass)")
+    ds, dp = m.get("6.7/serial_diagnostic_l1_omega_c_50"), m.get("6.5/diagnostic_l1_omega_c_50")
+    if ds and dp:
+        txt += (f"; with the L1 at omega_c = 50 rad/s (no limit cycle on the Delta) {ds['peak_excited_axis_error_deg']:.2f}"
+                f" vs {dp['peak_excited_axis_error_deg']:.2f} deg (ratio "
+                f"{ds['peak_excited_axis_error_deg'] / dp['peak_excited_axis_error_deg']:.2f})")
+    better = ser["peak_excited_axis_error_deg"] < par["peak_excited_axis_error_deg"]
+    txt += (". With the default L1 the flown serial arm does " + ("better" if better else "worse") +
+            " than the Delta (the Delta's loaded servos and the L1 limit-cycle; the serial arm's do not)")
+    if ds and dp:
+        txt += ("; with the limit cycle removed the ratio is the arms' own, close to the model's fair-pair "
+                "estimate below")
+    return txt + "."
 
 
 __all__ = ["reproduce_ch6", "targets", "TARGETS"]

@@ -32,8 +32,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side)."""
     plant = build_plant(s, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
-                                                                    plant.context, ctf=s.controller.ctf,
-                                                                    l1=s.controller.l1)
+                                                                    plant.context, spec=s.controller)
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
@@ -45,7 +44,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s)})
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     bar = None
     if progress:

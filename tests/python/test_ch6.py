@@ -91,28 +91,35 @@ def test_target_6_3_ctf_beats_baseline_3x(quick):
     assert r >= 3.0
 
 
-def test_targets_6_5_6_6_as_measured(quick):
-    """The issue's L1 targets (<= 1/3 of CTF, <= 1/10 of baseline) do NOT hold in this
-    simulator (servo-model jerk, L1 limit cycle at omega_c = 100 rad/s; docs/ch6.md). Asserted:
-    what is measured - CTF+L1 is still better than the baseline by >= 2x in peak, and the
-    targets table reports the misses."""
+def test_targets_6_5_6_6_l1(quick):
+    """With the unknown 25 g payload, CTF+L1 peak and RMS excited-axis error <= 1/3 of CTF
+    alone and <= 1/10 of the baseline, without and with sensor noise."""
     _, _, m = quick
-    tg = {(t["figure"], t["target"]): t for t in m["ch6/targets"]}
     for fig in ("6.5", "6.6"):
-        b = m[f"{fig}/baseline"]["peak_excited_axis_error_deg"]
-        l1 = m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"]
-        assert b / l1 >= 2.0
-        assert tg[(fig, "CTF+L1 peak <= 1/10 of baseline")]["holds"] is False
-    # the halved L1 bandwidth removes most of the limit cycle (diagnostic, not the default) and
-    # then every 6.5/6.6 target holds
-    for fig in ("6.5", "6.6", "6.9"):
-        assert (m[f"{fig}/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
-                < 0.5 * m[f"{fig}/ctf_l1"]["peak_excited_axis_error_deg"])
-    assert all(r["holds"] for r in m["ch6/targets_diagnostic_l1_omega_c_50"])
-    # flown pair without the limit cycle: serial / parallel peak error inside the fair estimate
-    r = (m["6.7/serial_diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"]
-         / m["6.5/diagnostic_l1_omega_c_50"]["peak_excited_axis_error_deg"])
-    assert 0.7 <= r <= 1.7
+        b, c, l1 = (m[f"{fig}/{v}"] for v in ("baseline", "ctf", "ctf_l1"))
+        for kind in ("peak", "rms"):
+            k = f"{kind}_excited_axis_error_deg"
+            assert l1[k] <= c[k] / 3, (fig, kind)
+            assert l1[k] <= b[k] / 10, (fig, kind)
+    assert all(t["holds"] for t in m["ch6/targets"])
+
+
+def test_missing_servo_armature_was_the_limit_cycle(quick):
+    """The diagnostic without the servos' reflected rotor inertia: the truth tau_m rings and the
+    CTF+L1 error is several times larger (docs/ch6.md: the model fix)."""
+    _, _, m = quick
+    for k in ("6.5/ctf_l1", "6.9/ctf_l1"):
+        d = m[f"{k}/diagnostic_no_armature"]
+        assert d["peak_excited_axis_error_deg"] > 3 * m[k]["peak_excited_axis_error_deg"]
+        assert d["peak_tau_m_raw_mNm"] > 3 * m[k]["peak_tau_m_raw_mNm"]
+
+
+def test_flown_parallel_vs_serial_pair(quick):
+    _, _, m = quick
+    par, ser = m["6.7/parallel"], m["6.7/serial"]
+    r = ser["peak_excited_axis_error_deg"] / par["peak_excited_axis_error_deg"]
+    assert 0.7 <= r <= 1.7  # the fair estimate's range, not the thesis' 6x
+    assert par["peak_excited_axis_error_deg"] < 1.0 and ser["peak_excited_axis_error_deg"] < 1.0
 
 
 def test_parallel_vs_serial_fair_pair_and_thesis_ratio(quick):

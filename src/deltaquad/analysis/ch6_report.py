@@ -80,36 +80,29 @@ def _advantages() -> dict:
             "tool_orientation_change_serial_deg": float(tool_pitch.max() - tool_pitch.min())}
 
 
-def _l1_diagnostic(out: Path, quick: bool, key: str) -> dict:
-    """Run ``key`` (a CTF + L1 run) flown again with the L1 filter bandwidth halved (omega_c
-    100 -> 50 rad/s), and its no-move twin: a diagnostic of the limit cycle seen with the
-    default, not a thesis run."""
-    from ..control.sim_adapter import sim_params
-    from ..sim.controller import CppFlightController
-    from ..sim.plant import build_plant
+def _armature_diagnostic(out: Path, quick: bool, key: str) -> dict:
+    """Run ``key`` flown again without the servos' reflected rotor inertia
+    (``--set servo.armature=0``, the plant before it had it), and its no-move twin: how the
+    missing inertia made the servo loop ring and the L1 limit-cycle (docs/ch6.md)."""
     from ..sim.runner import run_scenario
 
     run = ch6.RUN_BY_KEY[key]
     dirs = []
     for hold in (False, True):
-        s = ch6.scenario(run, quick, (ch6.hold_override(run),) if hold else ())
-        ctx = build_plant(s).context
-        p = sim_params(ctx, enable_ctf=True, enable_l1=True)
-        p = dataclasses.replace(p, l1=dataclasses.replace(p.l1, omega_c=50.0))
-        d = out / "ch6" / (f"diag-{run.figure}-{run.variant}-omega_c50" + ("-hold" if hold else ""))
-        run_scenario(s, d, controller=CppFlightController(p, ctx))
+        ov = ("servo.armature=0.0",) + ((ch6.hold_override(run),) if hold else ())
+        d = out / "ch6" / (f"diag-{run.figure}-{run.variant}-no_armature" + ("-hold" if hold else ""))
+        run_scenario(ch6.scenario(run, quick, ov), d)
         dirs.append(d)
-    return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs), omega_c=50.0)
+    return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs),
+                override="servo.armature=0.0")
 
 
-DIAGNOSTIC_KEYS = ("6.5/ctf_l1", "6.6/ctf_l1", "6.9/ctf_l1", "6.7/serial")
+DIAGNOSTIC_KEYS = ("6.3/ctf", "6.5/ctf_l1", "6.9/ctf_l1")
 
 
 def diag_key(key: str) -> str:
-    """metrics.json key of a run's L1-bandwidth diagnostic ("6.5/diagnostic_l1_omega_c_50",
-    "6.7/serial_diagnostic_l1_omega_c_50")."""
-    fig, variant = key.split("/")
-    return f"{fig}/serial_diagnostic_l1_omega_c_50" if variant == "serial" else f"{fig}/diagnostic_l1_omega_c_50"
+    """metrics.json key of a run's no-armature diagnostic ("6.5/ctf_l1/diagnostic_no_armature")."""
+    return f"{key}/diagnostic_no_armature"
 
 
 _METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg",
@@ -155,11 +148,6 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
     figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")
                                                   if k in series}, note=serial_note)
-    if all(diag_key(k) in metrics for k in ("6.5/ctf_l1", "6.7/serial")):
-        dser = {"parallel": ch6_metrics.series(ch6.RUN_BY_KEY["6.7/parallel"], runs_dir / "diag-6.5-ctf_l1-omega_c50"),
-                "serial": ch6_metrics.series(ch6.RUN_BY_KEY["6.7/serial"], runs_dir / "diag-6.7-serial-omega_c50")}
-        figs += ch6_figures.fig_attitude(out, "6.8", dser, note="diagnostic: L1 omega_c = 50 rad/s (no limit cycle)",
-                                         stem="fig6_8_l1_omega_c50")
     figs += ch6_figures.fig_6_2(out, series.get("6.9/ctf_l1"), path="multi", stem="fig6_9", figure="6.9")
     figs += ch6_figures.fig_attitude(out, "6.10", {"ctf_l1": series["6.9/ctf_l1"]})
 
@@ -168,19 +156,17 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     metrics["6.7/sensitivity"] = sens
     adv = _advantages()
     metrics["6.7/delta_advantages"] = adv
+    drows = []
     for k in DIAGNOSTIC_KEYS:
-        if metrics[k].get("flown"):
-            metrics[diag_key(k)] = _l1_diagnostic(out, quick, k)
-    diag = metrics["6.5/diagnostic_l1_omega_c_50"]
+        dg = metrics[diag_key(k)] = _armature_diagnostic(out, quick, k)
+        drows.append({"run": k, "peak error, armature on (default) [deg]": metrics[k]["peak_excited_axis_error_deg"],
+                      "peak error, no armature [deg]": dg["peak_excited_axis_error_deg"],
+                      "peak tau_m raw, armature on [mN m]": metrics[k]["peak_tau_m_raw_mNm"],
+                      "peak tau_m raw, no armature [mN m]": dg["peak_tau_m_raw_mNm"]})
     tg = targets(metrics)
     metrics["ch6/targets"] = tg
-    dm = dict(metrics)
-    for k in DIAGNOSTIC_KEYS[:3]:
-        dm[k] = metrics[diag_key(k)]
-    tgd = [dict(r, target=r["target"] + " (L1 omega_c = 50, diagnostic)") for r in targets(dm) if r["figure"] != "6.3"]
-    metrics["ch6/targets_diagnostic_l1_omega_c_50"] = tgd
 
-    text = _text(metrics, tg, tgd, sens, adv, diag, quick)
+    text = _text(metrics, tg, sens, adv, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
              for k in (r.key for r in ch6.RUNS)]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
@@ -188,8 +174,8 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
               markdown_table(mrows),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
-              "**The same targets with the L1 bandwidth halved** (diagnostic runs, not the controller default):\n\n"
-              + markdown_table(tgd),
+              "**Diagnostic: the same runs without the servos' reflected rotor inertia** (`servo.armature = 0`, "
+              "the plant as it was):\n\n" + markdown_table(drows),
               "**Parallel vs serial, sensitivity** (a subset; all 84 rows in metrics.json `6.7/sensitivity`):\n\n" +
               markdown_table(srows, ["design", "move_duration_s", "torque_definition", "parallel_change_mNm",
                                      "serial_change_mNm", "ratio_peak_torque_change", "ratio_peak_total_torque",
@@ -199,8 +185,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     return sec, metrics
 
 
-def _text(m: dict, tg: list[dict], tgd: list[dict], sens: list[dict], adv: dict, diag: dict,
-          quick: bool) -> str:
+def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> str:
     def row(design, T, d):
         return next(r for r in sens if r["design"] == design and r["move_duration_s"] == T
                     and r["torque_definition"] == d)
@@ -211,42 +196,48 @@ def _text(m: dict, tg: list[dict], tgd: list[dict], sens: list[dict], adv: dict,
     par = m["6.7/parallel"]
     ser = m["6.7/serial"]
     ser_txt = ("flown" if ser.get("flown") else
-               "**not flown**: the simulator has no serial arm yet (branch integ); its tau_m is the serial model's "
-               "on the reference path and its attitude metrics are NaN")
-    l1 = m["6.5/ctf_l1"]
+               "**not flown** (this simulator has no serial arm): its tau_m is the serial model's on the reference "
+               "path and its attitude metrics are null")
+    d5, d9, d3 = (m[diag_key(k)] for k in ("6.5/ctf_l1", "6.9/ctf_l1", "6.3/ctf"))
     return "\n\n".join([
         "Every run is a scenario file `scenarios/ch6/<figure>-<variant>.toml` (runnable alone with `deltaquad run`). "
         f"Base move: hover at 1 m; at t = {ch6.MOVE_T0:g} s the platform moves from 80 mm lateral offset (+y of the "
         f"Delta base D, parallel to body B) to below the centre of mass, minimum jerk over {ch6.MOVE_DURATION:g} s. "
-        "Payload unknown to the controller; no wind; sensor noise only in 6.6 and 6.9. "
+        "Payload unknown to the controller; no wind; sensor noise only in 6.6 and 6.9. The controller is the core "
+        "FlightController in the simulator's C++ loop (`controller.kind` = baseline | ctf | ctf_l1). "
         + (f"**Quick mode**: runs of {ch6.QUICK_DURATION:g} s. " if quick else f"Runs of {ch6.DURATION:g} s. ")
-        + "Metrics over t >= 2 s.",
+        + "Metrics over t >= 2 s; `move_induced_*` subtract the run's no-move twin (same seed, arm held).",
         "**Axis.** In our frames (B: x forward, y left, z up) the +y move torques the airframe about body x: that "
         "is our **roll**; the thesis calls the same axis *pitch* in its frame. The figures show roll and pitch under "
         "their real names; `peak_pitch_error_deg` etc. keep their true meaning (about body y, ~0 here for the base "
         "move), `*_excited_axis_*` is the axis the move excites and is what the targets use.",
-        f"**Targets:** {held} of {len(tg)} hold (table). Where they do not, the simulator disagrees with the "
-        "thesis for reasons we can name: (1) the RX-24F servo model of the plant tracks the smooth command with ~25 ms "
-        "lag and a jerky, bus-rate torque, so the platform's true acceleration has spikes of several m/s^2 that the "
-        "CTF's smooth servo prediction does not contain (its feedforward and the true tau_m differ by tens of mN m "
-        "mid-move); (2) with the L1 filter at its design value omega_c = 100 rad/s the L1 output limit-cycles "
-        "(~170 Hz, +-70 mN m) whenever the arm holds a static load off-centre (never at the centred hover where the "
-        "L1 was proven): peak excited error "
-        f"{l1['peak_excited_axis_error_deg']:.2f} deg with it vs {diag['peak_excited_axis_error_deg']:.2f} deg with "
-        "omega_c = 50 rad/s (diagnostic runs `<figure>/diagnostic_l1_omega_c_50`; multi-axis 6.9: "
-        f"{m['6.9/ctf_l1']['peak_excited_axis_error_deg']:.2f} vs "
-        f"{m['6.9/diagnostic_l1_omega_c_50']['peak_excited_axis_error_deg']:.2f} deg); with it "
-        f"{sum(r['holds'] for r in tgd)} of {len(tgd)} of the 6.5/6.6 targets hold (second targets table). "
-        "The controller default is not changed here (the controller's margins and proofs are stated for "
-        "100 rad/s; that change is the controller owner's call); (3) the baseline alone does not settle within the 2 s "
-        "hover after starting with the arm's static torque (column pre_move_peak...), so its figures include that "
-        "transient; (4) tau_m is "
-        f"{par['tau_m_source']}.",
-        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. {_flown_pair(m)} Fair pair (same three RX-24F, same path, "
-        f"compact serial arm with its elbow servo on the arm, total torque, {fair['move_duration_s']:g} s move): "
-        f"serial/parallel peak torque change {fair['ratio_peak_torque_change']:.2f}x, peak dynamic torque "
-        f"{fair['ratio_peak_dynamic_torque']:.2f}x, peak torque rate {fair['ratio_peak_torque_rate']:.2f}x, peak "
-        f"attitude error (linear loop model) {fair['ratio_peak_pitch_error']:.2f}x - not the thesis' ~6x. "
+        f"**Targets:** {held} of {len(tg)} hold (table), on the whole error and on the move-induced part. "
+        "**Model fix this needed:** the plant's servo joints had no reflected rotor inertia (the gearbox's "
+        "J_rotor N^2, ~3e-3 kg m^2 for the RX-24F, now `servo.armature`). Without it the servo loop rang at "
+        "~480 Hz (the truth tau_m carried +-65 mN m of it at hover) and the L1 (omega_c = 100 rad/s) limit-cycled "
+        "(~170 Hz, +-70 mN m) whenever the arm held a load off-centre: "
+        f"6.5 CTF+L1 peak {d5['peak_excited_axis_error_deg']:.2f} deg without vs "
+        f"{m['6.5/ctf_l1']['peak_excited_axis_error_deg']:.2f} deg with it, 6.9 "
+        f"{d9['peak_excited_axis_error_deg']:.2f} vs {m['6.9/ctf_l1']['peak_excited_axis_error_deg']:.2f} deg "
+        "(diagnostic table; `<run>/diagnostic_no_armature` in metrics.json).",
+        "**Where we still differ from the thesis** (its figures show hundredths of a degree, ours tenths): "
+        "(1) the plant's RX-24F compliance loop tracks the smooth command with ~25 ms lag and a bus-rate (100 Hz) "
+        "staircase, so the true tau_m is jerkier than the CTF's smooth servo prediction; with no payload (6.3) CTF "
+        f"leaves {m['6.3/ctf']['peak_excited_axis_error_deg']:.2f} deg of roll (no-armature: "
+        f"{d3['peak_excited_axis_error_deg']:.2f}); the thesis' servo was evidently ideal. (2) The runs start at "
+        "the 80 mm offset with the controller's integrators at zero; the baseline's slow attitude-integrator mode "
+        "(docs/control.md) does not settle within the 2 s hover (column pre_move_peak..., up to "
+        f"{max(m[k]['pre_move_peak_excited_axis_error_deg'] for k in ('6.4/baseline', '6.6/baseline')):.0f} deg), "
+        "so the baseline's figures contain that transient; the move-induced columns remove most of it. "
+        "(3) Errors are against level; the position loop's own tilt commands (column peak_excited_axis_command) "
+        "count as error, the tracking column is against the commanded attitude. (4) tau_m is "
+        f"{par['tau_m_source']}, low-passed at 50 Hz.",
+        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. {_flown_pair(m)} Model, fair pair (same "
+        "three RX-24F, same path, compact serial arm with its elbow servo on the arm, total torque, "
+        f"{fair['move_duration_s']:g} s move): serial/parallel peak torque change {fair['ratio_peak_torque_change']:.2f}x, "
+        f"peak dynamic torque {fair['ratio_peak_dynamic_torque']:.2f}x, peak torque rate "
+        f"{fair['ratio_peak_torque_rate']:.2f}x, peak attitude error (linear loop model) "
+        f"{fair['ratio_peak_pitch_error']:.2f}x - not the thesis' ~6x. "
         "The thesis' ratio appears only with a mismatched torque definition: the Delta's *dynamic* part (weight "
         "excluded) against the serial arm's *total* reaction, on a slow move: "
         f"{mixed['ratio_peak_torque_change']:.1f}x at 1 s ({mixed['parallel_change_mNm']:.1f} vs "
@@ -265,22 +256,12 @@ def _flown_pair(m: dict) -> str:
     par, ser = m["6.7/parallel"], m["6.7/serial"]
     if not ser.get("flown"):
         return ""
-    txt = ("Flown with all controllers on, peak excited-axis (roll) error serial "
-           f"{ser['peak_excited_axis_error_deg']:.2f} deg vs parallel {par['peak_excited_axis_error_deg']:.2f} deg, "
-           f"peak tau_m change {ser['peak_tau_m_change_mNm']:.0f} vs {par['peak_tau_m_change_mNm']:.0f} mN m (truth, "
-           "50 Hz low-pass)")
-    ds, dp = m.get("6.7/serial_diagnostic_l1_omega_c_50"), m.get("6.5/diagnostic_l1_omega_c_50")
-    if ds and dp:
-        txt += (f"; with the L1 at omega_c = 50 rad/s (no limit cycle on the Delta) {ds['peak_excited_axis_error_deg']:.2f}"
-                f" vs {dp['peak_excited_axis_error_deg']:.2f} deg (ratio "
-                f"{ds['peak_excited_axis_error_deg'] / dp['peak_excited_axis_error_deg']:.2f})")
-    better = ser["peak_excited_axis_error_deg"] < par["peak_excited_axis_error_deg"]
-    txt += (". With the default L1 the flown serial arm does " + ("better" if better else "worse") +
-            " than the Delta (the Delta's loaded servos and the L1 limit-cycle; the serial arm's do not)")
-    if ds and dp:
-        txt += ("; with the limit cycle removed the ratio is the arms' own, close to the model's fair-pair "
-                "estimate below")
-    return txt + "."
+    r = ser["peak_excited_axis_error_deg"] / par["peak_excited_axis_error_deg"]
+    return ("Flown with all controllers on: peak excited-axis (roll) error serial "
+            f"{ser['peak_excited_axis_error_deg']:.2f} deg vs parallel {par['peak_excited_axis_error_deg']:.2f} deg "
+            f"(serial/parallel {r:.2f}x; thesis 0.03 vs 0.005 deg, 6x), peak tau_m change "
+            f"{ser['peak_tau_m_change_mNm']:.0f} vs {par['peak_tau_m_change_mNm']:.0f} mN m (truth), peak tau_m rate "
+            f"{ser['peak_tau_m_rate_mNm_per_s']:.0f} vs {par['peak_tau_m_rate_mNm_per_s']:.0f} mN m/s.")
 
 
 __all__ = ["reproduce_ch6", "targets", "TARGETS"]

@@ -108,6 +108,8 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.n_servos = 3
     cfg.servo_qpos = [int(model.jnt_qposadr[j]) for j in jid]
     cfg.servo_dof = [int(model.jnt_dofadr[j]) for j in jid]
+    for d in cfg.servo_dof:  # the gearbox's reflected rotor inertia (ServoParams.armature)
+        model.dof_armature[d] += s.servo.armature
     for a in range(model.nu):
         model.actuator_gainprm[a, :] = 0.0
         model.actuator_biasprm[a, :] = 0.0

@@ -31,11 +31,15 @@ class ServoParams:
     punch: float = param(32 / 1023, "-", "RX-24F control table default: punch 32 of 1023")
     torque_limit: float = param(1.0, "-", "RX-24F control table default: torque limit 1023 of 1023")
     bus_rate_hz: float = param(100.0, "Hz", "assumed: goal positions synced over RS-485 at 100 Hz (thesis 2.1)")
+    armature: float = param(3e-3, "kg m^2",
+                            "assumed: the gearbox's reflected rotor inertia J_rotor N^2 at the output, ~8e-8 kg m^2 "
+                            "(a 17 mm coreless motor) x 193^2 (RX-24F 1/193 reduction); MuJoCo dof armature of "
+                            "each servo joint (without it the servo loop rings at ~480 Hz, docs/ch6.md)")
 
     def __post_init__(self) -> None:
         for name in ("stall_torque", "no_load_speed", "stall_current", "v_ref"):
             check_finite_positive(self, name)
-        for name in ("idle_current", "resolution", "compliance_margin"):
+        for name in ("idle_current", "resolution", "compliance_margin", "armature"):
             check_nonneg(self, name)
         check_finite_positive(self, "compliance_slope")
         check_range(self, "punch", 0.0, 1.0)

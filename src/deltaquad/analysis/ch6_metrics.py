@@ -17,10 +17,8 @@ these attitude rates the omitted terms are below 1 % of the torque (the metric s
 source it used: ``tau_m_source``).
 
 tau_m is low-passed before its peaks are taken: zero-phase 2nd-order Butterworth at
-``TAU_CUTOFF_HZ`` = 50 Hz (scipy filtfilt). The logged MuJoCo truth carries a ~480 Hz
-oscillation of about +-65 mN m (std) at hover with the Delta (the closed chain's constraint
-forces at the 1 kHz step; its mean matches the analytic model), far above anything the
-airframe responds to (rotor lag 35 ms); ``peak_tau_m_raw_mNm`` keeps the unfiltered peak.
+``TAU_CUTOFF_HZ`` = 50 Hz (scipy filtfilt), far above anything the airframe responds to
+(rotor lag 35 ms); ``peak_tau_m_raw_mNm`` keeps the unfiltered peak.
 tau_m rate: zero-phase 2nd-order Butterworth low-pass at 20 Hz of tau_m, then central
 differences.
 """

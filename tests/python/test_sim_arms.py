@@ -126,3 +126,23 @@ def test_serial_scenario_file_holds_the_tool_where_it_says():
     mount = np.array(dq.QuadParams().delta_mount_B)
     np.testing.assert_allclose(ee - pos, mount + [0.0, 0.0, -0.18], atol=0.01)  # the tool 0.18 m below D
     assert load_scenario(scen).arm == "serial" and load_scenario(HOVER, ["arm=none"]).arm == "none"
+
+
+def test_ctf_model_reaction_against_the_truth_and_the_unknown_payload():
+    """The controller's model (telemetry ctf_arm_y, payload 0) against MuJoCo's tau_m_y
+    while the platform moves 80 mm forward in 1 s and rests there: without a payload they
+    agree; the 25 g payload the controller does not know is the gap m g x."""
+    move = f"setpoint.waypoints=[{_wp((0.0, 0.0, -0.18))}, {_wp((0.08, 0.0, -0.18), t=1.0)}]"
+    gap = {}
+    for pm in (0.0, 0.025):
+        st, out = run_streams(["duration=3.0", *CALM, "controller.kind=ctf", f"payload.mass={pm}", move])
+        assert st == 0
+        truth, model = col(out["arm"], "tau_m_y"), col(out["telemetry"], "ctf_arm_y")
+        gap[pm] = truth[2500:].mean() - model[1250:].mean()
+        if pm == 0.0:
+            assert model[1250:].mean() == pytest.approx(truth[2500:].mean(), rel=0.05)  # 0.039 N m at rest
+            filt = np.convolve(truth, np.ones(20) / 20, "same")[::2]  # 20 ms mean, at the control rate
+            rms = lambda x: np.sqrt(np.mean(x**2))  # noqa: E731
+            assert rms(filt[250:750] - model[250:750]) < 0.3 * rms(model[250:750])  # during the move
+    assert abs(gap[0.0]) < 0.003
+    assert gap[0.025] == pytest.approx(0.025 * 9.81 * 0.08, rel=0.25)

@@ -30,12 +30,24 @@ T* address_of(nb::handle obj, const char* what) {
 class PyController final : public ControllerPort {
  public:
   PyController(nb::object fn, nb::ndarray<double, nb::ndim<1>, nb::c_contig> in,
-               nb::ndarray<double, nb::ndim<1>, nb::c_contig> out, nb::object reset_fn)
-      : fn_(std::move(fn)), reset_(std::move(reset_fn)), in_(in), out_(out) {
+               nb::ndarray<double, nb::ndim<1>, nb::c_contig> out, nb::object reset_fn, nb::object telemetry_fn)
+      : fn_(std::move(fn)), reset_(std::move(reset_fn)), tel_(std::move(telemetry_fn)), in_(in), out_(out) {
     if (in_.shape(0) != std::size_t(kControllerInputSize) || out_.shape(0) != std::size_t(kControllerOutputSize))
       throw nb::value_error("controller buffers have the wrong size");
     in_obj_ = nb::cast(in_);
     out_obj_ = nb::cast(out_);
+    if (tel_.is_valid() && !tel_.is_none()) {
+      double* p;
+      tel_buf_ = nb::cast(new_array({std::size_t(kTelemetrySize)}, p));
+      tel_data_ = p;
+    }
+  }
+  // telemetry_fn(row) fills a float64 array of kTelemetrySize and returns true
+  bool telemetry(double* row) const override {
+    if (tel_data_ == nullptr) return false;
+    if (!nb::cast<bool>(tel_(tel_buf_))) return false;
+    std::memcpy(row, tel_data_, sizeof(double) * kTelemetrySize);
+    return true;
   }
   bool needs_gil() const override { return true; }
   void reset() override {
@@ -49,9 +61,10 @@ class PyController final : public ControllerPort {
   }
 
  private:
-  nb::object fn_, reset_;
+  nb::object fn_, reset_, tel_;
   nb::ndarray<double, nb::ndim<1>, nb::c_contig> in_, out_;
-  nb::object in_obj_, out_obj_;
+  nb::object in_obj_, out_obj_, tel_buf_;
+  double* tel_data_ = nullptr;
 };
 
 // The core's structs come from deltaquad._core (nanobind shares bound types
@@ -154,11 +167,14 @@ void bind_plant_sim(nb::module_& m) {
       .def(
           "set_python_controller",
           [](SimHandle& h, nb::object fn, nb::ndarray<double, nb::ndim<1>, nb::c_contig> in,
-             nb::ndarray<double, nb::ndim<1>, nb::c_contig> out, nb::object reset_fn) {
-            h.controller = std::make_unique<PyController>(fn, in, out, reset_fn);
+             nb::ndarray<double, nb::ndim<1>, nb::c_contig> out, nb::object reset_fn, nb::object telemetry_fn) {
+            h.controller = std::make_unique<PyController>(fn, in, out, reset_fn, telemetry_fn);
             h.sim->set_controller(h.controller.get());
           },
-          nb::arg("fn"), nb::arg("inp"), nb::arg("out"), nb::arg("reset") = nb::none())
+          nb::arg("fn"), nb::arg("inp"), nb::arg("out"), nb::arg("reset") = nb::none(),
+          nb::arg("telemetry") = nb::none(),
+          "A Python controller fn(inp, out); reset() at start; telemetry(row) -> bool fills the "
+          "telemetry row (TELEMETRY_COLUMNS) after a step.")
       .def(
           "set_flight_controller",
           [](SimHandle& h, nb::handle params, int arm, double omega_max, double v_nominal, double gravity,

@@ -26,7 +26,8 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
     plant = build_plant(s)
     py = load_controller(kind, "", plant.context, spec=s.controller)
     cpp = CppFlightController(py.params, plant.context).port()
-    diffs, outs = [], []
+    diffs, outs, tdiffs = [], [], []
+    row = np.zeros(len(_plant.TELEMETRY_COLUMNS))
 
     class Tee:
         def reset(self):
@@ -39,12 +40,15 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
             cpp.step(inp, o2)
             diffs.append(np.max(np.abs(out - o2)))
             outs.append(out.copy())
+            assert py.telemetry_row(row)
+            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))))
 
     attach(plant.sim, Tee())
     n = int(round(duration / plant.model.opt.timestep))
     plant.sim.reserve_logs(n)
     plant.sim.reset(plant.hover_omega)
     assert plant.sim.run(n) == 0
+    assert max(tdiffs) <= 1e-12  # the telemetry rows agree too
     return np.array(diffs), np.array(outs), cpp
 
 
@@ -98,10 +102,13 @@ def test_telemetry_stream_parts_sum_to_the_command():
     assert np.abs(tm[:, i_ff]).max() == 0 and np.abs(tm[:, i_l1]).max() == 0
 
 
-def test_python_controllers_log_nan_telemetry():
+def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     st, out = run_streams(["duration=0.1", "controller.kind=python", "controller.entry=hover_controller:factory"])
     assert st == 0
     assert np.isnan(out["telemetry"][1][:, 1:]).all()
+    st, out = run_streams(["duration=0.1", "controller.kind=ctf_l1", "controller.impl=python"])
+    tm = out["telemetry"][1]
+    assert np.isfinite(tm).all() and np.abs(tm[:, 1 + _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 
 def test_port_is_nan_safe_and_clips_the_esc_command():

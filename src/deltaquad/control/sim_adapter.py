@@ -93,10 +93,27 @@ class CoreFlightControllerAdapter:
     def reset(self):
         self.fc.reset()
         self._volt = float(self.ctx.v_nominal)
+        self.telemetry = None
+
+    def telemetry_row(self, row) -> bool:
+        """The telemetry stream's row (deltaquad._plant.TELEMETRY_COLUMNS), as the C++ port fills it."""
+        t = self.telemetry
+        if t is None:
+            return False
+        row[0:3], row[3:6], row[6:9], row[9:12] = (t.torque_baseline_B, t.torque_ff_B, t.torque_l1_B,
+                                                   t.torque_cmd_B)
+        row[12] = t.thrust_cmd
+        row[13:16] = t.att_cmd
+        row[16] = float(t.flags)
+        row[17], row[18] = t.l1[0].sigma_m, t.l1[1].sigma_m
+        row[19:22] = t.ctf.torque_arm_B
+        row[22:25] = self._att
+        return True
 
     def step(self, inp, out):
         f = self._f
         att, R = _euler(inp[f["quat_WB"]])
+        self._att = att
         s = _core.Sensors()
         s.pos_W, s.vel_W, s.att, s.rate_B = inp[f["pos_W"]], inp[f["vel_W"]], att, inp[f["omega_B"]]
         s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W

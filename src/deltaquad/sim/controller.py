@@ -3,7 +3,9 @@
 Every control period the plant calls ``controller.step(inp, out)`` with two float64
 arrays: ``inp`` holds what the vehicle knows (fields and offsets in :data:`INPUT_FIELDS`),
 ``out`` the ESC commands in [0, 1] and the servo goals [rad] (:data:`OUTPUT_FIELDS`),
-pre-filled with the previous command. ``controller.reset()`` (optional) runs at start.
+pre-filled with the previous command. ``controller.reset()`` (optional) runs at start;
+``controller.telemetry_row(row) -> bool`` (optional) fills the telemetry stream's row
+(``deltaquad._plant.TELEMETRY_COLUMNS``) after each step.
 
 A controller is made by a factory ``factory(context: ControllerContext)``, named in the
 scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory"``.
@@ -111,5 +113,6 @@ def attach(sim: _plant.Sim, controller) -> tuple[np.ndarray, np.ndarray] | None:
         return None
     inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
     out = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE)
-    sim.set_python_controller(controller.step, inp, out, getattr(controller, "reset", None))
+    sim.set_python_controller(controller.step, inp, out, getattr(controller, "reset", None),
+                              getattr(controller, "telemetry_row", None))
     return inp, out

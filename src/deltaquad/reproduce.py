@@ -16,6 +16,7 @@ import numpy as np
 from .analysis.report import Report, Section, markdown_table
 
 Experiment = Callable[[Path, bool], tuple[Section, dict]]
+_PROGRESS = True  # inner progress bars (set by reproduce())
 
 
 def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
@@ -122,7 +123,7 @@ def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Thesis 6.1 / fig. 6.2-6.10: the stabilisation runs in the full simulator (scenarios/ch6/)."""
     from .analysis.ch6_report import reproduce_ch6
 
-    return reproduce_ch6(out, quick, progress=True)
+    return reproduce_ch6(out, quick, progress=_PROGRESS)
 
 
 def experiments() -> list[tuple[str, Experiment]]:
@@ -135,6 +136,8 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True
     """Run every experiment into ``out_dir``; returns the report (already written)."""
     from tqdm import tqdm
 
+    global _PROGRESS
+    _PROGRESS = progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rep = Report(out, "deltaquad: reproduction of Haberfeld 2017",

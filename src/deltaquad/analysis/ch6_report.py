@@ -211,7 +211,8 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         "is our **roll**; the thesis calls the same axis *pitch* in its frame. The figures show roll and pitch under "
         "their real names; `peak_pitch_error_deg` etc. keep their true meaning (about body y, ~0 here for the base "
         "move), `*_excited_axis_*` is the axis the move excites and is what the targets use.",
-        f"**Targets:** {held} of {len(tg)} hold (table), on the whole error and on the move-induced part. "
+        f"**Targets:** {held} of {len(tg)} hold on the whole error after 2 s, "
+        f"{sum(r['holds (move-induced)'] for r in tg)} of {len(tg)} on the move-induced part (table). "
         "**Model fix this needed:** the plant's servo joints had no reflected rotor inertia (the gearbox's "
         "J_rotor N^2, ~3e-3 kg m^2 for the RX-24F, now `servo.armature`). Without it the servo loop rang at "
         "~480 Hz (the truth tau_m carried +-65 mN m of it at hover) and the L1 (omega_c = 100 rad/s) limit-cycled "
@@ -226,9 +227,10 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         f"leaves {m['6.3/ctf']['peak_excited_axis_error_deg']:.2f} deg of roll (no-armature: "
         f"{d3['peak_excited_axis_error_deg']:.2f}); the thesis' servo was evidently ideal. (2) The runs start at "
         "the 80 mm offset with the controller's integrators at zero; the baseline's slow attitude-integrator mode "
-        "(docs/control.md) does not settle within the 2 s hover (column pre_move_peak..., up to "
+        "(docs/control.md) does not settle within the 2 s hover, neither alone nor with CTF when the payload is unknown "
+        "(column pre_move_peak..., up to "
         f"{max(m[k]['pre_move_peak_excited_axis_error_deg'] for k in ('6.4/baseline', '6.6/baseline')):.0f} deg), "
-        "so the baseline's figures contain that transient; the move-induced columns remove most of it. "
+        "so their figures contain that transient; the move-induced columns remove most of it. "
         "(3) Errors are against level; the position loop's own tilt commands (column peak_excited_axis_command) "
         "count as error, the tracking column is against the commanded attitude. (4) tau_m is "
         f"{par['tau_m_source']}, low-passed at 50 Hz.",

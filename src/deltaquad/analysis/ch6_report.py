@@ -74,7 +74,12 @@ def _advantages() -> dict:
     t, p, v, a = ch6_serial._path(ch6.MOVE_DURATION)
     q = serial.inverse_kinematics(arm, p, yaw_hint=math.pi / 2)
     tool_pitch = np.degrees(q[:, 1] + q[:, 2])
-    return {"moving_mass_delta_kg": moving_delta, "moving_mass_serial_kg": moving_serial,
+    from .. import DeltaGeometry, delta
+
+    tau_d = delta.base_reaction(DeltaGeometry(), d, p, v, a).tau
+    tau_s = serial.base_reaction(arm, p, v, a, yaw_hint=math.pi / 2).tau
+    return {"peak_servo_torque_delta_Nm": float(np.abs(tau_d).max()),
+            "peak_servo_torque_serial_Nm": float(np.abs(tau_s).max()),"moving_mass_delta_kg": moving_delta, "moving_mass_serial_kg": moving_serial,
             "actuators_moving_delta": 0, "actuators_moving_serial": 1,
             "tool_orientation_change_delta_deg": 0.0,
             "tool_orientation_change_serial_deg": float(tool_pitch.max() - tool_pitch.min())}
@@ -250,7 +255,11 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         f"change 0 deg vs {adv['tool_orientation_change_serial_deg']:.0f} deg for the 3-DoF serial arm, which cannot "
         "hold it without a 4th joint); no actuator rides on the arm (0 vs 1 servo moving; moving mass "
         f"{adv['moving_mass_delta_kg'] * 1e3:.0f} g vs {adv['moving_mass_serial_kg'] * 1e3:.0f} g); the third DoF "
-        "(z) comes without a wrist (fig. 6.9/6.10 fly all three).",
+        "(z) comes without a wrist (fig. 6.9/6.10 fly all three); the three servos share the load: peak servo "
+        f"torque along the move {adv['peak_servo_torque_delta_Nm']:.3f} N m vs "
+        f"{adv['peak_servo_torque_serial_Nm']:.3f} N m on the serial shoulder "
+        f"({adv['peak_servo_torque_serial_Nm'] / adv['peak_servo_torque_delta_Nm']:.1f}x), i.e. more torque headroom "
+        "(bandwidth) per servo for the same move.",
     ])
 
 

@@ -76,4 +76,16 @@ class CoreFlightControllerAdapter:
 
 
 def factory(ctx) -> CoreFlightControllerAdapter:
+    """The core FlightController with its defaults (position loop, CTF, L1 on)."""
     return CoreFlightControllerAdapter(ctx)
+
+
+def baseline_factory(ctx) -> CoreFlightControllerAdapter:
+    """Baseline cascade alone (thesis 4.2): the L1 augmentation off, everything else as
+    :func:`factory` (``controller.entry = "deltaquad.control.sim_adapter:baseline_factory"``)."""
+    return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_l1=False))
+
+
+def l1_factory(ctx) -> CoreFlightControllerAdapter:
+    """Baseline + L1 augmentation (thesis 4.3), named explicitly for the step-torque pair."""
+    return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_l1=True))

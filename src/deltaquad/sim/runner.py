@@ -25,12 +25,29 @@ from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}
 
 
+def _airframe_torque_dofs(plant) -> slice:
+    """The airframe free joint's rotational dofs: MuJoCo expresses them in the body frame,
+    so a generalized force there is a torque about the body axes."""
+    import mujoco
+
+    b = mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "airframe")
+    dof = int(plant.model.body_dofadr[b])
+    return slice(dof + 3, dof + 6)
+
+
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 profile: bool = False) -> dict:
+                 profile: bool = False, observer=None, model=None) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
     ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
-    ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side)."""
-    plant = build_plant(s, profile=profile)
+    ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side).
+    ``observer``: an object with ``every_s`` [s] and ``__call__(plant)``, called at the start
+    and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
+    it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
+    ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
+    ``s.disturbance``: its body torque is put on the airframe free joint's rotational dofs
+    (``qfrc_applied``, body frame; the plant writes only the servo dofs there) from the
+    step time on."""
+    plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context)
     sim = plant.sim
@@ -40,6 +57,11 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
+    dist = s.disturbance
+    dist_tick = int(round(dist.t / dt)) if any(v != 0.0 for v in dist.torque_B) else None
+    obs_every = max(1, int(round(observer.every_s / dt))) if observer is not None else None
+    if observer is not None:
+        observer(plant)
     writer = None
     if out is not None:
         out = Path(out)
@@ -57,9 +79,19 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     state0 = sim.state()
     done = 0
     while done < n_total and status == 0:
-        n = min(chunk, n_total - done)
+        n = min(chunk - done % chunk, n_total - done)
+        if dist_tick is not None and done < dist_tick:
+            n = min(n, dist_tick - done)
+        if obs_every is not None:
+            n = min(n, obs_every - done % obs_every)
+        if dist_tick is not None and done == dist_tick:
+            plant.data.qfrc_applied[_airframe_torque_dofs(plant)] = dist.torque_B
         status = sim.run(n)
         done = sim.tick
+        if obs_every is not None and done % obs_every == 0:
+            observer(plant)
+        if done % chunk and done < n_total and status == 0:
+            continue  # logs are taken on whole chunks (one Parquet part each)
         if writer is not None:
             for i, name in enumerate(STREAMS):
                 writer.append(name, columns[i], sim.take(i))

@@ -143,6 +143,19 @@ class ControllerSpec:
 
 
 @dataclass(frozen=True)
+class Disturbance:
+    """A step of external torque on the airframe, fixed in the body frame (unknown to the
+    controller): zero before ``t``, ``torque_B`` from ``t`` to the end of the run."""
+
+    t: float = param(0.0, "s", "time of the step")
+    torque_B: tuple = param((0.0, 0.0, 0.0), "N m", "torque about the body axes (x forward, y left, z up)")
+
+    def __post_init__(self) -> None:
+        check_nonneg(self, "t")
+        check_vector(self, "torque_B")
+
+
+@dataclass(frozen=True)
 class Termination:
     crash_height: float = param(0.1, "m", "assumed: airframe centre below this height = crashed")
     max_tilt: float = param(1.4, "rad", "assumed: tilt beyond 80 deg = crashed")
@@ -175,6 +188,7 @@ class Scenario:
     initial: Initial = field(default_factory=Initial, metadata={"unit": "-", "source": "-"})
     controller: ControllerSpec = field(default_factory=ControllerSpec, metadata={"unit": "-", "source": "-"})
     termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
+    disturbance: Disturbance = field(default_factory=Disturbance, metadata={"unit": "-", "source": "-"})
     logging: Logging = field(default_factory=Logging, metadata={"unit": "-", "source": "-"})
 
     def __post_init__(self) -> None:

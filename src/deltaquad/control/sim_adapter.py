@@ -8,7 +8,10 @@ rate; accel_B is the IMU's specific force f_B, so the kinematic acceleration
 for the CTF's eq. 3.10 is f_B + R_WB^T g_W. sp_arm is the Delta platform
 target in D: the joint command is its inverse kinematics (an unreachable
 target is a non-finite setpoint: the controller holds the last one and flags
-it). Rotor speeds go to ESC commands through the context's ESC line at the
+it). With ``enable_ee_hold`` the same setpoint is read as the planned pose: the
+end-effector target in W is x_d,W = s_W + R_z(yaw) (delta_mount_B + p_D), and the
+controller's hold (eq. 3.11, full attitude) keeps it against the measured pose
+(:func:`ee_hold_factory`). Rotor speeds go to ESC commands through the context's ESC line at the
 measured pack voltage.
 """
 
@@ -33,7 +36,17 @@ def _euler(q):
 
 
 class CoreFlightControllerAdapter:
-    def __init__(self, ctx, params: FlightControllerParams | None = None):
+    """``acc_feedforward``: the reference acceleration for the position loop, from the
+    change of the velocity setpoint between setpoint updates (the port carries position,
+    velocity, yaw and arm; the plant sends the slope of its waypoints as the velocity):
+    a_W = (v_k - v_{k-1}) / (t_k - t_{k-1}) at each change, held in between; 0 when off.
+    ``ee_correction_max`` [m] (with enable_ee_hold): the hold's target is the planned
+    end-effector x_d,W = s + R_z(yaw)(mount_B + p_D) when the measured body carrying the
+    planned arm pose is within this distance of it; farther, the correction is clipped
+    to this length (assumed 40 mm, half the Delta's 80 mm lateral reach)."""
+
+    def __init__(self, ctx, params: FlightControllerParams | None = None, acc_feedforward: bool = False,
+                 ee_correction_max: float = 0.04):
         from ..sim.controller import INPUT_FIELDS
 
         p = params or FlightControllerParams()
@@ -41,7 +54,7 @@ class CoreFlightControllerAdapter:
             p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
             position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
             l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt,
-            enable_ctf=p.enable_ctf and ctx.arm == "delta", enable_ee_hold=False)
+            enable_ctf=p.enable_ctf and ctx.arm == "delta", enable_ee_hold=p.enable_ee_hold and ctx.arm == "delta")
         self.ctx, self.params = ctx, p
         self.fc = _core.FlightController()
         st = self.fc.init(p.native)
@@ -49,6 +62,10 @@ class CoreFlightControllerAdapter:
             raise ValueError(f"FlightController init failed: {st.name}")
         self._f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
         self._g_W = np.array([0.0, 0.0, -ctx.gravity])
+        self._mount_B = np.asarray(ctx.quad.delta_mount_B, float)
+        self._acc_ff = acc_feedforward
+        self._corr_max = ee_correction_max
+        self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
         self.telemetry = None
 
     def reset(self):
@@ -62,9 +79,32 @@ class CoreFlightControllerAdapter:
         s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W
         sp = _core.Setpoints()
         sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
+        if self._acc_ff:
+            v, t = inp[f["sp_vel_W"]], float(inp[f["t"]][0])
+            if self._v_prev is None:
+                self._v_prev, self._t_prev = v.copy(), t
+            elif np.any(v != self._v_prev):
+                self._a_W = (v - self._v_prev) / max(t - self._t_prev, 1e-3)
+                self._v_prev, self._t_prev = v.copy(), t
+            elif t - self._t_prev > 0.05:  # no change for 50 ms: the reference is not accelerating
+                self._a_W = np.zeros(3)
+            sp.acc_W = self._a_W
         arm = self.ctx.arm
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
+            if self.params.enable_ee_hold:
+                c, sn = np.cos(sp.yaw), np.sin(sp.yaw)
+                Rz = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+                x_plan_W = inp[f["sp_pos_W"]] + Rz @ (self._mount_B + inp[f["sp_arm"]])
+                # the planned arm pose carried by the measured body; the hold corrects the
+                # difference up to ee_correction_max (the arm's authority: beyond it the IK
+                # target runs into the workspace boundary and the arm swings violently)
+                x_nom_W = inp[f["pos_W"]] + R @ (self._mount_B + inp[f["sp_arm"]])
+                corr = x_plan_W - x_nom_W
+                n = float(np.linalg.norm(corr))
+                if n > self._corr_max:
+                    corr *= self._corr_max / n
+                sp.ee_target_W = x_nom_W + corr
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])
@@ -89,3 +129,16 @@ def baseline_factory(ctx) -> CoreFlightControllerAdapter:
 def l1_factory(ctx) -> CoreFlightControllerAdapter:
     """Baseline + L1 augmentation (thesis 4.3), named explicitly for the step-torque pair."""
     return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_l1=True))
+
+
+
+def ee_hold_factory(ctx) -> CoreFlightControllerAdapter:
+    """Flying a planned pick: position loop, CTF, L1 and the end-effector world hold
+    (eq. 3.11) on; the setpoint's arm field is the planned platform position p_D."""
+    return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_ee_hold=True), acc_feedforward=True)
+
+
+def tracking_factory(ctx) -> CoreFlightControllerAdapter:
+    """As :func:`factory` (direct joint commands from the setpoint's p_D) with the
+    reference-acceleration feedforward: flying a planned trajectory without the hold."""
+    return CoreFlightControllerAdapter(ctx, acc_feedforward=True)

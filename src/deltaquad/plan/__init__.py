@@ -45,8 +45,17 @@ def pick_reference():
     return _pick_reference()
 
 
+def fly_pick_shelf(out_dir, quick: bool = False) -> dict:
+    """The shelf pick flown in the MuJoCo simulator (``scenarios/pick_shelf_flight.toml``):
+    end-effector error at the goal, clearance to the shelf, contacts, figure and metrics
+    into out_dir; returns the metrics (see :mod:`deltaquad.plan.pick_flight`)."""
+    from .pick_flight import fly_pick_shelf as _fly
+
+    return _fly(out_dir, quick)
+
+
 __all__ = [
-    "pick_shelf", "pick_reference",
+    "pick_shelf", "pick_reference", "fly_pick_shelf",
     "ArmModel", "MassModel", "PlanarTwoLink", "SoftConstraint", "buffer_weight",
     "mission_metrics", "ConfigurationTask", "JointLimitPotential", "Mission",
     "ObstacleAvoidance", "PositionTask", "Settings", "Box", "Obstacle", "SineCurve",

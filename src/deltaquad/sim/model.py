@@ -63,13 +63,16 @@ def _servo_housings(g, m) -> str:
 
 def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: ServoLoop | None = None,
               options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
-              tilt_gravity_D=None, serial_home_q=None) -> str:
+              tilt_gravity_D=None, serial_home_q=None, envelope_B=None) -> str:
     """MJCF of the robot.
 
     arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
     :class:`~deltaquad.SerialArm`. ``fixed_base``: the arm's base (frame D) welded to the
     world with no airframe, for validation; ``tilt_gravity_D`` then sets gravity in D
     (default (0, 0, -9.81)), which is how an airframe tilt is represented on the stand.
+    ``envelope_B``: optional (lo, hi) corners in B [m] of an extra collision box
+    ``rotor_envelope`` on the airframe (the rotor discs' envelope, say), for contact and
+    clearance checks against obstacles (massless, like every collision geom here).
     """
     servo = servo or ServoLoop()
     opts = options or PhysicsOptions()
@@ -108,6 +111,11 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
     else:
         q = vehicle or QuadParams()
         body_mass = airframe_mass(arm, m, q)
+        envelope = ""
+        if envelope_B is not None:
+            lo, hi = (np.asarray(v, float) for v in envelope_B)
+            envelope = (f'\n      <geom name="rotor_envelope" class="collision" type="box" pos="{_f(0.5 * (lo + hi))}" '
+                        f'size="{_f(0.5 * (hi - lo))}"/>')
         rotors = [f'\n        <site name="rotor_{k}" pos="{_f(r)}" size="0.01"/>' for k, r in enumerate(q.rotor_positions())]
         world = f'''
   <worldbody>
@@ -115,7 +123,7 @@ def robot_xml(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: 
       <freejoint name="airframe"/>
       <inertial pos="0 0 0" mass="{body_mass:.12g}" diaginertia="{_f(q.inertia)}"/>
       <geom class="collision" type="box" size="{_f(COLLISION_HALF_SIZE)}"/>
-      <geom class="visual" type="box" size="{_f([COLLISION_HALF_SIZE[0], COLLISION_HALF_SIZE[1], 0.01])}"/>
+      <geom class="visual" type="box" size="{_f([COLLISION_HALF_SIZE[0], COLLISION_HALF_SIZE[1], 0.01])}"/>{envelope}
       <site name="imu" size="0.005"/>{"".join(rotors)}
       <body name="arm_mount" pos="{_f(q.delta_mount_B)}">{housings}{arm_body}
       </body>
@@ -165,26 +173,32 @@ def total_mass(arm, m, vehicle: QuadParams) -> float:
     return airframe_mass(arm, m, vehicle) + sum(arm.link_mass) + arm.payload_mass
 
 
-def scene_xml(robot_file: str = ROBOT_FILE) -> str:
-    """Scene: floor, light, and the robot file included."""
+def scene_xml(robot_file: str = ROBOT_FILE, boxes=()) -> str:
+    """Scene: floor, light, and the robot file included. ``boxes``: obstacles as
+    (name, lo, hi) axis-aligned world boxes [m], static collision geoms (a shelf, say)."""
+    obstacles = "".join(
+        f'\n    <geom name="{name}" type="box" class="collision" pos="{_f(0.5 * (np.asarray(hi, float) + np.asarray(lo, float)))}" '
+        f'size="{_f(0.5 * (np.asarray(hi, float) - np.asarray(lo, float)))}" rgba="0.55 0.4 0.25 1"/>'
+        for name, lo, hi in boxes)
     return f'''<mujoco model="deltaquad_scene">
   <include file="{robot_file}"/>
   <visual><headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3"/></visual>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="5 5 0.1" class="collision" rgba="0.8 0.8 0.8 1"/>
+    <geom name="floor" type="plane" size="5 5 0.1" class="collision" rgba="0.8 0.8 0.8 1"/>{obstacles}
   </worldbody>
 </mujoco>
 '''
 
 
-def load(robot: str, scene: bool = True):
-    """Compile the robot (inside the scene by default) into an ``mujoco.MjModel``."""
+def load(robot: str, scene: bool = True, boxes=()):
+    """Compile the robot (inside the scene by default, with the obstacle ``boxes`` of
+    :func:`scene_xml`) into an ``mujoco.MjModel``."""
     import mujoco
 
     if not scene:
         return mujoco.MjModel.from_xml_string(robot)
-    return mujoco.MjModel.from_xml_string(scene_xml(), assets={ROBOT_FILE: robot.encode()})
+    return mujoco.MjModel.from_xml_string(scene_xml(boxes=boxes), assets={ROBOT_FILE: robot.encode()})
 
 
 __all__ = ["robot_xml", "scene_xml", "load", "delta_home_qpos", "ROBOT_FILE"]

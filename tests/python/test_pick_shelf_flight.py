@@ -1,0 +1,100 @@
+"""Planner issue section 3, "flown": the flight controller (position loop with the
+reference acceleration, CTF, L1, end-effector world hold eq. 3.11) flies the planned
+shelf pick in the MuJoCo simulator with the shelf as a collision box. Quick version
+(perfect sensors, 2 s hold): end-effector error at the goal <= 5 mm over the hold,
+no vehicle-shelf contact, the quad box (rotor discs included) clear of the shelf by
+the planner's 50 mm margin, the arm clear of it.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from deltaquad.plan import fly_pick_shelf
+from deltaquad.plan.pick_flight import load_pick_flight, reference_waypoints
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pick_flight")
+    return out, fly_pick_shelf(out, quick=True)
+
+
+def test_end_effector_holds_the_goal_within_5_mm(flown):
+    _, m = flown
+    print(f"\nee goal error max {m['ee_goal_error_max_m'] * 1e3:.2f} mm (rms {m['ee_goal_error_rms_m'] * 1e3:.2f}), "
+          f"track max {m['ee_track_error_max_m'] * 1e3:.1f} mm, quad track max {m['quad_track_error_max_m'] * 1e3:.0f} mm, "
+          f"clearance {m['min_clearance_m'] * 1e3:.0f} mm, arm {m['min_arm_clearance_m'] * 1e3:.0f} mm, "
+          f"contacts {m['contacts']}")
+    assert m["termination"] == "completed"
+    assert m["ee_goal_error_max_m"] <= 5e-3
+    assert m["ee_goal_error_final_m"] <= 5e-3
+
+
+def test_no_collision_with_the_shelf(flown):
+    _, m = flown
+    assert m["contacts"] == 0 and m["max_penetration_m"] == 0.0
+    assert m["min_clearance_m"] >= m["clearance_required_m"]
+    assert m["min_airframe_clearance_m"] > m["min_clearance_m"]  # the rotor box is the outer one
+    assert m["min_arm_clearance_m"] > 0.0
+
+
+def test_outputs_written(flown):
+    out, m = flown
+    assert (out / "pick_shelf_flight.png").stat().st_size > 10_000
+    assert json.loads((out / "metrics_pick_shelf_flight.json").read_text())["contacts"] == m["contacts"]
+
+
+def test_waypoints_are_the_reference():
+    f = load_pick_flight(hold_s=2.0)
+    ref = f.reference
+    wps = f.scenario.setpoint.waypoints
+    assert len(wps) == len(ref.t) + 1  # the lead-in hover point, then every sample
+    assert wps[0].t == 0.0 and wps[1].t == pytest.approx(f.lead_in_s)
+    k = len(ref.t) // 2
+    assert np.allclose(wps[k + 1].position, ref.s_W[k]) and np.allclose(wps[k + 1].arm, ref.p_D[k])
+    assert f.scenario.duration == pytest.approx(f.lead_in_s + ref.t[-1] + 2.0)
+    assert len(reference_waypoints(ref, 0.0)) == len(ref.t)  # no lead-in: no extra point
+
+
+def test_without_the_hold_the_goal_is_missed(tmp_path):
+    # the same flight with direct joint commands (planned p_D, no eq. 3.11): the body's
+    # position error goes straight to the end-effector
+    from deltaquad.plan.pick_flight import fly
+
+    f = load_pick_flight(overrides=["sensors.perfect=true",
+                                    'controller.entry="deltaquad.control.sim_adapter:tracking_factory"'], hold_s=2.0)
+    m, _ = fly(f)
+    print(f"\nno hold: ee goal error max {m['ee_goal_error_max_m'] * 1e3:.1f} mm")
+    assert m["ee_goal_error_max_m"] > 5e-3
+
+
+def test_the_observer_sees_a_contact_and_the_distance():
+    import mujoco
+
+    from deltaquad.plan.pick_flight import FlightObserver, build_scene
+
+    f = load_pick_flight(hold_s=2.0)
+    model = build_scene(f)
+    data = mujoco.MjData(model)
+    obs = FlightObserver(model)
+
+    class P:  # the two fields the observer reads
+        pass
+
+    p = P()
+    p.model, p.data = model, data
+    sh = f.pick.shelf
+    data.qpos[0:3] = [sh.center[0] - sh.half[0] - 0.3, 0.0, 0.5]  # 0.3 m in front of the face
+    data.qpos[3:7] = [1, 0, 0, 0]
+    mujoco.mj_forward(model, data)
+    obs(p)
+    assert obs.contact_ticks == 0
+    # the quad box reaches extent_above/below and 0.195 m sideways: gap 0.3 - 0.195
+    assert obs.d_env[-1] == pytest.approx(0.3 - f.pick.extent_above[0], abs=1e-6)
+    data.qpos[0] = sh.center[0] - sh.half[0] - 0.1  # the rotor box 95 mm into the shelf
+    mujoco.mj_forward(model, data)
+    obs.k = 0
+    obs(p)
+    assert obs.contact_ticks == 1 and obs.max_penetration > 0.05

@@ -80,7 +80,8 @@ void bind_flight_controller(nb::module_& m) {
       .value("thrust_limited", dq::kFlagThrustLimited)
       .value("tilt_limited", dq::kFlagTiltLimited)
       .value("not_initialised", dq::kFlagNotInitialised)
-      .value("output_guard", dq::kFlagOutputGuard);
+      .value("output_guard", dq::kFlagOutputGuard)
+      .value("ee_clipped", dq::kFlagEeClipped);
   nb::class_<dq::FlightController>(m, "FlightController")
       .def(nb::init<>())
       .def("init", &dq::FlightController::init, "params"_a)

@@ -23,6 +23,15 @@ EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldI
   } else {
     // x_e = (R_B^W)^-1 (x_d - x_q)   (eq. 3.11, full attitude); p_D = x_e - mount
     o.target_D = in.R_WB.transpose() * (in.target_W - in.pos_W) - p.delta_mount_B;
+    // p_D = n_D + c min(1, max_correction / |c|),  c = p_D - n_D   (correction authority)
+    if (p.max_correction > 0 && in.nominal_D.allFinite()) {
+      const Vec3 c = o.target_D - in.nominal_D;
+      const real n = c.norm();
+      if (n > p.max_correction) {
+        o.target_D = in.nominal_D + (p.max_correction / n) * c;
+        o.clipped = true;
+      }
+    }
     Vec3 th;
     o.status = delta_ik(p.geom, o.target_D, th, true);
     if (o.status == Status::ok) {

@@ -57,7 +57,8 @@ FlightControllerParams reference_flight_controller_params() {
   p.ctf.model = DeltaModel::full;
   p.ctf.inertia_cancellation = true;
   p.ctf.torque_limit = real(0.2);
-  p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B};
+  // assumed: half the Delta's 80 mm lateral reach (DESIGN.md reference scenario)
+  p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, real(0.04)};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;
@@ -77,7 +78,7 @@ Status validate(const FlightControllerParams& p) {
                       p.inertia_total[0], p.inertia_total[1], p.inertia_total[2]};
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
-  if (!p.ee_hold.delta_mount_B.allFinite()) return Status::invalid_input;
+  if (!p.ee_hold.delta_mount_B.allFinite() || !(p.ee_hold.max_correction >= 0)) return Status::invalid_input;
   return Status::ok;
 }
 
@@ -213,6 +214,10 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     tm.servo_tick = true;
     if (p_.enable_ee_hold) {
       EeHoldInput ein{sp.ee_target_W, sn.pos_W, rotation_from_euler(sn.att)};
+      // nominal platform = FK of the direct joint setpoint (the plan's arm pose)
+      Vec3 n_D;
+      if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
+        ein.nominal_D = n_D;
       tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
       s_.theta_cmd = tm.ee.theta_cmd;
     } else {
@@ -221,6 +226,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     }
   }
   if (tm.ee.held) tm.flags |= kFlagEeHeld;
+  if (tm.ee.clipped) tm.flags |= kFlagEeClipped;
 
   // --- CTF (every attitude step: the servo model integrates at this rate)
   Vec3 ff = Vec3::Zero();

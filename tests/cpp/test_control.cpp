@@ -205,6 +205,33 @@ TEST(EeHold, PutsTheEndEffectorOnTargetUnderATiltedYawedAirframe) {
   EXPECT_EQ(far.theta_cmd, o.theta_cmd);
 }
 
+TEST(EeHold, CorrectionAuthorityClipsAroundTheNominal) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  ASSERT_GT(p.ee_hold.max_correction, 0);
+  const real cmax = p.ee_hold.max_correction;
+  EeHoldState s;
+  const Vec3 pos(0, 0, 1), n_D(0, 0, real(-0.18));
+  const Mat3 R = rotation_from_euler(Vec3(real(0.1), 0, real(0.5)));
+  // 30 mm off the nominal: inside the authority, eq. 3.11 in full
+  const Vec3 c_in(real(0.03), 0, 0), c_out(0, real(0.09), real(-0.03));
+  EeHoldInput in{pos + R * (p.ee_hold.delta_mount_B + n_D + c_in), pos, R};
+  in.nominal_D = n_D;
+  EeHoldOutput o = ee_hold_update(p.ee_hold, s, in);
+  EXPECT_FALSE(o.clipped);
+  EXPECT_LT((o.target_D - (n_D + c_in)).norm(), kDouble ? 1e-12 : 1e-6);
+  // 95 mm off: cut to max_correction along the same direction
+  in.target_W = pos + R * (p.ee_hold.delta_mount_B + n_D + c_out);
+  o = ee_hold_update(p.ee_hold, s, in);
+  EXPECT_TRUE(o.clipped);
+  EXPECT_NEAR((o.target_D - n_D).norm(), cmax, kDouble ? 1e-12 : 1e-6);
+  EXPECT_LT(((o.target_D - n_D).normalized() - c_out.normalized()).norm(), kDouble ? 1e-12 : 1e-5);
+  // no nominal (NaN): unlimited
+  in.nominal_D = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
+  o = ee_hold_update(p.ee_hold, s, in);
+  EXPECT_FALSE(o.clipped);
+  EXPECT_LT((o.target_D - (n_D + c_out)).norm(), kDouble ? 1e-12 : 1e-6);
+}
+
 TEST(Ctf, BuiltInDeltaModelStaticsAndVariants) {
   FlightControllerParams p = reference_flight_controller_params();
   const Vec3 g_B(0, 0, real(-9.81));

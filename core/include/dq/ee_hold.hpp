@@ -2,9 +2,16 @@
 // attitude compensation): the platform target in D from a target in W,
 //   x_e,B = R_WB^T (x_d,W - x_q,W),   p_D = x_e,B - delta_mount_B
 // (D axes parallel to B), then inverse kinematics gives the joint command.
+// Correction authority (max_correction > 0 and a finite nominal_D, the planned
+// platform position): the target is kept within max_correction of the nominal,
+//   p_D = n_D + c min(1, max_correction / |c|),   c = x_e,B - mount - n_D,
+// so a body far off its plan does not drive the arm into its workspace boundary
+// (a plan flown in the simulator: docs/control.md, "Flying a plan").
 // A target outside the workspace (reach, joint or passive limits) keeps the
 // last reachable command and says so (held = true, status = the reason).
 #pragma once
+
+#include <limits>
 
 #include "dq/delta_kinematics.hpp"
 
@@ -13,7 +20,8 @@ inline namespace DQ_PRECISION_NS {
 
 struct EeHoldParams {
   DeltaGeometry geom;
-  Vec3 delta_mount_B;  // D origin in B [m]
+  Vec3 delta_mount_B;       // D origin in B [m]
+  real max_correction = 0;  // largest |p_D - nominal_D| [m]; 0: unlimited (eq. 3.11 in full)
 };
 
 struct EeHoldState {
@@ -25,6 +33,7 @@ struct EeHoldInput {
   Vec3 target_W;  // desired end-effector (platform centre) position [m]
   Vec3 pos_W;     // vehicle CoM position [m]
   Mat3 R_WB;      // attitude, body to world
+  Vec3 nominal_D = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());  // planned platform in D [m]; NaN: none
 };
 
 struct EeHoldOutput {
@@ -32,6 +41,7 @@ struct EeHoldOutput {
   Vec3 target_D = Vec3::Zero();   // [m]
   Status status = Status::ok;     // of the IK for this target
   bool held = false;              // the last reachable command is being held
+  bool clipped = false;           // the correction was limited to max_correction
 };
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in);

@@ -86,6 +86,7 @@ enum FcFlag : std::uint32_t {
   kFlagTiltLimited = 1u << 12,
   kFlagNotInitialised = 1u << 13,
   kFlagOutputGuard = 1u << 14,
+  kFlagEeClipped = 1u << 15,    // the end-effector hold's correction hit EeHoldParams::max_correction
 };
 
 struct Telemetry {

@@ -185,6 +185,8 @@ class FlightControllerParams:
     l1: L1Params = param(L1Params(), "-", "see L1Params")
     ctf: CtfParams = param(CtfParams(), "-", "see CtfParams")
     ee_geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults (EeHoldParams.geom)")
+    ee_max_correction: float = param(0.04, "m", "assumed: half the Delta's 80 mm lateral reach "
+                                     "(EeHoldParams.max_correction; 0: unlimited)")
     att_rate_hz: float = param(500.0, "Hz", "DESIGN.md: Crazyflie attitude and rate loops")
     pos_rate_hz: float = param(100.0, "Hz", "DESIGN.md")
     servo_rate_hz: float = param(100.0, "Hz", "assumed: RX-24F RS-485 bus, 3 servos at 1 Mbps")
@@ -204,6 +206,7 @@ class FlightControllerParams:
         ee = _core.EeHoldParams()
         ee.geom = self.ee_geom.native
         ee.delta_mount_B = np.asarray(self.quad.delta_mount_B, dtype=float)
+        ee.max_correction = float(self.ee_max_correction)
         n.ee_hold = ee
         for name in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position",
                      "enable_ctf", "enable_l1", "enable_ee_hold"):

@@ -39,14 +39,9 @@ class CoreFlightControllerAdapter:
     """``acc_feedforward``: the reference acceleration for the position loop, from the
     change of the velocity setpoint between setpoint updates (the port carries position,
     velocity, yaw and arm; the plant sends the slope of its waypoints as the velocity):
-    a_W = (v_k - v_{k-1}) / (t_k - t_{k-1}) at each change, held in between; 0 when off.
-    ``ee_correction_max`` [m] (with enable_ee_hold): the hold's target is the planned
-    end-effector x_d,W = s + R_z(yaw)(mount_B + p_D) when the measured body carrying the
-    planned arm pose is within this distance of it; farther, the correction is clipped
-    to this length (assumed 40 mm, half the Delta's 80 mm lateral reach)."""
+    a_W = (v_k - v_{k-1}) / (t_k - t_{k-1}) at each change, held in between; 0 when off."""
 
-    def __init__(self, ctx, params: FlightControllerParams | None = None, acc_feedforward: bool = False,
-                 ee_correction_max: float = 0.04):
+    def __init__(self, ctx, params: FlightControllerParams | None = None, acc_feedforward: bool = False):
         from ..sim.controller import INPUT_FIELDS
 
         p = params or FlightControllerParams()
@@ -64,7 +59,6 @@ class CoreFlightControllerAdapter:
         self._g_W = np.array([0.0, 0.0, -ctx.gravity])
         self._mount_B = np.asarray(ctx.quad.delta_mount_B, float)
         self._acc_ff = acc_feedforward
-        self._corr_max = ee_correction_max
         self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
         self.telemetry = None
 
@@ -95,16 +89,9 @@ class CoreFlightControllerAdapter:
             if self.params.enable_ee_hold:
                 c, sn = np.cos(sp.yaw), np.sin(sp.yaw)
                 Rz = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
-                x_plan_W = inp[f["sp_pos_W"]] + Rz @ (self._mount_B + inp[f["sp_arm"]])
-                # the planned arm pose carried by the measured body; the hold corrects the
-                # difference up to ee_correction_max (the arm's authority: beyond it the IK
-                # target runs into the workspace boundary and the arm swings violently)
-                x_nom_W = inp[f["pos_W"]] + R @ (self._mount_B + inp[f["sp_arm"]])
-                corr = x_plan_W - x_nom_W
-                n = float(np.linalg.norm(corr))
-                if n > self._corr_max:
-                    corr *= self._corr_max / n
-                sp.ee_target_W = x_nom_W + corr
+                # planned end effector; the core's hold limits its correction to
+                # EeHoldParams.max_correction around FK(sp.theta), the planned arm pose
+                sp.ee_target_W = inp[f["sp_pos_W"]] + Rz @ (self._mount_B + inp[f["sp_arm"]])
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])

@@ -57,8 +57,9 @@ FlightControllerParams reference_flight_controller_params() {
   p.ctf.model = DeltaModel::full;
   p.ctf.inertia_cancellation = true;
   p.ctf.torque_limit = real(0.2);
-  // assumed: half the Delta's 80 mm lateral reach (DESIGN.md reference scenario)
-  p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, real(0.04)};
+  // unlimited: the nominal is FK of the joint setpoint, meaningful only when a plan
+  // sends it (flying a plan: 0.04 m, sim_adapter.ee_hold_factory)
+  p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, 0};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;

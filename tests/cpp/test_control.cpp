@@ -206,8 +206,9 @@ TEST(EeHold, PutsTheEndEffectorOnTargetUnderATiltedYawedAirframe) {
 }
 
 TEST(EeHold, CorrectionAuthorityClipsAroundTheNominal) {
-  const FlightControllerParams p = reference_flight_controller_params();
-  ASSERT_GT(p.ee_hold.max_correction, 0);
+  FlightControllerParams p = reference_flight_controller_params();
+  EXPECT_EQ(p.ee_hold.max_correction, 0);  // unlimited unless a plan asks
+  p.ee_hold.max_correction = real(0.04);
   const real cmax = p.ee_hold.max_correction;
   EeHoldState s;
   const Vec3 pos(0, 0, 1), n_D(0, 0, real(-0.18));

@@ -52,7 +52,8 @@ def test_python_defaults_mirror_the_core_reference():
     for f in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position", "enable_ctf",
               "enable_l1", "enable_ee_hold"):
         assert getattr(py, f) == getattr(core, f), f
-    assert py.ee_max_correction == pytest.approx(core.ee_hold.max_correction)
+    assert py.ee_hold.max_correction == pytest.approx(core.ee_hold.max_correction)
+    assert FlightControllerParams().ee_max_correction == pytest.approx(core.ee_hold.max_correction)
 
 
 def test_bad_parameters_are_rejected_by_name():

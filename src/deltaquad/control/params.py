@@ -185,8 +185,8 @@ class FlightControllerParams:
     l1: L1Params = param(L1Params(), "-", "see L1Params")
     ctf: CtfParams = param(CtfParams(), "-", "see CtfParams")
     ee_geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults (EeHoldParams.geom)")
-    ee_max_correction: float = param(0.04, "m", "assumed: half the Delta's 80 mm lateral reach "
-                                     "(EeHoldParams.max_correction; 0: unlimited)")
+    ee_max_correction: float = param(0.0, "m", "EeHoldParams.max_correction around FK(theta setpoint); 0: "
+                                     "unlimited. Flying a plan: 0.04 (assumed: half the Delta's 80 mm reach)")
     att_rate_hz: float = param(500.0, "Hz", "DESIGN.md: Crazyflie attitude and rate loops")
     pos_rate_hz: float = param(100.0, "Hz", "DESIGN.md")
     servo_rate_hz: float = param(100.0, "Hz", "assumed: RX-24F RS-485 bus, 3 servos at 1 Mbps")

@@ -119,10 +119,16 @@ def l1_factory(ctx) -> CoreFlightControllerAdapter:
 
 
 
+#: End-effector hold's correction authority when flying a plan [m] (assumed: half the
+#: Delta's 80 mm lateral reach; docs/control.md, "Flying a plan").
+EE_AUTHORITY = 0.04
+
+
 def ee_hold_factory(ctx) -> CoreFlightControllerAdapter:
     """Flying a planned pick: position loop, CTF, L1 and the end-effector world hold
     (eq. 3.11) on; the setpoint's arm field is the planned platform position p_D."""
-    return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_ee_hold=True), acc_feedforward=True)
+    return CoreFlightControllerAdapter(ctx, FlightControllerParams(enable_ee_hold=True, ee_max_correction=EE_AUTHORITY),
+                                       acc_feedforward=True)
 
 
 def tracking_factory(ctx) -> CoreFlightControllerAdapter:

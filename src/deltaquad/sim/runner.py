@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from .. import _plant
 from .controller import attach, load_controller
 from .logio import LogWriter
 from .plant import STREAMS, build_plant
@@ -44,9 +45,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
-    ``s.disturbance``: its body torque is put on the airframe free joint's rotational dofs
-    (``qfrc_applied``, body frame; the plant writes only the servo dofs there) from the
-    step time on."""
+    ``s.disturbance``: applied by the plant when it supports it (``SimConfig.dist_tick``);
+    otherwise here, its body torque on the airframe free joint's rotational dofs
+    (``qfrc_applied``, body frame; the plant writes only the servo dofs there) from
+    ``t`` for ``duration``."""
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context)
@@ -57,8 +59,12 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
+    # the disturbance: by the plant where it applies it (SimConfig.dist_tick), else here
     dist = s.disturbance
-    dist_tick = int(round(dist.t / dt)) if any(v != 0.0 for v in dist.torque_B) else None
+    dist_tick = dist_end = None
+    if any(v != 0.0 for v in dist.torque_B) and not hasattr(_plant.SimConfig(), "dist_tick"):
+        dist_tick = int(round(dist.t / dt))
+        dist_end = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else None
     obs_every = max(1, int(round(observer.every_s / dt))) if observer is not None else None
     if observer is not None:
         observer(plant)
@@ -80,12 +86,15 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     done = 0
     while done < n_total and status == 0:
         n = min(chunk - done % chunk, n_total - done)
-        if dist_tick is not None and done < dist_tick:
-            n = min(n, dist_tick - done)
+        for edge in (dist_tick, dist_end):
+            if edge is not None and done < edge:
+                n = min(n, edge - done)
         if obs_every is not None:
             n = min(n, obs_every - done % obs_every)
         if dist_tick is not None and done == dist_tick:
             plant.data.qfrc_applied[_airframe_torque_dofs(plant)] = dist.torque_B
+        if dist_end is not None and done == dist_end:
+            plant.data.qfrc_applied[_airframe_torque_dofs(plant)] = 0.0
         status = sim.run(n)
         done = sim.tick
         if obs_every is not None and done % obs_every == 0:

@@ -144,14 +144,15 @@ class ControllerSpec:
 
 @dataclass(frozen=True)
 class Disturbance:
-    """A step of external torque on the airframe, fixed in the body frame (unknown to the
-    controller): zero before ``t``, ``torque_B`` from ``t`` to the end of the run."""
-
-    t: float = param(0.0, "s", "time of the step")
-    torque_B: tuple = param((0.0, 0.0, 0.0), "N m", "torque about the body axes (x forward, y left, z up)")
+    t: float = param(0.0, "s", "onset of the torque step")
+    duration: float = param(math.inf, "s", "how long it acts (inf: to the end)")
+    torque_B: tuple = param((0.0, 0.0, 0.0), "N m", "external torque on the airframe, body axes (0: none); "
+                            "e.g. [0.0196, 0, 0], the thesis' 2 gf at 0.1 m")
 
     def __post_init__(self) -> None:
         check_nonneg(self, "t")
+        if not (self.duration > 0):
+            raise fail(self, "duration", self.duration, "> 0 s")
         check_vector(self, "torque_B")
 
 
@@ -187,8 +188,8 @@ class Scenario:
     setpoint: SetpointTrajectory = field(default_factory=SetpointTrajectory, metadata={"unit": "-", "source": "-"})
     initial: Initial = field(default_factory=Initial, metadata={"unit": "-", "source": "-"})
     controller: ControllerSpec = field(default_factory=ControllerSpec, metadata={"unit": "-", "source": "-"})
-    termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
     disturbance: Disturbance = field(default_factory=Disturbance, metadata={"unit": "-", "source": "-"})
+    termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
     logging: Logging = field(default_factory=Logging, metadata={"unit": "-", "source": "-"})
 
     def __post_init__(self) -> None:

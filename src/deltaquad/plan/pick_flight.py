@@ -107,18 +107,13 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
 
 
 def build_scene(f: PickFlight):
-    """MuJoCo model: the simulator's Delta vehicle with the quad box on the airframe and
-    the mission's shelf in the scene (deltaquad.sim.model options ``envelope_B``, ``boxes``)."""
-    from .. import DeltaGeometry, DeltaInertia
-    from ..sim import model as mdl
-    from ..sim.params import PhysicsOptions
+    """MuJoCo model: the simulator's vehicle with the quad box on the airframe and the
+    mission's shelf in the scene (``build_model`` options ``envelope_B``, ``boxes``)."""
+    from ..sim.plant import build_model
 
-    s = f.scenario
-    opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
     sh = f.pick.shelf
-    xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
-                        options=opts, envelope_B=(-f.pick.extent_below, f.pick.extent_above))
-    return mdl.load(xml, boxes=[(SHELF_GEOM, sh.center - sh.half, sh.center + sh.half)])
+    return build_model(f.scenario, boxes=[(SHELF_GEOM, sh.center - sh.half, sh.center + sh.half)],
+                       envelope_B=(-f.pick.extent_below, f.pick.extent_above))
 
 
 class FlightObserver:

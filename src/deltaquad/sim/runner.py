@@ -17,23 +17,12 @@ import sys
 import time
 from pathlib import Path
 
-from .. import _plant
 from .controller import attach, load_controller
 from .logio import LogWriter
 from .plant import STREAMS, build_plant
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}
-
-
-def _airframe_torque_dofs(plant) -> slice:
-    """The airframe free joint's rotational dofs: MuJoCo expresses them in the body frame,
-    so a generalized force there is a torque about the body axes."""
-    import mujoco
-
-    b = mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "airframe")
-    dof = int(plant.model.body_dofadr[b])
-    return slice(dof + 3, dof + 6)
 
 
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
@@ -45,13 +34,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
-    ``s.disturbance``: applied by the plant when it supports it (``SimConfig.dist_tick``);
-    otherwise here, its body torque on the airframe free joint's rotational dofs
-    (``qfrc_applied``, body frame; the plant writes only the servo dofs there) from
-    ``t`` for ``duration``."""
+    ``s.disturbance`` is applied by the plant (SimConfig.dist_tick)."""
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
-                                                                    plant.context)
+                                                                    plant.context, spec=s.controller)
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
@@ -59,12 +45,6 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
-    # the disturbance: by the plant where it applies it (SimConfig.dist_tick), else here
-    dist = s.disturbance
-    dist_tick = dist_end = None
-    if any(v != 0.0 for v in dist.torque_B) and not hasattr(_plant.SimConfig(), "dist_tick"):
-        dist_tick = int(round(dist.t / dt))
-        dist_end = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else None
     obs_every = max(1, int(round(observer.every_s / dt))) if observer is not None else None
     if observer is not None:
         observer(plant)
@@ -72,7 +52,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s)})
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     bar = None
     if progress:
@@ -86,15 +66,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     done = 0
     while done < n_total and status == 0:
         n = min(chunk - done % chunk, n_total - done)
-        for edge in (dist_tick, dist_end):
-            if edge is not None and done < edge:
-                n = min(n, edge - done)
         if obs_every is not None:
             n = min(n, obs_every - done % obs_every)
-        if dist_tick is not None and done == dist_tick:
-            plant.data.qfrc_applied[_airframe_torque_dofs(plant)] = dist.torque_B
-        if dist_end is not None and done == dist_end:
-            plant.data.qfrc_applied[_airframe_torque_dofs(plant)] = 0.0
         status = sim.run(n)
         done = sim.tick
         if obs_every is not None and done % obs_every == 0:

@@ -164,17 +164,6 @@ def factory(ctx) -> CoreFlightControllerAdapter:
     return CoreFlightControllerAdapter(ctx)
 
 
-def baseline_factory(ctx) -> CoreFlightControllerAdapter:
-    """Baseline cascade + CTF, the L1 augmentation off
-    (``controller.entry = "deltaquad.control.sim_adapter:baseline_factory"``)."""
-    return CoreFlightControllerAdapter(ctx, sim_params(ctx, enable_l1=False))
-
-
-def l1_factory(ctx) -> CoreFlightControllerAdapter:
-    """Baseline + CTF + L1 augmentation (thesis 4.3), the step-torque pair's other half."""
-    return CoreFlightControllerAdapter(ctx, sim_params(ctx, enable_l1=True))
-
-
 #: End-effector hold's correction authority when flying a plan [m] (assumed: half the
 #: Delta's 80 mm lateral reach; docs/control.md, "Flying a plan").
 EE_AUTHORITY = 0.04

@@ -260,7 +260,7 @@ def plot_flight(f: PickFlight, metrics: dict, tr: dict):
         a.set_title(name)
         a.set_aspect("equal")
         a.set_xlim(min(ref.s_W[:, i].min(), lo[i]) - 0.25, hi[i] + 0.05)
-    ax[0].legend(fontsize=7, loc="lower right")
+    ax[0].legend(fontsize=7, loc="upper left")
     a = ax[2]
     a.semilogy(tr["t"], np.maximum(tr["e_track"], 1e-5) * 1e3, "C3", lw=0.9, label="vs planned platform")
     a.semilogy(tr["t"], np.maximum(tr["e_goal"], 1e-5) * 1e3, "C2", lw=0.9, label="vs goal")

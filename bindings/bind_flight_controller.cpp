@@ -84,7 +84,8 @@ void bind_flight_controller(nb::module_& m) {
       .value("thrust_limited", dq::kFlagThrustLimited)
       .value("tilt_limited", dq::kFlagTiltLimited)
       .value("not_initialised", dq::kFlagNotInitialised)
-      .value("output_guard", dq::kFlagOutputGuard);
+      .value("output_guard", dq::kFlagOutputGuard)
+      .value("ee_clipped", dq::kFlagEeClipped);
   nb::class_<dq::SerialArmReactionContext>(
       m, "SerialArmReactionModel",
       "The serial arm as the CTF's arm model (serial_arm_reaction): arm params, D origin in B [m].")

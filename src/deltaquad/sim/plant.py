@@ -45,11 +45,13 @@ class Plant:
     total_mass: float
 
 
-def build_model(s: Scenario) -> mujoco.MjModel:
+def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
     airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
     Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
-    arm the payload is a free body welded to the platform / tool point (``payload_grasp``)."""
+    arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
+    With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
+    ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model)."""
     if s.arm == "none":
         xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
                            position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
@@ -63,14 +65,14 @@ def build_model(s: Scenario) -> mujoco.MjModel:
         from .. import DeltaGeometry, DeltaInertia
 
         xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
-                            options=opts, free_payload=free)
-        return mdl.load(xml)
+                            options=opts, free_payload=free, envelope_B=envelope_B)
+        return mdl.load(xml, boxes=boxes)
     if s.arm == "serial":
         from .. import SerialArm
 
         xml = mdl.robot_xml(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
-                            free_payload=free)
-        return mdl.load(xml)
+                            free_payload=free, envelope_B=envelope_B)
+        return mdl.load(xml, boxes=boxes)
     raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
 
 

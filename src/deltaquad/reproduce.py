@@ -99,23 +99,31 @@ def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
 
 
 def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
-    """Chapter 5 in 3-D: a shelf pick planned for the quad + Delta (scenarios/pick_shelf.toml)."""
-    from .plan import pick_shelf
+    """Chapter 5 in 3-D: a shelf pick planned for the quad + Delta and flown in the simulator."""
+    from .plan import fly_pick_shelf, pick_shelf
 
     m = pick_shelf(out, quick=quick)
-    rows = [{"quantity": k, "value": m[k]} for k in (
+    f = fly_pick_shelf(out, quick=quick)
+    rows = [{"quantity": "plan: " + k, "value": m[k]} for k in (
         "status", "final_error_m", "min_clearance_m", "clearance_required_m", "no_obstacle_min_clearance_m",
         "max_theta_deg", "min_theta_deg", "max_passive_deg", "quad_travel_m", "arm_joint_travel_rad",
         "duration_s")]
+    rows += [{"quantity": "flight: " + k, "value": f[k]} for k in (
+        "sensors", "ee_goal_error_max_m", "ee_goal_error_rms_m", "min_clearance_m", "min_arm_clearance_m",
+        "contacts", "quad_track_error_max_m", "ee_track_error_max_m")]
     text = ("The planner of chapter 5 on the real vehicle: quad + Delta, the shelf as an obstacle for the quad "
             "body (a box around the rotors plus a margin), actuated and passive-joint limits as potentials, "
             "energy weights from the real masses (the core's dynamics). Without the obstacle term the rotors would "
             f"hit the shelf (clearance {m['no_obstacle_min_clearance_m'] * 1e3:.0f} mm). The plan is retimed into a "
-            "smooth 100 Hz reference (`pick_shelf_reference.npz`). **Not yet flown**: flying it in the simulator "
-            "with the flight controller is the remaining part of this experiment.")
-    figs = [f for f in ("pick_shelf.png", "pick_shelf.svg") if (out / f).exists()]
-    return Section("pick_shelf", "Shelf pick, planned in 3-D (chapter 5)", text, figs,
-                   [markdown_table(rows)]), {"pick_shelf": m}
+            "smooth 100 Hz reference and flown in the MuJoCo simulator by the flight controller (CTF, end-effector "
+            f"world hold; sensors: {f['sensors']}): the end-effector holds the grasp point within "
+            f"{f['ee_goal_error_max_m'] * 1e3:.2f} mm (goal: 5 mm), the rotor box stays "
+            f"{f['min_clearance_m'] * 1e3:.0f} mm from the shelf, {f['contacts']} contacts. Grasping and the retreat "
+            "with the payload are not planned yet.")
+    figs = [x for x in ("pick_shelf.png", "pick_shelf.svg", "pick_shelf_flight.png", "pick_shelf_flight.svg")
+            if (out / x).exists()]
+    return Section("pick_shelf", "Shelf pick, planned in 3-D and flown (chapter 5)", text, figs,
+                   [markdown_table(rows)]), {"pick_shelf": m, "pick_shelf_flight": f}
 
 
 def experiments() -> list[tuple[str, Experiment]]:

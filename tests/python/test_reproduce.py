@@ -17,5 +17,7 @@ def test_reproduce_quick_writes_report(tmp_path):
     assert metrics["6.14"]["status"] == "relaxed"
     assert metrics["6.12"]["arm_joint_travel_rad"] <= 0.1 * metrics["6.11"]["arm_joint_travel_rad"]
     assert metrics["pick_shelf"]["reached"] and metrics["pick_shelf"]["min_clearance_m"] >= 0.05
+    fl = metrics["pick_shelf_flight"]
+    assert fl["ee_goal_error_max_m"] <= 0.005 and fl["contacts"] == 0 and fl["min_clearance_m"] >= 0.05
     for stem in ("fig6_11", "fig6_15"):
         assert f"{stem}.png" in index and (tmp_path / f"{stem}.svg").exists()

@@ -12,7 +12,10 @@ kinematics (an unreachable target is a non-finite setpoint: the controller
 holds the last one and flags it); for the serial arm sp_arm is the joint
 angles. With the end-effector hold on, its world target is the platform
 setpoint seen from the position setpoint, level at the yaw setpoint:
-ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm). Rotor speeds go to
+ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm); flying a plan
+(:func:`ee_hold_factory`), the core limits the hold's correction to
+EeHoldParams.max_correction around FK(sp.theta), the planned arm pose, and the
+adapter feeds the reference acceleration (``acc_feedforward``). Rotor speeds go to
 ESC commands through the context's ESC line at the measured pack voltage.
 """
 
@@ -71,7 +74,14 @@ def ee_target_W(sp_pos_W, sp_yaw: float, mount_B, sp_arm) -> np.ndarray:
 
 
 class CoreFlightControllerAdapter:
-    def __init__(self, ctx, params: FlightControllerParams | None = None, serial=None):
+    """``acc_feedforward``: the reference acceleration for the position loop, from the
+    change of the velocity setpoint between setpoint updates (the port carries position,
+    velocity, yaw and arm; the plant sends the slope of its waypoints as the velocity):
+    a_W = (v_k - v_{k-1}) / (t_k - t_{k-1}) at each change, held in between; zero after
+    50 ms without a change; 0 when off (the C++ port has no such input yet)."""
+
+    def __init__(self, ctx, params: FlightControllerParams | None = None, serial=None,
+                 acc_feedforward: bool = False):
         """``params``: as made by :func:`sim_params` (default: sim_params(ctx)); ``serial``:
         the controller's SerialArm model for the CTF (arm = 'serial')."""
         from ..sim.controller import INPUT_FIELDS
@@ -89,11 +99,14 @@ class CoreFlightControllerAdapter:
         self._g_W = np.array([0.0, 0.0, -ctx.gravity])
         self.telemetry = None
         self._volt = float(ctx.v_nominal)
+        self._acc_ff = acc_feedforward
+        self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
 
     def reset(self):
         self.fc.reset()
         self._volt = float(self.ctx.v_nominal)
         self.telemetry = None
+        self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
 
     def telemetry_row(self, row) -> bool:
         """The telemetry stream's row (deltaquad._plant.TELEMETRY_COLUMNS), as the C++ port fills it."""
@@ -119,6 +132,16 @@ class CoreFlightControllerAdapter:
         s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W
         sp = _core.Setpoints()
         sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
+        if self._acc_ff:
+            v, t = inp[f["sp_vel_W"]], float(inp[f["t"]][0])
+            if self._v_prev is None:
+                self._v_prev, self._t_prev = v.copy(), t
+            elif np.any(v != self._v_prev):
+                self._a_W = (v - self._v_prev) / max(t - self._t_prev, 1e-3)
+                self._v_prev, self._t_prev = v.copy(), t
+            elif t - self._t_prev > 0.05:  # no change for 50 ms: the reference is not accelerating
+                self._a_W = np.zeros(3)
+            sp.acc_W = self._a_W
         arm = self.ctx.arm
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
@@ -139,3 +162,22 @@ class CoreFlightControllerAdapter:
 
 def factory(ctx) -> CoreFlightControllerAdapter:
     return CoreFlightControllerAdapter(ctx)
+
+
+#: End-effector hold's correction authority when flying a plan [m] (assumed: half the
+#: Delta's 80 mm lateral reach; docs/control.md, "Flying a plan").
+EE_AUTHORITY = 0.04
+
+
+def ee_hold_factory(ctx) -> CoreFlightControllerAdapter:
+    """Flying a planned pick: position loop with the reference acceleration, CTF, L1 and
+    the end-effector world hold (eq. 3.11, correction authority EE_AUTHORITY); the
+    setpoint's arm field is the planned platform position p_D."""
+    p = sim_params(ctx, FlightControllerParams(ee_max_correction=EE_AUTHORITY), enable_ee_hold=True)
+    return CoreFlightControllerAdapter(ctx, p, acc_feedforward=True)
+
+
+def tracking_factory(ctx) -> CoreFlightControllerAdapter:
+    """As :func:`factory` (direct joint commands from the setpoint's p_D) with the
+    reference-acceleration feedforward: flying a planned trajectory without the hold."""
+    return CoreFlightControllerAdapter(ctx, acc_feedforward=True)

@@ -16,6 +16,7 @@ import numpy as np
 from .analysis.report import Report, Section, markdown_table
 
 Experiment = Callable[[Path, bool], tuple[Section, dict]]
+_PROGRESS = True  # inner progress bars (set by reproduce())
 
 
 def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
@@ -126,16 +127,25 @@ def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
                    [markdown_table(rows)]), {"pick_shelf": m, "pick_shelf_flight": f}
 
 
+def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Thesis 6.1 / fig. 6.2-6.10: the stabilisation runs in the full simulator (scenarios/ch6/)."""
+    from .analysis.ch6_report import reproduce_ch6
+
+    return reproduce_ch6(out, quick, progress=_PROGRESS)
+
+
 def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
-    return [("workspace", workspace_experiment), ("planner 6.2", planner_experiment),
-            ("shelf pick", pick_shelf_experiment)]
+    return [("workspace", workspace_experiment), ("stabilisation 6.1", stabilisation_experiment),
+            ("planner 6.2", planner_experiment), ("shelf pick", pick_shelf_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:
     """Run every experiment into ``out_dir``; returns the report (already written)."""
     from tqdm import tqdm
 
+    global _PROGRESS
+    _PROGRESS = progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rep = Report(out, "deltaquad: reproduction of Haberfeld 2017",

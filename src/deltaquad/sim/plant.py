@@ -110,12 +110,15 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.n_servos = 3
     cfg.servo_qpos = [int(model.jnt_qposadr[j]) for j in jid]
     cfg.servo_dof = [int(model.jnt_dofadr[j]) for j in jid]
+    for d in cfg.servo_dof:  # the gearbox's reflected rotor inertia (ServoParams.armature)
+        model.dof_armature[d] += s.servo.armature
     for a in range(model.nu):
         model.actuator_gainprm[a, :] = 0.0
         model.actuator_biasprm[a, :] = 0.0
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
     mujoco.mj_resetDataKeyframe(model, data, key)
     data.ctrl[:] = 0.0
+    _arm_to_first_waypoint(s, model, data)
     data.qpos[0:3] = s.initial.position
     data.qpos[3:7] = [math.cos(s.initial.yaw / 2), 0.0, 0.0, math.sin(s.initial.yaw / 2)]
     mujoco.mj_forward(model, data)
@@ -126,6 +129,27 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
 
 
 _prepare_delta = _prepare_arm  # the earlier name
+
+
+def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """The arm starts where its first waypoint puts it (instead of the keyframe's rest pose):
+    Delta: the consistent closed-chain pose for that platform position (mjcf.delta_home_qpos;
+    only the arm's joints are set); serial arm: its joint angles."""
+    arm0 = s.setpoint.waypoints[0].arm
+    if s.arm == "delta":
+        from .. import DeltaGeometry
+        from .mjcf import delta_home_qpos
+
+        q = delta_home_qpos(model, DeltaGeometry(), arm0)
+        for j in range(model.njnt):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
+            if name.startswith(("theta_", "elbow_", "platform_")):
+                a = int(model.jnt_qposadr[j])
+                data.qpos[a] = q[a]
+    else:
+        for i in range(3):
+            j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"q_{i}")
+            data.qpos[int(model.jnt_qposadr[j])] = arm0[i]
 
 
 def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:

@@ -29,6 +29,16 @@ def test_scenario_files_are_the_generated_ones(tmp_path):
         assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise)
 
 
+def test_scenarios_settle_before_the_experiment():
+    """Sim time = SETTLE + experiment time: hover with the arm at its start pose, then the move."""
+    for r in ch6.RUNS:
+        s = load_scenario(r.file)
+        assert s.duration == pytest.approx(ch6.SETTLE + ch6.DURATION)
+        wp = s.setpoint.waypoints
+        assert wp[0].t == 0.0 and wp[1].t == pytest.approx(ch6.SETTLE + ch6.MOVE_T0)
+        assert np.allclose(wp[0].arm, wp[1].arm)
+
+
 def test_min_jerk_profile_closed_form():
     T = ch6.MOVE_DURATION
     t = np.linspace(0, T, 2001)
@@ -76,6 +86,15 @@ def test_every_run_has_the_issue_metrics(quick):
     for f in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6", "fig6_7", "fig6_8", "fig6_9", "fig6_10",
               "fig6_7_sensitivity"):
         assert (out / f"{f}.png").exists() and (out / f"{f}.svg").exists()
+
+
+def test_hover_is_settled_when_the_move_starts(quick):
+    """The settle phase: no start transient left at t_exp = 1.5-2 s (was up to 8 deg)."""
+    _, _, m = quick
+    for r in ch6.RUNS:
+        lim = 0.2 if r.noise else 0.02
+        assert m[r.key]["pre_move_peak_excited_axis_error_deg"] < lim, r.key
+        assert m[r.key]["window_s"][0] == ch6.MOVE_T0
 
 
 def test_base_move_excites_roll_not_pitch(quick):

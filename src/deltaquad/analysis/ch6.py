@@ -5,7 +5,14 @@ The runs are data files ``scenarios/ch6/<figure>-<variant>.toml`` (written by
 what it writes), each runnable alone with ``deltaquad run``. This module runs them and
 computes their metrics from the logs (docs/ch6.md defines every metric).
 
-The base move (thesis 6.1.1): hover at 1 m; at t = 2 s the Delta platform moves from
+SETTLE: every run first hovers ``SETTLE`` seconds with the arm held at its start pose, so
+that every integrator of every controller has converged (a trimmed hover, as the thesis'
+figures start from and a real flight experiment would); then the experiment's clock starts.
+All times below (``MOVE_T0``, ``DURATION``, the segments) are EXPERIMENT time
+t_exp = t_sim - SETTLE; the scenario files are in sim time (waypoints shifted by SETTLE,
+``duration = SETTLE + DURATION``), and the metrics and figures use t_exp in [0, DURATION].
+
+The base move (thesis 6.1.1): hover at 1 m; at t_exp = 2 s the Delta platform moves from
 80 mm lateral offset (+y of D, parallel to B) to directly below the centre of mass,
 ``MOVE_START`` -> ``MOVE_END``, on a minimum-jerk profile of ``MOVE_DURATION`` = 0.5 s
 (p(s) = p0 + (p1 - p0)(10 s^3 - 15 s^4 + 6 s^5), s = (t - t0)/T; peak speed
@@ -31,10 +38,13 @@ import numpy as np
 
 MOVE_START = (0.0, 0.08, -0.18)   # m, in D: 80 mm lateral offset (thesis 6.1.1)
 MOVE_END = (0.0, 0.0, -0.18)      # m, in D: below the centre of mass (the Delta's rest height)
-MOVE_T0 = 2.0                     # s: hover first (thesis fig. 6.3-6.8: the move at 2 s)
+SETTLE = 15.0                     # s of sim time hovering before the experiment's t = 0 (docs/ch6.md:
+                                  # 5 time constants of the slowest closed-loop mode, the baseline's
+                                  # attitude-integrator mode at -0.33 1/s: e^-5 < 1 %)
+MOVE_T0 = 2.0                     # s, experiment time: hover first (thesis fig. 6.3-6.8: the move at 2 s)
 MOVE_DURATION = 0.5               # s: minimum-jerk duration (our choice, docs/ch6.md)
-DURATION = 6.0                    # s: 2 s hover, the move, 3.5 s settle
-QUICK_DURATION = 4.0              # s: --quick: 2 s hover, the move, 1.5 s settle
+DURATION = 6.0                    # s of experiment time: 2 s hover, the move, 3.5 s settle
+QUICK_DURATION = 4.0              # s of experiment time, --quick: 2 s hover, the move, 1.5 s after (same SETTLE)
 SAMPLE_DT = 0.01                  # s: waypoint spacing during a move
 HOVER_W = (0.0, 0.0, 1.0)         # m
 
@@ -129,7 +139,7 @@ def min_jerk(p0, p1, T: float, t: np.ndarray):
 
 
 def segments(path: str) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
-    """The move as (p0, p1, t0, T) minimum-jerk segments (times absolute)."""
+    """The move as (p0, p1, t0, T) minimum-jerk segments (t0 in experiment time)."""
     if path == "base":
         return [(np.array(MOVE_START), np.array(MOVE_END), MOVE_T0, MOVE_DURATION)]
     out, p, t = [], np.array(MOVE_START), MOVE_T0
@@ -140,7 +150,7 @@ def segments(path: str) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
 
 
 def platform_reference(path: str, t: np.ndarray):
-    """Commanded platform p, v, a in D (N,3) at absolute times t."""
+    """Commanded platform p, v, a in D (N,3) at experiment times t (before 0: the start pose)."""
     t = np.asarray(t, float)
     segs = segments(path)
     p = np.tile(segs[0][0], (len(t), 1))
@@ -153,8 +163,9 @@ def platform_reference(path: str, t: np.ndarray):
 
 
 def _waypoint_times(path: str) -> np.ndarray:
+    """Waypoint times in experiment time (the first, -SETTLE, is the sim's t = 0)."""
     segs = segments(path)
-    ts = [0.0]
+    ts = [-SETTLE]
     for _, _, t0, T in segs:
         n = int(round(T / SAMPLE_DT))
         ts += list(t0 + T * np.arange(n + 1) / n)
@@ -191,12 +202,15 @@ def scenario_text(run: Run) -> str:
     ctrl = {(False, False): "baseline PI/PID cascade only", (True, False): "baseline + CTF",
             (True, True): "baseline + CTF + L1"}[(run.ctf, run.l1)]
     move = ("the base move (thesis 6.1.1): platform (0, 80, -180) mm -> (0, 0, -180) mm in D, minimum jerk, "
-            f"{MOVE_DURATION:g} s from t = {MOVE_T0:g} s" if run.path == "base" else
-            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.analysis.ch6.MULTI_AXIS)")
+            f"{MOVE_DURATION:g} s from experiment time t = {MOVE_T0:g} s" if run.path == "base" else
+            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.analysis.ch6.MULTI_AXIS), from "
+            f"experiment time t = {MOVE_T0:g} s")
     lines = [
         f"# Thesis fig. {run.figure} ({run.variant}): \"{run.title}\".",
         "# Written by deltaquad.analysis.ch6.write_scenarios(); do not edit by hand (a test compares).",
         f"# Move: {move}.",
+        f"# Settle: {SETTLE:g} s of hover with the arm at its start pose first (the controllers' integrators "
+        f"converge); experiment time t_exp = t - {SETTLE:g} s, the move at sim t = {SETTLE + MOVE_T0:g} s.",
         f"# Controller: {ctrl}. Payload {run.payload * 1e3:g} g, unknown to the controller. "
         f"Sensor noise {'on' if run.noise else 'off (the controller sees the true state)'}. Still air.",
         f"# Run alone: deltaquad run {run.file.relative_to(SCENARIO_DIR.parent.parent)} --out out/ch6/"
@@ -207,7 +221,7 @@ def scenario_text(run: Run) -> str:
                      "joint angles (yaw, shoulder, elbow) [rad], the inverse kinematics of the same platform path.")
     lines += [
         f'name = "ch6-{run.figure}-{run.variant}"',
-        f"duration = {DURATION:g}",
+        f"duration = {SETTLE + DURATION:g}",
         "seed = 1",
         f'arm = "{run.arm}"',
         "",
@@ -238,7 +252,7 @@ def scenario_text(run: Run) -> str:
         "",
     ]
     for ti, a in zip(t, arm):
-        lines += ["[[setpoint.waypoints]]", f"t = {ti:.6g}", f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
+        lines += ["[[setpoint.waypoints]]", f"t = {ti + SETTLE:.6g}", f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
                   "yaw = 0.0", f"arm = [{', '.join(_f(float(x)) for x in a)}]", ""]
     return "\n".join(lines)
 
@@ -280,31 +294,23 @@ class _Recorder:
 
 
 def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
-    """The run's scenario (from its file; ``quick``: ``duration = QUICK_DURATION``)."""
+    """The run's scenario (from its file; ``quick``: ``duration = SETTLE + QUICK_DURATION``)."""
     from ..sim.scenario import load_scenario
 
-    ov = list(overrides) + ([f"duration={QUICK_DURATION!r}"] if quick else [])
+    ov = list(overrides) + ([f"duration={SETTLE + QUICK_DURATION!r}"] if quick else [])
     return load_scenario(run.file, ov)
 
 
-def hold_override(run: Run) -> str:
-    """``--set`` override that turns a run into its no-move twin: the arm held at its start."""
-    a = arm_setpoints(run, np.array([0.0]))[0]
-    return ("setpoint.waypoints=[{t=0.0, position=[%s], yaw=0.0, arm=[%s]}]"
-            % (", ".join(repr(float(x)) for x in HOVER_W), ", ".join(repr(float(x)) for x in a)))
-
-
-def fly(run: Run, out: Path, *, quick: bool = False, hold: bool = False) -> dict:
+def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
     """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
     runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
-    simulator cannot fly it (the serial arm before the plant has it). ``hold``: the no-move
-    twin (same scenario and seed, the arm held at its start), which isolates the move's effect."""
+    simulator cannot fly it (the serial arm before the plant has it)."""
     from ..sim.controller import load_controller
     from ..sim.plant import STREAMS, build_plant
     from ..sim.runner import run_scenario
     from ..sim.scenario import ScenarioError
 
-    s = scenario(run, quick, (hold_override(run),) if hold else ())
+    s = scenario(run, quick)
     try:
         plant = build_plant(s)
     except ScenarioError as e:

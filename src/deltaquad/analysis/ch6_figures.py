@@ -63,7 +63,7 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
         ax.plot(t, th[:, i], f"C{i}-", label=f"theta_{i + 1} reference")
         if flown is not None:
             ax.plot(flown["t"], flown["theta_deg"][:, i], f"C{i}--", lw=1, label=f"theta_{i + 1} flown")
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t [s] (experiment time, after the settle hover)")
     ax.set_ylabel("joint angle [deg]")
     ax.set_title("joint space")
     ax.legend(fontsize=7, ncol=2)
@@ -83,7 +83,7 @@ def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = ""
         axs[1].plot(s["t"], s["pitch_deg"], **kw)
     axs[0].set_ylabel("roll error [deg]\n(excited axis; thesis 'pitch')")
     axs[1].set_ylabel("pitch error [deg]\n(about body y)")
-    axs[1].set_xlabel("t [s]")
+    axs[1].set_xlabel("t [s] (experiment time, after the settle hover)")
     for ax in axs:
         ax.axvline(ch6.MOVE_T0, color="0.6", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
@@ -106,7 +106,7 @@ def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> l
         ax.plot(serial["t"], serial["tau_m_mNm"][:, 0], color=_COLORS["serial"], lw=1, label="serial, flown")
     ax.plot(ta, analytic["serial_mNm"][:, 0], color=_COLORS["serial"], ls="--", lw=1.2,
             label="serial (compact, elbow servo on the arm), model on the reference path")
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t [s] (experiment time, after the settle hover)")
     ax.set_ylabel("tau_m about body x [mN m]")
     ax.axvline(ch6.MOVE_T0, color="0.6", lw=0.8, ls=":")
     ax.grid(alpha=0.3)

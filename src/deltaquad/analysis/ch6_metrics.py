@@ -1,5 +1,9 @@
 """Metrics of the thesis 6.1 runs from their logs (definitions: docs/ch6.md).
 
+Time: every series here is in EXPERIMENT time t_exp = t_sim - ``ch6.SETTLE`` and cut to
+t_exp >= 0 (the settle hover before it is not part of the experiment); the metric windows
+(t_exp >= ``ch6.MOVE_T0``) are in experiment time too.
+
 Frames: W world (z up), B body (x forward, y left, z up), D Delta base (parallel to B,
 origin at ``QuadParams.delta_mount_B``). Angles: ZYX Euler (eq. 3.1) of the TRUE attitude
 (the truth stream). The commanded attitude in these runs is level (hover), so the
@@ -90,11 +94,21 @@ def lowpass(x: np.ndarray, dt: float, cutoff_hz: float = TAU_CUTOFF_HZ) -> np.nd
     return filtfilt(b, a, x, axis=0)
 
 
+def _stream(run_dir: Path, name: str) -> dict:
+    """A log stream in experiment time: ``t`` shifted by -SETTLE, rows with t_exp >= 0."""
+    from ..sim.logio import read_stream_numpy
+
+    s = read_stream_numpy(run_dir, name)
+    t = np.asarray(s["t"], float) - ch6.SETTLE
+    keep = t >= -1e-9
+    out = {k: np.asarray(v)[keep] for k, v in s.items() if k != "t" and np.ndim(v) == 1 and len(v) == len(t)}
+    out["t"] = t[keep]
+    return out
+
+
 def _find_tau_m(run_dir: Path):
     """(t, tau_m_B (N,3)) from a logged ``tau_m_x/y/z`` column group, or None."""
     import pyarrow.parquet as pq
-
-    from ..sim.logio import read_stream_numpy
 
     log = run_dir / "log"
     for d in sorted(p for p in log.iterdir() if p.is_dir()):
@@ -104,24 +118,22 @@ def _find_tau_m(run_dir: Path):
         names = pq.read_schema(parts[0]).names
         cols = [c for c in ("tau_m_x", "tau_m_y", "tau_m_z") if c in names]
         if len(cols) == 3:
-            s = read_stream_numpy(run_dir, d.name)
+            s = _stream(run_dir, d.name)
             return s["t"], np.column_stack([s[c] for c in cols])
     return None
 
 
 def _att_cmd(run_dir: Path):
     """(t, roll_cmd, pitch_cmd) [rad] the controller commanded: the plant's telemetry stream
-    (``att_cmd_roll/pitch``) or the recorder's telemetry.npz; None if neither."""
-    from ..sim.logio import read_stream_numpy
-
+    (``att_cmd_roll/pitch``) or the recorder's telemetry.npz; None if neither. Experiment time."""
     if (run_dir / "log" / "telemetry").is_dir():
-        s = read_stream_numpy(run_dir, "telemetry")
+        s = _stream(run_dir, "telemetry")
         if "att_cmd_roll" in s and len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
             return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
     f = run_dir / "telemetry.npz"
     if f.exists():
         z = np.load(f)
-        return z["t"], z["att_cmd_x"], z["att_cmd_y"]
+        return z["t"] - ch6.SETTLE, z["att_cmd_x"], z["att_cmd_y"]
     return None
 
 
@@ -139,27 +151,6 @@ def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     r0 = delta.base_reaction(g, m, p, 0 * v, 0 * a, gravity_D=g_D, mount_offset_B=mount, strict=False,
                              check_limits=False)
     return p, r.torque_B, r0.torque_B
-
-
-def _excited(run, run_dir: Path):
-    from ..sim.logio import read_stream_numpy
-
-    tr = read_stream_numpy(run_dir, "truth")
-    roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
-    return tr["t"], roll, pitch
-
-
-def move_induced(run: "ch6.Run", run_dir: str | Path, twin_dir: str | Path) -> dict:
-    """Errors the MOVE causes: the run's attitude minus its no-move twin's (same seed, arm held
-    at its start), sample by sample; removes the hover transient the controllers start with."""
-    t, r, p = _excited(run, Path(run_dir))
-    t2, r2, p2 = _excited(run, Path(twin_dir))
-    n = min(len(t), len(t2))
-    dr, dp = r[:n] - r2[:n], p[:n] - p2[:n]
-    w = t[:n] >= ch6.MOVE_T0 - 1e-9
-    ex = np.abs(dr) if run.excited_axis == "roll" else np.hypot(dr, dp)
-    return {"move_induced_peak_excited_axis_error_deg": math.degrees(float(ex[w].max())),
-            "move_induced_rms_excited_axis_error_deg": math.degrees(float(np.sqrt(np.mean(ex[w] ** 2))))}
 
 
 def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
@@ -186,10 +177,9 @@ def arm_tau_m(run: "ch6.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
 def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
     from .. import QuadParams
-    from ..sim.logio import read_stream_numpy
 
     run_dir = Path(run_dir)
-    tr = read_stream_numpy(run_dir, "truth")
+    tr = _stream(run_dir, "truth")
     t = tr["t"]
     dt = float(np.median(np.diff(t)))
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
@@ -226,7 +216,7 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     ee_ref = np.asarray(ch6.HOVER_W) + mount + p_ref
     ee_err = np.linalg.norm(ee_W - ee_ref, axis=1)
 
-    bat = read_stream_numpy(run_dir, "battery")
+    bat = _stream(run_dir, "battery")
     e0 = float(np.interp(ch6.MOVE_T0, bat["t"], bat["energy_J"]))
 
     def rms(x):
@@ -269,11 +259,10 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
 
 
 def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
-    """Time series for the figures: t, roll, pitch [deg], tau_m_B [mNm] (N,3), controller torques."""
-    from ..sim.logio import read_stream_numpy
-
+    """Time series for the figures (experiment time t): t, roll, pitch [deg], tau_m_B [mNm] (N,3),
+    controller torques."""
     run_dir = Path(run_dir)
-    tr = read_stream_numpy(run_dir, "truth")
+    tr = _stream(run_dir, "truth")
     t = tr["t"]
     dt = float(np.median(np.diff(t)))
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
@@ -290,5 +279,6 @@ def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     tel = run_dir / "telemetry.npz"
     if tel.exists():
         z = np.load(tel)
-        out["tel"] = {k: z[k] for k in z.files}
+        keep = z["t"] - ch6.SETTLE >= -1e-9
+        out["tel"] = {k: z[k][keep] - (ch6.SETTLE if k == "t" else 0.0) for k in z.files}
     return out

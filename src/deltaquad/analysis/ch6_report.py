@@ -29,18 +29,14 @@ TARGETS = (
 
 def targets(metrics: dict) -> list[dict]:
     """Each target with the measured ratio (reference / improved) and whether it holds, on the
-    whole error after t = 2 s (the issue's definition) and on the move-induced error."""
+    error after the move starts (t_exp >= 2 s, from a settled hover; the issue's definition)."""
     rows = []
     for fig, text, ref, new, kind, need in TARGETS:
         k = f"{kind}_excited_axis_error_deg"
         a, b = metrics[ref][k], metrics[new][k]
         ratio = a / b if b > 0 else math.inf
-        km = f"move_induced_{k}"
-        am, bm = metrics[ref][km], metrics[new][km]
-        rm = am / bm if bm > 0 else math.inf
         rows.append({"figure": fig, "target": text, "reference [deg]": a, "improved [deg]": b, "ratio": ratio,
-                     "needed": need, "holds": bool(ratio >= need), "move-induced ratio": rm,
-                     "holds (move-induced)": bool(rm >= need)})
+                     "needed": need, "holds": bool(ratio >= need)})
     return rows
 
 
@@ -57,8 +53,7 @@ def _serial_model_metrics(quick: bool) -> dict:
             "rms_excited_axis_error_deg": nan, "peak_tau_m_mNm": float(np.linalg.norm(tau, axis=1).max()),
             "peak_tau_m_change_mNm": float(np.linalg.norm(tau - tau[0], axis=1).max()),
             "peak_tau_m_rate_mNm_per_s": float(rate.max()), "max_position_drift_mm": nan,
-            "max_ee_world_error_mm": nan, "energy_used_J": nan, "move_induced_peak_excited_axis_error_deg": nan,
-            "move_induced_rms_excited_axis_error_deg": nan,
+            "max_ee_world_error_mm": nan, "energy_used_J": nan,
             "tau_m_source": "serial-arm model (deltaquad.serial RNEA) on the reference path; NOT flown",
             "flown": False}
 
@@ -87,19 +82,14 @@ def _advantages() -> dict:
 
 def _armature_diagnostic(out: Path, quick: bool, key: str) -> dict:
     """Run ``key`` flown again without the servos' reflected rotor inertia
-    (``--set servo.armature=0``, the plant before it had it), and its no-move twin: how the
-    missing inertia made the servo loop ring and the L1 limit-cycle (docs/ch6.md)."""
+    (``--set servo.armature=0``, the plant before it had it): how the missing inertia made the
+    servo loop ring and the L1 limit-cycle (docs/ch6.md)."""
     from ..sim.runner import run_scenario
 
     run = ch6.RUN_BY_KEY[key]
-    dirs = []
-    for hold in (False, True):
-        ov = ("servo.armature=0.0",) + ((ch6.hold_override(run),) if hold else ())
-        d = out / "ch6" / (f"diag-{run.figure}-{run.variant}-no_armature" + ("-hold" if hold else ""))
-        run_scenario(ch6.scenario(run, quick, ov), d)
-        dirs.append(d)
-    return dict(ch6_metrics.run_metrics(run, dirs[0]), **ch6_metrics.move_induced(run, *dirs),
-                override="servo.armature=0.0")
+    d = out / "ch6" / f"diag-{run.figure}-{run.variant}-no_armature"
+    run_scenario(ch6.scenario(run, quick, ("servo.armature=0.0",)), d)
+    return dict(ch6_metrics.run_metrics(run, d), override="servo.armature=0.0")
 
 
 DIAGNOSTIC_KEYS = ("6.3/ctf", "6.5/ctf_l1", "6.9/ctf_l1")
@@ -112,7 +102,6 @@ def diag_key(key: str) -> str:
 
 _METRIC_COLS = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg",
                 "peak_excited_axis_tracking_error_deg", "peak_excited_axis_command_deg",
-                "move_induced_peak_excited_axis_error_deg", "move_induced_rms_excited_axis_error_deg",
                 "peak_pitch_error_deg",
                 "peak_roll_error_deg", "pre_move_peak_excited_axis_error_deg", "peak_tau_m_mNm",
                 "peak_tau_m_change_mNm", "peak_tau_m_rate_mNm_per_s", "max_position_drift_mm",
@@ -138,9 +127,6 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
             continue
         metrics[run.key] = dict(ch6_metrics.run_metrics(run, d), flown=True, termination=m["termination"],
                                 scenario=str(run.file.relative_to(ch6.SCENARIO_DIR.parent.parent)))
-        dt = runs_dir / f"{run.figure}-{run.variant}-hold"
-        ch6.fly(run, dt, quick=quick, hold=True)
-        metrics[run.key].update(ch6_metrics.move_induced(run, d, dt))
         series[run.key] = ch6_metrics.series(run, d)
 
     figs = []
@@ -204,20 +190,26 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
                "**not flown** (this simulator has no serial arm): its tau_m is the serial model's on the reference "
                "path and its attitude metrics are null")
     d5, d9, d3 = (m[diag_key(k)] for k in ("6.5/ctf_l1", "6.9/ctf_l1", "6.3/ctf"))
+    pre = {r.key: (r.noise, m[r.key].get("pre_move_peak_excited_axis_error_deg")) for r in ch6.RUNS}
+    pre_clean = max((v for n, v in pre.values() if not n and v is not None), default=math.nan)
+    pre_noisy = max((v for n, v in pre.values() if n and v is not None), default=math.nan)
     return "\n\n".join([
         "Every run is a scenario file `scenarios/ch6/<figure>-<variant>.toml` (runnable alone with `deltaquad run`). "
-        f"Base move: hover at 1 m; at t = {ch6.MOVE_T0:g} s the platform moves from 80 mm lateral offset (+y of the "
+        f"Every run first hovers {ch6.SETTLE:g} s (sim time) with the arm at its start pose, so that every "
+        "integrator has converged (a trimmed hover, as in the thesis' figures); then the experiment's clock starts: "
+        "all times, figures and metrics are in experiment time t = t_sim - "
+        f"{ch6.SETTLE:g} s over [0, duration]. "
+        f"Base move: hover at 1 m; at t = {ch6.MOVE_T0:g} s (experiment time) the platform moves from 80 mm lateral offset (+y of the "
         f"Delta base D, parallel to body B) to below the centre of mass, minimum jerk over {ch6.MOVE_DURATION:g} s. "
         "Payload unknown to the controller; no wind; sensor noise only in 6.6 and 6.9. The controller is the core "
         "FlightController in the simulator's C++ loop (`controller.kind` = baseline | ctf | ctf_l1). "
-        + (f"**Quick mode**: runs of {ch6.QUICK_DURATION:g} s. " if quick else f"Runs of {ch6.DURATION:g} s. ")
-        + "Metrics over t >= 2 s; `move_induced_*` subtract the run's no-move twin (same seed, arm held).",
+        + (f"**Quick mode**: experiments of {ch6.QUICK_DURATION:g} s. " if quick else f"Experiments of {ch6.DURATION:g} s. ")
+        + f"Metrics over t >= {ch6.MOVE_T0:g} s; from a settled hover all of that error is the move's.",
         "**Axis.** In our frames (B: x forward, y left, z up) the +y move torques the airframe about body x: that "
         "is our **roll**; the thesis calls the same axis *pitch* in its frame. The figures show roll and pitch under "
         "their real names; `peak_pitch_error_deg` etc. keep their true meaning (about body y, ~0 here for the base "
         "move), `*_excited_axis_*` is the axis the move excites and is what the targets use.",
-        f"**Targets:** {held} of {len(tg)} hold on the whole error after 2 s, "
-        f"{sum(r['holds (move-induced)'] for r in tg)} of {len(tg)} on the move-induced part (table). "
+        f"**Targets:** {held} of {len(tg)} hold (table). "
         "**Model fix this needed:** the plant's servo joints had no reflected rotor inertia (the gearbox's "
         "J_rotor N^2, ~3e-3 kg m^2 for the RX-24F, now `servo.armature`). Without it the servo loop rang at "
         "~480 Hz (the truth tau_m carried +-65 mN m of it at hover) and the L1 (omega_c = 100 rad/s) limit-cycled "
@@ -230,12 +222,14 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         "(1) the plant's RX-24F compliance loop tracks the smooth command with ~25 ms lag and a bus-rate (100 Hz) "
         "staircase, so the true tau_m is jerkier than the CTF's smooth servo prediction; with no payload (6.3) CTF "
         f"leaves {m['6.3/ctf']['peak_excited_axis_error_deg']:.2f} deg of roll (no-armature: "
-        f"{d3['peak_excited_axis_error_deg']:.2f}); the thesis' servo was evidently ideal. (2) The runs start at "
-        "the 80 mm offset with the controller's integrators at zero; the baseline's slow attitude-integrator mode "
-        "(docs/control.md) does not settle within the 2 s hover, neither alone nor with CTF when the payload is unknown "
-        "(column pre_move_peak..., up to "
-        f"{max(m[k]['pre_move_peak_excited_axis_error_deg'] for k in ('6.4/baseline', '6.6/baseline')):.0f} deg), "
-        "so their figures contain that transient; the move-induced columns remove most of it. "
+        f"{d3['peak_excited_axis_error_deg']:.2f}); the thesis' servo was evidently ideal. (2) Start transient: "
+        f"removed by the {ch6.SETTLE:g} s settle hover (5 time constants of the slowest mode, the baseline's "
+        "attitude integrator at -0.33 1/s, docs/control.md); the hover before the move is settled (column "
+        "pre_move_peak..., at most "
+        f"{pre_clean:.3f} deg without noise, {pre_noisy:.2f} deg with; "
+        "it was up to 8 deg without the settle), so the error after 2 s is the move's alone. The baseline's large "
+        "error is real: the move removes the 80 mm offset's static torque in 0.5 s and its trimmed integrator "
+        "unwinds over seconds. "
         "(3) Errors are against level; the position loop's own tilt commands (column peak_excited_axis_command) "
         "count as error, the tracking column is against the commanded attitude. (4) tau_m is "
         f"{par['tau_m_source']}, low-passed at 50 Hz.",

@@ -37,10 +37,6 @@ const double* per_row(const InArray& a, std::size_t n, const char* name, std::si
   return a.data();
 }
 
-void check_same(std::size_t n, const InArray& a, const char* name) {
-  if (batch_of_vec3(a, name) != n)
-    throw nb::value_error((std::string(name) + " must have as many rows as p").c_str());
-}
 
 }  // namespace
 
@@ -73,8 +69,8 @@ void bind_delta_dynamics(nb::module_& m) {
       [](const dq::DeltaGeometry& g, const dq::DeltaInertia& mi, InArray p, InArray v, InArray a, InArray grav,
          dq::DeltaModel model, InArray r_BD, bool check_limits) {
         const std::size_t n = batch_of_vec3(p, "p");
-        check_same(n, v, "v");
-        check_same(n, a, "a");
+        check_same_batch(n, v, "v");
+        check_same_batch(n, a, "a");
         std::size_t gs, rs;
         const double* gp = per_row(grav, n, "gravity_D", gs);
         const double* rp = per_row(r_BD, n, "mount_offset_B", rs);
@@ -113,7 +109,7 @@ void bind_delta_dynamics(nb::module_& m) {
       "wrench_to_body",
       [](InArray f, InArray t, InArray r_BD) {
         const std::size_t n = batch_of_vec3(f, "force_D");
-        check_same(n, t, "torque_D");
+        check_same_batch(n, t, "torque_D");
         std::size_t rs;
         const double* rp = per_row(r_BD, n, "mount_offset_B", rs);
         const auto shape = shape_with_tail(f, {3});
@@ -134,22 +130,13 @@ void bind_delta_dynamics(nb::module_& m) {
       [](const dq::DeltaGeometry& g, const dq::DeltaInertia& mi, InArray p, InArray a_W, InArray R_WB,
          bool check_limits) {
         const std::size_t n = batch_of_vec3(p, "p");
-        check_same(n, a_W, "a_W");
-        std::size_t rs;
-        if (R_WB.size() == 9) {
-          rs = 0;
-        } else if (R_WB.size() == 9 * n) {
-          rs = 9;
-        } else {
-          throw nb::value_error("R_WB must have shape (3, 3) or (N, 3, 3)");
-        }
+        check_same_batch(n, a_W, "a_W");
+        const std::size_t rs = rotation_stride(R_WB, n, "R_WB");
         double* tau;
         OutArray a_tau = new_array(shape_with_tail(p, {3}), tau);
         StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
-          const double* r = R_WB.data() + rs * k;
-          Mat3 R;
-          R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+          const Mat3 R = load_mat3(R_WB.data() + rs * k);
           Vec3 t;
           const Status s = dq::delta_inertia_cancellation(g, mi, load3(p.data() + 3 * k), load3(a_W.data() + 3 * k), R,
                                                           t, check_limits);

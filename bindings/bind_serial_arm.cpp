@@ -27,9 +27,6 @@ std::size_t stride_of(const InArray& a, std::size_t n, const char* name) {
   throw nb::value_error((std::string(name) + " must have 3 or 3N elements").c_str());
 }
 
-void check_same(std::size_t n, const InArray& a, const char* name) {
-  if (batch_of_vec3(a, name) != n) throw nb::value_error((std::string(name) + " must have as many rows").c_str());
-}
 
 using Row3 = std::array<double, 3>;
 using Rows3 = std::array<Row3, 3>;
@@ -123,8 +120,8 @@ void bind_serial_arm(nb::module_& m) {
       "serial_joint_motion",
       [](const dq::SerialArmParams& s, InArray p, InArray v, InArray a, double yaw_hint) {
         const std::size_t n = batch_of_vec3(p, "p");
-        check_same(n, v, "v");
-        check_same(n, a, "a");
+        check_same_batch(n, v, "v");
+        check_same_batch(n, a, "a");
         const auto shape = shape_with_tail(p, {3});
         double *q, *qd, *qdd;
         OutArray aq = new_array(shape, q), aqd = new_array(shape, qd), aqdd = new_array(shape, qdd);
@@ -149,8 +146,8 @@ void bind_serial_arm(nb::module_& m) {
       "serial_inverse_dynamics",
       [](const dq::SerialArmParams& s, InArray q, InArray qd, InArray qdd, InArray grav) {
         const std::size_t n = batch_of_vec3(q, "q");
-        check_same(n, qd, "qd");
-        check_same(n, qdd, "qdd");
+        check_same_batch(n, qd, "qd");
+        check_same_batch(n, qdd, "qdd");
         const std::size_t gs = stride_of(grav, n, "gravity_D");
         const auto shape = shape_with_tail(q, {3});
         double *tau, *f, *t;
@@ -173,22 +170,13 @@ void bind_serial_arm(nb::module_& m) {
       "serial_inertia_cancellation",
       [](const dq::SerialArmParams& s, InArray q, InArray a_W, InArray R_WB) {
         const std::size_t n = batch_of_vec3(q, "q");
-        check_same(n, a_W, "a_W");
-        std::size_t rs;
-        if (R_WB.size() == 9) {
-          rs = 0;
-        } else if (R_WB.size() == 9 * n) {
-          rs = 9;
-        } else {
-          throw nb::value_error("R_WB must have shape (3, 3) or (N, 3, 3)");
-        }
+        check_same_batch(n, a_W, "a_W");
+        const std::size_t rs = rotation_stride(R_WB, n, "R_WB");
         double* tau;
         OutArray at = new_array(shape_with_tail(q, {3}), tau);
         StatusTally c;
         for (std::size_t k = 0; k < n; ++k) {
-          const double* r = R_WB.data() + rs * k;
-          Mat3 R;
-          R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+          const Mat3 R = load_mat3(R_WB.data() + rs * k);
           Vec3 t;
           const Status st = dq::serial_inertia_cancellation(s, load3(q.data() + 3 * k), load3(a_W.data() + 3 * k), R, t);
           store3(tau + 3 * k, st == Status::ok ? t : Vec3::Constant(kNaN));

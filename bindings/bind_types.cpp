@@ -16,6 +16,17 @@ std::size_t batch_of_vec3(const InArray& a, const char* name) {
   return a.size() / 3;
 }
 
+void check_same_batch(std::size_t n, const InArray& a, const char* name) {
+  if (batch_of_vec3(a, name) != n)
+    throw nb::value_error((std::string(name) + " must have as many rows as the first argument").c_str());
+}
+
+std::size_t rotation_stride(const InArray& R, std::size_t n, const char* name) {
+  if (R.size() == 9) return 0;
+  if (R.size() == 9 * n) return 9;
+  throw nb::value_error((std::string(name) + " must have shape (3, 3) or (N, 3, 3)").c_str());
+}
+
 OutArray new_array(const std::vector<std::size_t>& shape, double*& data) {
   std::size_t n = 1;
   for (std::size_t s : shape) n *= s;

@@ -52,6 +52,18 @@ struct StatusTally {
 // Number of points of an (..., 3) array; raises ValueError naming the shape.
 std::size_t batch_of_vec3(const InArray& a, const char* name);
 
+// ValueError unless `a` has n rows of 3 (the batch of the first argument).
+void check_same_batch(std::size_t n, const InArray& a, const char* name);
+
+// Rotation matrices given as one (3, 3) for the whole batch or (N, 3, 3): the
+// stride in doubles between points (0 or 9); ValueError naming the shape else.
+std::size_t rotation_stride(const InArray& R, std::size_t n, const char* name);
+inline dq::Mat3 load_mat3(const double* r) {
+  dq::Mat3 R;
+  R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  return R;
+}
+
 // A new float64 numpy array with the given shape, owning its buffer.
 OutArray new_array(const std::vector<std::size_t>& shape, double*& data);
 // Shape of `a` with its last axis replaced by `tail`.

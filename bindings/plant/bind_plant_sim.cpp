@@ -136,16 +136,18 @@ void bind_plant_sim(nb::module_& m) {
             h->data_obj = data;
             mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
-            // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3)
-            if (waypoints.shape(1) != 11) throw nb::value_error("waypoints must be (K, 11): t, pos, vel, yaw, arm");
+            // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3), acc(3)
+            if (waypoints.shape(1) != 14)
+              throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc");
             std::vector<Waypoint> traj(waypoints.shape(0));
             for (std::size_t k = 0; k < traj.size(); ++k) {
-              const double* r = waypoints.data() + 11 * k;
+              const double* r = waypoints.data() + 14 * k;
               traj[k].t = r[0];
               for (int i = 0; i < 3; ++i) {
                 traj[k].sp.pos_W[i] = r[1 + i];
                 traj[k].sp.vel_W[i] = r[4 + i];
                 traj[k].sp.arm[i] = r[8 + i];
+                traj[k].sp.acc_W[i] = r[11 + i];
               }
               traj[k].sp.yaw = r[7];
             }

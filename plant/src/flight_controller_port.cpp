@@ -56,6 +56,7 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   dq::Setpoints sp;
   sp.pos_W = dq::Vec3(in.sp_pos_W[0], in.sp_pos_W[1], in.sp_pos_W[2]);
   sp.vel_W = dq::Vec3(in.sp_vel_W[0], in.sp_vel_W[1], in.sp_vel_W[2]);
+  sp.acc_W = dq::Vec3(in.sp_acc_W[0], in.sp_acc_W[1], in.sp_acc_W[2]);
   sp.yaw = in.sp_yaw;
   const dq::Vec3 arm_sp(in.sp_arm[0], in.sp_arm[1], in.sp_arm[2]);
   if (cfg_.arm == FcArm::delta) {

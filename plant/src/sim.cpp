@@ -86,6 +86,7 @@ Setpoint Sim::reference(double t) const {
   if (t >= traj_.back().t) {
     Setpoint s = traj_.back().sp;
     for (double& v : s.vel_W) v = 0;
+    for (double& v : s.acc_W) v = 0;
     return s;
   }
   std::size_t k = 1;
@@ -98,6 +99,7 @@ Setpoint Sim::reference(double t) const {
     s.pos_W[i] = a.sp.pos_W[i] + f * (b.sp.pos_W[i] - a.sp.pos_W[i]);
     s.vel_W[i] = (b.sp.pos_W[i] - a.sp.pos_W[i]) / T;
     s.arm[i] = a.sp.arm[i] + f * (b.sp.arm[i] - a.sp.arm[i]);
+    s.acc_W[i] = a.sp.acc_W[i] + f * (b.sp.acc_W[i] - a.sp.acc_W[i]);  // the waypoints' acceleration, linear
   }
   s.yaw = a.sp.yaw + f * (b.sp.yaw - a.sp.yaw);
   return s;
@@ -234,6 +236,7 @@ void Sim::step_once() {
     for (int i = 0; i < 3; ++i) {
       c.sp_pos_W[i] = sp.pos_W[i];
       c.sp_vel_W[i] = sp.vel_W[i];
+      c.sp_acc_W[i] = sp.acc_W[i];
       c.sp_arm[i] = sp.arm[i];
       c.arm_angle[i] = cfg_.n_servos ? servo_quantize(servo_, arm[i]) : 0.0;
     }

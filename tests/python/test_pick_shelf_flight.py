@@ -1,5 +1,6 @@
-"""Planner issue section 3, "flown": the flight controller (position loop with the
-reference acceleration, CTF, L1, end-effector world hold eq. 3.11) flies the planned
+"""Planner issue section 3, "flown": the flight controller through the C++ port
+(position loop with the planned reference acceleration, CTF, L1, end-effector world
+hold eq. 3.11 with a 40 mm correction limit) flies the planned
 shelf pick in the MuJoCo simulator with the shelf as a collision box. Quick version
 (perfect sensors, 2 s hold): end-effector error at the goal <= 5 mm over the hold,
 no vehicle-shelf contact, the quad box (rotor discs included) clear of the shelf by
@@ -54,6 +55,10 @@ def test_waypoints_are_the_reference():
     assert wps[0].t == 0.0 and wps[1].t == pytest.approx(f.lead_in_s)
     k = len(ref.t) // 2
     assert np.allclose(wps[k + 1].position, ref.s_W[k]) and np.allclose(wps[k + 1].arm, ref.p_D[k])
+    assert np.allclose(wps[k + 1].acceleration, ref.s_ddot_W[k])  # the planned s'' as the feedforward
+    assert wps[0].acceleration == (0.0, 0.0, 0.0) and np.abs(ref.s_ddot_W).max() > 0.5
+    assert f.scenario.controller.kind == "ctf_l1" and f.scenario.controller.impl == "cpp"  # the C++ port flies it
+    assert f.scenario.controller.ee_hold is True and f.scenario.controller.ee_max_correction == 0.04
     assert f.scenario.duration == pytest.approx(f.lead_in_s + ref.t[-1] + 2.0)
     assert len(reference_waypoints(ref, 0.0)) == len(ref.t)  # no lead-in: no extra point
 
@@ -63,8 +68,7 @@ def test_without_the_hold_the_goal_is_missed(tmp_path):
     # position error goes straight to the end-effector
     from deltaquad.plan.pick_flight import fly
 
-    f = load_pick_flight(overrides=["sensors.perfect=true",
-                                    'controller.entry="deltaquad.control.sim_adapter:tracking_factory"'], hold_s=2.0)
+    f = load_pick_flight(overrides=["sensors.perfect=true", "controller.ee_hold=false"], hold_s=2.0)
     m, _ = fly(f)
     print(f"\nno hold: ee goal error max {m['ee_goal_error_max_m'] * 1e3:.1f} mm")
     assert m["ee_goal_error_max_m"] > 5e-3

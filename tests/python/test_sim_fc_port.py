@@ -171,3 +171,90 @@ def test_end_effector_hold_moves_the_joints_to_hold_the_world_target():
     assert np.ptp(col(out["control"], "goal0")[250:]) > 0.05  # the joints work against the vehicle's motion
     ee = out["arm"][1][-500:, 7:10].mean(axis=0)
     np.testing.assert_allclose(ee, [0.0, 0.0, 1.0 - 0.04 - 0.18], atol=0.05)  # sp_pos + mount + sp_arm
+
+
+ACC_WPS = ("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], acceleration = [0.0, 0.0, 0.0]}, "
+           "{t = 0.2, position = [0.01, 0.0, 1.0], acceleration = [0.8, -0.4, 0.2]}, "
+           "{t = 0.4, position = [0.03, -0.01, 1.0], acceleration = [0.0, 0.0, 0.0]}]")
+
+
+def test_cpp_port_matches_python_adapter_with_reference_acceleration_and_correction_limit():
+    d, outs, _ = _tee_run("ctf_l1", extra=("controller.ee_hold=true", "controller.ee_max_correction=0.01",
+                                           "radio.loss=0.0", ACC_WPS))
+    assert d.max() <= 1e-12
+    assert np.ptp(outs[:, :4]) > 1e-4
+
+
+def test_waypoint_acceleration_reaches_the_controller_input():
+    s = load_scenario(HOVER, ["duration=0.6", "controller.kind=python", "controller.entry=hover_controller:factory",
+                              "radio.loss=0.0", "radio.jitter=0.0", ACC_WPS])
+    assert s.setpoint.waypoints[1].acceleration == (0.8, -0.4, 0.2)
+    assert load_scenario(HOVER, []).setpoint.waypoints[0].acceleration == (0.0, 0.0, 0.0)  # default
+    plant = build_plant(s)
+    seen = []
+    sl = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_acc_W"]))
+
+    class Rec:
+        def step(self, inp, out):
+            seen.append(inp[sl].copy())
+            out[:4] = 0.5
+
+    attach(plant.sim, Rec())
+    plant.sim.reset(plant.hover_omega)
+    plant.sim.run(int(round(0.6 / plant.model.opt.timestep)))
+    a = np.array(seen)
+    assert abs(a[:, 0].max() - 0.8) < 0.05 and abs(a[:, 1].min() + 0.4) < 0.05  # the peak at t = 0.2 s (+ latency)
+    assert np.all(a[-20:] == 0.0)  # after the last waypoint: at rest, no acceleration
+    i = a[:, 0].argmax()
+    assert np.allclose(a[i], [0.8, -0.4, 0.2], atol=0.05)
+
+
+def test_waypoint_acceleration_and_ee_max_correction_are_validated():
+    with pytest.raises(ScenarioError, match="acceleration"):
+        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, 1.0]}]"])
+    with pytest.raises(ScenarioError, match="acceleration"):
+        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, nan, 0.0]}]"])
+    with pytest.raises(ScenarioError, match="ee_max_correction"):
+        load_scenario(HOVER, ["controller.ee_max_correction=-0.01"])
+    with pytest.raises(ScenarioError, match="ee_max_correction"):
+        load_scenario(HOVER, ["controller.ee_max_correction=inf"])
+
+
+def test_ee_max_correction_reaches_both_controllers():
+    for impl in ("cpp", "python"):
+        s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1", "controller.ee_hold=true",
+                                  "controller.ee_max_correction=0.04", f"controller.impl={impl}"])
+        c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
+        assert c.params.ee_max_correction == 0.04 and c.params.native.ee_hold.max_correction == 0.04
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
+    c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
+    assert c.params.native.ee_hold.max_correction == 0.0  # the core default: unlimited
+
+
+def test_adapter_estimates_the_acceleration_only_where_the_setpoints_carry_none():
+    from deltaquad.control.sim_adapter import CoreFlightControllerAdapter
+
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
+    ctx = build_plant(s).context
+    f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
+
+    def run(acc_ff: bool, acc):
+        c = CoreFlightControllerAdapter(ctx, acc_feedforward=acc_ff)
+        c.reset()
+        inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
+        inp[f["dt"]], inp[f["quat_WB"]], inp[f["battery_V"]] = ctx.control_dt, [1, 0, 0, 0], 12.0
+        inp[f["pos_W"]] = inp[f["sp_pos_W"]] = [0, 0, 1]
+        inp[f["sp_arm"]] = [0, 0, -0.18]
+        out, outs = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE), []
+        for k in range(50):
+            inp[f["t"]] = k * ctx.control_dt
+            inp[f["sp_vel_W"]] = [0.01 * (k // 5), 0.0, 0.0]  # a ramp in steps: 1 m/s^2 estimated
+            inp[f["sp_acc_W"]] = acc
+            c.step(inp, out)
+            outs.append(out.copy())
+        return np.array(outs)
+
+    # no acceleration in the setpoints: the option estimates it (the old behaviour)
+    assert np.abs(run(True, [0, 0, 0]) - run(False, [0, 0, 0])).max() > 1e-4
+    # the setpoints carry it: the input alone, with or without the option
+    np.testing.assert_array_equal(run(True, [1.0, 0, 0]), run(False, [1.0, 0, 0]))

@@ -20,6 +20,7 @@ struct ControllerInput {
   double omega_B[3];    // bias-corrected gyro [rad/s]
   double sp_pos_W[3];   // setpoint [m]
   double sp_vel_W[3];   // [m/s]
+  double sp_acc_W[3];   // reference acceleration [m/s^2] (dq::Setpoints::acc_W)
   double sp_yaw;        // [rad]
   double sp_arm[3];     // arm target (Delta platform in D [m], or joint angles [rad])
   double battery_V;     // measured pack voltage [V]

@@ -4,7 +4,8 @@
 // Python adapter, kept for cross-checks; a test holds the two to 1e-12):
 //   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1):
 //     roll = atan2(R21, R22), pitch = -asin(R20), yaw = atan2(R10, R00)
-//   omega_B -> rate_B;  pos_W, vel_W as given
+//   omega_B -> rate_B;  pos_W, vel_W as given; sp_acc_W -> sp.acc_W (reference
+//   acceleration, the position loop's feedforward)
 //   accel_B is the IMU's specific force f_B; the kinematic acceleration the
 //   CTF's inertia cancellation (eq. 3.10) wants is  a_B = f_B + R_WB^T g_W
 //   sp_arm: Delta platform target in D -> theta by the core IK (knee-out,

@@ -21,6 +21,7 @@ struct Setpoint {
   double vel_W[3] = {0, 0, 0};
   double yaw = 0;
   double arm[3] = {0, 0, 0};  // arm target (Delta platform in D, or joint angles)
+  double acc_W[3] = {0, 0, 0};  // reference acceleration [m/s^2] (position-loop feedforward)
 };
 
 struct Packet {

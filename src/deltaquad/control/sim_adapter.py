@@ -14,9 +14,11 @@ angles. With the end-effector hold on, its world target is the platform
 setpoint seen from the position setpoint, level at the yaw setpoint:
 ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm); flying a plan
 (:func:`ee_hold_factory`), the core limits the hold's correction to
-EeHoldParams.max_correction around FK(sp.theta), the planned arm pose, and the
-adapter feeds the reference acceleration (``acc_feedforward``). Rotor speeds go to
-ESC commands through the context's ESC line at the measured pack voltage.
+EeHoldParams.max_correction around FK(sp.theta), the planned arm pose
+(``controller.ee_max_correction``). sp_acc_W, the reference acceleration the
+waypoints carry, is the position loop's feedforward sp.acc_W (as in the C++ port);
+``acc_feedforward`` adds an estimate for setpoint streams that carry none. Rotor
+speeds go to ESC commands through the context's ESC line at the measured pack voltage.
 """
 
 from __future__ import annotations
@@ -42,13 +44,17 @@ def _euler(q):
 
 def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf: bool = True,
                enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
-               ctf_model: str = "full") -> FlightControllerParams:
+               ctf_model: str = "full", ee_max_correction: float | None = None) -> FlightControllerParams:
     """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
     its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
     L1 designed for the control period, and the switches. Serial arm: the CTF uses the
     serial-arm model (serial_arm_reaction), the Delta's inertia cancellation and end-effector
-    hold are off, the joint command limits are the serial joints' (+-pi)."""
+    hold are off, the joint command limits are the serial joints' (+-pi). ``ee_max_correction``
+    [m]: EeHoldParams.max_correction (None: the one of ``params``; the scenario's
+    ``controller.ee_max_correction``)."""
     p = params or FlightControllerParams()
+    if ee_max_correction is not None:
+        p = dataclasses.replace(p, ee_max_correction=float(ee_max_correction))
     arm = ctx.arm
     ctf = dataclasses.replace(p.ctf, model=ctf_model)
     ee_geom = p.ee_geom
@@ -74,11 +80,15 @@ def ee_target_W(sp_pos_W, sp_yaw: float, mount_B, sp_arm) -> np.ndarray:
 
 
 class CoreFlightControllerAdapter:
-    """``acc_feedforward``: the reference acceleration for the position loop, from the
-    change of the velocity setpoint between setpoint updates (the port carries position,
-    velocity, yaw and arm; the plant sends the slope of its waypoints as the velocity):
+    """The reference acceleration sp.acc_W is the input's sp_acc_W (the waypoints'
+    ``acceleration``, 0 where they give none), as in the C++ port. ``acc_feedforward``
+    (for scenarios whose waypoints carry no acceleration, e.g. planned trajectories
+    written before the field existed): while every sp_acc_W received so far is zero, the
+    reference acceleration is estimated from the change of the velocity setpoint between
+    setpoint updates (the plant sends the slope of its waypoints as the velocity):
     a_W = (v_k - v_{k-1}) / (t_k - t_{k-1}) at each change, held in between; zero after
-    50 ms without a change; 0 when off (the C++ port has no such input yet)."""
+    50 ms without a change. From the first non-zero sp_acc_W on, the input is used alone
+    (the waypoints give the acceleration). Off (default): the input alone, always."""
 
     def __init__(self, ctx, params: FlightControllerParams | None = None, serial=None,
                  acc_feedforward: bool = False):
@@ -101,12 +111,14 @@ class CoreFlightControllerAdapter:
         self._volt = float(ctx.v_nominal)
         self._acc_ff = acc_feedforward
         self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
+        self._acc_given = False
 
     def reset(self):
         self.fc.reset()
         self._volt = float(self.ctx.v_nominal)
         self.telemetry = None
         self._v_prev, self._t_prev, self._a_W = None, 0.0, np.zeros(3)
+        self._acc_given = False
 
     def telemetry_row(self, row) -> bool:
         """The telemetry stream's row (deltaquad._plant.TELEMETRY_COLUMNS), as the C++ port fills it."""
@@ -132,7 +144,11 @@ class CoreFlightControllerAdapter:
         s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W
         sp = _core.Setpoints()
         sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
-        if self._acc_ff:
+        a_in = inp[f["sp_acc_W"]]
+        sp.acc_W = a_in
+        if self._acc_ff and not self._acc_given and np.any(a_in != 0):
+            self._acc_given = True  # the waypoints carry the acceleration: no estimate from here on
+        if self._acc_ff and not self._acc_given:
             v, t = inp[f["sp_vel_W"]], float(inp[f["t"]][0])
             if self._v_prev is None:
                 self._v_prev, self._t_prev = v.copy(), t

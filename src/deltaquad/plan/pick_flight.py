@@ -3,8 +3,9 @@
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
 (:func:`load_pick_flight`), plans the pick (:func:`deltaquad.plan.pick.run_pick`),
 turns its 100 Hz reference into the simulator's setpoint waypoints (quad CoM s(t),
-yaw, platform p_D(t); the plant interpolates linearly and sends the slope as the
-velocity setpoint), builds the scene with the mission's shelf as a static collision
+yaw, platform p_D(t), acceleration s̈(t); the plant interpolates linearly, sends the
+slope as the velocity setpoint and the interpolated s̈ as the reference acceleration,
+the position loop's feedforward), builds the scene with the mission's shelf as a static collision
 box and the planner's quad box (rotor discs included) as a collision box on the
 airframe, and flies it with the flight controller's end-effector world hold
 (eq. 3.11 with the full attitude: the target x_d,W = s + R_z(ψ)(mount_B + p_D) is
@@ -66,13 +67,16 @@ class PickFlight:
 
 
 def reference_waypoints(ref: FlightReference, lead_in_s: float) -> list[dict]:
-    """The reference as waypoint tables {t, position, yaw, arm = p_D} (simulator time)."""
-    wps = [{"t": 0.0, "position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0]), "arm": ref.p_D[0].tolist()}]
+    """The reference as waypoint tables {t, position, yaw, arm = p_D, acceleration = s̈}
+    (simulator time; the hover before the reference at rest: acceleration 0)."""
+    wps = [{"t": 0.0, "position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0]), "arm": ref.p_D[0].tolist(),
+            "acceleration": [0.0, 0.0, 0.0]}]
     for k in range(len(ref.t)):
         t = lead_in_s + float(ref.t[k])
         if t <= wps[-1]["t"]:
             continue
-        wps.append({"t": t, "position": ref.s_W[k].tolist(), "yaw": float(ref.yaw[k]), "arm": ref.p_D[k].tolist()})
+        wps.append({"t": t, "position": ref.s_W[k].tolist(), "yaw": float(ref.yaw[k]), "arm": ref.p_D[k].tolist(),
+                    "acceleration": ref.s_ddot_W[k].tolist()})
     return wps
 
 

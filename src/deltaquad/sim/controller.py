@@ -30,7 +30,7 @@ from .scenario import ScenarioError
 INPUT_FIELDS: dict[str, tuple[int, int]] = {}
 _off = 0
 for _name, _n in (("t", 1), ("dt", 1), ("pos_W", 3), ("vel_W", 3), ("quat_WB", 4), ("omega_B", 3),
-                  ("sp_pos_W", 3), ("sp_vel_W", 3), ("sp_yaw", 1), ("sp_arm", 3), ("battery_V", 1),
+                  ("sp_pos_W", 3), ("sp_vel_W", 3), ("sp_acc_W", 3), ("sp_yaw", 1), ("sp_arm", 3), ("battery_V", 1),
                   ("arm_angle", 3), ("gyro_B", 3), ("accel_B", 3)):
     INPUT_FIELDS[_name] = (_off, _n)
     _off += _n
@@ -98,7 +98,8 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
         from .scenario import ControllerSpec
 
         spec = spec if spec is not None else ControllerSpec(kind=kind)
-        params = sim_params(context, ctf_model=spec.ctf_model, **spec.switches())
+        params = sim_params(context, ctf_model=spec.ctf_model, ee_max_correction=spec.ee_max_correction,
+                            **spec.switches())
         if spec.impl == "python":
             return CoreFlightControllerAdapter(context, params, serial=context.serial)
         return CppFlightController(params, context)

@@ -194,7 +194,7 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         cfg.dist_end_tick = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else -1
         cfg.dist_torque_B = [float(v) for v in dist.torque_B]
 
-    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm] for w in s.setpoint.waypoints], dtype=float)
+    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm, *w.acceleration] for w in s.setpoint.waypoints], dtype=float)
     dur_ticks = int(round(s.duration / dt))
     events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
                        if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)

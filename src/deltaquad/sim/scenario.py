@@ -72,11 +72,14 @@ class Waypoint:
     position: tuple = param((0.0, 0.0, 1.0), "m", "setpoint in W")
     yaw: float = param(0.0, "rad", "heading setpoint")
     arm: tuple = param((0.0, 0.0, -0.18), "m or rad", "Delta platform in D (thesis 6.1.1 end point), or joints")
+    acceleration: tuple = param((0.0, 0.0, 0.0), "m/s^2", "reference acceleration in W (the position loop's "
+                                "feedforward, interpolated linearly like the arm); 0: none")
 
     def __post_init__(self) -> None:
         check_nonneg(self, "t")
         check_vector(self, "position")
         check_vector(self, "arm")
+        check_vector(self, "acceleration")
 
 
 def _hover() -> tuple:
@@ -157,6 +160,8 @@ class ControllerSpec:
     position: object = param(None, "-", "position loop on/off; absent: on")
     ee_hold: object = param(None, "-", "end-effector world hold on/off (Delta only); absent: off")
     ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
+    ee_max_correction: float = param(0.0, "m", "the end-effector hold's correction limit around the planned "
+                                     "platform pose (EeHoldParams.max_correction); 0: unlimited (core default)")
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
@@ -169,6 +174,7 @@ class ControllerSpec:
             _opt_bool(self, name)
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
+        check_nonneg(self, "ee_max_correction")
 
     def switches(self) -> dict:
         """The FlightController's enable_* flags this spec selects (kind, then explicit booleans)."""

@@ -10,6 +10,11 @@ import math
 
 import numpy as np
 
+from deltaquad.sim.controller import INPUT_FIELDS
+
+_F = {k: o for k, (o, _) in INPUT_FIELDS.items()}  # field offsets in the input array
+assert _F["vel_W"] == _F["pos_W"] + 3
+
 
 class HoverController:
     def __init__(self, ctx, wn_pos=2.5, zeta_pos=1.0, ki_pos=1.0, wn_att=14.0, zeta_att=0.8):
@@ -37,11 +42,13 @@ class HoverController:
 
     def step(self, inp, out):
         v = inp.tolist()
-        px, py, pz, vx, vy, vz = v[2:8]
-        qw, qx, qy, qz = v[8:12]
-        wx, wy, wz = v[12:15]
-        sx, sy, sz, svx, svy, svz, yaw = v[15:22]
-        V = v[25]
+        px, py, pz, vx, vy, vz = v[_F["pos_W"]:_F["pos_W"] + 6]  # pos_W, vel_W
+        qw, qx, qy, qz = v[_F["quat_WB"]:_F["quat_WB"] + 4]
+        wx, wy, wz = v[_F["omega_B"]:_F["omega_B"] + 3]
+        sx, sy, sz = v[_F["sp_pos_W"]:_F["sp_pos_W"] + 3]
+        svx, svy, svz = v[_F["sp_vel_W"]:_F["sp_vel_W"] + 3]
+        yaw = v[_F["sp_yaw"]]
+        V = v[_F["battery_V"]]
         ex, ey, ez = sx - px, sy - py, sz - pz
         dt = self.dt
         self.ix = max(-2.0, min(2.0, self.ix + ex * dt))

@@ -35,6 +35,7 @@ from .mission import (
     Settings,
 )
 from .obstacle import Box
+from .scenario import check_sections
 from .weights import MovingMassWeights
 
 #: The scenario file shipped with the repository.
@@ -100,15 +101,7 @@ def _box(lo, hi, name: str) -> Box:
 
 
 def _check(data: dict, source: str) -> None:
-    for section, body in data.items():
-        if section not in _KEYS:
-            raise ValueError(f"{source}: unknown section [{section}]; known: {sorted(_KEYS)}")
-        extra = set(body) - _KEYS[section]
-        if extra:
-            raise ValueError(f"{source}: unknown keys {sorted(extra)} in [{section}]")
-    missing = set(_KEYS) - set(data)
-    if missing:
-        raise ValueError(f"{source}: missing sections {sorted(missing)}")
+    check_sections(data, source, _KEYS, sorted(_KEYS))
 
 
 def _masses(table: dict) -> dq.DeltaInertia:

@@ -40,16 +40,22 @@ _SECTIONS = {
 }
 
 
-def _check_keys(data: dict, source: str) -> None:
+def check_sections(data: dict, source: str, sections: dict[str, set[str]], required) -> None:
+    """Reject unknown sections and keys of a scenario file and name missing required sections."""
     for section, body in data.items():
-        if section not in _SECTIONS:
-            raise ValueError(f"{source}: unknown section [{section}]; known: {sorted(_SECTIONS)}")
-        extra = set(body) - _SECTIONS[section]
+        if section not in sections:
+            raise ValueError(f"{source}: unknown section [{section}]; known: {sorted(sections)}")
+        extra = set(body) - sections[section]
         if extra:
             raise ValueError(f"{source}: unknown keys {sorted(extra)} in [{section}]")
-    for required in ("mission", "arm", "position", "actuation"):
-        if required not in data:
-            raise ValueError(f"{source}: missing section [{required}]")
+    missing = [r for r in required if r not in data]
+    if missing:
+        raise ValueError(f"{source}: missing section{'s' if len(missing) > 1 else ''} "
+                         + ", ".join(f"[{r}]" for r in missing))
+
+
+def _check_keys(data: dict, source: str) -> None:
+    check_sections(data, source, _SECTIONS, ("mission", "arm", "position", "actuation"))
 
 
 def _arm(spec: dict) -> PlanarTwoLink:

@@ -83,10 +83,12 @@ void bind_delta_dynamics(nb::module_& m) {
         const double *pp = p.data(), *vp = v.data(), *ap = a.data();
         for (std::size_t k = 0; k < n; ++k) {
           dq::DeltaDynamics out;
-          const Status s = dq::delta_dynamics(g, mi, load3(pp + 3 * k), load3(vp + 3 * k), load3(ap + 3 * k),
-                                              load3(gp + gs * k), model, out, check_limits);
+          Status s = dq::delta_dynamics(g, mi, load3(pp + 3 * k), load3(vp + 3 * k), load3(ap + 3 * k),
+                                        load3(gp + gs * k), model, out, check_limits);
           Vec3 fb, tb;
           dq::delta_wrench_to_body(out.force_D, out.torque_D, load3(rp + rs * k), fb, tb);
+          // a non-finite mount offset (or an overflow in the moment arm) is bad input too
+          if (s == Status::ok && !(fb.allFinite() && tb.allFinite())) s = Status::invalid_input;
           if (s != Status::ok) {
             for (double* o : {tau, fD, tD, fB, tB, T, K}) store3(o + 3 * k, Vec3::Constant(kNaN));
           } else {

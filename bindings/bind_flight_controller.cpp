@@ -2,14 +2,54 @@
 // the simulator's inner loop calls the C++ object directly).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
 
 #include <limits>
+#include <string>
 
 #include "bindings.hpp"
 #include "dq/flight_controller.hpp"
 #include "dq/serial_arm.hpp"
 
 namespace dqb {
+namespace {
+
+// A Vec3 field whose setter names the struct and field on a bad value (a
+// sequence of 3 numbers; NaN is allowed: the controller holds its last value).
+template <class C>
+void vec3_field(nb::class_<C>& c, const char* cls, const char* name, dq::Vec3 C::*member) {
+  const std::string where = std::string(cls) + "." + name;
+  c.def_prop_rw(
+      name, [member](const C& self) { return self.*member; },
+      [member, where](C& self, nb::handle value) {
+        dq::Vec3 v;
+        bool ok = nb::isinstance<nb::sequence>(value) && !nb::isinstance<nb::str>(value) && nb::len(value) == 3;
+        for (int i = 0; ok && i < 3; ++i) ok = nb::try_cast<double>(value[i], v[i]);
+        if (!ok) {
+          const std::string r = nb::repr(value).c_str();
+          throw nb::value_error((where + " = " + r.substr(0, 80) + " is invalid: must be 3 numbers").c_str());
+        }
+        self.*member = v;
+      });
+}
+
+template <class C>
+void real_field(nb::class_<C>& c, const char* cls, const char* name, dq::real C::*member) {
+  const std::string where = std::string(cls) + "." + name;
+  c.def_prop_rw(
+      name, [member](const C& self) { return self.*member; },
+      [member, where](C& self, nb::handle value) {
+        double v;
+        if (nb::isinstance<nb::bool_>(value) || !nb::try_cast<double>(value, v)) {
+          const std::string r = nb::repr(value).c_str();
+          throw nb::value_error((where + " = " + r.substr(0, 80) + " is invalid: must be a number").c_str());
+        }
+        self.*member = v;
+      });
+}
+
+}  // namespace
+
 void bind_flight_controller(nb::module_& m) {
   using P = dq::FlightControllerParams;
   nb::class_<P>(m, "FlightControllerParams")
@@ -31,23 +71,28 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("enable_ee_hold", &P::enable_ee_hold);
   m.def("reference_flight_controller_params", &dq::reference_flight_controller_params);
   m.def("flight_controller_validate", [](const P& p) { return dq::validate(p); });
-  nb::class_<dq::Sensors>(m, "Sensors")
-      .def(nb::init<>())
-      .def_rw("pos_W", &dq::Sensors::pos_W)
-      .def_rw("vel_W", &dq::Sensors::vel_W)
-      .def_rw("att", &dq::Sensors::att)
-      .def_rw("rate_B", &dq::Sensors::rate_B)
-      .def_rw("accel_B", &dq::Sensors::accel_B);
-  nb::class_<dq::Setpoints>(m, "Setpoints")
-      .def(nb::init<>())
-      .def_rw("pos_W", &dq::Setpoints::pos_W)
-      .def_rw("vel_W", &dq::Setpoints::vel_W)
-      .def_rw("acc_W", &dq::Setpoints::acc_W)
-      .def_rw("yaw", &dq::Setpoints::yaw)
-      .def_rw("att", &dq::Setpoints::att)
-      .def_rw("thrust", &dq::Setpoints::thrust)
-      .def_rw("ee_target_W", &dq::Setpoints::ee_target_W)
-      .def_rw("theta", &dq::Setpoints::theta);
+  m.def(
+      "flight_controller_invalid_parameter",
+      [](const P& p) -> nb::object {
+        const char* f = dq::invalid_parameter(p);
+        return f ? nb::object(nb::str(f)) : nb::none();
+      },
+      "p"_a, "The dotted name of the first invalid parameter (dq::invalid_parameter), or None.");
+  auto sensors = nb::class_<dq::Sensors>(m, "Sensors").def(nb::init<>());
+  vec3_field(sensors, "Sensors", "pos_W", &dq::Sensors::pos_W);
+  vec3_field(sensors, "Sensors", "vel_W", &dq::Sensors::vel_W);
+  vec3_field(sensors, "Sensors", "att", &dq::Sensors::att);
+  vec3_field(sensors, "Sensors", "rate_B", &dq::Sensors::rate_B);
+  vec3_field(sensors, "Sensors", "accel_B", &dq::Sensors::accel_B);
+  auto setpoints = nb::class_<dq::Setpoints>(m, "Setpoints").def(nb::init<>());
+  vec3_field(setpoints, "Setpoints", "pos_W", &dq::Setpoints::pos_W);
+  vec3_field(setpoints, "Setpoints", "vel_W", &dq::Setpoints::vel_W);
+  vec3_field(setpoints, "Setpoints", "acc_W", &dq::Setpoints::acc_W);
+  real_field(setpoints, "Setpoints", "yaw", &dq::Setpoints::yaw);
+  vec3_field(setpoints, "Setpoints", "att", &dq::Setpoints::att);
+  real_field(setpoints, "Setpoints", "thrust", &dq::Setpoints::thrust);
+  vec3_field(setpoints, "Setpoints", "ee_target_W", &dq::Setpoints::ee_target_W);
+  vec3_field(setpoints, "Setpoints", "theta", &dq::Setpoints::theta);
   auto t = nb::class_<dq::Telemetry>(m, "Telemetry")
                .def_ro("flags", &dq::Telemetry::flags)
                .def_ro("pos_tick", &dq::Telemetry::pos_tick)
@@ -85,7 +130,8 @@ void bind_flight_controller(nb::module_& m) {
       .value("tilt_limited", dq::kFlagTiltLimited)
       .value("not_initialised", dq::kFlagNotInitialised)
       .value("output_guard", dq::kFlagOutputGuard)
-      .value("ee_clipped", dq::kFlagEeClipped);
+      .value("ee_clipped", dq::kFlagEeClipped)
+      .value("invalid_dt", dq::kFlagInvalidDt);
   nb::class_<dq::SerialArmReactionContext>(
       m, "SerialArmReactionModel",
       "The serial arm as the CTF's arm model (serial_arm_reaction): arm params, D origin in B [m].")
@@ -106,7 +152,8 @@ void bind_flight_controller(nb::module_& m) {
       .def(nb::init<>())
       .def("init", &dq::FlightController::init, "params"_a)
       .def("reset", &dq::FlightController::reset)
-      .def("step", &dq::FlightController::step, "dt"_a, "sensors"_a, "setpoints"_a)
+      .def("step", &dq::FlightController::step, "dt"_a, "sensors"_a, "setpoints"_a,
+           "One control period; dt <= 0 or non-finite returns idle with the invalid_dt flag.")
       .def("l1_design_axis", [](const dq::FlightController& f, int i) {
         if (i < 0 || i > 1) throw nb::index_error("axis must be 0 (roll) or 1 (pitch)");
         return f.l1_design_axis(i);

@@ -122,6 +122,8 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("perfect_sensors", &SimConfig::perfect_sensors)
         .def_rw("crash_height", &SimConfig::crash_height)
         .def_rw("max_tilt", &SimConfig::max_tilt)
+        .def_rw("overload_altitude_loss", &SimConfig::overload_altitude_loss)
+        .def_rw("overload_time", &SimConfig::overload_time)
         .def_rw("profile", &SimConfig::profile)
         .def_rw("arm_force_adr", &SimConfig::arm_force_adr)
         .def_rw("arm_torque_adr", &SimConfig::arm_torque_adr)

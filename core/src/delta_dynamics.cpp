@@ -167,6 +167,13 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
     out.torque_D.setZero();
     for (int i = 0; i < 3; ++i) out.torque_D -= out.tau[i] * hinge_axis(i);
   }
+  // Finite inputs can still overflow (rates near the largest double): such a
+  // trajectory is out of the domain, not a finite answer.
+  if (!(out.tau.allFinite() && out.force_D.allFinite() && out.torque_D.allFinite() && out.rod_tension.allFinite() &&
+        out.couple.allFinite())) {
+    fill_nan(out);
+    return Status::invalid_input;
+  }
   return st;
 }
 

@@ -30,7 +30,7 @@ inline real singular_rcond() { return std::sqrt(kEps); }
 Status validate(const DeltaGeometry& g) {
   const real lengths[4] = {g.base_radius, g.platform_radius, g.upper_arm, g.lower_arm};
   for (real v : lengths) {
-    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+    if (!std::isfinite(v) || !(v >= kDeltaLengthMin && v <= kDeltaLengthMax)) return Status::invalid_input;
   }
   if (!std::isfinite(g.theta_min) || !std::isfinite(g.theta_max) || !(g.theta_min < g.theta_max))
     return Status::invalid_input;
@@ -98,13 +98,42 @@ inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
 inline real passive_bound(const DeltaGeometry& g) { return g.lower_arm * std::sin(g.passive_max); }
 
+// Sphere centre i: the elbow moved inward by the platform joint's offset,
+// C_i = Rz(phi_i) [R - r + L cos(theta_i), 0, -L sin(theta_i)].
+inline Vec3 sphere_centre(const DeltaGeometry& g, int i, real c, real s) {
+  return from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * c, -g.upper_arm * s);
+}
+
+// Assembly mode. For given joint angles the three spheres |p - C_i| = l meet in
+// two points, mirror images across the plane through the centres C_i; forward
+// kinematics keeps the lower one (the arm hangs below the base). A point whose
+// per-arm solutions put it on the upper side of that plane closes every chain
+// in the other assembly mode: those angles place the platform elsewhere (at the
+// mirror point), so the point is not reachable in this mode. With n = (C_2 -
+// C_1) x (C_3 - C_1), FK's root lies on the side of -n when n_z > 0 and of +n
+// otherwise; a point on the plane (both roots one, within rounding) passes.
+inline bool lower_assembly(const DeltaGeometry& g, const Vec3& p_D, const real* c, const real* s) {
+  const Vec3 C0 = sphere_centre(g, 0, c[0], s[0]);
+  const Vec3 n = (sphere_centre(g, 1, c[1], s[1]) - C0).cross(sphere_centre(g, 2, c[2], s[2]) - C0);
+  const real side = n.dot(p_D - C0);
+  const real tol = singular_rcond() * n.norm() * (g.base_radius + g.upper_arm + g.lower_arm);
+  return n.z() > 0 ? side <= tol : side >= -tol;
+}
+
 inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits, real pbound) {
   Vec3 y_local;
+  real c[3], s[3];
   for (int i = 0; i < 3; ++i) {
     if (!ik_arm(g, i, p_D, theta[i], y_local[i])) {
       theta.setConstant(kNaN);
-      return Status::unreachable;
+      return p_D.allFinite() ? Status::unreachable : Status::invalid_input;
     }
+    c[i] = std::cos(theta[i]);
+    s[i] = std::sin(theta[i]);
+  }
+  if (!lower_assembly(g, p_D, c, s)) {
+    theta.setConstant(kNaN);
+    return Status::unreachable;
   }
   return check_limits ? limits_status(g, theta, y_local, pbound) : Status::ok;
 }
@@ -115,12 +144,6 @@ struct FkWork {
   Vec3 C[3];
   real c[3], s[3];  // cos, sin of theta_i
 };
-
-// Sphere centre i: the elbow moved inward by the platform joint's offset,
-// C_i = Rz(phi_i) [R - r + L cos(theta_i), 0, -L sin(theta_i)].
-inline Vec3 sphere_centre(const DeltaGeometry& g, int i, real c, real s) {
-  return from_arm_plane(i, g.base_radius - g.platform_radius + g.upper_arm * c, -g.upper_arm * s);
-}
 
 // Forward kinematics of m points from their joint angles' cosines and sines
 // (cs[3j+i], sn[3j+i]): the platform lies on the three spheres |p - C_i| = l.
@@ -363,10 +386,14 @@ std::size_t delta_ik_batch(const DeltaGeometry& g, const real* p_D, real* theta,
       }
     }
     km.atan(t, 3 * m);
+    real th2[3 * kChunk], sn[3 * kChunk], cs[3 * kChunk];
+    for (std::size_t q = 0; q < 3 * m; ++q) th2[q] = 2 * t[q];
+    km.sincos(th2, sn, cs, 3 * m);
     for (std::size_t j = 0; j < m; ++j) {
-      const Vec3 th(2 * t[3 * j], 2 * t[3 * j + 1], 2 * t[3 * j + 2]);
-      Status s = Status::unreachable;
-      if (reach[j]) {
+      const Vec3 th(th2[3 * j], th2[3 * j + 1], th2[3 * j + 2]);
+      const Vec3 p = load(p_D + 3 * (k0 + j));
+      Status s = p.allFinite() ? Status::unreachable : Status::invalid_input;
+      if (reach[j] && lower_assembly(g, p, cs + 3 * j, sn + 3 * j)) {
         s = check_limits ? limits_status(g, th, Vec3(yl[3 * j], yl[3 * j + 1], yl[3 * j + 2]), pbound) : Status::ok;
       }
       store(theta + 3 * (k0 + j), s == Status::ok ? th : Vec3::Constant(kNaN));

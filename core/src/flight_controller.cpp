@@ -83,6 +83,75 @@ Status validate(const FlightControllerParams& p) {
   return Status::ok;
 }
 
+namespace {
+bool pos_finite(real v) { return std::isfinite(v) && v > 0; }
+const char* pid_field(const PidParams& p, const char* const names[7]) {
+  if (!(std::isfinite(p.kp) && p.kp >= 0)) return names[1];
+  if (!(std::isfinite(p.ki) && p.ki >= 0)) return names[2];
+  if (!(std::isfinite(p.kd) && p.kd >= 0)) return names[3];
+  if (!pos_finite(p.tau_d)) return names[4];
+  if (!pos_finite(p.i_limit)) return names[5];
+  if (!pos_finite(p.out_limit)) return names[6];
+  return validate(p) == Status::ok ? nullptr : names[0];
+}
+#define DQ_PID_NAMES(prefix)                                                                                  \
+  {                                                                                                           \
+    prefix, prefix ".kp", prefix ".ki", prefix ".kd", prefix ".tau_d", prefix ".i_limit", prefix ".out_limit" \
+  }
+const char* const kAttNames[3][2][7] = {
+    {DQ_PID_NAMES("attitude.axis[0].angle"), DQ_PID_NAMES("attitude.axis[0].rate")},
+    {DQ_PID_NAMES("attitude.axis[1].angle"), DQ_PID_NAMES("attitude.axis[1].rate")},
+    {DQ_PID_NAMES("attitude.axis[2].angle"), DQ_PID_NAMES("attitude.axis[2].rate")}};
+const char* const kPosNames[3][7] = {DQ_PID_NAMES("position.axis[0]"), DQ_PID_NAMES("position.axis[1]"),
+                                     DQ_PID_NAMES("position.axis[2]")};
+#undef DQ_PID_NAMES
+}  // namespace
+
+const char* invalid_parameter(const FlightControllerParams& p) {
+  const QuadParams& q = p.quad;
+  if (!pos_finite(q.mass)) return "quad.mass";
+  if (!q.inertia.allFinite() || !(q.inertia.minCoeff() > 0)) return "quad.inertia";
+  if (!pos_finite(q.arm_length)) return "quad.arm_length";
+  if (!pos_finite(q.k_F)) return "quad.k_F";
+  if (!pos_finite(q.k_Q)) return "quad.k_Q";
+  if (!pos_finite(q.omega_max)) return "quad.omega_max";
+  if (!(std::isfinite(q.omega_min) && q.omega_min >= 0 && q.omega_min < q.omega_max)) return "quad.omega_min";
+  if (!pos_finite(q.motor_tau)) return "quad.motor_tau";
+  if (!q.delta_mount_B.allFinite()) return "quad.delta_mount_B";
+  if (validate(q) != Status::ok) return "quad.inertia";  // triangle inequality
+  if (!p.inertia_total.allFinite() || !(p.inertia_total.minCoeff() > 0)) return "inertia_total";
+  for (int i = 0; i < 3; ++i) {
+    if (const char* f = pid_field(p.attitude.axis[i].angle, kAttNames[i][0])) return f;
+    if (const char* f = pid_field(p.attitude.axis[i].rate, kAttNames[i][1])) return f;
+  }
+  for (int i = 0; i < 3; ++i)
+    if (const char* f = pid_field(p.position.axis[i], kPosNames[i])) return f;
+  if (!pos_finite(p.position.mass)) return "position.mass";
+  if (!pos_finite(p.position.gravity)) return "position.gravity";
+  if (!pos_finite(p.position.tilt_max) || !(p.position.tilt_max < kPi / 2)) return "position.tilt_max";
+  if (!pos_finite(p.position.thrust_max)) return "position.thrust_max";
+  if (validate(p.position) != Status::ok) return "position";
+  if (!pos_finite(p.l1.omega_c)) return "l1.omega_c";
+  if (!pos_finite(p.l1.leak)) return "l1.leak";
+  if (!pos_finite(p.l1.u_limit)) return "l1.u_limit";
+  if (!pos_finite(p.l1.Ts)) return "l1.Ts";
+  if (validate(p.ctf.servo) != Status::ok) return "ctf.servo";
+  if (validate(p.ctf.geom) != Status::ok) return "ctf.geom";
+  if (validate(p.ctf.inertia) != Status::ok) return "ctf.inertia";
+  if (!p.ctf.mount_B.allFinite()) return "ctf.mount_B";
+  if (!pos_finite(p.ctf.torque_limit)) return "ctf.torque_limit";
+  if (validate(p.ctf) != Status::ok) return "ctf";
+  if (validate(p.ee_hold.geom) != Status::ok) return "ee_hold.geom";
+  if (!p.ee_hold.delta_mount_B.allFinite()) return "ee_hold.delta_mount_B";
+  if (!(p.ee_hold.max_correction >= 0)) return "ee_hold.max_correction";
+  if (!pos_finite(p.att_rate_hz)) return "att_rate_hz";
+  if (!pos_finite(p.pos_rate_hz)) return "pos_rate_hz";
+  if (!pos_finite(p.servo_rate_hz)) return "servo_rate_hz";
+  if (!pos_finite(p.sensor_timeout)) return "sensor_timeout";
+  if (validate(p) != Status::ok) return "params";
+  return nullptr;
+}
+
 Status FlightController::init(const FlightControllerParams& p) {
   ok_ = false;
   Status st = validate(p);
@@ -106,7 +175,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     out.omega.setConstant(ok_ ? p_.quad.omega_min : real(0));
     out.omega_norm = ok_ ? Vec4(out.omega / p_.quad.omega_max) : Vec4(Vec4::Zero());
     out.theta_cmd = s_.theta_cmd;
-    tm.flags |= kFlagNotInitialised;
+    tm.flags |= ok_ ? kFlagInvalidDt : kFlagNotInitialised;
     return out;
   }
   // --- inputs: a non-finite value is replaced by the last finite one

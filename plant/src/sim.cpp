@@ -114,8 +114,11 @@ void Sim::reset(double rotor_omega) {
   term_ = Termination::running;
   next_event_ = 0;
   met_ = Metrics{};
-  for (double& w : rotor_s_.omega) w = rotor_omega;
+  low_s_ = sat_s_ = 0;
   battery_reset(bat_, bat_s_);
+  // a hover speed beyond what the pack can drive (an overloaded vehicle) starts at full speed instead
+  rotor_omega = std::min(rotor_omega, rotor_speed_target(prop_, 1.0, bat_s_.voltage));
+  for (double& w : rotor_s_.omega) w = rotor_omega;
   wind_reset(wind_, wind_s_, dt_, cfg_.seed);
   imu_reset(imu_, imu_s_, cfg_.seed);
   mocap_reset(mocap_s_, cfg_.seed);
@@ -368,8 +371,13 @@ void Sim::step_once() {
   met_.min_voltage = std::min(met_.min_voltage, bat_s_.voltage);
   ++met_.ticks;
   const double tilt = std::acos(std::min(1.0, std::max(-1.0, double(R[8]))));
+  low_s_ = (pos_W.z < ref.pos_W[2] - cfg_.overload_altitude_loss) ? low_s_ + dt_ : 0.0;
+  bool saturated = true;
+  for (double u : cout_.motor_cmd) saturated = saturated && u >= 0.99;
+  sat_s_ = saturated ? sat_s_ + dt_ : 0.0;
   if (bat_s_.empty) term_ = Termination::battery_empty;
   else if (pos_W.z < cfg_.crash_height || tilt > cfg_.max_tilt) term_ = Termination::crashed;
+  else if (low_s_ >= cfg_.overload_time || sat_s_ >= cfg_.overload_time) term_ = Termination::overloaded;
 
   if (cfg_.profile) c0 = clock::now();
   mj_step2(m, d);

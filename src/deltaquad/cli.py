@@ -11,11 +11,20 @@ from pathlib import Path
 import numpy as np
 
 
+#: Workspace grid spacing bounds [m]: below a millimetre the grid runs to billions of
+#: points; above 0.1 m it has fewer points than the workspace has features.
+SPACING_MIN, SPACING_MAX = 1e-3, 0.1
+
+
 def _cmd_workspace(args: argparse.Namespace) -> int:
     from . import DeltaGeometry, delta
     from .analysis.workspace import workspace
     from .analysis.workspace_plot import plot_workspace
 
+    if not (math.isfinite(args.spacing) and SPACING_MIN <= args.spacing <= SPACING_MAX):
+        print(f"deltaquad workspace: --spacing {args.spacing!r} is invalid: must be within "
+              f"[{SPACING_MIN:g}, {SPACING_MAX:g}] m", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     g = DeltaGeometry()
@@ -72,12 +81,20 @@ def build_parser() -> argparse.ArgumentParser:
     from .sim.runner import add_parser as _add_run  # the simulator's `run`
 
     _add_run(sub)
+    from .sim.summary import add_parser as _add_summary  # a run's metrics, finished or partial
+
+    _add_summary(sub)
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except OSError as e:  # an output path that cannot be written (read-only, full disk, ...)
+        where = f" ({e.filename})" if getattr(e, "filename", None) else ""
+        print(f"deltaquad {args.command}: cannot write the output: {e.strerror or e}{where}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

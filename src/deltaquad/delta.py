@@ -70,15 +70,44 @@ def _explain(g: DeltaGeometry, p: np.ndarray, code: int) -> str:
         return (f"passive joint {i + 1} swing {math.degrees(beta[i]):.2f} deg beyond "
                 f"+-{math.degrees(g.passive_max):.2f} deg")
     if reason == "unreachable":
-        return "outside the arms' reach (no real loop-closure solution)"
+        return ("outside the arms' reach (no real loop-closure solution, or above the plane of the elbows: "
+                "the other assembly mode)")
+    if reason == "invalid_input" and not np.all(np.isfinite(p)):
+        return "a coordinate is not finite (NaN or inf)"
     return reason
 
 
-def _raise_unreachable(g, what: str, a: np.ndarray, bad: int, code: int, nbad: int, explain: bool) -> None:
+def _fmt(v: np.ndarray) -> str:
+    return "[" + ", ".join(f"{x:.6g}" for x in v) + "]"
+
+
+def _blame_motion(pa: np.ndarray, bad: int, inputs: dict) -> str | None:
+    """For an invalid_input row whose point is finite: the input (v, a, ...) at fault."""
+    for name, arr in inputs.items():
+        row = arr.reshape(-1, arr.shape[-1])
+        r = row[bad] if len(row) > 1 else row[0]
+        if not np.all(np.isfinite(r)):
+            return f"{name} = {_fmt(r)} is not finite (NaN or inf)"
+    rows = {name: (arr.reshape(-1, arr.shape[-1]) if arr.ndim else arr) for name, arr in inputs.items()}
+    mags = ", ".join(f"max |{name}_i| = {np.abs(r[bad] if len(r) > 1 else r[0]).max():.3g}"
+                     for name, r in rows.items())
+    return f"the result overflows (not finite) for {mags}: the rates are beyond any physical trajectory"
+
+
+def _raise_unreachable(g, what: str, a: np.ndarray, bad: int, code: int, nbad: int, explain: bool,
+                       inputs: dict | None = None) -> None:
     pt = _row(a, bad)
     n = a.size // 3
     where = f" (row {bad} of {n}; {nbad} failed)" if a.ndim > 1 else ""
-    detail = _explain(g, pt, code) if explain else _STATUS.get(code, str(code))
+    reason = _STATUS.get(code, str(code))
+    if reason == "invalid_input":
+        if not np.all(np.isfinite(pt)):
+            raise UnreachableError(f"{what} {_fmt(pt)}{where} is invalid: a coordinate is not finite (NaN or inf)",
+                                   index=bad, point=pt.copy(), reason=reason)
+        if inputs:
+            raise UnreachableError(f"{what} {_fmt(pt)}{where}: {_blame_motion(a, bad, inputs)}",
+                                   index=bad, point=pt.copy(), reason=reason)
+    detail = _explain(g, pt, code) if explain else reason
     raise UnreachableError(
         f"{what} [{pt[0]:.6g}, {pt[1]:.6g}, {pt[2]:.6g}]{where} is not reachable: {detail}",
         index=bad, point=pt.copy(), reason=_STATUS.get(code, str(code)))
@@ -173,9 +202,10 @@ def joint_motion(g: DeltaGeometry, p, v, a, *, strict: bool = True, check_limits
     theta_dot_i = s_i.v / (s_i.e_i), theta_ddot_i = (s_i.a + |sdot_i|^2 - s_i.e2_i theta_dot_i^2) / (s_i.e_i).
     """
     pa = _arr(p)
-    th, td, tdd, bad, code, nbad = _core.delta_joint_motion(g.native, pa, _arr(v), _arr(a), check_limits)
+    va, aa = _arr(v), _arr(a)
+    th, td, tdd, bad, code, nbad = _core.delta_joint_motion(g.native, pa, va, aa, check_limits)
     if bad >= 0 and strict:
-        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=True)
+        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=True, inputs={"v": va, "a": aa})
     return th, td, tdd
 
 
@@ -214,16 +244,20 @@ def _model(model: str) -> "_core.DeltaModel":
 
 
 def _dynamics(g, m, p, v, a, gravity_D, model, mount_offset_B, strict, check_limits):
-    pa = _arr(p)
-    out = _core.delta_dynamics(g.native, m.native, pa, _arr(v), _arr(a), _arr(gravity_D), _model(model),
-                               _arr(mount_offset_B), check_limits)
+    pa, va, aa, ga, ra = _arr(p), _arr(v), _arr(a), _arr(gravity_D), _arr(mount_offset_B)
+    if strict:
+        for name, arr in (("gravity_D", ga), ("mount_offset_B", ra)):
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} = {np.array2string(arr, threshold=12)} is invalid: must be finite")
+    out = _core.delta_dynamics(g.native, m.native, pa, va, aa, ga, _model(model), ra, check_limits)
     bad, code, nbad = out[-3:]
     if bad >= 0 and strict:
         if _STATUS.get(code) == "singular":
             pt = _row(pa, bad)
             raise SingularError(f"dynamics at point [{pt[0]:.6g}, {pt[1]:.6g}, {pt[2]:.6g}] failed: singular "
                                 f"(rod directions or parallelogram couple axes coplanar)", index=bad, point=pt.copy())
-        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=_STATUS.get(code) != "invalid_input")
+        _raise_unreachable(g, "point", pa, bad, code, nbad, explain=_STATUS.get(code) != "invalid_input",
+                           inputs={"v": va, "a": aa, "gravity_D": ga, "mount_offset_B": ra})
     return out[:-3]
 
 

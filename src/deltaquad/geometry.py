@@ -19,6 +19,12 @@ from .params import check_finite, check_finite_positive, fail, param
 
 _DEG = math.pi / 180.0
 
+#: Physical bounds on every length [m] (the core's kDeltaLengthMin/Max): below a
+#: millimetre the closed forms lose their digits to rounding; beyond ten metres it is
+#: no longer an arm a multirotor carries.
+LENGTH_MIN = 1e-3
+LENGTH_MAX = 10.0
+
 
 @dataclass(frozen=True)
 class DeltaGeometry:
@@ -36,7 +42,10 @@ class DeltaGeometry:
 
     def __post_init__(self) -> None:
         for name in ("base_radius", "platform_radius", "upper_arm", "lower_arm"):
-            check_finite_positive(self, name)
+            v = check_finite_positive(self, name)
+            if not LENGTH_MIN <= v <= LENGTH_MAX:
+                raise fail(self, name, getattr(self, name),
+                           f"within [{LENGTH_MIN:g}, {LENGTH_MAX:g}] m (LENGTH_MIN, LENGTH_MAX: physical bounds)")
         tmin = check_finite(self, "theta_min")
         tmax = check_finite(self, "theta_max")
         if not tmin < tmax:
@@ -56,7 +65,7 @@ class DeltaGeometry:
         for name in ("base_radius", "platform_radius", "upper_arm", "lower_arm", "theta_min", "theta_max", "passive_max"):
             setattr(native, name, float(getattr(self, name)))
         if _core.delta_validate(native) != _core.Status.ok:  # the core's own check agrees
-            raise ValueError(f"core rejected geometry {self!r}")
+            raise ValueError(f"DeltaGeometry rejected by the core (delta_validate): {self!r}")
         object.__setattr__(self, "_native", native)
 
     @property

@@ -77,8 +77,9 @@ struct DeltaDynamics {
 // (the airframe's tilt; (0,0,-9.81) when level; non-inertial effects of a moving
 // airframe enter as an extra -a_D of the base in g_D). Status of the kinematics
 // (joint_limit / passive_limit still fill the outputs), or singular when the rod
-// directions or the couple axes are (nearly) coplanar; outputs are NaN on
-// unreachable / invalid_input / singular.
+// directions or the couple axes are (nearly) coplanar; invalid_input for
+// non-finite inputs and for finite ones whose wrench overflows; outputs are NaN
+// on unreachable / invalid_input / singular.
 Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D, const Vec3& v_D,
                       const Vec3& a_D, const Vec3& gravity_D, DeltaModel model, DeltaDynamics& out,
                       bool check_limits = true);

@@ -38,9 +38,16 @@ constexpr real kDeltaAzimuth[3] = {-kPi / 2, kPi / 6, 5 * kPi / 6};
 constexpr real kDeltaCos[3] = {real(0), real(0.86602540378443864676), real(-0.86602540378443864676)};
 constexpr real kDeltaSin[3] = {real(-1), real(0.5), real(0.5)};
 
-// invalid_input unless every length is finite and positive, the limits are
-// finite with theta_min < theta_max, 0 < passive_max <= pi/2, and the lower
-// link can reach the platform from some elbow position
+// Physical bounds on every length of a Delta geometry [m]: a millimetre to ten
+// metres (below, the closed forms lose their digits to rounding; above, it is
+// no longer an arm a multirotor carries).
+constexpr real kDeltaLengthMin = real(1e-3);
+constexpr real kDeltaLengthMax = real(10);
+
+// invalid_input unless every length is finite and within [kDeltaLengthMin,
+// kDeltaLengthMax], the limits are finite with theta_min < theta_max,
+// 0 < passive_max <= pi/2, and the chains can close: the lower link reaches
+// the platform joint from some elbow position
 // (lower_arm > |base_radius - platform_radius| - upper_arm).
 Status validate(const DeltaGeometry& g);
 
@@ -54,7 +61,11 @@ Status delta_ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_
 
 // Full inverse kinematics. With check_limits, a solution outside the actuated
 // limits or passive travel returns joint_limit / passive_limit (theta still
-// holds the solution). On unreachable theta is set to NaN.
+// holds the solution). unreachable (theta NaN) when an arm cannot close its
+// chain, or when the point lies above the plane of the sphere centres of its
+// solution, i.e. in the other assembly mode (forward kinematics of those angles
+// gives the mirror point below that plane). invalid_input (theta NaN) for a
+// non-finite point.
 Status delta_ik(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits = true);
 
 // Forward kinematics: intersection of the three spheres (radius l) centred at

@@ -87,6 +87,7 @@ enum FcFlag : std::uint32_t {
   kFlagNotInitialised = 1u << 13,
   kFlagOutputGuard = 1u << 14,
   kFlagEeClipped = 1u << 15,    // the end-effector hold's correction hit EeHoldParams::max_correction
+  kFlagInvalidDt = 1u << 16,    // step() got dt <= 0 or non-finite: idle output, state untouched
 };
 
 struct Telemetry {
@@ -136,6 +137,11 @@ FlightControllerParams reference_flight_controller_params();
 
 // invalid_input when a part is invalid, singular when the L1 design fails.
 Status validate(const FlightControllerParams& p);
+
+// The dotted name of the first parameter validate() rejects ("position.mass",
+// "attitude.axis[1].rate.kp", ...; a static string), or nullptr when every
+// field is valid.
+const char* invalid_parameter(const FlightControllerParams& p);
 
 class FlightController {
  public:

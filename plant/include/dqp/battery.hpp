@@ -49,14 +49,21 @@ inline void battery_reset(const BatteryParams& p, BatteryState& s) {
 }
 
 // One step dt [s] drawing current [A] (loads + avionics added here) over the step.
+// The pack cannot deliver more than its short-circuit current OCV / R (the
+// terminal voltage is then 0) nor more charge than it holds: the current is
+// clamped to [0, OCV / R], and to what empties the pack within the step, so
+// soc stays >= 0.
 inline void battery_step(const BatteryParams& p, BatteryState& s, double load_current, double dt) {
-  const double i = std::max(0.0, load_current + p.avionics_current);
+  const double ocv = battery_ocv(p, s.soc);
+  const double i_short = p.resistance > 0 ? ocv / p.resistance : load_current + p.avionics_current;
+  const double i_left = std::max(0.0, s.soc) * 3600.0 * p.capacity_Ah / dt;
+  const double i = std::min(std::min(i_short, i_left), std::max(0.0, load_current + p.avionics_current));
   s.current = i;
-  s.voltage = std::max(0.0, battery_ocv(p, s.soc) - i * p.resistance);  // sag = I R
+  s.voltage = std::max(0.0, ocv - i * p.resistance);  // sag = I R
   s.energy_J += s.voltage * i * dt;
   s.loss_J += i * i * p.resistance * dt;
   s.charge_C += i * dt;
-  s.soc -= i * dt / (3600.0 * p.capacity_Ah);
+  s.soc = std::max(0.0, s.soc - i * dt / (3600.0 * p.capacity_Ah));
   if (s.voltage < p.cells * p.v_cutoff_cell) s.below_cutoff_s += dt; else s.below_cutoff_s = 0;
   if (s.soc <= 0 || s.below_cutoff_s >= p.hold_time) s.empty = true;
 }

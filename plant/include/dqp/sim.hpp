@@ -56,6 +56,10 @@ struct SimConfig {
   bool perfect_sensors = false;
   double crash_height = -0.5;   // airframe below this height [m] = crashed
   double max_tilt = 1.4;        // tilt beyond this [rad] = crashed
+  // Overloaded: the airframe more than overload_altitude_loss [m] below its
+  // reference, or every ESC command saturated (>= 0.99), for overload_time [s].
+  double overload_altitude_loss = 0.5;
+  double overload_time = 1.0;
   bool profile = false;         // time MuJoCo, the controller and the rest (steady_clock)
   // Truth of the arm (stream "arm"): sensordata addresses of the force/torque
   // sensors at the arm's base site (the wrench the airframe exerts on the arm,
@@ -67,7 +71,9 @@ struct SimConfig {
   double dist_torque_B[3] = {0, 0, 0};
 };
 
-enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4 };
+enum class Termination : int {
+  running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4, overloaded = 5
+};
 
 enum StreamId : int {
   kTruth, kMotors, kBattery, kAir, kImu, kMocap, kEstimate, kControl, kRadio, kServo, kTelemetry, kArm, kNumStreams
@@ -143,6 +149,7 @@ class Sim {
   double bus_goal_[3] = {0, 0, 0};
   double servo_tau_[3] = {0, 0, 0}, servo_current_ = 0;
   double rho_ = 1.225;
+  double low_s_ = 0, sat_s_ = 0;  // time below the reference by more than the bound / with saturated ESCs [s]
   double v_site_prev_[3] = {0, 0, 0};
   bool have_v_prev_ = false;
   int warn_base_[mjNWARNING] = {};

@@ -31,9 +31,46 @@ def _fill(native, obj, names):
     return native
 
 
-def _check(status, obj):
-    if status != _core.Status.ok:
-        raise ValueError(f"core rejected {obj!r}: {status.name}")
+def _check(status, obj, field: str | None = None):
+    """A ValueError naming the class, the failing field (when known) and its value; never the
+    whole parameter tree (its repr runs to kilobytes)."""
+    if status == _core.Status.ok:
+        return
+    cls = type(obj).__name__
+    if field is None:
+        raise ValueError(f"{cls} rejected by the core: {status.name}")
+    value = obj
+    for part in field.replace("]", "").replace("[", ".").split("."):
+        value = _field_value(value, part)
+    shown = repr(value)
+    shown = shown if len(shown) <= 120 else shown[:117] + "..."
+    raise ValueError(f"{cls}.{field} = {shown} is invalid ({status.name}; the core's check)")
+
+
+def _field_value(value, part: str):
+    """One step of a core dotted name on the Python mirror (attitude.axis[1] -> .pitch, ...)."""
+    if value is None:
+        return None
+    if part.isdigit():
+        names = {"0": ("roll", "x"), "1": ("pitch", "y"), "2": ("yaw", "z")}[part] if part in "012" else ()
+        for n in names:
+            if hasattr(value, n):
+                return getattr(value, n)
+        try:
+            return value[int(part)]
+        except (TypeError, IndexError, KeyError):
+            return None
+    if part == "axis":
+        return value
+    if part == "ee_hold":
+        return value
+    if part == "geom" and hasattr(value, "ee_geom"):
+        return value.ee_geom
+    if part == "delta_mount_B" and hasattr(value, "quad") and not hasattr(value, "delta_mount_B"):
+        return value.quad.delta_mount_B
+    if part == "max_correction" and hasattr(value, "ee_max_correction"):
+        return value.ee_max_correction
+    return getattr(value, part, None)
 
 
 @dataclass(frozen=True)
@@ -211,5 +248,5 @@ class FlightControllerParams:
         for name in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position",
                      "enable_ctf", "enable_l1", "enable_ee_hold"):
             setattr(n, name, getattr(self, name))
-        _check(_core.flight_controller_validate(n), self)
+        _check(_core.flight_controller_validate(n), self, _core.flight_controller_invalid_parameter(n))
         return n

@@ -18,6 +18,7 @@ configuration, singular arms included (eq. 5.5).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -83,6 +84,18 @@ def _check_psd(name: str, mat: np.ndarray, size: int, strict: bool) -> np.ndarra
     return m
 
 
+def _overflow_is_an_error(fn):
+    """Overflow of huge inputs ends in the function's own ValueError, not a numpy warning."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
+@_overflow_is_an_error
 def weighted_step(
     J_u: np.ndarray,
     xdot: np.ndarray,
@@ -106,10 +119,14 @@ def weighted_step(
     them once.
     """
     J_u = np.asarray(J_u, float)
+    if J_u.ndim != 2:
+        raise ValueError(f"J_u has shape {J_u.shape}, expected (n, m)")
     n, m = J_u.shape
     xdot = np.asarray(xdot, float)
     if xdot.shape != (n,):
         raise ValueError(f"xdot has shape {xdot.shape}, expected ({n},)")
+    if not (np.isfinite(J_u).all() and np.isfinite(xdot).all()):
+        raise ValueError("J_u and xdot must be finite (a NaN or inf entry)")
     if not (damping > 0 and np.isfinite(damping)):
         raise ValueError(f"damping lambda = {damping} must be finite and > 0")
     if check:
@@ -134,7 +151,10 @@ def weighted_step(
             raise ValueError(f"constraint {c.name}: row {c.row.shape} must be ({m},), weight >= 0")
         H = H + c.weight * np.outer(c.row, c.row)
         g = g + c.weight * c.target * c.row
-    return np.linalg.solve(H, g)
+    qdot = np.linalg.solve(H, g) if np.isfinite(H).all() and np.isfinite(g).all() else None
+    if qdot is None or not np.isfinite(qdot).all():
+        raise ValueError("the step overflows (not finite): J_u, xdot or the weights are beyond any physical scale")
+    return qdot
 
 
 def resolve_step(

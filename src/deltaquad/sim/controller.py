@@ -88,7 +88,18 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
         if ":" not in entry:
             raise ScenarioError(f"controller.entry = {entry!r} is invalid: must be 'module:factory'")
         mod, attr = entry.split(":", 1)
-        return getattr(importlib.import_module(mod), attr)(context)
+        if not mod or not all(part.isidentifier() for part in mod.split(".")) or not attr.isidentifier():
+            raise ScenarioError(f"controller.entry = {entry!r} is invalid: must be 'module.path:factory' "
+                                "(Python identifiers)")
+        try:
+            module = importlib.import_module(mod)
+        except ModuleNotFoundError as e:
+            raise ScenarioError(f"controller.entry = {entry!r} is invalid: no module {e.name!r} "
+                                "on the Python path") from None
+        factory = getattr(module, attr, None)
+        if not callable(factory):
+            raise ScenarioError(f"controller.entry = {entry!r} is invalid: module {mod!r} has no callable {attr!r}")
+        return factory(context)
     if kind in ("baseline", "ctf", "ctf_l1"):
         if not hasattr(_core, "FlightController"):
             raise ScenarioError(f"controller.kind = {kind!r} is invalid in this build: it needs the core "

@@ -55,8 +55,10 @@ class LogWriter:
             self._queue = queue.Queue(maxsize=max(1, queue_parts))
             self._thread = threading.Thread(target=self._drain, name="deltaquad-log", daemon=True)
             self._thread.start()
-        if metadata is not None:
-            (self.root / "meta.json").write_text(json.dumps(metadata, indent=1, default=str))
+        if metadata is not None:  # written whole or not at all, like the parts
+            tmp = self.root / ".meta.json.tmp"
+            tmp.write_text(json.dumps(metadata, indent=1, default=str))
+            os.replace(tmp, self.root / "meta.json")
 
     def _drain(self) -> None:
         while True:
@@ -116,7 +118,7 @@ def stream_path(run_dir: str | Path, stream: str) -> Path:
 
 def read_stream(run_dir: str | Path, stream: str) -> pa.Table:
     """One stream of a run (finished, or cut short by a crash), in time order."""
-    parts = sorted(stream_path(run_dir, stream).glob("part-*.parquet"))
+    parts = sorted(stream_path(run_dir, stream).glob("part-*.parquet"))  # temporary .part-*.tmp never match
     if not parts:
         raise FileNotFoundError(f"no log for stream {stream!r} under {Path(run_dir) / 'log'}")
     return pa.concat_tables(pq.read_table(p) for p in parts)

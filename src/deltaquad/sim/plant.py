@@ -183,6 +183,8 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     cfg.profile = profile
     cfg.crash_height = s.termination.crash_height
     cfg.max_tilt = s.termination.max_tilt
+    cfg.overload_altitude_loss = s.termination.overload_altitude_loss
+    cfg.overload_time = s.termination.overload_time
     cfg.n_servos = 0
     cfg.ee_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
     if s.arm in ("delta", "serial"):

@@ -13,20 +13,23 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
 
 from .controller import attach, load_controller
 from .logio import LogWriter
+from .outcome import arm_reach_stop, dumps, os_error_message, prepare_out, strict_json
 from .plant import STREAMS, build_plant
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 
-TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}
+TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite",
+               5: "overloaded"}
 
 
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 profile: bool = False, observer=None, model=None) -> dict:
+                 profile: bool = False, observer=None, model=None, overwrite: bool = False) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
     ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side).
@@ -34,7 +37,14 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
-    ``s.disturbance`` is applied by the plant (SimConfig.dist_tick)."""
+    ``s.disturbance`` is applied by the plant (SimConfig.dist_tick).
+    ``out`` must be empty or absent; a previous run there is cleared first with ``overwrite``
+    (outcome.prepare_out). ``termination`` is ``completed`` only when the whole scenario was
+    flown: an arm reference that leaves the workspace ends the run there as
+    ``arm_unreachable`` (``metrics["arm_unreachable"]`` names the waypoint)."""
+    arm_stop = arm_reach_stop(s)  # ScenarioError if the first waypoint is unreachable
+    if out is not None:
+        out = prepare_out(out, overwrite)
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context, spec=s.controller)
@@ -42,6 +52,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
     n_total = int(round(s.duration / dt))
+    if arm_stop is not None:
+        n_total = min(n_total, max(1, int(math.floor(arm_stop[0] / dt))))
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
@@ -50,8 +62,6 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         observer(plant)
     writer = None
     if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
         writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     bar = None
@@ -88,10 +98,13 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if bar is not None:
         bar.close()
     st = sim.state()
+    termination = TERMINATION[status]
+    if status == 0 and arm_stop is not None:
+        termination = "arm_unreachable"
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
-        "termination": TERMINATION[status],
+        "termination": termination,
         "sim_time_s": sim.time,
         "wall_time_s": wall,
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
@@ -105,7 +118,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "soc_start": state0["soc"],
         "soc_end": st["soc"],
         "radio_packets_sent": st["radio_sent"],
-        "radio_packets_lost": st["radio_lost"],
+        # the ground truth: packets that never arrived (a sequence-gap count sees no loss
+        # when nothing arrives at all); the vehicle's own gap count is radio_packets_lost_seen
+        "radio_packets_lost": st["radio_dropped_in_air"],
+        "radio_packets_lost_seen": st["radio_lost"],
         "radio_packets_late": st["radio_late"],
         "mocap_fixes": st["mocap_delivered"],
         "mujoco_warnings": st["mujoco_warnings"],
@@ -114,13 +130,17 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows": dict(writer.rows) if writer is not None else {},
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
+    if termination == "arm_unreachable":
+        metrics["arm_unreachable"] = arm_stop[1]
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
     if writer is not None:
         writer.close()
-        (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    return metrics
+        tmp = out / ".metrics.json.tmp"
+        tmp.write_text(dumps(metrics))
+        os.replace(tmp, out / "metrics.json")  # whole or absent: absent means the run was cut short
+    return strict_json(metrics)
 
 
 def add_parser(sub) -> None:
@@ -133,6 +153,8 @@ def add_parser(sub) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                    help="override a scenario field by its dotted path, e.g. --set wind.mean=[2,0,0]")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace a previous run in --out (cleared first); without it a non-empty --out is refused")
     p.set_defaults(func=_cmd_run)
 
 
@@ -144,14 +166,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"seed={args.seed}")
     try:
         s = load_scenario(args.scenario, overrides)
-        m = run_scenario(s, args.out, progress=not args.no_progress)
+        m = run_scenario(s, args.out, progress=not args.no_progress, overwrite=args.overwrite)
     except ScenarioError as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # the disk filled up or --out went away during the run
+        print(f"deltaquad run: {os_error_message(Path(args.out), e)}", file=sys.stderr)
+        return 2
+    if m["termination"] == "arm_unreachable":
+        print(f"run: arm_unreachable at t = {m['arm_unreachable']['t_s']:.3f} s: {m['arm_unreachable']['reason']}",
+              file=sys.stderr)
+    def f(key: str, spec: str, scale: float = 1.0) -> str:
+        v = m.get(key)
+        return "n/a" if v is None else format(v * scale, spec)
+
     print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-          f"({m['real_time_factor']:.0f}x real time); max position error {m['max_position_error_m'] * 1000:.1f} mm, "
-          f"rms attitude error {m['rms_attitude_error_deg']:.2f} deg, energy {m['energy_used_J']:.0f} J, "
-          f"V_min {m['battery_voltage_min_V']:.2f} V, radio lost {m['radio_packets_lost']}; wrote {args.out}")
+          f"({f('real_time_factor', '.0f')}x real time); max position error "
+          f"{f('max_position_error_m', '.1f', 1000)} mm, rms attitude error {f('rms_attitude_error_deg', '.2f')} deg, "
+          f"energy {f('energy_used_J', '.0f')} J, V_min {f('battery_voltage_min_V', '.2f')} V, "
+          f"radio lost {m['radio_packets_lost']}; wrote {args.out}")
     return 0 if m["termination"] == "completed" else 1
 
 

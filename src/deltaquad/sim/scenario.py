@@ -18,7 +18,7 @@ from typing import Any
 
 from ..params import param
 from ..vehicle import QuadParams
-from ._mirror import check_finite_positive, check_nonneg, check_rate, check_vector, fail
+from ._mirror import check_finite, check_finite_positive, check_nonneg, check_rate, check_vector, fail
 from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
 from .propulsion import PropulsionParams
@@ -78,6 +78,7 @@ class Waypoint:
     def __post_init__(self) -> None:
         check_nonneg(self, "t")
         check_vector(self, "position")
+        check_finite(self, "yaw")
         check_vector(self, "arm")
         check_vector(self, "acceleration")
 
@@ -107,6 +108,7 @@ class Initial:
 
     def __post_init__(self) -> None:
         check_vector(self, "position")
+        check_finite(self, "yaw")
 
 
 @dataclass(frozen=True)
@@ -203,9 +205,16 @@ class Disturbance:
 class Termination:
     crash_height: float = param(0.1, "m", "assumed: airframe centre below this height = crashed")
     max_tilt: float = param(1.4, "rad", "assumed: tilt beyond 80 deg = crashed")
+    overload_altitude_loss: float = param(0.5, "m", "assumed: airframe this far below its reference for "
+                                          "overload_time = overloaded (it cannot carry the load)")
+    overload_time: float = param(1.0, "s", "assumed: how long the altitude loss or all four ESCs saturated "
+                                 "(command >= 0.99) must last to end the run as overloaded")
 
     def __post_init__(self) -> None:
+        check_finite(self, "crash_height")
         check_nonneg(self, "max_tilt")
+        check_finite_positive(self, "overload_altitude_loss")
+        check_finite_positive(self, "overload_time")
 
 
 @dataclass(frozen=True)
@@ -336,13 +345,34 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None) -> Scenari
     return _convert(Scenario, apply_overrides(raw, list(overrides or [])), "")
 
 
-def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
+def read_toml(path: str | Path, what: str = "scenario file") -> dict:
+    """The TOML table of a user's file, or a ScenarioError naming the path and what is wrong
+    (missing, a directory, unreadable, not UTF-8 text, not TOML)."""
     p = Path(path)
     try:
-        raw = tomllib.loads(p.read_text())
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise ScenarioError(f"{what} {str(p)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{what} {str(p)!r} is a directory, not a file") from None
+    except PermissionError:
+        raise ScenarioError(f"{what} {str(p)!r} cannot be read (permission denied)") from None
+    except OSError as e:
+        raise ScenarioError(f"{what} {str(p)!r} cannot be read: {e.strerror or e}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{what} {str(p)!r} is not UTF-8 text (byte {e.start}): a binary file?") from None
+    if "\x00" in text:
+        raise ScenarioError(f"{what} {str(p)!r} contains NUL bytes: a binary file, not TOML")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{p}: not valid TOML: {e}") from None
-    return scenario_from_dict(raw, overrides)
+        raise ScenarioError(f"{what} {str(p)!r}: not valid TOML: {e}") from None
+
+
+def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
+    return scenario_from_dict(read_toml(path), overrides)
 
 
 def scenario_to_dict(obj: Any) -> Any:

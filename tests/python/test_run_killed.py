@@ -1,0 +1,71 @@
+"""A run killed with SIGKILL keeps its log readable up to the last finished part; readers
+ignore temporary leftovers; ``deltaquad summary`` gives partial metrics."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from deltaquad.sim.logio import read_stream_numpy
+from deltaquad.sim.summary import summarise, temp_leftovers
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_sigkill_leaves_a_readable_partial_log(tmp_path):
+    out = tmp_path / "run"
+    # 0.25 s chunks so that several parts land before the kill; perfect sensors for speed
+    args = [sys.executable, "-m", "deltaquad.cli", "run", str(ROOT / "scenarios" / "hover.toml"), "--out", str(out),
+            "--duration", "30", "--no-progress", "--set", "logging.chunk_s=0.25", "--set", "sensors.perfect=true"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    rng = np.random.default_rng(17)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and len(list((out / "log" / "truth").glob("part-*.parquet"))) < 3:
+            time.sleep(0.05)
+        time.sleep(float(rng.uniform(0.0, 0.5)))  # a random moment inside the run
+        assert proc.poll() is None, "the run ended before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert not (out / "metrics.json").exists()
+    # a leftover temporary part (as a kill during a write leaves it) is never read as data
+    tmp = out / "log" / "truth" / ".part-99999.parquet.tmp"
+    tmp.write_bytes(b"PAR1 half written")
+    truth = read_stream_numpy(out, "truth")
+    n = len(truth["t"])
+    assert n >= 3 * 250 and n % 250 == 0  # whole chunks only
+    assert np.all(np.diff(truth["t"]) > 0) and truth["t"][0] == 0.0
+    assert pq.read_table(out / "log" / "truth").num_rows == n  # pyarrow skips dot-files too
+    m = summarise(out)
+    assert m["partial"] is True and m["termination"] == "incomplete"
+    assert 0.7 <= m["sim_time_s"] < 30.0 and m["planned_duration_s"] == 30.0
+    assert m["max_position_error_m"] < 0.05
+    assert temp_leftovers(out) == [tmp]
+    # the CLI: clean the leftovers, write partial metrics (strict JSON)
+    r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "summary", str(out), "--clean", "--write"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert not tmp.exists()
+    saved = json.loads((out / "metrics.json").read_text())
+    assert saved["partial"] is True and saved["sim_time_s"] == m["sim_time_s"]
+
+
+def test_summary_of_a_finished_run_and_of_a_non_run(tmp_path):
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", ["duration=0.3", "sensors.perfect=true"])
+    done = run_scenario(s, tmp_path / "r")
+    m = summarise(tmp_path / "r")
+    assert m["partial"] is False and m["termination"] == done["termination"] == "completed"
+    r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "summary", str(tmp_path)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "not a run directory" in r.stderr and "Traceback" not in r.stderr

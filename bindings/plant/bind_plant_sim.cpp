@@ -2,6 +2,7 @@
 // that Python built (mujoco.MjModel/MjData, by their _address) and keeps alive
 // (this object also holds references to them), plus bare MuJoCo stepping for
 // the benchmark.
+#include <cmath>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 #include <nanobind/stl/tuple.h>
@@ -190,6 +191,29 @@ void bind_plant_sim(nb::module_& m) {
           "deltaquad._core.FlightControllerParams, arm 0 none / 1 delta / 2 serial, the ESC line "
           "(omega_max [rad/s] at v_nominal [V]), gravity [m/s^2]; serial: the controller's "
           "_core.SerialArmParams for the CTF (None: no serial-arm model).")
+      .def(
+          "set_faults",
+          [](SimHandle& h, nb::ndarray<const double, nb::ndim<2>, nb::c_contig> rows) {
+            // rows (F, 8): kind, start_tick, end_tick (-1: to the end), magnitude, index, vec[3]
+            if (rows.shape(0) > 0 && rows.shape(1) != 8)
+              throw nb::value_error("faults must be (F, 8): kind, start_tick, end_tick, magnitude, index, vec");
+            std::vector<Fault> fs(rows.shape(0));
+            for (std::size_t k = 0; k < fs.size(); ++k) {
+              const double* r = rows.data() + 8 * k;
+              const int kind = int(r[0]);
+              if (kind < 1 || kind > 10 || !(std::isfinite(r[3]) && std::isfinite(r[5]) && std::isfinite(r[6]) &&
+                                             std::isfinite(r[7])))
+                throw nb::value_error("faults: kind must be 1..10 and every value finite");
+              fs[k].kind = FaultKind(kind);
+              fs[k].start_tick = long(r[1]);
+              fs[k].end_tick = long(r[2]);
+              fs[k].magnitude = r[3];
+              fs[k].index = int(r[4]);
+              for (int i = 0; i < 3; ++i) fs[k].vec[i] = r[5 + i];
+            }
+            h.sim->set_faults(std::move(fs));
+          },
+          nb::arg("rows"), "Faults injected into the plant (plant/include/dqp/faults.hpp), one row each.")
       .def("reset", [](SimHandle& h, double omega) { h.sim->reset(omega); }, nb::arg("rotor_omega"))
       .def("reserve_logs", [](SimHandle& h, long n) { h.sim->reserve_logs(n); })
       .def("run",

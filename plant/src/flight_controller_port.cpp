@@ -31,6 +31,8 @@ FlightControllerPort::FlightControllerPort(const dq::FlightControllerParams& p, 
 
 void FlightControllerPort::reset() {
   fc_.reset();
+  dq::health_reset(hs_);
+  health_flags_ = 0;
   last_ = dq::FlightControllerOutput{};
   stepped_ = false;
   volt_ = cfg_.v_nominal;
@@ -72,6 +74,23 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   } else if (cfg_.arm == FcArm::serial) {
     sp.theta = arm_sp;
   }
+  dq::HealthInput hi;
+  hi.dt = in.dt;
+  hi.battery_V = in.battery_V;
+  hi.pos_W = s.pos_W;
+  hi.gyro_B = dq::Vec3(in.gyro_B[0], in.gyro_B[1], in.gyro_B[2]);
+  hi.accel_B = dq::Vec3(in.accel_B[0], in.accel_B[1], in.accel_B[2]);
+  hi.arm_angle = dq::Vec3(in.arm_angle[0], in.arm_angle[1], in.arm_angle[2]);
+  hi.arm_cmd = last_.theta_cmd;
+  hi.has_arm = cfg_.arm != FcArm::none && stepped_;
+  const dq::HealthOutput ho = dq::health_update(hp_, hs_, hi);
+  health_flags_ = ho.flags;
+  if (ho.landing) {
+    sp.pos_W = ho.land_sp_W;
+    sp.vel_W = ho.land_vel_W;
+    sp.acc_W.setZero();
+  }
+  if (ho.arm_frozen) sp.theta = ho.frozen_cmd;
   last_ = fc_.step(in.dt, s, sp);
   stepped_ = true;
   // u = omega / (omega_max V / V_nominal), clipped to [0, 1]; a non-finite
@@ -98,7 +117,7 @@ bool FlightControllerPort::telemetry(double* r) const {
     r[22 + i] = att_[i];
   }
   r[12] = t.thrust_cmd;
-  r[16] = double(t.flags);
+  r[16] = double(t.flags | health_flags_);
   r[17] = t.l1[0].sigma_m;
   r[18] = t.l1[1].sigma_m;
   return true;

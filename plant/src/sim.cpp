@@ -115,6 +115,8 @@ void Sim::reset(double rotor_omega) {
   next_event_ = 0;
   met_ = Metrics{};
   low_s_ = sat_s_ = 0;
+  for (int i = 0; i < 3; ++i) stall_was_[i] = false;
+  imu_stuck_was_ = false;
   battery_reset(bat_, bat_s_);
   // a hover speed beyond what the pack can drive (an overloaded vehicle) starts at full speed instead
   rotor_omega = std::min(rotor_omega, rotor_speed_target(prop_, 1.0, bat_s_.voltage));
@@ -183,7 +185,8 @@ void Sim::step_once() {
   const V3 w_imu = mat_t_mul(Rs, mat_mul(R, omega_B));
 
   // ---- air ----
-  const V3 wind_W = wind_step(wind_, wind_s_);
+  const FaultEffects fx = faults_.empty() ? FaultEffects{} : faults_at(faults_, k);
+  const V3 wind_W = wind_step(wind_, wind_s_) + V3{fx.gust_W[0], fx.gust_W[1], fx.gust_W[2]};
   rho_ = isa_density(atm_, pos_W.z);
 
   // ---- radio: ground sends, vehicle receives ----
@@ -191,14 +194,20 @@ void Sim::step_once() {
   bool sent = false, lost = false;
   if (k % cfg_.radio_every == 0) {
     const long before = radio_s_.dropped_in_air;
-    radio_send(radio_, radio_s_, k, dt_, ref);
+    if (fx.radio_blackout) {
+      RadioParams lost_all = radio_;
+      lost_all.loss = 1.0;
+      radio_send(lost_all, radio_s_, k, dt_, ref);
+    } else {
+      radio_send(radio_, radio_s_, k, dt_, ref);
+    }
     sent = true;
     lost = radio_s_.dropped_in_air != before;
   }
   radio_receive(radio_s_, k);
 
   // ---- mocap and IMU into the estimator ----
-  if (k % cfg_.mocap_every == 0)
+  if (k % cfg_.mocap_every == 0 && !fx.mocap_loss)
     mocap_measure(mocap_, mocap_s_, k, cfg_.mocap_latency_ticks, t, pos_W, q_WB, cfg_.perfect_sensors);
   MocapSample fix;
   while (mocap_deliver(mocap_s_, k, fix)) {
@@ -209,14 +218,24 @@ void Sim::step_once() {
       store(fix.q_WB, r + 5);
     }
   }
-  if (k % cfg_.imu_every == 0) {
+  if (fx.imu_stuck && !imu_stuck_was_) {
+    store(imu_s_.gyro, imu_stuck_gyro_);
+    store(imu_s_.accel, imu_stuck_accel_);
+  }
+  imu_stuck_was_ = fx.imu_stuck;
+  if (k % cfg_.imu_every == 0 && !fx.imu_dropout) {
     if (cfg_.perfect_sensors) {
       imu_s_.gyro = w_imu;
       imu_s_.accel = f_imu;
     } else {
       imu_sample(imu_, imu_s_, w_imu, f_imu);
-      estimator_predict(est_s_, t, imu_s_.gyro, imu_s_.accel, g_W, cfg_.imu_every * dt_);
     }
+    if (fx.imu_stuck) {
+      imu_s_.gyro = v3(imu_stuck_gyro_);
+      imu_s_.accel = v3(imu_stuck_accel_);
+    }
+    if (!cfg_.perfect_sensors)
+      estimator_predict(est_s_, t, imu_s_.gyro, imu_s_.accel, g_W, cfg_.imu_every * dt_);
     if (double* r = logs_[kImu].push()) {
       r[0] = t;
       store(imu_s_.gyro, r + 1);
@@ -247,6 +266,11 @@ void Sim::step_once() {
     c.battery_V = bat_s_.voltage;
     store(imu_s_.gyro, c.gyro_B);
     store(imu_s_.accel, c.accel_B);
+    if (fx.imu_dropout) {  // nothing from the IMU: the rates and accelerations are unknown
+      for (int i = 0; i < 3; ++i) c.gyro_B[i] = c.accel_B[i] = c.omega_B[i] = NAN;
+    }
+    for (int i = 0; i < 3; ++i)
+      if (fx.servo_silent[i]) c.arm_angle[i] = NAN;  // no reply on the bus
     if (cfg_.profile) c0 = clock::now();
     if (ctrl_) ctrl_->step(c, cout_);
     if (cfg_.profile) met_.seconds_controller += std::chrono::duration<double>(clock::now() - c0).count();
@@ -267,18 +291,37 @@ void Sim::step_once() {
     }
   }
   if (k % cfg_.bus_every == 0)
-    for (int i = 0; i < 3; ++i) bus_goal_[i] = cout_.servo_goal[i];
+    for (int i = 0; i < 3; ++i)
+      if (!fx.servo_silent[i]) bus_goal_[i] = cout_.servo_goal[i];
 
   // ---- actuators and battery ----
-  const RotorOutput ro = propulsion_step(prop_, rotor_s_, cout_.motor_cmd, bat_s_.voltage, rho_, dt_);
+  RotorOutput ro = propulsion_step(prop_, rotor_s_, cout_.motor_cmd, bat_s_.voltage, rho_, dt_);
+  for (int i = 0; i < 4; ++i) {
+    ro.thrust[i] *= fx.rotor_gain[i];
+    ro.torque[i] *= fx.rotor_gain[i];
+  }
   servo_current_ = 0;
   for (int i = 0; i < cfg_.n_servos; ++i) {
-    const ServoOutput so = servo_torque(servo_, bus_goal_[i], arm[i], d->qvel[cfg_.servo_dof[i]], bat_s_.voltage);
+    if (fx.servo_stall[i] && !stall_was_[i]) stall_hold_[i] = arm[i];
+    stall_was_[i] = fx.servo_stall[i];
+    ServoParams sp_i = servo_;
+    double goal = bus_goal_[i];
+    if (fx.servo_stall[i]) {  // stuck at its onset angle, with what torque is left
+      goal = stall_hold_[i];
+      sp_i.torque_limit = std::min(sp_i.torque_limit, std::max(0.0, fx.servo_stall_torque[i]));
+    }
+    const ServoOutput so = servo_torque(sp_i, goal, arm[i], d->qvel[cfg_.servo_dof[i]], bat_s_.voltage);
     servo_tau_[i] = so.torque;
     servo_current_ += so.current;
     d->qfrc_applied[cfg_.servo_dof[i]] = so.torque;
   }
-  battery_step(bat_, bat_s_, ro.current + servo_current_, dt_);
+  if (fx.extra_resistance > 0) {
+    BatteryParams sagged = bat_;
+    sagged.resistance += fx.extra_resistance;
+    battery_step(sagged, bat_s_, ro.current + servo_current_, dt_);
+  } else {
+    battery_step(bat_, bat_s_, ro.current + servo_current_, dt_);
+  }
 
   // ---- wrench on the airframe: rotors (thrust + drag torque) and body drag ----
   V3 F_B{0, 0, 0}, tau_B{0, 0, 0};

@@ -84,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sim.summary import add_parser as _add_summary  # a run's metrics, finished or partial
 
     _add_summary(sub)
+    from .sim.fault_runs import add_parser as _add_faults  # the fault scenarios and their outcomes
+
+    _add_faults(sub)
     return ap
 
 

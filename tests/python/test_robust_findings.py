@@ -200,7 +200,8 @@ def test_base_reaction_strict_raises_on_overflow_and_nan_mount(geom):
     assert np.isnan(r.torque_D).all()
 
 
-def test_metrics_json_is_strict_json(tmp_path):
+def test_metrics_json_is_strict_json(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning log (MUJOCO_LOG.TXT) into the working directory
     # a run whose physics state goes non-finite (NaN forced into MuJoCo's state by an
     # observer, as a diverging model would) writes null, never NaN, and is not completed
     class Poison:

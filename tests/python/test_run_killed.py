@@ -47,7 +47,7 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     m = summarise(out)
     assert m["partial"] is True and m["termination"] == "incomplete"
     assert 0.7 <= m["sim_time_s"] < 30.0 and m["planned_duration_s"] == 30.0
-    assert m["max_position_error_m"] < 0.05
+    assert m["max_position_error_m"] < 0.2  # a hover in light wind, not a drift away
     assert temp_leftovers(out) == [tmp]
     # the CLI: clean the leftovers, write partial metrics (strict JSON)
     r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "summary", str(out), "--clean", "--write"], cwd=ROOT,

@@ -19,9 +19,14 @@
 //   the platform setpoint seen from the position setpoint, level
 // NaN safety is the FlightController's (every input checked, outputs finite);
 // this adapter adds only the NaN-safe clip of the ESC command.
+// Around the controller it runs the core's health monitor (dq/health.hpp), as
+// the firmware does: a low battery replaces the setpoint by a landing ramp, a
+// silent or stuck servo freezes the arm command; its flags are ORed into the
+// telemetry flags (bits 24..29).
 #pragma once
 
 #include "dq/flight_controller.hpp"
+#include "dq/health.hpp"
 #include "dq/serial_arm.hpp"
 #include "dqp/controller_port.hpp"
 
@@ -53,6 +58,9 @@ class FlightControllerPort final : public ControllerPort {
   dq::FlightController fc_;
   FcPortConfig cfg_;
   dq::FlightControllerOutput last_{};
+  dq::HealthParams hp_ = dq::reference_health_params();
+  dq::HealthState hs_{};
+  std::uint32_t health_flags_ = 0;
   dq::Vec3 att_ = dq::Vec3::Zero();
   double volt_;  // last finite pack voltage [V]
   bool stepped_ = false;

@@ -21,6 +21,7 @@
 #include "dqp/battery.hpp"
 #include "dqp/controller_port.hpp"
 #include "dqp/estimator.hpp"
+#include "dqp/faults.hpp"
 #include "dqp/imu.hpp"
 #include "dqp/log_buffer.hpp"
 #include "dqp/mocap.hpp"
@@ -96,6 +97,9 @@ class Sim {
       std::vector<Waypoint> trajectory, std::vector<PlantEvent> events);
 
   void set_controller(ControllerPort* c) { ctrl_ = c; }
+  // Faults injected into the plant (dqp/faults.hpp); payload releases stay events.
+  void set_faults(std::vector<Fault> faults) { faults_ = std::move(faults); }
+  const std::vector<Fault>& faults() const { return faults_; }
   // State from mjData (qpos/qvel set by Python), rotors at rotor_omega.
   void reset(double rotor_omega);
   // Size the log buffers for chunks of up to n ticks.
@@ -132,6 +136,11 @@ class Sim {
   std::vector<Waypoint> traj_;
   std::vector<PlantEvent> events_;
   std::size_t next_event_ = 0;
+  std::vector<Fault> faults_;
+  double stall_hold_[3] = {0, 0, 0};  // servo angle held by a stalled servo [rad]
+  bool stall_was_[3] = {false, false, false};
+  double imu_stuck_gyro_[3] = {0, 0, 0}, imu_stuck_accel_[3] = {0, 0, 0};
+  bool imu_stuck_was_ = false;
 
   double dt_;
   long tick_ = 0;

@@ -132,7 +132,7 @@ def weighted_step(
     if check:
         W = _check_psd("W", W, n, strict=False)
         W_A = _check_psd("W_A", W_A, m, strict=True)
-    H = J_u.T @ W @ J_u + damping**2 * W_A
+    H = J_u.T @ W @ J_u + np.square(np.float64(damping)) * W_A
     g = J_u.T @ W @ xdot
     if J_T is not None:
         J_T = np.asarray(J_T, float)

@@ -17,6 +17,7 @@ import numpy as np
 from .. import _plant
 from .airframe_mjcf import airframe_xml
 from .controller import ControllerContext
+from .faults import fault_rows, release_events
 from .scenario import Scenario, ScenarioError
 
 STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
@@ -199,13 +200,16 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm, *w.acceleration] for w in s.setpoint.waypoints], dtype=float)
     dur_ticks = int(round(s.duration / dt))
     events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
-                       if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)
+                       if e.t * hz < dur_ticks] + release_events(s.faults, dt, dur_ticks),
+                      dtype=float).reshape(-1, 2)
     if len(events) and cfg.payload_eq < 0:
         raise ScenarioError("payload.events is invalid: the model has no payload (payload.mass = 0)")
 
     sim = _plant.Sim(model, data, cfg, s.propulsion.native(q), s.battery.native(), s.atmosphere.native(),
                      s.wind.native(), s.imu.native(), s.mocap.native(), s.estimator.native(), s.radio.native(),
                      s.servo.native(), wps, events)
+    if s.faults:
+        sim.set_faults(fault_rows(s.faults, dt))
     af = cfg.airframe_body
     # the payload is a separate body (welded while held): outside the airframe's subtree
     known_mass = float(model.body_subtreemass[af])

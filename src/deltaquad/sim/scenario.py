@@ -21,6 +21,7 @@ from ..vehicle import QuadParams
 from ._mirror import check_finite, check_finite_positive, check_nonneg, check_rate, check_vector, fail
 from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
+from .faults import Fault
 from .propulsion import PropulsionParams
 from .radio import RadioParams
 from .sensors import EstimatorParams, ImuParams, MocapParams, SensorSwitch
@@ -243,9 +244,14 @@ class Scenario:
     disturbance: Disturbance = field(default_factory=Disturbance, metadata={"unit": "-", "source": "-"})
     termination: Termination = field(default_factory=Termination, metadata={"unit": "-", "source": "-"})
     logging: Logging = field(default_factory=Logging, metadata={"unit": "-", "source": "-"})
+    faults: tuple = field(default=(), metadata={"unit": "-", "source": "[[faults]]: deltaquad.sim.faults.Fault"})
 
     def __post_init__(self) -> None:
         check_finite_positive(self, "duration")
+        fs = tuple(self.faults)
+        if not all(isinstance(f, Fault) for f in fs):
+            raise fail(self, "faults", self.faults, "a list of [[faults]] tables")
+        object.__setattr__(self, "faults", fs)
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or not 0 <= self.seed < 2**63:
             raise fail(self, "seed", self.seed, "an integer within [0, 2^63)")
         if self.arm not in ("none", "delta", "serial"):
@@ -271,8 +277,8 @@ def _convert(cls: type, raw: dict, path: str) -> Any:
         default = fields[key].default
         if dataclasses.is_dataclass(hint):
             kwargs[key] = _convert(hint, value, where)
-        elif (cls.__name__, key) in (("SetpointTrajectory", "waypoints"), ("Payload", "events")):
-            item = Waypoint if key == "waypoints" else PayloadEvent
+        elif (cls.__name__, key) in (("SetpointTrajectory", "waypoints"), ("Payload", "events"), ("Scenario", "faults")):
+            item = {"waypoints": Waypoint, "events": PayloadEvent, "faults": Fault}[key]
             if not isinstance(value, list):
                 raise ScenarioError(f"{where} = {value!r} is invalid: must be a list of tables")
             kwargs[key] = tuple(_convert(item, v, f"{where}[{i}]") for i, v in enumerate(value))

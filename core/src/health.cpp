@@ -7,7 +7,7 @@ namespace dq {
 inline namespace DQ_PRECISION_NS {
 
 HealthParams reference_health_params() {
-  return HealthParams{3, real(3.5), real(0.3), real(0.4), real(0.1), real(0.2)};
+  return HealthParams{3, real(3.55), real(0.3), real(0.5), real(0.1), real(0.2)};
 }
 
 Status validate(const HealthParams& p) {

@@ -5,7 +5,6 @@ through ``deltaquad run`` or :func:`deltaquad.sim.runner.run_scenario`.
 """
 
 import json
-import math
 import os
 import subprocess
 import sys
@@ -111,13 +110,10 @@ def test_battery_empty_ends_the_run_with_soc_at_zero_and_physical_current():
     assert m["soc_end"] >= 0.0
     # the state of charge never goes negative, the current never beyond the pack's short circuit
     s2 = scenario_from_dict(quiet(duration=0.3, battery={"soc_initial": 0.0005}))
-    from deltaquad.sim.plant import build_plant
-
     bp = s2.battery
     i_short = bp.cells * max(bp.ocv) / bp.resistance
     m2 = run_scenario(s2)
     assert m2["soc_end"] >= 0.0 and m2["charge_used_C"] / max(m2["sim_time_s"], 1e-9) <= i_short
-    del build_plant
 
 
 def test_battery_current_and_soc_bounded_by_the_pack(tmp_path):

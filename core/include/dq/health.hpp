@@ -30,9 +30,10 @@ struct HealthParams {
   real arm_error;      // |command - angle| beyond this counts as stuck [rad]
 };
 
-// Reference defaults: 3S LiPo, land at 3.5 V per cell under load (0.2 V above
-// the plant's 3.3 V cut-off: the margin a sagging pack needs to descend 1 m),
-// 0.3 s; 0.4 m/s descent; 0.1 s of a silent or stuck servo; 0.2 rad tracking error (the
+// Reference defaults: 3S LiPo, land at 3.55 V per cell under load (0.25 V
+// above the plant's 3.3 V cut-off: the margin a pack that sags 0.3 V/s needs
+// to come down 1 m; a healthy pack at hover stays above it down to ~45 %
+// charge), 0.3 s; 0.5 m/s descent; 0.1 s of a silent or stuck servo; 0.2 rad tracking error (the
 // RX-24F at 13 rad/s closes a step of one bus period in well under 0.1 s).
 HealthParams reference_health_params();
 

@@ -11,12 +11,13 @@ warning (``termination`` in metrics.json).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from .controller import attach, load_controller
 from .logio import LogWriter
@@ -26,6 +27,10 @@ from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite",
                5: "overloaded"}
+
+#: The health monitor's telemetry flag bits (core/include/dq/health.hpp).
+HEALTH_FLAGS = {"battery_low": 1 << 24, "arm_silent": 1 << 25, "arm_stuck": 1 << 26, "arm_frozen": 1 << 27,
+                "imu_lost": 1 << 28, "landing": 1 << 29}
 
 
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
@@ -64,6 +69,9 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if out is not None:
         writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
+    tel = STREAMS.index("telemetry")
+    flag_col = columns[tel].index("flags")
+    health = 0  # every telemetry flag the flight code raised (health monitor bits 24..29)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -84,12 +92,12 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
             observer(plant)
         if done % chunk and done < n_total and status == 0:
             continue  # logs are taken on whole chunks (one Parquet part each)
-        if writer is not None:
-            for i, name in enumerate(STREAMS):
-                writer.append(name, columns[i], sim.take(i))
-        else:
-            for i in range(len(STREAMS)):
-                sim.take(i)
+        for i, name in enumerate(STREAMS):
+            rows = sim.take(i)
+            if i == tel and len(rows):
+                health |= int(np.bitwise_or.reduce(np.nan_to_num(rows[:, flag_col]).astype(np.int64)))
+            if writer is not None:
+                writer.append(name, columns[i], rows)
         if bar is not None:
             el = time.perf_counter() - wall0
             bar.set_postfix_str(f"{sim.time / max(el, 1e-9):.0f}x real time")
@@ -101,6 +109,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     termination = TERMINATION[status]
     if status == 0 and arm_stop is not None:
         termination = "arm_unreachable"
+    if termination == "overloaded" and health & HEALTH_FLAGS["landing"]:
+        termination = "landed"  # below its reference because the flight code chose to land
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
@@ -132,6 +142,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     }
     if termination == "arm_unreachable":
         metrics["arm_unreachable"] = arm_stop[1]
+    metrics["health"] = [name for name, bit in HEALTH_FLAGS.items() if health & bit]
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}

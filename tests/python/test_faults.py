@@ -1,0 +1,101 @@
+"""Fault injection: every shipped fault scenario flown by ``deltaquad faults``, each
+outcome asserted (docs/robustness.md has the table), plus the fault table's validation."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deltaquad.sim.fault_runs import default_dir
+from deltaquad.sim.faults import KINDS, Fault
+from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
+
+ROOT = Path(__file__).resolve().parents[2]
+
+# fault -> (outcome, detected by the flight code, max tilt bound [deg], max position error bound [m])
+EXPECTED = {
+    "servo_stall": ("survived", True, 5, 0.15),
+    "servo_silent": ("survived", True, 5, 0.15),
+    "imu_dropout": ("survived", True, 5, 0.15),
+    "imu_stuck": ("survived", False, 5, 0.15),
+    "mocap_loss": ("survived", False, 5, 0.15),
+    "radio_blackout": ("survived", False, 10, 0.15),
+    "battery_sag": ("landed", True, 5, 0.85),
+    "motor_loss": ("survived", False, 10, 0.4),
+    "payload_release": ("survived", False, 5, 0.15),
+    "wind_gust": ("survived", False, 5, 0.15),
+}
+
+
+@pytest.fixture(scope="module")
+def faults(tmp_path_factory):
+    out = tmp_path_factory.mktemp("faults")
+    r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "faults", "--out", str(out)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=1200)
+    assert r.returncode == 0, r.stdout + r.stderr  # 0: none lost
+    return out, json.loads((out / "faults.json").read_text())
+
+
+def test_every_fault_kind_has_a_scenario(faults):
+    _, res = faults
+    assert sorted(res) == sorted(KINDS) == sorted(EXPECTED)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_fault_outcome(faults, name):
+    out, res = faults
+    r = res[name]
+    outcome, detected, tilt, err = EXPECTED[name]
+    assert r["outcome"] == outcome
+    assert (r["detected_at_s"] is not None) == detected
+    if detected:  # within half a second of the onset
+        assert r["fault_t_s"] <= r["detected_at_s"] <= r["fault_t_s"] + 0.5 or name == "battery_sag"
+    assert r["max_tilt_deg"] < tilt and r["max_position_error_m"] < err
+    m = json.loads((out / name / "metrics.json").read_text())
+    assert m["termination"] == ("landed" if outcome == "landed" else "completed")
+
+
+def test_battery_sag_lands_before_the_cut_off(faults):
+    out, res = faults
+    r = res["battery_sag"]
+    from deltaquad.sim.logio import read_stream_numpy
+
+    b = read_stream_numpy(out / "battery_sag", "battery")
+    assert b["voltage"].min() > 3 * 3.3 - 0.3  # never held below the cut-off long enough to die
+    assert r["end_height_m"] < 0.35 and r["end_speed_ms"] < 0.2
+    assert r["detected_at_s"] > r["fault_t_s"]  # the voltage takes seconds to sag
+
+
+def test_stalled_servo_freezes_the_arm(faults):
+    out, _ = faults
+    from deltaquad.sim.logio import read_stream_numpy
+
+    tel = read_stream_numpy(out / "servo_stall", "telemetry")
+    flags = np.nan_to_num(tel["flags"]).astype(np.int64)
+    frozen = (flags & (1 << 27)) != 0
+    assert frozen.any() and frozen[np.argmax(frozen):].all()  # once frozen, it stays frozen
+
+
+@pytest.mark.parametrize("raw,msg", [
+    ({"kind": "meteor"}, "Fault.kind = 'meteor' is invalid"),
+    ({"kind": "motor_loss", "magnitude": 1.5}, r"magnitude = 1.5 is invalid: must be within \[0, 1\]"),
+    ({"kind": "motor_loss", "index": 4}, r"index = 4 is invalid: must be within \[-1, 3\]"),
+    ({"kind": "imu_dropout", "magnitude": 0.5}, "magnitude = 0.5 is invalid: must be absent"),
+    ({"kind": "mocap_loss", "duration": 0.0}, "duration = 0.0 is invalid"),
+    ({"kind": "wind_gust", "vector": [1, 0]}, "vector = .* is invalid"),
+    ({"kind": "radio_blackout", "t": -1.0}, "t = -1.0 is invalid"),
+    ({"kind": "motor_loss", "severity": 0.3}, "faults\\[0\\].severity is not a field of Fault"),
+])
+def test_bad_fault_tables_name_the_field(raw, msg):
+    with pytest.raises(ScenarioError, match=msg):
+        scenario_from_dict({"faults": [raw]})
+
+
+def test_fault_defaults():
+    assert Fault(kind="motor_loss").magnitude == 0.3
+    assert math.isnan(Fault(kind="mocap_loss").magnitude)
+    assert str(default_dir()).endswith("scenarios/faults")

@@ -16,17 +16,20 @@ Outcome, from the truth and telemetry logs:
 telemetry flags carry a detection (the health monitor's bits 24..28, the controller's
 sensor hold / failsafe), or None when the flight code did not notice.
 ``max_position_error_m``: truth against the ground's reference over the whole run (a
-landing counts its descent); ``max_tilt_deg`` likewise.
+landing counts its descent; the start's settling sag too), ``max_position_error_after_fault_m``
+from the onset on; ``max_tilt_deg`` over the whole run.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
 from .logio import read_stream_numpy
 from .scenario import ScenarioError, load_scenario
+from .summary import reference_position
 
 LOST_TILT_DEG = 60.0
 LOST_ERROR_M = 1.0
@@ -58,6 +61,10 @@ def classify(metrics: dict, run_dir: Path, fault_t: float) -> dict:
     speed_end = float(np.linalg.norm([tr["vx"][-1], tr["vy"][-1], tr["vz"][-1]]))
     z_end = float(tr["pz"][-1])
     err = metrics.get("max_position_error_m")
+    meta = json.loads((run_dir / "log" / "meta.json").read_text())
+    pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)
+    after_t = tr["t"] >= fault_t - 1e-9
+    e_after = np.linalg.norm(pos - reference_position(meta["scenario"], tr["t"]), axis=1)[after_t]
     term = metrics["termination"]
     if (term in ("crashed", "nonfinite", "mujoco_warning") or tilt.max() >= LOST_TILT_DEG
             or (not landing and err is not None and err >= LOST_ERROR_M)):
@@ -69,7 +76,9 @@ def classify(metrics: dict, run_dir: Path, fault_t: float) -> dict:
     else:
         outcome = "survived"
     return {"outcome": outcome, "detected_at_s": detected, "max_tilt_deg": float(tilt.max()),
-            "max_position_error_m": err, "fault_t_s": fault_t, "termination": term,
+            "max_position_error_m": err,
+            "max_position_error_after_fault_m": float(e_after.max()) if len(e_after) else None,
+            "fault_t_s": fault_t, "termination": term,
             "end_height_m": z_end, "end_speed_ms": speed_end}
 
 

@@ -31,7 +31,7 @@ def temp_leftovers(run_dir: str | Path) -> list[Path]:
     return sorted(log.glob("*/.*.tmp")) if log.is_dir() else []
 
 
-def _reference(scenario: dict, t: np.ndarray) -> np.ndarray:
+def reference_position(scenario: dict, t: np.ndarray) -> np.ndarray:
     """The ground station's position reference at times t (piecewise linear between the
     waypoints, held outside them: the plant's Sim::reference)."""
     wps = scenario["setpoint"]["waypoints"]
@@ -76,7 +76,7 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
     t_end = min(ends.values())
     tr = {k: v[truth["t"] <= t_end] for k, v in truth.items()}
     pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)
-    err = np.linalg.norm(pos - _reference(scen, tr["t"]), axis=1)
+    err = np.linalg.norm(pos - reference_position(scen, tr["t"]), axis=1)
     # tilt from the quaternion: cos(tilt) = 1 - 2 (qx^2 + qy^2)
     cos_tilt = np.clip(1 - 2 * (tr["qx"] ** 2 + tr["qy"] ** 2), -1, 1)
     m = {
@@ -129,4 +129,4 @@ def _cmd_summary(args) -> int:
     return 0
 
 
-__all__ = ["summarise", "temp_leftovers", "RunDirError", "add_parser"]
+__all__ = ["summarise", "temp_leftovers", "reference_position", "RunDirError", "add_parser"]

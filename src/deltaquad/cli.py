@@ -49,7 +49,7 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .studies.reproduce import reproduce
 
     rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     print(f"reproduce: wrote {Path(args.out) / 'index.md'} and metrics.json "

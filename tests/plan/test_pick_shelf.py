@@ -9,9 +9,9 @@ import pytest
 pytest.importorskip("deltaquad.geometry", reason="compiled core not available")
 
 import deltaquad as dq  # noqa: E402
-from deltaquad.plan import pick_shelf  # noqa: E402
+from deltaquad.studies.shelf_pick.experiment import pick_shelf  # noqa: E402
 from deltaquad.plan.pick_scenario import SCENARIO, pick_from_dict  # noqa: E402
-from deltaquad.plan.pick import arm_clearance, run_pick  # noqa: E402
+from deltaquad.studies.shelf_pick.plan import arm_clearance, run_pick  # noqa: E402
 from deltaquad.plan.retime import load_reference  # noqa: E402
 
 

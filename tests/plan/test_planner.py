@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from deltaquad.plan import ConstantWeights, Mission, PlanarTwoLink, PositionTask, Settings, plan
-from deltaquad.plan.reproduce import default_scenario_dir
+from deltaquad.studies.planar.experiment import default_scenario_dir
 from deltaquad.plan.scenario import load_mission, mission_from_dict
 
 SCEN = default_scenario_dir()

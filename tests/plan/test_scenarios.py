@@ -6,10 +6,10 @@ import re
 import numpy as np
 import pytest
 
-from deltaquad.plan import reproduce_6_2
+from deltaquad.studies.planar.experiment import reproduce_6_2
 from deltaquad.plan.arm import PlanarTwoLink
 from deltaquad.plan.planner import body_clearance, plan
-from deltaquad.plan.reproduce import FIGURES, default_scenario_dir
+from deltaquad.studies.planar.experiment import FIGURES, default_scenario_dir
 from deltaquad.plan.scenario import load_mission, mission_from_dict
 
 SCEN = default_scenario_dir()

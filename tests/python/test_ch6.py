@@ -8,7 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from deltaquad.analysis import ch6, ch6_metrics, ch6_serial
+from deltaquad.studies.stabilisation import metrics as ch6_metrics
+from deltaquad.studies.stabilisation import runs as ch6
+from deltaquad.studies.stabilisation import serial_vs_parallel as ch6_serial
 from deltaquad.sim.scenario import load_scenario
 
 KEYS = ["6.3/baseline", "6.3/ctf", "6.4/baseline", "6.4/ctf", "6.5/baseline", "6.5/ctf", "6.5/ctf_l1",
@@ -22,7 +24,7 @@ def test_scenario_files_are_the_generated_ones(tmp_path):
     files = ch6.write_scenarios(tmp_path)
     assert [r.key for r in ch6.RUNS] == KEYS
     for f, r in zip(files, ch6.RUNS):
-        assert r.file.read_text() == f.read_text(), f"{r.file} is stale: python -m deltaquad.analysis.ch6"
+        assert r.file.read_text() == f.read_text(), f"{r.file} is stale: python -m deltaquad.studies.stabilisation.runs"
         s = load_scenario(r.file)
         sw = s.controller.switches()
         assert sw["enable_ctf"] == r.ctf and sw["enable_l1"] == r.l1 and s.controller.kind == r.kind
@@ -67,7 +69,7 @@ def test_linear_loop_rejects_a_step_torque():
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
-    from deltaquad.analysis.ch6_report import reproduce_ch6
+    from deltaquad.studies.stabilisation.report import reproduce_ch6
 
     out = tmp_path_factory.mktemp("ch6")
     sec, m = reproduce_ch6(out, quick=True)

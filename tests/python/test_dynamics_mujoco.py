@@ -3,7 +3,7 @@
 Truth: the wrench MuJoCo's force/torque sensors read between the stand and the arm's
 base while the servos drive the arm; the models are evaluated at MuJoCo's own motion.
 Figures are in percent of the truth (RMS and peak); the numbers quoted in
-docs/dynamics.md come from scripts/dynamics_report.py with the same functions.
+docs/dynamics.md come from deltaquad.studies.dynamics.report with the same functions.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 
 import deltaquad as dq
 from deltaquad import sim
-from deltaquad.sim import validation as V
+from deltaquad.studies.dynamics import validation as V
 
 G, M, S = dq.DeltaGeometry(), dq.DeltaInertia(), dq.SerialArm()
 TILTS = {"level": (0.0, 0.0), "tilted_20_10": (20.0, 10.0)}

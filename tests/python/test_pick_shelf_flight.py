@@ -12,8 +12,8 @@ import json
 import numpy as np
 import pytest
 
-from deltaquad.plan import fly_pick_shelf
-from deltaquad.plan.pick_flight import load_pick_flight, reference_waypoints
+from deltaquad.studies.shelf_pick.flight import fly_pick_shelf
+from deltaquad.studies.shelf_pick.flight import load_pick_flight, reference_waypoints
 
 
 @pytest.fixture(scope="module")
@@ -66,10 +66,10 @@ def test_waypoints_are_the_reference():
 def test_without_the_hold_the_goal_is_missed(tmp_path):
     # the same flight with direct joint commands (planned p_D, no eq. 3.11): the body's
     # position error goes straight to the end-effector
-    from deltaquad.plan.pick_flight import fly
+    from deltaquad.studies.shelf_pick.flight import fly_pick
 
     f = load_pick_flight(overrides=["sensors.perfect=true", "controller.ee_hold=false"], hold_s=2.0)
-    m, _ = fly(f)
+    m, _ = fly_pick(f)
     print(f"\nno hold: ee goal error max {m['ee_goal_error_max_m'] * 1e3:.1f} mm")
     assert m["ee_goal_error_max_m"] > 5e-3
 
@@ -77,7 +77,7 @@ def test_without_the_hold_the_goal_is_missed(tmp_path):
 def test_the_observer_sees_a_contact_and_the_distance():
     import mujoco
 
-    from deltaquad.plan.pick_flight import FlightObserver, build_scene
+    from deltaquad.studies.shelf_pick.flight import FlightObserver, build_scene
 
     f = load_pick_flight(hold_s=2.0)
     model = build_scene(f)

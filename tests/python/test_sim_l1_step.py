@@ -13,7 +13,7 @@ so the recovery ratio is only reported.
 import numpy as np
 import pytest
 
-from deltaquad.analysis.step_response import euler_zyx, l1_step_experiment, peak_and_recovery
+from deltaquad.studies.step_torque import euler_zyx, l1_step_experiment, peak_and_recovery
 
 TORQUE = 0.025 * 9.81 * 0.08
 

@@ -36,9 +36,9 @@ def test_scene_steps_without_warnings(name, xml):
 
 def test_named_sites():
     m = mujoco.MjModel.from_xml_string(airframe_xml(dq.QuadParams()))
-    for s in ("imu", "rotor_1", "rotor_2", "rotor_3", "rotor_4", "end_effector", "delta_base"):
+    for s in ("imu", "rotor_0", "rotor_1", "rotor_2", "rotor_3", "end_effector", "delta_base"):
         assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, s) >= 0, s
-    rotor = [m.site_pos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"rotor_{i}")] for i in range(1, 5)]
+    rotor = [m.site_pos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"rotor_{i}")] for i in range(4)]
     np.testing.assert_allclose(rotor, dq.QuadParams().rotor_positions())
 
 

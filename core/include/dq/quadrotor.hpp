@@ -3,12 +3,13 @@
 // Body frame B: x forward, y left, z up, origin at the airframe's centre of
 // mass (the rigid body that carries the battery, electronics and the Delta's
 // servo housings; the arm's moving links are not part of it and act on it
-// through the reaction wrench). X configuration, rotors numbered as the
-// thesis' mixer (3.1.4) implies:
-//   rotor 1 front-right (+x, -y), spins CCW seen from above (+z)
-//   rotor 2 back-right  (-x, -y), CW
-//   rotor 3 back-left   (-x, +y), CCW
-//   rotor 4 front-left  (+x, +y), CW
+// through the reaction wrench). X configuration, rotors indexed 0..3 (everywhere in
+// the code: arrays, MJCF sites rotor_0..rotor_3, log columns), in the order
+// the thesis' mixer (3.1.4) implies:
+//   rotor 0 front-right (+x, -y), spins CCW seen from above (+z)
+//   rotor 1 back-right  (-x, -y), CW
+//   rotor 2 back-left   (-x, +y), CCW
+//   rotor 3 front-left  (+x, +y), CW
 // each at arm_length from the centre on the diagonals. Rotor i's thrust is
 // k_F w_i^2 along +z_B and its drag torque on the airframe is
 // -spin_i k_Q w_i^2 about z_B (spin_i = +1 for CCW).

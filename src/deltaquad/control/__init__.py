@@ -9,7 +9,7 @@ from __future__ import annotations
 from . import analysis
 from .controller import FlightController, flag_names
 from .params import (AttitudeAxisParams, AttitudeParams, CtfParams, FlightControllerParams,
-                     L1Params, PidParams, PositionParams, ServoParams)
+                     L1Params, PidParams, PositionParams, ServoModelParams)
 
 __all__ = ["FlightController", "FlightControllerParams", "AttitudeParams", "AttitudeAxisParams", "PidParams",
-           "PositionParams", "L1Params", "ServoParams", "CtfParams", "flag_names", "analysis"]
+           "PositionParams", "L1Params", "ServoModelParams", "CtfParams", "flag_names", "analysis"]

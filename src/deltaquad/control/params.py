@@ -130,7 +130,7 @@ class L1Params:
 
 
 @dataclass(frozen=True)
-class ServoParams:
+class ServoModelParams:
     """Servo model for the CTF's prediction (servo_model.hpp), Dynamixel RX-24F."""
 
     omega_n: float = param(40.0, "rad/s", "assumed: RX-24F position loop")
@@ -149,7 +149,7 @@ class ServoParams:
 class CtfParams:
     """Computed-torque feedforward (thesis 3.3, 4.4; ctf.hpp) over the Delta model of delta_dynamics.hpp."""
 
-    servo: ServoParams = param(ServoParams(), "-", "see ServoParams")
+    servo: ServoModelParams = param(ServoModelParams(), "-", "see ServoModelParams")
     geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
     inertia: DeltaInertia = param(DeltaInertia(payload_mass=0.0), "-",
                                   "DeltaInertia defaults with payload_mass = 0: the payload is unknown to the controller")

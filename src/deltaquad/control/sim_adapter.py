@@ -30,6 +30,7 @@ import numpy as np
 
 from .. import _core
 from .. import delta as _delta
+from ..sim.port import INPUT_FIELDS
 from .params import FlightControllerParams
 
 
@@ -94,7 +95,6 @@ class CoreFlightControllerAdapter:
                  acc_feedforward: bool = False):
         """``params``: as made by :func:`sim_params` (default: sim_params(ctx)); ``serial``:
         the controller's SerialArm model for the CTF (arm = 'serial')."""
-        from ..sim.controller import INPUT_FIELDS
 
         p = params if params is not None else sim_params(ctx)
         self.ctx, self.params = ctx, p

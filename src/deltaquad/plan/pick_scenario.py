@@ -25,6 +25,7 @@ import numpy as np
 
 import deltaquad as dq
 
+from ..scenarios import find
 from .delta_arm import DeltaArm
 from .mission import (
     ConfigurationTask,
@@ -35,11 +36,13 @@ from .mission import (
     Settings,
 )
 from .obstacle import Box
+from .planner import PlanResult, plan
+from .retime import FlightReference, retime
 from .scenario import check_sections
 from .weights import MovingMassWeights
 
-#: The scenario file shipped with the repository.
-SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "pick_shelf.toml"
+#: The shipped mission (:func:`deltaquad.scenarios.find`).
+SCENARIO = find("pick_shelf.toml")
 
 _KEYS = {
     "mission": {"name", "title", "body_start", "rest_platform_D"},
@@ -176,7 +179,16 @@ def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:
 
 
 def load_pick(path: str | Path = SCENARIO) -> PickScenario:
-    """Read ``scenarios/pick_shelf.toml`` (or ``path``) into a :class:`PickScenario`."""
-    path = Path(path)
+    """Read a pick mission (a path, or a shipped scenario's name; default
+    ``scenarios/pick_shelf.toml``) into a :class:`PickScenario`."""
+    path = find(path)
     with path.open("rb") as fh:
         return pick_from_dict(tomllib.load(fh), str(path))
+
+
+def flight_reference(sc: PickScenario, result: PlanResult | None = None) -> FlightReference:
+    """The pick's flight reference: its plan (``result``, planned here when None) retimed at
+    100 Hz with the file's smoothing and hold (:func:`deltaquad.plan.retime.retime`)."""
+    r = plan(sc.mission) if result is None else result
+    st = sc.mission.settings
+    return retime(r.q, st.dt, sc.arm, st.rate_max, sc.smoothing_s, sc.hold_s)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..scenarios import find
 from .arm import PlanarTwoLink
 from .mission import (
     ConfigurationTask,
@@ -129,8 +130,9 @@ def mission_from_dict(data: dict, source: str = "<dict>", quick: bool = False) -
 
 
 def load_mission(path: str | Path, quick: bool = False) -> Mission:
-    """Read one scenario TOML file into a Mission."""
-    path = Path(path)
+    """Read one mission file (a path, or a shipped scenario's name:
+    :func:`deltaquad.scenarios.find`) into a Mission."""
+    path = find(path)
     with path.open("rb") as fh:
         data = tomllib.load(fh)
     return mission_from_dict(data, str(path), quick)

@@ -1,7 +1,7 @@
 """A minimal airframe-only MJCF built from :class:`deltaquad.QuadParams`, for the
 simulator's development and tests until the full model (airframe + Delta or serial arm,
 ``deltaquad.sim.model``) is used: a free body with the airframe's mass and inertia,
-sites ``imu`` and ``rotor_1..4`` (numbered and placed as ``core/include/dq/quadrotor.hpp``),
+sites ``imu`` and ``rotor_0..3`` (numbered and placed as ``core/include/dq/quadrotor.hpp``),
 an ``end_effector`` site under the Delta mount, and a payload body held there by a weld
 equality ``payload_grasp`` that the plant switches off (release) and on (grasp).
 """
@@ -25,7 +25,7 @@ def airframe_xml(quad: QuadParams, *, timestep: float = 1e-3, integrator: str = 
     """Scene MJCF (floor + airframe + payload). ``payload_offset_B``: where the payload
     hangs when grasped, in B [m] (default: 0.18 m below the Delta base, thesis 6.1.1)."""
     c, s = math.cos(yaw / 2), math.sin(yaw / 2)
-    rotors = "".join(f'\n      <site name="rotor_{i + 1}" pos="{_f(p)}" size="0.01" rgba="0.9 0.2 0.2 1"/>'
+    rotors = "".join(f'\n      <site name="rotor_{i}" pos="{_f(p)}" size="0.01" rgba="0.9 0.2 0.2 1"/>'
                      for i, p in enumerate(quad.rotor_positions()))
     R = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
     p_pay = np.asarray(position, float) + R @ np.asarray(payload_offset_B, float)

@@ -126,7 +126,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
 def add_parser(sub) -> None:
     """Register ``run`` on the CLI's subparsers (called by deltaquad.cli)."""
     p = sub.add_parser("run", help="run one scenario in the simulator; write the log and metrics.json")
-    p.add_argument("scenario", help="scenario file (TOML)")
+    p.add_argument("scenario", help="scenario file (TOML) or a shipped scenario's name, e.g. hover")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--duration", type=float, help="simulated time [s] (overrides the scenario's)")
     p.add_argument("--seed", type=int, help="random seed (overrides the scenario's)")

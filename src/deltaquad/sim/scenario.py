@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..params import param
+from ..scenarios import ScenarioNotFound, find
 from ..vehicle import QuadParams
 from ._mirror import check_finite_positive, check_nonneg, check_rate, check_vector, fail
 from .atmosphere import AtmosphereParams, WindParams
@@ -32,7 +33,7 @@ class ScenarioError(ValueError):
 
 
 @dataclass(frozen=True)
-class Physics:
+class PhysicsSpec:
     timestep: float = param(1e-3, "s", "DESIGN.md: physics at 1 kHz or finer")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
 
@@ -215,7 +216,7 @@ class Scenario:
     seed: int = param(0, "-", "every random source derives from it")
     arm: str = param("delta", "-", "'delta' (the thesis vehicle, the Chapter-6 runs), 'serial' (6.1.4) or 'none' (airframe only)")
     vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
-    physics: Physics = field(default_factory=Physics, metadata={"unit": "-", "source": "see Physics"})
+    physics: PhysicsSpec = field(default_factory=PhysicsSpec, metadata={"unit": "-", "source": "see PhysicsSpec"})
     rates: Rates = field(default_factory=Rates, metadata={"unit": "-", "source": "see Rates"})
     propulsion: PropulsionParams = field(default_factory=PropulsionParams, metadata={"unit": "-", "source": "-"})
     battery: BatteryParams = field(default_factory=BatteryParams, metadata={"unit": "-", "source": "-"})
@@ -337,7 +338,11 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None) -> Scenari
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    p = Path(path)
+    """Read a scenario file (a path, or a shipped scenario's name: :func:`deltaquad.scenarios.find`)."""
+    try:
+        p = find(path)
+    except ScenarioNotFound as e:
+        raise ScenarioError(str(e)) from None
     try:
         raw = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as e:

@@ -28,20 +28,20 @@ import math
 
 import numpy as np
 
-from . import ch6
+from . import runs
 
 DT = 1e-3
 
 
 def _path(T: float, dt: float = DT):
     t = np.arange(0.0, T + 1.5, dt) - 0.25
-    p, v, a = ch6.min_jerk(ch6.MOVE_START, ch6.MOVE_END, T, t)
+    p, v, a = runs.min_jerk(runs.MOVE_START, runs.MOVE_END, T, t)
     return t, p, v, a
 
 
 def delta_reaction(T: float, definition: str, payload: float = 0.025):
     """Body-frame reaction torque (N,3) [N m] of the Delta along the move of duration T."""
-    from .. import DeltaGeometry, DeltaInertia, QuadParams, delta
+    from deltaquad import DeltaGeometry, DeltaInertia, QuadParams, delta
 
     g, m = DeltaGeometry(), DeltaInertia(payload_mass=payload)
     t, p, v, a = _path(T)
@@ -56,8 +56,8 @@ def delta_reaction(T: float, definition: str, payload: float = 0.025):
 
 def serial_design(name: str):
     """(SerialArm, elbow branch) of a named serial design."""
-    from .. import DeltaInertia, SerialArm
-    from ..inertia import serial_links
+    from deltaquad import DeltaInertia, SerialArm
+    from deltaquad.inertia import serial_links
 
     d = DeltaInertia(payload_mass=0.025)
     links = {"compact": (0.03, 0.13, 0.13), "short": (0.03, 0.10, 0.10), "long": (0.03, 0.20, 0.20),
@@ -83,7 +83,7 @@ def serial_design(name: str):
 
 def serial_reaction(name: str, T: float, definition: str):
     """Body-frame reaction torque (N,3) [N m] of a serial design along the same path."""
-    from .. import QuadParams, serial
+    from deltaquad import QuadParams, serial
 
     arm, branch = serial_design(name)
     t, p, v, a = _path(T)
@@ -115,7 +115,7 @@ def attitude_response(t: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Roll angle [rad] of the linear baseline loop under body-x disturbance torque d(t) [N m]."""
     from scipy.signal import StateSpace, lsim
 
-    from ..control.params import FlightControllerParams
+    from deltaquad.control.params import FlightControllerParams
 
     p = FlightControllerParams()
     a, r = p.attitude.roll.angle, p.attitude.roll.rate
@@ -147,7 +147,7 @@ DEFINITIONS = {"total": ("total", "total"), "dynamic": ("dynamic", "dynamic"),
 
 
 def _peaks(t, tau):
-    from .ch6_metrics import torque_rate
+    from .metrics import torque_rate
 
     x = tau[:, :2]
     change = x - x[0]
@@ -194,7 +194,7 @@ def sensitivity() -> list[dict]:
     return rows
 
 
-def fair_pair(T: float = ch6.MOVE_DURATION) -> dict:
+def fair_pair(T: float = runs.MOVE_DURATION) -> dict:
     """The default comparison (compact serial, elbow servo on the arm, total torque)."""
     t, tp = delta_reaction(T, "total")
     _, ts = serial_reaction("compact", T, "total")

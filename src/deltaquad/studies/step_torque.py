@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.logio import read_stream_numpy
+from deltaquad.scenarios import find
+from deltaquad.sim.logio import read_stream_numpy
 
 RECOVERY_BAND = 0.1  # recovery: back within 10 % of the peak (issue wording)
 
@@ -101,16 +102,19 @@ def l1_step_experiment(out_dir: str | Path, perfect_sensors: bool,
     """Run ``scenarios/l1_step_baseline.toml`` and ``l1_step_l1.toml`` (with the given sensor
     setting) and, with noisy sensors, their paired runs without the torque; return the
     figures of both and the ratios baseline / L1 (peak, recovery)."""
-    from ..sim.runner import run_scenario
-    from ..sim.scenario import load_scenario
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
 
-    sdir = Path(scenario_dir) if scenario_dir is not None else Path(__file__).resolve().parents[3] / "scenarios"
+    def scenario_file(kind: str) -> Path:
+        name = f"l1_step_{kind}.toml"
+        return Path(scenario_dir) / name if scenario_dir is not None else find(name)
+
     out = Path(out_dir)
     tag = "perfect" if perfect_sensors else "noisy"
     res: dict = {"sensors": "perfect" if perfect_sensors else "all models on (IMU, mocap, estimator, radio, servo)"}
     for kind in ("baseline", "l1"):
         over = [f"sensors.perfect={'true' if perfect_sensors else 'false'}"]
-        s = load_scenario(sdir / f"l1_step_{kind}.toml", over)
+        s = load_scenario(scenario_file(kind), over)
         d = out / f"l1_step_{kind}_{tag}"
         m = run_scenario(s, d)
         if m["termination"] != "completed":
@@ -118,7 +122,7 @@ def l1_step_experiment(out_dir: str | Path, perfect_sensors: bool,
         paired = None
         if not perfect_sensors:
             paired = out / f"l1_step_{kind}_{tag}_nostep"
-            run_scenario(load_scenario(sdir / f"l1_step_{kind}.toml", over + ["disturbance.torque_B=[0, 0, 0]"]),
+            run_scenario(load_scenario(scenario_file(kind), over + ["disturbance.torque_B=[0, 0, 0]"]),
                          paired)
         r = step_response(d, s.disturbance.t, axis=0, paired_dir=paired)
         res[kind] = r.as_dict()

@@ -15,9 +15,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .mission import Mission  # noqa: E402
-from .obstacle import SineCurve  # noqa: E402
-from .planner import PlanResult  # noqa: E402
+from deltaquad.plan.mission import Mission  # noqa: E402
+from deltaquad.plan.obstacle import SineCurve  # noqa: E402
+from deltaquad.plan.planner import PlanResult  # noqa: E402
 
 BODY_HALF_WIDTH = 0.6  # m, half the drawn quadcopter arm span (drawing only)
 MIN_SPAN = 10.0  # m, smallest plotted extent per axis

@@ -1,8 +1,8 @@
 """Metrics of the thesis 6.1 runs from their logs (definitions: docs/ch6.md).
 
-Time: every series here is in EXPERIMENT time t_exp = t_sim - ``ch6.SETTLE`` and cut to
+Time: every series here is in EXPERIMENT time t_exp = t_sim - ``runs.SETTLE`` and cut to
 t_exp >= 0 (the settle hover before it is not part of the experiment); the metric windows
-(t_exp >= ``ch6.MOVE_T0``) are in experiment time too.
+(t_exp >= ``runs.MOVE_T0``) are in experiment time too.
 
 Frames: W world (z up), B body (x forward, y left, z up), D Delta base (parallel to B,
 origin at ``QuadParams.delta_mount_B``). Angles: ZYX Euler (eq. 3.1) of the TRUE attitude
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ch6
+from . import runs
 
 TAU_RATE_CUTOFF_HZ = 20.0
 TAU_CUTOFF_HZ = 50.0
@@ -96,10 +96,10 @@ def lowpass(x: np.ndarray, dt: float, cutoff_hz: float = TAU_CUTOFF_HZ) -> np.nd
 
 def _stream(run_dir: Path, name: str) -> dict:
     """A log stream in experiment time: ``t`` shifted by -SETTLE, rows with t_exp >= 0."""
-    from ..sim.logio import read_stream_numpy
+    from deltaquad.sim.logio import read_stream_numpy
 
     s = read_stream_numpy(run_dir, name)
-    t = np.asarray(s["t"], float) - ch6.SETTLE
+    t = np.asarray(s["t"], float) - runs.SETTLE
     keep = t >= -1e-9
     out = {k: np.asarray(v)[keep] for k, v in s.items() if k != "t" and np.ndim(v) == 1 and len(v) == len(t)}
     out["t"] = t[keep]
@@ -133,13 +133,13 @@ def _att_cmd(run_dir: Path):
     f = run_dir / "telemetry.npz"
     if f.exists():
         z = np.load(f)
-        return z["t"] - ch6.SETTLE, z["att_cmd_x"], z["att_cmd_y"]
+        return z["t"] - runs.SETTLE, z["att_cmd_x"], z["att_cmd_y"]
     return None
 
 
 def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     """(p_D, tau_m_B, tau_m_static_B) from the analytic Delta model along a joint trajectory."""
-    from .. import DeltaGeometry, DeltaInertia, QuadParams, delta
+    from deltaquad import DeltaGeometry, DeltaInertia, QuadParams, delta
 
     g = DeltaGeometry()
     m = DeltaInertia(payload_mass=payload)
@@ -155,9 +155,9 @@ def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
 
 def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
     """(p_D, tau_m_B, tau_m_static_B) from the serial-arm model (RNEA) along a joint trajectory."""
-    from .. import QuadParams, serial
+    from deltaquad import QuadParams, serial
 
-    arm = ch6.serial_arm()
+    arm = runs.serial_arm()
     p = serial.forward_kinematics(arm, q)
     qd, qdd = derivatives(q, dt)
     g_D = np.einsum("nji,j->ni", R_WB, np.array([0.0, 0.0, -9.81]))
@@ -167,16 +167,16 @@ def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
     return p, t + np.cross(mount, f), t0 + np.cross(mount, f0)
 
 
-def arm_tau_m(run: "ch6.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
+def arm_tau_m(run: "runs.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
     """The model's (p_D, tau_m_B, tau_m_static_B) for the run's arm."""
     if run.arm == "serial":
         return serial_tau_m(theta, R_WB, dt)
     return delta_tau_m(theta, R_WB, dt, run.payload)
 
 
-def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
+def run_metrics(run: "runs.Run", run_dir: str | Path) -> dict:
     """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
-    from .. import QuadParams
+    from deltaquad import QuadParams
 
     run_dir = Path(run_dir)
     tr = _stream(run_dir, "truth")
@@ -184,8 +184,8 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     dt = float(np.median(np.diff(t)))
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
-    w = t >= ch6.MOVE_T0 - 1e-9
-    pre = (t >= ch6.MOVE_T0 - 0.5) & (t < ch6.MOVE_T0)
+    w = t >= runs.MOVE_T0 - 1e-9
+    pre = (t >= runs.MOVE_T0 - 0.5) & (t < runs.MOVE_T0)
     tilt = np.hypot(roll, pitch)
     excited = np.abs(roll) if run.excited_axis == "roll" else tilt
     deg = math.degrees
@@ -209,15 +209,15 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     change = np.linalg.norm((tau - tau[i0])[:, :2], axis=1)
 
     pos = np.column_stack([tr["px"], tr["py"], tr["pz"]])
-    drift = np.linalg.norm(pos - np.asarray(ch6.HOVER_W), axis=1)
+    drift = np.linalg.norm(pos - np.asarray(runs.HOVER_W), axis=1)
     mount = np.asarray(QuadParams().delta_mount_B)
     ee_W = pos + np.einsum("nij,nj->ni", R, mount + p_D)
-    p_ref, _, _ = ch6.platform_reference(run.path, t)
-    ee_ref = np.asarray(ch6.HOVER_W) + mount + p_ref
+    p_ref, _, _ = runs.platform_reference(run.path, t)
+    ee_ref = np.asarray(runs.HOVER_W) + mount + p_ref
     ee_err = np.linalg.norm(ee_W - ee_ref, axis=1)
 
     bat = _stream(run_dir, "battery")
-    e0 = float(np.interp(ch6.MOVE_T0, bat["t"], bat["energy_J"]))
+    e0 = float(np.interp(runs.MOVE_T0, bat["t"], bat["energy_J"]))
 
     def rms(x):
         return float(np.sqrt(np.mean(x[w] ** 2)))
@@ -253,12 +253,12 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
         "max_position_drift_mm": 1e3 * float(drift[w].max()),
         "max_ee_world_error_mm": 1e3 * float(ee_err[w].max()),
         "energy_used_J": float(bat["energy_J"][-1]) - e0,
-        "window_s": [ch6.MOVE_T0, float(t[-1])],
+        "window_s": [runs.MOVE_T0, float(t[-1])],
         **track,
     }
 
 
-def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
+def series(run: "runs.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     """Time series for the figures (experiment time t): t, roll, pitch [deg], tau_m_B [mNm] (N,3),
     controller torques."""
     run_dir = Path(run_dir)
@@ -279,6 +279,6 @@ def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     tel = run_dir / "telemetry.npz"
     if tel.exists():
         z = np.load(tel)
-        keep = z["t"] - ch6.SETTLE >= -1e-9
-        out["tel"] = {k: z[k][keep] - (ch6.SETTLE if k == "t" else 0.0) for k in z.files}
+        keep = z["t"] - runs.SETTLE >= -1e-9
+        out["tel"] = {k: z[k][keep] - (runs.SETTLE if k == "t" else 0.0) for k in z.files}
     return out

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .pick import PickRun  # noqa: E402
+from .plan import PickRun  # noqa: E402
 
 SNAPSHOTS = 7  # arm drawings along the reference
 

@@ -11,10 +11,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from deltaquad.plan.metrics import mission_metrics
+from deltaquad.plan.planner import plan
+from deltaquad.plan.scenario import load_mission
+from deltaquad.scenarios import find
+
 from .figures import plot_mission, save_figure
-from .metrics import mission_metrics
-from .planner import plan
-from .scenario import load_mission
 
 #: Scenario file per figure (in ``scenarios/ch6_2`` of the repository).
 FIGURES = {
@@ -29,11 +31,11 @@ KINETIC_ENERGY_VARIANT = "fig6_12_kinetic_energy.toml"
 
 
 def default_scenario_dir() -> Path:
-    """``scenarios/ch6_2`` of the source tree this module sits in."""
-    return Path(__file__).resolve().parents[3] / "scenarios" / "ch6_2"
+    """The shipped ``scenarios/ch6_2``."""
+    return find("ch6_2")
 
 
-def run_scenario(path: str | Path, out_dir: str | Path | None = None, quick: bool = False):
+def run_mission(path: str | Path, out_dir: str | Path | None = None, quick: bool = False):
     """Plan one scenario file; optionally save its figure. Returns (mission, result, metrics)."""
     mission = load_mission(path, quick=quick)
     result = plan(mission)
@@ -60,8 +62,8 @@ def reproduce_6_2(out_dir: str | Path, quick: bool = False, scenario_dir: str | 
     out.mkdir(parents=True, exist_ok=True)
     metrics: dict[str, dict] = {}
     for key, name in FIGURES.items():
-        _, _, metrics[key] = run_scenario(sdir / name, out, quick)
-    _, _, ke = run_scenario(sdir / KINETIC_ENERGY_VARIANT, out, quick)
+        _, _, metrics[key] = run_mission(sdir / name, out, quick)
+    _, _, ke = run_mission(sdir / KINETIC_ENERGY_VARIANT, out, quick)
     for k in ("reached", "arm_joint_travel_rad", "quad_travel", "arm_share"):
         metrics["6.12"][f"ke_{k}"] = ke[k]
     with (out / "metrics_6_2.json").open("w") as fh:

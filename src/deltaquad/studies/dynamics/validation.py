@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
-from .. import delta as _delta
-from .. import serial as _serial
-from .mjcf import HOME_D
-from .params import PhysicsOptions
+from deltaquad import delta as _delta
+from deltaquad import serial as _serial
+from deltaquad.sim.mjcf import HOME_D
+from deltaquad.sim.params import PhysicsOptions
 from .stand import THESIS_MOVE, lissajous, minimum_jerk, run_delta, run_serial
 
 G = 9.81

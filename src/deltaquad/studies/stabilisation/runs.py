@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from deltaquad.scenarios import find
+
 MOVE_START = (0.0, 0.08, -0.18)   # m, in D: 80 mm lateral offset (thesis 6.1.1)
 MOVE_END = (0.0, 0.0, -0.18)      # m, in D: below the centre of mass (the Delta's rest height)
 SETTLE = 15.0                     # s of sim time hovering before the experiment's t = 0 (docs/ch6.md:
@@ -52,7 +54,7 @@ HOVER_W = (0.0, 0.0, 1.0)         # m
 # exciting roll and pitch: (segment end point in D [m], duration [s]), starting at MOVE_START at MOVE_T0.
 MULTI_AXIS = (((0.04, -0.04, -0.22), 0.6), ((-0.04, 0.03, -0.15), 0.6), ((0.0, 0.0, -0.18), 0.5))
 
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios" / "ch6"
+SCENARIO_DIR = find("ch6")  # the shipped scenarios/ch6 (in a checkout: the repository's)
 
 
 @dataclass(frozen=True)
@@ -174,14 +176,14 @@ def _waypoint_times(path: str) -> np.ndarray:
 
 def serial_arm():
     """The fair serial arm of 6.7 (deltaquad.SerialArm.reference(): same three RX-24F, elbow servo on the arm)."""
-    from .. import DeltaInertia, SerialArm
+    from deltaquad import DeltaInertia, SerialArm
 
     return SerialArm.reference(DeltaInertia(payload_mass=0.025))
 
 
 def arm_setpoints(run: Run, t: np.ndarray) -> np.ndarray:
     """Arm waypoints: the platform in D for the Delta, joint angles for the serial arm (its IK)."""
-    from .. import serial
+    from deltaquad import serial
 
     p, _, _ = platform_reference(run.path, t)
     if run.arm == "serial":
@@ -203,11 +205,11 @@ def scenario_text(run: Run) -> str:
             (True, True): "baseline + CTF + L1"}[(run.ctf, run.l1)]
     move = ("the base move (thesis 6.1.1): platform (0, 80, -180) mm -> (0, 0, -180) mm in D, minimum jerk, "
             f"{MOVE_DURATION:g} s from experiment time t = {MOVE_T0:g} s" if run.path == "base" else
-            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.analysis.ch6.MULTI_AXIS), from "
+            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.studies.stabilisation.runs.MULTI_AXIS), from "
             f"experiment time t = {MOVE_T0:g} s")
     lines = [
         f"# Thesis fig. {run.figure} ({run.variant}): \"{run.title}\".",
-        "# Written by deltaquad.analysis.ch6.write_scenarios(); do not edit by hand (a test compares).",
+        "# Written by deltaquad.studies.stabilisation.runs.write_scenarios(); do not edit by hand (a test compares).",
         f"# Move: {move}.",
         f"# Settle: {SETTLE:g} s of hover with the arm at its start pose first (the controllers' integrators "
         f"converge); experiment time t_exp = t - {SETTLE:g} s, the move at sim t = {SETTLE + MOVE_T0:g} s.",
@@ -295,20 +297,20 @@ class _Recorder:
 
 def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
     """The run's scenario (from its file; ``quick``: ``duration = SETTLE + QUICK_DURATION``)."""
-    from ..sim.scenario import load_scenario
+    from deltaquad.sim.scenario import load_scenario
 
     ov = list(overrides) + ([f"duration={SETTLE + QUICK_DURATION!r}"] if quick else [])
     return load_scenario(run.file, ov)
 
 
-def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
+def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
     """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
     runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
     simulator cannot fly it (the serial arm before the plant has it)."""
-    from ..sim.controller import load_controller
-    from ..sim.plant import STREAMS, build_plant
-    from ..sim.runner import run_scenario
-    from ..sim.scenario import ScenarioError
+    from deltaquad.sim.controller import load_controller
+    from deltaquad.sim.plant import STREAMS, build_plant
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import ScenarioError
 
     s = scenario(run, quick)
     try:

@@ -1,27 +1,22 @@
-"""The 3-D shelf pick, end to end on the planning side (issue section 3, "In 3D, flown").
+"""The 3-D shelf pick planned: the mission with and without the shelf term, its flight
+reference, and the numbers that judge them.
 
-``pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf.toml``,
-plans the pick (thesis eq. 5.2–5.13 with the Delta's actuated and passive
-limits, the shelf's clearance zone and kinetic-energy weights from the real
-masses), plans it again without the obstacle term (to show the shelf
-matters), retimes the plan into a 100 Hz flight reference
-(:mod:`deltaquad.plan.retime`), re-checks clearance and limits on the
-reference, writes ``pick_shelf_reference.npz``, ``pick_shelf.png``/``.svg``
-and ``metrics_pick_shelf.json`` and returns the metrics.
-``pick_reference()`` returns the flight reference alone.
+:func:`run_pick` plans ``scenarios/pick_shelf.toml`` (thesis eq. 5.2-5.13 with the Delta's
+actuated and passive limits, the shelf's clearance zone and kinetic-energy weights from the
+real masses), plans it again without the obstacle term (to show the shelf matters) and
+retimes the plan into a 100 Hz flight reference (:func:`deltaquad.plan.pick_scenario.flight_reference`);
+:func:`pick_metrics` re-checks clearance and limits on the reference.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .pick_scenario import PickScenario, load_pick
-from .planner import REACHED, PlanResult, plan
-from .retime import FlightReference, retime
+from deltaquad.plan.pick_scenario import PickScenario, flight_reference, load_pick
+from deltaquad.plan.planner import REACHED, PlanResult, plan
+from deltaquad.plan.retime import FlightReference
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,14 +34,7 @@ def run_pick(scenario: PickScenario | None = None) -> PickRun:
     sc = scenario if scenario is not None else load_pick()
     result = plan(sc.mission)
     free = plan(sc.mission_free)
-    st = sc.mission.settings
-    ref = retime(result.q, st.dt, sc.arm, st.rate_max, sc.smoothing_s, sc.hold_s)
-    return PickRun(sc, result, free, ref)
-
-
-def pick_reference(scenario: PickScenario | None = None) -> FlightReference:
-    """The 100 Hz flight reference of the shelf pick (s(t), θ(t), p_D(t), … see FlightReference)."""
-    return run_pick(scenario).reference
+    return PickRun(sc, result, free, flight_reference(sc, result))
 
 
 def arm_clearance(sc: PickScenario, s: np.ndarray, theta: np.ndarray, per_link: int = 8) -> np.ndarray:
@@ -113,29 +101,3 @@ def pick_metrics(run: PickRun) -> dict:
         "joint_weights_kg_m2": np.diag(W_A)[3:].tolist(),
         "grasp_W": sc.grasp.tolist(),
     }
-
-
-def pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
-    """Plan, retime, check and draw the shelf pick; write the npz, figure (PNG + SVG) and
-    ``metrics_pick_shelf.json`` into out_dir; return the metrics (see :func:`pick_metrics`).
-
-    The plan takes well under a second, so ``quick`` only skips the SVG and
-    lowers the PNG resolution.
-    """
-    from .pick_figures import plot_pick  # matplotlib only when drawing
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    run = run_pick()
-    metrics = pick_metrics(run)
-    run.reference.save(out / "pick_shelf_reference.npz")
-    fig = plot_pick(run)
-    fig.savefig(out / "pick_shelf.png", dpi=70 if quick else 150)
-    if not quick:
-        fig.savefig(out / "pick_shelf.svg")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    with (out / "metrics_pick_shelf.json").open("w") as fh:
-        json.dump(metrics, fh, indent=2, sort_keys=True)
-    return metrics

@@ -13,7 +13,7 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.report import Report, Section, markdown_table
+from deltaquad.analysis.report import Report, Section, markdown_table
 
 Experiment = Callable[[Path, bool], tuple[Section, dict]]
 _PROGRESS = True  # inner progress bars (set by reproduce())
@@ -21,9 +21,9 @@ _PROGRESS = True  # inner progress bars (set by reproduce())
 
 def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Thesis 3.2 / fig. 3.3: the Delta's workspace with joint limits."""
-    from . import DeltaGeometry, delta
-    from .analysis.workspace import workspace
-    from .analysis.workspace_plot import plot_workspace
+    from deltaquad import DeltaGeometry, delta
+    from deltaquad.analysis.workspace import workspace
+    from deltaquad.analysis.workspace_plot import plot_workspace
 
     g = DeltaGeometry()
     ws = workspace(g, spacing=0.008 if quick else 0.004)
@@ -68,7 +68,7 @@ _THESIS_6_2 = {
 
 def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Thesis 6.2 / fig. 6.11-6.15: redundancy resolution for the planar quad + 2-link arm."""
-    from .plan import reproduce_6_2
+    from .planar.experiment import reproduce_6_2
 
     m = reproduce_6_2(out, quick=quick)
     rows = []
@@ -101,7 +101,8 @@ def planner_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
 
 def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Chapter 5 in 3-D: a shelf pick planned for the quad + Delta and flown in the simulator."""
-    from .plan import fly_pick_shelf, pick_shelf
+    from .shelf_pick.flight import fly_pick_shelf
+    from .shelf_pick.experiment import pick_shelf
 
     m = pick_shelf(out, quick=quick)
     f = fly_pick_shelf(out, quick=quick)
@@ -129,7 +130,7 @@ def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
 
 def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Thesis 6.1 / fig. 6.2-6.10: the stabilisation runs in the full simulator (scenarios/ch6/)."""
-    from .analysis.ch6_report import reproduce_ch6
+    from .stabilisation.report import reproduce_ch6
 
     return reproduce_ch6(out, quick, progress=_PROGRESS)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ch6
+from . import runs
 
 _COLORS = {"baseline": "tab:red", "ctf": "tab:blue", "ctf_l1": "tab:green", "parallel": "tab:green",
            "serial": "tab:purple"}
@@ -33,10 +33,10 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
     """Workspace (platform path in D) and joint-space trajectories: reference and flown."""
     import matplotlib.pyplot as plt
 
-    from .. import DeltaGeometry, delta
+    from deltaquad import DeltaGeometry, delta
 
     t = np.arange(0.0, 6.0, 0.002)
-    p, _, _ = ch6.platform_reference(path, t)
+    p, _, _ = runs.platform_reference(path, t)
     th = np.degrees(delta.inverse_kinematics(DeltaGeometry(), p))
     fig = plt.figure(figsize=(10, 4))
     if path == "base":
@@ -67,7 +67,7 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
     ax.set_ylabel("joint angle [deg]")
     ax.set_title("joint space")
     ax.legend(fontsize=7, ncol=2)
-    fig.suptitle(f"Figure {figure}: {ch6.TITLES[figure]}")
+    fig.suptitle(f"Figure {figure}: {runs.TITLES[figure]}")
     fig.tight_layout()
     return _save(fig, out, stem)
 
@@ -85,10 +85,10 @@ def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = ""
     axs[1].set_ylabel("pitch error [deg]\n(about body y)")
     axs[1].set_xlabel("t [s] (experiment time, after the settle hover)")
     for ax in axs:
-        ax.axvline(ch6.MOVE_T0, color="0.6", lw=0.8, ls=":")
+        ax.axvline(runs.MOVE_T0, color="0.6", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
     axs[0].legend(fontsize=8)
-    fig.suptitle(f"Figure {figure}: {ch6.TITLES[figure]}" + (f"\n{note}" if note else ""), fontsize=10)
+    fig.suptitle(f"Figure {figure}: {runs.TITLES[figure]}" + (f"\n{note}" if note else ""), fontsize=10)
     fig.tight_layout()
     return _save(fig, out, stem or f"fig{figure.replace('.', '_')}")
 
@@ -100,7 +100,7 @@ def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> l
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(parallel["t"], parallel["tau_m_mNm"][:, 0], color=_COLORS["parallel"], lw=1,
             label="parallel, flown (tau_m x)")
-    ta = analytic["t"] + ch6.MOVE_T0
+    ta = analytic["t"] + runs.MOVE_T0
     ax.plot(ta, analytic["parallel_mNm"][:, 0], "k--", lw=1.2, label="parallel, model on the reference path")
     if serial is not None:
         ax.plot(serial["t"], serial["tau_m_mNm"][:, 0], color=_COLORS["serial"], lw=1, label="serial, flown")
@@ -108,10 +108,10 @@ def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> l
             label="serial (compact, elbow servo on the arm), model on the reference path")
     ax.set_xlabel("t [s] (experiment time, after the settle hover)")
     ax.set_ylabel("tau_m about body x [mN m]")
-    ax.axvline(ch6.MOVE_T0, color="0.6", lw=0.8, ls=":")
+    ax.axvline(runs.MOVE_T0, color="0.6", lw=0.8, ls=":")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    ax.set_title(f"Figure 6.7: {ch6.TITLES['6.7']}", fontsize=10)
+    ax.set_title(f"Figure 6.7: {runs.TITLES['6.7']}", fontsize=10)
     fig.tight_layout()
     return _save(fig, out, "fig6_7")
 
@@ -120,7 +120,7 @@ def fig_sensitivity(out: Path, rows: list[dict]) -> list[str]:
     """Serial/parallel ratio of the peak torque change by design, duration and definition."""
     import matplotlib.pyplot as plt
 
-    from .ch6_serial import DEFINITIONS, DESIGNS, DURATIONS
+    from .serial_vs_parallel import DEFINITIONS, DESIGNS, DURATIONS
 
     fig, axs = plt.subplots(1, len(DURATIONS), figsize=(12, 4), sharey=True)
     x = np.arange(len(DESIGNS))

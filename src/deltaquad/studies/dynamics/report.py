@@ -1,5 +1,6 @@
 """Figures and numbers of docs/dynamics.md: the analytic Delta and serial models against
-MuJoCo on the stand. Usage: python scripts/dynamics_report.py [out_dir] (default docs/figures)."""
+MuJoCo on the stand. Usage: ``python -m deltaquad.studies.dynamics.report [out_dir]``
+(default docs/figures)."""
 from __future__ import annotations
 
 import json
@@ -7,16 +8,13 @@ import pathlib
 import sys
 import time
 
-import matplotlib
+import mujoco
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
+import deltaquad as dq
+from deltaquad import sim
 
-import deltaquad as dq  # noqa: E402
-from deltaquad import sim  # noqa: E402
-from deltaquad.sim import validation as V  # noqa: E402
+from . import validation as V
 
 TILTS = {"level": (0.0, 0.0), "roll20_pitch10": (20.0, 10.0), "roll35": (35.0, 0.0)}
 
@@ -37,6 +35,8 @@ def step_cost(xml: str, n: int = 20000) -> float:
 
 
 def main(out: pathlib.Path) -> dict:
+    import matplotlib.pyplot as plt
+
     g, m, s = dq.DeltaGeometry(), dq.DeltaInertia(), dq.SerialArm()
     res: dict = {"delta": {}, "serial": {}}
     cases = {}
@@ -88,5 +88,8 @@ def main(out: pathlib.Path) -> dict:
 
 
 if __name__ == "__main__":
+    import matplotlib
+
+    matplotlib.use("Agg")
     r = main(pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "docs/figures"))
     print(json.dumps(r, indent=1, default=lambda x: round(float(x), 4)))

@@ -1,7 +1,7 @@
 """The shelf pick flown in the MuJoCo simulator (planner issue section 3, "flown").
 
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
-(:func:`load_pick_flight`), plans the pick (:func:`deltaquad.plan.pick.run_pick`),
+(:func:`load_pick_flight`), plans the pick (:func:`deltaquad.studies.shelf_pick.plan.run_pick`),
 turns its 100 Hz reference into the simulator's setpoint waypoints (quad CoM s(t),
 yaw, platform p_D(t), acceleration s̈(t); the plant interpolates linearly, sends the
 slope as the velocity setpoint and the interpolated s̈ as the reference acceleration,
@@ -39,14 +39,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.scenario import Scenario, ScenarioError, scenario_from_dict
-from .pick_scenario import PickScenario, load_pick
-from .retime import FlightReference
+from deltaquad.plan.pick_scenario import PickScenario, flight_reference, load_pick
+from deltaquad.plan.retime import FlightReference
+from deltaquad.scenarios import find
+from deltaquad.sim.scenario import Scenario, ScenarioError, scenario_from_dict
 
-SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "pick_shelf_flight.toml"
+SCENARIO = find("pick_shelf_flight.toml")  # the shipped file
 SHELF_GEOM = "shelf"
 ENVELOPE_GEOM = "rotor_envelope"
-SETTLE_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
+HOLD_DELAY_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,9 +87,8 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
     ``lead_in_s``, ``hold_s``) and an ordinary scenario for the rest; the waypoints,
     initial pose and duration come from the planned reference (``reference``: reuse one;
     ``hold_s``: replaces the file's)."""
-    from .pick import pick_reference
 
-    p = Path(path)
+    p = find(path)
     raw = tomllib.loads(p.read_text())
     spec = raw.pop("pick", None)
     if not isinstance(spec, dict) or "mission" not in spec:
@@ -97,13 +97,13 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
     if extra:
         raise ScenarioError(f"{p}: unknown keys {sorted(extra)} in [pick] (known: mission, lead_in_s, hold_s)")
     lead, hold = float(spec.get("lead_in_s", 2.0)), float(spec.get("hold_s", 3.0) if hold_s is None else hold_s)
-    if not (lead >= 0 and hold > SETTLE_S):
-        raise ScenarioError(f"{p}: pick.lead_in_s = {lead} must be >= 0 s and pick.hold_s = {hold} > {SETTLE_S} s")
+    if not (lead >= 0 and hold > HOLD_DELAY_S):
+        raise ScenarioError(f"{p}: pick.lead_in_s = {lead} must be >= 0 s and pick.hold_s = {hold} > {HOLD_DELAY_S} s")
     for key in ("setpoint", "initial", "duration"):
         if key in raw:
             raise ScenarioError(f"{p}: {key} is invalid here: it comes from the planned reference")
     sc = load_pick(p.parent / spec["mission"])
-    ref = reference if reference is not None else pick_reference(sc)
+    ref = reference if reference is not None else flight_reference(sc)
     raw["setpoint"] = {"waypoints": reference_waypoints(ref, lead)}
     raw["initial"] = {"position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0])}
     raw["duration"] = lead + float(ref.t[-1]) + hold
@@ -113,7 +113,7 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
 def build_scene(f: PickFlight):
     """MuJoCo model: the simulator's vehicle with the quad box on the airframe and the
     mission's shelf in the scene (``build_model`` options ``envelope_B``, ``boxes``)."""
-    from ..sim.plant import build_model
+    from deltaquad.sim.plant import build_model
 
     sh = f.pick.shelf
     return build_model(f.scenario, boxes=[(SHELF_GEOM, sh.center - sh.half, sh.center + sh.half)],
@@ -186,10 +186,10 @@ def arm_clearance_tilted(sc: PickScenario, s_W: np.ndarray, q_WB: np.ndarray, th
     return sc.shelf.signed_distance(allp.reshape(-1, 3)).reshape(len(s_W), -1).min(axis=1)
 
 
-def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
+def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     """Fly ``f``; return (metrics, traces). ``out_dir``: write the run's log there."""
-    from ..sim.logio import read_stream_numpy
-    from ..sim.runner import run_scenario
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.runner import run_scenario
 
     model = build_scene(f)
     obs = FlightObserver(model)
@@ -202,7 +202,7 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     s_plan = np.column_stack([np.interp(a["t"], t_ref, ref.s_W[:, i]) for i in range(3)])
     e_track = np.linalg.norm(a["ee"] - x_plan, axis=1)
     e_goal = np.linalg.norm(a["ee"] - f.pick.grasp, axis=1)
-    hold = a["t"] >= f.t_reference_end + SETTLE_S
+    hold = a["t"] >= f.t_reference_end + HOLD_DELAY_S
     theta = None
     if run_dir is not None:
         tr = read_stream_numpy(run_dir, "truth")
@@ -218,7 +218,7 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
         "sensors": "perfect" if f.scenario.sensors.perfect else "all models on",
         "duration_s": f.scenario.duration,
         "reference_end_s": f.t_reference_end,
-        "hold_judged_from_s": f.t_reference_end + SETTLE_S,
+        "hold_judged_from_s": f.t_reference_end + HOLD_DELAY_S,
         "grasp_W": f.pick.grasp.tolist(),
         "ee_goal_error_max_m": float(e_goal[hold].max()) if hold.any() else float("nan"),
         "ee_goal_error_rms_m": float(np.sqrt(np.mean(e_goal[hold] ** 2))) if hold.any() else float("nan"),
@@ -290,7 +290,7 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     over = ["sensors.perfect=true"] if quick else []
     f = load_pick_flight(SCENARIO, over, hold_s=2.0 if quick else None)
-    metrics, tr = fly(f, out)
+    metrics, tr = fly_pick(f, out)
     metrics["quick"] = quick
     fig = plot_flight(f, metrics, tr)
     fig.savefig(out / "pick_shelf_flight.png", dpi=70 if quick else 150)
@@ -302,5 +302,5 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
     return metrics
 
 
-__all__ = ["fly_pick_shelf", "load_pick_flight", "fly", "build_scene", "PickFlight", "FlightObserver",
+__all__ = ["fly_pick_shelf", "load_pick_flight", "fly_pick", "build_scene", "PickFlight", "FlightObserver",
            "reference_waypoints", "arm_clearance_tilted", "plot_flight"]

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mjcf import HOME_D, delta_home_qpos
-from .model import load, robot_xml
-from .params import PhysicsOptions, ServoLoop
+from deltaquad.sim.mjcf import HOME_D, delta_home_qpos
+from deltaquad.sim.model import load, robot_xml
+from deltaquad.sim.params import PhysicsOptions, ServoLoop
 
 
 def minimum_jerk(p0, p1, duration: float, t):
@@ -101,7 +101,7 @@ def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), optio
 
     import mujoco
 
-    from .. import delta as _delta
+    from deltaquad import delta as _delta
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()

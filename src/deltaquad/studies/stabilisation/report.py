@@ -1,5 +1,5 @@
 """The thesis 6.1 section of ``deltaquad reproduce``: fly every run of
-:data:`deltaquad.analysis.ch6.RUNS`, compute the metrics, draw fig. 6.2-6.10 and the
+:data:`deltaquad.studies.stabilisation.runs.RUNS`, compute the metrics, draw fig. 6.2-6.10 and the
 serial-vs-parallel sensitivity figure, check the targets (docs/ch6.md)."""
 
 from __future__ import annotations
@@ -10,8 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ch6, ch6_figures, ch6_metrics, ch6_serial
-from .report import Section, markdown_table
+from . import figures as ch6_figures
+from . import metrics as ch6_metrics
+from . import runs, serial_vs_parallel
+from deltaquad.analysis.report import Section, markdown_table
 
 # The issue's targets, on the excited axis (roll for the base move; the thesis' "pitch").
 TARGETS = (
@@ -43,7 +45,7 @@ def targets(metrics: dict) -> list[dict]:
 def _serial_model_metrics(quick: bool) -> dict:
     """6.7/serial when this simulator cannot fly the serial arm: tau_m of the model along the
     reference path (flight-free); attitude metrics NaN."""
-    fp = ch6_serial.fair_pair()
+    fp = serial_vs_parallel.fair_pair()
     t = fp["t"]
     tau = fp["serial_mNm"][:, :2]
     rate = np.linalg.norm(ch6_metrics.torque_rate(tau, t[1] - t[0]), axis=1)
@@ -60,16 +62,16 @@ def _serial_model_metrics(quick: bool) -> dict:
 
 def _advantages() -> dict:
     """Where the Delta's advantages lie, in numbers (same path, model)."""
-    from .. import DeltaInertia, serial
+    from deltaquad import DeltaInertia, serial
 
     d = DeltaInertia(payload_mass=0.025)
-    arm, _ = ch6_serial.serial_design("compact")
+    arm, _ = serial_vs_parallel.serial_design("compact")
     moving_delta = 3 * (d.upper_arm_mass + d.lower_link_mass) + d.platform_mass + d.payload_mass
     moving_serial = arm.link_mass[1] + arm.link_mass[2] + arm.payload_mass  # link 1 only yaws
-    t, p, v, a = ch6_serial._path(ch6.MOVE_DURATION)
+    t, p, v, a = serial_vs_parallel._path(runs.MOVE_DURATION)
     q = serial.inverse_kinematics(arm, p, yaw_hint=math.pi / 2)
     tool_pitch = np.degrees(q[:, 1] + q[:, 2])
-    from .. import DeltaGeometry, delta
+    from deltaquad import DeltaGeometry, delta
 
     tau_d = delta.base_reaction(DeltaGeometry(), d, p, v, a).tau
     tau_s = serial.base_reaction(arm, p, v, a, yaw_hint=math.pi / 2).tau
@@ -84,11 +86,11 @@ def _armature_diagnostic(out: Path, quick: bool, key: str) -> dict:
     """Run ``key`` flown again without the servos' reflected rotor inertia
     (``--set servo.armature=0``, the plant before it had it): how the missing inertia made the
     servo loop ring and the L1 limit-cycle (docs/ch6.md)."""
-    from ..sim.runner import run_scenario
+    from deltaquad.sim.runner import run_scenario
 
-    run = ch6.RUN_BY_KEY[key]
+    run = runs.RUN_BY_KEY[key]
     d = out / "ch6" / f"diag-{run.figure}-{run.variant}-no_armature"
-    run_scenario(ch6.scenario(run, quick, ("servo.armature=0.0",)), d)
+    run_scenario(runs.scenario(run, quick, ("servo.armature=0.0",)), d)
     return dict(ch6_metrics.run_metrics(run, d), override="servo.armature=0.0")
 
 
@@ -113,28 +115,28 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     out = Path(out)
     runs_dir = out / "ch6"
     metrics, series, status = {}, {}, {}
-    it = ch6.RUNS
+    it = runs.RUNS
     if progress:
         from tqdm import tqdm
 
-        it = tqdm(ch6.RUNS, desc="thesis 6.1 runs", unit="run", leave=False)
+        it = tqdm(runs.RUNS, desc="thesis 6.1 runs", unit="run", leave=False)
     for run in it:
         d = runs_dir / f"{run.figure}-{run.variant}"
-        m = ch6.fly(run, d, quick=quick)
+        m = runs.fly_run(run, d, quick=quick)
         status[run.key] = m.get("termination")
         if m.get("termination") == "unsupported":
             metrics[run.key] = dict(_serial_model_metrics(quick), reason=m["reason"])
             continue
         metrics[run.key] = dict(ch6_metrics.run_metrics(run, d), flown=True, termination=m["termination"],
-                                scenario=str(run.file.relative_to(ch6.SCENARIO_DIR.parent.parent)))
+                                scenario=str(run.file.relative_to(runs.SCENARIO_DIR.parent.parent)))
         series[run.key] = ch6_metrics.series(run, d)
 
     figs = []
     figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
     for f in ("6.3", "6.4", "6.5", "6.6"):
-        figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in ch6.RUNS
+        figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in runs.RUNS
                                                   if r.figure == f and r.key in series})
-    fp = ch6_serial.fair_pair()
+    fp = serial_vs_parallel.fair_pair()
     figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series.get("6.7/serial"), fp)
     serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
     figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")
@@ -142,7 +144,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     figs += ch6_figures.fig_6_2(out, series.get("6.9/ctf_l1"), path="multi", stem="fig6_9", figure="6.9")
     figs += ch6_figures.fig_attitude(out, "6.10", {"ctf_l1": series["6.9/ctf_l1"]})
 
-    sens = ch6_serial.sensitivity()
+    sens = serial_vs_parallel.sensitivity()
     figs += ch6_figures.fig_sensitivity(out, sens)
     metrics["6.7/sensitivity"] = sens
     adv = _advantages()
@@ -159,7 +161,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
 
     text = _text(metrics, tg, sens, adv, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
-             for k in (r.key for r in ch6.RUNS)]
+             for k in (r.key for r in runs.RUNS)]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
              and r["move_duration_s"] in (0.5, 1.0)]
     tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
@@ -190,21 +192,21 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
                "**not flown** (this simulator has no serial arm): its tau_m is the serial model's on the reference "
                "path and its attitude metrics are null")
     d5, d9, d3 = (m[diag_key(k)] for k in ("6.5/ctf_l1", "6.9/ctf_l1", "6.3/ctf"))
-    pre = {r.key: (r.noise, m[r.key].get("pre_move_peak_excited_axis_error_deg")) for r in ch6.RUNS}
+    pre = {r.key: (r.noise, m[r.key].get("pre_move_peak_excited_axis_error_deg")) for r in runs.RUNS}
     pre_clean = max((v for n, v in pre.values() if not n and v is not None), default=math.nan)
     pre_noisy = max((v for n, v in pre.values() if n and v is not None), default=math.nan)
     return "\n\n".join([
         "Every run is a scenario file `scenarios/ch6/<figure>-<variant>.toml` (runnable alone with `deltaquad run`). "
-        f"Every run first hovers {ch6.SETTLE:g} s (sim time) with the arm at its start pose, so that every "
+        f"Every run first hovers {runs.SETTLE:g} s (sim time) with the arm at its start pose, so that every "
         "integrator has converged (a trimmed hover, as in the thesis' figures); then the experiment's clock starts: "
         "all times, figures and metrics are in experiment time t = t_sim - "
-        f"{ch6.SETTLE:g} s over [0, duration]. "
-        f"Base move: hover at 1 m; at t = {ch6.MOVE_T0:g} s (experiment time) the platform moves from 80 mm lateral offset (+y of the "
-        f"Delta base D, parallel to body B) to below the centre of mass, minimum jerk over {ch6.MOVE_DURATION:g} s. "
+        f"{runs.SETTLE:g} s over [0, duration]. "
+        f"Base move: hover at 1 m; at t = {runs.MOVE_T0:g} s (experiment time) the platform moves from 80 mm lateral offset (+y of the "
+        f"Delta base D, parallel to body B) to below the centre of mass, minimum jerk over {runs.MOVE_DURATION:g} s. "
         "Payload unknown to the controller; no wind; sensor noise only in 6.6 and 6.9. The controller is the core "
         "FlightController in the simulator's C++ loop (`controller.kind` = baseline | ctf | ctf_l1). "
-        + (f"**Quick mode**: experiments of {ch6.QUICK_DURATION:g} s. " if quick else f"Experiments of {ch6.DURATION:g} s. ")
-        + f"Metrics over t >= {ch6.MOVE_T0:g} s; from a settled hover all of that error is the move's.",
+        + (f"**Quick mode**: experiments of {runs.QUICK_DURATION:g} s. " if quick else f"Experiments of {runs.DURATION:g} s. ")
+        + f"Metrics over t >= {runs.MOVE_T0:g} s; from a settled hover all of that error is the move's.",
         "**Axis.** In our frames (B: x forward, y left, z up) the +y move torques the airframe about body x: that "
         "is our **roll**; the thesis calls the same axis *pitch* in its frame. The figures show roll and pitch under "
         "their real names; `peak_pitch_error_deg` etc. keep their true meaning (about body y, ~0 here for the base "
@@ -223,7 +225,7 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         "staircase, so the true tau_m is jerkier than the CTF's smooth servo prediction; with no payload (6.3) CTF "
         f"leaves {m['6.3/ctf']['peak_excited_axis_error_deg']:.2f} deg of roll (no-armature: "
         f"{d3['peak_excited_axis_error_deg']:.2f}); the thesis' servo was evidently ideal. (2) Start transient: "
-        f"removed by the {ch6.SETTLE:g} s settle hover (5 time constants of the slowest mode, the baseline's "
+        f"removed by the {runs.SETTLE:g} s settle hover (5 time constants of the slowest mode, the baseline's "
         "attitude integrator at -0.33 1/s, docs/control.md); the hover before the move is settled (column "
         "pre_move_peak..., at most "
         f"{pre_clean:.3f} deg without noise, {pre_noisy:.2f} deg with; "

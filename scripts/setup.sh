@@ -4,8 +4,20 @@
 # package itself (C++ core + nanobind extension) installed editable.
 # Idempotent: a second run only checks. Used by scripts/test.sh and
 # scripts/reproduce.sh; run it alone to get a development environment.
+# Every version is pinned in pyproject.toml (build requirements and dependencies);
+# this script reads them from there.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+T0=$SECONDS
+stage_start=$SECONDS
+stage() {  # stage "message": print the stage with the time since the start
+  stage_start=$SECONDS
+  echo "setup [$((SECONDS - T0)) s]: $*"
+}
+done_stage() {
+  echo "setup [$((SECONDS - T0)) s]: ... done in $((SECONDS - stage_start)) s"
+}
 
 APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev libsleef-dev git)
 missing=()
@@ -13,16 +25,19 @@ for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing system packages: ${missing[*]}"
+  stage "1/4 installing system packages: ${missing[*]}"
   SUDO=""
   [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+  done_stage
+else
+  echo "setup [$((SECONDS - T0)) s]: 1/4 system packages present (${APT_PACKAGES[*]})"
 fi
 
 PY=${PYTHON:-python3}
 if [ ! -x .venv/bin/python ]; then
-  echo "setup: creating .venv with $($PY --version)"
+  stage "2/4 creating .venv with $($PY --version)"
   if ! $PY -m venv .venv 2>/dev/null; then
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO="sudo"
@@ -30,10 +45,23 @@ if [ ! -x .venv/bin/python ]; then
     rm -rf .venv && $PY -m venv .venv
   fi
   .venv/bin/python -m pip install -q --upgrade pip
+  done_stage
+else
+  echo "setup [$((SECONDS - T0)) s]: 2/4 .venv present ($(.venv/bin/python --version))"
 fi
-# Build requirements in the venv too (pyproject's [build-system] list): the C++
+
+# Build requirements in the venv too (pyproject's [build-system] requires): the C++
 # test build takes Eigen from cmeel-eigen, the plant links libmujoco from the
 # mujoco wheel, and the non-isolated editable build below reuses them.
-.venv/bin/python -m pip install -q "scikit-build-core==1.1.2" "nanobind==3.1.0" "cmeel-eigen==3.4.1" "mujoco==4.0.0"
+mapfile -t BUILD_REQS < <(.venv/bin/python -c '
+import tomllib
+with open("pyproject.toml", "rb") as fh:
+    print("\n".join(tomllib.load(fh)["build-system"]["requires"]))')
+stage "3/4 build requirements from pyproject.toml: ${BUILD_REQS[*]}"
+.venv/bin/python -m pip install -q "${BUILD_REQS[@]}"
+done_stage
+
+stage "4/4 building and installing deltaquad (editable, with [test]): the C++ core, plant and bindings compile here; a first build takes about 5 min on 2 cores, a rebuild only what changed"
 .venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
-echo "setup: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"
+done_stage
+echo "setup [$((SECONDS - T0)) s]: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

@@ -2,7 +2,8 @@
 Delta parallel manipulator (after Haberfeld 2017).
 
 The flight math lives in the C++ core (``deltaquad._core``); these modules give
-it a Pythonic surface. Conventions (frames, units, geometry) are in DESIGN.md.
+it a Pythonic surface. Conventions (frames, units, geometry,
+the API every version keeps) are in docs/conventions.md.
 """
 
 from __future__ import annotations

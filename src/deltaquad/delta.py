@@ -3,7 +3,7 @@
 Every function takes a :class:`~deltaquad.DeltaGeometry` and arrays whose last
 axis has length 3, a single point ``(3,)`` or a batch ``(N, 3)``; the loop over
 points runs in C++. Positions are in the Delta base frame D (metres), joint
-angles in radians (DESIGN.md conventions).
+angles in radians (docs/conventions.md).
 
 Reachability means: the loop closure has a real solution (knee-out branch),
 every actuated joint is within ``[theta_min, theta_max]`` and every passive
@@ -41,7 +41,7 @@ __all__ = [
     "ARM_AZIMUTH",
 ]
 
-#: Arm azimuths phi_i about +z from +x [rad] (DESIGN.md).
+#: Arm azimuths phi_i about +z from +x [rad] (docs/conventions.md).
 ARM_AZIMUTH = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)
 
 _STATUS = {s.value: s.name for s in _core.Status}
@@ -157,7 +157,7 @@ def passive_angles(g: DeltaGeometry, p) -> np.ndarray:
 
 
 def elbows(g: DeltaGeometry, theta) -> np.ndarray:
-    """Elbow positions in D [m], (..., 3, 3), row i the elbow of arm i (thesis 3.2, DESIGN.md)."""
+    """Elbow positions in D [m], (..., 3, 3), row i the elbow of arm i (thesis 3.2, docs/conventions.md)."""
     return _core.delta_elbows(g.native, _arr(theta))
 
 

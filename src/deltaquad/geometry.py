@@ -1,4 +1,4 @@
-"""Delta manipulator geometry (thesis 3.2, table 3.1; conventions of DESIGN.md).
+"""Delta manipulator geometry (thesis 3.2, table 3.1; conventions of docs/conventions.md).
 
 The reference geometry is assumed (the thesis gives no dimensions): it is sized
 so that the platform reaches the thesis' scenario, an 80 mm lateral offset to
@@ -29,9 +29,9 @@ class DeltaGeometry:
     upper_arm: float = param(0.10, "m", "assumed: reaches the thesis' 80 mm lateral move")
     lower_arm: float = param(0.20, "m", "assumed: 2x upper arm, a common Delta ratio")
     theta_min: float = param(-30 * _DEG, "rad",
-                             "assumed: elbows stay below the propeller discs (DESIGN.md: at least -20 deg)")
+                             "assumed: elbows stay below the propeller discs; wider than the -20 deg the workspace needs")
     theta_max: float = param(100 * _DEG, "rad",
-                             "assumed: before the upper arm folds onto its lower link (DESIGN.md: at least 80 deg)")
+                             "assumed: before the upper arm folds onto its lower link; wider than the 80 deg the workspace needs")
     passive_max: float = param(81 * _DEG, "rad", "thesis fig. 2.3: Bezier flexure joints, about +-81 deg")
 
     def __post_init__(self) -> None:

@@ -2,7 +2,7 @@
 brushless frame with 7-inch two-blade carbon propellers.
 
 Frame and rotor layout are documented in ``core/include/dq/quadrotor.hpp``.
-Take-off mass with the Delta arm is about 1.10 kg (DESIGN.md, assumed): this
+Take-off mass with the Delta arm is about 1.10 kg (assumed, docs/conventions.md): this
 airframe (1.00 kg, including battery and the three servo housings) plus the
 arm's moving links and platform (about 0.1 kg, see DeltaInertia), for a
 thrust-to-weight ratio of about 2.2 at 2.4 kgf maximum thrust.
@@ -25,7 +25,7 @@ G0 = 9.80665  # standard gravity [m/s^2]
 class QuadParams:
     """Airframe mass properties and propulsion constants, SI."""
 
-    mass: float = param(1.00, "kg", "assumed: 1.10 kg take-off (DESIGN.md) minus ~0.1 kg of moving arm parts")
+    mass: float = param(1.00, "kg", "assumed: 1.10 kg take-off minus ~0.1 kg of moving arm parts")
     inertia: tuple[float, float, float] = param(
         (3.5e-3, 3.5e-3, 6.0e-3), "kg m^2",
         "assumed: 4 x 45 g motors at 0.15 m on the diagonals plus a compact 0.82 kg core")

@@ -11,7 +11,7 @@ using namespace dq;
 namespace {
 
 constexpr bool kDouble = sizeof(real) == 8;
-// Tolerances: double targets from the issue; float scaled by its epsilon.
+// Tolerances: double near machine precision; float scaled by its epsilon.
 constexpr real kTolPos = kDouble ? real(1e-12) : real(3e-6);      // [m]
 constexpr real kTolAngle = kDouble ? real(1e-10) : real(2e-3);    // [rad]
 constexpr real kTolJacRel = kDouble ? real(1e-6) : real(2e-2);    // relative

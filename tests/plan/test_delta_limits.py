@@ -19,7 +19,7 @@ PHI = np.deg2rad([-90.0, 30.0, 150.0])
 
 
 def _reference_passive(g, theta):
-    """Test-only reference from DESIGN.md: the angle between lower link i and the plane of its
+    """Test-only reference from docs/conventions.md: the angle between lower link i and the plane of its
     upper arm (normal to the hinge axis a_i = Rz(phi_i) e_y), |beta_i| = asin(|s_i . a_i| / l)."""
     p = dq.delta.forward_kinematics(g, theta, check_limits=False)
     out = []
@@ -92,7 +92,7 @@ def test_arm_limits_need_a_limit_model():
 
 
 def test_planner_keeps_spherical_joints_inside_their_travel():
-    """The shelf pick with spherical passive joints (+-21 deg, DESIGN.md): the swing reaches
+    """The shelf pick with spherical passive joints (+-21 deg, docs/conventions.md): the swing reaches
     29 deg without the passive potential and stays inside with it, and the pick is still reached."""
     sc = load_pick()
     g = dataclasses.replace(sc.arm.geometry, passive_max=np.deg2rad(21.0))

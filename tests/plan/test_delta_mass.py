@@ -14,7 +14,7 @@ PHI = np.deg2rad([-90.0, 30.0, 150.0])
 
 def _points(g, m, body, q, k=801):
     """Test-only reference: point masses of body, upper arms (two points matching m1, l1c, I1),
-    rods sampled uniformly (I2 = m l^2/12), platform + payload; elbows from DESIGN.md."""
+    rods sampled uniformly (I2 = m l^2/12), platform + payload; elbows from docs/conventions.md."""
     s, th = q[:3], q[3:]
     p = s + dq.delta.forward_kinematics(g, th, check_limits=False)
     # two masses at radii r_a, r_b with sum m1, first moment m1 l1c, second moment I1

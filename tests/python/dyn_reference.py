@@ -1,8 +1,8 @@
 """Independent numpy reference of the Delta and serial-arm dynamics.
 
-Test-only code (DESIGN.md: reference implementations written to check the core
+Test-only code (reference implementations written to check the core
 live in tests). Derivations in docs/dynamics.md. Plain dicts/floats in, so it
-shares nothing with the package but the conventions of DESIGN.md.
+shares nothing with the package but the conventions of docs/conventions.md.
 
 Delta: arm i at azimuth phi_i; radial unit r_i = Rz(phi_i) e_x, hinge axis
 u_i = Rz(phi_i) e_y (positive theta turns the upper arm down about +u_i),

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from deltaquad.sim.controller import INPUT_FIELDS
+from deltaquad.sim.port import INPUT_FIELDS
 
 _F = {k: o for k, (o, _) in INPUT_FIELDS.items()}  # field offsets in the input array
 assert _F["vel_W"] == _F["pos_W"] + 3

@@ -1,5 +1,5 @@
 """A rigid-body test plant for the flight controller (a reference model that
-lives only in the tests; the MuJoCo plant comes with the simulator issue).
+lives only in the tests; the simulator's plant is MuJoCo, deltaquad.sim).
 
 Airframe rotational dynamics J w' = tau - w x J w + tau_dist (thesis 3.1.3)
 with the total inertia (airframe + arm at rest), attitude kept as a rotation

@@ -77,7 +77,7 @@ def quick(tmp_path_factory):
     return out, sec, m
 
 
-def test_every_run_has_the_issue_metrics(quick):
+def test_every_run_has_the_ch6_metrics(quick):
     out, sec, m = quick
     for k in KEYS:
         assert all(f in m[k] for f in FIELDS), k

@@ -1,9 +1,9 @@
-"""Issue proof: at hover, a step of unknown body torque equal to a 25 g payload
+"""At hover, a step of unknown body torque equal to a 25 g payload
 at 80 mm reach, 0.025 kg * 9.81 m/s^2 * 0.08 m = 19.6 mN m about body x
 (roll in our frame: a +y payload offset; the thesis calls the same move pitch
 in its own frame). Baseline vs baseline + L1 on the rigid-body test plant
-(tests/python/reference_plant.py; the MuJoCo confirmation comes with the
-simulator issue). The baseline's integrators remove the offset in steady
+(tests/python/reference_plant.py; the same experiment in MuJoCo is
+tests/python/test_sim_l1_step.py). The baseline's integrators remove the offset in steady
 state, so the transient is judged: peak |roll| and the time after the step
 from which |roll| stays within 10 % of its own peak.
 """

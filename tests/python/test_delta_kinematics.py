@@ -18,7 +18,7 @@ def rz(phi):
 
 
 def ref_elbows(g, theta):
-    """Elbow positions straight from DESIGN.md's definition."""
+    """Elbow positions straight from the definition in docs/conventions.md."""
     return np.array([rz(PHI[i]) @ [g.base_radius + g.upper_arm * math.cos(theta[i]), 0.0,
                                    -g.upper_arm * math.sin(theta[i])] for i in range(3)])
 

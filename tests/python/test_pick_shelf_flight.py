@@ -1,4 +1,4 @@
-"""Planner issue section 3, "flown": the flight controller through the C++ port
+"""The shelf pick flown: the flight controller through the C++ port
 (position loop with the planned reference acceleration, CTF, L1, end-effector world
 hold eq. 3.11 with a 40 mm correction limit) flies the planned
 shelf pick in the MuJoCo simulator with the shelf as a collision box. Quick version

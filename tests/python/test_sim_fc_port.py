@@ -10,7 +10,8 @@ import pytest
 
 from deltaquad import _plant
 from deltaquad.control.params import FlightControllerParams
-from deltaquad.sim.controller import INPUT_FIELDS, CppFlightController, attach, load_controller
+from deltaquad.sim.controller import CppFlightController, attach, load_controller
+from deltaquad.sim.port import INPUT_FIELDS
 from deltaquad.sim.plant import STREAMS, build_plant
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
@@ -254,7 +255,7 @@ def test_adapter_estimates_the_acceleration_only_where_the_setpoints_carry_none(
             outs.append(out.copy())
         return np.array(outs)
 
-    # no acceleration in the setpoints: the option estimates it (the old behaviour)
+    # no acceleration in the setpoints: the option estimates it
     assert np.abs(run(True, [0, 0, 0]) - run(False, [0, 0, 0])).max() > 1e-4
     # the setpoints carry it: the input alone, with or without the option
     np.testing.assert_array_equal(run(True, [1.0, 0, 0]), run(False, [1.0, 0, 0]))

@@ -1,4 +1,4 @@
-"""Controller-issue proof in the MuJoCo simulator (scenarios/l1_step_baseline.toml,
+"""The step-torque experiment in the MuJoCo simulator (scenarios/l1_step_baseline.toml,
 scenarios/l1_step_l1.toml): at hover with the Delta at rest and the position loop
 holding, a step of unknown body torque 0.025 kg * 9.81 m/s^2 * 0.08 m = 19.6 mN m
 about body x. With L1 the peak roll deviation must be <= 1/5 of the baseline's and

@@ -7,7 +7,7 @@
 //   rate_cmd_i = kP2 e_i + kI2 int e_i - kD w_f,i        e_i = att_cmd_i - att_i
 //   torque_i   = kP1 (rate_cmd_i - w_i) + kI1 int (rate_cmd_i - w_i)
 // (the thesis prints "+ k_D phi_i"; the derivative acts on the measured rate).
-// The yaw error is wrapped to (-pi, pi]. Runs at 500 Hz (DESIGN.md).
+// The yaw error is wrapped to (-pi, pi]. Runs at 500 Hz (the Crazyflie's attitude rate).
 #pragma once
 
 #include "dq/pid.hpp"

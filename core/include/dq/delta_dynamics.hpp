@@ -84,7 +84,7 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
                       bool check_limits = true);
 
 // Wrench about the D origin transferred to the vehicle's centre of mass, body
-// frame: D axes are parallel to B (DESIGN.md), r_BD is D's origin in B.
+// frame: D axes are parallel to B (docs/conventions.md), r_BD is D's origin in B.
 //   force_B = force_D,  torque_B = torque_D + r_BD x force_D
 void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
                           Vec3& torque_B);

@@ -1,6 +1,6 @@
 // Delta parallel manipulator kinematics (Haberfeld 2017, section 3.2).
 //
-// Conventions (DESIGN.md, public contract). Base frame D: origin at the centre
+// Conventions (docs/conventions.md). Base frame D: origin at the centre
 // of the base plate, axes parallel to the body frame B, z up; the platform
 // hangs below (p_D.z < 0). Arm i (i = 0, 1, 2 here; 1, 2, 3 in the thesis) sits
 // at azimuth phi_i = -90, 30, 150 deg about +z from +x. Its actuated axis is

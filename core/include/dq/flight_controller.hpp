@@ -4,7 +4,7 @@
 //   FlightController fc;  fc.init(params);  out = fc.step(dt, sensors, setpoints);
 // No heap: the object holds every state and the L1 designs by value.
 //
-// Rates (DESIGN.md): call step() at the attitude rate, every 1/att_rate_hz
+// Rates (docs/conventions.md): call step() at the attitude rate, every 1/att_rate_hz
 // (500 Hz). The position loop runs on the calls where its accumulated dt
 // reaches 1/pos_rate_hz (100 Hz) and the servo command is refreshed when the
 // servo accumulator reaches 1/servo_rate_hz (bus rate, 100 Hz); in between

@@ -3,7 +3,7 @@ inscribed vertical cylinder.
 
 A point is reachable when the core's inverse kinematics has a real knee-out
 solution with every actuated joint inside [theta_min, theta_max] and every
-passive joint's swing inside passive_max (DESIGN.md). All point evaluations run
+passive joint's swing inside passive_max (docs/conventions.md). All point evaluations run
 in one batched core call; numpy only reduces the resulting code arrays.
 """
 

@@ -24,9 +24,6 @@ def _rgb(codes: np.ndarray) -> np.ndarray:
 
 def plot_workspace(ws: Workspace, path_stem: Path, *, marks: dict[str, np.ndarray] | None = None) -> list[Path]:
     """Write ``<stem>.png`` and ``<stem>.svg``; returns the paths. ``marks`` are labelled points in D [m]."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle, Patch, Rectangle
 

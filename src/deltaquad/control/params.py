@@ -101,7 +101,7 @@ class PositionParams:
     x: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: ~1 rad/s, a third of the attitude loop's 3.5 rad/s")
     y: PidParams = param(_POS_XY, "m -> m/s^2", "tuned: as x")
     z: PidParams = param(_POS_Z, "m -> m/s^2", "tuned: 2 rad/s, zeta 0.75, integrator at 0.5 rad/s (hover scenario in the simulator)")
-    mass: float = param(1.10, "kg", "DESIGN.md: take-off mass with the arm (assumed)")
+    mass: float = param(1.10, "kg", "assumed: take-off mass with the arm (docs/conventions.md)")
     gravity: float = param(G0, "m/s^2", "standard gravity")
     tilt_max: float = param(0.5, "rad", "assumed: ~29 deg, leaves roll/pitch authority at full tilt")
     thrust_max: float = param(4 * 3.0e-6 * 1400.0**2, "N", "4 k_F omega_max^2 of QuadParams (thesis 2.1: 2.4 kgf)")
@@ -122,7 +122,7 @@ class L1Params:
                            "tuned: C(s) = wc^2/(s+wc)^2; peak and recovery figures vs time-delay margin")
     leak: float = param(2.0, "rad/s", "assumed: well below the attitude loop (3.5 rad/s), above its slowest mode")
     u_limit: float = param(0.3, "N m", "assumed: half the roll torque authority at hover")
-    Ts: float = param(0.002, "s", "DESIGN.md: the 500 Hz attitude period")
+    Ts: float = param(0.002, "s", "Crazyflie firmware: the 500 Hz attitude period")
 
     @property
     def native(self) -> _core.L1Params:
@@ -153,7 +153,7 @@ class CtfParams:
     geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
     inertia: DeltaInertia = param(DeltaInertia(payload_mass=0.0), "-",
                                   "DeltaInertia defaults with payload_mass = 0: the payload is unknown to the controller")
-    model: str = param("full", "-", "issue: the full model by default; 'lumped', 'thesis' (eq. 3.7-3.9) selectable")
+    model: str = param("full", "-", "assumed: the full Newton-Euler model (docs/dynamics.md); 'lumped', 'thesis' (eq. 3.7-3.9) selectable")
     inertia_cancellation: bool = param(True, "-", "thesis eq. 3.10")
     torque_limit: float = param(0.2, "N m", "assumed: a third of the roll authority at hover")
 
@@ -187,14 +187,14 @@ class FlightControllerParams:
     ee_geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults (EeHoldParams.geom)")
     ee_max_correction: float = param(0.0, "m", "EeHoldParams.max_correction around FK(theta setpoint); 0: "
                                      "unlimited. Flying a plan: 0.04 (assumed: half the Delta's 80 mm reach)")
-    att_rate_hz: float = param(500.0, "Hz", "DESIGN.md: Crazyflie attitude and rate loops")
-    pos_rate_hz: float = param(100.0, "Hz", "DESIGN.md")
+    att_rate_hz: float = param(500.0, "Hz", "Crazyflie firmware: attitude and rate loops")
+    pos_rate_hz: float = param(100.0, "Hz", "Crazyflie firmware: position loop at 100 Hz")
     servo_rate_hz: float = param(100.0, "Hz", "assumed: RX-24F RS-485 bus, 3 servos at 1 Mbps")
     sensor_timeout: float = param(0.1, "s", "assumed: 50 attitude periods of held data before the failsafe")
-    enable_position: bool = param(True, "-", "issue: switchable parts")
-    enable_ctf: bool = param(True, "-", "issue: switchable parts")
-    enable_l1: bool = param(True, "-", "issue: switchable parts")
-    enable_ee_hold: bool = param(False, "-", "issue: switchable parts (direct joint commands by default)")
+    enable_position: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_ctf: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_l1: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_ee_hold: bool = param(False, "-", "assumed: off (direct joint commands); switched on to fly a plan")
 
     @property
     def native(self) -> _core.FlightControllerParams:

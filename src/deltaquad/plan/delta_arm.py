@@ -2,7 +2,7 @@
 
 Wraps the core's kinematics (``deltaquad.delta.forward_kinematics``,
 ``jacobian``, ``passive_angles``, ``elbows``; thesis 3.2 and eq. 3.6);
-nothing is re-implemented here. Frames (DESIGN.md): the Delta base frame D is
+nothing is re-implemented here. Frames (docs/conventions.md): the Delta base frame D is
 parallel to the body frame B, its origin at ``mount_B`` in B; under the
 planner's assumption 2 of Problem 5.1 (yaw aligned with W) and near-hover
 attitude, B is parallel to W, so
@@ -127,7 +127,7 @@ class DeltaArm:
         q_a (3,) -> (3, 3, 3) [arm, point, xyz]; (N, 3) -> (N, 3, 3, 3).
         Hinge = centre of the elbow's circle, ½(elbow(θ_i) + elbow(θ_i + π)),
         from the core's elbows; platform joint = platform centre +
-        platform_radius along the hinge's radial direction (DESIGN.md).
+        platform_radius along the hinge's radial direction (docs/conventions.md).
         """
         theta = np.asarray(q_a, float)
         if theta.shape[-1:] != (3,) or theta.ndim > 2 or not np.all(np.isfinite(theta)):

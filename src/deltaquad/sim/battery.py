@@ -19,9 +19,9 @@ LIPO_OCV = (3.00, 3.45, 3.68, 3.74, 3.77, 3.79, 3.82, 3.87, 3.92, 4.03, 4.20)
 class BatteryParams:
     """3S LiPo, 9.5 Wh (thesis 2.1)."""
 
-    cells: int = param(3, "-", "thesis 2.1 / DESIGN.md: 3S LiPo")
+    cells: int = param(3, "-", "thesis 2.1: 3S LiPo")
     capacity_Ah: float = param(0.841, "A h", "thesis 2.1: 9.5 Wh over the OCV curve's mean 11.30 V "
-                                "(about 850 mAh, DESIGN.md)")
+                                "(about 850 mAh)")
     resistance: float = param(0.045, "ohm", "assumed: 15 mOhm per cell, typical of an 850 mAh 45C LiPo")
     soc_initial: float = param(1.0, "-", "assumed: fully charged at take-off")
     v_cutoff_cell: float = param(3.3, "V", "assumed: usual loaded cut-off of a LiPo cell")

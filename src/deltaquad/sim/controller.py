@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _core, _plant
-from .port import INPUT_FIELDS, OUTPUT_FIELDS, ControllerContext
+from .. import _plant
+from .port import ControllerContext
 from .scenario import ScenarioError
 
 
@@ -64,10 +64,6 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
         mod, attr = entry.split(":", 1)
         return getattr(importlib.import_module(mod), attr)(context)
     if kind in ("baseline", "ctf", "ctf_l1"):
-        if not hasattr(_core, "FlightController"):
-            raise ScenarioError(f"controller.kind = {kind!r} is invalid in this build: it needs the core "
-                                "FlightController (deltaquad._core.FlightController), not built yet; use "
-                                "controller.kind = 'python' with controller.entry = 'module:factory'")
         from ..control.sim_adapter import CoreFlightControllerAdapter, sim_params
         from .scenario import ControllerSpec
 

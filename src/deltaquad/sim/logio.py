@@ -8,9 +8,9 @@ rewrite at the end). Any Parquet reader opens a stream directory as one table
 (``pyarrow.parquet.read_table("out/log/truth")``, ``pandas.read_parquet``); parts sort
 by name in time order. :func:`read_stream` does that here.
 
-Cost (benchmarks/sim.py): Parquet's dictionary encoding was most of the writing time
-(float columns rarely repeat); it is off, snappy stays (1.2 MB per 2 s chunk of every
-stream, 2.4 us per physics tick, was 7). The parts are written by a background thread
+Cost (benchmarks/sim.py): Parquet's dictionary encoding is most of the writing time
+(float columns rarely repeat), so it is off; snappy compression stays (1.2 MB per 2 s
+chunk of every stream, 2.4 us per physics tick; 7 us with the dictionary). The parts are written by a background thread
 (``background=True``, as the runner writes) while the C++ loop runs the next chunk (both release
 the GIL); at most ``queue_parts`` chunks wait, so memory stays bounded, and a killed
 run keeps every part already renamed into place.
@@ -29,7 +29,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 COMPRESSION = "snappy"  # cheap enough for the loop's chunk rate; zstd costs ~50 % more time
-USE_DICTIONARY = False  # dictionary encoding of float columns was ~70 % of the writing time
+USE_DICTIONARY = False  # dictionary encoding of float columns costs ~70 % of the writing time
 
 
 def _write_part(path: Path, columns: list[str], rows: np.ndarray) -> None:

@@ -2,7 +2,7 @@
 fixed test stand, generated from the same parameter objects as the core's model.
 
 Delta modelling (docs/dynamics.md, "MuJoCo model"): each upper arm is a body on a hinge
-about its actuated axis (``theta_i``, read directly as the DESIGN.md joint angle through
+about its actuated axis (``theta_i``, read directly as the joint angle of docs/conventions.md through
 the joint's ``ref``). Each lower parallelogram is ONE rod of the whole link's mass and
 inertia on a universal joint at the elbow, closed onto the platform by a ``connect``
 equality between the rod-end site and the platform-joint site. The parallelograms' only
@@ -27,7 +27,7 @@ import numpy as np
 
 from .params import PhysicsOptions, ServoLoop
 
-PHI = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)  # DESIGN.md arm azimuths
+PHI = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)  # arm azimuths (docs/conventions.md)
 HOME_D = (0.0, 0.0, -0.18)  # thesis 6.1.1: end of the move, below the centre of mass
 
 
@@ -79,7 +79,7 @@ class DeltaHome:
 
 
 def delta_home(g, p_D=HOME_D) -> DeltaHome:
-    """Joint angles (core IK, DESIGN.md conventions) and rod directions at ``p_D``."""
+    """Joint angles (core IK, docs/conventions.md) and rod directions at ``p_D``."""
     from .. import delta as _delta
 
     p = np.asarray(p_D, dtype=float)

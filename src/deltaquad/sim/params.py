@@ -6,7 +6,6 @@ the servo position loop and the physics options. A unit and a source on every fi
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ..params import check_finite, check_finite_positive, fail, param
@@ -37,7 +36,7 @@ class PhysicsOptions:
     """MuJoCo options of the plant. The defaults are the production settings measured in
     docs/dynamics.md (wrench within 2 % RMS of a 10 us run, loop closure < 0.1 mm)."""
 
-    timestep: float = param(1e-3, "s", "docs/dynamics.md: production step, DESIGN.md physics at 1 kHz or finer")
+    timestep: float = param(1e-3, "s", "docs/dynamics.md: production step (physics at 1 kHz or finer, assumed)")
     integrator: str = param("Euler", "-", "docs/dynamics.md: semi-implicit Euler, cheapest that meets the targets")
     solver: str = param("Newton", "-", "docs/dynamics.md: converges in 1-3 iterations on this small model")
     iterations: int = param(20, "-", "MuJoCo's cap on solver iterations")

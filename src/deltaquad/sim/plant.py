@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _plant
 from .airframe_mjcf import airframe_xml
-from .controller import ControllerContext
+from .port import ControllerContext
 from .scenario import Scenario, ScenarioError
 
 STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
@@ -47,8 +47,7 @@ class Plant:
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
-    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
-    Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
+    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model) or the serial arm (``arm = 'serial'``); with an
     arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
     With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
     ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model)."""
@@ -126,9 +125,6 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.arm_force_adr = int(model.sensor("arm_force").adr[0])
     cfg.arm_torque_adr = int(model.sensor("arm_torque").adr[0])
     cfg.arm_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, base)
-
-
-_prepare_delta = _prepare_arm  # the earlier name
 
 
 def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData) -> None:

@@ -34,7 +34,7 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class PhysicsSpec:
-    timestep: float = param(1e-3, "s", "DESIGN.md: physics at 1 kHz or finer")
+    timestep: float = param(1e-3, "s", "assumed: physics at 1 kHz or finer (docs/dynamics.md measures the 1 ms step)")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
 
     def __post_init__(self) -> None:
@@ -47,7 +47,7 @@ class PhysicsSpec:
 
 @dataclass(frozen=True)
 class Rates:
-    control_hz: float = param(500.0, "Hz", "DESIGN.md / Crazyflie: attitude and rate loops at 500 Hz")
+    control_hz: float = param(500.0, "Hz", "Crazyflie firmware: attitude and rate loops at 500 Hz")
 
     def __post_init__(self) -> None:
         check_rate(self, "control_hz")

@@ -121,7 +121,7 @@ def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
             f"world hold; sensors: {f['sensors']}): the end-effector holds the grasp point within "
             f"{f['ee_goal_error_max_m'] * 1e3:.2f} mm (goal: 5 mm), the rotor box stays "
             f"{f['min_clearance_m'] * 1e3:.0f} mm from the shelf, {f['contacts']} contacts. Grasping and the retreat "
-            "with the payload are not planned yet.")
+            "with the payload are not part of this plan.")
     figs = [x for x in ("pick_shelf.png", "pick_shelf.svg", "pick_shelf_flight.png", "pick_shelf_flight.svg")
             if (out / x).exists()]
     return Section("pick_shelf", "Shelf pick, planned in 3-D and flown (chapter 5)", text, figs,

@@ -1,4 +1,4 @@
-"""Step-torque response from simulator logs (controller issue, last proof point).
+"""Step-torque response from simulator logs: baseline against L1 at hover (docs/control.md).
 
 At hover a step of unknown body torque hits the airframe at ``t_step``; the
 baseline's integrators remove it in steady state, so the transient is judged:
@@ -28,7 +28,7 @@ import numpy as np
 from deltaquad.scenarios import find
 from deltaquad.sim.logio import read_stream_numpy
 
-RECOVERY_BAND = 0.1  # recovery: back within 10 % of the peak (issue wording)
+RECOVERY_BAND = 0.1  # recovery: back within 10 % of the peak (docs/control.md)
 
 
 def euler_zyx(qw, qx, qy, qz) -> np.ndarray:

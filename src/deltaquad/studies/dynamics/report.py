@@ -9,7 +9,6 @@ import sys
 import time
 
 import mujoco
-import numpy as np
 
 import deltaquad as dq
 from deltaquad import sim

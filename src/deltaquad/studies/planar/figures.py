@@ -2,22 +2,19 @@
 
 Quadcopter path, end-effector path, the arm drawn at intervals, start and
 goal, and, when the mission has one, the obstacle (solid black) with its
-region of influence (dashed). Uses matplotlib's Agg backend (no display).
+region of influence (dashed).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from deltaquad.plan.mission import Mission  # noqa: E402
-from deltaquad.plan.obstacle import SineCurve  # noqa: E402
-from deltaquad.plan.planner import PlanResult  # noqa: E402
+from deltaquad.plan.mission import Mission
+from deltaquad.plan.obstacle import SineCurve
+from deltaquad.plan.planner import PlanResult
 
 BODY_HALF_WIDTH = 0.6  # m, half the drawn quadcopter arm span (drawing only)
 MIN_SPAN = 10.0  # m, smallest plotted extent per axis
@@ -28,7 +25,7 @@ def _draw_obstacles(ax, mission: Mission, xlim: tuple[float, float]) -> None:
         shape = ob.obstacle
         if isinstance(shape, SineCurve):
             u = np.linspace(xlim[0], xlim[1], 600)
-            f, fp = shape.height(u), shape.slope(u)
+            f = shape.height(u)
             ax.plot(u, f, "k-", lw=2.5, label="obstacle")
             # Offset curve at distance ρ on the free side: c(u) + ρ ∇d (∇d is the unit normal).
             n = shape.gradient(np.column_stack([u, f]))

@@ -6,18 +6,15 @@ flight reference of the quad CoM (blue), the plan without the obstacle term
 (red, dotted), the end-effector path (green) and, at intervals, the quad's
 box (rotor discs included) and the three Delta arms. Below: the quad–shelf
 gap with the required margin, and the joint angles and passive swings with
-their limits. Agg backend (no display).
+their limits.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .plan import PickRun  # noqa: E402
+from .plan import PickRun
 
 SNAPSHOTS = 7  # arm drawings along the reference
 

@@ -1,4 +1,4 @@
-"""The shelf pick flown in the MuJoCo simulator (planner issue section 3, "flown").
+"""The shelf pick flown in the MuJoCo simulator.
 
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
 (:func:`load_pick_flight`), plans the pick (:func:`deltaquad.studies.shelf_pick.plan.run_pick`),

@@ -72,7 +72,7 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
     return _save(fig, out, stem)
 
 
-def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = "", stem: str | None = None) -> list[str]:
+def fig_attitude(out: Path, figure: str, series: dict[str, dict], stem: str | None = None) -> list[str]:
     """Roll (excited axis; thesis 'pitch') and pitch of each variant against time."""
     import matplotlib.pyplot as plt
 
@@ -88,13 +88,13 @@ def fig_attitude(out: Path, figure: str, series: dict[str, dict], note: str = ""
         ax.axvline(runs.MOVE_T0, color="0.6", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
     axs[0].legend(fontsize=8)
-    fig.suptitle(f"Figure {figure}: {runs.TITLES[figure]}" + (f"\n{note}" if note else ""), fontsize=10)
+    fig.suptitle(f"Figure {figure}: {runs.TITLES[figure]}", fontsize=10)
     fig.tight_layout()
     return _save(fig, out, stem or f"fig{figure.replace('.', '_')}")
 
 
-def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> list[str]:
-    """tau_m about body x (roll; thesis 'pitch' axis): flown parallel, serial flown or model."""
+def fig_6_7(out: Path, parallel: dict, serial: dict, analytic: dict) -> list[str]:
+    """tau_m about body x (roll; thesis 'pitch' axis): parallel and serial, flown and model."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -102,8 +102,7 @@ def fig_6_7(out: Path, parallel: dict, serial: dict | None, analytic: dict) -> l
             label="parallel, flown (tau_m x)")
     ta = analytic["t"] + runs.MOVE_T0
     ax.plot(ta, analytic["parallel_mNm"][:, 0], "k--", lw=1.2, label="parallel, model on the reference path")
-    if serial is not None:
-        ax.plot(serial["t"], serial["tau_m_mNm"][:, 0], color=_COLORS["serial"], lw=1, label="serial, flown")
+    ax.plot(serial["t"], serial["tau_m_mNm"][:, 0], color=_COLORS["serial"], lw=1, label="serial, flown")
     ax.plot(ta, analytic["serial_mNm"][:, 0], color=_COLORS["serial"], ls="--", lw=1.2,
             label="serial (compact, elbow servo on the arm), model on the reference path")
     ax.set_xlabel("t [s] (experiment time, after the settle hover)")

@@ -106,34 +106,18 @@ def _stream(run_dir: Path, name: str) -> dict:
     return out
 
 
-def _find_tau_m(run_dir: Path):
-    """(t, tau_m_B (N,3)) from a logged ``tau_m_x/y/z`` column group, or None."""
-    import pyarrow.parquet as pq
-
-    log = run_dir / "log"
-    for d in sorted(p for p in log.iterdir() if p.is_dir()):
-        parts = sorted(d.glob("part-*.parquet"))
-        if not parts:
-            continue
-        names = pq.read_schema(parts[0]).names
-        cols = [c for c in ("tau_m_x", "tau_m_y", "tau_m_z") if c in names]
-        if len(cols) == 3:
-            s = _stream(run_dir, d.name)
-            return s["t"], np.column_stack([s[c] for c in cols])
-    return None
+def _tau_m(run_dir: Path):
+    """(t, tau_m_B (N, 3)): the arm's reaction torque on the airframe the plant logs (``arm`` stream)."""
+    s = _stream(run_dir, "arm")
+    return s["t"], np.column_stack([s["tau_m_x"], s["tau_m_y"], s["tau_m_z"]])
 
 
 def _att_cmd(run_dir: Path):
-    """(t, roll_cmd, pitch_cmd) [rad] the controller commanded: the plant's telemetry stream
-    (``att_cmd_roll/pitch``) or the recorder's telemetry.npz; None if neither. Experiment time."""
-    if (run_dir / "log" / "telemetry").is_dir():
-        s = _stream(run_dir, "telemetry")
-        if "att_cmd_roll" in s and len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
-            return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
-    f = run_dir / "telemetry.npz"
-    if f.exists():
-        z = np.load(f)
-        return z["t"] - runs.SETTLE, z["att_cmd_x"], z["att_cmd_y"]
+    """(t, roll_cmd, pitch_cmd) [rad] the controller commanded (the plant's telemetry stream,
+    ``att_cmd_roll/pitch``), experiment time; None for a controller that reports none."""
+    s = _stream(run_dir, "telemetry")
+    if len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
+        return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
     return None
 
 
@@ -175,7 +159,7 @@ def arm_tau_m(run: "runs.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
 
 
 def run_metrics(run: "runs.Run", run_dir: str | Path) -> dict:
-    """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
+    """The metrics of one flown run (defined in docs/ch6.md), plus diagnostics."""
     from deltaquad import QuadParams
 
     run_dir = Path(run_dir)
@@ -191,15 +175,10 @@ def run_metrics(run: "runs.Run", run_dir: str | Path) -> dict:
     deg = math.degrees
 
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
-    found = _find_tau_m(run_dir)
-    p_D, tau_an, tau_static = arm_tau_m(run, theta, R, dt)
-    if found is not None:
-        tt, tau = found
-        tau = np.column_stack([np.interp(t, tt, tau[:, k]) for k in range(3)])
-        source = "truth (logged tau_m)"
-    else:
-        tau = tau_an
-        source = "analytic model on the true joint trajectory (deltaquad.delta / deltaquad.serial)"
+    p_D, _, tau_static = arm_tau_m(run, theta, R, dt)
+    tt, tau = _tau_m(run_dir)
+    tau = np.column_stack([np.interp(t, tt, tau[:, k]) for k in range(3)])
+    source = "truth (logged tau_m)"
     raw_xy = np.linalg.norm(tau[:, :2], axis=1)
     tau = lowpass(tau, dt)
     tau_xy = np.linalg.norm(tau[:, :2], axis=1)
@@ -268,17 +247,10 @@ def series(run: "runs.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
-    found = _find_tau_m(run_dir)
-    p_D, tau, _ = arm_tau_m(run, theta, R, dt)
-    if found is not None:
-        tt, tl = found
-        tau = np.column_stack([np.interp(t, tt, tl[:, k]) for k in range(3)])
+    p_D, _, _ = arm_tau_m(run, theta, R, dt)
+    tt, tl = _tau_m(run_dir)
+    tau = np.column_stack([np.interp(t, tt, tl[:, k]) for k in range(3)])
     tau = lowpass(tau, dt)
     out = {"t": t, "roll_deg": np.degrees(roll), "pitch_deg": np.degrees(pitch), "tau_m_mNm": 1e3 * tau,
            "theta_deg": np.degrees(theta), "p_D_mm": 1e3 * p_D}
-    tel = run_dir / "telemetry.npz"
-    if tel.exists():
-        z = np.load(tel)
-        keep = z["t"] - runs.SETTLE >= -1e-9
-        out["tel"] = {k: z[k][keep] - (runs.SETTLE if k == "t" else 0.0) for k in z.files}
     return out

@@ -4,7 +4,6 @@ serial-vs-parallel sensitivity figure, check the targets (docs/ch6.md)."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 
@@ -15,7 +14,7 @@ from . import metrics as ch6_metrics
 from . import runs, serial_vs_parallel
 from deltaquad.analysis.report import Section, markdown_table
 
-# The issue's targets, on the excited axis (roll for the base move; the thesis' "pitch").
+# The targets of thesis 6.1 (docs/ch6.md), on the excited axis (roll for the base move; the thesis' "pitch").
 TARGETS = (
     ("6.3", "CTF cuts the peak excited-axis error >= 3x vs the baseline", "6.3/baseline", "6.3/ctf", "peak", 3.0),
     ("6.5", "CTF+L1 peak <= 1/3 of CTF", "6.5/ctf", "6.5/ctf_l1", "peak", 3.0),
@@ -31,7 +30,7 @@ TARGETS = (
 
 def targets(metrics: dict) -> list[dict]:
     """Each target with the measured ratio (reference / improved) and whether it holds, on the
-    error after the move starts (t_exp >= 2 s, from a settled hover; the issue's definition)."""
+    error after the move starts (t_exp >= 2 s, from a settled hover; docs/ch6.md)."""
     rows = []
     for fig, text, ref, new, kind, need in TARGETS:
         k = f"{kind}_excited_axis_error_deg"
@@ -40,24 +39,6 @@ def targets(metrics: dict) -> list[dict]:
         rows.append({"figure": fig, "target": text, "reference [deg]": a, "improved [deg]": b, "ratio": ratio,
                      "needed": need, "holds": bool(ratio >= need)})
     return rows
-
-
-def _serial_model_metrics(quick: bool) -> dict:
-    """6.7/serial when this simulator cannot fly the serial arm: tau_m of the model along the
-    reference path (flight-free); attitude metrics NaN."""
-    fp = serial_vs_parallel.fair_pair()
-    t = fp["t"]
-    tau = fp["serial_mNm"][:, :2]
-    rate = np.linalg.norm(ch6_metrics.torque_rate(tau, t[1] - t[0]), axis=1)
-    nan = None  # not flown: null in metrics.json
-    return {"peak_pitch_error_deg": nan, "rms_pitch_error_deg": nan, "peak_roll_error_deg": nan,
-            "rms_roll_error_deg": nan, "excited_axis": "roll", "peak_excited_axis_error_deg": nan,
-            "rms_excited_axis_error_deg": nan, "peak_tau_m_mNm": float(np.linalg.norm(tau, axis=1).max()),
-            "peak_tau_m_change_mNm": float(np.linalg.norm(tau - tau[0], axis=1).max()),
-            "peak_tau_m_rate_mNm_per_s": float(rate.max()), "max_position_drift_mm": nan,
-            "max_ee_world_error_mm": nan, "energy_used_J": nan,
-            "tau_m_source": "serial-arm model (deltaquad.serial RNEA) on the reference path; NOT flown",
-            "flown": False}
 
 
 def _advantages() -> dict:
@@ -114,7 +95,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     """Fly thesis 6.1, write its figures into ``out``; returns the report section and metrics."""
     out = Path(out)
     runs_dir = out / "ch6"
-    metrics, series, status = {}, {}, {}
+    metrics, series = {}, {}
     it = runs.RUNS
     if progress:
         from tqdm import tqdm
@@ -123,10 +104,6 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     for run in it:
         d = runs_dir / f"{run.figure}-{run.variant}"
         m = runs.fly_run(run, d, quick=quick)
-        status[run.key] = m.get("termination")
-        if m.get("termination") == "unsupported":
-            metrics[run.key] = dict(_serial_model_metrics(quick), reason=m["reason"])
-            continue
         metrics[run.key] = dict(ch6_metrics.run_metrics(run, d), flown=True, termination=m["termination"],
                                 scenario=str(run.file.relative_to(runs.SCENARIO_DIR.parent.parent)))
         series[run.key] = ch6_metrics.series(run, d)
@@ -137,10 +114,8 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
         figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in runs.RUNS
                                                   if r.figure == f and r.key in series})
     fp = serial_vs_parallel.fair_pair()
-    figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series.get("6.7/serial"), fp)
-    serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
-    figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")
-                                                  if k in series}, note=serial_note)
+    figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series["6.7/serial"], fp)
+    figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")})
     figs += ch6_figures.fig_6_2(out, series.get("6.9/ctf_l1"), path="multi", stem="fig6_9", figure="6.9")
     figs += ch6_figures.fig_attitude(out, "6.10", {"ctf_l1": series["6.9/ctf_l1"]})
 
@@ -187,10 +162,6 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
     mixed = row("compact", 1.0, "mixed")
     held = sum(r["holds"] for r in tg)
     par = m["6.7/parallel"]
-    ser = m["6.7/serial"]
-    ser_txt = ("flown" if ser.get("flown") else
-               "**not flown** (this simulator has no serial arm): its tau_m is the serial model's on the reference "
-               "path and its attitude metrics are null")
     d5, d9, d3 = (m[diag_key(k)] for k in ("6.5/ctf_l1", "6.9/ctf_l1", "6.3/ctf"))
     pre = {r.key: (r.noise, m[r.key].get("pre_move_peak_excited_axis_error_deg")) for r in runs.RUNS}
     pre_clean = max((v for n, v in pre.values() if not n and v is not None), default=math.nan)
@@ -235,7 +206,7 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         "(3) Errors are against level; the position loop's own tilt commands (column peak_excited_axis_command) "
         "count as error, the tracking column is against the commanded attitude. (4) tau_m is "
         f"{par['tau_m_source']}, low-passed at 50 Hz.",
-        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: {ser_txt}. {_flown_pair(m)} Model, fair pair (same "
+        f"**Parallel vs serial (fig. 6.7/6.8).** Serial run: flown. {_flown_pair(m)} Model, fair pair (same "
         "three RX-24F, same path, compact serial arm with its elbow servo on the arm, total torque, "
         f"{fair['move_duration_s']:g} s move): serial/parallel peak torque change {fair['ratio_peak_torque_change']:.2f}x, "
         f"peak dynamic torque {fair['ratio_peak_dynamic_torque']:.2f}x, peak torque rate "
@@ -261,8 +232,6 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
 
 def _flown_pair(m: dict) -> str:
     par, ser = m["6.7/parallel"], m["6.7/serial"]
-    if not ser.get("flown"):
-        return ""
     r = ser["peak_excited_axis_error_deg"] / par["peak_excited_axis_error_deg"]
     return ("Flown with all controllers on: peak excited-axis (roll) error serial "
             f"{ser['peak_excited_axis_error_deg']:.2f} deg vs parallel {par['peak_excited_axis_error_deg']:.2f} deg "

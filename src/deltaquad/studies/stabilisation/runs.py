@@ -273,28 +273,6 @@ def write_scenarios(directory: Path | None = None) -> list[Path]:
 
 # ------------------------------------------------------------------ running
 
-class _Recorder:
-    """Wraps a Python controller adapter and keeps its telemetry per control step (for a
-    build whose plant has no telemetry stream)."""
-
-    COLUMNS = ("t", "att_cmd_x", "att_cmd_y", "att_cmd_z", "ub_x", "ub_y", "ub_z", "ff_x", "ff_y", "ff_z",
-               "l1_x", "l1_y", "l1_z", "cmd_x", "cmd_y", "cmd_z")
-
-    def __init__(self, inner):
-        self.inner, self.rows = inner, []
-
-    def reset(self):
-        if hasattr(self.inner, "reset"):
-            self.inner.reset()
-
-    def step(self, inp, out):
-        self.inner.step(inp, out)
-        tl = getattr(self.inner, "telemetry", None)
-        if tl is not None:
-            self.rows.append((float(inp[0]), *tl.att_cmd, *tl.torque_baseline_B, *tl.torque_ff_B, *tl.torque_l1_B,
-                              *tl.torque_cmd_B))
-
-
 def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
     """The run's scenario (from its file; ``quick``: ``duration = SETTLE + QUICK_DURATION``)."""
     from deltaquad.sim.scenario import load_scenario
@@ -304,30 +282,10 @@ def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
 
 
 def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
-    """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
-    runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
-    simulator cannot fly it (the serial arm before the plant has it)."""
-    from deltaquad.sim.controller import load_controller
-    from deltaquad.sim.plant import STREAMS, build_plant
+    """Fly one run into ``out`` (the runner's log and metrics.json); returns the runner's metrics."""
     from deltaquad.sim.runner import run_scenario
-    from deltaquad.sim.scenario import ScenarioError
 
-    s = scenario(run, quick)
-    try:
-        plant = build_plant(s)
-    except ScenarioError as e:
-        return {"termination": "unsupported", "reason": str(e)}
-    ctrl = None
-    rec = None
-    if "telemetry" not in STREAMS and s.controller.kind != "python":
-        ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, s.controller)
-        rec = ctrl = _Recorder(ctrl)
-    del plant
-    m = run_scenario(s, out, controller=ctrl)
-    if rec is not None and rec.rows:
-        a = np.asarray(rec.rows)
-        np.savez_compressed(Path(out) / "telemetry.npz", **{c: a[:, i] for i, c in enumerate(_Recorder.COLUMNS)})
-    return m
+    return run_scenario(scenario(run, quick), out)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,0 @@
-"""Planner tests: non-interactive plots."""
-
-import matplotlib
-
-matplotlib.use("Agg")

@@ -276,7 +276,7 @@ def test_dt_nonpositive_is_reported_as_invalid_dt():
 @pytest.mark.parametrize("case", ["missing", "directory", "binary", "unreadable"])
 def test_scenario_file_problems_are_messages(tmp_path, case):
     if case == "missing":
-        path, want = tmp_path / "nope.toml", "does not exist"
+        path, want = tmp_path / "nope.toml", "neither an existing file nor a shipped scenario"
     elif case == "directory":
         path, want = tmp_path, "is a directory"
     elif case == "binary":
@@ -294,12 +294,14 @@ def test_scenario_file_problems_are_messages(tmp_path, case):
     assert r.returncode == 2 and "Traceback" not in r.stderr and want in r.stderr
 
 
-def test_unreadable_scenario_file_as_root_via_directory_permissions(tmp_path):
-    # root reads anything; an unreadable file is emulated by a path through a file
-    path = tmp_path / "file.toml" / "inner.toml"
+def test_unreadable_scenario_file_is_a_message(tmp_path):
+    # an existing path that cannot be read as a file, even by root: a FIFO opened without a writer
+    # would block, so a path through a file stands in (ENOTDIR)
+    from deltaquad.sim.scenario import read_toml
+
     (tmp_path / "file.toml").write_text("x = 1\n")
     with pytest.raises(ScenarioError, match="cannot be read"):
-        load_scenario(path)
+        read_toml(tmp_path / "file.toml" / "inner.toml")
 
 
 def test_read_only_out_is_a_message(tmp_path):

@@ -43,8 +43,10 @@ LANDING_BIT = 1 << 29
 
 
 def default_dir() -> Path:
-    """The shipped fault scenarios (the repository's scenarios/faults)."""
-    return Path(__file__).resolve().parents[3] / "scenarios" / "faults"
+    """The shipped fault scenarios (``scenarios/faults``, package data)."""
+    from ..scenarios import find
+
+    return find("faults")
 
 
 def classify(metrics: dict, run_dir: Path, fault_t: float) -> dict:

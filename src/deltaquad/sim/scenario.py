@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..params import param
+from ..scenarios import ScenarioNotFound, find
 from ..vehicle import QuadParams
 from ._mirror import check_finite, check_finite_positive, check_nonneg, check_rate, check_vector, fail
 from .atmosphere import AtmosphereParams, WindParams
@@ -33,8 +34,8 @@ class ScenarioError(ValueError):
 
 
 @dataclass(frozen=True)
-class Physics:
-    timestep: float = param(1e-3, "s", "DESIGN.md: physics at 1 kHz or finer")
+class PhysicsSpec:
+    timestep: float = param(1e-3, "s", "assumed: physics at 1 kHz or finer (docs/dynamics.md measures the 1 ms step)")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
 
     def __post_init__(self) -> None:
@@ -47,7 +48,7 @@ class Physics:
 
 @dataclass(frozen=True)
 class Rates:
-    control_hz: float = param(500.0, "Hz", "DESIGN.md / Crazyflie: attitude and rate loops at 500 Hz")
+    control_hz: float = param(500.0, "Hz", "Crazyflie firmware: attitude and rate loops at 500 Hz")
 
     def __post_init__(self) -> None:
         check_rate(self, "control_hz")
@@ -225,7 +226,7 @@ class Scenario:
     seed: int = param(0, "-", "every random source derives from it")
     arm: str = param("delta", "-", "'delta' (the thesis vehicle, the Chapter-6 runs), 'serial' (6.1.4) or 'none' (airframe only)")
     vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
-    physics: Physics = field(default_factory=Physics, metadata={"unit": "-", "source": "see Physics"})
+    physics: PhysicsSpec = field(default_factory=PhysicsSpec, metadata={"unit": "-", "source": "see PhysicsSpec"})
     rates: Rates = field(default_factory=Rates, metadata={"unit": "-", "source": "see Rates"})
     propulsion: PropulsionParams = field(default_factory=PropulsionParams, metadata={"unit": "-", "source": "-"})
     battery: BatteryParams = field(default_factory=BatteryParams, metadata={"unit": "-", "source": "-"})
@@ -378,7 +379,12 @@ def read_toml(path: str | Path, what: str = "scenario file") -> dict:
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    return scenario_from_dict(read_toml(path), overrides)
+    """Read a scenario file (a path, or a shipped scenario's name: :func:`deltaquad.scenarios.find`)."""
+    try:
+        p = find(path)
+    except ScenarioNotFound as e:
+        raise ScenarioError(str(e)) from None
+    return scenario_from_dict(read_toml(p), overrides)
 
 
 def scenario_to_dict(obj: Any) -> Any:

@@ -19,7 +19,7 @@ for t in "${targets[@]}"; do
   echo "fuzz: $t with $DQ_FUZZ_EXAMPLES examples -> $OUT/$t.txt"
   start=$(date +%s)
   status=0
-  MPLBACKEND=Agg nice -n 19 .venv/bin/python -m pytest -q -p no:cacheprovider "tests/python/test_fuzz.py::$t" \
+  MPLBACKEND=Agg nice -n 5 .venv/bin/python -m pytest -q -p no:cacheprovider "tests/python/test_fuzz.py::$t" \
     --hypothesis-show-statistics > "$OUT/$t.txt" 2>&1 || status=$?
   echo "exit $status, wall $(( $(date +%s) - start )) s" >> "$OUT/$t.txt"
   grep -E "passing examples|exit" "$OUT/$t.txt" | sed "s/^/fuzz: $t: /"

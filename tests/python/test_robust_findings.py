@@ -5,6 +5,7 @@ through ``deltaquad run`` or :func:`deltaquad.sim.runner.run_scenario`.
 """
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -215,6 +216,19 @@ def test_metrics_json_is_strict_json(tmp_path, monkeypatch):
     assert "NaN" not in text and "Infinity" not in text
 
 
+def test_nan_yaw_never_reaches_metrics_json(tmp_path):
+    # a NaN heading in a waypoint used to fly and write "rms_attitude_error_deg": NaN
+    out = tmp_path / "o"
+    r = cli("run", str(HOVER), "--out", str(out), "--duration", "0.3", "--no-progress",
+            "--set", "setpoint.waypoints=[{t=0.0, position=[0,0,1], yaw=nan, arm=[0,0,-0.18]}]")
+    if (out / "metrics.json").exists():
+        json.loads((out / "metrics.json").read_text(), parse_constant=lambda c: pytest.fail(f"JSON constant {c}"))
+    assert r.returncode == 2 and "Waypoint.yaw = nan is invalid: must be finite" in r.stderr
+    from deltaquad.sim.outcome import dumps
+
+    assert json.loads(dumps({"a": math.nan, "b": [math.inf, 1.0]})) == {"a": None, "b": [None, 1.0]}
+
+
 def test_ik_nan_is_reported_as_nan(geom):
     with pytest.raises(dq.UnreachableError) as e:
         dq.delta.inverse_kinematics(geom, [np.nan, 0.0, -0.18])
@@ -317,15 +331,22 @@ def test_read_only_out_is_a_message(tmp_path):
     assert "cannot be written" in r.stderr
 
 
-def test_full_out_is_a_message(tmp_path):
-    if not Path("/dev/full").exists():
-        pytest.skip("no /dev/full")
-    from deltaquad.sim.outcome import OutputDirError, os_error_message
-
+def test_full_out_is_a_message(tmp_path, monkeypatch, capsys):
+    # the disk fills up while the log is written: the background writer's ENOSPC reaches the
+    # CLI as a message, not a traceback
     import errno
-    msg = os_error_message(tmp_path, OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "x")))
-    assert "the disk is full" in msg
-    assert issubclass(OutputDirError, ScenarioError)
+
+    import deltaquad.sim.logio as logio
+    from deltaquad.cli import main
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "o" / "log" / "x.parquet"))
+
+    monkeypatch.setattr(logio.pq, "write_table", full)
+    rc = main(["run", str(HOVER), "--out", str(tmp_path / "o"), "--duration", "0.3", "--no-progress",
+               "--set", "sensors.perfect=true"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "the disk is full" in err and "Traceback" not in err
 
 
 def test_missing_controller_module_is_a_message(tmp_path):

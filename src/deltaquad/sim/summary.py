@@ -94,7 +94,8 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
     if "battery" in streams:
         b = {k: v[streams["battery"]["t"] <= t_end] for k, v in streams["battery"].items()}
         if len(b["t"]):
-            m.update({"battery_voltage_min_V": float(b["voltage"].min()), "battery_voltage_end_V": float(b["voltage"][-1]),
+            m.update({"battery_voltage_min_V": float(b["voltage"].min()),
+                      "battery_voltage_end_V": float(b["voltage"][-1]),
                       "soc_end": float(b["soc"][-1]), "energy_used_J": float(b["energy_J"][-1]),
                       "charge_used_C": float(b["charge_C"][-1])})
             m["log_rows"]["battery"] = int(len(b["t"]))

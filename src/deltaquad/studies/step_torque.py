@@ -116,14 +116,14 @@ def l1_step_experiment(out_dir: str | Path, perfect_sensors: bool,
         over = [f"sensors.perfect={'true' if perfect_sensors else 'false'}"]
         s = load_scenario(scenario_file(kind), over)
         d = out / f"l1_step_{kind}_{tag}"
-        m = run_scenario(s, d)
+        m = run_scenario(s, d, overwrite=True)  # the study's own run directory
         if m["termination"] != "completed":
             raise RuntimeError(f"{s.name}: {m['termination']}")
         paired = None
         if not perfect_sensors:
             paired = out / f"l1_step_{kind}_{tag}_nostep"
             run_scenario(load_scenario(scenario_file(kind), over + ["disturbance.torque_B=[0, 0, 0]"]),
-                         paired)
+                         paired, overwrite=True)
         r = step_response(d, s.disturbance.t, axis=0, paired_dir=paired)
         res[kind] = r.as_dict()
         res["torque_B"] = list(s.disturbance.torque_B)

@@ -194,7 +194,7 @@ def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, di
     model = build_scene(f)
     obs = FlightObserver(model)
     run_dir = Path(out_dir) / "run" if out_dir is not None else None
-    m = run_scenario(f.scenario, run_dir, observer=obs, model=model)
+    m = run_scenario(f.scenario, run_dir, observer=obs, model=model, overwrite=True)  # the study's run dir
     a = obs.arrays()
     ref = f.reference
     t_ref = ref.t + f.lead_in_s

@@ -71,7 +71,7 @@ def _armature_diagnostic(out: Path, quick: bool, key: str) -> dict:
 
     run = runs.RUN_BY_KEY[key]
     d = out / "ch6" / f"diag-{run.figure}-{run.variant}-no_armature"
-    run_scenario(runs.scenario(run, quick, ("servo.armature=0.0",)), d)
+    run_scenario(runs.scenario(run, quick, ("servo.armature=0.0",)), d, overwrite=True)  # the report's run dir
     return dict(ch6_metrics.run_metrics(run, d), override="servo.armature=0.0")
 
 

@@ -285,7 +285,7 @@ def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
     """Fly one run into ``out`` (the runner's log and metrics.json); returns the runner's metrics."""
     from deltaquad.sim.runner import run_scenario
 
-    return run_scenario(scenario(run, quick), out)
+    return run_scenario(scenario(run, quick), out, overwrite=True)  # the study's own run directory
 
 
 if __name__ == "__main__":

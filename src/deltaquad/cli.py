@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
-
 
 #: Workspace grid spacing bounds [m]: below a millimetre the grid runs to billions of
 #: points; above 0.1 m it has fewer points than the workspace has features.

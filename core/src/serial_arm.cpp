@@ -67,7 +67,9 @@ Status validate(const SerialArmParams& s) {
 Vec3 serial_fk(const SerialArmParams& s, const Vec3& q) {
   real X, Z;
   planar(s, q[1], q[2], X, Z);
-  return Vec3(std::cos(q[0]) * X, std::sin(q[0]) * X, -s.shoulder_drop - Z);
+  const Vec3 p(std::cos(q[0]) * X, std::sin(q[0]) * X, -s.shoulder_drop - Z);
+  // a non-finite angle (or q2 + q3 overflowing) gives no point: the whole row is NaN
+  return p.allFinite() ? p : Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
 }
 
 Status serial_ik(const SerialArmParams& s, const Vec3& p_D, Vec3& q) {
@@ -87,6 +89,10 @@ Status serial_ik(const SerialArmParams& s, const Vec3& p_D, Vec3& q) {
 }
 
 Status serial_jacobian(const SerialArmParams& s, const Vec3& q, Mat3& J) {
+  if (!q.allFinite()) {
+    J.setConstant(std::numeric_limits<real>::quiet_NaN());
+    return Status::invalid_input;
+  }
   real X, Z, P[2][2];
   planar(s, q[1], q[2], X, Z);
   planar_jacobian(s, q[1], q[2], P);
@@ -95,6 +101,10 @@ Status serial_jacobian(const SerialArmParams& s, const Vec3& q, Mat3& J) {
   J << -s1 * X, c1 * P[0][0], c1 * P[0][1],
         c1 * X, s1 * P[0][0], s1 * P[0][1],
         0, -P[1][0], -P[1][1];
+  if (!J.allFinite()) {  // q2 + q3 overflowed
+    J.setConstant(std::numeric_limits<real>::quiet_NaN());
+    return Status::invalid_input;
+  }
   if (!(std::fabs(P[0][0] * P[1][1] - P[0][1] * P[1][0]) > singular_tol(s))) return Status::singular;
   return Status::ok;
 }

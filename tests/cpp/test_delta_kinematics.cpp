@@ -160,7 +160,7 @@ TEST(DeltaKinematics, UnreachableAndLimits) {
   Vec3 th;
   EXPECT_EQ(delta_ik(g, Vec3(0, 0, real(-0.5)), th), Status::unreachable);
   EXPECT_TRUE(std::isnan(th[0]) && std::isnan(th[1]) && std::isnan(th[2]));
-  EXPECT_EQ(delta_ik(g, Vec3(real(NAN), 0, real(-0.18)), th), Status::unreachable);
+  EXPECT_EQ(delta_ik(g, Vec3(real(NAN), 0, real(-0.18)), th), Status::invalid_input);  // NaN, not out of reach
   // Straight below, high up: reachable (theta about -31 deg) but beyond theta_min.
   EXPECT_EQ(delta_ik(g, Vec3(0, 0, real(-0.10)), th), Status::joint_limit);
   EXPECT_EQ(delta_ik(g, Vec3(0, 0, real(-0.10)), th, false), Status::ok);

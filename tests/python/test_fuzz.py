@@ -114,8 +114,11 @@ def test_fuzz_serial_arm(x, which):
         if which == "fk":
             out = dq.serial.forward_kinematics(SA, x)
             if _well_shaped(x):
-                ok = np.isfinite(x).all(axis=-1)
-                assert np.isfinite(out[ok]).all()  # FK of finite angles is finite
+                # a row is finite or all NaN (never inf); finite whenever q2 + q3 cannot overflow
+                fin = np.isfinite(out).all(axis=-1)
+                assert np.isnan(out[~fin]).all()
+                ok = np.isfinite(x).all(axis=-1) & (np.abs(x) < 1e300).all(axis=-1)
+                assert fin[ok].all()
             return
         if which == "ik":
             out = dq.serial.inverse_kinematics(SA, x)

@@ -31,7 +31,7 @@ struct SerialArmParams {
 // principal moments positive and obeying the triangle inequality.
 Status validate(const SerialArmParams& s);
 
-// Tool-point position in D.
+// Tool-point position in D; all NaN for a non-finite angle (or q2 + q3 overflowing).
 Vec3 serial_fk(const SerialArmParams& s, const Vec3& q);
 
 // Inverse kinematics, elbow-up branch (q3 >= 0): q1 = atan2(y, x); on the yaw
@@ -39,7 +39,8 @@ Vec3 serial_fk(const SerialArmParams& s, const Vec3& q);
 // unreachable when the tool point is out of the links' reach (q unchanged).
 Status serial_ik(const SerialArmParams& s, const Vec3& p_D, Vec3& q);
 
-// pdot = J qdot [m/rad]; singular when the planar 2-link part is stretched or folded.
+// pdot = J qdot [m/rad]; singular when the planar 2-link part is stretched or folded;
+// invalid_input (J NaN) for a non-finite angle or an overflow.
 Status serial_jacobian(const SerialArmParams& s, const Vec3& q, Mat3& J);
 
 struct SerialJointMotion {

@@ -1,11 +1,13 @@
-"""``deltaquad run SCENARIO_FILE --out DIR [--duration S] [--seed N] [--set key=value]``:
+"""``deltaquad run SCENARIO_FILE --out DIR [--duration S] [--seed N] [--set key=value] [--overwrite]``:
 run one scenario in the simulator, write the log (Parquet, incrementally) and
-``metrics.json``.
+``metrics.json`` (strict JSON).
 
 Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of simulated
 time), appending each chunk's log rows to the Parquet writer and updating the progress
-bar; the flight ends at the duration or cleanly on an empty battery, a crash or a MuJoCo
-warning (``termination`` in metrics.json).
+bar; the flight ends at the duration or cleanly on an empty battery, a crash, an
+overload, an arm reference outside the workspace, a landing or a MuJoCo warning
+(``termination`` in metrics.json, docs/robustness.md); the exit code is 0 only for
+``completed``.
 """
 
 from __future__ import annotations

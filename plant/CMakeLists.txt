@@ -9,7 +9,7 @@ execute_process(
 file(GLOB DQ_MUJOCO_LIB "${DQ_MUJOCO_DIR}/libmujoco.so.*")
 if(NOT DQ_MUJOCO_LIB OR NOT EXISTS "${DQ_MUJOCO_DIR}/include/mujoco/mujoco.h")
   message(FATAL_ERROR "deltaquad: the mujoco wheel (libmujoco.so.* and include/mujoco) was not found through "
-                      "${Python_EXECUTABLE}; install mujoco==4.0.0 into the build environment")
+                      "${Python_EXECUTABLE}; install the mujoco pinned in pyproject.toml ([build-system] requires) into the build environment")
 endif()
 list(GET DQ_MUJOCO_LIB 0 DQ_MUJOCO_LIB)
 message(STATUS "deltaquad: MuJoCo ${DQ_MUJOCO_LIB}")

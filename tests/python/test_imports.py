@@ -117,3 +117,26 @@ def test_studies_use_public_names_only():
 def test_no_import_cycle():
     graph, _ = _graph()
     assert _cycles(graph) == []
+
+
+def _outside_main_blocks(tree: ast.Module):
+    """Every node of ``tree`` except those under ``if __name__ == "__main__":`` (a script's entry)."""
+    def is_main(n):
+        return (isinstance(n, ast.If) and isinstance(n.test, ast.Compare) and isinstance(n.test.left, ast.Name)
+                and n.test.left.id == "__name__")
+    stack = [tree]
+    while stack:
+        n = stack.pop()
+        yield n
+        stack.extend(c for c in ast.iter_child_nodes(n) if not is_main(c))
+
+
+def test_only_the_cli_chooses_the_matplotlib_backend():
+    """Importing any module leaves the backend alone; the CLI (and a script's main block) picks Agg."""
+    calls = []
+    for m, path in _modules().items():
+        for node in _outside_main_blocks(ast.parse(path.read_text(), str(path))):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "use"
+                    and isinstance(node.func.value, ast.Name) and node.func.value.id == "matplotlib"):
+                calls.append(m)
+    assert calls == ["deltaquad.cli"]

@@ -63,9 +63,12 @@ def find(name_or_path: str | Path) -> Path:
         t = _shipped(cand)
         if t.is_file() or t.is_dir():
             return _concrete(t)
-    shown = ", ".join(names()[:12])
+    all_names = names()
+    top = [n for n in all_names if "/" not in n]
+    dirs = sorted({n.split("/")[0] + "/" for n in all_names if "/" in n})
     raise ScenarioNotFound(f"scenario {str(name_or_path)!r} is invalid: it is neither an existing file nor a "
-                           f"shipped scenario (shipped: {shown}, ...; `deltaquad.scenarios.names()` lists all)")
+                           f"shipped scenario (shipped: {', '.join(top + dirs)}; "
+                           "`deltaquad.scenarios.names()` lists every file)")
 
 
 def names() -> list[str]:

@@ -61,7 +61,7 @@ stage "3/4 build requirements from pyproject.toml: ${BUILD_REQS[*]}"
 .venv/bin/python -m pip install -q "${BUILD_REQS[@]}"
 done_stage
 
-stage "4/4 building and installing deltaquad (editable, with [test]): the C++ core, plant and bindings compile here; a first build takes about 5 min on 2 cores, a rebuild only what changed"
+stage "4/4 building and installing deltaquad (editable, with [test]): the C++ core, plant and bindings compile here; a first build takes about 5 min on 2 free cores (longer on a busy machine), a rebuild only what changed"
 .venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
 done_stage
 echo "setup [$((SECONDS - T0)) s]: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

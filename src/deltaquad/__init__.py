@@ -8,6 +8,8 @@ the API every version keeps) are in docs/conventions.md.
 
 from __future__ import annotations
 
+import importlib.metadata
+
 from . import delta, serial
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
@@ -16,4 +18,4 @@ from .vehicle import QuadParams
 
 __all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "QuadParams", "UnreachableError", "SingularError",
            "delta", "serial"]
-__version__ = "0.1.0"
+__version__ = importlib.metadata.version("deltaquad")  # pyproject.toml's [project] version

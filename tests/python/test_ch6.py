@@ -82,7 +82,7 @@ def test_every_run_has_the_ch6_metrics(quick):
     for k in KEYS:
         assert all(f in m[k] for f in FIELDS), k
     for k in KEYS:
-        assert m[k]["flown"] is True, k  # the serial arm too, since the plant has it
+        assert m[k]["flown"] is True, k  # the serial arm too
         assert m[k]["termination"] == "completed", k
         assert m[k]["tau_m_source"] == "truth (logged tau_m)", k
     for f in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6", "fig6_7", "fig6_8", "fig6_9", "fig6_10",

@@ -104,7 +104,7 @@ void bind_flight_controller(nb::module_& m) {
       }, "q"_a, "qd"_a, "qdd"_a, "gravity_B"_a, "(status, reaction torque on the airframe about its CoM in B [N m]).");
   nb::class_<dq::FlightController>(m, "FlightController")
       .def(nb::init<>())
-      .def("init", &dq::FlightController::init, "params"_a)
+      .def("init", nb::overload_cast<const P&>(&dq::FlightController::init), "params"_a)
       .def("reset", &dq::FlightController::reset)
       .def("step", &dq::FlightController::step, "dt"_a, "sensors"_a, "setpoints"_a)
       .def("l1_design_axis", [](const dq::FlightController& f, int i) {

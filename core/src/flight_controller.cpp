@@ -6,7 +6,9 @@ namespace dq {
 inline namespace DQ_PRECISION_NS {
 
 namespace {
+#if !defined(DQ_NO_DOUBLE)
 L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.inertia_total[axis], p.quad.motor_tau}; }
+#endif
 
 // Copy v into held when finite, else keep held; returns whether v was finite.
 template <class V>
@@ -83,15 +85,28 @@ Status validate(const FlightControllerParams& p) {
   return Status::ok;
 }
 
+#if !defined(DQ_NO_DOUBLE)
 Status FlightController::init(const FlightControllerParams& p) {
   ok_ = false;
   Status st = validate(p);
   if (st != Status::ok) return st;
-  p_ = p;
+  L1Design d[2];
   for (int i = 0; i < 2; ++i) {
-    st = l1_design(p.l1, l1_plant(p, i), p.attitude.axis[i], l1d_[i]);
+    st = l1_design(p.l1, l1_plant(p, i), p.attitude.axis[i], d[i]);
     if (st != Status::ok) return st;
   }
+  return init(p, d);
+}
+#endif
+
+Status FlightController::init(const FlightControllerParams& p, const L1Design (&l1)[2]) {
+  ok_ = false;
+  Status st = validate(p);
+  if (st != Status::ok) return st;
+  for (int i = 0; i < 2; ++i)
+    if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
+  p_ = p;
+  for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
   reset();
   ok_ = true;
   return Status::ok;

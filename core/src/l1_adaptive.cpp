@@ -3,11 +3,14 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#if !defined(DQ_NO_DOUBLE)
 #include "control_math.hpp"
+#endif
 
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
+#if !defined(DQ_NO_DOUBLE)
 namespace {
 using M6 = Eigen::Matrix<double, 6, 6>;
 using V6 = Eigen::Matrix<double, 6, 1>;
@@ -162,6 +165,18 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
   d.motor_alpha = real(1 - std::exp(-T / tm));
   d.Ts = p.Ts;
   d.u_limit = p.u_limit;
+  return Status::ok;
+}
+#endif  // !DQ_NO_DOUBLE
+
+Status validate(const L1Design& d, const L1Params& p) {
+  const bool finite = d.K.allFinite() && d.eAT.allFinite() && d.PhiBr.allFinite() && d.PhiBm.allFinite() &&
+                      d.PhiBum.allFinite() && d.Fc.allFinite() && d.Gc.allFinite() && d.Hc.allFinite() &&
+                      d.Fu.allFinite() && d.Gu.allFinite() && d.Hu.allFinite() && d.Du.allFinite();
+  if (!finite || !(d.motor_alpha > 0 && d.motor_alpha < 1)) return Status::invalid_input;
+  const real tol = real(1e-6);
+  if (!(std::abs(d.Ts - p.Ts) <= tol * p.Ts) || !(std::abs(d.u_limit - p.u_limit) <= tol * p.u_limit))
+    return Status::invalid_input;
   return Status::ok;
 }
 

@@ -139,9 +139,15 @@ Status validate(const FlightControllerParams& p);
 
 class FlightController {
  public:
+#if !defined(DQ_NO_DOUBLE)
   // Designs the L1 for both axes; on failure the controller is not usable
   // (step() then outputs idle with kFlagNotInitialised).
   Status init(const FlightControllerParams& p);
+#endif
+  // Takes the L1 designs of roll and pitch made elsewhere (l1_design on the
+  // ground: the microcontroller has no double precision to make them);
+  // invalid_input when a design fails validate(design, p.l1).
+  Status init(const FlightControllerParams& p, const L1Design (&l1)[2]);
   void reset();
   FlightControllerOutput step(real dt, const Sensors& sensors, const Setpoints& setpoints);
   // Replaces the CTF's built-in Delta model (a serial arm's own model, say).

@@ -29,7 +29,9 @@
 // integrators): H1^-1 H2_j keeps the origin zeros H2_j shares with H1 exact
 // and replaces the remaining ones by (s + leak) (H1 is not minimum phase at
 // s = 0, against the theory's assumption; the baseline integrators cover DC).
-// All matrices are computed once by l1_design (in double).
+// All matrices are computed once by l1_design (in double). A build without
+// double precision (the microcontroller's, DQ_NO_DOUBLE) has no l1_design: it
+// takes the design computed on the ground and checks it (validate).
 #pragma once
 
 #include "dq/attitude_control.hpp"
@@ -107,7 +109,14 @@ struct L1Output {
 // A_m, B_m, B_r from the gains the axis actually runs. invalid_input for
 // non-physical inputs, singular if A_m is not Hurwitz or H1 lacks the
 // expected structure.
+#if !defined(DQ_NO_DOUBLE)
 Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& gains, L1Design& d);
+#endif
+
+// A design made elsewhere, checked before use: invalid_input unless every
+// matrix the update uses is finite, 0 < motor_alpha < 1, and Ts and u_limit
+// equal p's (relative 1e-6: a design made in double and stored in float).
+Status validate(const L1Design& d, const L1Params& p);
 
 // x = [phi, w, tau_model, x_I1, x_I2, x_D] from the input and the state.
 Vec6 l1_measured_state(const L1State& s, const L1Input& in);

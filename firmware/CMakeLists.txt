@@ -1,0 +1,77 @@
+# deltaquad firmware: the flight core built for the STM32F405 (Cortex-M4F) of the
+# Crazyflie 2.x. Configure with the toolchain file (docs/firmware.md):
+#   cmake -S firmware -B build/firmware -G Ninja \
+#         -DCMAKE_TOOLCHAIN_FILE=firmware/cmake/arm-none-eabi.cmake -DDQ_PYTHON=.venv/bin/python
+# Outputs:
+#   libdq_flight.a  the flight core (core/ in float) + the C interface + the servo bus driver
+#   dq_test.elf     the emulated test image (qemu-system-arm -M netduinoplus2)
+#   dq_flight.elf   a minimal flight image (init + step), sized by firmware/report
+cmake_minimum_required(VERSION 3.18)
+project(deltaquad_firmware LANGUAGES C CXX ASM)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=firmware/cmake/arm-none-eabi.cmake")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 11)
+# -O3 for both languages (Release): it halves an Eigen step's instructions against -O2.
+set(CMAKE_C_FLAGS_RELEASE "-O3")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3")
+
+# Eigen (header-only) from the cmeel-eigen wheel of the given Python, as the host build.
+set(DQ_PYTHON "python3" CACHE FILEPATH "Python with cmeel-eigen installed")
+execute_process(COMMAND "${DQ_PYTHON}" -m cmeel cmake OUTPUT_VARIABLE DQ_CMEEL_PREFIX
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE DQ_CMEEL_RC)
+if(DQ_CMEEL_RC EQUAL 0 AND EXISTS "${DQ_CMEEL_PREFIX}")
+  list(PREPEND CMAKE_PREFIX_PATH "${DQ_CMEEL_PREFIX}")
+endif()
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+
+set(DQ_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
+file(GLOB DQ_CORE_SOURCES CONFIGURE_DEPENDS ${DQ_ROOT}/core/src/*.cpp)
+
+# One set of definitions for every target here: structs that cross objects
+# must agree on Eigen's alignment (EIGEN_MAX_STATIC_ALIGN_BYTES).
+add_library(dq_defs INTERFACE)
+target_compile_definitions(dq_defs INTERFACE
+  DQ_REAL_FLOAT           # dq::real = float
+  DQ_NO_DOUBLE            # no double-precision code (the L1 design comes from the ground)
+  NDEBUG EIGEN_NO_DEBUG   # no asserts (they pull in stdio)
+  EIGEN_NO_MALLOC         # Eigen never allocates (fixed sizes only)
+  EIGEN_MPL2_ONLY
+  EIGEN_MAX_STATIC_ALIGN_BYTES=0
+  EIGEN_DONT_VECTORIZE)
+target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion)
+
+add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c)
+target_include_directories(dq_flight PUBLIC include PRIVATE ${DQ_ROOT}/core/include)
+target_link_libraries(dq_flight PRIVATE Eigen3::Eigen PUBLIC dq_defs)
+
+# Startup (vectors, FPU enable, .data/.bss, constructors) and the linker script:
+# no heap (no _sbrk) and no stdio system calls (no _write, _read, ...), so a
+# malloc, new or printf anywhere fails to link.
+add_library(dq_startup OBJECT startup/startup.c startup/semihosting.c)
+target_include_directories(dq_startup PUBLIC startup)
+target_link_libraries(dq_startup PUBLIC dq_defs)
+set(DQ_LD ${CMAKE_CURRENT_SOURCE_DIR}/startup/stm32f405.ld)
+
+function(dq_image name)
+  add_executable(${name} ${ARGN} $<TARGET_OBJECTS:dq_startup>)
+  target_include_directories(${name} PRIVATE startup)
+  target_link_libraries(${name} PRIVATE dq_flight dq_defs m)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINKER_LANGUAGE C LINK_DEPENDS ${DQ_LD})
+  target_link_options(${name} PRIVATE -T${DQ_LD} -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map
+                      -Wl,--print-memory-usage)
+endfunction()
+
+dq_image(dq_test test/test_main.cpp)
+dq_image(dq_flight_image test/flight_main.c)
+set_target_properties(dq_flight_image PROPERTIES OUTPUT_NAME dq_flight)
+# the test image calls the core's kinematics and dynamics directly too
+target_include_directories(dq_test PRIVATE ${DQ_ROOT}/core/include)
+target_link_libraries(dq_test PRIVATE Eigen3::Eigen)

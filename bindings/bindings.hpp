@@ -127,4 +127,5 @@ void bind_servo_model(nb::module_& m);
 void bind_ctf(nb::module_& m);
 void bind_ee_hold(nb::module_& m);
 void bind_flight_controller(nb::module_& m);
+void bind_firmware(nb::module_& m);
 }  // namespace dqb

@@ -18,4 +18,5 @@ NB_MODULE(_core, m) {
   dqb::bind_ctf(m);
   dqb::bind_ee_hold(m);
   dqb::bind_flight_controller(m);
+  dqb::bind_firmware(m);
 }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "dq/flight_controller.hpp"
+#include "dq_flight_core.hpp"
 
 namespace {
 
@@ -233,7 +234,12 @@ const char* dq_fc_error_name(dq_error_t e) {
 void dq_fc_reference_params(dq_params_t* o) {
   if (!o) return;
   std::memset(o, 0, sizeof(*o));
-  const dq::FlightControllerParams p = dq::reference_flight_controller_params();
+  dq_fc_params_from_core(dq::reference_flight_controller_params(), o);
+}
+
+}  // extern "C"
+
+void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_params_t* o) {
   auto& q = o->quad;
   q.mass = float(p.quad.mass);
   put3(p.quad.inertia, q.inertia);
@@ -292,6 +298,29 @@ void dq_fc_reference_params(dq_params_t* o) {
   o->enable_l1 = p.enable_l1;
   o->enable_ee_hold = p.enable_ee_hold;
 }
+
+void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {
+  auto put = [](const auto& m, float* v) {
+    for (int i = 0; i < int(m.size()); ++i) v[i] = float(m.data()[i]);
+  };
+  put(d.K, o->K);
+  put(d.eAT, o->eAT);
+  put(d.PhiBr, o->PhiBr);
+  put(d.PhiBm, o->PhiBm);
+  put(d.PhiBum, o->PhiBum);
+  put(d.Fc, o->Fc);
+  put(d.Gc, o->Gc);
+  put(d.Hc, o->Hc);
+  put(d.Fu, o->Fu);
+  put(d.Gu, o->Gu);
+  put(d.Hu, o->Hu);
+  put(d.Du, o->Du);
+  o->motor_alpha = float(d.motor_alpha);
+  o->Ts = float(d.Ts);
+  o->u_limit = float(d.u_limit);
+}
+
+extern "C" {
 
 dq_error_t dq_fc_init(const dq_params_t* p) {
   g_stepped = false;

@@ -1,0 +1,232 @@
+// Bindings of the firmware's host-portable parts: the servo bus driver
+// (firmware/include/dq_servo_bus.h, submodule servo_bus) and the C interface of
+// the flight controller (firmware/include/dq_flight.h, submodule firmware),
+// here over the host's double-precision core: the reference the emulated
+// microcontroller is compared with, and the writer of its parameters.
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "bindings.hpp"
+#include "dq/flight_controller.hpp"
+#include "dq_flight.h"
+#include "dq_flight_core.hpp"
+#include "dq_servo_bus.h"
+
+namespace dqb {
+namespace {
+
+using F32In = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
+using F32Out = nb::ndarray<nb::numpy, float>;
+using U32Out = nb::ndarray<nb::numpy, uint32_t>;
+
+nb::bytes to_bytes(const uint8_t* p, std::size_t n) { return nb::bytes(reinterpret_cast<const char*>(p), n); }
+
+void sb_check(dq_sb_status_t st, const char* what) {
+  if (st != DQ_SB_OK) throw nb::value_error((std::string(what) + ": " + dq_sb_status_name(st)).c_str());
+}
+
+dq_params_t params_from_bytes(const nb::bytes& b) {
+  if (b.size() != sizeof(dq_params_t))
+    throw nb::value_error(("parameter blob is " + std::to_string(b.size()) + " bytes, dq_params_t is " +
+                           std::to_string(sizeof(dq_params_t)))
+                              .c_str());
+  dq_params_t p;
+  std::memcpy(&p, b.c_str(), sizeof p);
+  return p;
+}
+
+}  // namespace
+
+void bind_firmware(nb::module_& m) {
+  // ---------------------------------------------------------------- servo bus
+  nb::module_ sb = m.def_submodule("servo_bus", "Dynamixel Protocol 1.0 driver of firmware/ (dq_servo_bus.h)");
+  sb.def(
+      "sync_write",
+      [](int address, int length, const std::vector<std::pair<int, long long>>& items) {
+        if (address < 0 || address > 255) throw nb::value_error("address must be in 0..255");
+        if (length < 1 || length > 4) throw nb::value_error("length must be 1..4 bytes");
+        if (items.empty()) throw nb::value_error("sync_write needs at least one servo");
+        std::vector<uint8_t> ids;
+        std::vector<uint32_t> values;
+        for (const auto& [id, v] : items) {
+          if (id < 0 || id > 253) throw nb::value_error(("servo id " + std::to_string(id) + " not in 0..253").c_str());
+          const long long top = length == 4 ? 0xFFFFFFFFLL : ((1LL << (8 * length)) - 1);
+          if (v < 0 || v > top)
+            throw nb::value_error(("value " + std::to_string(v) + " of servo " + std::to_string(id) +
+                                   " does not fit " + std::to_string(length) + " unsigned bytes")
+                                      .c_str());
+          ids.push_back(uint8_t(id));
+          values.push_back(uint32_t(v));
+        }
+        uint8_t out[DQ_SB_MAX_PACKET];
+        size_t n = 0;
+        sb_check(dq_sb_sync_write(uint8_t(address), uint8_t(length), ids.data(), values.data(), ids.size(), out,
+                                  sizeof out, &n),
+                 "sync_write");
+        return to_bytes(out, n);
+      },
+      "address"_a, "length"_a, "items"_a, "SYNC WRITE packet; items: (id, value) pairs in order.");
+  sb.def(
+      "read",
+      [](int id, int address, int length) {
+        if (id < 0 || id > 253) throw nb::value_error(("servo id " + std::to_string(id) + " not in 0..253").c_str());
+        if (address < 0 || address > 255) throw nb::value_error("address must be in 0..255");
+        if (length < 1 || length > 255) throw nb::value_error("length must be 1..255 bytes");
+        uint8_t out[8];
+        size_t n = 0;
+        sb_check(dq_sb_read(uint8_t(id), uint8_t(address), uint8_t(length), out, sizeof out, &n), "read");
+        return to_bytes(out, n);
+      },
+      "id"_a, "address"_a, "length"_a);
+  sb.def(
+      "parse_status_raw",
+      [](const nb::bytes& pkt) {
+        uint8_t id = 0, err = 0;
+        const uint8_t* prm = nullptr;
+        size_t n = 0;
+        const auto* p = reinterpret_cast<const uint8_t*>(pkt.c_str());
+        const dq_sb_status_t st = dq_sb_parse_status(p, pkt.size(), &id, &err, &prm, &n);
+        return std::make_tuple(int(st), std::string(dq_sb_status_name(st)), int(id), int(err),
+                               st == DQ_SB_OK ? to_bytes(prm, n) : nb::bytes("", 0));
+      },
+      "packet"_a, "(status code, status name, id, error byte, params) of dq_sb_parse_status.");
+  sb.def(
+      "goal_packet",
+      [](const std::vector<std::tuple<int, float, int>>& servos, const std::vector<float>& theta,
+         const std::vector<float>& rate) {
+        if (servos.size() != 3 || theta.size() != 3 || rate.size() != 3)
+          throw nb::value_error("goal_packet takes 3 servos (id, zero_tick, direction), 3 angles, 3 rate limits");
+        dq_sb_servo_t s[3];
+        for (int i = 0; i < 3; ++i) {
+          const auto& [id, zero, dir] = servos[i];
+          if (id < 0 || id > 253 || (dir != 1 && dir != -1))
+            throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
+          s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
+        }
+        uint8_t out[DQ_SB_MAX_PACKET];
+        size_t n = 0;
+        int clamped = 0;
+        sb_check(dq_sb_goal_packet(s, theta.data(), rate.data(), out, sizeof out, &n, &clamped), "goal_packet");
+        return std::make_pair(to_bytes(out, n), bool(clamped));
+      },
+      "servos"_a, "theta"_a, "rate_limit"_a, "(SYNC WRITE of goal position and speed, any angle clamped).");
+  sb.def(
+      "angle_to_tick",
+      [](int id, float zero, int dir, float theta) {
+        dq_sb_servo_t s{uint8_t(id), zero, int8_t(dir)};
+        int c = 0;
+        const int t = dq_sb_angle_to_tick(&s, theta, &c);
+        return std::make_pair(t, bool(c));
+      },
+      "id"_a, "zero_tick"_a, "direction"_a, "theta"_a);
+  sb.def(
+      "tick_to_angle",
+      [](int id, float zero, int dir, int tick) {
+        dq_sb_servo_t s{uint8_t(id), zero, int8_t(dir)};
+        return dq_sb_tick_to_angle(&s, uint16_t(tick));
+      },
+      "id"_a, "zero_tick"_a, "direction"_a, "tick"_a);
+  sb.def(
+      "load_fraction",
+      [](float zero, int dir, int raw) {
+        dq_sb_servo_t s{1, zero, int8_t(dir)};
+        return dq_sb_load_fraction(&s, uint16_t(raw));
+      },
+      "zero_tick"_a, "direction"_a, "raw"_a);
+  sb.def("speed_to_ticks", [](float rate) { return int(dq_sb_speed_to_ticks(rate)); }, "rate"_a);
+  sb.def(
+      "budget",
+      [](uint32_t baud, unsigned n, unsigned wl, unsigned rl, float delay_us, float rate_hz) {
+        if (baud == 0) throw nb::value_error("baud must be > 0");
+        const dq_sb_budget_t b = dq_sb_budget(baud, n, wl, rl, delay_us, rate_hz);
+        return std::make_tuple(b.write_us, b.read_us, b.total_us, b.share);
+      },
+      "baud"_a, "n_servos"_a, "write_length"_a, "read_length"_a, "return_delay_us"_a, "rate_hz"_a,
+      "(write_us, read_us, total_us, share of the period).");
+  sb.def("status_timeout_us", &dq_sb_status_timeout_us, "baud"_a, "n_params"_a, "return_delay_us"_a);
+  sb.attr("TICKS_PER_RAD") = DQ_SB_TICKS_PER_RAD;
+  sb.attr("MAX_PACKET") = int(DQ_SB_MAX_PACKET);
+
+  // ------------------------------------------------------- C interface (host)
+  nb::module_ fw = m.def_submodule("firmware", "The flight controller's C interface (dq_flight.h) on the host");
+  fw.attr("PARAMS_BYTES") = sizeof(dq_params_t);
+  fw.attr("SENSORS_FLOATS") = sizeof(dq_sensors_t) / sizeof(float);
+  fw.attr("SETPOINTS_FLOATS") = sizeof(dq_setpoints_t) / sizeof(float);
+  fw.def(
+      "params_bytes",
+      [](const dq::FlightControllerParams& p) {
+        dq_params_t c;
+        std::memset(&c, 0, sizeof c);
+        dq_fc_params_from_core(p, &c);
+        if (dq::validate(p) != dq::Status::ok) throw nb::value_error("FlightControllerParams rejected by the core");
+        for (int i = 0; i < 2; ++i) {
+          dq::L1Design d;
+          const dq::Status st =
+              dq::l1_design(p.l1, dq::L1Plant{p.inertia_total[i], p.quad.motor_tau}, p.attitude.axis[i], d);
+          if (st != dq::Status::ok)
+            throw nb::value_error((std::string("L1 design of axis ") + std::to_string(i) + " failed: " +
+                                   dq::status_name(st))
+                                      .c_str());
+          dq_fc_design_from_core(d, &c.l1_design[i]);
+        }
+        return to_bytes(reinterpret_cast<const uint8_t*>(&c), sizeof c);
+      },
+      "params"_a, "dq_params_t (with both L1 designs made here in double) as raw bytes.");
+  fw.def(
+      "init",
+      [](const nb::bytes& b) {
+        const dq_params_t p = params_from_bytes(b);
+        const dq_error_t e = dq_fc_init(&p);
+        return std::make_pair(int(e), std::string(dq_fc_error_name(e)));
+      },
+      "params"_a, "(error code, its description) of dq_fc_init.");
+  fw.def("error_name", [](int e) { return std::string(dq_fc_error_name(dq_error_t(e))); }, "code"_a);
+  fw.def(
+      "replay",
+      [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints) {
+        const dq_params_t p = params_from_bytes(b);
+        const dq_error_t e = dq_fc_init(&p);
+        if (e != DQ_OK) throw nb::value_error(dq_fc_error_name(e));
+        const std::size_t n = dt.shape(0);
+        const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
+        if (sensors.ndim() != 2 || sensors.shape(0) != n || sensors.shape(1) != ns || setpoints.ndim() != 2 ||
+            setpoints.shape(0) != n || setpoints.shape(1) != nsp)
+          throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 22) float32");
+        float* out = new float[n * 24];
+        uint32_t* flags = new uint32_t[n];
+        for (std::size_t i = 0; i < n; ++i) {
+          dq_sensors_t s;
+          dq_setpoints_t sp;
+          std::memcpy(&s, sensors.data() + i * ns, sizeof s);
+          std::memcpy(&sp, setpoints.data() + i * nsp, sizeof sp);
+          dq_commands_t c;
+          dq_fc_step(dt.data()[i], &s, &sp, &c);
+          dq_telemetry_t t;
+          dq_fc_telemetry(&t);
+          float* o = out + i * 24;
+          std::memcpy(o, c.omega, 16);
+          std::memcpy(o + 4, c.omega_norm, 16);
+          std::memcpy(o + 8, c.theta_cmd, 12);
+          std::memcpy(o + 11, t.torque_cmd_B, 12);
+          o[14] = t.thrust_cmd;
+          std::memcpy(o + 15, t.att_cmd, 12);
+          std::memcpy(o + 18, t.torque_ff_B, 12);
+          std::memcpy(o + 21, t.torque_l1_B, 12);
+          flags[i] = t.flags;
+        }
+        nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
+        nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
+        return std::make_pair(F32Out(out, {n, std::size_t(24)}, co), U32Out(flags, {n}, cf));
+      },
+      "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
+      "Steps the C interface over a record: (outputs (N, 24): omega 4, omega_norm 4, theta_cmd 3, "
+      "torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3; flags (N,)).");
+}
+
+}  // namespace dqb

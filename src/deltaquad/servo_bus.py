@@ -1,0 +1,85 @@
+"""The Delta's servo bus: Dynamixel Protocol 1.0 packets of the RX-24F driver in
+firmware/ (``firmware/include/dq_servo_bus.h``, plain C, no heap), bound here so
+the packets the microcontroller sends can be checked on the host.
+
+Packet ``0xFF 0xFF id length instruction params... checksum`` with
+``length = len(params) + 2`` and ``checksum = ~(id + length + instruction + sum(params)) & 0xFF``;
+values little-endian. Joint convention of the servos: ``tick = zero_tick + direction * theta *
+TICKS_PER_RAD`` (0..1023 ticks over 300 degrees), docs/firmware.md.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ._core import servo_bus as _sb
+
+TICKS_PER_RAD: float = _sb.TICKS_PER_RAD
+MAX_PACKET: int = _sb.MAX_PACKET
+
+# RX-24F control table and instructions
+ADDR_GOAL_POSITION = 30
+ADDR_MOVING_SPEED = 32
+ADDR_PRESENT_POSITION = 36
+ADDR_PRESENT_SPEED = 38
+ADDR_PRESENT_LOAD = 40
+ERROR_BITS = {0: "input voltage", 1: "angle limit", 2: "overheating", 3: "range", 4: "checksum",
+              5: "overload", 6: "instruction"}
+
+
+def sync_write(address: int, length: int, values: Mapping[int, int]) -> bytes:
+    """SYNC WRITE (broadcast id 0xFE) of one ``length``-byte unsigned value per servo id,
+    in the mapping's order."""
+    if not isinstance(values, Mapping):
+        raise ValueError(f"values must be a mapping {{id: value}}, got {type(values).__name__}")
+    return _sb.sync_write(int(address), int(length), [(int(k), int(v)) for k, v in values.items()])
+
+
+def read(id: int, address: int, length: int) -> bytes:  # noqa: A002 - the protocol's name
+    """READ instruction packet asking servo ``id`` for ``length`` bytes at ``address``."""
+    return _sb.read(int(id), int(address), int(length))
+
+
+def parse_status(packet: bytes) -> tuple[int, int, bytes]:
+    """``(id, error byte, params)`` of a status packet; ValueError on a short packet, a wrong
+    header, a bad length field or a bad checksum."""
+    code, name, sid, err, params = _sb.parse_status_raw(bytes(packet))
+    if code != 0:
+        raise ValueError(f"status packet {bytes(packet).hex(' ')}: {name}")
+    return sid, err, params
+
+
+def error_names(error: int) -> list[str]:
+    """Names of the bits set in a status' error byte."""
+    return [n for b, n in ERROR_BITS.items() if error >> b & 1]
+
+
+def goal_packet(servos, theta, rate_limit) -> tuple[bytes, bool]:
+    """The driver's goal packet: SYNC WRITE at 30 of goal position and moving speed (4 bytes)
+    of three servos ``(id, zero_tick, direction)`` for joint angles ``theta`` [rad] and
+    speed limits [rad/s]; also whether an angle was clamped to 0..1023."""
+    return _sb.goal_packet([(int(i), float(z), int(d)) for i, z, d in servos], [float(t) for t in theta],
+                           [float(r) for r in rate_limit])
+
+
+def angle_to_tick(theta: float, zero_tick: float = 512.0, direction: int = 1) -> tuple[int, bool]:
+    """Goal tick of joint angle ``theta`` [rad] (rounded, clamped) and whether it was clamped."""
+    return _sb.angle_to_tick(1, float(zero_tick), int(direction), float(theta))
+
+
+def tick_to_angle(tick: int, zero_tick: float = 512.0, direction: int = 1) -> float:
+    """Joint angle [rad] of a present-position tick."""
+    return _sb.tick_to_angle(1, float(zero_tick), int(direction), int(tick))
+
+
+def load_fraction(raw: int, direction: int = 1) -> float:
+    """Present load as a signed fraction of the maximum torque along +theta."""
+    return _sb.load_fraction(512.0, int(direction), int(raw))
+
+
+def budget(baud: int = 1_000_000, n_servos: int = 3, write_length: int = 4, read_length: int = 6,
+           return_delay_us: float = 20.0, rate_hz: float = 100.0) -> dict:
+    """Bus time of one servo cycle: the goal SYNC WRITE and one READ + status per servo (8N1)."""
+    w, r, t, s = _sb.budget(int(baud), int(n_servos), int(write_length), int(read_length), float(return_delay_us),
+                            float(rate_hz))
+    return {"baud": baud, "write_us": w, "read_us": r, "total_us": t, "share": s, "rate_hz": rate_hz}

@@ -165,8 +165,9 @@ uint32_t test_params(const dq_params_t& base) {
   expect("Ts != 1/att_rate", DQ_ERR_L1_TS);
   p.att_rate[2].tau_d = 0.0f;
   expect("yaw rate tau_d = 0", DQ_ERR_ATT_RATE_YAW);
+  if (dq_fc_init(&base) != DQ_OK) ++fails;
   dq_commands_t c;
-  if (dq_fc_step(0.002f, nullptr, nullptr, &c) != DQ_OK) ++fails;  // last init (reference) succeeded
+  if (dq_fc_step(0.002f, nullptr, nullptr, &c) != DQ_OK) ++fails;  // no sensors: held, outputs finite
   for (float w : c.omega)
     if (!std::isfinite(w)) ++fails;
   sh_puts("SECTION params checks=6 fails=");

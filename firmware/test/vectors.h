@@ -51,7 +51,7 @@ typedef struct {
 typedef struct {
   float dt;
   float sensors[15];   /* dq_sensors_t */
-  float setpoints[22]; /* dq_setpoints_t */
+  float setpoints[20]; /* dq_setpoints_t */
   float want[DQ_FLIGHT_OUT_FLOATS]; /* omega 4, omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3,
                                        torque_ff 3, torque_l1 3 */
   uint32_t want_flags;

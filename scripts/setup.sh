@@ -7,7 +7,10 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev libsleef-dev git)
+# gcc-arm-none-eabi + newlib + libstdc++ and qemu-system-arm: the Cortex-M4F build of the
+# flight core and its emulated test (firmware/, tests/python/test_firmware.py).
+APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev libsleef-dev git
+              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")

@@ -1,0 +1,109 @@
+"""The flight code on its microcontroller: the Cortex-M4F image (firmware/) run under
+qemu-system-arm -M netduinoplus2 (an STM32F405) on vectors written by the host build
+(Delta IK, FK, Jacobian, base reaction, servo-bus packets, the full controller step over a
+recorded closed-loop flight); semihosting exit code as the verdict. Also: one perturbed
+vector fails it, the link has no heap or stdio, the image has no double-precision or
+soft-float code. Toolchain and QEMU: scripts/setup.sh (Debian packages)."""
+
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "firmware" / "tools"))
+import fwtools  # noqa: E402
+
+pytestmark = pytest.mark.skipif(not fwtools.env_ok(), reason="arm-none-eabi toolchain or qemu-system-arm missing "
+                                                            "(scripts/setup.sh installs them)")
+
+
+@pytest.fixture(scope="module")
+def fw(tmp_path_factory):
+    b = fwtools.build(ROOT / "build" / "firmware")
+    vec = tmp_path_factory.mktemp("fw") / "vectors.bin"
+    info = fwtools.make_vectors(vec, fwtools.record_flight(0.6))
+    return b, vec, info
+
+
+def test_emulated_image_passes_every_vector(fw):
+    b, vec, info = fw
+    r = fwtools.run_qemu(b / "dq_test.elf", vec)
+    assert not r.timed_out, r.output
+    assert r.returncode == 0, r.output
+    assert "PASS" in r.output
+    for name, n in (("ik", 62), ("fk", 60), ("jacobian", 60), ("reaction", 60), ("servo_bus", 80), ("flight", 300)):
+        f = fwtools.parse_fields(f"SECTION {name} ", r.output)
+        assert int(f["records"]) == n and int(f["fails"]) == 0
+    assert int(fwtools.parse_fields("SECTION params", r.output)["fails"]) == 0
+    # the comparison is on a flight that moved: commands and the CTF torque vary
+    out = info["host_out"]
+    assert np.ptp(out[:, 0]) > 1.0 and np.ptp(out[:, 18:21]) > 1e-3
+
+
+def test_one_perturbed_flight_value_fails_the_image(fw):
+    b, vec, _ = fw
+    data = bytearray(vec.read_bytes())
+    off, size = fwtools.flight_record_offset(vec)
+    k = off + 150 * size + 4 * (1 + 15 + 20 + 1)  # record 150, want[1] = omega of rotor 2
+    (v,) = struct.unpack_from("<f", data, k)
+    struct.pack_into("<f", data, k, v * 1.001)
+    bad = vec.with_name("perturbed.bin")
+    bad.write_bytes(bytes(data))
+    r = fwtools.run_qemu(b / "dq_test.elf", bad)
+    assert r.returncode == 1, r.output
+    assert "mismatch flight record 150" in r.output
+    f = fwtools.parse_fields("SECTION flight ", r.output)
+    assert int(f["fails"]) == 1
+
+
+def test_a_hang_or_fault_is_a_failure(fw, tmp_path):
+    b, vec, _ = fw
+    # no vectors at all: the image reports it and exits 2, it does not pass
+    empty = tmp_path / "none.bin"
+    empty.write_bytes(b"\0" * 64)
+    r = fwtools.run_qemu(b / "dq_test.elf", empty)
+    assert r.returncode == 2 and "BAD VECTORS" in r.output
+
+
+def _link(b, tmp_path, body):
+    src = tmp_path / "bad.c"
+    src.write_text("#include <stdlib.h>\n#include <stdio.h>\nint main(void) {" + body + " return 0; }\n")
+    elf = tmp_path / "bad.elf"
+    flags = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-nostartfiles",
+             "-Wl,--gc-sections", f"-T{ROOT / 'firmware/startup/stm32f405.ld'}"]
+    objs = sorted((b / "CMakeFiles" / "dq_startup.dir" / "startup").glob("*.obj"))
+    return subprocess.run(["arm-none-eabi-gcc", *flags, str(src), *map(str, objs), str(b / "libdq_flight.a"), "-lm",
+                           "-o", str(elf)], capture_output=True, text=True)
+
+
+def test_heap_and_stdio_fail_to_link(fw, tmp_path):
+    b, _, _ = fw
+    ok = _link(b, tmp_path, "")
+    assert ok.returncode == 0, ok.stderr
+    r = _link(b, tmp_path, "void* volatile p = malloc(16); (void)p;")
+    assert r.returncode != 0 and "_sbrk" in r.stderr
+    r = _link(b, tmp_path, 'printf("%d", 1);')
+    assert r.returncode != 0 and ("_write" in r.stderr or "_sbrk" in r.stderr)
+
+
+SOFT_FLOAT = ("__aeabi_d", "__aeabi_f2d", "__aeabi_i2d", "__aeabi_ui2d", "__aeabi_l2d", "__aeabi_fadd",
+              "__aeabi_fsub", "__aeabi_fmul", "__aeabi_fdiv", "__adddf3", "__muldf3", "__divdf3", "__subdf3",
+              "__extendsfdf2", "__truncdfsf2", "__addsf3", "__mulsf3", "__divsf3")
+
+
+@pytest.mark.parametrize("image", ["dq_test.elf", "dq_flight.elf"])
+def test_no_double_precision_or_soft_float_in_the_image(fw, image):
+    b, _, _ = fw
+    dis = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(b / image)], capture_output=True,
+                         text=True, check=True).stdout
+    lines = dis.splitlines()
+    assert len(lines) > 5000  # a real disassembly
+    assert sum(".f32" in ln for ln in lines) > 500  # hard-float single precision in use
+    f64 = [ln for ln in lines if ".f64" in ln]
+    assert not f64, f64[:5]
+    soft = [ln for ln in lines if any(s in ln for s in SOFT_FLOAT)]
+    assert not soft, soft[:5]

@@ -169,10 +169,20 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
 }
 #endif  // !DQ_NO_DOUBLE
 
+namespace {
+// One loop over a matrix's coefficients (init-time: kept small rather than unrolled).
+template <class M>
+bool all_finite(const M& m) {
+  for (int i = 0; i < int(m.size()); ++i)
+    if (!std::isfinite(m.data()[i])) return false;
+  return true;
+}
+}  // namespace
+
 Status validate(const L1Design& d, const L1Params& p) {
-  const bool finite = d.K.allFinite() && d.eAT.allFinite() && d.PhiBr.allFinite() && d.PhiBm.allFinite() &&
-                      d.PhiBum.allFinite() && d.Fc.allFinite() && d.Gc.allFinite() && d.Hc.allFinite() &&
-                      d.Fu.allFinite() && d.Gu.allFinite() && d.Hu.allFinite() && d.Du.allFinite();
+  const bool finite = all_finite(d.K) && all_finite(d.eAT) && all_finite(d.PhiBr) && all_finite(d.PhiBm) &&
+                      all_finite(d.PhiBum) && all_finite(d.Fc) && all_finite(d.Gc) && all_finite(d.Hc) &&
+                      all_finite(d.Fu) && all_finite(d.Gu) && all_finite(d.Hu) && all_finite(d.Du);
   if (!finite || !(d.motor_alpha > 0 && d.motor_alpha < 1)) return Status::invalid_input;
   const real tol = real(1e-6);
   if (!(std::abs(d.Ts - p.Ts) <= tol * p.Ts) || !(std::abs(d.u_limit - p.u_limit) <= tol * p.u_limit))

@@ -8,6 +8,9 @@
 #include "dq/flight_controller.hpp"
 #include "dq_flight_core.hpp"
 
+// Init-time code is marked cold (optimised for size); the step path is not.
+#define DQ_COLD __attribute__((cold))
+
 namespace {
 
 using dq::real;
@@ -40,7 +43,7 @@ void load(M& m, const float* v) {
   for (int i = 0; i < int(m.size()); ++i) m.data()[i] = real(v[i]);
 }
 
-bool design_ok(const dq_l1_design_t& d, const dq_params_t& p) {
+DQ_COLD bool design_ok(const dq_l1_design_t& d, const dq_params_t& p) {
   const float* arrays[] = {d.K, d.eAT, d.PhiBr, d.PhiBm, d.PhiBum, d.Fc, d.Gc, d.Hc, d.Fu, d.Gu, d.Hu, d.Du};
   const int sizes[] = {36, 36, 6, 6, 30, 4, 2, 2, 25, 25, 5, 5};
   for (int a = 0; a < 12; ++a)
@@ -50,7 +53,7 @@ bool design_ok(const dq_l1_design_t& d, const dq_params_t& p) {
   return std::fabs(d.Ts - p.l1.Ts) <= 1e-6f * p.l1.Ts && std::fabs(d.u_limit - p.l1.u_limit) <= 1e-6f * p.l1.u_limit;
 }
 
-dq_error_t check(const dq_params_t& p) {
+DQ_COLD dq_error_t check(const dq_params_t& p) {
   const auto& q = p.quad;
   if (!pos(q.mass)) return DQ_ERR_QUAD_MASS;
   const float* I = q.inertia;
@@ -105,7 +108,7 @@ dq_error_t check(const dq_params_t& p) {
   return DQ_OK;
 }
 
-dq::FlightControllerParams to_core(const dq_params_t& c) {
+DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
   dq::FlightControllerParams p{};
   const auto& q = c.quad;
   p.quad = dq::QuadParams{real(q.mass),      v3(q.inertia),        real(q.arm_length),
@@ -147,7 +150,7 @@ dq::FlightControllerParams to_core(const dq_params_t& c) {
   return p;
 }
 
-dq::L1Design design(const dq_l1_design_t& c) {
+DQ_COLD dq::L1Design design(const dq_l1_design_t& c) {
   dq::L1Design d{};
   d.Am.setZero();
   d.Bm.setZero();
@@ -177,7 +180,7 @@ dq::L1Design design(const dq_l1_design_t& c) {
 
 extern "C" {
 
-const char* dq_fc_error_name(dq_error_t e) {
+DQ_COLD const char* dq_fc_error_name(dq_error_t e) {
   switch (e) {
     case DQ_OK: return "ok";
     case DQ_ERR_NULL: return "null pointer argument";
@@ -231,7 +234,7 @@ const char* dq_fc_error_name(dq_error_t e) {
   return "unknown error code";
 }
 
-void dq_fc_reference_params(dq_params_t* o) {
+DQ_COLD void dq_fc_reference_params(dq_params_t* o) {
   if (!o) return;
   std::memset(o, 0, sizeof(*o));
   dq_fc_params_from_core(dq::reference_flight_controller_params(), o);
@@ -239,7 +242,7 @@ void dq_fc_reference_params(dq_params_t* o) {
 
 }  // extern "C"
 
-void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_params_t* o) {
+DQ_COLD void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_params_t* o) {
   auto& q = o->quad;
   q.mass = float(p.quad.mass);
   put3(p.quad.inertia, q.inertia);
@@ -299,7 +302,7 @@ void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_params_t* o)
   o->enable_ee_hold = p.enable_ee_hold;
 }
 
-void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {
+DQ_COLD void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {
   auto put = [](const auto& m, float* v) {
     for (int i = 0; i < int(m.size()); ++i) v[i] = float(m.data()[i]);
   };
@@ -322,7 +325,7 @@ void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {
 
 extern "C" {
 
-dq_error_t dq_fc_init(const dq_params_t* p) {
+DQ_COLD dq_error_t dq_fc_init(const dq_params_t* p) {
   g_stepped = false;
   g_tm = dq::Telemetry{};
   if (!p) return DQ_ERR_NULL;

@@ -1,0 +1,117 @@
+"""Cost report of the flight code on the STM32F405 (firmware/report): flash and RAM,
+exact instructions per full controller step counted under emulation, cycles from the
+Cortex-M4 cost model of trace.py, share of the 500 Hz loop, worst case, stack high-water
+mark, the servo bus' time budget. The last line is machine-readable:
+insn_per_step=<n> est_us_168MHz=<x> flash_bytes=<n> ram_bytes=<n> stack_bytes=<n>
+(insn_per_step and est_us: the worst full step traced; flash_bytes: the flight core,
+core/ and its Eigen code, in the flight image; ram_bytes: static RAM of the flight image;
+stack_bytes: the step's stack high-water mark)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fwtools  # noqa: E402
+import trace as tr  # noqa: E402
+
+F_CPU = 168e6
+LOOP_HZ = 500.0
+
+
+def _sizes(elf: Path) -> dict:
+    out = subprocess.run(["arm-none-eabi-nm", "-S", "-C", str(elf)], capture_output=True, text=True, check=True).stdout
+    groups = {"core": 0, "c_interface": 0, "libm_libc": 0}
+    for line in out.splitlines():
+        p = line.split(None, 3)
+        if len(p) < 4 or p[2] not in "TtWwRr":
+            continue
+        s, n = int(p[1], 16), p[3]
+        if n.startswith("dq::") or "Eigen" in n:
+            groups["core"] += s
+        elif n.startswith(("dq_", "(anonymous")):
+            groups["c_interface"] += s
+        else:
+            groups["libm_libc"] += s
+    sec = {}
+    for line in subprocess.run(["arm-none-eabi-size", "-A", str(elf)], capture_output=True, text=True,
+                               check=True).stdout.splitlines():
+        p = line.split()
+        if len(p) >= 2 and p[0].startswith("."):
+            sec[p[0]] = int(p[1])
+    groups["image_flash"] = sec.get(".isr_vector", 0) + sec.get(".text", 0) + sec.get(".data", 0)
+    groups["image_ram_static"] = sec.get(".data", 0) + sec.get(".bss", 0)
+    groups["heap"] = sec.get(".heap", 0)
+    return groups
+
+
+def main() -> int:
+    if not fwtools.env_ok():
+        print("firmware/report: needs arm-none-eabi-gcc and qemu-system-arm (bash scripts/setup.sh)", file=sys.stderr)
+        return 2
+    b = fwtools.build(fwtools.ROOT / "build" / "firmware")
+    flight = fwtools.record_flight(0.6)
+    with tempfile.TemporaryDirectory() as td:
+        td = Path(td)
+        fwtools.make_vectors(td / "v.bin", flight)
+        run = fwtools.run_qemu(b / "dq_test.elf", td / "v.bin")
+        if run.returncode != 0:
+            print(run.output)
+            print(f"firmware/report: the emulated test failed (exit {run.returncode})", file=sys.stderr)
+            return 1
+        cal = fwtools.parse_fields("CAL", run.output)
+        ticks_per_insn = int(cal["ticks"]) / int(cal["insns"])
+        st = fwtools.parse_fields("STEP", run.output)
+        stack = int(fwtools.parse_fields("FLIGHT_STACK", run.output)["step_bytes"])
+        # exact counts from an execution trace of the first 25 steps (5 full ones)
+        fwtools.make_vectors(td / "t.bin", flight, n_points=1, max_steps=25)
+        log = td / "trace.log"
+        r2 = fwtools.run_qemu(b / "dq_test.elf", td / "t.bin", timeout=300,
+                              extra=["-d", "in_asm,exec,nochain", "-D", str(log)])
+        if r2.returncode != 0:
+            print(r2.output)
+            return 1
+        steps = tr.analyse(log)
+    full = [s for i, s in enumerate(steps) if i % 5 == 0]  # position and servo ticks every 5th step
+    worst = max(full, key=lambda s: s["cycles"])
+    worst_any = max(steps, key=lambda s: s["cycles"])
+    sz = _sizes(b / "dq_flight.elf")
+    us = worst["cycles"] / F_CPU * 1e6
+    print("deltaquad flight code on the STM32F405 (Cortex-M4F, 168 MHz), measured under qemu-system-arm 7.2")
+    print(f"  steps traced: {len(steps)} (full steps: {len(full)}); over the recorded flight "
+          f"({st['steps']} steps) by SysTick at {ticks_per_insn:.4f} ticks/insn:")
+    print(f"    mean step {int(st['ticks_sum']) / int(st['steps']) / ticks_per_insn:.0f} insn, worst "
+          f"{int(st['ticks_max']) / ticks_per_insn:.0f} insn (step {st['at']}), "
+          f"worst full step {int(st['full_ticks_max']) / ticks_per_insn:.0f} insn")
+    print(f"  full step (position loop + hold IK + CTF + inertia cancellation + L1 x2 + PID cascade + mixer):")
+    print(f"    exact {worst['insns']} instructions, {worst['cycles']} cycles (cost model, zero wait states) "
+          f"= {us:.1f} us at 168 MHz = {100 * us * 1e-6 * LOOP_HZ:.2f} % of the 500 Hz loop")
+    print(f"    flash wait states may add 0-40 %: up to {1.4 * us:.1f} us")
+    print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
+          f"double-precision instructions executed: {sum(s['double'] for s in steps)}")
+    print("  where a full step goes (instructions):")
+    for name, n in tr.function_split([worst])[:12]:
+        print(f"    {n:7.0f}  {name[:100]}")
+    print(f"  flash: flight core (core/ + Eigen) {sz['core']} B, C interface {sz['c_interface']} B, "
+          f"libm/libc {sz['libm_libc']} B; whole flight image {sz['image_flash']} B")
+    print(f"  RAM: static {sz['image_ram_static']} B, heap {sz['heap']} B (no heap: malloc fails to link), "
+          f"step stack high-water {stack} B")
+    from deltaquad import servo_bus as sb
+
+    bud = sb.budget(1_000_000, 3, 4, 6, 20.0, 100.0)
+    print(f"  servo bus at 1 Mbaud, 100 Hz: goal sync write {bud['write_us']:.0f} us + 3 reads of position, speed, "
+          f"load {bud['read_us']:.0f} us = {bud['total_us']:.0f} us per cycle ({100 * bud['share']:.1f} % of the bus)")
+    goals = [("<= 25 us per full step", us <= 25.0), ("flight core <= 32 KB flash", sz["core"] <= 32 * 1024),
+             ("zero heap", sz["heap"] == 0), ("no double precision executed", all(s["double"] == 0 for s in steps))]
+    for g, ok in goals:
+        print(f"  goal {g}: {'met' if ok else 'NOT MET'}")
+    print(f"insn_per_step={worst['insns']} est_us_168MHz={us:.1f} flash_bytes={sz['core']} "
+          f"ram_bytes={sz['image_ram_static']} stack_bytes={stack}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,10 @@
+/* Minimal stand-in for the Crazyflie firmware's src/modules/interface/controller/controller.h:
+ * the out-of-tree controller's three functions (types only, for the suite). */
+#ifndef DQ_STANDIN_CONTROLLER_H
+#define DQ_STANDIN_CONTROLLER_H
+#include "stabilizer_types.h"
+void controllerOutOfTreeInit(void);
+bool controllerOutOfTreeTest(void);
+void controllerOutOfTree(control_t* control, const setpoint_t* setpoint, const sensorData_t* sensors,
+                         const state_t* state, const stabilizerStep_t stabilizerStep);
+#endif

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -49,7 +48,7 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .studies.reproduce import reproduce
 
     rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     print(f"reproduce: wrote {Path(args.out) / 'index.md'} and metrics.json "
@@ -77,6 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")  # the commands write figures to files; no display (the library never picks a backend)
     return int(args.func(args))
 
 

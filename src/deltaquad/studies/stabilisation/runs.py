@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from deltaquad.scenarios import find
+
 MOVE_START = (0.0, 0.08, -0.18)   # m, in D: 80 mm lateral offset (thesis 6.1.1)
 MOVE_END = (0.0, 0.0, -0.18)      # m, in D: below the centre of mass (the Delta's rest height)
 SETTLE = 15.0                     # s of sim time hovering before the experiment's t = 0 (docs/ch6.md:
@@ -52,7 +54,7 @@ HOVER_W = (0.0, 0.0, 1.0)         # m
 # exciting roll and pitch: (segment end point in D [m], duration [s]), starting at MOVE_START at MOVE_T0.
 MULTI_AXIS = (((0.04, -0.04, -0.22), 0.6), ((-0.04, 0.03, -0.15), 0.6), ((0.0, 0.0, -0.18), 0.5))
 
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios" / "ch6"
+SCENARIO_DIR = find("ch6")  # the shipped scenarios/ch6 (in a checkout: the repository's)
 
 
 @dataclass(frozen=True)
@@ -174,14 +176,14 @@ def _waypoint_times(path: str) -> np.ndarray:
 
 def serial_arm():
     """The fair serial arm of 6.7 (deltaquad.SerialArm.reference(): same three RX-24F, elbow servo on the arm)."""
-    from .. import DeltaInertia, SerialArm
+    from deltaquad import DeltaInertia, SerialArm
 
     return SerialArm.reference(DeltaInertia(payload_mass=0.025))
 
 
 def arm_setpoints(run: Run, t: np.ndarray) -> np.ndarray:
     """Arm waypoints: the platform in D for the Delta, joint angles for the serial arm (its IK)."""
-    from .. import serial
+    from deltaquad import serial
 
     p, _, _ = platform_reference(run.path, t)
     if run.arm == "serial":
@@ -203,11 +205,11 @@ def scenario_text(run: Run) -> str:
             (True, True): "baseline + CTF + L1"}[(run.ctf, run.l1)]
     move = ("the base move (thesis 6.1.1): platform (0, 80, -180) mm -> (0, 0, -180) mm in D, minimum jerk, "
             f"{MOVE_DURATION:g} s from experiment time t = {MOVE_T0:g} s" if run.path == "base" else
-            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.analysis.ch6.MULTI_AXIS), from "
+            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.studies.stabilisation.runs.MULTI_AXIS), from "
             f"experiment time t = {MOVE_T0:g} s")
     lines = [
         f"# Thesis fig. {run.figure} ({run.variant}): \"{run.title}\".",
-        "# Written by deltaquad.analysis.ch6.write_scenarios(); do not edit by hand (a test compares).",
+        "# Written by deltaquad.studies.stabilisation.runs.write_scenarios(); do not edit by hand (a test compares).",
         f"# Move: {move}.",
         f"# Settle: {SETTLE:g} s of hover with the arm at its start pose first (the controllers' integrators "
         f"converge); experiment time t_exp = t - {SETTLE:g} s, the move at sim t = {SETTLE + MOVE_T0:g} s.",
@@ -271,61 +273,19 @@ def write_scenarios(directory: Path | None = None) -> list[Path]:
 
 # ------------------------------------------------------------------ running
 
-class _Recorder:
-    """Wraps a Python controller adapter and keeps its telemetry per control step (for a
-    build whose plant has no telemetry stream)."""
-
-    COLUMNS = ("t", "att_cmd_x", "att_cmd_y", "att_cmd_z", "ub_x", "ub_y", "ub_z", "ff_x", "ff_y", "ff_z",
-               "l1_x", "l1_y", "l1_z", "cmd_x", "cmd_y", "cmd_z")
-
-    def __init__(self, inner):
-        self.inner, self.rows = inner, []
-
-    def reset(self):
-        if hasattr(self.inner, "reset"):
-            self.inner.reset()
-
-    def step(self, inp, out):
-        self.inner.step(inp, out)
-        tl = getattr(self.inner, "telemetry", None)
-        if tl is not None:
-            self.rows.append((float(inp[0]), *tl.att_cmd, *tl.torque_baseline_B, *tl.torque_ff_B, *tl.torque_l1_B,
-                              *tl.torque_cmd_B))
-
-
 def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
     """The run's scenario (from its file; ``quick``: ``duration = SETTLE + QUICK_DURATION``)."""
-    from ..sim.scenario import load_scenario
+    from deltaquad.sim.scenario import load_scenario
 
     ov = list(overrides) + ([f"duration={SETTLE + QUICK_DURATION!r}"] if quick else [])
     return load_scenario(run.file, ov)
 
 
-def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
-    """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
-    runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
-    simulator cannot fly it (the serial arm before the plant has it)."""
-    from ..sim.controller import load_controller
-    from ..sim.plant import STREAMS, build_plant
-    from ..sim.runner import run_scenario
-    from ..sim.scenario import ScenarioError
+def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
+    """Fly one run into ``out`` (the runner's log and metrics.json); returns the runner's metrics."""
+    from deltaquad.sim.runner import run_scenario
 
-    s = scenario(run, quick)
-    try:
-        plant = build_plant(s)
-    except ScenarioError as e:
-        return {"termination": "unsupported", "reason": str(e)}
-    ctrl = None
-    rec = None
-    if "telemetry" not in STREAMS and s.controller.kind != "python":
-        ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, s.controller)
-        rec = ctrl = _Recorder(ctrl)
-    del plant
-    m = run_scenario(s, out, controller=ctrl)
-    if rec is not None and rec.rows:
-        a = np.asarray(rec.rows)
-        np.savez_compressed(Path(out) / "telemetry.npz", **{c: a[:, i] for i, c in enumerate(_Recorder.COLUMNS)})
-    return m
+    return run_scenario(scenario(run, quick), out)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 """Metrics of the thesis 6.1 runs from their logs (definitions: docs/ch6.md).
 
-Time: every series here is in EXPERIMENT time t_exp = t_sim - ``ch6.SETTLE`` and cut to
+Time: every series here is in EXPERIMENT time t_exp = t_sim - ``runs.SETTLE`` and cut to
 t_exp >= 0 (the settle hover before it is not part of the experiment); the metric windows
-(t_exp >= ``ch6.MOVE_T0``) are in experiment time too.
+(t_exp >= ``runs.MOVE_T0``) are in experiment time too.
 
 Frames: W world (z up), B body (x forward, y left, z up), D Delta base (parallel to B,
 origin at ``QuadParams.delta_mount_B``). Angles: ZYX Euler (eq. 3.1) of the TRUE attitude
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ch6
+from . import runs
 
 TAU_RATE_CUTOFF_HZ = 20.0
 TAU_CUTOFF_HZ = 50.0
@@ -96,50 +96,34 @@ def lowpass(x: np.ndarray, dt: float, cutoff_hz: float = TAU_CUTOFF_HZ) -> np.nd
 
 def _stream(run_dir: Path, name: str) -> dict:
     """A log stream in experiment time: ``t`` shifted by -SETTLE, rows with t_exp >= 0."""
-    from ..sim.logio import read_stream_numpy
+    from deltaquad.sim.logio import read_stream_numpy
 
     s = read_stream_numpy(run_dir, name)
-    t = np.asarray(s["t"], float) - ch6.SETTLE
+    t = np.asarray(s["t"], float) - runs.SETTLE
     keep = t >= -1e-9
     out = {k: np.asarray(v)[keep] for k, v in s.items() if k != "t" and np.ndim(v) == 1 and len(v) == len(t)}
     out["t"] = t[keep]
     return out
 
 
-def _find_tau_m(run_dir: Path):
-    """(t, tau_m_B (N,3)) from a logged ``tau_m_x/y/z`` column group, or None."""
-    import pyarrow.parquet as pq
-
-    log = run_dir / "log"
-    for d in sorted(p for p in log.iterdir() if p.is_dir()):
-        parts = sorted(d.glob("part-*.parquet"))
-        if not parts:
-            continue
-        names = pq.read_schema(parts[0]).names
-        cols = [c for c in ("tau_m_x", "tau_m_y", "tau_m_z") if c in names]
-        if len(cols) == 3:
-            s = _stream(run_dir, d.name)
-            return s["t"], np.column_stack([s[c] for c in cols])
-    return None
+def _tau_m(run_dir: Path):
+    """(t, tau_m_B (N, 3)): the arm's reaction torque on the airframe the plant logs (``arm`` stream)."""
+    s = _stream(run_dir, "arm")
+    return s["t"], np.column_stack([s["tau_m_x"], s["tau_m_y"], s["tau_m_z"]])
 
 
 def _att_cmd(run_dir: Path):
-    """(t, roll_cmd, pitch_cmd) [rad] the controller commanded: the plant's telemetry stream
-    (``att_cmd_roll/pitch``) or the recorder's telemetry.npz; None if neither. Experiment time."""
-    if (run_dir / "log" / "telemetry").is_dir():
-        s = _stream(run_dir, "telemetry")
-        if "att_cmd_roll" in s and len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
-            return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
-    f = run_dir / "telemetry.npz"
-    if f.exists():
-        z = np.load(f)
-        return z["t"] - ch6.SETTLE, z["att_cmd_x"], z["att_cmd_y"]
+    """(t, roll_cmd, pitch_cmd) [rad] the controller commanded (the plant's telemetry stream,
+    ``att_cmd_roll/pitch``), experiment time; None for a controller that reports none."""
+    s = _stream(run_dir, "telemetry")
+    if len(s["t"]) and np.isfinite(s["att_cmd_roll"]).all():
+        return s["t"], s["att_cmd_roll"], s["att_cmd_pitch"]
     return None
 
 
 def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     """(p_D, tau_m_B, tau_m_static_B) from the analytic Delta model along a joint trajectory."""
-    from .. import DeltaGeometry, DeltaInertia, QuadParams, delta
+    from deltaquad import DeltaGeometry, DeltaInertia, QuadParams, delta
 
     g = DeltaGeometry()
     m = DeltaInertia(payload_mass=payload)
@@ -155,9 +139,9 @@ def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
 
 def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
     """(p_D, tau_m_B, tau_m_static_B) from the serial-arm model (RNEA) along a joint trajectory."""
-    from .. import QuadParams, serial
+    from deltaquad import QuadParams, serial
 
-    arm = ch6.serial_arm()
+    arm = runs.serial_arm()
     p = serial.forward_kinematics(arm, q)
     qd, qdd = derivatives(q, dt)
     g_D = np.einsum("nji,j->ni", R_WB, np.array([0.0, 0.0, -9.81]))
@@ -167,16 +151,16 @@ def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
     return p, t + np.cross(mount, f), t0 + np.cross(mount, f0)
 
 
-def arm_tau_m(run: "ch6.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
+def arm_tau_m(run: "runs.Run", theta: np.ndarray, R_WB: np.ndarray, dt: float):
     """The model's (p_D, tau_m_B, tau_m_static_B) for the run's arm."""
     if run.arm == "serial":
         return serial_tau_m(theta, R_WB, dt)
     return delta_tau_m(theta, R_WB, dt, run.payload)
 
 
-def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
-    """The issue's metrics of one flown run (docs/ch6.md), plus diagnostics."""
-    from .. import QuadParams
+def run_metrics(run: "runs.Run", run_dir: str | Path) -> dict:
+    """The metrics of one flown run (defined in docs/ch6.md), plus diagnostics."""
+    from deltaquad import QuadParams
 
     run_dir = Path(run_dir)
     tr = _stream(run_dir, "truth")
@@ -184,22 +168,17 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     dt = float(np.median(np.diff(t)))
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
-    w = t >= ch6.MOVE_T0 - 1e-9
-    pre = (t >= ch6.MOVE_T0 - 0.5) & (t < ch6.MOVE_T0)
+    w = t >= runs.MOVE_T0 - 1e-9
+    pre = (t >= runs.MOVE_T0 - 0.5) & (t < runs.MOVE_T0)
     tilt = np.hypot(roll, pitch)
     excited = np.abs(roll) if run.excited_axis == "roll" else tilt
     deg = math.degrees
 
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
-    found = _find_tau_m(run_dir)
-    p_D, tau_an, tau_static = arm_tau_m(run, theta, R, dt)
-    if found is not None:
-        tt, tau = found
-        tau = np.column_stack([np.interp(t, tt, tau[:, k]) for k in range(3)])
-        source = "truth (logged tau_m)"
-    else:
-        tau = tau_an
-        source = "analytic model on the true joint trajectory (deltaquad.delta / deltaquad.serial)"
+    p_D, _, tau_static = arm_tau_m(run, theta, R, dt)
+    tt, tau = _tau_m(run_dir)
+    tau = np.column_stack([np.interp(t, tt, tau[:, k]) for k in range(3)])
+    source = "truth (logged tau_m)"
     raw_xy = np.linalg.norm(tau[:, :2], axis=1)
     tau = lowpass(tau, dt)
     tau_xy = np.linalg.norm(tau[:, :2], axis=1)
@@ -209,15 +188,15 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
     change = np.linalg.norm((tau - tau[i0])[:, :2], axis=1)
 
     pos = np.column_stack([tr["px"], tr["py"], tr["pz"]])
-    drift = np.linalg.norm(pos - np.asarray(ch6.HOVER_W), axis=1)
+    drift = np.linalg.norm(pos - np.asarray(runs.HOVER_W), axis=1)
     mount = np.asarray(QuadParams().delta_mount_B)
     ee_W = pos + np.einsum("nij,nj->ni", R, mount + p_D)
-    p_ref, _, _ = ch6.platform_reference(run.path, t)
-    ee_ref = np.asarray(ch6.HOVER_W) + mount + p_ref
+    p_ref, _, _ = runs.platform_reference(run.path, t)
+    ee_ref = np.asarray(runs.HOVER_W) + mount + p_ref
     ee_err = np.linalg.norm(ee_W - ee_ref, axis=1)
 
     bat = _stream(run_dir, "battery")
-    e0 = float(np.interp(ch6.MOVE_T0, bat["t"], bat["energy_J"]))
+    e0 = float(np.interp(runs.MOVE_T0, bat["t"], bat["energy_J"]))
 
     def rms(x):
         return float(np.sqrt(np.mean(x[w] ** 2)))
@@ -253,12 +232,12 @@ def run_metrics(run: "ch6.Run", run_dir: str | Path) -> dict:
         "max_position_drift_mm": 1e3 * float(drift[w].max()),
         "max_ee_world_error_mm": 1e3 * float(ee_err[w].max()),
         "energy_used_J": float(bat["energy_J"][-1]) - e0,
-        "window_s": [ch6.MOVE_T0, float(t[-1])],
+        "window_s": [runs.MOVE_T0, float(t[-1])],
         **track,
     }
 
 
-def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
+def series(run: "runs.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     """Time series for the figures (experiment time t): t, roll, pitch [deg], tau_m_B [mNm] (N,3),
     controller torques."""
     run_dir = Path(run_dir)
@@ -268,17 +247,10 @@ def series(run: "ch6.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
-    found = _find_tau_m(run_dir)
-    p_D, tau, _ = arm_tau_m(run, theta, R, dt)
-    if found is not None:
-        tt, tl = found
-        tau = np.column_stack([np.interp(t, tt, tl[:, k]) for k in range(3)])
+    p_D, _, _ = arm_tau_m(run, theta, R, dt)
+    tt, tl = _tau_m(run_dir)
+    tau = np.column_stack([np.interp(t, tt, tl[:, k]) for k in range(3)])
     tau = lowpass(tau, dt)
     out = {"t": t, "roll_deg": np.degrees(roll), "pitch_deg": np.degrees(pitch), "tau_m_mNm": 1e3 * tau,
            "theta_deg": np.degrees(theta), "p_D_mm": 1e3 * p_D}
-    tel = run_dir / "telemetry.npz"
-    if tel.exists():
-        z = np.load(tel)
-        keep = z["t"] - ch6.SETTLE >= -1e-9
-        out["tel"] = {k: z[k][keep] - (ch6.SETTLE if k == "t" else 0.0) for k in z.files}
     return out

@@ -197,7 +197,7 @@ void bind_firmware(nb::module_& m) {
         const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
         if (sensors.ndim() != 2 || sensors.shape(0) != n || sensors.shape(1) != ns || setpoints.ndim() != 2 ||
             setpoints.shape(0) != n || setpoints.shape(1) != nsp)
-          throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 22) float32");
+          throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 20) float32");
         float* out = new float[n * 24];
         uint32_t* flags = new uint32_t[n];
         for (std::size_t i = 0; i < n; ++i) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include "dq/flight_controller.hpp"
 #include "dq_flight_core.hpp"
@@ -17,8 +18,13 @@ using dq::real;
 using dq::Vec3;
 
 
-dq::FlightController g_fc;
-dq::Telemetry g_tm;
+// Static storage, constructed by dq_fc_init (placement new, no heap): nothing here
+// needs the C++ constructors to have run at start-up (the Crazyflie's start-up code
+// does not run them).
+alignas(dq::FlightController) unsigned char g_fc_mem[sizeof(dq::FlightController)];
+alignas(dq::Telemetry) unsigned char g_tm_mem[sizeof(dq::Telemetry)];
+dq::FlightController* g_fc = nullptr;
+dq::Telemetry* g_tm = nullptr;
 bool g_stepped = false;
 
 bool fin(float v) { return std::isfinite(v); }
@@ -327,20 +333,22 @@ extern "C" {
 
 DQ_COLD dq_error_t dq_fc_init(const dq_params_t* p) {
   g_stepped = false;
-  g_tm = dq::Telemetry{};
+  g_tm = new (g_tm_mem) dq::Telemetry();
+  g_fc = new (g_fc_mem) dq::FlightController();  // uninitialised until init succeeds
   if (!p) return DQ_ERR_NULL;
   const dq_error_t e = check(*p);
-  if (e != DQ_OK) {
-    g_fc = dq::FlightController{};
-    return e;
-  }
+  if (e != DQ_OK) return e;
   const dq::L1Design d[2] = {design(p->l1_design[0]), design(p->l1_design[1])};
-  if (g_fc.init(to_core(*p), d) != dq::Status::ok) return DQ_ERR_REJECTED;
+  if (g_fc->init(to_core(*p), d) != dq::Status::ok) return DQ_ERR_REJECTED;
   return DQ_OK;
 }
 
 dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out) {
   if (!out) return DQ_ERR_NULL;
+  if (!g_fc) {  // never initialised: idle (rotors off, joints at zero)
+    std::memset(out, 0, sizeof(*out));
+    return DQ_ERR_NOT_INITIALISED;
+  }
   dq::Sensors sn;
   dq::Setpoints st;
   if (s) {
@@ -378,34 +386,35 @@ dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp,
     st.ee_target_W.setConstant(nan);
     st.theta.setConstant(nan);
   }
-  const dq::FlightControllerOutput o = g_fc.step(real(dt), sn, st);
+  const dq::FlightControllerOutput o = g_fc->step(real(dt), sn, st);
   for (int i = 0; i < 4; ++i) {
     out->omega[i] = float(o.omega[i]);
     out->omega_norm[i] = float(o.omega_norm[i]);
   }
   put3(o.theta_cmd, out->theta_cmd);
   out->servo_tick = o.telemetry.servo_tick ? 1 : 0;
-  g_tm = o.telemetry;
+  *g_tm = o.telemetry;
   g_stepped = true;
-  return g_fc.initialised() ? DQ_OK : DQ_ERR_NOT_INITIALISED;
+  return g_fc->initialised() ? DQ_OK : DQ_ERR_NOT_INITIALISED;
 }
 
 void dq_fc_telemetry(dq_telemetry_t* t) {
   if (!t) return;
   std::memset(t, 0, sizeof(*t));
-  if (!g_stepped) return;
-  t->flags = g_tm.flags;
-  t->pos_tick = g_tm.pos_tick ? 1 : 0;
-  t->servo_tick = g_tm.servo_tick ? 1 : 0;
-  put3(g_tm.torque_baseline_B, t->torque_baseline_B);
-  put3(g_tm.torque_ff_B, t->torque_ff_B);
-  put3(g_tm.torque_l1_B, t->torque_l1_B);
-  put3(g_tm.torque_cmd_B, t->torque_cmd_B);
-  t->thrust_cmd = float(g_tm.thrust_cmd);
-  put3(g_tm.att_cmd, t->att_cmd);
-  t->l1_sigma[0] = float(g_tm.l1[0].sigma_m);
-  t->l1_sigma[1] = float(g_tm.l1[1].sigma_m);
-  put3(g_tm.ctf.torque_arm_B, t->ctf_arm_B);
+  if (!g_stepped || !g_tm) return;
+  const dq::Telemetry& tm = *g_tm;
+  t->flags = tm.flags;
+  t->pos_tick = tm.pos_tick ? 1 : 0;
+  t->servo_tick = tm.servo_tick ? 1 : 0;
+  put3(tm.torque_baseline_B, t->torque_baseline_B);
+  put3(tm.torque_ff_B, t->torque_ff_B);
+  put3(tm.torque_l1_B, t->torque_l1_B);
+  put3(tm.torque_cmd_B, t->torque_cmd_B);
+  t->thrust_cmd = float(tm.thrust_cmd);
+  put3(tm.att_cmd, t->att_cmd);
+  t->l1_sigma[0] = float(tm.l1[0].sigma_m);
+  t->l1_sigma[1] = float(tm.l1[1].sigma_m);
+  put3(tm.ctf.torque_arm_B, t->ctf_arm_B);
 }
 
 }  // extern "C"

@@ -11,7 +11,6 @@ core and the host build of the servo-bus driver; the inputs are float32, as on t
 from __future__ import annotations
 
 import math
-import os
 import re
 import shutil
 import struct
@@ -82,33 +81,41 @@ def record_flight(duration: float = 0.6) -> Flight:
     """Fly the Delta-carrying vehicle in the simulator (C++ FlightController port, CTF + L1 +
     end-effector hold, the platform moving 60 mm sideways) and record what the controller
     saw each step, in the C interface's layout."""
-    from deltaquad import _plant, delta
-    from deltaquad.sim.controller import INPUT_FIELDS, attach, load_controller
+    from deltaquad import _plant, delta, scenarios
+    from deltaquad.geometry import DeltaGeometry
+    from deltaquad.sim.controller import attach, load_controller
     from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.port import INPUT_FIELDS
     from deltaquad.sim.scenario import load_scenario
 
     ov = [f"duration={duration}", "controller.kind=ctf_l1", "controller.ee_hold=true", "sensors.perfect=false",
           "setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 0.0, -0.18]}, "
           "{t = 0.25, position = [0.0, 0.0, 1.0], arm = [0.06, 0.0, -0.2]}]"]
-    s = load_scenario(ROOT / "scenarios" / "hover.toml", ov)
+    s = load_scenario(scenarios.find("hover"), ov)
     plant = build_plant(s)
     ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
     port = ctrl.port()
     f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
     g = plant.context.gravity
-    mount = np.asarray(ctrl.params.quad.delta_mount_B, float) if hasattr(ctrl.params.quad, "delta_mount_B") \
-        else np.asarray(plant.context.quad.delta_mount_B, float)
-    geom = ctrl.params.ctf.geom if hasattr(ctrl.params.ctf, "geom") else None
+    native = ctrl.params.native
+    mount = np.asarray(native.ee_hold.delta_mount_B, float)
+    gp = native.ctf.geom
+    geom = DeltaGeometry(base_radius=gp.base_radius, platform_radius=gp.platform_radius, upper_arm=gp.upper_arm,
+                         lower_arm=gp.lower_arm)
+    att_col = list(_plant.TELEMETRY_COLUMNS).index("att_roll")
     rows_s, rows_sp, rows_dt = [], [], []
 
     class Recorder:
+        """The C++ port in the loop; each step also records its inputs as the C interface's
+        dq_sensors_t / dq_setpoints_t (the port's own mapping: attitude from its telemetry,
+        a_B = f_B + R_WB^T g_W, theta = IK of the platform target, the hold's world target)."""
+
         def reset(self):
             port.reset()
 
         def step(self, inp, out):
             port.step(inp, out)
-            tm = np.asarray(port.telemetry())
-            att = tm[list(_plant.TELEMETRY_COLUMNS).index("att_roll"):][:3]
+            att = np.asarray(port.telemetry())[att_col:att_col + 3]
             w, x, y, z = inp[f["quat_WB"]] / np.linalg.norm(inp[f["quat_WB"]])
             r2 = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
             sens = np.concatenate([inp[f["pos_W"]], inp[f["vel_W"]], att, inp[f["omega_B"]],
@@ -118,19 +125,13 @@ def record_flight(duration: float = 0.6) -> Flight:
             v = mount + arm
             c, sn = math.cos(yaw), math.sin(yaw)
             ee = inp[f["sp_pos_W"]] + np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]])
-            theta = delta.inverse_kinematics(geom_py, arm, strict=False)
+            theta = delta.inverse_kinematics(geom, arm, strict=False)
             sp = np.concatenate([inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], inp[f["sp_acc_W"]], [yaw],
                                  np.zeros(3), [0.0], ee, theta])
             rows_s.append(sens)
             rows_sp.append(sp)
             rows_dt.append(inp[f["dt"]][0])
 
-    from deltaquad.geometry import DeltaGeometry
-
-    gp = ctrl.params.native.ctf.geom
-    geom_py = DeltaGeometry(base_radius=gp.base_radius, platform_radius=gp.platform_radius, upper_arm=gp.upper_arm,
-                            lower_arm=gp.lower_arm)
-    del geom
     attach(plant.sim, Recorder())
     n = int(round(duration / plant.model.opt.timestep))
     plant.sim.reserve_logs(n)
@@ -346,4 +347,3 @@ if __name__ == "__main__":  # pragma: no cover - manual use
     r = run_qemu(b / "dq_test.elf", b / "vectors.bin")
     print(r.output)
     sys.exit(r.returncode)
-    os.environ  # noqa: B018

@@ -75,7 +75,8 @@ def _link(b, tmp_path, body):
     elf = tmp_path / "bad.elf"
     flags = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-nostartfiles",
              "-Wl,--gc-sections", f"-T{ROOT / 'firmware/startup/stm32f405.ld'}"]
-    objs = sorted((b / "CMakeFiles" / "dq_startup.dir" / "startup").glob("*.o*"))
+    d = b / "CMakeFiles" / "dq_startup.dir" / "startup"
+    objs = sorted([*d.glob("*.obj"), *d.glob("*.o")])
     assert len(objs) == 2, objs  # startup and semihosting
     return subprocess.run(["arm-none-eabi-gcc", *flags, str(src), *map(str, objs), str(b / "libdq_flight.a"), "-lm",
                            "-o", str(elf)], capture_output=True, text=True)

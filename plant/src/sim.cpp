@@ -64,7 +64,8 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
   logs_[kTelemetry].columns.emplace_back("t");
   for (const char* c : kTelemetryColumns) logs_[kTelemetry].columns.emplace_back(c);
   logs_[kArm].columns = cols({"t", "tau_m_x", "tau_m_y", "tau_m_z", "f_m_x", "f_m_y", "f_m_z", "ee_x", "ee_y", "ee_z",
-                              "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z"});
+                              "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z", "payload_px", "payload_py",
+                              "payload_pz", "payload_qw", "payload_qx", "payload_qy", "payload_qz"});
   for (int i = 0; i < kNumStreams; ++i) logs_[i].name = kStreamNames[i];
   for (int i = 0; i < 4; ++i) logs_[i].every = std::max(1L, cfg_.log_every[i]);
   logs_[kImu].every = cfg_.imu_every;
@@ -397,6 +398,14 @@ void Sim::step_once() {
       r[11] = -std::asin(std::min(1.0, std::max(-1.0, double(R20))));
       r[12] = std::atan2(R10, R00);
       for (int i = 0; i < 3; ++i) r[13 + i] = dist_on ? cfg_.dist_torque_B[i] : 0.0;
+      // the payload body's pose (held or free), NaN without a payload body
+      if (cfg_.payload_eq >= 0) {
+        const int bp = m->eq_obj2id[cfg_.payload_eq];
+        for (int i = 0; i < 3; ++i) r[16 + i] = d->xpos[3 * bp + i];
+        for (int i = 0; i < 4; ++i) r[19 + i] = d->xquat[4 * bp + i];
+      } else {
+        for (int i = 16; i < 23; ++i) r[i] = NAN;
+      }
     }
   ++tick_;
   long warnings = 0;

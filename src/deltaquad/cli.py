@@ -72,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sim.runner import add_parser as _add_run  # the simulator's `run`
 
     _add_run(sub)
+    from .viz.cli import add_parsers as _add_viz  # replay, export-mcap, animate
+
+    _add_viz(sub)
     return ap
 
 

@@ -194,7 +194,10 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     model = build_scene(f)
     obs = FlightObserver(model)
     run_dir = Path(out_dir) / "run" if out_dir is not None else None
-    m = run_scenario(f.scenario, run_dir, observer=obs, model=model)
+    from ..sim.world import object_box
+
+    obj = object_box("object", 0.5 * (f.pick.object_min + f.pick.object_max), f.pick.object_max - f.pick.object_min)
+    m = run_scenario(f.scenario, run_dir, observer=obs, model=model, objects=[obj])
     a = obs.arrays()
     ref = f.reference
     t_ref = ref.t + f.lead_in_s

@@ -21,12 +21,13 @@ from .controller import attach, load_controller
 from .logio import LogWriter
 from .plant import STREAMS, build_plant
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
+from .world import world_geoms
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}
 
 
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 profile: bool = False, observer=None, model=None) -> dict:
+                 profile: bool = False, observer=None, model=None, objects=()) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
     ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side).
@@ -34,6 +35,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
+    ``objects``: extra world shapes for the viewers, not in the physics (deltaquad.sim.world);
+    with the scene's static geoms they go to log/meta.json as ``world``.
     ``s.disturbance`` is applied by the plant (SimConfig.dist_tick)."""
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
@@ -52,7 +55,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
+        world = world_geoms(plant.model) + [dict(o) for o in objects]
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s), "world": world}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     bar = None
     if progress:

@@ -18,6 +18,7 @@ the ffmpeg binary of ``imageio-ffmpeg``, GIF by Pillow.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from dataclasses import dataclass
@@ -27,6 +28,9 @@ import numpy as np
 
 from .poses import RunError, RunView, load_run, quat_rotate
 from .replay import ROTOR_VISUAL_SCALE
+
+
+BACKGROUND = (221, 227, 234)  # RGB of empty background pixels (the replay page's)
 
 
 @dataclass(frozen=True)
@@ -50,25 +54,34 @@ def frame_times(t: np.ndarray, fps: float, speed: float, start: float | None, en
     return np.clip(np.searchsorted(t, ts), 0, len(t) - 1)
 
 
-def _try_mujoco_gl() -> str | None:
-    """Name of a working offscreen backend (sets MUJOCO_GL for this process), or None."""
+def _mujoco_in_child(run_dir: Path, out: Path, fps: float, speed: float, width: int, height: int,
+                     start: float | None, end: float | None) -> tuple[Animation | None, str]:
+    """Render with MuJoCo in a child process per offscreen backend (MuJoCo picks its GL
+    backend from MUJOCO_GL when it is first imported, and a broken backend can abort the
+    interpreter). Returns the animation, or None and the reason."""
     import subprocess
     import sys
 
     order = [os.environ["MUJOCO_GL"]] if os.environ.get("MUJOCO_GL") else ["egl", "osmesa"]
-    probe = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\"1\"/></worldbody>"
-             "</mujoco>'); r = mujoco.Renderer(m, 8, 8); d = mujoco.MjData(m); r.update_scene(d); r.render()")
+    args = json.dumps({"run_dir": str(run_dir), "out": str(out), "fps": fps, "speed": speed, "width": width,
+                       "height": height, "start": start, "end": end})
+    reasons = []
     for gl in order:
         env = dict(os.environ, MUJOCO_GL=gl, PYOPENGL_PLATFORM=gl)
-        try:  # a failing GL backend can abort the interpreter: probe it in a child process
-            ok = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, timeout=120).returncode == 0
-        except (OSError, subprocess.TimeoutExpired):
-            ok = False
-        if ok:
-            os.environ["MUJOCO_GL"] = gl
-            os.environ["PYOPENGL_PLATFORM"] = gl
-            return gl
-    return None
+        try:
+            r = subprocess.run([sys.executable, "-m", "deltaquad.viz.animate", args], env=env, capture_output=True,
+                               text=True, timeout=3600)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            reasons.append(f"{gl}: {e}")
+            continue
+        if r.returncode == 0 and r.stdout.strip():
+            res = json.loads(r.stdout.strip().splitlines()[-1])
+            return Animation(Path(res["path"]), res["frames"], f"mujoco-{gl}", res["pixel_std"]), ""
+        if r.returncode == 3:  # the run itself is unreadable: no backend helps
+            raise RunError(r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "run unreadable")
+        tail = (r.stderr.strip().splitlines() or ["exit code " + str(r.returncode)])[-1]
+        reasons.append(f"{gl}: {tail}")
+    return None, "; ".join(reasons)
 
 
 def _scene_model(run: RunView):
@@ -148,7 +161,7 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     cam.trackbodyid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "airframe")
-    cam.distance, cam.azimuth, cam.elevation = 1.3, 135.0, -20.0
+    cam.distance, cam.azimuth, cam.elevation = 0.9, 135.0, -18.0
     t = run.track("airframe").t
     rotors = [run.track(f"rotor_{k}") for k in range(4)]
     omega = run.rotor_omega
@@ -156,6 +169,18 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
     from .poses import rotor_angles
 
     vis_ang = rotor_angles(t, omega * ROTOR_VISUAL_SCALE, QuadParams.rotor_spins()) if omega is not None else None
+    world = []
+    kinds = {"box": mujoco.mjtGeom.mjGEOM_BOX, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+             "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER}
+    for w in run.world:
+        full = np.asarray(w["size"], float)
+        size = {"box": full / 2, "sphere": full / 2, "cylinder": np.array([full[0] / 2, full[2] / 2, 0.0])}[w["kind"]]
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, np.asarray(w["quat"], float))
+        rgba = np.asarray(w["rgba"], float)
+        if w.get("name") == "floor":
+            rgba = np.array([0.9, 0.92, 0.94, 1.0])
+        world.append((kinds[w["kind"]], size, np.asarray(w["pos"], float), R, rgba.astype(np.float32)))
     frames = []
     for k in idx:
         data.qpos[:] = qpos(int(k))
@@ -163,6 +188,11 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
         mujoco.mj_comPos(model, data)
         renderer.update_scene(data, camera=cam)
         scn = renderer.scene
+        for w in world:  # the world's shapes as recorded (the MJCF's floor and obstacles are collision geoms, hidden)
+            if scn.ngeom >= scn.maxgeom:
+                break
+            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], *w)
+            scn.ngeom += 1
         R_WB = data.xmat[cam.trackbodyid].reshape(3, 3)
         for j, tr in enumerate(rotors):
             if scn.ngeom + 2 > scn.maxgeom:
@@ -176,10 +206,12 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
             scn.ngeom += 1
             disc = col.copy()
             disc[3] = 0.1 + 0.4 * min(1.0, float(omega[k, j]) / run.omega_max) if omega is not None else 0.2
-            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.0889, 0.0889, 0.001]),
+            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.0889, 0.001, 0.0]),
                                 c, R_WB.ravel(), disc.astype(np.float32))
             scn.ngeom += 1
-        frames.append(_stamp_time(renderer.render().copy(), float(t[k])))
+        img = renderer.render().copy()
+        img[np.all(img == 0, axis=-1)] = BACKGROUND  # the scene has no skybox: its empty background renders black
+        frames.append(_stamp_time(img, float(t[k])))
     renderer.close()
     return frames
 
@@ -272,18 +304,41 @@ def animate(run_dir: str | Path, out: str | Path, *, fps: float = 25.0, speed: f
         raise ValueError(f"renderer = {renderer!r} is invalid: 'auto', 'mujoco' or 'matplotlib'")
     run = load_run(run_dir)
     idx = frame_times(run.track("airframe").t, fps, speed, start, end)
-    gl = _try_mujoco_gl() if renderer in ("auto", "mujoco") else None
-    if renderer == "mujoco" and gl is None:
-        raise RunError("no offscreen OpenGL context (MUJOCO_GL=egl or osmesa) for MuJoCo's renderer")
-    if gl is not None:
-        frames = _render_mujoco(run, idx, int(width), int(height))
-        name = f"mujoco-{gl}"
-    else:
-        frames = _render_matplotlib(run, idx, int(width), int(height))
-        name = "matplotlib"
+    if renderer in ("auto", "mujoco"):
+        res, why = _mujoco_in_child(Path(run_dir), out, fps, speed, int(width), int(height), start, end)
+        if res is not None:
+            return res
+        if renderer == "mujoco":
+            raise RunError(f"MuJoCo's offscreen renderer is unavailable ({why})")
+    frames = _render_matplotlib(run, idx, int(width), int(height))
+    name = "matplotlib"
     out.parent.mkdir(parents=True, exist_ok=True)
     _write(frames, out, fps)
     return Animation(out, len(frames), name, float(np.std(frames[0])))
 
 
+def _child(argv: list[str]) -> int:
+    """Child process of :func:`_mujoco_in_child`: render with MuJoCo, print the result as JSON."""
+    import sys
+
+    a = json.loads(argv[0])
+    try:
+        run = load_run(a["run_dir"])
+        idx = frame_times(run.track("airframe").t, a["fps"], a["speed"], a["start"], a["end"])
+    except (RunError, ValueError) as e:
+        print(e, file=sys.stderr)
+        return 3
+    frames = _render_mujoco(run, idx, int(a["width"]), int(a["height"]))
+    out = Path(a["out"])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _write(frames, out, a["fps"])
+    print(json.dumps({"path": str(out), "frames": len(frames), "pixel_std": float(np.std(frames[0]))}))
+    return 0
+
+
 __all__ = ["animate", "Animation", "frame_times"]
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(_child(sys.argv[1:]))

@@ -95,7 +95,6 @@ const trails = [trail('trail_vehicle', meta.trails.vehicle, 0x1f5fbf), trail('tr
 // ---- camera: orbit about a target (the vehicle when following) ----
 const centre = new THREE.Vector3(...meta.centre);
 const orbit = { r: meta.view_radius, az: -2.2, el: 0.45, target: centre.clone() };
-const tmp = new THREE.Vector3();
 function placeCamera() {
   if (document.getElementById('follow').checked) groups.get('airframe').getWorldPosition(orbit.target);
   else orbit.target.copy(centre);

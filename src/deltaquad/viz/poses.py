@@ -213,7 +213,6 @@ def rotor_angles(t: np.ndarray, omega: np.ndarray, spins: np.ndarray) -> np.ndar
 def load_run(run_dir: str | Path) -> RunView:
     """Read ``run_dir`` (from ``deltaquad run``): frame tracks at the truth stream's times,
     shapes per frame, world shapes and the raw streams the viewers plot."""
-    from .. import DeltaGeometry, SerialArm, delta
     from ..sim.scenario import scenario_from_dict
 
     run_dir = Path(run_dir)
@@ -251,42 +250,9 @@ def load_run(run_dir: str | Path) -> RunView:
         if theta is None:
             raise RunError(f"{run_dir}: the truth stream has no joint angles arm0..arm2")
         tracks.append(Track("arm_base", "airframe", t, np.repeat(mount[None], n, 0), one))
-    if s.arm == "delta":
-        g = DeltaGeometry()
-        p_D = delta.forward_kinematics(g, theta, strict=False, check_limits=False)
-        el = delta.elbows(g, theta)  # (N, 3, 3)
-        shapes["arm_base"] = _delta_base_shapes(g)
-        for i in range(3):
-            R = _rz(np.full(n, PHI[i])) @ _ry(theta[:, i])
-            hinge = _rz(PHI[i]) @ np.array([g.base_radius, 0.0, 0.0])
-            tracks.append(Track(f"upper_arm_{i}", "arm_base", t, np.repeat(hinge[None], n, 0), quat_from_matrix(R)))
-            shapes[f"upper_arm_{i}"] = [_rod((0, 0, 0), (g.upper_arm, 0, 0), 0.004, (0.15, 0.35, 0.8, 1))]
-            joint = p_D + (_rz(PHI[i]) @ np.array([g.platform_radius, 0.0, 0.0]))[None]
-            d = joint - el[:, i]
-            x = d / np.linalg.norm(d, axis=1, keepdims=True)
-            hinge_axis = _rz(PHI[i]) @ np.array([0.0, 1.0, 0.0])
-            y = hinge_axis[None] - np.sum(x * hinge_axis, axis=1, keepdims=True) * x
-            y /= np.linalg.norm(y, axis=1, keepdims=True)
-            Rl = np.stack([x, y, np.cross(x, y)], axis=-1)
-            tracks.append(Track(f"lower_link_{i}", "arm_base", t, el[:, i], quat_from_matrix(Rl)))
-            w = PARALLELOGRAM_WIDTH / 2
-            shapes[f"lower_link_{i}"] = [_rod((0, -w, 0), (g.lower_arm, -w, 0), 0.0025, (0.85, 0.55, 0.15, 1)),
-                                         _rod((0, w, 0), (g.lower_arm, w, 0), 0.0025, (0.85, 0.55, 0.15, 1))]
-        tracks.append(Track("platform", "arm_base", t, p_D, one))
-        shapes["platform"] = [Shape("cylinder", (2 * g.platform_radius, 2 * g.platform_radius, 0.006),
-                                    rgba=(0.2, 0.2, 0.25, 1))]
-    elif s.arm == "serial":
-        sa = SerialArm(payload_mass=0.0)
-        R0 = _rz(theta[:, 0])
-        tracks.append(Track("link_0", "arm_base", t, np.zeros((n, 3)), quat_from_matrix(R0)))
-        tracks.append(Track("link_1", "link_0", t, np.repeat([[0.0, 0.0, -sa.shoulder_drop]], n, 0),
-                            quat_from_matrix(_ry(theta[:, 1]))))
-        tracks.append(Track("link_2", "link_1", t, np.repeat([[sa.upper_link, 0.0, 0.0]], n, 0),
-                            quat_from_matrix(_ry(theta[:, 2]))))
-        shapes["arm_base"] = [Shape("box", (0.036, 0.05, 0.036), (0.0, 0.0, 0.018), rgba=(0.1, 0.1, 0.1, 1))]
-        shapes["link_0"] = [_rod((0, 0, 0), (0, 0, -sa.shoulder_drop), 0.012, (0.15, 0.35, 0.8, 1))]
-        shapes["link_1"] = [_rod((0, 0, 0), (sa.upper_link, 0, 0), 0.005, (0.15, 0.35, 0.8, 1))]
-        shapes["link_2"] = [_rod((0, 0, 0), (sa.fore_link, 0, 0), 0.004, (0.85, 0.55, 0.15, 1))]
+        arm_tr, arm_sh = arm_tracks(s.arm, t, theta)
+        tracks += arm_tr
+        shapes.update(arm_sh)
     elif s.arm != "none":
         raise RunError(f"{run_dir}: arm = {s.arm!r} is unknown (delta, serial or none)")
     if arm_s is not None and len(arm_s["t"]):
@@ -311,6 +277,61 @@ def load_run(run_dir: str | Path) -> RunView:
                                    "pos": [0.0, 0.0, -0.01], "quat": [1.0, 0.0, 0.0, 0.0],
                                    "rgba": [0.8, 0.8, 0.8, 1.0]}]
     return RunView(run_dir, sd, s.arm, tracks, shapes, list(world), streams, omega, float(quad.omega_max), s)
+
+
+def arm_tracks(arm: str, t: np.ndarray, theta: np.ndarray) -> tuple[list[Track], dict[str, list[Shape]]]:
+    """Frames of the arm's links below ``arm_base`` (frame D) from the joint angles
+    ``theta`` (N,3) [rad] at times ``t``, and their shapes. Delta (reference
+    DeltaGeometry): ``upper_arm_i`` at the hinge, R_z(phi_i) R_y(theta_i) (x along the arm);
+    ``lower_link_i`` at the elbow, x along the rods to the platform joint, y along the
+    hinge axis (its two rods at +-PARALLELOGRAM_WIDTH/2); ``platform`` at the forward
+    kinematics, axes parallel to D. Serial arm (reference SerialArm): ``link_0`` yawed
+    R_z(q_0) at the D origin, ``link_1`` at (0, 0, -shoulder_drop) turned R_y(q_1),
+    ``link_2`` at (upper_link, 0, 0) turned R_y(q_2); the tool point is (fore_link, 0, 0)
+    in ``link_2``."""
+    from .. import DeltaGeometry, SerialArm, delta
+
+    n = len(t)
+    one = np.repeat(np.array([[1.0, 0.0, 0.0, 0.0]]), n, 0)
+    tracks: list[Track] = []
+    shapes: dict[str, list[Shape]] = {}
+    if arm == "delta":
+        g = DeltaGeometry()
+        p_D = delta.forward_kinematics(g, theta, strict=False, check_limits=False)
+        el = delta.elbows(g, theta)  # (N, 3, 3)
+        shapes["arm_base"] = _delta_base_shapes(g)
+        for i in range(3):
+            R = _rz(np.full(n, PHI[i])) @ _ry(theta[:, i])
+            hinge = _rz(PHI[i]) @ np.array([g.base_radius, 0.0, 0.0])
+            tracks.append(Track(f"upper_arm_{i}", "arm_base", t, np.repeat(hinge[None], n, 0), quat_from_matrix(R)))
+            shapes[f"upper_arm_{i}"] = [_rod((0, 0, 0), (g.upper_arm, 0, 0), 0.004, (0.15, 0.35, 0.8, 1))]
+            joint = p_D + (_rz(PHI[i]) @ np.array([g.platform_radius, 0.0, 0.0]))[None]
+            d = joint - el[:, i]
+            x = d / np.linalg.norm(d, axis=1, keepdims=True)
+            hinge_axis = _rz(PHI[i]) @ np.array([0.0, 1.0, 0.0])
+            y = hinge_axis[None] - np.sum(x * hinge_axis, axis=1, keepdims=True) * x
+            y /= np.linalg.norm(y, axis=1, keepdims=True)
+            Rl = np.stack([x, y, np.cross(x, y)], axis=-1)
+            tracks.append(Track(f"lower_link_{i}", "arm_base", t, el[:, i], quat_from_matrix(Rl)))
+            w = PARALLELOGRAM_WIDTH / 2
+            shapes[f"lower_link_{i}"] = [_rod((0, -w, 0), (g.lower_arm, -w, 0), 0.0025, (0.85, 0.55, 0.15, 1)),
+                                         _rod((0, w, 0), (g.lower_arm, w, 0), 0.0025, (0.85, 0.55, 0.15, 1))]
+        tracks.append(Track("platform", "arm_base", t, p_D, one))
+        shapes["platform"] = [Shape("cylinder", (2 * g.platform_radius, 2 * g.platform_radius, 0.006),
+                                    rgba=(0.2, 0.2, 0.25, 1))]
+    else:
+        sa = SerialArm(payload_mass=0.0)
+        R0 = _rz(theta[:, 0])
+        tracks.append(Track("link_0", "arm_base", t, np.zeros((n, 3)), quat_from_matrix(R0)))
+        tracks.append(Track("link_1", "link_0", t, np.repeat([[0.0, 0.0, -sa.shoulder_drop]], n, 0),
+                            quat_from_matrix(_ry(theta[:, 1]))))
+        tracks.append(Track("link_2", "link_1", t, np.repeat([[sa.upper_link, 0.0, 0.0]], n, 0),
+                            quat_from_matrix(_ry(theta[:, 2]))))
+        shapes["arm_base"] = [Shape("box", (0.036, 0.05, 0.036), (0.0, 0.0, 0.018), rgba=(0.1, 0.1, 0.1, 1))]
+        shapes["link_0"] = [_rod((0, 0, 0), (0, 0, -sa.shoulder_drop), 0.012, (0.15, 0.35, 0.8, 1))]
+        shapes["link_1"] = [_rod((0, 0, 0), (sa.upper_link, 0, 0), 0.005, (0.15, 0.35, 0.8, 1))]
+        shapes["link_2"] = [_rod((0, 0, 0), (sa.fore_link, 0, 0), 0.004, (0.85, 0.55, 0.15, 1))]
+    return tracks, shapes
 
 
 def _airframe_shapes(rp: np.ndarray) -> list[Shape]:

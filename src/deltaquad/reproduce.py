@@ -134,10 +134,35 @@ def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     return reproduce_ch6(out, quick, progress=_PROGRESS)
 
 
+def visual_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Animations of the thesis 6.5 run and of the shelf pick, with links to their 3D
+    replay pages (deltaquad.viz), from the runs the sections above wrote."""
+    from .analysis.ch6 import SETTLE
+    from .viz.media import run_media
+
+    runs = [("6.5 (CTF + L1)", out / "ch6" / "6.5-ctf_l1", "anim_6_5", SETTLE, 1.0),
+            ("shelf pick, flown", out / "run", "anim_pick_shelf", None, 2.0)]
+    media, lines, figs = {}, [], []
+    for title, run_dir, stem, start, speed in runs:
+        if not (run_dir / "log" / "meta.json").is_file():
+            lines.append(f"- {title}: no run in {run_dir.relative_to(out)} (its section did not fly it)")
+            continue
+        m = run_media(run_dir, out, stem, start=start, speed=speed, quick=quick)
+        media[stem] = m
+        figs.append(m["animation"])
+        lines.append(f"- {title}: [3D replay]({m['replay']}) (opens from disk in a browser), animation "
+                     f"`{m['animation']}` below ({m['frames']} frames at {speed:g}x, renderer {m['renderer']})")
+    text = ("The runs above, to look at. Each replay page is self-contained (three.js inlined): time slider, "
+            "play/pause, speed, follow camera, attitude error and reaction torque plotted in sync.\n\n"
+            + "\n".join(lines))
+    return Section("visual", "Animations and 3D replays", text, figs), {"visual": media}
+
+
 def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
     return [("workspace", workspace_experiment), ("stabilisation 6.1", stabilisation_experiment),
-            ("planner 6.2", planner_experiment), ("shelf pick", pick_shelf_experiment)]
+            ("planner 6.2", planner_experiment), ("shelf pick", pick_shelf_experiment),
+            ("animations", visual_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:

@@ -21,3 +21,7 @@ def test_reproduce_quick_writes_report(tmp_path):
     assert fl["ee_goal_error_max_m"] <= 0.005 and fl["contacts"] == 0 and fl["min_clearance_m"] >= 0.05
     for stem in ("fig6_11", "fig6_15"):
         assert f"{stem}.png" in index and (tmp_path / f"{stem}.svg").exists()
+    # animations of the 6.5 run and of the pick, linked replay pages
+    for stem in ("anim_6_5", "anim_pick_shelf"):
+        assert f"{stem}.gif" in index and f"({stem}.html)" in index
+        assert (tmp_path / f"{stem}.gif").stat().st_size > 1000 and (tmp_path / f"{stem}.html").exists()

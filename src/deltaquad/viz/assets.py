@@ -113,6 +113,13 @@ def three_sources() -> dict[str, str]:
     return out
 
 
+def three_notice() -> str:
+    """The licence notice that goes with the inlined copy (three.js is MIT-licensed)."""
+    lic = three_dir() / "LICENSE"
+    text = lic.read_text().strip() if lic.is_file() else "The MIT License, Copyright 2010-2026 three.js authors"
+    return f"three.js {THREE_VERSION} (npm package 'three'), inlined below (gzip + base64). {text}"
+
+
 def main() -> int:
     try:
         fetch()

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .assets import three_sources
+from .assets import three_notice, three_sources
 from .poses import RunView, load_run, rotor_angles
 
 DISPLAY_HZ = 50.0
@@ -206,7 +206,8 @@ def render_page(meta: dict, binary: bytes, title: str) -> str:
             raise RuntimeError(f"the replay {name} contains '</script'")
     return (page.replace("@@TITLE@@", html.escape(title)).replace("@@META@@", meta_json)
             .replace("@@BIN@@", _b64gz(binary)).replace("@@THREE_CORE@@", _b64gz(src["three.core.js"].encode()))
-            .replace("@@THREE_MODULE@@", _b64gz(module.encode())).replace("@@APP@@", app))
+            .replace("@@THREE_MODULE@@", _b64gz(module.encode())).replace("@@APP@@", app)
+            .replace("@@THREE_NOTICE@@", html.escape(three_notice())))
 
 
 def write_replay(run_dir: str | Path, out: str | Path, *, display_hz: float = DISPLAY_HZ) -> Path:

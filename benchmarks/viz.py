@@ -55,9 +55,14 @@ def main() -> int:
             t_load = time.perf_counter() - t0
             load_ms = pg.evaluate("replay.loadMs")
             frames = pg.evaluate("replay.frames")
-            step_ms = pg.evaluate("""() => { const n = 200, t0 = performance.now();
-                for (let i = 0; i < n; i++) { replay.setFrame(Math.floor(Math.random() * replay.frames)); replay.render(); }
-                replay.renderer.getContext().finish(); return (performance.now() - t0) / n; }""")
+            # a new frame drawn and read back (readPixels waits for the GPU: the real cost per step)
+            step_ms = pg.evaluate("""() => { const n = 100, gl = replay.renderer.getContext(), px = new Uint8Array(4);
+                const t0 = performance.now();
+                for (let i = 0; i < n; i++) {
+                  replay.setFrame(Math.floor(Math.random() * replay.frames)); replay.render();
+                  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+                }
+                return (performance.now() - t0) / n; }""")
             b.close()
         t0 = time.perf_counter()
         mc, counts = export_mcap(tmp / "run", tmp / "run.mcap")

@@ -87,11 +87,30 @@ def test_scene_and_metadata(exported):
     assert json.loads(meta["run"]["metrics.termination"]) == "completed"
 
 
-def test_signals_plottable_json(exported):
+def test_signals_decode_to_the_logged_values(exported):
     run_dir, path, _ = exported
-    tel = read_stream_numpy(run_dir, "telemetry")
     with path.open("rb") as f:
-        reader = make_reader(f)
-        rows = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/log/telemetry"])]
-    for col in ("att_cmd_roll", "torque_cmd_x", "flags"):
-        np.testing.assert_array_equal(np.array([r[col] for r in rows], dtype=float), tel[col])
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for stream in ("telemetry", "arm", "servo", "battery"):
+            logged = read_stream_numpy(run_dir, stream)
+            msgs = [m for _, _, _, m in reader.iter_decoded_messages(topics=[f"/log/{stream}"])]
+            for col, vals in logged.items():  # every column, NaN included, bit for bit
+                np.testing.assert_array_equal(np.array([getattr(m, col) for m in msgs]), vals)
+
+
+def test_row_encoding_round_trip():
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    from deltaquad.viz.mcap_export import encode_rows, stream_schema
+
+    cols = [f"c{i}" for i in range(20)]  # field numbers past 15 take two-byte tags
+    name, data = stream_schema("some_stream", cols)
+    pool = descriptor_pool.DescriptorPool()
+    for fd in descriptor_pb2.FileDescriptorSet.FromString(data).file:
+        pool.Add(fd)
+    cls = message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
+    rows = np.random.default_rng(3).normal(size=(7, 20)) * 10.0 ** np.arange(-10, 10)
+    rows[2, 4], rows[3, 17], rows[4, 0] = np.nan, np.inf, -0.0
+    enc = encode_rows(rows)
+    back = np.array([[getattr(cls.FromString(enc[k].tobytes()), c) for c in cols] for k in range(7)])
+    np.testing.assert_array_equal(back, rows)

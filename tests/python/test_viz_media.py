@@ -1,7 +1,7 @@
 """The report's media hook: a GIF and a replay page per run, a missing run named."""
 
 from deltaquad.analysis.report import Section
-from deltaquad.reproduce import visual_experiment
+from deltaquad.studies.reproduce import visual_experiment
 from viz_helpers import write_run
 
 

@@ -14,11 +14,14 @@ Topics (log time = simulated time, ns from 0):
 * ``/scene`` (``foxglove.SceneUpdate``): one message at the first sample; one
   frame-locked entity per body (its shapes in its own frame, so they follow ``/tf``)
   and the world's shapes in ``world``.
-* ``/log/<stream>`` (JSON, with a JSON schema naming every column): one message per
-  row of every logged stream (truth, motors, battery, air, imu, mocap, estimate,
-  control, radio, servo, telemetry, arm): attitude and its command, rates, motor
-  commands, servo angles, reaction torque, battery, flags, ... each column a plottable
-  field, SI units as in the log; NaN and infinities become ``null``.
+* ``/log/<stream>`` (protobuf ``deltaquad.log.<Stream>``, one ``double`` field per
+  column, schema generated from the log's columns): one message per row of every
+  logged stream (truth, motors, battery, air, imu, mocap, estimate, control, radio,
+  servo, telemetry, arm): attitude and its command, rates, motor commands, servo
+  angles, reaction torque, battery, flags, ... each column a plottable field, the
+  log's float64 values exactly (NaN included), SI units as in the log. Encoded with
+  numpy (:func:`encode_rows`): formatting 500,000 rows as JSON text took most of an
+  export's time.
 * metadata ``scenario`` (every top-level field of the run's scenario as JSON text) and
   ``run`` (metrics.json's fields).
 """
@@ -26,7 +29,6 @@ Topics (log time = simulated time, ns from 0):
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +37,6 @@ from .poses import RunView, load_run
 
 STREAM_ORDER = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
                 "telemetry", "arm")
-_NONFINITE = re.compile(r"(?<=:)(-?nan|-?inf)")
 
 
 def _ns(t: float) -> int:
@@ -74,9 +75,49 @@ def _primitives(shapes) -> dict:
     return out
 
 
-def _json_schema(stream: str, columns: list[str]) -> bytes:
-    return json.dumps({"title": f"deltaquad.log.{stream}", "type": "object",
-                       "properties": {c: {"type": ["number", "null"]} for c in columns}}).encode()
+def _varint(v: int) -> bytes:
+    out = bytearray()
+    while True:
+        b = v & 0x7F
+        v >>= 7
+        out.append(b | (0x80 if v else 0))
+        if not v:
+            return bytes(out)
+
+
+def stream_schema(stream: str, columns: list[str]) -> tuple[str, bytes]:
+    """Protobuf schema of a log stream: message ``deltaquad.log.<Stream>`` with one
+    ``double`` field per column (field numbers 1, 2, ... in column order), as the
+    serialised FileDescriptorSet MCAP carries."""
+    from google.protobuf import descriptor_pb2
+
+    msg_name = "".join(w.capitalize() for w in stream.split("_"))
+    fdp = descriptor_pb2.FileDescriptorProto(name=f"deltaquad/log/{stream}.proto", package="deltaquad.log",
+                                             syntax="proto3")
+    m = fdp.message_type.add(name=msg_name)
+    for i, c in enumerate(columns):
+        m.field.add(name=c, number=i + 1, type=descriptor_pb2.FieldDescriptorProto.TYPE_DOUBLE,
+                    label=descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL)
+    return f"deltaquad.log.{msg_name}", descriptor_pb2.FileDescriptorSet(file=[fdp]).SerializeToString()
+
+
+def encode_rows(rows: np.ndarray) -> np.ndarray:
+    """Protobuf encoding of each row (N, k) float64 as the message of :func:`stream_schema`:
+    per field its tag (field number, wire type 1 = 64-bit) and the little-endian double.
+    Returns (N, L) bytes, one message per row (vectorised: no per-value Python work)."""
+    rows = np.asarray(rows, dtype="<f8")
+    n, k = rows.shape
+    tags = [_varint(((i + 1) << 3) | 1) for i in range(k)]
+    L = sum(len(tg) + 8 for tg in tags)
+    out = np.empty((n, L), dtype=np.uint8)
+    vals = rows.view(np.uint8).reshape(n, k, 8)
+    off = 0
+    for i, tg in enumerate(tags):
+        out[:, off:off + len(tg)] = np.frombuffer(tg, dtype=np.uint8)
+        off += len(tg)
+        out[:, off:off + 8] = vals[:, i]
+        off += 8
+    return out
 
 
 def export_mcap(run_dir: str | Path, out: str | Path) -> tuple[Path, dict[str, int]]:
@@ -121,17 +162,14 @@ def export_mcap(run_dir: str | Path, out: str | Path) -> tuple[Path, dict[str, i
             if st is None:
                 continue
             cols = list(st)
-            schema = foxglove.Schema(name=f"deltaquad.log.{name}", encoding="jsonschema",
-                                     data=_json_schema(name, cols))
-            ch = foxglove.Channel(f"/log/{name}", message_encoding="json", schema=schema, context=ctx)
-            fmt = "{" + ",".join(f'"{c}":%.17g' for c in cols) + "}"
+            sname, sdata = stream_schema(name, cols)
+            schema = foxglove.Schema(name=sname, encoding="protobuf", data=sdata)
+            ch = foxglove.Channel(f"/log/{name}", message_encoding="protobuf", schema=schema, context=ctx)
             rows = np.column_stack([np.asarray(st[c], dtype=float) for c in cols])
-            finite = np.isfinite(rows).all(axis=1)
-            for k, row in enumerate(rows.tolist()):
-                text = fmt % tuple(row)
-                if not finite[k]:
-                    text = _NONFINITE.sub("null", text)
-                ch.log(text.encode(), log_time=_ns(row[0]))
+            enc = encode_rows(rows)
+            ts = np.round(rows[:, 0] * 1e9).astype(np.int64).tolist()
+            for k in range(len(rows)):
+                ch.log(enc[k].tobytes(), log_time=ts[k])
             counts[f"/log/{name}"] = len(rows)
         writer.write_metadata("scenario", {k: json.dumps(v) for k, v in run.scenario.items()})
         run_meta = {"run_dir": str(run.run_dir), "arm": run.arm, "frames": ",".join(tr.name for tr in run.tracks)}

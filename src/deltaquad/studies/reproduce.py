@@ -138,7 +138,7 @@ def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
 def visual_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Animations of the thesis 6.5 run and of the shelf pick, with links to their 3D
     replay pages (deltaquad.viz), from the runs the sections above wrote."""
-    from ..viz.media import run_media
+    from deltaquad.viz.media import run_media
     from .stabilisation.runs import SETTLE
 
     runs = [("6.5 (CTF + L1)", out / "ch6" / "6.5-ctf_l1", "anim_6_5", SETTLE, 1.0),

@@ -235,7 +235,10 @@ def load_run(run_dir: str | Path) -> RunView:
     pos = np.column_stack([truth["px"], truth["py"], truth["pz"]])
     quat = np.column_stack([truth["qw"], truth["qx"], truth["qy"], truth["qz"]])
     tracks = [Track("airframe", "world", t, pos, quat)]
-    omega = _at(motors["t"], np.column_stack([motors[f"omega{k}"] for k in range(4)]), t)
+    if len(motors["t"]):
+        omega = _at(motors["t"], np.column_stack([motors[f"omega{k}"] for k in range(4)]), t)
+    else:
+        omega = np.zeros((n, 4))
     ang = rotor_angles(t, omega, quad.rotor_spins())
     rp = quad.rotor_positions()
     for k in range(4):

@@ -166,9 +166,12 @@ def build_payload(run: RunView, display_hz: float = DISPLAY_HZ) -> tuple[dict, b
         panels.append({"title": "arm reaction torque, B [N m]", "labels": ["x", "y", "z"],
                        "series": series_tau})
     pts = pw if ee is None else np.vstack([pw, ee])
-    lo, hi = np.nanmin(pts, axis=0), np.nanmax(pts, axis=0)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if len(pts) == 0:  # a run that went non-finite at once: look at the origin
+        pts = np.zeros((1, 3))
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre = 0.5 * (lo + hi)
-    radius = float(max(1.2, 1.6 * np.linalg.norm(hi - lo)))
+    radius = float(min(30.0, max(1.2, 1.6 * np.linalg.norm(hi - lo))))
     metrics_path = run.run_dir / "metrics.json"
     term = ""
     if metrics_path.is_file():
@@ -200,7 +203,7 @@ def render_page(meta: dict, binary: bytes, title: str) -> str:
     pkg = resources.files("deltaquad.viz")
     page = pkg.joinpath("replay_page.html").read_text()
     app = pkg.joinpath("replay_app.js").read_text()
-    meta_json = json.dumps(meta, separators=(",", ":")).replace("</", "<\\/")
+    meta_json = json.dumps(meta, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
     for name, text in (("app", app),):
         if "</script" in text.lower():
             raise RuntimeError(f"the replay {name} contains '</script'")

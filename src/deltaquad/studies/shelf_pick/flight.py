@@ -190,12 +190,11 @@ def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, di
     """Fly ``f``; return (metrics, traces). ``out_dir``: write the run's log there."""
     from deltaquad.sim.logio import read_stream_numpy
     from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.world import object_box
 
     model = build_scene(f)
     obs = FlightObserver(model)
     run_dir = Path(out_dir) / "run" if out_dir is not None else None
-    from ..sim.world import object_box
-
     obj = object_box("object", 0.5 * (f.pick.object_min + f.pick.object_max), f.pick.object_max - f.pick.object_min)
     m = run_scenario(f.scenario, run_dir, observer=obs, model=model, objects=[obj])
     a = obs.arrays()

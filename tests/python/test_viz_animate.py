@@ -2,9 +2,6 @@
 renderer (EGL on this kind of machine, set up by scripts/setup.sh), the matplotlib
 fallback, frames that are not blank, clear errors for bad input."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 from PIL import Image
@@ -57,8 +54,9 @@ def test_frame_times():
     (["animate", "{run}", "--out", "{tmp}/r.avi"], "must end in .mp4 or .gif"),
     (["animate", "{run}", "--out", "{tmp}/r.gif", "--fps", "0"], "fps = 0.0 is invalid"),
 ])
-def test_cli_errors_name_the_value(run_dir, tmp_path, args, message):
+def test_cli_errors_name_the_value(run_dir, tmp_path, capsys, args, message):
+    from deltaquad.cli import main
+
     a = [x.format(missing=tmp_path / "nope", tmp=tmp_path, run=run_dir) for x in args]
-    r = subprocess.run([sys.executable, "-m", "deltaquad.cli", *a], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 2, r.stderr
-    assert message in r.stderr and "Traceback" not in r.stderr
+    assert main(a) == 2
+    assert message in capsys.readouterr().err

@@ -13,7 +13,15 @@ function arr(ref) {
 const N = meta.frames;
 const times = arr(meta.t);
 const view = document.getElementById('view');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// Multisampling costs a software rasteriser (SwiftShader, llvmpipe: no GPU) about 2.5x per frame: off there.
+function softwareGL() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  const name = ext ? String(gl.getParameter(ext.UNMASKED_RENDERER_WEBGL)) : '';
+  if (gl) gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+const renderer = new THREE.WebGLRenderer({ antialias: !softwareGL(), preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
 view.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
@@ -30,8 +38,7 @@ const materials = new Map();
 function material(rgba) {
   const key = rgba.join(',');
   if (!materials.has(key)) {
-    const m = new THREE.MeshStandardMaterial({ color: new THREE.Color(rgba[0], rgba[1], rgba[2]),
-      roughness: 0.7, metalness: 0.1, transparent: rgba[3] < 1, opacity: rgba[3], depthWrite: rgba[3] >= 1 });
+    const m = new THREE.MeshLambertMaterial({ color: new THREE.Color(rgba[0], rgba[1], rgba[2]), transparent: rgba[3] < 1, opacity: rgba[3], depthWrite: rgba[3] >= 1 });
     materials.set(key, m);
   }
   return materials.get(key);

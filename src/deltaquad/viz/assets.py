@@ -6,7 +6,8 @@ with the ordinary npm client (``npm pack``, which checks the registry's integrit
 hash), checks it against the pinned SHA-512 below, and extracts the two ES-module files
 the page inlines (``build/three.module.js``, which imports ``./three.core.js``) into the
 cache, checking each against its pinned SHA-256. :func:`three_sources` returns them at
-export time and refuses files that do not match.
+export time and refuses files that do not match; an export that finds them missing
+fetches them first (an installed wheel has no setup step).
 
 Cache: ``$DELTAQUAD_CACHE`` if set; else ``build/cache`` in a source checkout; else
 ``~/.cache/deltaquad``.
@@ -81,8 +82,10 @@ def fetch(verbose: bool = True) -> Path:
     if not tgz.is_file():
         if verbose:
             print(f"assets: fetching three@{THREE_VERSION} with npm pack into {tgz_dir}", flush=True)
-        subprocess.run([npm, "pack", f"three@{THREE_VERSION}", "--pack-destination", str(tgz_dir), "--silent"],
-                       check=True, stdout=subprocess.DEVNULL)
+        r = subprocess.run([npm, "pack", f"three@{THREE_VERSION}", "--pack-destination", str(tgz_dir), "--silent"],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if r.returncode != 0 or not tgz.is_file():
+            raise AssetError(f"npm pack three@{THREE_VERSION} failed (exit {r.returncode}): {r.stderr.strip()[-500:]}")
     _check_tarball(tgz)
     dest.mkdir(parents=True, exist_ok=True)
     with tarfile.open(tgz, "r:gz") as tf:
@@ -123,7 +126,7 @@ def three_notice() -> str:
 def main() -> int:
     try:
         fetch()
-    except (AssetError, subprocess.CalledProcessError, OSError) as e:
+    except (AssetError, OSError) as e:
         print(f"assets: {e}", file=sys.stderr)
         return 1
     return 0

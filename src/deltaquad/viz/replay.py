@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .assets import three_notice, three_sources
+from .assets import AssetError, fetch, three_notice, three_sources
 from .poses import RunView, load_run, rotor_angles
 
 DISPLAY_HZ = 50.0
@@ -196,7 +196,11 @@ def _b64gz(data: bytes) -> str:
 
 def render_page(meta: dict, binary: bytes, title: str) -> str:
     """The HTML text: template + app + three.js + data (inlined)."""
-    src = three_sources()
+    try:
+        src = three_sources()
+    except AssetError:  # not fetched yet (an installed wheel, a fresh cache): fetch the pinned package now
+        fetch(verbose=True)
+        src = three_sources()
     module = src["three.module.js"]
     if module.count("'./three.core.js'") != 2:
         raise RuntimeError("three.module.js no longer imports './three.core.js' twice; the page's loader needs a look")

@@ -179,8 +179,9 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
         mujoco.mju_quat2Mat(R, np.asarray(w["quat"], float))
         rgba = np.asarray(w["rgba"], float)
         if w.get("name") == "floor":
-            rgba = np.array([0.9, 0.92, 0.94, 1.0])
-        world.append((kinds[w["kind"]], size, np.asarray(w["pos"], float), R, rgba.astype(np.float32)))
+            rgba = np.array([0.78, 0.8, 0.82, 1.0])
+        world.append((kinds[w["kind"]], size, np.asarray(w["pos"], float), R, rgba.astype(np.float32),
+                      0.25 if w.get("name") == "floor" else 0.2))
     frames = []
     for k in idx:
         data.qpos[:] = qpos(int(k))
@@ -191,7 +192,8 @@ def _render_mujoco(run: RunView, idx: np.ndarray, width: int, height: int) -> li
         for w in world:  # the world's shapes as recorded (the MJCF's floor and obstacles are collision geoms, hidden)
             if scn.ngeom >= scn.maxgeom:
                 break
-            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], *w)
+            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], *w[:5])
+            scn.geoms[scn.ngeom].emission = w[5]  # the scene's one spotlight leaves wide surfaces dark
             scn.ngeom += 1
         R_WB = data.xmat[cam.trackbodyid].reshape(3, 3)
         for j, tr in enumerate(rotors):

@@ -63,12 +63,13 @@ def test_replay_in_headless_chromium(page_run, browser):
     assert np.linalg.norm(logged_move) > 0.02  # the vehicle does move between the two frames
     np.testing.assert_allclose(moved, logged_move, atol=2e-6)  # float32 display arrays
     np.testing.assert_allclose(pos[60], logged[60], atol=2e-6)
-    # play at 4x from frame 10: time runs on; pause stops it
+    # play at 0.25x from frame 10 (the end is 5 s of wall time away): time runs on; pause stops it
     slider.fill("10")
-    page.select_option("#speed", "4")
+    page.select_option("#speed", "0.25")
     page.click("#play")
-    page.wait_for_function("replay.frame >= 20", timeout=20_000)
-    page.click("#play")
+    page.wait_for_function("replay.frame >= 14", timeout=20_000)
+    if page.inner_text("#play") == "pause":  # (not at the end yet, where playback stops by itself)
+        page.click("#play")
     assert page.inner_text("#play") == "play"
     stopped = page.evaluate("replay.frame")
     page.wait_for_timeout(300)

@@ -229,10 +229,8 @@ def _stamp_time(img: np.ndarray, t: float) -> np.ndarray:
 
 
 def _render_matplotlib(run: RunView, idx: np.ndarray, width: int, height: int) -> list[np.ndarray]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     t = run.track("airframe").t
     pw = run.track("airframe").p
@@ -240,7 +238,8 @@ def _render_matplotlib(run: RunView, idx: np.ndarray, width: int, height: int) -
     poses = {n: run.world_pose(n) for n in names}
     frames = []
     dpi = 100
-    fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)  # no pyplot: no backend to choose
+    canvas = FigureCanvasAgg(fig)
     ax = fig.add_subplot(projection="3d")
     for k in idx:
         ax.cla()
@@ -263,9 +262,8 @@ def _render_matplotlib(run: RunView, idx: np.ndarray, width: int, height: int) -
         ax.set_ylim(c[1] - 0.4, c[1] + 0.4)
         ax.set_zlim(c[2] - 0.5, c[2] + 0.3)
         ax.set_title(f"t = {t[k]:.3f} s")
-        fig.canvas.draw()
-        frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
-    plt.close(fig)
+        canvas.draw()
+        frames.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
     return frames
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from .assets import AssetError, fetch, three_notice, three_sources
+from ..vehicle import QuadParams
 from .poses import RunView, load_run, rotor_angles
 
 DISPLAY_HZ = 50.0
@@ -128,8 +129,6 @@ def build_payload(run: RunView, display_hz: float = DISPLAY_HZ) -> tuple[dict, b
         p, q = tr.p[idx], tr.q[idx]
         if tr.name.startswith("rotor_") and run.rotor_omega is not None:
             k = int(tr.name.split("_")[1])
-            from ..vehicle import QuadParams
-
             spin = QuadParams.rotor_spins()[k]
             ang = rotor_angles(t, run.rotor_omega[:, k:k + 1] * ROTOR_VISUAL_SCALE, [spin])[idx, 0]
             q = np.column_stack([np.cos(ang / 2), np.zeros_like(ang), np.zeros_like(ang), np.sin(ang / 2)])

@@ -31,7 +31,7 @@ from ..sim.logio import read_stream_numpy
 PARALLELOGRAM_WIDTH = 0.03
 #: Propeller radius drawn [m]: 7-inch propellers (thesis 2.1).
 PROP_RADIUS = 0.0889
-#: Azimuth of Delta arm i about +z of D from +x [rad] (DESIGN conventions, restated in docs/conventions).
+#: Azimuth of Delta arm i about +z of D from +x [rad] (docs/conventions.md).
 PHI = np.radians([-90.0, 30.0, 150.0])
 
 

@@ -21,11 +21,20 @@ done_stage() {
 
 # gcc-arm-none-eabi + newlib + libstdc++ and qemu-system-arm: the Cortex-M4F build of the
 # flight core and its emulated test (firmware/, tests/python/test_firmware.py).
+# chromium: the replay page's browser test (driven by Playwright, which downloads no
+# browser of its own); libegl1 + libegl-mesa0 + libgl1-mesa-dri: MuJoCo's offscreen
+# renderer (MUJOCO_GL=egl, Mesa's llvmpipe without a GPU) for `deltaquad animate`;
+# npm: fetches the pinned three.js that the replay page inlines.
 APT_PACKAGES=(build-essential cmake ninja-build libgtest-dev libsleef-dev git
-              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
+              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+              libegl1 libegl-mesa0 libgl1-mesa-dri)
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+done
+# commands that may come from outside apt (a Node.js install brings its own npm): by name
+for cmd in chromium npm; do
+  command -v "$cmd" >/dev/null 2>&1 || missing+=("$cmd")
 done
 if [ ${#missing[@]} -gt 0 ]; then
   stage "1/4 installing system packages: ${missing[*]}"
@@ -66,5 +75,9 @@ done_stage
 
 stage "4/4 building and installing deltaquad (editable, with [test]): the C++ core, plant and bindings compile here; a first build takes about 5 min on 2 free cores (longer on a busy machine), a rebuild only what changed"
 .venv/bin/python -m pip install -q --no-build-isolation -e ".[test]"
+done_stage
+# three.js for `deltaquad replay`: the pinned npm package, checksummed, into build/cache (not in git)
+stage "three.js for the replay page (npm package 'three', pinned and checksummed)"
+.venv/bin/python -m deltaquad.viz.assets
 done_stage
 echo "setup [$((SECONDS - T0)) s]: ready ($(.venv/bin/python -c 'import deltaquad; print("deltaquad", deltaquad.__version__)'))"

@@ -224,6 +224,7 @@ void bind_plant_sim(nb::module_& m) {
         d["ticks"] = mt.ticks;
         d["max_position_error"] = mt.max_position_error;
         d["sum_sq_attitude_error"] = mt.sum_sq_attitude_error;
+        d["max_attitude_error"] = mt.max_attitude_error;
         d["min_voltage"] = mt.min_voltage;
         d["mujoco_warnings"] = mt.mujoco_warnings;
         d["seconds_mujoco"] = mt.seconds_mujoco;

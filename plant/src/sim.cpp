@@ -365,6 +365,7 @@ void Sim::step_once() {
   const Quat q_ref{std::cos(0.5 * ref.yaw), 0, 0, std::sin(0.5 * ref.yaw)};
   const V3 e_att = qlog(qmul(qconj(q_ref), q_WB));
   met_.sum_sq_attitude_error += dot(e_att, e_att);
+  met_.max_attitude_error = std::max(met_.max_attitude_error, std::sqrt(dot(e_att, e_att)));
   met_.min_voltage = std::min(met_.min_voltage, bat_s_.voltage);
   ++met_.ticks;
   const double tilt = std::acos(std::min(1.0, std::max(-1.0, double(R[8]))));

@@ -72,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sim.runner import add_parser as _add_run  # the simulator's `run`
 
     _add_run(sub)
+    from .campaign.cli import add_parser as _add_campaign
+
+    _add_campaign(sub)
     return ap
 
 

@@ -218,6 +218,8 @@ def test_rms_attitude_error_definition(hover30):
     truth = read_stream_numpy(out, "truth")
     ang = 2 * np.arccos(np.clip(np.abs(truth["qw"]), 0, 1))
     assert m["rms_attitude_error_deg"] == pytest.approx(math.degrees(np.sqrt(np.mean(ang**2))), rel=1e-6)
+    # the peak over every physics tick bounds the logged samples' peak and is close to it (1 kHz log)
+    assert m["max_attitude_error_deg"] == pytest.approx(math.degrees(ang.max()), rel=1e-6)
 
 
 def test_delta_hover_servos_hold_and_draw_current(tmp_path):

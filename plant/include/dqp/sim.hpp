@@ -77,6 +77,7 @@ struct Metrics {
   long ticks = 0;
   double max_position_error = 0;  // truth vs ground reference [m]
   double sum_sq_attitude_error = 0;  // [rad^2]
+  double max_attitude_error = 0;  // peak angle between the body and the reference attitude [rad]
   double min_voltage = 1e9;
   long mujoco_warnings = 0;
   double seconds_mujoco = 0, seconds_controller = 0, seconds_total = 0;  // with SimConfig::profile

@@ -52,6 +52,9 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
     With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
     ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model)."""
+    if s.arm != "delta" and any(v != 0.0 for v in s.payload.offset):
+        raise ScenarioError(f"payload.offset = {list(s.payload.offset)} is invalid: arm = {s.arm!r} holds the payload "
+                            "at its tool point (an offset needs arm = 'delta')")
     if s.arm == "none":
         xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
                            position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
@@ -64,7 +67,8 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
 
-        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
+        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass,
+                                                                   payload_offset=s.payload.offset), vehicle=s.vehicle,
                             options=opts, free_payload=free, envelope_B=envelope_B)
         return mdl.load(xml, boxes=boxes)
     if s.arm == "serial":

@@ -126,10 +126,15 @@ class Payload:
     events: tuple = field(default=(), metadata={"unit": "-", "source": "grasp/release at run time (weld on/off)"})
     attached: bool = param(True, "-", "held at the start (weld on); false: it rests at payload.position")
     position: tuple = param((0.3, 0.0, 0.012), "m", "assumed: where a detached payload starts, in W (on the floor)")
+    offset: tuple = param((0.0, 0.0, 0.0), "m", "assumed: payload centre at the platform centre; its offset from "
+                          "there in the platform's axes (parallel to D; arm = 'delta' only)")
 
     def __post_init__(self) -> None:
         check_nonneg(self, "mass")
         check_vector(self, "position")
+        off = check_vector(self, "offset")
+        if max(abs(v) for v in off) > 0.1:
+            raise fail(self, "offset", self.offset, "each component within +-0.1 m of the platform centre")
         evs = tuple(self.events)
         if not all(isinstance(e, PayloadEvent) for e in evs):
             raise fail(self, "events", self.events, "a list of {t, action}")
@@ -162,6 +167,9 @@ class ControllerSpec:
     ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
     ee_max_correction: float = param(0.0, "m", "the end-effector hold's correction limit around the planned "
                                      "platform pose (EeHoldParams.max_correction); 0: unlimited (core default)")
+    gains: dict = field(default_factory=dict, metadata={
+        "unit": "-", "source": "the tuned defaults of deltaquad.control.params; a nested table of "
+        "FlightControllerParams fields replaces them, e.g. gains.attitude.roll.angle.kp = 4.0 (GAIN_PATHS)"})
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
@@ -175,6 +183,15 @@ class ControllerSpec:
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
         check_nonneg(self, "ee_max_correction")
+        if not isinstance(self.gains, dict):
+            raise fail(self, "gains", self.gains, "a table of FlightControllerParams fields")
+        if self.gains:
+            from .controller import with_gains
+
+            try:
+                with_gains(None, self.gains).native  # the core validates the tuned structs
+            except ValueError as e:
+                raise ScenarioError(f"controller.gains: {e}") from None
 
     def switches(self) -> dict:
         """The FlightController's enable_* flags this spec selects (kind, then explicit booleans)."""

@@ -1,0 +1,81 @@
+"""The campaign's one door into the scenario format.
+
+A campaign names a base scenario file and changes it run by run through the same dotted
+paths as ``deltaquad run --set`` (``wind.mean=[2,0,0]``): this module turns those into a
+validated :class:`~deltaquad.sim.scenario.Scenario` with the scenario loader's own
+``load_scenario``/override code, gives the resolved scenario as plain data (what a run's
+identity hashes), reads a value back by its dotted path, and flies one run with the
+simulator's runner. Nothing else in :mod:`deltaquad.campaign` knows the scenario format.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
+
+__all__ = ["ScenarioError", "resolve", "plain", "value_at", "toml_literal", "override", "fly",
+           "NOISE_PATHS"]
+
+# The sensor-noise parameters a noise scale multiplies (IMU white noise, bias random walk
+# and turn-on bias of both triads; motion-capture position and attitude noise).
+NOISE_PATHS = tuple(f"imu.{s}.{p}" for s in ("gyro", "accel") for p in ("noise_density", "bias_random_walk",
+                                                                         "bias_initial")) + \
+    ("mocap.position_noise", "mocap.attitude_noise")
+
+
+def resolve(path: str | Path, overrides: list[str]) -> Scenario:
+    """The scenario file ``path`` with ``overrides`` (``"dotted.key=value"``) applied and
+    validated by the loader (a ScenarioError names the field, the value and the limit)."""
+    return load_scenario(path, list(overrides))
+
+
+def plain(s: Scenario) -> dict:
+    """The resolved scenario as plain JSON-able data (every field, defaults included)."""
+    return scenario_to_dict(s)
+
+
+def value_at(data: dict, dotted: str) -> Any:
+    """The value at ``dotted`` (``"wind.mean"``) in :func:`plain` data."""
+    node: Any = data
+    for key in dotted.split("."):
+        if not isinstance(node, dict) or key not in node:
+            raise ScenarioError(f"{dotted} is not a field of the scenario")
+        node = node[key]
+    return node
+
+
+def toml_literal(value: Any) -> str:
+    """``value`` written as a TOML value (what ``--set key=VALUE`` parses back)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_literal(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in value.items()) + "}"
+    raise ScenarioError(f"{value!r} cannot be written as a scenario value")
+
+
+def override(dotted: str, value: Any) -> str:
+    """The ``--set`` string that puts ``value`` at ``dotted``."""
+    return f"{dotted}={toml_literal(value)}"
+
+
+def fly(s: Scenario) -> dict:
+    """Fly ``s`` in the simulator (no log written); the runner's metrics."""
+    from ..sim.runner import run_scenario
+
+    return run_scenario(s, None)

@@ -1,0 +1,208 @@
+"""Campaigns on a 2-worker Dask LocalCluster: the same spec gives the same table, a
+failing run is a failed row, a campaign killed (SIGKILL) midway and restarted finishes
+with every run exactly once, and the spec is read strictly."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from deltaquad.campaign import SpecError, load_spec, run_campaign
+from deltaquad.campaign.spec import spec_from_dict
+from deltaquad.campaign.worker import code_version
+
+ROOT = Path(__file__).resolve().parents[2]
+HOVER = ROOT / "scenarios" / "hover.toml"
+VOLATILE = ("wall_time_s", "real_time_factor")  # wall-clock columns: differ run to run
+
+
+def _spec(tmp_path: Path, name: str, body: str) -> Path:
+    p = tmp_path / f"{name}.toml"
+    p.write_text(f'name = "{name}"\nscenario = "{HOVER.as_posix()}"\n' + body)
+    return p
+
+
+TINY = '''set = ["duration = 0.5", "logging.chunk_s = 0.5", 'controller.entry = "deltaquad:no_such_controller"']
+[grid]
+seed = [1, 2]
+"controller.kind" = ["baseline", "python"]
+[success]
+max_position_error_m = 0.1
+[[report.map]]
+metric = "max_attitude_error_deg"
+x = "seed"
+y = "controller.kind"
+[[report.map]]
+metric = "success"
+x = "seed"
+'''
+
+
+def _stable(table):
+    return table.drop_columns([c for c in VOLATILE if c in table.column_names]).to_pylist()
+
+
+def test_tiny_campaign_same_table_failed_rows_and_resume(tmp_path):
+    spec = load_spec(_spec(tmp_path, "tiny", TINY))
+    a = run_campaign(spec, tmp_path / "a", workers=2, progress=False)
+    assert (a.total, a.skipped, a.ran, a.failed) == (4, 0, 4, 2)
+    rows = a.table.to_pylist()
+    assert len({r["run_id"] for r in rows}) == 4
+    for r in rows:
+        if r["controller.kind"] == "python":  # its factory does not exist: the run raises in the worker
+            assert r["status"] == "failed" and not r["success"]
+            assert "no_such_controller" in r["error"] and r["termination"] is None
+        else:
+            assert r["status"] == "ok" and r["error"] == "" and r["termination"] == "completed"
+            assert r["sim_time_s"] == pytest.approx(0.5)
+            assert 0 < r["max_attitude_error_deg"] < 5 and r["success"]
+    # the row files: one per run, named by the run id; the table is their union
+    assert sorted(p.stem for p in (tmp_path / "a" / "runs").glob("*.parquet")) == sorted(r["run_id"] for r in rows)
+    assert pq.read_table(tmp_path / "a" / "results.parquet").num_rows == 4
+    assert (tmp_path / "a" / "index.md").is_file()
+    for ext in ("png", "svg"):
+        assert (tmp_path / "a" / "figures" / f"max_attitude_error_deg__seed__controller_kind.{ext}").stat().st_size > 0
+    # resumed: nothing reruns, the table is the same (wall times included: the same rows)
+    again = run_campaign(spec, tmp_path / "a", workers=2, progress=False)
+    assert (again.skipped, again.ran) == (4, 0)
+    assert again.table.to_pylist() == a.table.to_pylist()
+    # the same spec from scratch gives the same table (but for wall-clock columns)
+    b = run_campaign(spec, tmp_path / "b", workers=2, progress=False, report=False)
+    assert _stable(b.table) == _stable(a.table)
+
+
+def test_changed_spec_reruns_only_what_changed(tmp_path):
+    code = code_version()
+    one = load_spec(_spec(tmp_path, "one", '[grid]\nseed = [1, 2]\npayload_mass = [0.0, 0.025]\n')).runs(code)
+    two = load_spec(_spec(tmp_path, "two", '[grid]\nseed = [1, 2]\npayload_mass = [0.0, 0.05]\n')).runs(code)
+    ids1, ids2 = {r.run_id for r in one}, {r.run_id for r in two}
+    assert len(ids1) == len(ids2) == 4
+    assert len(ids1 & ids2) == 2  # payload 0 kg, seeds 1 and 2: unchanged, not re-run
+    # the identity is the resolved scenario: a grid value equal to the base's default is the same run
+    same = load_spec(_spec(tmp_path, "same", '[grid]\n"payload.mass" = [0.025]\nseed = [1]\n')).runs(code)
+    plain = load_spec(_spec(tmp_path, "plain", '[grid]\nseed = [1]\n')).runs(code)
+    assert same[0].run_id == plain[0].run_id
+    assert one[0].run_id != load_spec(_spec(tmp_path, "one", '[grid]\nseed = [1, 2]\npayload_mass = [0.0, 0.025]\n')) \
+        .runs(code + "x")[0].run_id  # new flight code: a new run
+
+
+KILL = '''set = ["duration = 1.5", "logging.chunk_s = 0.5"]
+[grid]
+seed = {range = [1, 9]}
+controller = ["baseline", "ctf"]
+'''
+
+
+def _campaign_proc(spec: Path, out: Path) -> subprocess.Popen:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.Popen([sys.executable, "-m", "deltaquad.cli", "campaign", str(spec), "--out", str(out),
+                             "--workers", "2", "--no-report"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=env, start_new_session=True)
+
+
+def test_killed_campaign_restarts_with_every_run_exactly_once(tmp_path):
+    spec = _spec(tmp_path, "kill", KILL)
+    out = tmp_path / "out"
+    runs_dir = out / "runs"
+    p = _campaign_proc(spec, out)
+    t0 = time.monotonic()
+    try:
+        while len(list(runs_dir.glob("*.parquet"))) < 3:
+            assert p.poll() is None, p.communicate()
+            assert time.monotonic() - t0 < 240, "no run finished in 240 s"
+            time.sleep(0.02)
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)  # the campaign, its scheduler and its workers, mid-run
+        p.communicate()
+    assert p.returncode == -signal.SIGKILL
+    before = {f.stem: (f.stat().st_mtime_ns, f.stat().st_ino) for f in runs_dir.glob("*.parquet")}
+    assert 3 <= len(before) < 16, "the campaign finished before it was killed: nothing tested"
+    r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "campaign", str(spec), "--out", str(out),
+                        "--workers", "2", "--no-report"], capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, MPLBACKEND="Agg"))
+    assert r.returncode == 0, r.stderr
+    assert f"16 runs, {len(before)} already done, {16 - len(before)} to run" in r.stderr
+    files = {f.stem: (f.stat().st_mtime_ns, f.stat().st_ino) for f in runs_dir.glob("*.parquet")}
+    assert len(files) == 16 and not list(runs_dir.glob(".*"))  # every run, no stray temporary file
+    assert all(files[k] == v for k, v in before.items())  # finished runs were not re-run
+    table = pq.read_table(out / "results.parquet")
+    ids = table.column("run_id").to_pylist()
+    assert sorted(ids) == sorted(files) and len(set(ids)) == 16
+    assert set(table.column("status").to_pylist()) == {"ok"}
+
+
+@pytest.mark.parametrize("body, match", [
+    ('colour = "red"\n[grid]\nseed = [1]\n', r"colour is not a key of a campaign spec \(known: name"),
+    ('[grid]\npayload_mass = [0.0, -0.1]\n', r"grid.payload_mass = -0.1 is invalid: must be within \[0, 1\] kg"),
+    ('[grid]\nradio_loss = [1.5]\n', r"grid.radio_loss = 1.5 is invalid: must be within \[0, 1\]"),
+    ('[grid]\ncontroller = ["pid"]\n', r"grid.controller = 'pid' is invalid: must be one of 'baseline', 'ctf'"),
+    ('[grid]\nseed = []\n', r"grid.seed = \[\] is invalid: must list at least one value"),
+    ('[grid]\nseed = [1, 1]\n', r"grid.seed = \[1, 1\] is invalid: repeats a value"),
+    ('[sample]\ncount = 0\n[sample.axes]\nwind_speed = {uniform = [0, 1]}\n',
+     r"sample.count = 0 is invalid: must be an integer within \[1, 1000000\]"),
+    ('[sample.axes]\nwind_speed = {uniform = [2, 1]}\n', r"sample.axes.wind_speed.uniform = \[2, 1\] is invalid"),
+    ('[sample.axes]\nwind_speed = {beta = [2, 1]}\n', r"sample.axes.wind_speed.beta is not a distribution"),
+    ('[success]\nmax_speed = 1.0\n[grid]\nseed = [1]\n', r"success.max_speed is not a key"),
+    ('[grid]\nseed = [1]\n[[report.map]]\nmetric = "x"\nx = "wind_speed"\n',
+     r"report.map\[0\].x = 'wind_speed' is invalid: must be an axis \(seed\)"),
+])
+def test_spec_is_read_strictly(tmp_path, body, match):
+    with pytest.raises(SpecError, match=match):
+        load_spec(_spec(tmp_path, "bad", body))
+
+
+@pytest.mark.parametrize("body, match", [
+    ('[grid]\n"radio.latency" = [-0.01]\n', r"the run radio.latency = -0.01: .*latency = -0.01 is invalid"),
+    ('[grid]\n"wind.speed" = [1.0]\n', r"axis 'wind.speed' is neither a shorthand"),
+    ('[grid]\n"gains.attitude.roll.angle.kq" = [1.0]\n', r"controller.gains.attitude.roll.angle.kq is not a gain"),
+    ('[sample]\ncount = 50\n[sample.axes]\npayload_mass = {normal = [0.0, 0.1]}\n',
+     r"sample.axes.payload_mass = -0.\d+ is invalid: must be within \[0, 1\] kg"),
+])
+def test_bad_run_values_are_rejected_before_anything_runs(tmp_path, body, match):
+    with pytest.raises(SpecError, match=match):
+        load_spec(_spec(tmp_path, "bad", body)).runs(code_version())
+
+
+def test_shorthands_resolve_to_scenario_fields(tmp_path):
+    base = load_spec(_spec(tmp_path, "b", '[grid]\nseed = [3]\n')).runs("v")[0].scenario
+    s = load_spec(_spec(tmp_path, "s", '[grid]\nseed = [3]\nwind_speed = [2.0]\nturbulence = [0.4]\n'
+                        'sensor_noise = [2.0]\nradio_loss = [0.1]\npayload_offset = [[0.01, 0, 0]]\narm = ["serial"]\n'
+                        '"gains.attitude.roll.angle.kp" = [4.0]\n'
+                        'payload_mass = [0.0]\n')).runs("v")[0].scenario
+    assert s.seed == 3 and s.wind.mean == (2.0, 0.0, 0.0) and s.wind.sigma == (0.4, 0.4, 0.4)
+    assert s.imu.gyro.noise_density == pytest.approx(2 * base.imu.gyro.noise_density)
+    assert s.mocap.attitude_noise == pytest.approx(2 * base.mocap.attitude_noise)
+    assert s.radio.loss == 0.1 and s.payload.offset == (0.01, 0.0, 0.0) and s.arm == "serial"
+    assert s.controller.gains == {"attitude": {"roll": {"angle": {"kp": 4.0}}}}
+
+
+def test_sampled_axes_are_seeded_and_independent(tmp_path):
+    one = load_spec(_spec(tmp_path, "a", '[sample]\ncount = 4\nseed = 5\n[sample.axes]\n'
+                          'wind_speed = {uniform = [0, 3]}\n')).runs("v")
+    two = load_spec(_spec(tmp_path, "b", '[sample]\ncount = 6\nseed = 5\n[sample.axes]\n'
+                          'wind_speed = {uniform = [0, 3]}\nseed = {integers = [0, 1000]}\n')).runs("v")
+    w1 = [r.params["wind_speed"] for r in one]
+    assert w1 == [r.params["wind_speed"] for r in two][:4]  # another axis and more draws: same draws
+    assert len(set(w1)) == 4 and all(0 <= w < 3 for w in w1)
+
+
+def test_gain_overrides_reach_the_flight_controller():
+    from deltaquad.sim.controller import with_gains
+
+    p = with_gains(None, {"attitude": {"roll": {"angle": {"kp": 4.0}}}, "l1": {"omega_c": 80}})
+    assert p.attitude.roll.angle.kp == 4.0 and p.l1.omega_c == 80.0
+    assert p.attitude.pitch.angle.kp != 4.0
+    with pytest.raises(ValueError, match=r"controller.gains.position.mass is not a gain of PositionParams"):
+        with_gains(None, {"position": {"mass": 2.0}})
+
+
+def test_spec_from_dict_needs_a_scenario(tmp_path):
+    with pytest.raises(SpecError, match="scenario is missing"):
+        spec_from_dict({"name": "x", "grid": {"seed": [1]}}, tmp_path / "x.toml")

@@ -206,3 +206,48 @@ def test_gain_overrides_reach_the_flight_controller():
 def test_spec_from_dict_needs_a_scenario(tmp_path):
     with pytest.raises(SpecError, match="scenario is missing"):
         spec_from_dict({"name": "x", "grid": {"seed": [1]}}, tmp_path / "x.toml")
+
+
+@pytest.mark.parametrize("name", ["hover.toml", "hover_serial.toml", "ch6/6.5-ctf_l1.toml"])
+def test_a_job_carries_the_scenario_unchanged(name):
+    from deltaquad.campaign import scenario_adapter as sa
+
+    s = sa.resolve(ROOT / "scenarios" / name, ["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"])
+    import pickle
+
+    back = sa.rebuild(pickle.loads(pickle.dumps(sa.portable(s))))
+    assert back == s and sa.plain(back) == sa.plain(s)
+
+
+def test_payload_offset_moves_the_payload_on_the_platform():
+    import mujoco
+
+    from deltaquad.sim.plant import build_model, build_plant
+    from deltaquad.sim.scenario import ScenarioError, load_scenario
+
+    s = load_scenario(HOVER, ["payload.offset=[0.02, -0.01, 0.0]"])
+    plant = build_plant(s)
+    m, d = plant.model, plant.data
+    ee = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+    plat = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "platform")
+    pay = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    R = d.site_xmat[plat].reshape(3, 3)
+    # the payload sits at the offset from the platform centre, in the platform's axes
+    assert R.T @ (d.xpos[pay] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
+    assert R.T @ (d.site_xpos[ee] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
+    with pytest.raises(ScenarioError, match=r"payload.offset = \[0.02, 0.0, 0.0\] is invalid: arm = 'serial'"):
+        build_model(load_scenario(HOVER, ["arm=\"serial\"", "payload.offset=[0.02, 0, 0]"]))
+    with pytest.raises(ScenarioError, match=r"Payload.offset = .* is invalid: must be within \+-0.1 m of the platform"):
+        load_scenario(HOVER, ["payload.offset=[0.2, 0, 0]"])
+
+
+def test_gains_change_the_flight():
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+
+    base = ["duration=1.0", "logging.chunk_s=1.0"]
+    a = run_scenario(load_scenario(HOVER, base), None)
+    b = run_scenario(load_scenario(HOVER, base + ["controller.gains.position.z.kp=1.0"]), None)
+    c = run_scenario(load_scenario(HOVER, base + ["controller.gains.position.z.kp=4.0"]), None)  # the default
+    assert a["max_position_error_m"] == c["max_position_error_m"]
+    assert b["max_position_error_m"] != a["max_position_error_m"]

@@ -71,6 +71,8 @@ def execute(jobs: list[dict], store: Store, *, scheduler: str | None = None, wor
             by_key.update(zip(keys, batch))
             return client.map(run_one, batch, key=keys, retries=0)
 
+        if progress is not None:
+            progress.start()
         ac = as_completed(submit(window))
         in_flight = min(window, len(jobs))
         for fut in ac:

@@ -36,6 +36,10 @@ class Progress:
                              bar_format="{l_bar}{bar}| {n}/{total} runs [{elapsed}<{remaining}{postfix}]")
             self._bar.set_postfix_str(f"{failed} failed")
 
+    def start(self) -> None:
+        """Start the clock of the rate and the estimate (when the workers are ready)."""
+        self.t0 = time.perf_counter()
+
     def note(self, text: str) -> None:
         if self._bar is not None:
             self._bar.write(text, file=self.stream)

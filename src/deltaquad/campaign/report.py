@@ -101,7 +101,8 @@ def plot_map(table: pa.Table, m: MapSpec, out_dir: Path) -> tuple[list[Path], st
     xl, yl = [_label(v) for v in xo], [_label(v) for v in yo]
     if m.y:
         fig, axs = plt.subplots(1, len(grids), figsize=(1.2 + 0.9 * len(xo) * len(grids) + 1.5 * len(grids),
-                                                       1.2 + 0.55 * len(yo) + 0.8), squeeze=False)
+                                                       1.2 + 0.55 * len(yo) + 0.8), squeeze=False,
+                                layout="constrained")
         finite = np.concatenate([g[np.isfinite(g)] for _, g in grids]) if grids else np.array([])
         vmin, vmax = (0.0, 1.0) if boolean else ((finite.min(), finite.max()) if finite.size else (0.0, 1.0))
         for ax, (name, g) in zip(axs[0], grids):
@@ -115,11 +116,11 @@ def plot_map(table: pa.Table, m: MapSpec, out_dir: Path) -> tuple[list[Path], st
             ax.set_xticks(range(len(xo)), xl, rotation=45 if len(xo) > 6 else 0, fontsize=8)
             ax.set_yticks(range(len(yo)), yl, fontsize=8)
             ax.set_xlabel(m.x)
-            ax.set_ylabel(m.y)
             ax.set_title(name, fontsize=9)
+        axs[0][0].set_ylabel(m.y)
         fig.colorbar(im, ax=axs[0].tolist(), label=what, shrink=0.9)
     else:
-        fig, ax = plt.subplots(figsize=(6.0, 3.6))
+        fig, ax = plt.subplots(figsize=(6.0, 3.6), layout="constrained")
         numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xo)
         xpos = np.asarray(xo, float) if numeric else np.arange(len(xo))
         for name, g in grids:
@@ -137,7 +138,7 @@ def plot_map(table: pa.Table, m: MapSpec, out_dir: Path) -> tuple[list[Path], st
     files = []
     for ext in ("png", "svg"):
         p = out_dir / f"{_slug(m)}.{ext}"
-        fig.savefig(p, dpi=120, bbox_inches="tight", metadata={"Date": None} if ext == "svg" else None)
+        fig.savefig(p, dpi=120, metadata={"Date": None} if ext == "svg" else None)
         files.append(p)
     plt.close(fig)
     # markdown: one row per (y, x) cell

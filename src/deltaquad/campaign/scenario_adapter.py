@@ -10,14 +10,16 @@ simulator's runner. Nothing else in :mod:`deltaquad.campaign` knows the scenario
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import json
 import math
 from pathlib import Path
 from typing import Any
 
-from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
+from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
 
-__all__ = ["ScenarioError", "resolve", "plain", "value_at", "toml_literal", "override", "fly",
+__all__ = ["ScenarioError", "resolve", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
            "NOISE_PATHS"]
 
 # The sensor-noise parameters a noise scale multiplies (IMU white noise, bias random walk
@@ -34,8 +36,27 @@ def resolve(path: str | Path, overrides: list[str]) -> Scenario:
 
 
 def plain(s: Scenario) -> dict:
-    """The resolved scenario as plain JSON-able data (every field, defaults included)."""
+    """The resolved scenario as plain JSON data (every field, defaults included; what a
+    run's identity hashes and the table stores)."""
     return scenario_to_dict(s)
+
+
+def portable(s: Scenario) -> dict:
+    """The resolved scenario as plain data that :func:`rebuild` turns back into an equal
+    Scenario: what crosses to a Dask worker (the parameter objects cache native structs,
+    which do not pickle)."""
+    if dataclasses.is_dataclass(s):
+        return {f.name: portable(getattr(s, f.name)) for f in dataclasses.fields(s)}
+    if isinstance(s, (tuple, list)):
+        return [portable(v) for v in s]
+    if isinstance(s, dict):
+        return {k: portable(v) for k, v in s.items()}
+    return s
+
+
+def rebuild(data: dict) -> Scenario:
+    """The Scenario of :func:`portable` data (validated again by the loader)."""
+    return scenario_from_dict(copy.deepcopy(data))
 
 
 def value_at(data: dict, dotted: str) -> Any:
@@ -74,8 +95,9 @@ def override(dotted: str, value: Any) -> str:
     return f"{dotted}={toml_literal(value)}"
 
 
-def fly(s: Scenario) -> dict:
-    """Fly ``s`` in the simulator (no log written); the runner's metrics."""
+def fly(s: Scenario | dict) -> dict:
+    """Fly ``s`` (a Scenario or its :func:`portable` data) in the simulator (no log
+    written); the runner's metrics."""
     from ..sim.runner import run_scenario
 
-    return run_scenario(s, None)
+    return run_scenario(s if isinstance(s, Scenario) else rebuild(s), None)

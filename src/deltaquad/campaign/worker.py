@@ -40,13 +40,14 @@ def code_version() -> str:
 def job(run, campaign: str, code: str) -> dict:
     """The job of a :class:`~deltaquad.campaign.spec.Run` (what crosses to the worker)."""
     return {"run_id": run.run_id, "campaign": campaign, "draw": run.draw, "params": dict(run.params),
-            "scenario": run.scenario, "scenario_json": json.dumps(run.plain, sort_keys=True), "code": code}
+            "seed": run.scenario.seed, "scenario": sa.portable(run.scenario),
+            "scenario_json": json.dumps(run.plain, sort_keys=True), "code": code}
 
 
 def base_row(j: dict) -> dict:
     """The row's identity and parameter columns (every axis, the seed, the whole resolved
     scenario as JSON)."""
-    row = {"run_id": j["run_id"], "campaign": j["campaign"], "draw": j["draw"], "seed": j["scenario"].seed}
+    row = {"run_id": j["run_id"], "campaign": j["campaign"], "draw": j["draw"], "seed": j["seed"]}
     for k, v in j["params"].items():
         row[k] = list(v) if isinstance(v, tuple) else v
     row["scenario_json"] = j["scenario_json"]

@@ -134,7 +134,7 @@ class Payload:
         check_vector(self, "position")
         off = check_vector(self, "offset")
         if max(abs(v) for v in off) > 0.1:
-            raise fail(self, "offset", self.offset, "each component within +-0.1 m of the platform centre")
+            raise fail(self, "offset", self.offset, "within +-0.1 m of the platform centre on each axis")
         evs = tuple(self.events)
         if not all(isinstance(e, PayloadEvent) for e in evs):
             raise fail(self, "events", self.events, "a list of {t, action}")

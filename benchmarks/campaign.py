@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     from dask.distributed import Client, LocalCluster, as_completed
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     client = Client(cluster)
     client.run(_warm)

@@ -251,3 +251,17 @@ def test_gains_change_the_flight():
     c = run_scenario(load_scenario(HOVER, base + ["controller.gains.position.z.kp=4.0"]), None)  # the default
     assert a["max_position_error_m"] == c["max_position_error_m"]
     assert b["max_position_error_m"] != a["max_position_error_m"]
+
+
+def test_campaign_on_a_scheduler_address(tmp_path):
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    spec = load_spec(_spec(tmp_path, "remote", 'set = ["duration = 0.3", "logging.chunk_s = 0.3"]\n'
+                           '[grid]\nseed = [4, 5]\n'))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=logging.ERROR) as cluster:
+        r = run_campaign(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False, report=False)
+    assert (r.total, r.ran, r.failed) == (2, 2, 0)
+    assert r.table.column("seed").to_pylist() != [None, None] and set(r.table.column("seed").to_pylist()) == {4, 5}

@@ -28,23 +28,27 @@ def _label(v) -> str:
     return str(v)
 
 
-def _order(values: list) -> list:
-    """Distinct values, numbers ascending, others in first-seen order."""
+def _order(values: list, hint: list | None = None) -> list:
+    """Distinct values: in the order of ``hint`` (the spec's grid values) where given,
+    else numbers ascending and others in first-seen order."""
     keys, out = set(), []
-    for v in values:
+    for v in list(hint or []) + list(values):
         k = json.dumps(v, sort_keys=True)
         if k not in keys:
             keys.add(k)
             out.append(v)
-    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in out):
+    present = {json.dumps(v, sort_keys=True) for v in values}
+    out = [v for v in out if json.dumps(v, sort_keys=True) in present]
+    if not hint and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in out):
         out.sort()
     return out
 
 
-def cells(table: pa.Table, m: MapSpec) -> tuple[list, list, dict]:
+def cells(table: pa.Table, m: MapSpec, order: dict | None = None) -> tuple[list, list, dict]:
     """(x values, y values, {(ix, iy): values of the metric}); y = [None] without y. For
     a boolean metric the values are 0/1 over every run, else the metric over the runs
-    with status ok."""
+    with status ok. ``order``: axis -> values in the order to show them (the spec's grid)."""
+    order = order or {}
     cols = table.column_names
     if m.metric not in cols:
         raise KeyError(m.metric)
@@ -53,7 +57,7 @@ def cells(table: pa.Table, m: MapSpec) -> tuple[list, list, dict]:
     vals = table.column(m.metric).to_pylist()
     status = table.column("status").to_pylist()
     boolean = pa.types.is_boolean(table.schema.field(m.metric).type)
-    xo, yo = _order(xs), _order(ys)
+    xo, yo = _order(xs, order.get(m.x)), _order(ys, order.get(m.y) if m.y else None)
     xi = {json.dumps(v, sort_keys=True): i for i, v in enumerate(xo)}
     yi = {json.dumps(v, sort_keys=True): i for i, v in enumerate(yo)}
     out: dict = {}
@@ -77,7 +81,7 @@ def _slug(m: MapSpec) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in s)
 
 
-def plot_map(table: pa.Table, m: MapSpec, out_dir: Path) -> tuple[list[Path], str]:
+def plot_map(table: pa.Table, m: MapSpec, out_dir: Path, order: dict | None = None) -> tuple[list[Path], str]:
     """Draw map ``m``; (figure files, its markdown table)."""
     import matplotlib
 
@@ -85,7 +89,7 @@ def plot_map(table: pa.Table, m: MapSpec, out_dir: Path) -> tuple[list[Path], st
     import matplotlib.pyplot as plt
 
     boolean = pa.types.is_boolean(table.schema.field(m.metric).type)
-    xo, yo, cell = cells(table, m)
+    xo, yo, cell = cells(table, m, order)
     stats = _stats(m, boolean)
     what = "rate" if boolean else m.metric
     title = m.title or (f"{m.metric} over {m.x}" + (f" x {m.y}" if m.y else ""))
@@ -179,7 +183,7 @@ def write_report(table: pa.Table, spec: CampaignSpec, out: Path) -> Path:
         lines.append(f"## {m.title or m.metric + ' over ' + m.x + (' x ' + m.y if m.y else '')}")
         lines.append("")
         try:
-            files, md = plot_map(table, m, out / "figures")
+            files, md = plot_map(table, m, out / "figures", spec.grid)
         except KeyError:
             lines += [f"No run has the metric `{m.metric}` (every run failed?).", ""]
             continue

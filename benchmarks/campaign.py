@@ -7,7 +7,9 @@ cases; nothing is written to disk, so the figure is the engine's, not the disk's
 The cluster is started and every worker warmed (deltaquad imported) before the clock
 starts; the start-up time is reported apart, and so is the ratio with it included.
 The load average before and after is printed: on a shared machine it explains a low
-ratio.
+ratio. So does Linux's autogroup scheduling (printed when on): the CPU is shared fairly
+between sessions first, so on a loaded machine the workers, which are in the campaign's
+session, split that one session's share instead of adding a core each.
 
     .venv/bin/python benchmarks/campaign.py [--runs 24] [--duration 4] [--workers 2] [--json out.json]
 """
@@ -84,7 +86,9 @@ def main(argv: list[str] | None = None) -> int:
         {r["run_id"]: r["max_attitude_error_deg"] for r in serial}
 
     n = len(jobs)
+    med = lambda rs: sorted(r["wall_time_s"] for r in rs)[len(rs) // 2]  # noqa: E731
     res = {
+        "median_run_wall_s_serial": med(serial), "median_run_wall_s_dask": med(rows),
         "runs": n, "sim_seconds_per_run": args.duration, "workers": args.workers, "cpus": os.cpu_count(),
         "serial_runs_per_min": 60 * n / t_serial, "dask_runs_per_min": 60 * n / t_dask,
         "ratio": t_serial / t_dask, "ratio_with_startup": t_serial / (t_dask + t_start),
@@ -96,8 +100,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  serial loop in this process : {res['serial_runs_per_min']:7.1f} runs/min ({t_serial:.1f} s)")
     print(f"  Dask LocalCluster {args.workers} workers  : {res['dask_runs_per_min']:7.1f} runs/min ({t_dask:.1f} s), "
           f"cluster start-up {t_start:.1f} s apart")
+    print(f"  median wall time of one run: serial {res['median_run_wall_s_serial']:.3f} s, on a worker "
+          f"{res['median_run_wall_s_dask']:.3f} s (a slower run on the workers: CPU taken by other processes)")
     print(f"  ratio {res['ratio']:.2f}x (goal >= 1.8x on 2 cores); with start-up {res['ratio_with_startup']:.2f}x; "
           f"same results as the serial loop: {same}")
+    autogroup = Path("/proc/sys/kernel/sched_autogroup_enabled")
+    if autogroup.is_file() and autogroup.read_text().strip() == "1":
+        res["autogroup"] = True
+        print("  (kernel autogroup scheduling is on: under load, this session's processes share one fair share)")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     return 0

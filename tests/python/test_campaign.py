@@ -194,7 +194,7 @@ def test_sampled_axes_are_seeded_and_independent(tmp_path):
 
 
 def test_gain_overrides_reach_the_flight_controller():
-    from deltaquad.sim.controller import with_gains
+    from deltaquad.control.gains import with_gains
 
     p = with_gains(None, {"attitude": {"roll": {"angle": {"kp": 4.0}}}, "l1": {"omega_c": 80}})
     assert p.attitude.roll.angle.kp == 4.0 and p.l1.omega_c == 80.0
@@ -265,3 +265,13 @@ def test_campaign_on_a_scheduler_address(tmp_path):
         r = run_campaign(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False, report=False)
     assert (r.total, r.ran, r.failed) == (2, 2, 0)
     assert r.table.column("seed").to_pylist() != [None, None] and set(r.table.column("seed").to_pylist()) == {4, 5}
+
+
+def test_base_scenario_by_shipped_name_or_relative_file(tmp_path):
+    (tmp_path / "mine.toml").write_text('duration = 1.0\n')
+    by_file = spec_from_dict({"name": "a", "scenario": "mine.toml", "grid": {"seed": [1]}}, tmp_path / "a.toml")
+    assert by_file.scenario == (tmp_path / "mine.toml").resolve()
+    by_name = spec_from_dict({"name": "b", "scenario": "hover", "grid": {"seed": [1]}}, tmp_path / "b.toml")
+    assert by_name.scenario.name == "hover.toml" and by_name.scenario.is_file()
+    with pytest.raises(SpecError, match=r"scenario = 'nope': scenario 'nope' is invalid: it is neither"):
+        spec_from_dict({"name": "c", "scenario": "nope", "grid": {"seed": [1]}}, tmp_path / "c.toml")

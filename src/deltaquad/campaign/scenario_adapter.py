@@ -19,7 +19,7 @@ from typing import Any
 
 from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
 
-__all__ = ["ScenarioError", "resolve", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
+__all__ = ["ScenarioError", "locate", "resolve", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
            "NOISE_PATHS"]
 
 # The sensor-noise parameters a noise scale multiplies (IMU white noise, bias random walk
@@ -27,6 +27,23 @@ __all__ = ["ScenarioError", "resolve", "plain", "portable", "rebuild", "value_at
 NOISE_PATHS = tuple(f"imu.{s}.{p}" for s in ("gyro", "accel") for p in ("noise_density", "bias_random_walk",
                                                                          "bias_initial")) + \
     ("mocap.position_noise", "mocap.attitude_noise")
+
+
+def locate(name: str, spec_dir: Path) -> Path:
+    """The base scenario a spec names: a file relative to the spec's folder, else a
+    shipped scenario by name (``"hover"``, ``"ch6/6.5-ctf_l1"``; deltaquad.scenarios)."""
+    from ..scenarios import ScenarioNotFound, find
+
+    p = (spec_dir / name).resolve()
+    if p.is_file():
+        return p
+    try:
+        found = find(name)
+    except ScenarioNotFound as e:
+        raise ScenarioError(f"{e} (nor a file relative to the spec, {p})") from None
+    if not found.is_file():
+        raise ScenarioError(f"scenario {name!r} is invalid: {found} is a directory, not one scenario")
+    return found.resolve()
 
 
 def resolve(path: str | Path, overrides: list[str]) -> Scenario:

@@ -334,9 +334,10 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
     name = raw["name"]
     if not name or not all(c.isalnum() or c in "-_." for c in name):
         raise SpecError(f"name = {name!r} is invalid: must be a non-empty word of letters, digits, '-', '_', '.'")
-    scen = (path.parent / raw["scenario"]).resolve()
-    if not scen.is_file():
-        raise SpecError(f"scenario = {raw['scenario']!r} is invalid: no file {scen}")
+    try:
+        scen = sa.locate(raw["scenario"], path.parent)
+    except sa.ScenarioError as e:
+        raise SpecError(f"scenario = {raw['scenario']!r}: {e}") from None
     fixed = raw.get("set", [])
     if not all(isinstance(t, str) and "=" in t for t in fixed):
         raise SpecError(f"set = {fixed!r} is invalid: must be a list of 'dotted.key=value' strings")

@@ -187,7 +187,7 @@ class ControllerSpec:
         if not isinstance(self.gains, dict):
             raise fail(self, "gains", self.gains, "a table of FlightControllerParams fields")
         if self.gains:
-            from .controller import with_gains
+            from ..control.gains import with_gains
 
             try:
                 with_gains(None, self.gains).native  # the core validates the tuned structs

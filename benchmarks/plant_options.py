@@ -4,7 +4,7 @@ For each set of MuJoCo options (solver, iterations, tolerance, integrator; the 1
 is kept, DESIGN.md asks physics at 1 kHz or finer):
 
 - accuracy: the arm's reaction on the airframe (torque_D, force_D at the Delta base) on
-  the validation stand (deltaquad.sim.validation: the thesis move and the 2 Hz
+  the validation stand (deltaquad.studies.dynamics.validation: the thesis move and the 2 Hz
   Lissajous, level) against the fine-step truth (10 us step, default options), RMS % of
   the truth, and the loop-closure gap;
 - cost: the full closed loop (hover, every model on, ctf_l1 in the C++ port, no log)
@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 import deltaquad as dq  # noqa: E402
 from deltaquad import _plant  # noqa: E402
-from deltaquad.sim import validation as V  # noqa: E402
+from deltaquad.studies.dynamics import validation as V  # noqa: E402
 from deltaquad.sim.params import PhysicsOptions  # noqa: E402
 from deltaquad.sim.plant import build_model  # noqa: E402
 from deltaquad.sim.runner import run_scenario  # noqa: E402

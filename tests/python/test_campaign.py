@@ -275,3 +275,15 @@ def test_base_scenario_by_shipped_name_or_relative_file(tmp_path):
     assert by_name.scenario.name == "hover.toml" and by_name.scenario.is_file()
     with pytest.raises(SpecError, match=r"scenario = 'nope': scenario 'nope' is invalid: it is neither"):
         spec_from_dict({"name": "c", "scenario": "nope", "grid": {"seed": [1]}}, tmp_path / "c.toml")
+
+
+def test_cli_reports_a_bad_spec_without_a_traceback(tmp_path, capsys):
+    from deltaquad.cli import main
+
+    bad = _spec(tmp_path, "bad", '[grid]\nturbulence = [20.0]\n')
+    assert main(["campaign", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("deltaquad campaign: grid.turbulence = 20.0 is invalid: must be within [0, 10] m/s")
+    assert main(["campaign", str(bad), "--out", str(tmp_path / "o"), "--workers", "0"]) == 2
+    assert "--workers = 0 is invalid: must be within [1, 1024]" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

@@ -10,7 +10,8 @@ is kept, DESIGN.md asks physics at 1 kHz or finer):
 - cost: the full closed loop (hover, every model on, ctf_l1 in the C++ port, no log)
   with the scene's options set to the same values, real-time factor and MuJoCo's time
   per tick inside the loop, and bare mj_step of the same model from C++;
-  ratios against the default options measured in the same run.
+  ratios against the default options measured in the same run (the cases interleaved,
+  round after round, the best round of each kept).
 
 Only physics options change: the model's representation is the builder's.
 
@@ -77,30 +78,27 @@ def _set(model: mujoco.MjModel, opts: PhysicsOptions) -> None:
     model.opt.integrator = _INTEGRATOR[opts.integrator]
 
 
-def cost(s, opts: PhysicsOptions, repeat: int) -> dict:
+def cost(s, opts: PhysicsOptions) -> dict:
+    """One closed-loop run and one bare stepping run with ``opts``."""
     ticks = int(round(s.duration / s.physics.timestep))
-    best = None
-    for _ in range(repeat):
-        model = build_model(s)
-        _set(model, opts)
-        t0 = time.perf_counter()
-        m = run_scenario(s, None, profile=True, model=model)
-        wall = time.perf_counter() - t0
-        bare = build_model(s)
-        _set(bare, opts)
-        d = mujoco.MjData(bare)
-        key = mujoco.mj_name2id(bare, mujoco.mjtObj.mjOBJ_KEY, "hover")
-        mujoco.mj_resetDataKeyframe(bare, d, key)
-        d.qpos[0:3] = s.initial.position
-        t0 = time.perf_counter()
-        _plant.bare_step(bare, d, ticks)
-        t_bare = time.perf_counter() - t0
-        r = {"rtf_loop": s.duration / wall, "us_mujoco_in_loop": 1e6 * m["profile"]["seconds_mujoco"] / ticks,
-             "us_bare_step": 1e6 * t_bare / ticks, "termination": m["termination"],
-             "max_position_error_m": m["max_position_error_m"], "max_attitude_error_deg": m["max_attitude_error_deg"]}
-        if best is None or r["rtf_loop"] > best["rtf_loop"]:
-            best = r
-    return best
+    model = build_model(s)
+    _set(model, opts)
+    t0 = time.perf_counter()
+    m = run_scenario(s, None, profile=True, model=model)
+    wall = time.perf_counter() - t0
+    bare = build_model(s)
+    _set(bare, opts)
+    d = mujoco.MjData(bare)
+    key = mujoco.mj_name2id(bare, mujoco.mjtObj.mjOBJ_KEY, "hover")
+    mujoco.mj_resetDataKeyframe(bare, d, key)
+    d.qpos[0:3] = s.initial.position
+    t0 = time.perf_counter()
+    _plant.bare_step(bare, d, ticks)
+    t_bare = time.perf_counter() - t0
+    r = {"rtf_loop": s.duration / wall, "us_mujoco_in_loop": 1e6 * m["profile"]["seconds_mujoco"] / ticks,
+         "us_bare_step": 1e6 * t_bare / ticks, "termination": m["termination"],
+         "max_position_error_m": m["max_position_error_m"], "max_attitude_error_deg": m["max_attitude_error_deg"]}
+    return r
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,9 +112,15 @@ def main(argv: list[str] | None = None) -> int:
     truth = {mv: V.delta_case(g, m, mv, options=PhysicsOptions(timestep=1e-5), record_every=100)["run"]
              for mv in V.MOVES}
     s = load_scenario(ROOT / "scenarios" / "hover.toml", ["controller.kind=ctf_l1", f"duration={a.duration}"])
-    res = {}
-    for name, opts in CASES.items():
-        res[name] = {"accuracy": accuracy(opts, truth), "cost": cost(s, opts, a.repeat)}
+    res = {name: {"accuracy": accuracy(opts, truth)} for name, opts in CASES.items()}
+    # cost: the cases interleaved, round after round, the best round kept per case (a shared
+    # machine's load changes by the minute; interleaving spreads it over every case)
+    for _ in range(a.repeat):
+        for name, opts in CASES.items():
+            r = cost(s, opts)
+            if "cost" not in res[name] or r["rtf_loop"] > res[name]["cost"]["rtf_loop"]:
+                res[name]["cost"] = r
+            res[name]["cost"]["us_bare_step"] = min(res[name]["cost"]["us_bare_step"], r["us_bare_step"])
     base = res[next(iter(CASES))]["cost"]
     load1 = os.getloadavg()
     print(f"plant options: 1 ms step; accuracy on the stand vs the 10 us truth; cost in the closed loop (hover "
@@ -131,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:34s} {tm['torque_rms_pct']:8.3f}/{tm['force_rms_pct']:<8.3f} "
               f"{li['torque_rms_pct']:8.3f}/{li['force_rms_pct']:<8.3f} {gap:9.4f} | {c['rtf_loop']:6.1f} "
               f"{c['rtf_loop'] / base['rtf_loop']:6.2f} {c['us_mujoco_in_loop']:9.2f} {c['us_bare_step']:8.2f} "
-              f"{base['us_bare_step'] / c['us_bare_step']:6.2f}  {c['termination']}")
+              f"{base['us_bare_step'] / c['us_bare_step']:6.2f}  {c['termination']}, hover max position error "
+              f"{1e3 * c['max_position_error_m']:.2f} mm")
     if a.json:
         Path(a.json).write_text(json.dumps({"load_before": load0, "load_after": load1, "cases": res}, indent=2))
     return 0

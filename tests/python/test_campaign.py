@@ -162,6 +162,7 @@ def test_spec_is_read_strictly(tmp_path, body, match):
     ('[grid]\n"radio.latency" = [-0.01]\n', r"the run radio.latency = -0.01: .*latency = -0.01 is invalid"),
     ('[grid]\n"wind.speed" = [1.0]\n', r"axis 'wind.speed' is neither a shorthand"),
     ('[grid]\n"gains.attitude.roll.angle.kq" = [1.0]\n', r"controller.gains.attitude.roll.angle.kq is not a gain"),
+    ('[grid]\n"controller.gains.l1.omega" = [1.0]\n', r"controller.gains.l1.omega is not a gain of L1Params"),
     ('[sample]\ncount = 50\n[sample.axes]\npayload_mass = {normal = [0.0, 0.1]}\n',
      r"sample.axes.payload_mass = -0.\d+ is invalid: must be within \[0, 1\] kg"),
 ])
@@ -287,3 +288,25 @@ def test_cli_reports_a_bad_spec_without_a_traceback(tmp_path, capsys):
     assert main(["campaign", str(bad), "--out", str(tmp_path / "o"), "--workers", "0"]) == 2
     assert "--workers = 0 is invalid: must be within [1, 1024]" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_map_cells_take_percentiles_over_the_runs_of_a_cell(tmp_path):
+    import numpy as np
+    import pyarrow as pa
+
+    from deltaquad.campaign.report import MapError, cells, plot_map
+    from deltaquad.campaign.spec import MapSpec
+
+    t = pa.table({"payload_mass": [0.1, 0.0, 0.1, 0.0, 0.1], "controller": ["ctf", "ctf", "ctf", "ctf", "ctf"],
+                  "err": [5.0, 1.0, 7.0, 3.0, None], "success": [True, True, False, True, False],
+                  "status": ["ok", "ok", "ok", "ok", "failed"], "termination": ["completed"] * 4 + [None]})
+    xo, yo, c = cells(t, MapSpec("err", "payload_mass"))
+    assert xo == [0.0, 0.1] and yo == [None]
+    assert c == {(0, 0): [1.0, 3.0], (1, 0): [5.0, 7.0]}  # the failed run has no metric
+    xo, _, c = cells(t, MapSpec("success", "payload_mass"))
+    assert [np.mean(c[(i, 0)]) for i in range(2)] == [1.0, pytest.approx(1 / 3)]  # failed = not a success
+    files, md = plot_map(t, MapSpec("err", "payload_mass", "controller", (50.0, 100.0)), tmp_path)
+    assert "| ctf | 0 | 2 | 2 | 3 |" in md and "| ctf | 0.1 | 2 | 6 | 7 |" in md
+    assert all(f.stat().st_size > 0 for f in files)
+    with pytest.raises(MapError, match=r"`termination` is not a number or a boolean"):
+        cells(t, MapSpec("termination", "payload_mass"))

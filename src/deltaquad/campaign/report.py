@@ -44,6 +44,15 @@ def _order(values: list, hint: list | None = None) -> list:
     return out
 
 
+class MapError(ValueError):
+    """A map's metric is not a numeric or boolean column of the table."""
+
+
+def numeric_columns(table: pa.Table) -> list[str]:
+    return [f.name for f in table.schema if pa.types.is_integer(f.type) or pa.types.is_floating(f.type)
+            or pa.types.is_boolean(f.type)]
+
+
 def cells(table: pa.Table, m: MapSpec, order: dict | None = None) -> tuple[list, list, dict]:
     """(x values, y values, {(ix, iy): values of the metric}); y = [None] without y. For
     a boolean metric the values are 0/1 over every run, else the metric over the runs
@@ -51,7 +60,12 @@ def cells(table: pa.Table, m: MapSpec, order: dict | None = None) -> tuple[list,
     order = order or {}
     cols = table.column_names
     if m.metric not in cols:
-        raise KeyError(m.metric)
+        raise MapError(f"no run has the metric `{m.metric}` (every run failed, or it is not a column; numeric "
+                       f"columns: {', '.join(numeric_columns(table))})")
+    typ = table.schema.field(m.metric).type
+    if not (pa.types.is_integer(typ) or pa.types.is_floating(typ) or pa.types.is_boolean(typ)):
+        raise MapError(f"`{m.metric}` is not a number or a boolean (a {typ}); numeric columns: "
+                       f"{', '.join(numeric_columns(table))}")
     xs = table.column(m.x).to_pylist()
     ys = table.column(m.y).to_pylist() if m.y else [None] * table.num_rows
     vals = table.column(m.metric).to_pylist()
@@ -184,8 +198,8 @@ def write_report(table: pa.Table, spec: CampaignSpec, out: Path) -> Path:
         lines.append("")
         try:
             files, md = plot_map(table, m, out / "figures", spec.grid)
-        except KeyError:
-            lines += [f"No run has the metric `{m.metric}` (every run failed?).", ""]
+        except MapError as e:
+            lines += [f"No map: {e}.", ""]
             continue
         png = files[0].relative_to(out)
         svg = files[1].relative_to(out)

@@ -242,9 +242,9 @@ class CampaignSpec:
             raise SpecError(f"{self.path}: the base scenario with set = {list(self.fixed)!r}: {e}") from None
         base_plain = sa.plain(base)
         for name in self.axes:
-            if name not in SHORTHANDS:
-                try:
-                    sa.value_at(base_plain, _axis_path(name)) if not name.startswith("gains.") else None
+            if name not in SHORTHANDS and not _axis_path(name).startswith("controller.gains."):
+                try:  # the gains table is open (its paths are checked when each run resolves)
+                    sa.value_at(base_plain, _axis_path(name))
                 except sa.ScenarioError:
                     raise SpecError(f"axis {name!r} is neither a shorthand ({', '.join(SHORTHANDS)}) nor a "
                                     "field of the scenario (a dotted path as for --set)") from None

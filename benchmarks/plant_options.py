@@ -11,7 +11,9 @@ is kept, DESIGN.md asks physics at 1 kHz or finer):
   with the scene's options set to the same values, real-time factor and MuJoCo's time
   per tick inside the loop, and bare mj_step of the same model from C++;
   ratios against the default options measured in the same run (the cases interleaved,
-  round after round, the best round of each kept).
+  round after round, the best round of each kept);
+- the constraint solver's iterations per physics step in the closed loop (mean/max, a
+  count: the same on a busy machine), which bounds what a solver option can save.
 
 Only physics options change: the model's representation is the builder's.
 
@@ -78,6 +80,28 @@ def _set(model: mujoco.MjModel, opts: PhysicsOptions) -> None:
     model.opt.integrator = _INTEGRATOR[opts.integrator]
 
 
+def solver_iterations(s, opts: PhysicsOptions, ticks: int = 1500, skip: int = 500) -> tuple[float, int]:
+    """(mean, max) constraint-solver iterations per physics step in the closed loop
+    (hover; the first ``skip`` ticks left out): what a solver option can save."""
+    import numpy as np
+
+    from deltaquad.sim.controller import attach, load_controller
+    from deltaquad.sim.plant import STREAMS, build_plant
+
+    plant = build_plant(s)
+    _set(plant.model, opts)
+    attach(plant.sim, load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller))
+    plant.sim.reserve_logs(ticks)
+    plant.sim.reset(plant.hover_omega)
+    it = np.zeros(ticks, int)
+    for k in range(ticks):
+        plant.sim.run(1)
+        it[k] = int(plant.data.solver_niter[0])
+    for i in range(len(STREAMS)):
+        plant.sim.take(i)
+    return float(it[skip:].mean()), int(it[skip:].max())
+
+
 def cost(s, opts: PhysicsOptions) -> dict:
     """One closed-loop run and one bare stepping run with ``opts``."""
     ticks = int(round(s.duration / s.physics.timestep))
@@ -112,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
     truth = {mv: V.delta_case(g, m, mv, options=PhysicsOptions(timestep=1e-5), record_every=100)["run"]
              for mv in V.MOVES}
     s = load_scenario(ROOT / "scenarios" / "hover.toml", ["controller.kind=ctf_l1", f"duration={a.duration}"])
-    res = {name: {"accuracy": accuracy(opts, truth)} for name, opts in CASES.items()}
+    res = {name: {"accuracy": accuracy(opts, truth), "solver_iterations": solver_iterations(s, opts)}
+           for name, opts in CASES.items()}
     # cost: the cases interleaved, round after round, the best round kept per case (a shared
     # machine's load changes by the minute; interleaving spreads it over every case)
     for _ in range(a.repeat):
@@ -126,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"plant options: 1 ms step; accuracy on the stand vs the 10 us truth; cost in the closed loop (hover "
           f"{a.duration:g} s, ctf_l1, every model on, no log); load average {load0[0]:.2f} -> {load1[0]:.2f}")
     print(f"{'options':34s} {'thesis move':>17s} {'Lissajous 2 Hz':>17s} {'loop gap':>9s} | {'RTF':>6s} "
-          f"{'x dflt':>6s} {'MuJoCo us':>9s} {'bare us':>8s} {'x dflt':>6s}")
+          f"{'x dflt':>6s} {'MuJoCo us':>9s} {'bare us':>8s} {'x dflt':>6s} {'iter/step':>9s}")
     print(f"{'':34s} {'torque/force RMS%':>17s} {'torque/force RMS%':>17s} {'mm':>9s} |")
     for name, r in res.items():
         acc, c = r["accuracy"], r["cost"]
@@ -135,7 +160,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:34s} {tm['torque_rms_pct']:8.3f}/{tm['force_rms_pct']:<8.3f} "
               f"{li['torque_rms_pct']:8.3f}/{li['force_rms_pct']:<8.3f} {gap:9.4f} | {c['rtf_loop']:6.1f} "
               f"{c['rtf_loop'] / base['rtf_loop']:6.2f} {c['us_mujoco_in_loop']:9.2f} {c['us_bare_step']:8.2f} "
-              f"{base['us_bare_step'] / c['us_bare_step']:6.2f}  {c['termination']}, hover max position error "
+              f"{base['us_bare_step'] / c['us_bare_step']:6.2f} {r['solver_iterations'][0]:5.2f}/{r['solver_iterations'][1]:<3d} "
+              f"{c['termination']}, hover max position error "
               f"{1e3 * c['max_position_error_m']:.2f} mm")
     if a.json:
         Path(a.json).write_text(json.dumps({"load_before": load0, "load_after": load1, "cases": res}, indent=2))

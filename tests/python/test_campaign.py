@@ -310,3 +310,16 @@ def test_map_cells_take_percentiles_over_the_runs_of_a_cell(tmp_path):
     assert all(f.stat().st_size > 0 for f in files)
     with pytest.raises(MapError, match=r"`termination` is not a number or a boolean"):
         cells(t, MapSpec("termination", "payload_mass"))
+
+
+def test_a_worker_that_dies_under_a_run_is_a_failed_row(tmp_path):
+    import dask
+
+    spec = load_spec(_spec(tmp_path, "die", 'set = ["duration = 0.3", "logging.chunk_s = 0.3", '
+                           '\'controller.entry = "campaign_helpers:die"\']\n'
+                           '[grid]\nseed = [1]\n"controller.kind" = ["baseline", "python"]\n'))
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        r = run_campaign(spec, tmp_path / "out", workers=2, progress=False, report=False)
+    rows = {row["controller.kind"]: row for row in r.table.to_pylist()}
+    assert rows["baseline"]["status"] == "ok" and rows["baseline"]["termination"] == "completed"
+    assert rows["python"]["status"] == "failed" and "KilledWorker" in rows["python"]["error"]

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import logging
 import os
 import sys
 import tempfile
@@ -27,6 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
+from deltaquad.campaign.engine import local_cluster  # noqa: E402
 from deltaquad.campaign.spec import load_spec  # noqa: E402
 from deltaquad.campaign.worker import code_version, job, run_one  # noqa: E402
 
@@ -65,11 +65,10 @@ def main(argv: list[str] | None = None) -> int:
     t_serial = time.perf_counter() - t0
     assert all(r["status"] == "ok" for r in serial), [r["error"] for r in serial if r["status"] != "ok"]
 
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, as_completed
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+    cluster = local_cluster(args.workers)  # the campaign's own
     client = Client(cluster)
     client.run(_warm)
     client.run(run_one, jobs[0])  # the same warm-up as the serial loop had, on every worker
@@ -87,8 +86,10 @@ def main(argv: list[str] | None = None) -> int:
 
     n = len(jobs)
     med = lambda rs: sorted(r["wall_time_s"] for r in rs)[len(rs) // 2]  # noqa: E731
+    medc = lambda rs: sorted(r["cpu_time_s"] for r in rs)[len(rs) // 2]  # noqa: E731
     res = {
         "median_run_wall_s_serial": med(serial), "median_run_wall_s_dask": med(rows),
+        "median_run_cpu_s_serial": medc(serial), "median_run_cpu_s_dask": medc(rows),
         "runs": n, "sim_seconds_per_run": args.duration, "workers": args.workers, "cpus": os.cpu_count(),
         "serial_runs_per_min": 60 * n / t_serial, "dask_runs_per_min": 60 * n / t_dask,
         "ratio": t_serial / t_dask, "ratio_with_startup": t_serial / (t_dask + t_start),
@@ -100,8 +101,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  serial loop in this process : {res['serial_runs_per_min']:7.1f} runs/min ({t_serial:.1f} s)")
     print(f"  Dask LocalCluster {args.workers} workers  : {res['dask_runs_per_min']:7.1f} runs/min ({t_dask:.1f} s), "
           f"cluster start-up {t_start:.1f} s apart")
+    share_s = res["median_run_cpu_s_serial"] / res["median_run_wall_s_serial"]
+    share_d = res["median_run_cpu_s_dask"] / res["median_run_wall_s_dask"]
     print(f"  median wall time of one run: serial {res['median_run_wall_s_serial']:.3f} s, on a worker "
-          f"{res['median_run_wall_s_dask']:.3f} s (a slower run on the workers: CPU taken by other processes)")
+          f"{res['median_run_wall_s_dask']:.3f} s; its CPU time: serial {res['median_run_cpu_s_serial']:.3f} s, "
+          f"on a worker {res['median_run_cpu_s_dask']:.3f} s: a run got {share_s:.0%} of a CPU in the serial loop, "
+          f"{share_d:.0%} on a worker")
     print(f"  ratio {res['ratio']:.2f}x (goal >= 1.8x on 2 cores); with start-up {res['ratio_with_startup']:.2f}x; "
           f"same results as the serial loop: {same}")
     autogroup = Path("/proc/sys/kernel/sched_autogroup_enabled")

@@ -20,7 +20,7 @@ from deltaquad.campaign.worker import code_version
 
 ROOT = Path(__file__).resolve().parents[2]
 HOVER = ROOT / "scenarios" / "hover.toml"
-VOLATILE = ("wall_time_s", "real_time_factor")  # wall-clock columns: differ run to run
+VOLATILE = ("wall_time_s", "cpu_time_s", "real_time_factor")  # wall-clock columns: differ run to run
 
 
 def _spec(tmp_path: Path, name: str, body: str) -> Path:

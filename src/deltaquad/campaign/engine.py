@@ -41,14 +41,23 @@ class CampaignResult:
 
 
 def _client(scheduler: str | None, workers: int):
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if scheduler:
         return Client(scheduler, timeout="30s"), None
-    # dashboard (and the HTTP health routes) on a free port: 8787 may belong to another cluster
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+    return Client(cluster := local_cluster(workers)), cluster
+
+
+def local_cluster(workers: int):
+    """A LocalCluster of ``workers`` single-threaded worker processes: the dashboard (and
+    the HTTP health routes) on a free port (8787 may belong to another cluster), the
+    workers' statistical profiler off (it samples every 10 ms; a run is C++ anyway)."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            silence_logs=logging.ERROR)
 
 
 def execute(jobs: list[dict], store: Store, *, scheduler: str | None = None, workers: int = 2,

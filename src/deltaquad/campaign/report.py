@@ -97,10 +97,7 @@ def _slug(m: MapSpec) -> str:
 
 def plot_map(table: pa.Table, m: MapSpec, out_dir: Path, order: dict | None = None) -> tuple[list[Path], str]:
     """Draw map ``m``; (figure files, its markdown table)."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # the backend is the caller's (the CLI picks Agg)
 
     boolean = pa.types.is_boolean(table.schema.field(m.metric).type)
     xo, yo, cell = cells(table, m, order)

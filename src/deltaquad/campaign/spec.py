@@ -102,8 +102,8 @@ SHORTHANDS: dict[str, Shorthand] = {
                             "controller.kind: 'baseline', 'ctf' or 'ctf_l1'"),
 }
 
-RESERVED = ("run_id", "draw", "status", "error", "success", "wall_time_s", "scenario_json", "code_version",
-            "campaign")
+RESERVED = ("run_id", "draw", "status", "error", "success", "wall_time_s", "cpu_time_s", "scenario_json",
+            "code_version", "campaign")
 
 
 def _axis_path(name: str) -> str | None:

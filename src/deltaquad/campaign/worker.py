@@ -64,12 +64,14 @@ def failed_row(j: dict, error: str, wall: float = math.nan) -> dict:
 def run_one(j: dict) -> dict:
     """Fly one job; its row: parameters, every scalar metric of the runner, ``status``
     (``ok``: the flight ran, ``termination`` says how it ended; ``failed``: it raised),
-    the error text, the wall time [s]."""
-    t0 = time.perf_counter()
+    the error text, the wall and CPU time [s] (model build, flight and row)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         m = sa.fly(j["scenario"])
     except Exception:  # noqa: BLE001 - a failing run is a recorded row, never a crashed campaign
-        return failed_row(j, traceback.format_exc(limit=8), time.perf_counter() - t0)
+        row = failed_row(j, traceback.format_exc(limit=8), time.perf_counter() - t0)
+        row["cpu_time_s"] = time.process_time() - c0
+        return row
     row = base_row(j)
     row.update(status="ok", error="")
     for k, v in m.items():
@@ -77,4 +79,5 @@ def run_one(j: dict) -> dict:
             continue
         row[k] = v
     row["wall_time_s"] = time.perf_counter() - t0
+    row["cpu_time_s"] = time.process_time() - c0  # this process's CPU time over the run
     return row

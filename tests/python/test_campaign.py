@@ -218,6 +218,8 @@ def test_a_job_carries_the_scenario_unchanged(name):
 
     back = sa.rebuild(pickle.loads(pickle.dumps(sa.portable(s))))
     assert back == s and sa.plain(back) == sa.plain(s)
+    # the many-runs resolver (the file parsed once) gives the loader's own result
+    assert sa.Resolver(ROOT / "scenarios" / name)(["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"]) == s
 
 
 def test_payload_offset_moves_the_payload_on_the_platform():
@@ -323,3 +325,19 @@ def test_a_worker_that_dies_under_a_run_is_a_failed_row(tmp_path):
     rows = {row["controller.kind"]: row for row in r.table.to_pylist()}
     assert rows["baseline"]["status"] == "ok" and rows["baseline"]["termination"] == "completed"
     assert rows["python"]["status"] == "failed" and "KilledWorker" in rows["python"]["error"]
+
+
+def test_the_spec_in_docs_reads_and_resolves(tmp_path):
+    text = (ROOT / "docs" / "campaigns.md").read_text()
+    block = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    p = tmp_path / "doc.toml"
+    p.write_text(block)
+    spec = load_spec(p)
+    runs = spec.runs("v")
+    assert len(runs) == 3 * 5 * 5 * 2 * 4 and spec.maps[0].y == "controller"
+
+
+@pytest.mark.parametrize("name, n", [("smoke", 8), ("payload-robustness", 300)])
+def test_shipped_specs_resolve(name, n):
+    spec = load_spec(ROOT / "campaigns" / f"{name}.toml")
+    assert len(spec.runs("v")) == n

@@ -14,12 +14,13 @@ import copy
 import dataclasses
 import json
 import math
+import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
 
-__all__ = ["ScenarioError", "locate", "resolve", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
+__all__ = ["ScenarioError", "locate", "resolve", "Resolver", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
            "NOISE_PATHS"]
 
 # The sensor-noise parameters a noise scale multiplies (IMU white noise, bias random walk
@@ -50,6 +51,19 @@ def resolve(path: str | Path, overrides: list[str]) -> Scenario:
     """The scenario file ``path`` with ``overrides`` (``"dotted.key=value"``) applied and
     validated by the loader (a ScenarioError names the field, the value and the limit)."""
     return load_scenario(path, list(overrides))
+
+
+class Resolver:
+    """:func:`resolve` for many runs of one base file: the file is read and parsed once,
+    each run's overrides applied to a copy by the loader (``scenario_from_dict``)."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        load_scenario(self.path)  # the file alone must load (its errors name the file)
+        self._raw = tomllib.loads(self.path.read_text())
+
+    def __call__(self, overrides: list[str]) -> Scenario:
+        return scenario_from_dict(copy.deepcopy(self._raw), list(overrides))
 
 
 def plain(s: Scenario) -> dict:

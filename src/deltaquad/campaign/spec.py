@@ -237,7 +237,8 @@ class CampaignSpec:
         if key in self._cache:
             return self._cache[key]
         try:
-            base = sa.resolve(self.scenario, list(self.fixed))
+            resolve = sa.Resolver(self.scenario)
+            base = resolve(list(self.fixed))
         except sa.ScenarioError as e:
             raise SpecError(f"{self.path}: the base scenario with set = {list(self.fixed)!r}: {e}") from None
         base_plain = sa.plain(base)
@@ -265,7 +266,7 @@ class CampaignSpec:
                 ck = tuple(overrides)
                 if ck not in cache_res:
                     try:
-                        s = sa.resolve(self.scenario, overrides)
+                        s = resolve(overrides)
                     except sa.ScenarioError as e:
                         where = ", ".join(f"{a} = {v!r}" for a, v in params.items())
                         raise SpecError(f"{self.path}: the run {where}: {e}") from None

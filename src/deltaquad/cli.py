@@ -74,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .viz.cli import add_parsers as _add_viz  # replay, export-mcap, animate
 
     _add_viz(sub)
+    from .campaign.cli import add_parser as _add_campaign
+
+    _add_campaign(sub)
     return ap
 
 

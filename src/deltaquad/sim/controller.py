@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _plant
+from ..control.gains import with_gains
 from .port import ControllerContext
 from .scenario import ScenarioError
 
@@ -70,6 +71,8 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
         spec = spec if spec is not None else ControllerSpec(kind=kind)
         params = sim_params(context, ctf_model=spec.ctf_model, ee_max_correction=spec.ee_max_correction,
                             **spec.switches())
+        if spec.gains:
+            params = with_gains(params, spec.gains)
         if spec.impl == "python":
             return CoreFlightControllerAdapter(context, params, serial=context.serial)
         return CppFlightController(params, context)

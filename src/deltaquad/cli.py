@@ -69,13 +69,16 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_reproduce)
-    from .sim.runner import add_parser as _add_run  # the simulator's `run`
+    from .run import add_parsers  # `run` (any scenario file) and `plot` (a run's quick look)
 
-    _add_run(sub)
+    add_parsers(sub)
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")  # figures go to files; the backend is chosen here, never at import
     args = build_parser().parse_args(argv)
     return int(args.func(args))
 

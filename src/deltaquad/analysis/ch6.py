@@ -1,24 +1,23 @@
 """Thesis 6.1 (fig. 6.2-6.10): the stabilisation experiments in the full simulator.
 
-The runs are data files ``scenarios/ch6/<figure>-<variant>.toml`` (written by
-:func:`write_scenarios` from :data:`RUNS`; a test checks that the files in the tree are
-what it writes), each runnable alone with ``deltaquad run``. This module runs them and
-computes their metrics from the logs (docs/ch6.md defines every metric).
+The runs are data files ``scenarios/ch6/<figure>-<variant>.toml``, each runnable alone
+with ``deltaquad run`` and written in the scenario language (docs/scenarios.md): they
+name a base file (``_flight.toml``: the shared flight; ``_base_move.toml``: it plus the
+base move) and override what differs. This module lists them (:data:`RUNS`), flies them
+and computes their metrics from the logs (docs/ch6.md defines every metric).
 
-SETTLE: every run first hovers ``SETTLE`` seconds with the arm held at its start pose, so
-that every integrator of every controller has converged (a trimmed hover, as the thesis'
-figures start from and a real flight experiment would); then the experiment's clock starts.
-All times below (``MOVE_T0``, ``DURATION``, the segments) are EXPERIMENT time
-t_exp = t_sim - SETTLE; the scenario files are in sim time (waypoints shifted by SETTLE,
-``duration = SETTLE + DURATION``), and the metrics and figures use t_exp in [0, DURATION].
+Settle: every run first hovers ``trajectory.settle`` seconds (:data:`SETTLE`) with the arm
+held at its start pose, so that every integrator of every controller has converged (a
+trimmed hover, as the thesis' figures start from and a real flight experiment would);
+then the experiment's clock starts. The times in the files (the move at t = 2 s, the
+duration) are experiment time t = t_sim - SETTLE, and so are the metrics and figures.
 
-The base move (thesis 6.1.1): hover at 1 m; at t_exp = 2 s the Delta platform moves from
-80 mm lateral offset (+y of D, parallel to B) to directly below the centre of mass,
-``MOVE_START`` -> ``MOVE_END``, on a minimum-jerk profile of ``MOVE_DURATION`` = 0.5 s
-(p(s) = p0 + (p1 - p0)(10 s^3 - 15 s^4 + 6 s^5), s = (t - t0)/T; peak speed
-1.875 d/T = 0.30 m/s, peak acceleration 5.77 d/T^2 = 1.85 m/s^2, far inside the RX-24F's
-rate limit). The setpoint is sampled every 10 ms into waypoints (the plant interpolates
-linearly between them).
+The base move (thesis 6.1.1, ``_base_move.toml``): hover at 1 m; at t = 2 s the Delta
+platform moves from 80 mm lateral offset (+y of D, parallel to B) to directly below the
+centre of mass, ``MOVE_START`` -> ``MOVE_END``, minimum jerk over ``MOVE_DURATION`` = 0.5 s
+(:func:`deltaquad.trajectory.min_jerk`; peak speed 1.875 d/T = 0.30 m/s, peak acceleration
+5.77 d/T^2 = 1.85 m/s^2, far inside the RX-24F's rate limit). The constants below are
+read from that file, so the files stay the one definition of the experiment.
 
 AXIS: a +y platform move puts its reaction torque about body x, which is ROLL in our
 frames (B: x forward, y left, z up). The thesis calls that axis "pitch" in its own
@@ -32,27 +31,33 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-MOVE_START = (0.0, 0.08, -0.18)   # m, in D: 80 mm lateral offset (thesis 6.1.1)
-MOVE_END = (0.0, 0.0, -0.18)      # m, in D: below the centre of mass (the Delta's rest height)
-SETTLE = 15.0                     # s of sim time hovering before the experiment's t = 0 (docs/ch6.md:
-                                  # 5 time constants of the slowest closed-loop mode, the baseline's
-                                  # attitude-integrator mode at -0.33 1/s: e^-5 < 1 %)
-MOVE_T0 = 2.0                     # s, experiment time: hover first (thesis fig. 6.3-6.8: the move at 2 s)
-MOVE_DURATION = 0.5               # s: minimum-jerk duration (our choice, docs/ch6.md)
-DURATION = 6.0                    # s of experiment time: 2 s hover, the move, 3.5 s settle
-QUICK_DURATION = 4.0              # s of experiment time, --quick: 2 s hover, the move, 1.5 s after (same SETTLE)
-SAMPLE_DT = 0.01                  # s: waypoint spacing during a move
-HOVER_W = (0.0, 0.0, 1.0)         # m
+from ..scenarios import directory as _scenario_directory
+from ..sim.scenario import load_scenario
+from ..trajectory import min_jerk  # noqa: F401  (the one minimum-jerk implementation, re-exported)
 
-# Thesis 6.1.5 / fig. 6.9: a multi-axis path using all three Delta DoF (x, y and z),
-# exciting roll and pitch: (segment end point in D [m], duration [s]), starting at MOVE_START at MOVE_T0.
-MULTI_AXIS = (((0.04, -0.04, -0.22), 0.6), ((-0.04, 0.03, -0.15), 0.6), ((0.0, 0.0, -0.18), 0.5))
+SCENARIO_DIR = _scenario_directory() / "ch6"
 
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios" / "ch6"
+
+@lru_cache(maxsize=None)
+def _file(name: str):
+    return load_scenario(SCENARIO_DIR / f"{name}.toml")
+
+
+_BASE = _file("_base_move")
+_MOVE = _BASE.trajectory.arm.segments[0]
+MOVE_START = tuple(float(v) for v in _BASE.trajectory.arm.start)   # m, in D: 80 mm lateral offset (thesis 6.1.1)
+MOVE_END = tuple(float(v) for v in _MOVE.end)                       # m, in D: below the centre of mass
+SETTLE = _BASE.trajectory.settle   # s of sim time hovering before the experiment's t = 0 (docs/ch6.md)
+MOVE_T0 = _MOVE.t0                 # s, experiment time: hover first (thesis fig. 6.3-6.8: the move at 2 s)
+MOVE_DURATION = _MOVE.duration     # s: minimum-jerk duration (our choice, docs/ch6.md)
+DURATION = _BASE.duration          # s of experiment time: 2 s hover, the move, 3.5 s to recover
+QUICK_DURATION = 4.0               # s of experiment time, --quick: 2 s hover, the move, 1.5 s after (same SETTLE)
+HOVER_W = tuple(float(v) for v in _BASE.trajectory.position.start)  # m
 
 
 @dataclass(frozen=True)
@@ -126,50 +131,19 @@ RUN_BY_KEY = {r.key: r for r in RUNS}
 
 # ------------------------------------------------------------------ trajectories
 
-def min_jerk(p0, p1, T: float, t: np.ndarray):
-    """Minimum-jerk p, v, a (N,3) from p0 to p1 over T at times t (relative to the start)."""
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    s = np.clip(np.asarray(t, float) / T, 0.0, 1.0)[:, None]
-    inside = ((t >= 0) & (t <= T))[:, None]
-    d = p1 - p0
-    p = p0 + d * (10 * s**3 - 15 * s**4 + 6 * s**5)
-    v = np.where(inside, d * (30 * s**2 - 60 * s**3 + 30 * s**4) / T, 0.0)
-    a = np.where(inside, d * (60 * s - 180 * s**2 + 120 * s**3) / T**2, 0.0)
-    return p, v, a
+def _path_file(path: str) -> str:
+    return {"base": "_base_move", "multi": "6.9-ctf_l1"}[path]
 
 
 def segments(path: str) -> list[tuple[np.ndarray, np.ndarray, float, float]]:
-    """The move as (p0, p1, t0, T) minimum-jerk segments (t0 in experiment time)."""
-    if path == "base":
-        return [(np.array(MOVE_START), np.array(MOVE_END), MOVE_T0, MOVE_DURATION)]
-    out, p, t = [], np.array(MOVE_START), MOVE_T0
-    for q, T in MULTI_AXIS:
-        out.append((p, np.array(q), t, T))
-        p, t = np.array(q), t + T
-    return out
+    """The move as (p0, p1, t0, T) minimum-jerk segments (t0 in experiment time), from its file."""
+    tr = _file(_path_file(path)).trajectory.arm
+    return [(p0, np.asarray(sg.end), sg.t0, sg.duration) for sg, p0 in zip(tr.segments, tr.values_at_starts())]
 
 
 def platform_reference(path: str, t: np.ndarray):
     """Commanded platform p, v, a in D (N,3) at experiment times t (before 0: the start pose)."""
-    t = np.asarray(t, float)
-    segs = segments(path)
-    p = np.tile(segs[0][0], (len(t), 1))
-    v, a = np.zeros_like(p), np.zeros_like(p)
-    for p0, p1, t0, T in segs:
-        pp, vv, aa = min_jerk(p0, p1, T, t - t0)
-        m = t >= t0
-        p[m], v[m], a[m] = pp[m], vv[m], aa[m]
-    return p, v, a
-
-
-def _waypoint_times(path: str) -> np.ndarray:
-    """Waypoint times in experiment time (the first, -SETTLE, is the sim's t = 0)."""
-    segs = segments(path)
-    ts = [-SETTLE]
-    for _, _, t0, T in segs:
-        n = int(round(T / SAMPLE_DT))
-        ts += list(t0 + T * np.arange(n + 1) / n)
-    return np.unique(np.round(ts, 6))
+    return _file(_path_file(path)).trajectory.arm.sample(np.asarray(t, float))
 
 
 def serial_arm():
@@ -177,96 +151,6 @@ def serial_arm():
     from .. import DeltaInertia, SerialArm
 
     return SerialArm.reference(DeltaInertia(payload_mass=0.025))
-
-
-def arm_setpoints(run: Run, t: np.ndarray) -> np.ndarray:
-    """Arm waypoints: the platform in D for the Delta, joint angles for the serial arm (its IK)."""
-    from .. import serial
-
-    p, _, _ = platform_reference(run.path, t)
-    if run.arm == "serial":
-        return serial.inverse_kinematics(serial_arm(), p, yaw_hint=math.pi / 2)
-    return p
-
-
-# ------------------------------------------------------------------ scenario files
-
-def _f(x: float) -> str:
-    return f"{x:.6g}" if x != 0 else "0.0"
-
-
-def scenario_text(run: Run) -> str:
-    """The TOML of one run (written to scenarios/ch6/ by :func:`write_scenarios`)."""
-    t = _waypoint_times(run.path)
-    arm = arm_setpoints(run, t)
-    ctrl = {(False, False): "baseline PI/PID cascade only", (True, False): "baseline + CTF",
-            (True, True): "baseline + CTF + L1"}[(run.ctf, run.l1)]
-    move = ("the base move (thesis 6.1.1): platform (0, 80, -180) mm -> (0, 0, -180) mm in D, minimum jerk, "
-            f"{MOVE_DURATION:g} s from experiment time t = {MOVE_T0:g} s" if run.path == "base" else
-            "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.analysis.ch6.MULTI_AXIS), from "
-            f"experiment time t = {MOVE_T0:g} s")
-    lines = [
-        f"# Thesis fig. {run.figure} ({run.variant}): \"{run.title}\".",
-        "# Written by deltaquad.analysis.ch6.write_scenarios(); do not edit by hand (a test compares).",
-        f"# Move: {move}.",
-        f"# Settle: {SETTLE:g} s of hover with the arm at its start pose first (the controllers' integrators "
-        f"converge); experiment time t_exp = t - {SETTLE:g} s, the move at sim t = {SETTLE + MOVE_T0:g} s.",
-        f"# Controller: {ctrl}. Payload {run.payload * 1e3:g} g, unknown to the controller. "
-        f"Sensor noise {'on' if run.noise else 'off (the controller sees the true state)'}. Still air.",
-        f"# Run alone: deltaquad run {run.file.relative_to(SCENARIO_DIR.parent.parent)} --out out/ch6/"
-        f"{run.figure}-{run.variant}",
-    ]
-    if run.arm == "serial":
-        lines.append("# Serial arm (deltaquad.SerialArm.reference(), elbow servo on the arm): arm waypoints are its "
-                     "joint angles (yaw, shoulder, elbow) [rad], the inverse kinematics of the same platform path.")
-    lines += [
-        f'name = "ch6-{run.figure}-{run.variant}"',
-        f"duration = {SETTLE + DURATION:g}",
-        "seed = 1",
-        f'arm = "{run.arm}"',
-        "",
-        "[physics]",
-        "timestep = 0.001",
-        "",
-        "[rates]",
-        "control_hz = 500.0",
-        "",
-        "[controller]",
-        f'kind = "{run.kind}"',
-        'impl = "cpp"            # the core FlightController in the C++ loop',
-        'ctf_model = "full"      # the CTF on the full Delta dynamics',
-        "position = true",
-        "",
-        "[initial]",
-        f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
-        "",
-        "[payload]",
-        f"mass = {_f(run.payload)}",
-        "",
-        "[wind]",
-        "mean = [0.0, 0.0, 0.0]",
-        "sigma = [0.0, 0.0, 0.0]",
-        "",
-        "[sensors]",
-        f"perfect = {str(not run.noise).lower()}",
-        "",
-    ]
-    for ti, a in zip(t, arm):
-        lines += ["[[setpoint.waypoints]]", f"t = {ti + SETTLE:.6g}", f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
-                  "yaw = 0.0", f"arm = [{', '.join(_f(float(x)) for x in a)}]", ""]
-    return "\n".join(lines)
-
-
-def write_scenarios(directory: Path | None = None) -> list[Path]:
-    """(Re)write scenarios/ch6/*.toml from :data:`RUNS`."""
-    d = Path(directory) if directory is not None else SCENARIO_DIR
-    d.mkdir(parents=True, exist_ok=True)
-    files = []
-    for r in RUNS:
-        f = d / r.file.name
-        f.write_text(scenario_text(r))
-        files.append(f)
-    return files
 
 
 # ------------------------------------------------------------------ running
@@ -294,10 +178,8 @@ class _Recorder:
 
 
 def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
-    """The run's scenario (from its file; ``quick``: ``duration = SETTLE + QUICK_DURATION``)."""
-    from ..sim.scenario import load_scenario
-
-    ov = list(overrides) + ([f"duration={SETTLE + QUICK_DURATION!r}"] if quick else [])
+    """The run's scenario (from its file; ``quick``: ``duration = QUICK_DURATION`` of experiment time)."""
+    ov = list(overrides) + ([f"duration={QUICK_DURATION!r}"] if quick else [])
     return load_scenario(run.file, ov)
 
 
@@ -327,7 +209,3 @@ def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
         np.savez_compressed(Path(out) / "telemetry.npz", **{c: a[:, i] for i, c in enumerate(_Recorder.COLUMNS)})
     return m
 
-
-if __name__ == "__main__":
-    for f in write_scenarios():
-        print(f)

@@ -1,11 +1,10 @@
 """The shelf pick flown in the MuJoCo simulator (planner issue section 3, "flown").
 
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
-(:func:`load_pick_flight`), plans the pick (:func:`deltaquad.plan.pick.run_pick`),
-turns its 100 Hz reference into the simulator's setpoint waypoints (quad CoM s(t),
-yaw, platform p_D(t), acceleration s̈(t); the plant interpolates linearly, sends the
-slope as the velocity setpoint and the interpolated s̈ as the reference acceleration,
-the position loop's feedforward), builds the scene with the mission's shelf as a static collision
+(:func:`load_pick_flight`): a flight whose trajectory segments are the planned
+reference of the mission ``pick_shelf.toml`` (quad CoM s(t), yaw, platform p_D(t), with
+their velocities and the acceleration s̈(t), the position loop's feedforward; see
+docs/scenarios.md), builds the scene with the mission's shelf as a static collision
 box and the planner's quad box (rotor discs included) as a collision box on the
 airframe, and flies it with the flight controller's end-effector world hold
 (eq. 3.11 with the full attitude: the target x_d,W = s + R_z(ψ)(mount_B + p_D) is
@@ -32,27 +31,26 @@ with a vehicle-shelf contact), ``termination``. Writes ``pick_shelf_flight.png``
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..sim.scenario import Scenario, ScenarioError, scenario_from_dict
-from .pick_scenario import PickScenario, load_pick
+from ..sim.plant import ENVELOPE_GEOM, SHELF_GEOM
+from ..sim.scenario import Scenario, ScenarioError
+from .pick_scenario import PickScenario
 from .retime import FlightReference
 
-SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "pick_shelf_flight.toml"
-SHELF_GEOM = "shelf"
-ENVELOPE_GEOM = "rotor_envelope"
+SCENARIO = "pick_shelf_flight"  # the shipped flight (deltaquad.scenarios.find)
 SETTLE_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
 
 
 @dataclass(frozen=True, eq=False)
 class PickFlight:
     """A flyable pick: the simulator scenario, the reference, the mission, and the timing
-    (``lead_in_s`` before the reference starts, ``hold_s`` after it ends, s)."""
+    (``lead_in_s``: the settle hover before the reference starts, ``hold_s`` after it ends, s)."""
 
     scenario: Scenario
     reference: FlightReference
@@ -66,58 +64,32 @@ class PickFlight:
         return self.lead_in_s + float(self.reference.t[-1])
 
 
-def reference_waypoints(ref: FlightReference, lead_in_s: float) -> list[dict]:
-    """The reference as waypoint tables {t, position, yaw, arm = p_D, acceleration = s̈}
-    (simulator time; the hover before the reference at rest: acceleration 0)."""
-    wps = [{"t": 0.0, "position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0]), "arm": ref.p_D[0].tolist(),
-            "acceleration": [0.0, 0.0, 0.0]}]
-    for k in range(len(ref.t)):
-        t = lead_in_s + float(ref.t[k])
-        if t <= wps[-1]["t"]:
-            continue
-        wps.append({"t": t, "position": ref.s_W[k].tolist(), "yaw": float(ref.yaw[k]), "arm": ref.p_D[k].tolist(),
-                    "acceleration": ref.s_ddot_W[k].tolist()})
-    return wps
-
-
 def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = None,
-                     reference: FlightReference | None = None, hold_s: float | None = None) -> PickFlight:
-    """Read a pick-flight file: its ``[pick]`` table (``mission`` file relative to it,
-    ``lead_in_s``, ``hold_s``) and an ordinary scenario for the rest; the waypoints,
-    initial pose and duration come from the planned reference (``reference``: reuse one;
-    ``hold_s``: replaces the file's)."""
-    from .pick import pick_reference
+                     hold_s: float | None = None) -> PickFlight:
+    """Read a pick flight (a flight file whose trajectory is one mission's planned
+    reference; ``hold_s``: the hover after the reference ends, replacing the file's)."""
+    from ..sim.scenario import load_scenario
 
-    p = Path(path)
-    raw = tomllib.loads(p.read_text())
-    spec = raw.pop("pick", None)
-    if not isinstance(spec, dict) or "mission" not in spec:
-        raise ScenarioError(f"{p}: needs a [pick] table with mission = 'file.toml'")
-    extra = set(spec) - {"mission", "lead_in_s", "hold_s"}
-    if extra:
-        raise ScenarioError(f"{p}: unknown keys {sorted(extra)} in [pick] (known: mission, lead_in_s, hold_s)")
-    lead, hold = float(spec.get("lead_in_s", 2.0)), float(spec.get("hold_s", 3.0) if hold_s is None else hold_s)
-    if not (lead >= 0 and hold > SETTLE_S):
-        raise ScenarioError(f"{p}: pick.lead_in_s = {lead} must be >= 0 s and pick.hold_s = {hold} > {SETTLE_S} s")
-    for key in ("setpoint", "initial", "duration"):
-        if key in raw:
-            raise ScenarioError(f"{p}: {key} is invalid here: it comes from the planned reference")
-    sc = load_pick(p.parent / spec["mission"])
-    ref = reference if reference is not None else pick_reference(sc)
-    raw["setpoint"] = {"waypoints": reference_waypoints(ref, lead)}
-    raw["initial"] = {"position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0])}
-    raw["duration"] = lead + float(ref.t[-1]) + hold
-    return PickFlight(scenario_from_dict(raw, overrides), ref, sc, lead, hold)
+    s = load_scenario(path, overrides)
+    if len(s.trajectory.planned) != 1:
+        raise ScenarioError(f"{path}: a pick flight flies one planned mission; its trajectory plans "
+                            f"{len(s.trajectory.planned)}")
+    ref, pick = next(iter(s.trajectory.planned.values()))
+    t_ref = float(ref.t[-1] - ref.t[0])
+    if hold_s is not None:
+        s = dataclasses.replace(s, duration=t_ref + hold_s)
+    hold = s.duration - t_ref
+    if not hold > SETTLE_S:
+        raise ScenarioError(f"{path}: the hold after the reference ({hold:g} s) must be > {SETTLE_S} s")
+    return PickFlight(s, ref, pick, s.settle, hold)
 
 
 def build_scene(f: PickFlight):
     """MuJoCo model: the simulator's vehicle with the quad box on the airframe and the
-    mission's shelf in the scene (``build_model`` options ``envelope_B``, ``boxes``)."""
+    mission's shelf in the scene (what ``build_model`` puts in for a planned mission)."""
     from ..sim.plant import build_model
 
-    sh = f.pick.shelf
-    return build_model(f.scenario, boxes=[(SHELF_GEOM, sh.center - sh.half, sh.center + sh.half)],
-                       envelope_B=(-f.pick.extent_below, f.pick.extent_above))
+    return build_model(f.scenario)
 
 
 class FlightObserver:
@@ -303,4 +275,4 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
 
 
 __all__ = ["fly_pick_shelf", "load_pick_flight", "fly", "build_scene", "PickFlight", "FlightObserver",
-           "reference_waypoints", "arm_clearance_tilted", "plot_flight"]
+           "arm_clearance_tilted", "plot_flight"]

@@ -17,7 +17,6 @@ The end-effector goal is the centre of the object's top face.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,7 +52,7 @@ _KEYS = {
     "passive_limits": {"buffer_deg", "weight"},
     "obstacle": {"influence", "weight", "repel_gain", "rate_limit"},
     "settings": {"dt", "t_max", "damping", "rate_max"},
-    "trajectory": {"smoothing_s", "hold_s"},
+    "retime": {"smoothing_s", "hold_s"},
 }
 
 
@@ -164,7 +163,7 @@ def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:
                           rate_max=np.asarray(se["rate_max"], float)),
         name=mi["name"], title=mi["title"],
     )
-    tr = data["trajectory"]
+    tr = data["retime"]
     t1, t2 = (float(v) for v in tr["smoothing_s"])
     return PickScenario(
         mission=mission, mission_free=Mission(**{**mission.__dict__, "obstacles": ()}),
@@ -177,6 +176,6 @@ def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:
 
 def load_pick(path: str | Path = SCENARIO) -> PickScenario:
     """Read ``scenarios/pick_shelf.toml`` (or ``path``) into a :class:`PickScenario`."""
-    path = Path(path)
-    with path.open("rb") as fh:
-        return pick_from_dict(tomllib.load(fh), str(path))
+    from ..scenarios import read
+
+    return pick_from_dict(read(path), str(path))

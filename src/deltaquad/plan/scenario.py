@@ -8,7 +8,6 @@ default. See ``scenarios/ch6_2/fig6_11.toml`` for the layout.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -130,7 +129,6 @@ def mission_from_dict(data: dict, source: str = "<dict>", quick: bool = False) -
 
 def load_mission(path: str | Path, quick: bool = False) -> Mission:
     """Read one scenario TOML file into a Mission."""
-    path = Path(path)
-    with path.open("rb") as fh:
-        data = tomllib.load(fh)
-    return mission_from_dict(data, str(path), quick)
+    from ..scenarios import read
+
+    return mission_from_dict(read(path), str(path), quick)

@@ -17,8 +17,11 @@ import numpy as np
 from .. import _plant
 from .airframe_mjcf import airframe_xml
 from .controller import ControllerContext
+from .reference import arm_setpoints, setpoint_table
 from .scenario import Scenario, ScenarioError
 
+SHELF_GEOM = "shelf"               # the obstacle box of a planned mission in the scene
+ENVELOPE_GEOM = "rotor_envelope"   # the planner's quad box on the airframe (deltaquad.sim.model)
 STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
            "telemetry", "arm")
 
@@ -43,6 +46,7 @@ class Plant:
     context: ControllerContext
     hover_omega: float
     total_mass: float
+    setpoints: np.ndarray   # (K, 14) the setpoint table the plant interpolates (reference.setpoint_table)
 
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
@@ -51,7 +55,15 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
     arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
     With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
-    ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model)."""
+    ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model). A
+    trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
+    shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given."""
+    if s.trajectory.planned and not boxes and envelope_B is None:
+        for i, (_, pick) in enumerate(s.trajectory.planned.values()):
+            sh = pick.shelf
+            boxes = (*boxes, (SHELF_GEOM if i == 0 else f"{SHELF_GEOM}_{i}", sh.center - sh.half,
+                              sh.center + sh.half))
+            envelope_B = (-pick.extent_below, pick.extent_above)
     if s.arm == "none":
         xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
                            position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
@@ -128,14 +140,11 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.arm_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, base)
 
 
-_prepare_delta = _prepare_arm  # the earlier name
-
-
 def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """The arm starts where its first waypoint puts it (instead of the keyframe's rest pose):
+    """The arm starts where its trajectory starts (instead of the keyframe's rest pose):
     Delta: the consistent closed-chain pose for that platform position (mjcf.delta_home_qpos;
     only the arm's joints are set); serial arm: its joint angles."""
-    arm0 = s.setpoint.waypoints[0].arm
+    arm0 = arm_setpoints(s.trajectory, s.arm, s.trajectory.arm.start[None, :])[0]
     if s.arm == "delta":
         from .. import DeltaGeometry
         from .mjcf import delta_home_qpos
@@ -189,15 +198,20 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         _prepare_arm(s, model, data, cfg)
         _place_payload(s, model, data, cfg)
     dist = s.disturbance
+    settle = s.settle  # file times are experiment time; the plant runs in sim time = t + settle
     if any(v != 0.0 for v in dist.torque_B):
-        cfg.dist_tick = int(round(dist.t / dt))
-        cfg.dist_end_tick = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else -1
+        cfg.dist_tick = int(round((dist.t + settle) / dt))
+        cfg.dist_end_tick = (int(round((dist.t + settle + dist.duration) / dt)) if math.isfinite(dist.duration)
+                             else -1)
         cfg.dist_torque_B = [float(v) for v in dist.torque_B]
 
-    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm, *w.acceleration] for w in s.setpoint.waypoints], dtype=float)
-    dur_ticks = int(round(s.duration / dt))
-    events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
-                       if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)
+    try:
+        wps = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
+    except ValueError as e:  # an arm point the inverse/forward kinematics cannot take
+        raise ScenarioError(f"trajectory.arm: {e}") from None
+    dur_ticks = int(round(s.sim_duration / dt))
+    events = np.array([[int(round((e.t + settle) / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
+                       if (e.t + settle) * hz < dur_ticks], dtype=float).reshape(-1, 2)
     if len(events) and cfg.payload_eq < 0:
         raise ScenarioError("payload.events is invalid: the model has no payload (payload.mass = 0)")
 
@@ -220,4 +234,4 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
                             serial=serial)
-    return Plant(s, model, data, sim, ctx, hover_omega, total_mass)
+    return Plant(s, model, data, sim, ctx, hover_omega, total_mass, wps)

@@ -1,32 +1,65 @@
-"""``deltaquad run SCENARIO_FILE --out DIR [--duration S] [--seed N] [--set key=value]``:
-run one scenario in the simulator, write the log (Parquet, incrementally) and
+"""Fly one flight scenario in the simulator: write the log (Parquet, incrementally) and
 ``metrics.json``.
 
 Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of simulated
 time), appending each chunk's log rows to the Parquet writer and updating the progress
-bar; the flight ends at the duration or cleanly on an empty battery, a crash or a MuJoCo
-warning (``termination`` in metrics.json).
+bar; the flight ends at the duration (the settle hover and the experiment) or cleanly on
+an empty battery, a crash or a MuJoCo warning (``termination`` in metrics.json).
+
+Metrics cover the experiment window (sim time from ``trajectory.settle`` to the end:
+experiment time t >= 0) unless the scenario says ``trajectory.metrics = "whole_run"``;
+``whole_run`` in metrics.json holds the same figures over the whole flight, as the C++
+loop accumulates them. The window's figures come from the truth and battery streams:
+position error against the reference (the setpoint table interpolated as the plant does),
+attitude error against the reference yaw (the rotation angle of q_ref^-1 q_WB).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .controller import attach, load_controller
 from .logio import LogWriter
 from .plant import STREAMS, build_plant
-from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
+from .scenario import Scenario, ScenarioError, scenario_to_dict
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}
 
 
+def _window_metrics(truth: np.ndarray, battery: np.ndarray, table: np.ndarray, t0: float) -> dict:
+    """Position, attitude and battery figures over sim time >= ``t0`` (module doc)."""
+    tr = truth[truth[:, 0] >= t0 - 1e-9]
+    bt = battery[battery[:, 0] >= t0 - 1e-9]
+    if len(tr) == 0:
+        return {}
+    t = tr[:, 0]
+    ref = np.column_stack([np.interp(t, table[:, 0], table[:, 1 + i]) for i in range(3)])
+    yaw = np.interp(t, table[:, 0], table[:, 7])
+    e_pos = np.linalg.norm(tr[:, 1:4] - ref, axis=1)
+    q = tr[:, 7:11]
+    h = 0.5 * yaw
+    # q_ref^-1 q, q_ref = (cos h, 0, 0, sin h): its rotation angle 2 atan2(|vec|, |w|)
+    w = np.cos(h) * q[:, 0] + np.sin(h) * q[:, 3]
+    vec = np.column_stack([np.cos(h) * q[:, 1] + np.sin(h) * q[:, 2], np.cos(h) * q[:, 2] - np.sin(h) * q[:, 1],
+                           np.cos(h) * q[:, 3] - np.sin(h) * q[:, 0]])
+    ang = 2.0 * np.arctan2(np.linalg.norm(vec, axis=1), np.abs(w))
+    out = {"max_position_error_m": float(e_pos.max()),
+           "rms_attitude_error_deg": math.degrees(float(np.sqrt(np.mean(ang**2))))}
+    if len(bt):
+        out["energy_used_J"] = float(bt[-1, 4] - (battery[battery[:, 0] < t0 - 1e-9][-1, 4]
+                                                  if (battery[:, 0] < t0 - 1e-9).any() else 0.0))
+        out["battery_voltage_min_V"] = float(bt[:, 1].min())
+    return out
+
+
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 profile: bool = False, observer=None, model=None) -> dict:
+                 profile: bool = False, observer=None, model=None, max_time: float | None = None) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
     ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side).
@@ -34,14 +67,18 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
+    ``max_time``: cap on the simulated time [s] (settle included).
     ``s.disturbance`` is applied by the plant (SimConfig.dist_tick)."""
+    if max_time is not None and not (max_time > 0 and math.isfinite(max_time)):
+        raise ScenarioError(f"--duration = {max_time!r} is invalid: must be a finite time > 0 s")
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context, spec=s.controller)
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
-    n_total = int(round(s.duration / dt))
+    sim_time = s.sim_duration if max_time is None else min(s.sim_duration, max_time)
+    n_total = int(round(sim_time / dt))
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
@@ -54,11 +91,13 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         out.mkdir(parents=True, exist_ok=True)
         writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
+    i_truth, i_bat = STREAMS.index("truth"), STREAMS.index("battery")
+    kept = {i_truth: [], i_bat: []}  # truth (t, p, v, q) and battery (t, V, I, soc, E) for the window
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=round(s.duration, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
+        bar = tqdm(total=round(sim_time, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}{postfix}]")
     status = 0
     wall0 = time.perf_counter()
@@ -74,12 +113,12 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
             observer(plant)
         if done % chunk and done < n_total and status == 0:
             continue  # logs are taken on whole chunks (one Parquet part each)
-        if writer is not None:
-            for i, name in enumerate(STREAMS):
-                writer.append(name, columns[i], sim.take(i))
-        else:
-            for i in range(len(STREAMS)):
-                sim.take(i)
+        for i, name in enumerate(STREAMS):
+            rows = sim.take(i)
+            if i in kept and len(rows):
+                kept[i].append(np.array(rows[:, :11] if i == i_truth else rows[:, :5]))
+            if writer is not None:
+                writer.append(name, columns[i], rows)
         if bar is not None:
             el = time.perf_counter() - wall0
             bar.set_postfix_str(f"{sim.time / max(el, 1e-9):.0f}x real time")
@@ -88,6 +127,16 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     if bar is not None:
         bar.close()
     st = sim.state()
+    whole = {"max_position_error_m": st["max_position_error"],
+             "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
+             "energy_used_J": st["energy_J"], "battery_voltage_min_V": st["min_voltage"]}
+    t_win = s.settle if s.trajectory.spec.get("metrics", "experiment") == "experiment" else 0.0
+    stack = {i: np.concatenate(v) if v else np.zeros((0, 11 if i == i_truth else 5)) for i, v in kept.items()}
+    win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win) if t_win > 0 else {}
+    if t_win > 0 and not win:  # stopped (or capped) before the experiment began
+        t_win = 0.0
+    window = {"from_sim_s": t_win, "to_sim_s": sim.time, "settle_s": s.settle,
+              "what": "experiment (experiment time t = sim time - settle >= 0)" if t_win > 0 else "whole run"}
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
@@ -95,12 +144,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "sim_time_s": sim.time,
         "wall_time_s": wall,
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
-        "max_position_error_m": st["max_position_error"],
-        "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
-        "energy_used_J": st["energy_J"],
+        "metrics_window": window,
+        **{**whole, **win},
         "charge_used_C": st["charge_C"],
         "battery_loss_J": st["loss_J"],
-        "battery_voltage_min_V": st["min_voltage"],
         "battery_voltage_end_V": st["voltage"],
         "soc_start": state0["soc"],
         "soc_end": st["soc"],
@@ -114,6 +161,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows": dict(writer.rows) if writer is not None else {},
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
+    metrics["whole_run"] = whole
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
@@ -123,36 +171,4 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     return metrics
 
 
-def add_parser(sub) -> None:
-    """Register ``run`` on the CLI's subparsers (called by deltaquad.cli)."""
-    p = sub.add_parser("run", help="run one scenario in the simulator; write the log and metrics.json")
-    p.add_argument("scenario", help="scenario file (TOML)")
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--duration", type=float, help="simulated time [s] (overrides the scenario's)")
-    p.add_argument("--seed", type=int, help="random seed (overrides the scenario's)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
-                   help="override a scenario field by its dotted path, e.g. --set wind.mean=[2,0,0]")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_run)
-
-
-def _cmd_run(args: argparse.Namespace) -> int:
-    overrides = list(args.overrides)
-    if args.duration is not None:
-        overrides.append(f"duration={args.duration!r}")
-    if args.seed is not None:
-        overrides.append(f"seed={args.seed}")
-    try:
-        s = load_scenario(args.scenario, overrides)
-        m = run_scenario(s, args.out, progress=not args.no_progress)
-    except ScenarioError as e:
-        print(f"deltaquad run: {e}", file=sys.stderr)
-        return 2
-    print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-          f"({m['real_time_factor']:.0f}x real time); max position error {m['max_position_error_m'] * 1000:.1f} mm, "
-          f"rms attitude error {m['rms_attitude_error_deg']:.2f} deg, energy {m['energy_used_J']:.0f} J, "
-          f"V_min {m['battery_voltage_min_V']:.2f} V, radio lost {m['radio_packets_lost']}; wrote {args.out}")
-    return 0 if m["termination"] == "completed" else 1
-
-
-__all__ = ["run_scenario", "add_parser", "TERMINATION"]
+__all__ = ["run_scenario", "TERMINATION"]

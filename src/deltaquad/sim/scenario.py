@@ -1,7 +1,8 @@
 """Scenario files: TOML, one table per model, validated against the parameter
 dataclasses. Every error names the field (dotted path), the value and the limit.
 
-``load_scenario(path, overrides)``: ``overrides`` are ``"dotted.key=value"`` strings
+``load_scenario(path, overrides)``: ``path`` a file or a shipped scenario's name
+(:func:`deltaquad.scenarios.find`), its ``base`` chain merged; ``overrides`` are ``"dotted.key=value"`` strings
 (``--set``), the value parsed as TOML (``[2, 0, 0]``, ``0.04``, ``true``, ``"text"``;
 a bare word is taken as a string), applied before validation.
 """
@@ -17,12 +18,14 @@ from pathlib import Path
 from typing import Any
 
 from ..params import param
+from ..trajectory import ARM_ACCEPTS, Trajectory
 from ..vehicle import QuadParams
 from ._mirror import check_finite_positive, check_nonneg, check_rate, check_vector, fail
 from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
 from .propulsion import PropulsionParams
 from .radio import RadioParams
+from .reference import TrajectoryError, parse_trajectory
 from .sensors import EstimatorParams, ImuParams, MocapParams, SensorSwitch
 from .servo import ServoParams
 
@@ -67,43 +70,9 @@ class Logging:
 
 
 @dataclass(frozen=True)
-class Waypoint:
-    t: float = param(0.0, "s", "time of the waypoint")
-    position: tuple = param((0.0, 0.0, 1.0), "m", "setpoint in W")
-    yaw: float = param(0.0, "rad", "heading setpoint")
-    arm: tuple = param((0.0, 0.0, -0.18), "m or rad", "Delta platform in D (thesis 6.1.1 end point), or joints")
-    acceleration: tuple = param((0.0, 0.0, 0.0), "m/s^2", "reference acceleration in W (the position loop's "
-                                "feedforward, interpolated linearly like the arm); 0: none")
-
-    def __post_init__(self) -> None:
-        check_nonneg(self, "t")
-        check_vector(self, "position")
-        check_vector(self, "arm")
-        check_vector(self, "acceleration")
-
-
-def _hover() -> tuple:
-    return (Waypoint(),)
-
-
-@dataclass(frozen=True)
-class SetpointTrajectory:
-    waypoints: tuple = field(default_factory=_hover, metadata={
-        "unit": "-", "source": "piecewise-linear setpoints sent by the ground station; default hover at 1 m"})
-
-    def __post_init__(self) -> None:
-        wps = tuple(self.waypoints)
-        if not wps or not all(isinstance(w, Waypoint) for w in wps):
-            raise fail(self, "waypoints", self.waypoints, "a non-empty list of waypoints")
-        if any(b.t <= a.t for a, b in zip(wps, wps[1:])):
-            raise fail(self, "waypoints", [w.t for w in wps], "strictly increasing times t")
-        object.__setattr__(self, "waypoints", wps)
-
-
-@dataclass(frozen=True)
 class Initial:
-    position: tuple = param((0.0, 0.0, 1.0), "m", "start in hover at the first setpoint")
-    yaw: float = param(0.0, "rad", "initial heading")
+    position: tuple = param((0.0, 0.0, 1.0), "m", "start in hover (default: the trajectory's start)")
+    yaw: float = param(0.0, "rad", "initial heading (default: the trajectory's start)")
 
     def __post_init__(self) -> None:
         check_vector(self, "position")
@@ -111,7 +80,7 @@ class Initial:
 
 @dataclass(frozen=True)
 class PayloadEvent:
-    t: float = param(0.0, "s", "time of the event")
+    t: float = param(0.0, "s", "time of the event (experiment time)")
     action: str = param("release", "-", "'release' or 'grasp'")
 
     def __post_init__(self) -> None:
@@ -187,7 +156,7 @@ class ControllerSpec:
 
 @dataclass(frozen=True)
 class Disturbance:
-    t: float = param(0.0, "s", "onset of the torque step")
+    t: float = param(0.0, "s", "onset of the torque step (experiment time)")
     duration: float = param(math.inf, "s", "how long it acts (inf: to the end)")
     torque_B: tuple = param((0.0, 0.0, 0.0), "N m", "external torque on the airframe, body axes (0: none); "
                             "e.g. [0.0196, 0, 0], the thesis' 2 gf at 0.1 m")
@@ -211,7 +180,8 @@ class Termination:
 @dataclass(frozen=True)
 class Scenario:
     name: str = param("unnamed", "-", "label")
-    duration: float = param(10.0, "s", "simulated time")
+    duration: float = param(10.0, "s", "experiment time after the settle hover (default: to the trajectory's "
+                            "end, 10 s without segments)")
     seed: int = param(0, "-", "every random source derives from it")
     arm: str = param("delta", "-", "'delta' (the thesis vehicle, the Chapter-6 runs), 'serial' (6.1.4) or 'none' (airframe only)")
     vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
@@ -228,7 +198,8 @@ class Scenario:
     radio: RadioParams = field(default_factory=RadioParams, metadata={"unit": "-", "source": "-"})
     servo: ServoParams = field(default_factory=ServoParams, metadata={"unit": "-", "source": "-"})
     payload: Payload = field(default_factory=Payload, metadata={"unit": "-", "source": "-"})
-    setpoint: SetpointTrajectory = field(default_factory=SetpointTrajectory, metadata={"unit": "-", "source": "-"})
+    trajectory: Trajectory = field(default_factory=lambda: parse_trajectory({}, "delta"),
+                                   metadata={"unit": "-", "source": "deltaquad.sim.reference"})
     initial: Initial = field(default_factory=Initial, metadata={"unit": "-", "source": "-"})
     controller: ControllerSpec = field(default_factory=ControllerSpec, metadata={"unit": "-", "source": "-"})
     disturbance: Disturbance = field(default_factory=Disturbance, metadata={"unit": "-", "source": "-"})
@@ -241,12 +212,24 @@ class Scenario:
             raise fail(self, "seed", self.seed, "an integer within [0, 2^63)")
         if self.arm not in ("none", "delta", "serial"):
             raise fail(self, "arm", self.arm, "'none', 'delta' or 'serial'")
+        if not isinstance(self.trajectory, Trajectory):
+            raise fail(self, "trajectory", self.trajectory, "a deltaquad.trajectory.Trajectory")
+        if self.trajectory.arm_kind not in ARM_ACCEPTS[self.arm]:
+            raise fail(self, "trajectory", f"an arm track of kind {self.trajectory.arm_kind!r}",
+                       f"{' or '.join(ARM_ACCEPTS[self.arm])} for arm = {self.arm!r}")
+
+    @property
+    def settle(self) -> float:
+        """Seconds of hover before experiment time 0 (sim time = experiment time + settle)."""
+        return self.trajectory.settle
+
+    @property
+    def sim_duration(self) -> float:
+        """Simulated time: the settle hover and the experiment."""
+        return self.trajectory.settle + self.duration
 
 
 # ---------------------------------------------------------------- loading
-
-_LIST_ITEM = {("setpoint", "waypoints"): Waypoint, ("payload", "events"): PayloadEvent}
-
 
 def _convert(cls: type, raw: dict, path: str) -> Any:
     if not isinstance(raw, dict):
@@ -260,13 +243,14 @@ def _convert(cls: type, raw: dict, path: str) -> Any:
             raise ScenarioError(f"{where} is not a field of {cls.__name__} (known: {', '.join(fields)})")
         hint = hints[key]
         default = fields[key].default
-        if dataclasses.is_dataclass(hint):
+        if isinstance(value, Trajectory):
+            kwargs[key] = value
+        elif dataclasses.is_dataclass(hint):
             kwargs[key] = _convert(hint, value, where)
-        elif (cls.__name__, key) in (("SetpointTrajectory", "waypoints"), ("Payload", "events")):
-            item = Waypoint if key == "waypoints" else PayloadEvent
+        elif (cls.__name__, key) == ("Payload", "events"):
             if not isinstance(value, list):
                 raise ScenarioError(f"{where} = {value!r} is invalid: must be a list of tables")
-            kwargs[key] = tuple(_convert(item, v, f"{where}[{i}]") for i, v in enumerate(value))
+            kwargs[key] = tuple(_convert(PayloadEvent, v, f"{where}[{i}]") for i, v in enumerate(value))
         else:
             kwargs[key] = _scalar(value, hint, default, where)
     try:
@@ -332,21 +316,59 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
     return raw
 
 
-def scenario_from_dict(raw: dict, overrides: list[str] | None = None) -> Scenario:
-    return _convert(Scenario, apply_overrides(raw, list(overrides or [])), "")
+def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: str | Path | None = None,
+                       name: str | None = None, plans: dict | None = None) -> Scenario:
+    """A flight from its tables (a file's, its base merged in): ``overrides`` (``--set``)
+    applied first; ``base_dir``: where the file is (plans are found relative to it);
+    ``name``: the default name; ``plans``: planned references already at hand (mission file
+    -> (reference, mission)), used instead of planning those files again. The initial pose defaults to the trajectory's start, the
+    duration to the trajectory's end (10 s without segments)."""
+    raw = apply_overrides(dict(raw), list(overrides or []))
+    arm = raw.get("arm", "delta")
+    if arm not in ARM_ACCEPTS:
+        raise ScenarioError(f"arm = {arm!r} is invalid: must be 'none', 'delta' or 'serial'")
+    try:
+        traj = parse_trajectory(raw.get("trajectory", {}), arm, Path(base_dir) if base_dir is not None else None,
+                                plans=plans)
+    except TrajectoryError as e:
+        raise ScenarioError(str(e)) from None
+    raw["trajectory"] = traj
+    if name is not None:
+        raw.setdefault("name", name)
+    s = _convert(Scenario, raw, "")
+    init = dict(raw.get("initial", {})) if isinstance(raw.get("initial"), dict) else {}
+    changes: dict = {"trajectory": traj}
+    if "position" not in init or "yaw" not in init:
+        changes["initial"] = dataclasses.replace(
+            s.initial, **({} if "position" in init else {"position": tuple(float(v) for v in traj.position.start)}),
+            **({} if "yaw" in init else {"yaw": float(traj.yaw.start[0])}))
+    if "duration" not in raw and traj.end_time > 0:
+        changes["duration"] = traj.end_time
+    return dataclasses.replace(s, **changes)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    p = Path(path)
+    """Read a flight file (by path or shipped name; its ``base`` chain merged)."""
+    from ..scenarios import ScenarioFileError, find, kind, read, scenario_name
+
     try:
-        raw = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{p}: not valid TOML: {e}") from None
-    return scenario_from_dict(raw, overrides)
+        p = find(path)
+        raw = read(p)
+    except (FileNotFoundError, ScenarioFileError) as e:
+        raise ScenarioError(str(e)) from None
+    if kind(raw) != "flight":
+        raise ScenarioError(f"{p}: is a planner mission, not a flight (deltaquad run plans it)")
+    return scenario_from_dict(raw, overrides, base_dir=p.parent, name=scenario_name(p))
 
 
 def scenario_to_dict(obj: Any) -> Any:
     """Plain data (for metrics.json / the log's metadata)."""
+    if isinstance(obj, Trajectory):
+        return scenario_to_dict(obj.spec)
+    if isinstance(obj, dict):
+        return {k: scenario_to_dict(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [scenario_to_dict(v) for v in obj]
     if dataclasses.is_dataclass(obj):
         return {f.name: scenario_to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
     if isinstance(obj, tuple):

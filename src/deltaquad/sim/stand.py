@@ -14,24 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..trajectory import min_jerk
 from .mjcf import HOME_D, delta_home_qpos
 from .model import load, robot_xml
 from .params import PhysicsOptions, ServoLoop
-
-
-def minimum_jerk(p0, p1, duration: float, t):
-    """Minimum-jerk point-to-point move (Flash & Hogan): p, v, a at times t, (N,3) each.
-
-    s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / duration clipped to [0, 1].
-    """
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    tau = np.clip(np.asarray(t, float) / duration, 0.0, 1.0)[:, None]
-    inside = ((np.asarray(t) >= 0) & (np.asarray(t) <= duration))[:, None]
-    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-    sd = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / duration * inside
-    sdd = (60 * tau - 180 * tau**2 + 120 * tau**3) / duration**2 * inside
-    d = p1 - p0
-    return p0 + s * d, sd * d, sdd * d
 
 
 def lissajous(centre, amplitude, freq_hz, t, ratios=(1.0, 1.5, 2.0), phase=(0.0, math.pi / 2, 0.0),
@@ -44,11 +30,7 @@ def lissajous(centre, amplitude, freq_hz, t, ratios=(1.0, 1.5, 2.0), phase=(0.0,
     w = 2 * math.pi * freq_hz * np.asarray(ratios, float)
     A = np.asarray(amplitude, float)
     arg = w * t + np.asarray(phase, float)
-    tau = np.clip(t / ramp, 0.0, 1.0)
-    inside = (t <= ramp)
-    e = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-    ed = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / ramp * inside
-    edd = (60 * tau - 180 * tau**2 + 120 * tau**3) / ramp**2 * inside
+    e, ed, edd = min_jerk(0.0, 1.0, ramp, t[:, 0])
     s, c = np.sin(arg), np.cos(arg)
     p = np.asarray(centre, float) + A * e * s
     v = A * (ed * s + e * w * c)

@@ -15,14 +15,15 @@ import numpy as np
 
 from .. import delta as _delta
 from .. import serial as _serial
+from ..trajectory import min_jerk
 from .mjcf import HOME_D
 from .params import PhysicsOptions
-from .stand import THESIS_MOVE, lissajous, minimum_jerk, run_delta, run_serial
+from .stand import THESIS_MOVE, lissajous, run_delta, run_serial
 
 G = 9.81
 #: Delta moves of docs/dynamics.md: (trajectory, duration [s]).
 MOVES = {
-    "thesis_move": (lambda t: minimum_jerk(THESIS_MOVE["p0"], THESIS_MOVE["p1"], THESIS_MOVE["duration"], t), 0.6),
+    "thesis_move": (lambda t: min_jerk(THESIS_MOVE["p0"], THESIS_MOVE["p1"], THESIS_MOVE["duration"], t), 0.6),
     "lissajous_2hz": (lambda t: lissajous((0.0, 0.0, -0.2), (0.06, 0.06, 0.04), 2.0, t), 1.25),
 }
 

@@ -1,0 +1,178 @@
+"""``deltaquad run FILE --out DIR [--duration S] [--seed N] [--set key=value ...]``: run any
+scenario file, by path or by its shipped name (``ch6/6.5-ctf_l1``), dispatching on what it is
+(docs/scenarios.md):
+
+* a **flight** (simulator scenario): flown; ``DIR`` gets the log, ``metrics.json`` and the
+  quick-look figure ``quicklook.png`` (:mod:`deltaquad.sim.quicklook`);
+* a **planner mission** (a ``[mission]`` table): planned; the thesis 6.2 missions of the
+  planar vehicle are planned only (``metrics.json`` and the mission figure); a mission of
+  the vehicle itself (the quad with its Delta in 3-D) is planned and then flown with
+  :data:`MISSION_FLIGHT` (``DIR/flight`` holds the flight).
+
+``--duration S`` caps the simulated time (settle included) of a flight, the planned time
+(``settings.t_max``) of a mission. ``--set`` overrides a field of the file by its dotted
+path (for a mission of the vehicle: of the mission). Exit code 0 when the run did what the
+file asks (a flight ``completed``; a mission planned), 1 otherwise, 2 on a bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+#: The flight that flies a mission of the vehicle (its plan as the trajectory): the
+#: controller of the shelf pick (pick_shelf_flight.toml), every sensor model on.
+MISSION_FLIGHT = {
+    "arm": "delta",
+    "trajectory": {"settle": 2.0},
+    "controller": {"kind": "ctf_l1", "ee_hold": True, "ee_max_correction": 0.04},
+    "payload": {"mass": 0.0},
+}
+MISSION_HOLD_S = 3.0  # s of hover at the goal after the plan ends
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2, default=str))
+
+
+def fly_flight(raw: dict, path: Path, out: Path, *, overrides=(), max_time=None, progress=False,
+               plans=None) -> dict:
+    """Fly a flight's tables; write the log, metrics.json and the quick-look figure."""
+    from .scenarios import scenario_name
+    from .sim.quicklook import plot_run
+    from .sim.runner import run_scenario
+    from .sim.scenario import scenario_from_dict
+
+    s = scenario_from_dict(raw, list(overrides), base_dir=path.parent, name=scenario_name(path), plans=plans)
+    m = run_scenario(s, out, progress=progress, max_time=max_time)
+    m["figure"] = plot_run(out).name
+    _write_json(out / "metrics.json", m)
+    return m
+
+
+def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=None, progress=False) -> dict:
+    """Plan a mission; fly it when it is a mission of the vehicle (module doc)."""
+    from .scenarios import mission_kind
+    from .sim.scenario import apply_overrides
+
+    raw = apply_overrides(dict(raw), list(overrides))
+    if max_time is not None:
+        st = raw.setdefault("settings", {})
+        if isinstance(st, dict):
+            st["t_max"] = min(float(st.get("t_max", max_time)), float(max_time))
+    out.mkdir(parents=True, exist_ok=True)
+    if mission_kind(raw) == "planar":
+        from .plan.figures import plot_mission, save_figure
+        from .plan.metrics import mission_metrics
+        from .plan.planner import plan
+        from .plan.scenario import mission_from_dict
+
+        mission = mission_from_dict(raw, str(path))
+        result = plan(mission)
+        m = {"scenario": mission.name, "kind": "mission (planar, thesis 6.2)", "termination": "planned",
+             **mission_metrics(mission, result)}
+        save_figure(plot_mission(mission, result), out, "mission")
+        m["figure"] = "mission.png"
+        _write_json(out / "metrics.json", m)
+        return m
+    from .plan.pick_scenario import pick_from_dict
+    from .plan.planner import plan
+    from .plan.retime import retime
+
+    sc = pick_from_dict(raw, str(path))
+    st = sc.mission.settings
+    result = plan(sc.mission)
+    ref = retime(result.q, st.dt, sc.arm, st.rate_max, sc.smoothing_s, sc.hold_s)
+    goal_err = float(((ref.x_W[-1] - sc.grasp) ** 2).sum() ** 0.5)
+    m = {"scenario": sc.mission.name, "kind": "mission of the vehicle: planned, then flown",
+         "plan_status": result.status, "plan_time_s": float(result.t[-1]),
+         "reference_duration_s": float(ref.t[-1] - ref.t[0]), "reference_goal_error_m": goal_err,
+         "reference_min_clearance_m": float(sc.gap(ref.s_W).min())}
+    key = str(path)
+    flight = {**MISSION_FLIGHT, "name": f"{sc.mission.name}-flight",
+              "trajectory": {**MISSION_FLIGHT["trajectory"],
+                             "vehicle": {"segments": [{"plan": key},
+                                                      {"profile": "hold", "duration": MISSION_HOLD_S}]},
+                             "arm": {"segments": [{"plan": key}]}}}
+    fm = fly_flight(flight, path, out / "flight", max_time=max_time, progress=progress, plans={key: (ref, sc)})
+    m.update({"termination": fm["termination"], "flight": {k: fm[k] for k in (
+        "termination", "sim_time_s", "max_position_error_m", "rms_attitude_error_deg", "energy_used_J",
+        "metrics_window")}})
+    _write_json(out / "metrics.json", m)
+    return m
+
+
+def run_file(name: str | Path, out: str | Path, *, overrides=(), max_time: float | None = None,
+             progress: bool = False) -> dict:
+    """Run the scenario file ``name`` (path or shipped name) into ``out``; its metrics."""
+    from .scenarios import find, kind, read
+
+    path = find(name)
+    raw = read(path)
+    out = Path(out)
+    if kind(raw) == "mission":
+        return plan_mission(raw, path, out, overrides=overrides, max_time=max_time, progress=progress)
+    return fly_flight(raw, path, out, overrides=overrides, max_time=max_time, progress=progress)
+
+
+def add_parsers(sub) -> None:
+    """Register ``run`` and ``plot`` on the CLI's subparsers."""
+    p = sub.add_parser("run", help="run a scenario file (a flight, or a planner mission) by path or shipped name")
+    p.add_argument("scenario", help="scenario file (TOML) or shipped name, e.g. ch6/6.5-ctf_l1")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--duration", type=float, help="cap on the simulated time [s] (settle included), "
+                   "or on the planned time of a mission")
+    p.add_argument("--seed", type=int, help="random seed (overrides the scenario's)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                   help="override a scenario field by its dotted path, e.g. --set wind.mean=[2,0,0]")
+    p.add_argument("--metrics-window", choices=("experiment", "whole_run"),
+                   help="metrics over the experiment (after the settle; default) or the whole run")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run)
+    q = sub.add_parser("plot", help="redraw the quick-look figure of a run directory")
+    q.add_argument("run_dir", help="a directory written by deltaquad run")
+    q.add_argument("--out", help="figure file (default RUN_DIR/quicklook.png)")
+    q.set_defaults(func=_cmd_plot)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .scenarios import ScenarioFileError
+    from .sim.scenario import ScenarioError
+
+    overrides = list(args.overrides)
+    if args.seed is not None:
+        overrides.append(f"seed={args.seed}")
+    if args.metrics_window is not None:
+        overrides.append(f"trajectory.metrics={args.metrics_window!r}")
+    try:
+        m = run_file(args.scenario, args.out, overrides=overrides, max_time=args.duration,
+                     progress=not args.no_progress)
+    except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError) as e:
+        print(f"deltaquad run: {e}", file=sys.stderr)
+        return 2
+    if "sim_time_s" in m:
+        w = m["metrics_window"]
+        print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
+              f"({m['real_time_factor']:.0f}x real time); over the {w['what']}: max position error "
+              f"{m['max_position_error_m'] * 1000:.1f} mm, rms attitude error {m['rms_attitude_error_deg']:.2f} deg, "
+              f"energy {m['energy_used_J']:.0f} J; wrote {args.out}")
+        return 0 if m["termination"] == "completed" else 1
+    print(f"run: mission {m['scenario']} {m['termination']}; wrote {args.out}")
+    return 0 if m["termination"] in ("planned", "completed") else 1
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .sim.quicklook import plot_run
+
+    try:
+        path = plot_run(args.run_dir, args.out)
+    except (FileNotFoundError, OSError, ValueError) as e:
+        print(f"deltaquad plot: {e}", file=sys.stderr)
+        return 2
+    print(f"plot: wrote {path}")
+    return 0
+
+
+__all__ = ["run_file", "fly_flight", "plan_mission", "add_parsers", "MISSION_FLIGHT"]

@@ -136,7 +136,7 @@ void bind_plant_sim(nb::module_& m) {
             h->data_obj = data;
             mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
-            // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3), acc(3)
+            // waypoint rows: t, pos(3), vel(3), yaw, arm(3), acc(3); the plant interpolates each linearly
             if (waypoints.shape(1) != 14)
               throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc");
             std::vector<Waypoint> traj(waypoints.shape(0));

@@ -97,7 +97,7 @@ Setpoint Sim::reference(double t) const {
   Setpoint s;
   for (int i = 0; i < 3; ++i) {
     s.pos_W[i] = a.sp.pos_W[i] + f * (b.sp.pos_W[i] - a.sp.pos_W[i]);
-    s.vel_W[i] = (b.sp.pos_W[i] - a.sp.pos_W[i]) / T;
+    s.vel_W[i] = a.sp.vel_W[i] + f * (b.sp.vel_W[i] - a.sp.vel_W[i]);  // the waypoints' velocity, linear
     s.arm[i] = a.sp.arm[i] + f * (b.sp.arm[i] - a.sp.arm[i]);
     s.acc_W[i] = a.sp.acc_W[i] + f * (b.sp.acc_W[i] - a.sp.acc_W[i]);  // the waypoints' acceleration, linear
   }

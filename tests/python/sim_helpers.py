@@ -7,7 +7,7 @@ from deltaquad.sim.plant import STREAMS, build_plant
 from deltaquad.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
-HOVER = ROOT / "scenarios" / "hover.toml"
+HOVER = Path(__file__).resolve().parent / "data" / "hover_now.toml"  # scenarios/hover.toml, no settle
 # deterministic calm: perfect sensors, no wind, no radio loss
 CALM = ["sensors.perfect=true", "wind.mean=[0,0,0]", "wind.sigma=[0,0,0]", "radio.loss=0.0"]
 
@@ -17,7 +17,7 @@ def run_streams(overrides, scenario=HOVER, plant_out=None):
     s = load_scenario(scenario, list(overrides))
     p = build_plant(s)
     attach(p.sim, load_controller(s.controller.kind, s.controller.entry, p.context, spec=s.controller))
-    n = int(round(s.duration / float(p.model.opt.timestep)))
+    n = int(round(s.sim_duration / float(p.model.opt.timestep)))
     p.sim.reserve_logs(n)
     p.sim.reset(p.hover_omega)
     st = p.sim.run(n)

@@ -4,11 +4,13 @@ as measured (docs/ch6.md says why), never loosened."""
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from deltaquad.analysis import ch6, ch6_metrics, ch6_serial
+from deltaquad.sim.reference import setpoint_table
 from deltaquad.sim.scenario import load_scenario
 
 KEYS = ["6.3/baseline", "6.3/ctf", "6.4/baseline", "6.4/ctf", "6.5/baseline", "6.5/ctf", "6.5/ctf_l1",
@@ -18,31 +20,58 @@ FIELDS = ["peak_pitch_error_deg", "rms_pitch_error_deg", "peak_roll_error_deg", 
           "energy_used_J", "peak_excited_axis_error_deg"]
 
 
-def test_scenario_files_are_the_generated_ones(tmp_path):
-    files = ch6.write_scenarios(tmp_path)
+BEFORE = json.loads((Path(__file__).parent.parent / "data" / "ch6_setpoints_before.json").read_text())
+
+
+def test_scenario_files_are_short_and_say_what_the_runs_are():
     assert [r.key for r in ch6.RUNS] == KEYS
-    for f, r in zip(files, ch6.RUNS):
-        assert r.file.read_text() == f.read_text(), f"{r.file} is stale: python -m deltaquad.analysis.ch6"
+    for r in ch6.RUNS:
+        assert len(r.file.read_text().splitlines()) < 80, r.file
         s = load_scenario(r.file)
         sw = s.controller.switches()
         assert sw["enable_ctf"] == r.ctf and sw["enable_l1"] == r.l1 and s.controller.kind == r.kind
-        assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise)
+        assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise) and s.arm == r.arm
+
+
+@pytest.mark.parametrize("run", ch6.RUNS, ids=lambda r: r.key)
+def test_runs_fly_the_same_setpoints_as_before(run):
+    """Every field and the setpoint stream of each run against the waypoint files the runs
+    were flown from before they were written in segments (tests/data: their waypoints, 6
+    significant digits, interpolated linearly by the plant), on a 1 ms grid of sim time."""
+    old = BEFORE[run.file.stem]
+    s = load_scenario(run.file)
+    assert (s.name, s.seed, s.arm, s.payload.mass, s.sensors.perfect) == (
+        old["name"], old["seed"], old["arm"], old["payload_mass"], old["sensors_perfect"])
+    assert s.sim_duration == pytest.approx(old["duration"])
+    assert s.controller.kind == old["controller"]["kind"] and s.controller.impl == old["controller"]["impl"]
+    assert s.controller.ctf_model == old["controller"]["ctf_model"]
+    assert list(s.initial.position) == old["initial_position"] and list(s.wind.mean) == old["wind"]["mean"]
+    wo = np.array(old["waypoints"])
+    new = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
+    t = np.arange(0.0, old["duration"] + 1e-9, 1e-3)
+    for cols_old, cols_new in (((1, 2, 3), (1, 2, 3)), ((4,), (7,)), ((5, 6, 7), (8, 9, 10))):
+        for co, cn in zip(cols_old, cols_new):
+            a, b = np.interp(t, wo[:, 0], wo[:, co]), np.interp(t, new[:, 0], new[:, cn])
+            tol = 5e-6 * np.abs(wo[:, co]).max() + 1e-12  # the old files' 6 significant digits
+            assert np.abs(a - b).max() <= tol, (run.key, co, np.abs(a - b).max())
+    assert np.all(new[:, 4:7] == 0.0) and np.all(new[:, 11:14] == 0.0)  # the vehicle holds its point
 
 
 def test_scenarios_settle_before_the_experiment():
     """Sim time = SETTLE + experiment time: hover with the arm at its start pose, then the move."""
     for r in ch6.RUNS:
         s = load_scenario(r.file)
-        assert s.duration == pytest.approx(ch6.SETTLE + ch6.DURATION)
-        wp = s.setpoint.waypoints
-        assert wp[0].t == 0.0 and wp[1].t == pytest.approx(ch6.SETTLE + ch6.MOVE_T0)
-        assert np.allclose(wp[0].arm, wp[1].arm)
+        assert s.settle == ch6.SETTLE == 15.0 and s.duration == ch6.DURATION == 6.0
+        assert s.trajectory.arm.segments[0].t0 == ch6.MOVE_T0 == 2.0
+        tab = setpoint_table(s.trajectory, s.arm, 0.01, s.duration)
+        hold = tab[:, 0] <= ch6.SETTLE + ch6.MOVE_T0 + 1e-9
+        assert np.ptp(tab[hold, 8:11], axis=0).max() == 0.0  # the arm at its start pose until the move
 
 
-def test_min_jerk_profile_closed_form():
+def test_the_thesis_move_is_the_closed_form_min_jerk():
     T = ch6.MOVE_DURATION
     t = np.linspace(0, T, 2001)
-    p, v, a = ch6.min_jerk(ch6.MOVE_START, ch6.MOVE_END, T, t)
+    p, v, a = ch6.platform_reference("base", t + ch6.MOVE_T0)
     d = ch6.MOVE_END[1] - ch6.MOVE_START[1]
     assert p[0, 1] == pytest.approx(0.08) and p[-1, 1] == pytest.approx(0.0, abs=1e-12)
     assert np.abs(v[:, 1]).max() == pytest.approx(1.875 * abs(d) / T, rel=1e-5)

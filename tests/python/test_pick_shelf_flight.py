@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from deltaquad.plan import fly_pick_shelf
-from deltaquad.plan.pick_flight import load_pick_flight, reference_waypoints
+from deltaquad.plan.pick_flight import load_pick_flight
 
 
 @pytest.fixture(scope="module")
@@ -47,20 +47,24 @@ def test_outputs_written(flown):
     assert json.loads((out / "metrics_pick_shelf_flight.json").read_text())["contacts"] == m["contacts"]
 
 
-def test_waypoints_are_the_reference():
+def test_setpoints_are_the_planned_reference():
+    from deltaquad.sim.reference import setpoint_table
+
     f = load_pick_flight(hold_s=2.0)
-    ref = f.reference
-    wps = f.scenario.setpoint.waypoints
-    assert len(wps) == len(ref.t) + 1  # the lead-in hover point, then every sample
-    assert wps[0].t == 0.0 and wps[1].t == pytest.approx(f.lead_in_s)
-    k = len(ref.t) // 2
-    assert np.allclose(wps[k + 1].position, ref.s_W[k]) and np.allclose(wps[k + 1].arm, ref.p_D[k])
-    assert np.allclose(wps[k + 1].acceleration, ref.s_ddot_W[k])  # the planned s'' as the feedforward
-    assert wps[0].acceleration == (0.0, 0.0, 0.0) and np.abs(ref.s_ddot_W).max() > 0.5
+    ref, s = f.reference, f.scenario
+    tab = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
+    t_sim = ref.t - ref.t[0] + f.lead_in_s
+    at = lambda c: np.column_stack([np.interp(t_sim, tab[:, 0], tab[:, i]) for i in c])  # noqa: E731
+    np.testing.assert_allclose(at((1, 2, 3)), ref.s_W, atol=1e-12)          # position
+    np.testing.assert_allclose(at((4, 5, 6)), ref.s_dot_W, atol=1e-12)      # velocity
+    np.testing.assert_allclose(at((8, 9, 10)), ref.p_D, atol=1e-12)         # the platform in D
+    np.testing.assert_allclose(at((11, 12, 13)), ref.s_ddot_W, atol=1e-12)  # the planned s'' as the feedforward
+    assert tab[0, 0] == 0.0 and np.all(tab[0, 11:14] == 0.0) and np.abs(ref.s_ddot_W).max() > 0.5
+    np.testing.assert_allclose(s.initial.position, ref.s_W[0])  # it starts where the plan starts
+    assert f.lead_in_s == s.settle == 2.0
     assert f.scenario.controller.kind == "ctf_l1" and f.scenario.controller.impl == "cpp"  # the C++ port flies it
     assert f.scenario.controller.ee_hold is True and f.scenario.controller.ee_max_correction == 0.04
-    assert f.scenario.duration == pytest.approx(f.lead_in_s + ref.t[-1] + 2.0)
-    assert len(reference_waypoints(ref, 0.0)) == len(ref.t)  # no lead-in: no extra point
+    assert f.scenario.duration == pytest.approx(ref.t[-1] - ref.t[0] + 2.0)
 
 
 def test_without_the_hold_the_goal_is_missed(tmp_path):

@@ -14,15 +14,19 @@ from deltaquad.sim.scenario import ScenarioError, load_scenario
 from sim_helpers import CALM, HOVER, col, run_streams
 
 
-def _wp(arm, t=0.0, pos=(0.0, 0.0, 1.0), yaw=0.0):
-    return (f"{{t = {t}, position = [{pos[0]}, {pos[1]}, {pos[2]}], yaw = {yaw}, "
-            f"arm = [{arm[0]}, {arm[1]}, {arm[2]}]}}")
+def _arm(kind, start, end=None, t=0.0, duration=1.0):
+    """``--set`` of the whole arm track: ``kind`` at ``start``, a linear move to ``end``."""
+    v = lambda p: f"[{p[0]}, {p[1]}, {p[2]}]"  # noqa: E731
+    seg = "" if end is None else (f", segments = [{{t = {t}, duration = {duration}, profile = 'linear', "
+                                  f"{kind} = {v(end)}}}]")
+    return f"trajectory.arm={{{kind} = {v(start)}{seg}}}"
 
 
 @pytest.mark.parametrize("yaw", [0.0, 1.0])
 def test_static_reaction_torque_matches_the_core_delta_model(yaw):
     p_D = (0.05, 0.0, -0.18)
-    st, out = run_streams(["duration=3.0", *CALM, f"initial.yaw={yaw}", f"setpoint.waypoints=[{_wp(p_D, yaw=yaw)}]"])
+    st, out = run_streams(["duration=3.0", *CALM, f"trajectory.vehicle.yaw={yaw}",
+                            _arm("platform", p_D)])
     assert st == 0
     arm, k = out["arm"], slice(2000, None)  # the last second, settled
     g, m = dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.025)
@@ -74,7 +78,7 @@ def test_disturbance_with_a_duration_ends():
 def test_payload_released_and_grasped_at_run_time(arm):
     extra = []
     if arm == "serial":
-        extra = ["arm=serial", f"setpoint.waypoints=[{_wp((0.0, 0.6149566, 1.91167945))}]"]
+        extra = ["arm=serial", _arm("joints", (0.0, 0.6149566, 1.91167945))]
     plants = []
     st, out = run_streams(["duration=2.5", *CALM, *extra,
                            "payload.events=[{t = 0.8, action = 'release'}, {t = 0.82, action = 'grasp'}, "
@@ -105,7 +109,7 @@ def test_serial_arm_flies_and_its_ctf_halves_the_pitch_excursion():
     peaks = {}
     for kind in ("baseline", "ctf"):
         st, out = run_streams(["duration=2.0", *CALM, "arm=serial", f"controller.kind={kind}",
-                               f"setpoint.waypoints=[{_wp(home)}, {_wp(fwd, t=1.0)}]"])
+                               _arm("joints", home, fwd)])
         assert st == 0
         tr = out["truth"]
         np.testing.assert_allclose(tr[1][-1, 14:17], fwd, atol=0.03)  # RX-24F servos track the joints
@@ -118,7 +122,7 @@ def test_serial_scenario_file_holds_the_tool_where_it_says():
     from sim_helpers import ROOT
 
     scen = ROOT / "scenarios" / "hover_serial.toml"
-    st, out = run_streams(["duration=1.0"], scenario=scen)
+    st, out = run_streams(["duration=1.0", "trajectory.settle=0.0"], scenario=scen)
     assert st == 0
     arm = out["arm"]
     ee = np.array([col(arm, f"ee_{a}")[-1] for a in "xyz"])
@@ -132,7 +136,7 @@ def test_ctf_model_reaction_against_the_truth_and_the_unknown_payload():
     """The controller's model (telemetry ctf_arm_y, payload 0) against MuJoCo's tau_m_y
     while the platform moves 80 mm forward in 1 s and rests there: without a payload they
     agree; the 25 g payload the controller does not know is the gap m g x."""
-    move = f"setpoint.waypoints=[{_wp((0.0, 0.0, -0.18))}, {_wp((0.08, 0.0, -0.18), t=1.0)}]"
+    move = _arm("platform", (0.0, 0.0, -0.18), (0.08, 0.0, -0.18))
     gap = {}
     for pm in (0.0, 0.025):
         st, out = run_streams(["duration=3.0", *CALM, "controller.kind=ctf", f"payload.mass={pm}", move])

@@ -25,7 +25,7 @@ from deltaquad.sim.scenario import ScenarioError, load_scenario, scenario_from_d
 import hover_controller
 
 ROOT = Path(__file__).resolve().parents[2]
-HOVER = ROOT / "scenarios" / "hover.toml"
+HOVER = Path(__file__).resolve().parent / "data" / "hover_now.toml"  # scenarios/hover.toml, no settle
 PY_CTRL = ["controller.kind=python", "controller.entry=hover_controller:factory"]
 
 

@@ -21,7 +21,7 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
     """Closed loop on the Python adapter, the C++ port fed the same inputs every step."""
     ov = [f"duration={duration}", f"controller.kind={kind}", "controller.impl=python", f"arm={arm}", *extra]
     if arm == "serial":
-        ov.append("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 1.2, 0.6]}]")
+        ov.append("trajectory.arm={joints = [0.0, 1.2, 0.6]}")
     s = load_scenario(HOVER, ov)
     plant = build_plant(s)
     py = load_controller(kind, "", plant.context, spec=s.controller)
@@ -173,47 +173,47 @@ def test_end_effector_hold_moves_the_joints_to_hold_the_world_target():
     np.testing.assert_allclose(ee, [0.0, 0.0, 1.0 - 0.04 - 0.18], atol=0.05)  # sp_pos + mount + sp_arm
 
 
-ACC_WPS = ("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], acceleration = [0.0, 0.0, 0.0]}, "
-           "{t = 0.2, position = [0.01, 0.0, 1.0], acceleration = [0.8, -0.4, 0.2]}, "
-           "{t = 0.4, position = [0.03, -0.01, 1.0], acceleration = [0.0, 0.0, 0.0]}]")
+# a minimum-jerk vehicle move of 30 mm in x over 0.4 s: peak velocity 1.875 d/T = 0.141 m/s,
+# peak acceleration 10/sqrt(3) d/T^2 = 1.083 m/s^2 (at tau = 0.211)
+MOVE = "trajectory.vehicle.segments=[{t = 0.0, duration = 0.4, profile = 'min_jerk', position = [0.03, 0.0, 1.0]}]"
 
 
 def test_cpp_port_matches_python_adapter_with_reference_acceleration_and_correction_limit():
     d, outs, _ = _tee_run("ctf_l1", extra=("controller.ee_hold=true", "controller.ee_max_correction=0.01",
-                                           "radio.loss=0.0", ACC_WPS))
+                                           "radio.loss=0.0", MOVE))
     assert d.max() <= 1e-12
     assert np.ptp(outs[:, :4]) > 1e-4
 
 
-def test_waypoint_acceleration_reaches_the_controller_input():
+def test_trajectory_velocity_and_acceleration_reach_the_controller_input():
     s = load_scenario(HOVER, ["duration=0.6", "controller.kind=python", "controller.entry=hover_controller:factory",
-                              "radio.loss=0.0", "radio.jitter=0.0", ACC_WPS])
-    assert s.setpoint.waypoints[1].acceleration == (0.8, -0.4, 0.2)
-    assert load_scenario(HOVER, []).setpoint.waypoints[0].acceleration == (0.0, 0.0, 0.0)  # default
+                              "radio.loss=0.0", "radio.jitter=0.0", MOVE])
     plant = build_plant(s)
     seen = []
-    sl = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_acc_W"]))
+    acc = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_acc_W"]))
+    vel = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_vel_W"]))
 
     class Rec:
         def step(self, inp, out):
-            seen.append(inp[sl].copy())
+            seen.append(np.concatenate([inp[vel], inp[acc]]))
             out[:4] = 0.5
 
     attach(plant.sim, Rec())
     plant.sim.reset(plant.hover_omega)
     plant.sim.run(int(round(0.6 / plant.model.opt.timestep)))
     a = np.array(seen)
-    assert abs(a[:, 0].max() - 0.8) < 0.05 and abs(a[:, 1].min() + 0.4) < 0.05  # the peak at t = 0.2 s (+ latency)
-    assert np.all(a[-20:] == 0.0)  # after the last waypoint: at rest, no acceleration
-    i = a[:, 0].argmax()
-    assert np.allclose(a[i], [0.8, -0.4, 0.2], atol=0.05)
+    assert a[:, 0].max() == pytest.approx(1.875 * 0.03 / 0.4, rel=0.01)      # the trajectory's own velocity
+    assert a[:, 3].max() == pytest.approx(10 / 3**0.5 * 0.03 / 0.16, rel=0.02)  # and acceleration
+    assert a[:, 3].min() == pytest.approx(-10 / 3**0.5 * 0.03 / 0.16, rel=0.02)
+    assert np.all(a[:, [1, 2, 4, 5]] == 0.0)
+    assert np.all(a[-20:] == 0.0)  # after the move: at rest
 
 
-def test_waypoint_acceleration_and_ee_max_correction_are_validated():
-    with pytest.raises(ScenarioError, match="acceleration"):
-        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, 1.0]}]"])
-    with pytest.raises(ScenarioError, match="acceleration"):
-        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, nan, 0.0]}]"])
+def test_trajectory_fields_and_ee_max_correction_are_validated():
+    with pytest.raises(ScenarioError, match=r"trajectory.vehicle.segments\[0\].position"):
+        load_scenario(HOVER, ["trajectory.vehicle.segments=[{duration = 1.0, position = [0.0, 1.0]}]"])
+    with pytest.raises(ScenarioError, match=r"trajectory.vehicle.segments\[0\].position"):
+        load_scenario(HOVER, ["trajectory.vehicle.segments=[{duration = 1.0, position = [0.0, nan, 0.0]}]"])
     with pytest.raises(ScenarioError, match="ee_max_correction"):
         load_scenario(HOVER, ["controller.ee_max_correction=-0.01"])
     with pytest.raises(ScenarioError, match="ee_max_correction"):

@@ -38,7 +38,7 @@ def find(name: str | Path, relative_to: str | Path | None = None) -> Path:
         cands.append(Path(relative_to) / n)
     cands.append(n)
     root = directory()
-    cands += [root / n, root / n.with_suffix(".toml")] if n.suffix != ".toml" else [root / n]
+    cands += [root / n] if n.suffix == ".toml" else [root / n, root / f"{n}.toml"]  # "6.5-ctf" has a dot
     for c in cands:
         tried.append(str(c))
         if c.is_file():
@@ -51,7 +51,7 @@ def shipped() -> list[str]:
     """Names of the shipped scenarios (relative to :func:`directory`, without ``.toml``);
     files whose name starts with ``_`` are bases, not scenarios."""
     root = directory()
-    return sorted(str(p.relative_to(root).with_suffix("")) for p in root.rglob("*.toml")
+    return sorted(str(p.relative_to(root))[:-len(".toml")] for p in root.rglob("*.toml")
                   if not p.name.startswith("_"))
 
 
@@ -108,7 +108,7 @@ def scenario_name(path: str | Path) -> str:
     """A run's default name: the path relative to the shipped directory, else the stem."""
     p = Path(path).resolve()
     try:
-        return str(p.relative_to(directory().resolve()).with_suffix(""))
+        return str(p.relative_to(directory().resolve()))[:-len(".toml")]
     except ValueError:
         return p.stem
 

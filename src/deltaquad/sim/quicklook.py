@@ -1,7 +1,7 @@
 """The quick-look figure of a flight's run directory: ``quicklook.png`` beside metrics.json.
 
-Six panels over experiment time (t = sim time - settle; the settle hover is shaded, at
-t < 0): attitude (roll, pitch, yaw) and its command, position and its setpoint, the arm's
+Six panels over experiment time (t = sim time - settle), from the last second of the
+settle hover (shaded, t < 0) to the end: attitude (roll, pitch, yaw) and its command, position and its setpoint, the arm's
 joints (measured and commanded) and its end effector in D, the reaction torque the arm
 exerts on the airframe, the motor commands, and the battery (voltage, current). Reads
 only the log (``log/<stream>`` and ``log/meta.json``), so ``deltaquad plot RUN_DIR``
@@ -21,12 +21,22 @@ from .logio import read_stream_numpy
 FIGURE = "quicklook.png"
 
 
-def _stream(run_dir: Path, name: str) -> dict | None:
+SETTLE_SHOWN_S = 1.0  # s of the settle hover drawn before t = 0
+
+
+def _stream(run_dir: Path, name: str, t0: float) -> dict | None:
+    """The stream in experiment time (``t`` shifted by -t0), from -SETTLE_SHOWN_S on."""
     try:
         s = read_stream_numpy(run_dir, name)
     except (FileNotFoundError, OSError):
         return None
-    return s if len(s.get("t", ())) else None
+    if not len(s.get("t", ())):
+        return None
+    t = s["t"] - t0
+    keep = t >= -min(t0, SETTLE_SHOWN_S) - 1e-9
+    out = {k: v[keep] for k, v in s.items()}
+    out["t"] = t[keep]
+    return out if len(out["t"]) else None
 
 
 def settle_of(run_dir: str | Path) -> float:
@@ -47,13 +57,8 @@ def plot_run(run_dir: str | Path, out: str | Path | None = None) -> Path:
     if not (run_dir / "log").is_dir():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no log/ in it)")
     t0 = settle_of(run_dir)
-    arm = _stream(run_dir, "arm")
-    tel = _stream(run_dir, "telemetry")
-    ctl = _stream(run_dir, "control")
-    tru = _stream(run_dir, "truth")
-    srv = _stream(run_dir, "servo")
-    mot = _stream(run_dir, "motors")
-    bat = _stream(run_dir, "battery")
+    arm, tel, ctl, tru, srv, mot, bat = (_stream(run_dir, n, t0) for n in (
+        "arm", "telemetry", "control", "truth", "servo", "motors", "battery"))
     fig, ax = plt.subplots(3, 2, figsize=(13, 9.5), sharex=True)
     ax = ax.ravel()
     c3 = ("C0", "C1", "C2")
@@ -61,67 +66,70 @@ def plot_run(run_dir: str | Path, out: str | Path | None = None) -> Path:
     a = ax[0]
     if arm is not None:
         for i, k in enumerate(("roll", "pitch", "yaw")):
-            a.plot(arm["t"] - t0, np.degrees(arm[k]), c3[i], lw=0.9, label=k)
+            a.plot(arm["t"], np.degrees(arm[k]), c3[i], lw=0.9, label=k)
     if tel is not None:
         for i, k in enumerate(("roll", "pitch", "yaw")):
-            a.plot(tel["t"] - t0, np.degrees(tel[f"att_cmd_{k}"]), c3[i], lw=0.8, ls="--", label=f"{k} command")
+            a.plot(tel["t"], np.degrees(tel[f"att_cmd_{k}"]), c3[i], lw=0.8, ls="--", label=f"{k} command")
     a.set_ylabel("attitude [deg]")
     a.set_title("attitude (solid) and its command (dashed)")
 
     a = ax[1]
-    if tru is not None:
-        for i, k in enumerate("xyz"):
-            a.plot(tru["t"] - t0, tru[f"p{k}"], c3[i], lw=0.9, label=k)
-    if ctl is not None:
-        for i, k in enumerate("xyz"):
-            a.plot(ctl["t"] - t0, ctl[f"sp_p{k}"], c3[i], lw=0.8, ls="--", label=f"{k} setpoint")
-    a.set_ylabel("position in W [m]")
+    b = a.twinx()  # z on its own axis: a hover height would flatten x and y
+    for i, k in enumerate("xyz"):
+        axis = b if k == "z" else a
+        if tru is not None:
+            axis.plot(tru["t"], tru[f"p{k}"], c3[i], lw=0.9, label=k)
+        if ctl is not None:
+            axis.plot(ctl["t"], ctl[f"sp_p{k}"], c3[i], lw=0.8, ls="--", label=f"{k} setpoint")
+    a.set_ylabel("x, y in W [m]")
+    b.set_ylabel("z in W [m] (green)")
     a.set_title("position (solid) and its setpoint (dashed)")
 
     a = ax[2]
     if srv is not None:
         for i in range(3):
-            a.plot(srv["t"] - t0, np.degrees(srv[f"theta{i}"]), c3[i], lw=0.9, label=f"joint {i}")
-            a.plot(srv["t"] - t0, np.degrees(srv[f"goal{i}"]), c3[i], lw=0.8, ls="--")
+            a.plot(srv["t"], np.degrees(srv[f"theta{i}"]), c3[i], lw=0.9, label=f"joint {i}")
+            a.plot(srv["t"], np.degrees(srv[f"goal{i}"]), c3[i], lw=0.8, ls="--")
         a.set_ylabel("arm joints [deg]")
     a.set_title("arm joints (solid) and their goals (dashed)")
     if arm is not None:
         b = a.twinx()
         for i, k in enumerate("xyz"):
-            b.plot(arm["t"] - t0, arm[f"ee_{k}"] * 1e3, c3[i], lw=0.6, ls=":")
-        b.set_ylabel("end effector in D [mm] (dotted)")
+            b.plot(arm["t"], arm[f"ee_{k}"] * 1e3, c3[i], lw=0.6, ls=":")
+        b.set_ylabel("end effector in W [mm] (dotted)")
 
     a = ax[3]
     if arm is not None:
         for i, k in enumerate("xyz"):
-            a.plot(arm["t"] - t0, arm[f"tau_m_{k}"] * 1e3, c3[i], lw=0.9, label=f"about {k}")
+            a.plot(arm["t"], arm[f"tau_m_{k}"] * 1e3, c3[i], lw=0.9, label=f"about {k}")
     a.set_ylabel("arm reaction torque [mN m]")
     a.set_title("reaction torque on the airframe (body axes)")
 
     a = ax[4]
     if mot is not None:
         for i in range(4):
-            a.plot(mot["t"] - t0, mot[f"u{i}"], lw=0.7, label=f"motor {i}")
+            a.plot(mot["t"], mot[f"u{i}"], lw=0.7, label=f"motor {i}")
     a.set_ylabel("motor command [-]")
     a.set_title("motor commands")
 
     a = ax[5]
     if bat is not None:
-        a.plot(bat["t"] - t0, bat["voltage"], "C0", lw=0.9, label="voltage")
+        a.plot(bat["t"], bat["voltage"], "C0", lw=0.9, label="voltage")
         a.set_ylabel("battery voltage [V]")
         b = a.twinx()
-        b.plot(bat["t"] - t0, bat["current"], "C3", lw=0.6, label="current")
+        b.plot(bat["t"], bat["current"], "C3", lw=0.6, label="current")
         b.set_ylabel("current [A] (red)")
     a.set_title("battery")
 
     for a in ax:
         if t0 > 0:
-            a.axvspan(a.get_xlim()[0], 0.0, color="0.9", zorder=-1)
+            a.axvspan(-min(t0, SETTLE_SHOWN_S), 0.0, color="0.9", zorder=-1)
         if a.get_legend_handles_labels()[0]:
             a.legend(fontsize=7, loc="best", ncol=2)
         a.grid(alpha=0.3)
     for a in ax[4:]:
-        a.set_xlabel("experiment time t [s]" + (f" (settle hover shaded, {t0:g} s)" if t0 > 0 else ""))
+        a.set_xlabel("experiment time t [s]" + (f" (shaded: the end of the {t0:g} s settle hover)" if t0 > 0
+                                                else ""))
     fig.suptitle(f"{run_dir.name}: quick look", fontsize=11)
     fig.tight_layout()
     path = Path(out) if out is not None else run_dir / FIGURE

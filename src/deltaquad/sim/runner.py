@@ -132,9 +132,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
              "energy_used_J": st["energy_J"], "battery_voltage_min_V": st["min_voltage"]}
     t_win = s.settle if s.trajectory.spec.get("metrics", "experiment") == "experiment" else 0.0
     stack = {i: np.concatenate(v) if v else np.zeros((0, 11 if i == i_truth else 5)) for i, v in kept.items()}
-    win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win) if t_win > 0 else {}
-    if t_win > 0 and not win:  # stopped (or capped) before the experiment began
+    win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
+    if not win:  # stopped (or capped) before the experiment began: the whole run
         t_win = 0.0
+        win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
     window = {"from_sim_s": t_win, "to_sim_s": sim.time, "settle_s": s.settle,
               "what": "experiment (experiment time t = sim time - settle >= 0)" if t_win > 0 else "whole run"}
     metrics = {

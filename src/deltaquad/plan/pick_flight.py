@@ -188,7 +188,7 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     metrics = {
         "termination": m["termination"],
         "sensors": "perfect" if f.scenario.sensors.perfect else "all models on",
-        "duration_s": f.scenario.duration,
+        "duration_s": f.scenario.sim_duration,
         "reference_end_s": f.t_reference_end,
         "hold_judged_from_s": f.t_reference_end + SETTLE_S,
         "grasp_W": f.pick.grasp.tolist(),

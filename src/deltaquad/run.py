@@ -64,7 +64,7 @@ def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=Non
             st["t_max"] = min(float(st.get("t_max", max_time)), float(max_time))
     out.mkdir(parents=True, exist_ok=True)
     if mission_kind(raw) == "planar":
-        from .plan.figures import plot_mission, save_figure
+        from .studies.planar.figures import plot_mission, save_figure
         from .plan.metrics import mission_metrics
         from .plan.planner import plan
         from .plan.scenario import mission_from_dict
@@ -77,14 +77,12 @@ def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=Non
         m["figure"] = "mission.png"
         _write_json(out / "metrics.json", m)
         return m
-    from .plan.pick_scenario import pick_from_dict
+    from .plan.pick_scenario import flight_reference, pick_from_dict
     from .plan.planner import plan
-    from .plan.retime import retime
 
     sc = pick_from_dict(raw, str(path))
-    st = sc.mission.settings
     result = plan(sc.mission)
-    ref = retime(result.q, st.dt, sc.arm, st.rate_max, sc.smoothing_s, sc.hold_s)
+    ref = flight_reference(sc, result)
     goal_err = float(((ref.x_W[-1] - sc.grasp) ** 2).sum() ** 0.5)
     m = {"scenario": sc.mission.name, "kind": "mission of the vehicle: planned, then flown",
          "plan_status": result.status, "plan_time_s": float(result.t[-1]),

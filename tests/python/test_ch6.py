@@ -9,7 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deltaquad.analysis import ch6, ch6_metrics, ch6_serial
+from deltaquad.studies.stabilisation import metrics as ch6_metrics
+from deltaquad.studies.stabilisation import runs as ch6
+from deltaquad.studies.stabilisation import serial_vs_parallel as ch6_serial
 from deltaquad.sim.reference import setpoint_table
 from deltaquad.sim.scenario import load_scenario
 
@@ -96,7 +98,7 @@ def test_linear_loop_rejects_a_step_torque():
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
-    from deltaquad.analysis.ch6_report import reproduce_ch6
+    from deltaquad.studies.stabilisation.report import reproduce_ch6
 
     out = tmp_path_factory.mktemp("ch6")
     sec, m = reproduce_ch6(out, quick=True)

@@ -11,7 +11,7 @@ from deltaquad import scenarios
 from deltaquad.cli import main
 from deltaquad.sim.scenario import ScenarioError, load_scenario
 
-SHIPPED = scenarios.shipped()
+SHIPPED = [n[:-len('.toml')] for n in scenarios.names()]
 
 
 def test_every_shipped_scenario_is_found_by_name_and_by_path():
@@ -20,7 +20,7 @@ def test_every_shipped_scenario_is_found_by_name_and_by_path():
     for n in SHIPPED:
         p = scenarios.find(n)
         assert scenarios.find(p) == p and scenarios.find(f"{n}.toml") == p
-    with pytest.raises(FileNotFoundError, match="no scenario file 'ch6/6.5-ctf_l2'"):
+    with pytest.raises(FileNotFoundError, match="scenario 'ch6/6.5-ctf_l2' is invalid"):
         scenarios.find("ch6/6.5-ctf_l2")
 
 

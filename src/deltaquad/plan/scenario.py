@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..scenarios import find
 from .arm import PlanarTwoLink
 from .mission import (
     ConfigurationTask,
@@ -128,7 +129,9 @@ def mission_from_dict(data: dict, source: str = "<dict>", quick: bool = False) -
 
 
 def load_mission(path: str | Path, quick: bool = False) -> Mission:
-    """Read one scenario TOML file into a Mission."""
+    """Read one mission file (a path, or a shipped scenario's name:
+    :func:`deltaquad.scenarios.find`; its ``base`` chain merged) into a Mission."""
     from ..scenarios import read
 
+    path = find(path)
     return mission_from_dict(read(path), str(path), quick)

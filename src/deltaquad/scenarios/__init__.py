@@ -1,61 +1,107 @@
-"""The shipped scenario files and the one way to find and read any scenario file.
+"""The scenarios shipped with deltaquad, and the one way to find and read a scenario file.
 
-``find(name)``: a path to a file, or the name of a shipped scenario relative to the
-scenario directory, with or without ``.toml`` (``"ch6/6.5-ctf_l1"``, ``"hover"``).
-``read(path)``: the file's tables with its ``base`` chain merged in (docs/scenarios.md):
-``base = "other.toml"`` (relative to the file) names a file whose tables this one starts
-from; the file's own keys override, tables merge key by key, lists (segments, events) are
-replaced whole. ``kind(raw)``: ``"mission"`` (a planner mission: a ``[mission]`` table) or
-``"flight"`` (a simulator flight).
+The repository's top-level ``scenarios/`` directory is installed into the package as
+``deltaquad/scenarios/`` (pyproject ``[tool.scikit-build] wheel.packages``), so the same
+names work from a source checkout (editable install: the files are read where they are
+edited) and from a wheel. :func:`find` is the one place that resolves a scenario:
+
+>>> find("hover")                     # doctest: +SKIP
+PosixPath('.../deltaquad/scenarios/hover.toml')
+>>> find("ch6/6.5-ctf_l1")            # doctest: +SKIP
+>>> find("./my_run.toml")             # a file of the user's, as given
+
+Lookups go through :mod:`importlib.resources`, never through ``__file__``.
+
+:func:`read` returns a file's tables with its ``base`` chain merged in
+(docs/scenarios.md): ``base = "other.toml"`` (relative to the file) names a file whose
+tables this one starts from; the file's own keys override, tables merge key by key, lists
+(segments, events) are replaced whole. :func:`kind` tells a planner mission (a
+``[mission]`` table) from a flight. Files whose name starts with ``_`` are base files,
+not scenarios (:func:`names` leaves them out).
 """
 
 from __future__ import annotations
 
+import importlib.resources
 import tomllib
 from pathlib import Path
 
+SUFFIX = ".toml"
+
+
+class ScenarioNotFound(FileNotFoundError):
+    """Neither a file nor a shipped scenario of that name."""
+
 
 class ScenarioFileError(ValueError):
-    """A scenario file cannot be found, read or merged with its base."""
+    """A scenario file cannot be read or merged with its base."""
 
 
-def directory() -> Path:
-    """Where the shipped scenarios are: beside this module when installed with the
-    package, else the source tree's ``scenarios/``."""
-    here = Path(__file__).resolve().parent
-    if any(here.glob("*/*.toml")) or any(here.glob("*.toml")):
-        return here
-    return here.parents[2] / "scenarios"
+def _root():
+    """The shipped scenarios' directory (a Traversable; several directories in an
+    editable install, merged)."""
+    return importlib.resources.files(__name__)
 
 
-def find(name: str | Path, relative_to: str | Path | None = None) -> Path:
-    """The file ``name`` names: an existing path (relative to ``relative_to`` first, if
-    given), else a shipped scenario by name. Raises FileNotFoundError naming what was tried."""
-    n = Path(name)
-    tried = []
-    cands = []
-    if relative_to is not None and not n.is_absolute():
-        cands.append(Path(relative_to) / n)
-    cands.append(n)
-    root = directory()
-    cands += [root / n] if n.suffix == ".toml" else [root / n, root / f"{n}.toml"]  # "6.5-ctf" has a dot
-    for c in cands:
-        tried.append(str(c))
-        if c.is_file():
-            return c
-    raise FileNotFoundError(f"no scenario file {str(name)!r} (tried {', '.join(tried)}); the shipped ones: "
-                            f"{', '.join(shipped()[:6])}, ... (deltaquad.scenarios.shipped())")
+def _concrete(t) -> Path:
+    """A shipped file or directory as a filesystem path (wheels install unzipped)."""
+    if not hasattr(t, "__fspath__"):
+        raise ScenarioNotFound(f"{t} is not on the filesystem (a zipped install is not supported)")
+    return Path(t)
 
 
-def shipped() -> list[str]:
-    """Names of the shipped scenarios (relative to :func:`directory`, without ``.toml``);
-    files whose name starts with ``_`` are bases, not scenarios."""
-    root = directory()
-    return sorted(str(p.relative_to(root))[:-len(".toml")] for p in root.rglob("*.toml")
-                  if not p.name.startswith("_"))
+def _shipped(name: str):
+    t = _root()
+    for part in Path(name).parts:
+        t = t.joinpath(part)
+    return t
+
+
+def find(name_or_path: str | Path, relative_to: str | Path | None = None) -> Path:
+    """The scenario file (or directory of scenarios) ``name_or_path`` names.
+
+    An existing path (relative to ``relative_to`` first when given, then as given) is
+    returned as such. Otherwise it is a shipped scenario's name relative to
+    ``scenarios/``, with or without ``.toml`` (``"hover"``, ``"ch6_2/fig6_11"``) or a
+    shipped directory (``"ch6"``). Raises :class:`ScenarioNotFound` naming the value and
+    the shipped names.
+    """
+    p = Path(name_or_path)
+    if relative_to is not None and not p.is_absolute() and (Path(relative_to) / p).exists():
+        return Path(relative_to) / p
+    if p.exists():
+        return p
+    name = str(name_or_path)
+    if name.startswith("scenarios/"):  # a repository-relative path, outside the repository
+        name = name[len("scenarios/"):]
+    for cand in (name, name + SUFFIX) if not name.endswith(SUFFIX) else (name,):
+        t = _shipped(cand)
+        if t.is_file() or t.is_dir():
+            return _concrete(t)
+    shown = ", ".join(names()[:12])
+    raise ScenarioNotFound(f"scenario {str(name_or_path)!r} is invalid: it is neither an existing file nor a "
+                           f"shipped scenario (shipped: {shown}, ...; `deltaquad.scenarios.names()` lists all)")
+
+
+def names() -> list[str]:
+    """Every shipped scenario file, as its name relative to ``scenarios/`` (sorted), base
+    files (``_*.toml``) left out."""
+    out: list[str] = []
+
+    def walk(t, prefix: str) -> None:
+        for c in t.iterdir():
+            if c.is_dir() and not c.name.startswith(("_", ".")):
+                walk(c, f"{prefix}{c.name}/")
+            elif c.is_file() and c.name.endswith(SUFFIX) and not c.name.startswith("_"):
+                out.append(prefix + c.name)
+
+    walk(_root(), "")
+    return sorted(out)
 
 
 def _load(path: Path) -> dict:
+    if path.is_dir():
+        raise ScenarioFileError(f"{path}: is a directory, not a scenario file")
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as e:
@@ -75,8 +121,9 @@ def merge(base: dict, over: dict) -> dict:
 
 
 def read(path: str | Path, _seen: tuple = ()) -> dict:
-    """The file's tables merged onto its ``base`` chain (the ``base`` key removed)."""
-    p = Path(path).resolve()
+    """The tables of the file ``path`` names (:func:`find`) merged onto its ``base`` chain
+    (the ``base`` key removed)."""
+    p = find(path).resolve()
     if p in _seen:
         raise ScenarioFileError(f"{p}: base files form a cycle: {' -> '.join(map(str, (*_seen, p)))}")
     raw = _load(p)
@@ -105,13 +152,16 @@ def mission_kind(raw: dict) -> str:
 
 
 def scenario_name(path: str | Path) -> str:
-    """A run's default name: the path relative to the shipped directory, else the stem."""
+    """A run's default name: the path below the nearest ``scenarios`` directory without
+    ``.toml`` (``"ch6/6.5-ctf_l1"``), else the file's stem."""
     p = Path(path).resolve()
-    try:
-        return str(p.relative_to(directory().resolve()))[:-len(".toml")]
-    except ValueError:
-        return p.stem
+    parts = p.parts
+    for i in range(len(parts) - 2, -1, -1):
+        if parts[i] == "scenarios":
+            rel = "/".join(parts[i + 1:])
+            return rel[:-len(SUFFIX)] if rel.endswith(SUFFIX) else rel
+    return p.stem
 
 
-__all__ = ["directory", "find", "shipped", "read", "merge", "kind", "mission_kind", "scenario_name",
+__all__ = ["find", "names", "read", "merge", "kind", "mission_kind", "scenario_name", "ScenarioNotFound",
            "ScenarioFileError"]

@@ -87,14 +87,11 @@ class _Plans:
                 path = find(name, relative_to=self.base_dir)
             except FileNotFoundError as e:
                 raise TrajectoryError(f"{where} = {name!r} is invalid: {e}") from None
-            from ..plan.pick_scenario import load_pick
-            from ..plan.planner import plan
-            from ..plan.retime import retime
+            from ..plan.pick_scenario import flight_reference, load_pick
 
             try:
                 sc = load_pick(path)
-                st = sc.mission.settings
-                ref = retime(plan(sc.mission).q, st.dt, sc.arm, st.rate_max, sc.smoothing_s, sc.hold_s)
+                ref = flight_reference(sc)
             except (ValueError, KeyError) as e:
                 raise TrajectoryError(f"{where} = {name!r}: {e}") from None
             self.refs[name] = (ref, sc)

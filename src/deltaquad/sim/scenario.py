@@ -35,7 +35,7 @@ class ScenarioError(ValueError):
 
 
 @dataclass(frozen=True)
-class Physics:
+class PhysicsSpec:
     timestep: float = param(1e-3, "s", "DESIGN.md: physics at 1 kHz or finer")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
 
@@ -185,7 +185,7 @@ class Scenario:
     seed: int = param(0, "-", "every random source derives from it")
     arm: str = param("delta", "-", "'delta' (the thesis vehicle, the Chapter-6 runs), 'serial' (6.1.4) or 'none' (airframe only)")
     vehicle: QuadParams = field(default_factory=QuadParams, metadata={"unit": "-", "source": "deltaquad.QuadParams"})
-    physics: Physics = field(default_factory=Physics, metadata={"unit": "-", "source": "see Physics"})
+    physics: PhysicsSpec = field(default_factory=PhysicsSpec, metadata={"unit": "-", "source": "see PhysicsSpec"})
     rates: Rates = field(default_factory=Rates, metadata={"unit": "-", "source": "see Rates"})
     propulsion: PropulsionParams = field(default_factory=PropulsionParams, metadata={"unit": "-", "source": "-"})
     battery: BatteryParams = field(default_factory=BatteryParams, metadata={"unit": "-", "source": "-"})

@@ -38,13 +38,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.plant import ENVELOPE_GEOM, SHELF_GEOM
-from ..sim.scenario import Scenario, ScenarioError
-from .pick_scenario import PickScenario
-from .retime import FlightReference
+from deltaquad.plan.pick_scenario import PickScenario
+from deltaquad.plan.retime import FlightReference
+from deltaquad.sim.plant import ENVELOPE_GEOM, SHELF_GEOM
+from deltaquad.sim.scenario import Scenario, ScenarioError
 
 SCENARIO = "pick_shelf_flight"  # the shipped flight (deltaquad.scenarios.find)
-SETTLE_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
+HOLD_DELAY_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,7 +68,7 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
                      hold_s: float | None = None) -> PickFlight:
     """Read a pick flight (a flight file whose trajectory is one mission's planned
     reference; ``hold_s``: the hover after the reference ends, replacing the file's)."""
-    from ..sim.scenario import load_scenario
+    from deltaquad.sim.scenario import load_scenario
 
     s = load_scenario(path, overrides)
     if len(s.trajectory.planned) != 1:
@@ -79,15 +79,15 @@ def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = 
     if hold_s is not None:
         s = dataclasses.replace(s, duration=t_ref + hold_s)
     hold = s.duration - t_ref
-    if not hold > SETTLE_S:
-        raise ScenarioError(f"{path}: the hold after the reference ({hold:g} s) must be > {SETTLE_S} s")
+    if not hold > HOLD_DELAY_S:
+        raise ScenarioError(f"{path}: the hold after the reference ({hold:g} s) must be > {HOLD_DELAY_S} s")
     return PickFlight(s, ref, pick, s.settle, hold)
 
 
 def build_scene(f: PickFlight):
     """MuJoCo model: the simulator's vehicle with the quad box on the airframe and the
     mission's shelf in the scene (what ``build_model`` puts in for a planned mission)."""
-    from ..sim.plant import build_model
+    from deltaquad.sim.plant import build_model
 
     return build_model(f.scenario)
 
@@ -158,10 +158,10 @@ def arm_clearance_tilted(sc: PickScenario, s_W: np.ndarray, q_WB: np.ndarray, th
     return sc.shelf.signed_distance(allp.reshape(-1, 3)).reshape(len(s_W), -1).min(axis=1)
 
 
-def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
+def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     """Fly ``f``; return (metrics, traces). ``out_dir``: write the run's log there."""
-    from ..sim.logio import read_stream_numpy
-    from ..sim.runner import run_scenario
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.runner import run_scenario
 
     model = build_scene(f)
     obs = FlightObserver(model)
@@ -174,7 +174,7 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
     s_plan = np.column_stack([np.interp(a["t"], t_ref, ref.s_W[:, i]) for i in range(3)])
     e_track = np.linalg.norm(a["ee"] - x_plan, axis=1)
     e_goal = np.linalg.norm(a["ee"] - f.pick.grasp, axis=1)
-    hold = a["t"] >= f.t_reference_end + SETTLE_S
+    hold = a["t"] >= f.t_reference_end + HOLD_DELAY_S
     theta = None
     if run_dir is not None:
         tr = read_stream_numpy(run_dir, "truth")
@@ -190,7 +190,7 @@ def fly(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, dict]:
         "sensors": "perfect" if f.scenario.sensors.perfect else "all models on",
         "duration_s": f.scenario.sim_duration,
         "reference_end_s": f.t_reference_end,
-        "hold_judged_from_s": f.t_reference_end + SETTLE_S,
+        "hold_judged_from_s": f.t_reference_end + HOLD_DELAY_S,
         "grasp_W": f.pick.grasp.tolist(),
         "ee_goal_error_max_m": float(e_goal[hold].max()) if hold.any() else float("nan"),
         "ee_goal_error_rms_m": float(np.sqrt(np.mean(e_goal[hold] ** 2))) if hold.any() else float("nan"),
@@ -262,7 +262,7 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     over = ["sensors.perfect=true"] if quick else []
     f = load_pick_flight(SCENARIO, over, hold_s=2.0 if quick else None)
-    metrics, tr = fly(f, out)
+    metrics, tr = fly_pick(f, out)
     metrics["quick"] = quick
     fig = plot_flight(f, metrics, tr)
     fig.savefig(out / "pick_shelf_flight.png", dpi=70 if quick else 150)
@@ -274,5 +274,5 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
     return metrics
 
 
-__all__ = ["fly_pick_shelf", "load_pick_flight", "fly", "build_scene", "PickFlight", "FlightObserver",
+__all__ = ["fly_pick_shelf", "load_pick_flight", "fly_pick", "build_scene", "PickFlight", "FlightObserver",
            "arm_clearance_tilted", "plot_flight"]

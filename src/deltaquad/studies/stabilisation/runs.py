@@ -36,11 +36,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scenarios import directory as _scenario_directory
-from ..sim.scenario import load_scenario
-from ..trajectory import min_jerk  # noqa: F401  (the one minimum-jerk implementation, re-exported)
+from deltaquad.scenarios import find
+from deltaquad.sim.scenario import load_scenario
+from deltaquad.trajectory import min_jerk  # noqa: F401  (the one minimum-jerk implementation, re-exported)
 
-SCENARIO_DIR = _scenario_directory() / "ch6"
+SCENARIO_DIR = find("ch6")  # the shipped scenarios/ch6 (in a checkout: the repository's)
 
 
 @lru_cache(maxsize=None)
@@ -148,7 +148,7 @@ def platform_reference(path: str, t: np.ndarray):
 
 def serial_arm():
     """The fair serial arm of 6.7 (deltaquad.SerialArm.reference(): same three RX-24F, elbow servo on the arm)."""
-    from .. import DeltaInertia, SerialArm
+    from deltaquad import DeltaInertia, SerialArm
 
     return SerialArm.reference(DeltaInertia(payload_mass=0.025))
 
@@ -183,14 +183,14 @@ def scenario(run: Run, quick: bool = False, overrides: tuple[str, ...] = ()):
     return load_scenario(run.file, ov)
 
 
-def fly(run: Run, out: Path, *, quick: bool = False) -> dict:
+def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
     """Fly one run into ``out`` (log + metrics.json of the runner, telemetry.npz); returns the
     runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
     simulator cannot fly it (the serial arm before the plant has it)."""
-    from ..sim.controller import load_controller
-    from ..sim.plant import STREAMS, build_plant
-    from ..sim.runner import run_scenario
-    from ..sim.scenario import ScenarioError
+    from deltaquad.sim.controller import load_controller
+    from deltaquad.sim.plant import STREAMS, build_plant
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import ScenarioError
 
     s = scenario(run, quick)
     try:

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..trajectory import min_jerk
-from .mjcf import HOME_D, delta_home_qpos
-from .model import load, robot_xml
-from .params import PhysicsOptions, ServoLoop
+from deltaquad.sim.mjcf import HOME_D, delta_home_qpos
+from deltaquad.sim.model import load, robot_xml
+from deltaquad.sim.params import PhysicsOptions, ServoLoop
+from deltaquad.trajectory import min_jerk
 
 
 def lissajous(centre, amplitude, freq_hz, t, ratios=(1.0, 1.5, 2.0), phase=(0.0, math.pi / 2, 0.0),
@@ -83,7 +83,7 @@ def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), optio
 
     import mujoco
 
-    from .. import delta as _delta
+    from deltaquad import delta as _delta
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()

@@ -13,11 +13,12 @@ import math
 
 import numpy as np
 
-from .. import delta as _delta
-from .. import serial as _serial
-from ..trajectory import min_jerk
-from .mjcf import HOME_D
-from .params import PhysicsOptions
+from deltaquad import delta as _delta
+from deltaquad import serial as _serial
+from deltaquad.sim.mjcf import HOME_D
+from deltaquad.sim.params import PhysicsOptions
+from deltaquad.trajectory import min_jerk
+
 from .stand import THESIS_MOVE, lissajous, run_delta, run_serial
 
 G = 9.81

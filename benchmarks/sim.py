@@ -79,8 +79,8 @@ def main(argv=None) -> int:
     ctrl = {"cpp": ["controller.kind=ctf_l1", "controller.impl=cpp"],
             "python": ["controller.kind=ctf_l1", "controller.impl=python"],
             "stand-in": ["controller.kind=python", "controller.entry=hover_controller:factory"]}[a.controller]
-    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}"])
-    T = s.duration
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}", "trajectory.settle=0.0"])
+    T = s.sim_duration
     ticks = int(round(T / s.physics.timestep))
     runs = []
     for _ in range(a.repeat):

@@ -77,9 +77,9 @@ def test_6_14_impossible_reports_configuration_unmet(out):
 
 
 def test_6_14_without_relaxation_is_infeasible():
-    import tomllib
+    from deltaquad.scenarios import read
 
-    data = tomllib.loads((SCEN / "fig6_14.toml").read_text())
+    data = read(SCEN / "fig6_14.toml")  # its base (fig6_13.toml) merged
     data["settings"]["relax_on_stall"] = False
     r = plan(mission_from_dict(data, quick=True))
     assert r.status == "infeasible" and not r.collision

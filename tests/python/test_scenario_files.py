@@ -68,13 +68,24 @@ def test_an_arm_type_never_reinterprets_a_waypoint_kind():
     assert s.trajectory.arm_kind == "tool"
 
 
-def test_unknown_mission_keys_are_rejected_by_name(tmp_path):
-    for name, bad in (("ch6_2/fig6_11", "[position]\ngaol = [1.0, 2.0]\n"), ("pick_shelf", "[shelf]\nmargn = 0.1\n")):
+def test_an_arm_point_outside_the_workspace_is_named_with_its_time():
+    with pytest.raises(ScenarioError, match=r"the platform point \[0.0, 0.16, -0.18\] at t = 2.16 s \(experiment time\) "
+                                            "is outside the arm's workspace"):
+        load_scenario("ch6/6.5-ctf_l1", ["trajectory.arm.segments=[{t = 2.0, duration = 0.5, "
+                                          "platform = [0.0, 0.5, -0.18]}]"])
+    with pytest.raises(ScenarioError, match="the tool point .* is outside the arm's workspace"):
+        load_scenario("ch6/6.7-serial", ["trajectory.arm.tool=[0.0, 0.5, -0.18]"])
+
+
+def test_unknown_mission_keys_are_rejected_by_name(tmp_path, capsys):
+    for name, bad, key in (("ch6_2/fig6_11", "[position]\ngaol = [1.0, 2.0]\n", "gaol"),
+                           ("pick_shelf", "[shelf]\nmargn = 0.1\n", "margn")):
         src = scenarios.find(name)
         f = tmp_path / src.name
         f.write_text(f'base = "{src}"\n{bad}')
         r = main(["run", str(f), "--out", str(tmp_path / "o"), "--no-progress"])
-        assert r == 2
+        err = capsys.readouterr().err
+        assert r == 2 and key in err and "Traceback" not in err, err
 
 
 def test_a_metrics_window_follows_the_settle(tmp_path):

@@ -208,7 +208,7 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     try:
         wps = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
     except ValueError as e:  # an arm point the inverse/forward kinematics cannot take
-        raise ScenarioError(f"trajectory.arm: {e}") from None
+        raise ScenarioError(str(e) if str(e).startswith("trajectory.") else f"trajectory.arm: {e}") from None
     dur_ticks = int(round(s.sim_duration / dt))
     events = np.array([[int(round((e.t + settle) / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
                        if (e.t + settle) * hz < dur_ticks], dtype=float).reshape(-1, 2)

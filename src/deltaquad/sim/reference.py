@@ -251,6 +251,27 @@ def arm_setpoints(traj: Trajectory, arm: str, q: np.ndarray) -> np.ndarray:
     return np.asarray(q, float)
 
 
+def check_reach(traj: Trajectory, arm: str, t: np.ndarray, q: np.ndarray) -> None:
+    """Every sampled arm setpoint is reachable (the Delta's IK with its joint and passive
+    limits, the serial arm's IK), else TrajectoryError naming the first time and point:
+    an unreachable setpoint would leave the controller holding its last command."""
+    if arm == "delta" and traj.arm_kind == "platform":
+        from .. import DeltaGeometry, delta
+
+        bad = np.isnan(delta.inverse_kinematics(DeltaGeometry(), q, strict=False)).any(axis=1)
+    elif arm == "serial" and traj.arm_kind == "tool":
+        from .. import SerialArm, serial
+
+        bad = np.isnan(serial.inverse_kinematics(SerialArm(), q, strict=False)).any(axis=1)
+    else:
+        return
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise TrajectoryError(f"trajectory.arm: the {traj.arm_kind} point {np.round(q[k], 4).tolist()} at t = "
+                              f"{t[k]:g} s (experiment time) is outside the arm's workspace (joint and passive "
+                              f"limits included)")
+
+
 def setpoint_table(traj: Trajectory, arm: str, period: float, duration: float) -> np.ndarray:
     """The plant's setpoint table (K, 14): sim time t = experiment time + settle, position,
     velocity, yaw, arm setpoint, acceleration; sampled at :meth:`Trajectory.sample_times`
@@ -258,6 +279,7 @@ def setpoint_table(traj: Trajectory, arm: str, period: float, duration: float) -
     is the trajectory at every send) up to ``duration`` of experiment time."""
     t = traj.sample_times(period, duration)
     s = traj.sample(t)
+    check_reach(traj, arm, t, s["arm"])
     return np.column_stack([t + traj.settle, s["position"], s["velocity"], s["yaw"],
                             arm_setpoints(traj, arm, s["arm"]), s["acceleration"]])
 

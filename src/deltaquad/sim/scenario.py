@@ -25,7 +25,7 @@ from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
 from .propulsion import PropulsionParams
 from .radio import RadioParams
-from .reference import TrajectoryError, parse_trajectory
+from .reference import TrajectoryError, parse_trajectory, setpoint_table
 from .sensors import EstimatorParams, ImuParams, MocapParams, SensorSwitch
 from .servo import ServoParams
 
@@ -344,7 +344,12 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: 
             **({} if "yaw" in init else {"yaw": float(traj.yaw.start[0])}))
     if "duration" not in raw and traj.end_time > 0:
         changes["duration"] = traj.end_time
-    return dataclasses.replace(s, **changes)
+    s = dataclasses.replace(s, **changes)
+    try:  # every arm setpoint reachable: the error names the point and its time
+        setpoint_table(traj, s.arm, 1.0 / s.radio.rate_hz, s.duration)
+    except ValueError as e:
+        raise ScenarioError(str(e) if str(e).startswith("trajectory.") else f"trajectory.arm: {e}") from None
+    return s
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:

@@ -18,6 +18,7 @@ file asks (a flight ``completed``; a mission planned), 1 otherwise, 2 on a bad i
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
 from pathlib import Path
@@ -57,17 +58,17 @@ def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=Non
     from .scenarios import mission_kind
     from .sim.scenario import apply_overrides
 
-    raw = apply_overrides(dict(raw), list(overrides))
+    raw = apply_overrides(copy.deepcopy(raw), list(overrides))
     if max_time is not None:
         st = raw.setdefault("settings", {})
         if isinstance(st, dict):
             st["t_max"] = min(float(st.get("t_max", max_time)), float(max_time))
     out.mkdir(parents=True, exist_ok=True)
     if mission_kind(raw) == "planar":
-        from .studies.planar.figures import plot_mission, save_figure
         from .plan.metrics import mission_metrics
         from .plan.planner import plan
         from .plan.scenario import mission_from_dict
+        from .studies.planar.figures import plot_mission, save_figure
 
         mission = mission_from_dict(raw, str(path))
         result = plan(mission)

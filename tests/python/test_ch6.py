@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from deltaquad.sim.reference import setpoint_table
+from deltaquad.sim.scenario import load_scenario
 from deltaquad.studies.stabilisation import metrics as ch6_metrics
 from deltaquad.studies.stabilisation import runs as ch6
 from deltaquad.studies.stabilisation import serial_vs_parallel as ch6_serial
-from deltaquad.sim.reference import setpoint_table
-from deltaquad.sim.scenario import load_scenario
 
 KEYS = ["6.3/baseline", "6.3/ctf", "6.4/baseline", "6.4/ctf", "6.5/baseline", "6.5/ctf", "6.5/ctf_l1",
         "6.6/baseline", "6.6/ctf", "6.6/ctf_l1", "6.7/parallel", "6.7/serial", "6.9/ctf_l1"]

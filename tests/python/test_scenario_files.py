@@ -69,8 +69,8 @@ def test_an_arm_type_never_reinterprets_a_waypoint_kind():
 
 
 def test_an_arm_point_outside_the_workspace_is_named_with_its_time():
-    with pytest.raises(ScenarioError, match=r"the platform point \[0.0, 0.16, -0.18\] at t = 2.16 s \(experiment time\) "
-                                            "is outside the arm's workspace"):
+    with pytest.raises(ScenarioError, match=r"the platform point \[0.0, 0.16, -0.18\] at t = 2.16 s "
+                                            r"\(experiment time\) is outside the arm's workspace"):
         load_scenario("ch6/6.5-ctf_l1", ["trajectory.arm.segments=[{t = 2.0, duration = 0.5, "
                                           "platform = [0.0, 0.5, -0.18]}]"])
     with pytest.raises(ScenarioError, match="the tool point .* is outside the arm's workspace"):
@@ -119,5 +119,15 @@ def test_deltaquad_run_runs_every_shipped_scenario(name, tmp_path):
     fm = json.loads((run_dir / "metrics.json").read_text())
     assert r == 0 and fm["termination"] == "completed" and fm["sim_time_s"] == pytest.approx(0.3)
     assert (run_dir / "quicklook.png").stat().st_size > 20_000
-    assert main(["plot", str(run_dir), "--out", str(tmp_path / "again.png")]) == 0
-    assert (tmp_path / "again.png").stat().st_size > 20_000
+
+
+def test_deltaquad_plot_redraws_a_run_from_its_log(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", "ch6/6.5-ctf_l1", "--out", str(out), "--duration", "16.0", "--no-progress"]) == 0
+    first = (out / "quicklook.png").stat().st_size
+    (out / "quicklook.png").unlink()
+    assert main(["plot", str(out)]) == 0
+    assert (out / "quicklook.png").stat().st_size == pytest.approx(first, rel=0.05)
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["metrics_window"]["from_sim_s"] == 15.0 and m["figure"] == "quicklook.png"
+    assert main(["plot", str(tmp_path)]) == 2  # not a run directory: a message, no traceback

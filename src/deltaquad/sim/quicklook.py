@@ -1,8 +1,9 @@
 """The quick-look figure of a flight's run directory: ``quicklook.png`` beside metrics.json.
 
 Six panels over experiment time (t = sim time - settle), from the last second of the
-settle hover (shaded, t < 0) to the end: attitude (roll, pitch, yaw) and its command, position and its setpoint, the arm's
-joints (measured and commanded) and its end effector in D, the reaction torque the arm
+settle hover (shaded, t < 0) to the end: attitude (roll, pitch, yaw) and its command,
+position and its setpoint, the arm's joints (measured and commanded) and its end
+effector in W, the reaction torque the arm
 exerts on the airframe, the motor commands, and the battery (voltage, current). Reads
 only the log (``log/<stream>`` and ``log/meta.json``), so ``deltaquad plot RUN_DIR``
 redraws it for any finished or cut-short run. matplotlib's backend is the caller's

@@ -9,6 +9,7 @@ a bare word is taken as a string), applied before validation.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import tomllib
@@ -321,9 +322,11 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: 
     """A flight from its tables (a file's, its base merged in): ``overrides`` (``--set``)
     applied first; ``base_dir``: where the file is (plans are found relative to it);
     ``name``: the default name; ``plans``: planned references already at hand (mission file
-    -> (reference, mission)), used instead of planning those files again. The initial pose defaults to the trajectory's start, the
-    duration to the trajectory's end (10 s without segments)."""
-    raw = apply_overrides(dict(raw), list(overrides or []))
+    -> (reference, mission)), used instead of planning those files again. The initial pose
+    defaults to the trajectory's start, the duration to the trajectory's end (10 s without
+    segments); every arm setpoint must be reachable.
+    """
+    raw = apply_overrides(copy.deepcopy(raw), list(overrides or []))  # the caller's tables stay as they are
     arm = raw.get("arm", "delta")
     if arm not in ARM_ACCEPTS:
         raise ScenarioError(f"arm = {arm!r} is invalid: must be 'none', 'delta' or 'serial'")

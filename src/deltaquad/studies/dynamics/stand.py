@@ -79,7 +79,6 @@ def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), optio
 
     The arm first holds the trajectory's start for ``settle`` seconds (not recorded) so
     that the servos' sag under gravity has died out: the trajectory must start at rest."""
-    import time
 
     import mujoco
 

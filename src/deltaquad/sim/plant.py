@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _plant
 from .airframe_mjcf import airframe_xml
-from .controller import ControllerContext
+from .port import ControllerContext
 from .reference import arm_setpoints, setpoint_table
 from .scenario import Scenario, ScenarioError
 
@@ -51,8 +51,7 @@ class Plant:
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
-    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
-    Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
+    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model) or the serial arm (``arm = 'serial'``); with an
     arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
     With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
     ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model). A

@@ -1,4 +1,4 @@
-"""The shelf pick flown in the MuJoCo simulator (planner issue section 3, "flown").
+"""The shelf pick flown in the MuJoCo simulator.
 
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
 (:func:`load_pick_flight`): a flight whose trajectory segments are the planned

@@ -11,8 +11,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_names_are_the_repository_scenarios():
-    shipped = sorted(str(p.relative_to(ROOT / "scenarios")) for p in (ROOT / "scenarios").rglob("*.toml"))
-    assert scenarios.names() == shipped
+    files = sorted(str(p.relative_to(ROOT / "scenarios")) for p in (ROOT / "scenarios").rglob("*.toml"))
+    assert scenarios.names() == [f for f in files if not Path(f).name.startswith("_")]  # _*.toml: base files
+    assert scenarios.find("ch6/_flight").is_file()  # a base file is still found by name
 
 
 @pytest.mark.parametrize("name", ["hover", "hover.toml", "scenarios/hover.toml"])

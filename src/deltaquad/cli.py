@@ -71,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .run import add_parsers  # `run` (any scenario file) and `plot` (a run's quick look)
 
     add_parsers(sub)
+    from .viz.cli import add_parsers as _add_viz  # replay, export-mcap, animate
+
+    _add_viz(sub)
     return ap
 
 

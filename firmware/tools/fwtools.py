@@ -89,8 +89,9 @@ def record_flight(duration: float = 0.6) -> Flight:
     from deltaquad.sim.scenario import load_scenario
 
     ov = [f"duration={duration}", "controller.kind=ctf_l1", "controller.ee_hold=true", "sensors.perfect=false",
-          "setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 0.0, -0.18]}, "
-          "{t = 0.25, position = [0.0, 0.0, 1.0], arm = [0.06, 0.0, -0.2]}]"]
+          "trajectory.settle=0.0",  # the recording starts at once (the loop below runs `duration`)
+          "trajectory.arm={platform = [0.0, 0.0, -0.18], segments = [{t = 0.0, duration = 0.25, "
+          "profile = 'linear', platform = [0.06, 0.0, -0.2]}]}"]
     s = load_scenario(scenarios.find("hover"), ov)
     plant = build_plant(s)
     ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)

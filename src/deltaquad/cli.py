@@ -68,9 +68,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_reproduce)
-    from .sim.runner import add_parser as _add_run  # the simulator's `run`
+    from .run import add_parsers  # `run` (any scenario file) and `plot` (a run's quick look)
 
-    _add_run(sub)
+    add_parsers(sub)
     from .viz.cli import add_parsers as _add_viz  # replay, export-mcap, animate
 
     _add_viz(sub)

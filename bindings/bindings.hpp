@@ -126,5 +126,6 @@ void bind_l1_adaptive(nb::module_& m);
 void bind_servo_model(nb::module_& m);
 void bind_ctf(nb::module_& m);
 void bind_ee_hold(nb::module_& m);
+void bind_rotation(nb::module_& m);
 void bind_flight_controller(nb::module_& m);
 }  // namespace dqb

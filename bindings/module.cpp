@@ -17,5 +17,6 @@ NB_MODULE(_core, m) {
   dqb::bind_servo_model(m);
   dqb::bind_ctf(m);
   dqb::bind_ee_hold(m);
+  dqb::bind_rotation(m);
   dqb::bind_flight_controller(m);
 }

@@ -46,8 +46,8 @@ void bind_plant_models(nb::module_& m) {
       },
       "Rotor speeds, thrusts (N, 4) and motor current (N,) after each step of dt.");
   m.def("body_drag", [](const PropulsionParams& p, std::array<double, 3> v, double rho) {
-    const V3 f = body_drag(p, {v[0], v[1], v[2]}, rho);
-    return std::array<double, 3>{f.x, f.y, f.z};
+    const Eigen::Vector3d f = body_drag(p, Eigen::Vector3d(v[0], v[1], v[2]), rho);
+    return std::array<double, 3>{f.x(), f.y(), f.z()};
   });
   m.def(
       "battery_run",
@@ -80,7 +80,7 @@ void bind_plant_models(nb::module_& m) {
         Out a = new_array({n, 3}, w);
         WindState s;
         wind_reset(p, s, dt, seed);
-        for (std::size_t k = 0; k < n; ++k) store(wind_step(p, s), w + 3 * k);
+        for (std::size_t k = 0; k < n; ++k) Eigen::Map<Eigen::Vector3d>(w + 3 * k) = wind_step(p, s);
         return a;
       },
       "Wind in W (N, 3) sampled every dt.");
@@ -94,9 +94,9 @@ void bind_plant_models(nb::module_& m) {
         ImuState s;
         imu_reset(p, s, seed);
         for (std::size_t k = 0; k < n; ++k) {
-          imu_sample(p, s, v3(omega_B.data() + 3 * k), v3(f_B.data() + 3 * k));
-          store(s.gyro, g + 3 * k);
-          store(s.accel, a + 3 * k);
+          imu_sample(p, s, Eigen::Vector3d(omega_B.data() + 3 * k), Eigen::Vector3d(f_B.data() + 3 * k));
+          Eigen::Map<Eigen::Vector3d>(g + 3 * k) = s.gyro;
+          Eigen::Map<Eigen::Vector3d>(a + 3 * k) = s.accel;
         }
         return nb::make_tuple(go, ao);
       },

@@ -4,6 +4,7 @@
 #include <nanobind/stl/string.h>
 
 #include <array>
+#include <iterator>
 
 #include "dqp/sim.hpp"
 #include "plant_bindings.hpp"
@@ -151,6 +152,14 @@ void bind_plant_params(nb::module_& m) {
   }
   m.attr("CONTROLLER_INPUT_SIZE") = kControllerInputSize;
   m.attr("CONTROLLER_OUTPUT_SIZE") = kControllerOutputSize;
+  // {name: (offset, size)} in doubles, in the structs' order
+  auto fields = [](const FieldLayout* f, std::size_t n) {
+    nb::dict d;
+    for (std::size_t i = 0; i < n; ++i) d[f[i].name] = nb::make_tuple(f[i].offset, f[i].size);
+    return d;
+  };
+  m.attr("CONTROLLER_INPUT_FIELDS") = fields(kControllerInputFields, std::size(kControllerInputFields));
+  m.attr("CONTROLLER_OUTPUT_FIELDS") = fields(kControllerOutputFields, std::size(kControllerOutputFields));
   m.attr("SETPOINT_SIZE") = int(sizeof(Setpoint) / sizeof(double));
 }
 

@@ -283,6 +283,16 @@ void bind_plant_sim(nb::module_& m) {
     for (const char* c : kTelemetryColumns) tc.emplace_back(c);
     m.attr("TELEMETRY_COLUMNS") = nb::cast(tc);
   }
+  {
+    nb::list names;
+    nb::dict columns;
+    for (int i = 0; i < kNumStreams; ++i) {
+      names.append(kStreamNames[i]);
+      columns[kStreamNames[i]] = nb::tuple(nb::cast(stream_columns(i)));
+    }
+    m.attr("STREAM_NAMES") = nb::tuple(names);
+    m.attr("STREAM_COLUMNS") = columns;
+  }
   m.def(
       "bare_step",
       [](nb::object model, nb::object data, long n) {

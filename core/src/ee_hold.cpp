@@ -5,15 +5,10 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Mat3 rotation_from_euler(const Vec3& rpy) {
-  const real cr = std::cos(rpy[0]), sr = std::sin(rpy[0]);
-  const real cp = std::cos(rpy[1]), sp = std::sin(rpy[1]);
-  const real cy = std::cos(rpy[2]), sy = std::sin(rpy[2]);
-  Mat3 R;
-  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
-      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
-      -sp, cp * sr, cp * cr;
-  return R;
+Vec3 ee_target_from_setpoint(const Vec3& sp_pos_W, real sp_yaw, const Vec3& mount_B, const Vec3& sp_arm) {
+  const Vec3 v = mount_B + sp_arm;
+  const real c = std::cos(sp_yaw), sn = std::sin(sp_yaw);
+  return sp_pos_W + Vec3(c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]);
 }
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in) {

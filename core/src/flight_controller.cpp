@@ -43,7 +43,7 @@ FlightControllerParams reference_flight_controller_params() {
     p.position.axis[j] = PidParams{real(1.0), real(0.2), real(1.4), real(0.02), real(1.0), real(4.0)};
   p.position.axis[2] = PidParams{real(4.0), real(2.0), real(3.0), real(0.02), real(2.0), real(5.0)};
   p.position.mass = real(1.10);
-  p.position.gravity = real(9.80665);
+  p.position.gravity = kStandardGravity;
   p.position.tilt_max = real(0.5);
   p.position.thrust_max = 4 * p.quad.k_F * p.quad.omega_max * p.quad.omega_max;
   p.l1 = L1Params{real(100), real(2), real(0.3), real(0.002)};
@@ -58,7 +58,7 @@ FlightControllerParams reference_flight_controller_params() {
   p.ctf.inertia_cancellation = true;
   p.ctf.torque_limit = real(0.2);
   // unlimited: the nominal is FK of the joint setpoint, meaningful only when a plan
-  // sends it (flying a plan: 0.04 m, sim_adapter.ee_hold_factory)
+  // sends it (flying a plan: 0.04 m, controller.ee_max_correction)
   p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, 0};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;

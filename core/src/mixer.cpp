@@ -88,5 +88,10 @@ MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench) {
   return o;
 }
 
+real esc_command(real omega, real omega_max, real voltage, real v_nominal) {
+  const real u = omega / (omega_max * std::max(voltage, real(1)) / v_nominal);
+  return std::isfinite(u) ? std::clamp(u, real(0), real(1)) : real(0);
+}
+
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

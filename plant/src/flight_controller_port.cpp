@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "dq/delta_kinematics.hpp"
+#include "dq/mixer.hpp"
+#include "dq/rotation.hpp"
 
 namespace dqp {
 
@@ -37,14 +39,8 @@ void FlightControllerPort::reset() {
 }
 
 void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out) {
-  // R_WB from the normalised quaternion (w, x, y, z)
-  const double n = std::sqrt(in.quat_WB[0] * in.quat_WB[0] + in.quat_WB[1] * in.quat_WB[1] +
-                             in.quat_WB[2] * in.quat_WB[2] + in.quat_WB[3] * in.quat_WB[3]);
-  const double w = in.quat_WB[0] / n, x = in.quat_WB[1] / n, y = in.quat_WB[2] / n, z = in.quat_WB[3] / n;
-  const double R00 = 1 - 2 * (y * y + z * z), R10 = 2 * (x * y + w * z), R20 = 2 * (x * z - w * y);
-  const double R21 = 2 * (y * z + w * x), R22 = 1 - 2 * (x * x + y * y);
-  // eq. 3.1 (ZYX): roll, pitch, yaw
-  att_ = dq::Vec3(std::atan2(R21, R22), -std::asin(std::clamp(R20, -1.0, 1.0)), std::atan2(R10, R00));
+  const dq::Mat3 R = dq::rotation_from_quat(dq::Vec4(in.quat_WB[0], in.quat_WB[1], in.quat_WB[2], in.quat_WB[3]));
+  att_ = dq::euler_from_rotation(R);  // eq. 3.1 (ZYX): roll, pitch, yaw
   dq::Sensors s;
   s.pos_W = dq::Vec3(in.pos_W[0], in.pos_W[1], in.pos_W[2]);
   s.vel_W = dq::Vec3(in.vel_W[0], in.vel_W[1], in.vel_W[2]);
@@ -52,7 +48,7 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   s.rate_B = dq::Vec3(in.omega_B[0], in.omega_B[1], in.omega_B[2]);
   // a_B = f_B + R_WB^T g_W, g_W = (0, 0, -g): R^T g = -g (R20, R21, R22)
   const double g = cfg_.gravity;
-  s.accel_B = dq::Vec3(in.accel_B[0] - g * R20, in.accel_B[1] - g * R21, in.accel_B[2] - g * R22);
+  s.accel_B = dq::Vec3(in.accel_B[0] - g * R(2, 0), in.accel_B[1] - g * R(2, 1), in.accel_B[2] - g * R(2, 2));
   dq::Setpoints sp;
   sp.pos_W = dq::Vec3(in.sp_pos_W[0], in.sp_pos_W[1], in.sp_pos_W[2]);
   sp.vel_W = dq::Vec3(in.sp_vel_W[0], in.sp_vel_W[1], in.sp_vel_W[2]);
@@ -64,24 +60,17 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
     if (dq::delta_ik(fc_.params().ctf.geom, arm_sp, th, true) != dq::Status::ok) th.setConstant(kNaN);
     sp.theta = th;
     if (fc_.params().enable_ee_hold) {
-      // ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm)
-      const dq::Vec3 v = fc_.params().ee_hold.delta_mount_B + arm_sp;
-      const double c = std::cos(in.sp_yaw), sn = std::sin(in.sp_yaw);
-      sp.ee_target_W = sp.pos_W + dq::Vec3(c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]);
+      sp.ee_target_W = dq::ee_target_from_setpoint(sp.pos_W, in.sp_yaw, fc_.params().ee_hold.delta_mount_B, arm_sp);
     }
   } else if (cfg_.arm == FcArm::serial) {
     sp.theta = arm_sp;
   }
   last_ = fc_.step(in.dt, s, sp);
   stepped_ = true;
-  // u = omega / (omega_max V / V_nominal), clipped to [0, 1]; a non-finite
-  // voltage reading: the last finite one (V_nominal before any); NaN u -> 0
+  // ESC commands (dq::esc_command); a non-finite voltage reading: the last
+  // finite one (V_nominal before any)
   if (std::isfinite(in.battery_V)) volt_ = in.battery_V;
-  const double scale = cfg_.omega_max * std::max(volt_, 1.0) / cfg_.v_nominal;
-  for (int i = 0; i < 4; ++i) {
-    const double u = last_.omega[i] / scale;
-    out.motor_cmd[i] = std::isfinite(u) ? std::clamp(u, 0.0, 1.0) : 0.0;
-  }
+  for (int i = 0; i < 4; ++i) out.motor_cmd[i] = dq::esc_command(last_.omega[i], cfg_.omega_max, volt_, cfg_.v_nominal);
   for (int i = 0; i < 3; ++i) out.servo_goal[i] = cfg_.arm == FcArm::none ? 0.0 : last_.theta_cmd[i];
 }
 

@@ -4,33 +4,64 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
+
+#include "dq/mixer.hpp"
+#include "dq/rotation.hpp"
 
 namespace dqp {
 
 namespace {
 
-const char* kStreamNames[kNumStreams] = {"truth", "motors", "battery", "air", "imu",
-                                         "mocap", "estimate", "control", "radio", "servo",
-                                         "telemetry", "arm"};
+using Vec3 = Eigen::Vector3d;
+using Quat = Eigen::Quaterniond;
+using Mat3 = Eigen::Matrix3d;
+// MuJoCo's arrays: 3-vectors, quaternions (w, x, y, z), row-major 3x3 matrices
+// (xmat: v_world = xmat v_local).
+using Mat3RowMajor = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+Vec3 v3(const mjtNum* p) { return Vec3(p[0], p[1], p[2]); }
+Quat q4(const mjtNum* p) { return Quat(p[0], p[1], p[2], p[3]); }
+Mat3 m33(const mjtNum* p) { return Eigen::Map<const Mat3RowMajor>(p); }
+void store(const Vec3& v, double* p) {
+  p[0] = v[0];
+  p[1] = v[1];
+  p[2] = v[2];
+}
+void store(const Quat& q, double* p) {
+  p[0] = q.w();
+  p[1] = q.x();
+  p[2] = q.y();
+  p[3] = q.z();
+}
 
-std::vector<std::string> cols(std::initializer_list<const char*> names) {
+std::vector<std::string> cols(const char* const* names, int n) {
   std::vector<std::string> out;
-  for (const char* n : names) out.emplace_back(n);
+  out.reserve(std::size_t(n) + 1);
+  out.emplace_back("t");
+  for (int i = 0; i < n; ++i) out.emplace_back(names[i]);
   return out;
 }
 
-// v_local = R^T v_world for MuJoCo's row-major xmat (v_world = xmat v_local).
-V3 mat_t_mul(const mjtNum* R, V3 v) {
-  return {R[0] * v.x + R[3] * v.y + R[6] * v.z, R[1] * v.x + R[4] * v.y + R[7] * v.z,
-          R[2] * v.x + R[5] * v.y + R[8] * v.z};
-}
-V3 mat_mul(const mjtNum* R, V3 v) {
-  return {R[0] * v.x + R[1] * v.y + R[2] * v.z, R[3] * v.x + R[4] * v.y + R[5] * v.z,
-          R[6] * v.x + R[7] * v.y + R[8] * v.z};
-}
-
 }  // namespace
+
+std::vector<std::string> stream_columns(int stream) {
+  switch (stream) {
+    case kTruth: return cols(kTruthColumns, std::size(kTruthColumns));
+    case kMotors: return cols(kMotorsColumns, std::size(kMotorsColumns));
+    case kBattery: return cols(kBatteryColumns, std::size(kBatteryColumns));
+    case kAir: return cols(kAirColumns, std::size(kAirColumns));
+    case kImu: return cols(kImuColumns, std::size(kImuColumns));
+    case kMocap: return cols(kMocapColumns, std::size(kMocapColumns));
+    case kEstimate: return cols(kEstimateColumns, std::size(kEstimateColumns));
+    case kControl: return cols(kControlColumns, std::size(kControlColumns));
+    case kRadio: return cols(kRadioColumns, std::size(kRadioColumns));
+    case kServo: return cols(kServoColumns, std::size(kServoColumns));
+    case kTelemetry: return cols(kTelemetryColumns, kTelemetrySize);
+    case kArm: return cols(kArmColumns, std::size(kArmColumns));
+    default: throw std::out_of_range("stream id");
+  }
+}
 
 Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& prop,
          const BatteryParams& bat, const AtmosphereParams& atm, const WindParams& wind, const ImuParams& imu,
@@ -46,25 +77,7 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
     throw std::invalid_argument("integrator RK4 cannot be split into mj_step1/mj_step2; use Euler or implicitfast");
   if (traj_.empty()) throw std::invalid_argument("the setpoint trajectory needs at least one waypoint");
   std::sort(events_.begin(), events_.end(), [](const PlantEvent& a, const PlantEvent& b) { return a.tick < b.tick; });
-  logs_[kTruth].columns = cols({"t", "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
-                                "arm0", "arm1", "arm2"});
-  logs_[kMotors].columns = cols({"t", "u0", "u1", "u2", "u3", "omega0", "omega1", "omega2", "omega3", "thrust0",
-                                 "thrust1", "thrust2", "thrust3", "current"});
-  logs_[kBattery].columns = cols({"t", "voltage", "current", "soc", "energy_J", "charge_C", "loss_J"});
-  logs_[kAir].columns = cols({"t", "wind_x", "wind_y", "wind_z", "rho"});
-  logs_[kImu].columns = cols({"t", "gx", "gy", "gz", "ax", "ay", "az"});
-  logs_[kMocap].columns = cols({"t", "t_meas", "px", "py", "pz", "qw", "qx", "qy", "qz"});
-  logs_[kEstimate].columns = cols({"t", "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz"});
-  logs_[kControl].columns = cols({"t", "sp_px", "sp_py", "sp_pz", "sp_yaw", "u0", "u1", "u2", "u3", "goal0", "goal1",
-                                  "goal2"});
-  logs_[kRadio].columns = cols({"t", "seq", "lost", "received", "lost_seen", "late", "ref_px", "ref_py", "ref_pz",
-                                "ref_yaw"});
-  logs_[kServo].columns = cols({"t", "goal0", "goal1", "goal2", "theta0", "theta1", "theta2", "torque0", "torque1",
-                                "torque2", "current"});
-  logs_[kTelemetry].columns.emplace_back("t");
-  for (const char* c : kTelemetryColumns) logs_[kTelemetry].columns.emplace_back(c);
-  logs_[kArm].columns = cols({"t", "tau_m_x", "tau_m_y", "tau_m_z", "f_m_x", "f_m_y", "f_m_z", "ee_x", "ee_y", "ee_z",
-                              "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z"});
+  for (int i = 0; i < kNumStreams; ++i) logs_[i].columns = stream_columns(i);
   for (int i = 0; i < kNumStreams; ++i) logs_[i].name = kStreamNames[i];
   for (int i = 0; i < 4; ++i) logs_[i].every = std::max(1L, cfg_.log_every[i]);
   logs_[kImu].every = cfg_.imu_every;
@@ -130,7 +143,7 @@ void Sim::reset(double rotor_omega) {
     bus_goal_[i] = cfg_.n_servos ? d_->qpos[cfg_.servo_qpos[i]] : 0.0;
     cout_.servo_goal[i] = bus_goal_[i];
   }
-  const double hover_u = rotor_omega / (prop_.omega_max * bat_s_.voltage / prop_.v_nominal);
+  const double hover_u = dq::esc_command(rotor_omega, prop_.omega_max, bat_s_.voltage, prop_.v_nominal);
   for (double& u : cout_.motor_cmd) u = hover_u;
   for (int i = 0; i < mjNWARNING; ++i) warn_base_[i] = d_->warning[i].number;
   if (ctrl_) ctrl_->reset();
@@ -158,30 +171,30 @@ void Sim::step_once() {
   // ---- truth ----
   const int b = cfg_.airframe_body;
   const int dof = m->jnt_dofadr[m->body_jntadr[b]];
-  const V3 pos_W = v3(d->xpos + 3 * b);
-  const V3 vel_W = v3(d->qvel + dof);
-  const V3 omega_B = v3(d->qvel + dof + 3);
+  const Vec3 pos_W = v3(d->xpos + 3 * b);
+  const Vec3 vel_W = v3(d->qvel + dof);
+  const Vec3 omega_B = v3(d->qvel + dof + 3);
   const Quat q_WB = q4(d->xquat + 4 * b);
-  const mjtNum* R = d->xmat + 9 * b;
+  const Mat3 R = m33(d->xmat + 9 * b);
   double arm[3] = {NAN, NAN, NAN};
   for (int i = 0; i < cfg_.n_servos; ++i) arm[i] = d->qpos[cfg_.servo_qpos[i]];
 
   // IMU site: specific force from the finite difference of its velocity (one tick behind).
-  const mjtNum* Rs = cfg_.imu_site >= 0 ? d->site_xmat + 9 * cfg_.imu_site : R;
+  const Mat3 Rs = cfg_.imu_site >= 0 ? m33(d->site_xmat + 9 * cfg_.imu_site) : R;
   mjtNum vel6[6];
   if (cfg_.imu_site >= 0) mj_objectVelocity(m, d, mjOBJ_SITE, cfg_.imu_site, vel6, 0);
   else mj_objectVelocity(m, d, mjOBJ_BODY, b, vel6, 0);
-  V3 acc_W{0, 0, 0};
+  Vec3 acc_W = Vec3::Zero();
   if (have_v_prev_) acc_W = (1.0 / dt_) * (v3(vel6 + 3) - v3(v_site_prev_));
   std::memcpy(v_site_prev_, vel6 + 3, sizeof(v_site_prev_));
   have_v_prev_ = true;
-  const V3 g_W = v3(m->opt.gravity);
-  const V3 f_imu = mat_t_mul(Rs, acc_W - g_W);
-  const V3 w_imu = mat_t_mul(Rs, mat_mul(R, omega_B));
+  const Vec3 g_W = v3(m->opt.gravity);
+  const Vec3 f_imu = Rs.transpose() * (acc_W - g_W);
+  const Vec3 w_imu = Rs.transpose() * (R * omega_B);
 
   // ---- air ----
-  const V3 wind_W = wind_step(wind_, wind_s_);
-  rho_ = isa_density(atm_, pos_W.z);
+  const Vec3 wind_W = wind_step(wind_, wind_s_);
+  rho_ = isa_density(atm_, pos_W.z());
 
   // ---- radio: ground sends, vehicle receives ----
   const Setpoint ref = reference(t);
@@ -278,19 +291,19 @@ void Sim::step_once() {
   battery_step(bat_, bat_s_, ro.current + servo_current_, dt_);
 
   // ---- wrench on the airframe: rotors (thrust + drag torque) and body drag ----
-  V3 F_B{0, 0, 0}, tau_B{0, 0, 0};
+  Vec3 F_B = Vec3::Zero(), tau_B = Vec3::Zero();
   for (int i = 0; i < 4; ++i) {
-    const V3 f{0, 0, ro.thrust[i]};
-    F_B = F_B + f;
-    tau_B = tau_B + cross(v3(cfg_.rotor_pos_B[i]), f);
-    tau_B.z -= cfg_.rotor_spin[i] * ro.torque[i];
+    const Vec3 f(0, 0, ro.thrust[i]);
+    F_B += f;
+    tau_B += v3(cfg_.rotor_pos_B[i]).cross(f);
+    tau_B.z() -= cfg_.rotor_spin[i] * ro.torque[i];
   }
   const bool dist_on = cfg_.dist_tick >= 0 && k >= cfg_.dist_tick && (cfg_.dist_end_tick < 0 || k < cfg_.dist_end_tick);
-  if (dist_on) tau_B = tau_B + v3(cfg_.dist_torque_B);
-  F_B = F_B + body_drag(prop_, mat_t_mul(R, vel_W - wind_W), rho_);
-  const V3 F_W = mat_mul(R, F_B);
+  if (dist_on) tau_B += v3(cfg_.dist_torque_B);
+  F_B += body_drag(prop_, R.transpose() * (vel_W - wind_W), rho_);
+  const Vec3 F_W = R * F_B;
   // xfrc_applied acts at the CoM (xipos): move the moment from the frame origin.
-  const V3 tau_W = mat_mul(R, tau_B) + cross(pos_W - v3(d->xipos + 3 * b), F_W);
+  const Vec3 tau_W = R * tau_B + (pos_W - v3(d->xipos + 3 * b)).cross(F_W);
   store(F_W, d->xfrc_applied + 6 * b);
   store(tau_W, d->xfrc_applied + 6 * b + 3);
 
@@ -301,11 +314,11 @@ void Sim::step_once() {
       // grasp where the payload is now: weld relpose = pose of body2 in body1's frame
       const int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
       const Quat q1 = q4(d->xquat + 4 * b1), q2 = q4(d->xquat + 4 * b2);
-      const V3 rel = rotate_inv(q1, v3(d->xpos + 3 * b2) - v3(d->xpos + 3 * b1));
+      const Vec3 rel = q1.conjugate() * (v3(d->xpos + 3 * b2) - v3(d->xpos + 3 * b1));
       mjtNum* data = m->eq_data + mjNEQDATA * e;  // the model's copy (Python owns a private model)
       data[0] = data[1] = data[2] = 0;
       store(rel, data + 3);
-      store(qmul(qconj(q1), q2), data + 6);
+      store(Quat(q1.conjugate() * q2), data + 6);
       d->eq_active[e] = 1;
     } else if (e >= 0) {
       d->eq_active[e] = 0;
@@ -360,16 +373,14 @@ void Sim::step_once() {
     }
 
   // ---- metrics and termination ----
-  const double ex = pos_W.x - ref.pos_W[0], ey = pos_W.y - ref.pos_W[1], ez = pos_W.z - ref.pos_W[2];
-  met_.max_position_error = std::max(met_.max_position_error, std::sqrt(ex * ex + ey * ey + ez * ez));
-  const Quat q_ref{std::cos(0.5 * ref.yaw), 0, 0, std::sin(0.5 * ref.yaw)};
-  const V3 e_att = qlog(qmul(qconj(q_ref), q_WB));
-  met_.sum_sq_attitude_error += dot(e_att, e_att);
+  met_.max_position_error = std::max(met_.max_position_error, (pos_W - v3(ref.pos_W)).norm());
+  const Quat q_ref(std::cos(0.5 * ref.yaw), 0, 0, std::sin(0.5 * ref.yaw));
+  met_.sum_sq_attitude_error += rotation_vector_from_quat(q_ref.conjugate() * q_WB).squaredNorm();
   met_.min_voltage = std::min(met_.min_voltage, bat_s_.voltage);
   ++met_.ticks;
-  const double tilt = std::acos(std::min(1.0, std::max(-1.0, double(R[8]))));
+  const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
   if (bat_s_.empty) term_ = Termination::battery_empty;
-  else if (pos_W.z < cfg_.crash_height || tilt > cfg_.max_tilt) term_ = Termination::crashed;
+  else if (pos_W.z() < cfg_.crash_height || tilt > cfg_.max_tilt) term_ = Termination::crashed;
 
   if (cfg_.profile) c0 = clock::now();
   mj_step2(m, d);
@@ -381,21 +392,18 @@ void Sim::step_once() {
       if (cfg_.arm_force_adr >= 0) {
         // the arm on the airframe: minus the sensed wrench; about the CoM (the
         // airframe frame's origin): tau = -T_s + (p_site - p_B) x (-F_s), in B
-        const mjtNum* Rsite = d->site_xmat + 9 * cfg_.arm_site;
-        const V3 F_W = -1.0 * mat_mul(Rsite, v3(d->sensordata + cfg_.arm_force_adr));
-        const V3 T_W = -1.0 * mat_mul(Rsite, v3(d->sensordata + cfg_.arm_torque_adr));
-        const V3 r_W = v3(d->site_xpos + 3 * cfg_.arm_site) - pos_W;
-        store(mat_t_mul(R, T_W + cross(r_W, F_W)), r + 1);
-        store(mat_t_mul(R, F_W), r + 4);
+        const Mat3 Rsite = m33(d->site_xmat + 9 * cfg_.arm_site);
+        const Vec3 Fa_W = -(Rsite * v3(d->sensordata + cfg_.arm_force_adr));
+        const Vec3 Ta_W = -(Rsite * v3(d->sensordata + cfg_.arm_torque_adr));
+        const Vec3 r_W = v3(d->site_xpos + 3 * cfg_.arm_site) - pos_W;
+        store(Vec3(R.transpose() * (Ta_W + r_W.cross(Fa_W))), r + 1);
+        store(Vec3(R.transpose() * Fa_W), r + 4);
       } else {
         for (int i = 1; i < 7; ++i) r[i] = 0;
       }
       if (cfg_.ee_site >= 0) store(v3(d->site_xpos + 3 * cfg_.ee_site), r + 7);
       else for (int i = 7; i < 10; ++i) r[i] = NAN;
-      const double R21 = R[7], R22 = R[8], R20 = R[6], R10 = R[3], R00 = R[0];
-      r[10] = std::atan2(R21, R22);
-      r[11] = -std::asin(std::min(1.0, std::max(-1.0, double(R20))));
-      r[12] = std::atan2(R10, R00);
+      store(dq::euler_from_rotation(R), r + 10);  // roll, pitch, yaw (ZYX, eq. 3.1)
       for (int i = 0; i < 3; ++i) r[13 + i] = dist_on ? cfg_.dist_torque_B[i] : 0.0;
     }
   ++tick_;

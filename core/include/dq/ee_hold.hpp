@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "dq/delta_kinematics.hpp"
+#include "dq/rotation.hpp"
 
 namespace dq {
 inline namespace DQ_PRECISION_NS {
@@ -46,8 +47,10 @@ struct EeHoldOutput {
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in);
 
-// R_WB of roll, pitch, yaw (ZYX, eq. 3.1: R = Rz(yaw) Ry(pitch) Rx(roll)).
-Mat3 rotation_from_euler(const Vec3& rpy);
+// The hold's world target for a setpoint: the platform setpoint sp_arm (in D)
+// seen from the position setpoint, level at the yaw setpoint,
+//   ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm).
+Vec3 ee_target_from_setpoint(const Vec3& sp_pos_W, real sp_yaw, const Vec3& mount_B, const Vec3& sp_arm);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

@@ -48,5 +48,11 @@ MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench);
 // Forward map: wrench produced by rotor speeds omega.
 Vec4 mixer_wrench(const QuadParams& q, const Vec4& omega);
 
+// ESC command for rotor speed omega [rad/s]: the ESC's speed map
+// omega = u omega_max V / v_nominal (speed proportional to the command and the
+// pack voltage V), inverted: u = omega / (omega_max max(V, 1 V) / v_nominal),
+// clipped to [0, 1]; a non-finite result gives 0 (no NaN reaches a motor).
+real esc_command(real omega, real omega_max, real voltage, real v_nominal);
+
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

@@ -32,6 +32,11 @@ using Mat4 = Eigen::Matrix<real, 4, 4>;
 
 constexpr real kPi = real(3.14159265358979323846);
 constexpr real kEps = std::numeric_limits<real>::epsilon();
+// |g| of the world the vehicle flies in and of the controller's model [m/s^2]
+// (MuJoCo's default gravity; gravity_W = (0, 0, -kGravity)).
+constexpr real kGravity = real(9.81);
+// Standard gravity, the unit "g" (sensor ranges, kilogram-force) [m/s^2].
+constexpr real kStandardGravity = real(9.80665);
 
 // Outcome of a core computation. Functions never throw; they return one of
 // these and leave their outputs in a defined state (see each function).

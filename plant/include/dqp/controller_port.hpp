@@ -8,9 +8,12 @@
 // the plant at the control rate as stream "telemetry"; NaN where it has none).
 #pragma once
 
+#include <cstddef>
+
 namespace dqp {
 
-// Flat layout (also the Python view: deltaquad.sim.controller.INPUT_FIELDS).
+// Flat layout of doubles; the bindings export every field's name, offset and
+// size (kControllerInputFields: deltaquad._plant.CONTROLLER_INPUT_FIELDS).
 struct ControllerInput {
   double t;             // [s]
   double dt;            // control period [s]
@@ -30,11 +33,44 @@ struct ControllerInput {
 };
 constexpr int kControllerInputSize = sizeof(ControllerInput) / sizeof(double);
 
+// Name, offset and size (in doubles) of one field of a flat struct of doubles.
+struct FieldLayout {
+  const char* name;
+  int offset, size;
+};
+#define DQP_FIELD(S, f) \
+  FieldLayout { #f, int(offsetof(S, f) / sizeof(double)), int(sizeof(S::f) / sizeof(double)) }
+constexpr FieldLayout kControllerInputFields[] = {
+    DQP_FIELD(ControllerInput, t),        DQP_FIELD(ControllerInput, dt),        DQP_FIELD(ControllerInput, pos_W),
+    DQP_FIELD(ControllerInput, vel_W),    DQP_FIELD(ControllerInput, quat_WB),   DQP_FIELD(ControllerInput, omega_B),
+    DQP_FIELD(ControllerInput, sp_pos_W), DQP_FIELD(ControllerInput, sp_vel_W),  DQP_FIELD(ControllerInput, sp_acc_W),
+    DQP_FIELD(ControllerInput, sp_yaw),   DQP_FIELD(ControllerInput, sp_arm),    DQP_FIELD(ControllerInput, battery_V),
+    DQP_FIELD(ControllerInput, arm_angle), DQP_FIELD(ControllerInput, gyro_B),   DQP_FIELD(ControllerInput, accel_B)};
+
 struct ControllerOutput {
   double motor_cmd[4];   // ESC commands [0, 1]
   double servo_goal[3];  // [rad]
 };
 constexpr int kControllerOutputSize = sizeof(ControllerOutput) / sizeof(double);
+constexpr FieldLayout kControllerOutputFields[] = {DQP_FIELD(ControllerOutput, motor_cmd),
+                                                   DQP_FIELD(ControllerOutput, servo_goal)};
+#undef DQP_FIELD
+
+// Every double of each struct is in its field table, once, in order.
+constexpr bool fields_tile(const FieldLayout* f, int n, int size) {
+  int next = 0;
+  for (int i = 0; i < n; ++i) {
+    if (f[i].offset != next) return false;
+    next += f[i].size;
+  }
+  return next == size;
+}
+static_assert(fields_tile(kControllerInputFields, sizeof(kControllerInputFields) / sizeof(FieldLayout),
+                          kControllerInputSize),
+              "kControllerInputFields must list every ControllerInput field in order");
+static_assert(fields_tile(kControllerOutputFields, sizeof(kControllerOutputFields) / sizeof(FieldLayout),
+                          kControllerOutputSize),
+              "kControllerOutputFields must list every ControllerOutput field in order");
 
 // Columns of the "telemetry" stream after t (docs/simulator.md): the
 // controller's torque parts [N m, B], thrust [N], attitude command [rad],

@@ -7,8 +7,10 @@
 // T the mocap period, e_q the attitude innovation as a rotation vector in B.
 #pragma once
 
-#include "dqp/math.hpp"
+#include <Eigen/Geometry>
+
 #include "dqp/mocap.hpp"
+#include "dqp/rotation_vector.hpp"
 
 namespace dqp {
 
@@ -22,17 +24,19 @@ struct EstimatorParams {
 constexpr int kEstHistory = 256;
 
 struct EstimatorState {
-  V3 pos_W, vel_W, gyro_bias_B, omega_B;
-  Quat q_WB;
+  Eigen::Vector3d pos_W = Eigen::Vector3d::Zero(), vel_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_bias_B = Eigen::Vector3d::Zero(), omega_B = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
   double t = 0;
   // history of (t, p, q) at IMU ticks for delayed fixes
   double hist_t[kEstHistory];
-  V3 hist_p[kEstHistory];
-  Quat hist_q[kEstHistory];
+  Eigen::Vector3d hist_p[kEstHistory];
+  Eigen::Quaterniond hist_q[kEstHistory];
   int hist_head = 0, hist_size = 0;
 };
 
-inline void estimator_reset(EstimatorState& s, double t, V3 pos_W, V3 vel_W, Quat q_WB) {
+inline void estimator_reset(EstimatorState& s, double t, const Eigen::Vector3d& pos_W, const Eigen::Vector3d& vel_W,
+                            const Eigen::Quaterniond& q_WB) {
   s = EstimatorState{};
   s.t = t;
   s.pos_W = pos_W;
@@ -40,10 +44,11 @@ inline void estimator_reset(EstimatorState& s, double t, V3 pos_W, V3 vel_W, Qua
   s.q_WB = q_WB;
 }
 
-inline void estimator_predict(EstimatorState& s, double t, V3 gyro_B, V3 accel_B, V3 gravity_W, double dt) {
+inline void estimator_predict(EstimatorState& s, double t, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& accel_B,
+                              const Eigen::Vector3d& gravity_W, double dt) {
   s.omega_B = gyro_B - s.gyro_bias_B;
-  s.q_WB = qnormalized(qmul(s.q_WB, qexp(dt * s.omega_B)));
-  const V3 a_W = rotate(s.q_WB, accel_B) + gravity_W;
+  s.q_WB = (s.q_WB * quat_from_rotation_vector(dt * s.omega_B)).normalized();
+  const Eigen::Vector3d a_W = s.q_WB * accel_B + gravity_W;
   s.pos_W = s.pos_W + dt * s.vel_W + (0.5 * dt * dt) * a_W;
   s.vel_W = s.vel_W + dt * a_W;
   s.t = t;
@@ -56,8 +61,8 @@ inline void estimator_predict(EstimatorState& s, double t, V3 gyro_B, V3 accel_B
 
 inline void estimator_correct(const EstimatorParams& p, EstimatorState& s, const MocapSample& m, double T) {
   // the newest stored estimate not later than the fix
-  V3 p_then = s.pos_W;
-  Quat q_then = s.q_WB;
+  Eigen::Vector3d p_then = s.pos_W;
+  Eigen::Quaterniond q_then = s.q_WB;
   for (int n = s.hist_size - 1; n >= 0; --n) {
     const int i = (s.hist_head + n) % kEstHistory;
     if (s.hist_t[i] <= m.t_meas + 1e-9) {
@@ -66,11 +71,11 @@ inline void estimator_correct(const EstimatorParams& p, EstimatorState& s, const
       break;
     }
   }
-  const V3 e_p = m.pos_W - p_then;
-  const V3 e_q = qlog(qmul(qconj(q_then), m.q_WB));
+  const Eigen::Vector3d e_p = m.pos_W - p_then;
+  const Eigen::Vector3d e_q = rotation_vector_from_quat(q_then.conjugate() * m.q_WB);
   s.pos_W = s.pos_W + (p.k_p * T) * e_p;
   s.vel_W = s.vel_W + (p.k_v * T) * e_p;
-  s.q_WB = qnormalized(qmul(s.q_WB, qexp((p.k_q * T) * e_q)));
+  s.q_WB = (s.q_WB * quat_from_rotation_vector((p.k_q * T) * e_q)).normalized();
   s.gyro_bias_B = s.gyro_bias_B - (p.k_b * T) * e_q;
 }
 

@@ -1,9 +1,9 @@
 // The core's FlightController (core/include/dq/flight_controller.hpp) behind
 // the plant's ControllerPort: the simulator's inner-loop controller, no
-// Python per step. The mapping mirrors deltaquad.control.sim_adapter (the
-// Python adapter, kept for cross-checks; a test holds the two to 1e-12):
-//   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1):
-//     roll = atan2(R21, R22), pitch = -asin(R20), yaw = atan2(R10, R00)
+// Python per step. The mapping (tests/python/fc_port_reference.py holds a
+// Python reference of it to 1e-12):
+//   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1;
+//   dq::rotation_from_quat, dq::euler_from_rotation)
 //   omega_B -> rate_B;  pos_W, vel_W as given; sp_acc_W -> sp.acc_W (reference
 //   acceleration, the position loop's feedforward)
 //   accel_B is the IMU's specific force f_B; the kinematic acceleration the
@@ -11,14 +11,13 @@
 //   sp_arm: Delta platform target in D -> theta by the core IK (knee-out,
 //   limits checked; unreachable -> NaN: the controller holds the last finite
 //   command and flags kFlagSetpointHold); serial arm: joint angles as given
-//   omega -> ESC command u = omega / (omega_max V / V_nominal), clipped to
-//   [0, 1] (the ESC's line, ControllerContext.command_for_speed), V >= 1 V;
+//   omega -> ESC command (dq::esc_command at the measured pack voltage);
 //   a non-finite V reading: the last finite one (V_nominal before any)
 //   theta_cmd -> servo goals (arm = none: 0)
-//   end-effector hold on (Delta): ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm),
-//   the platform setpoint seen from the position setpoint, level
+//   end-effector hold on (Delta): dq::ee_target_from_setpoint, the platform
+//   setpoint seen from the position setpoint, level at the yaw setpoint
 // NaN safety is the FlightController's (every input checked, outputs finite);
-// this adapter adds only the NaN-safe clip of the ESC command.
+// this adapter adds only the NaN-safe ESC command.
 #pragma once
 
 #include "dq/flight_controller.hpp"
@@ -33,7 +32,7 @@ struct FcPortConfig {
   FcArm arm = FcArm::delta;
   double omega_max = 1400;  // rotor speed at full command and V_nominal [rad/s]
   double v_nominal = 11.1;  // [V]
-  double gravity = 9.81;    // |g| of the accel_B conversion [m/s^2] (ControllerContext.gravity)
+  double gravity = dq::kGravity;  // |g| of the accel_B conversion [m/s^2] (ControllerContext.gravity)
   bool serial_ctf = true;   // arm = serial: plug serial_arm_reaction into the CTF
   dq::SerialArmReactionContext serial{};  // the controller's serial-arm model (payload 0 unless told)
 };

@@ -10,7 +10,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dqp/math.hpp"
+#include <Eigen/Core>
+
 #include "dqp/rng.hpp"
 
 namespace dqp {
@@ -30,8 +31,8 @@ struct ImuParams {
 };
 
 struct ImuState {
-  V3 gyro_bias, accel_bias;
-  V3 gyro, accel;  // last outputs
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero(), accel = Eigen::Vector3d::Zero();  // last outputs
   Rng rng_gyro, rng_accel;
 };
 
@@ -53,7 +54,7 @@ inline double inertial_axis(const InertialAxisParams& p, double truth, double& b
 }
 
 // One sample from the truth: omega_B [rad/s], specific force f_B [m/s^2].
-inline void imu_sample(const ImuParams& p, ImuState& s, V3 omega_B, V3 f_B) {
+inline void imu_sample(const ImuParams& p, ImuState& s, const Eigen::Vector3d& omega_B, const Eigen::Vector3d& f_B) {
   const double dt = 1.0 / p.rate_hz;
   for (int k = 0; k < 3; ++k) {
     s.gyro[k] = inertial_axis(p.gyro, omega_B[k], s.gyro_bias[k], s.rng_gyro, dt);

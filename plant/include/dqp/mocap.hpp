@@ -3,8 +3,10 @@
 // in B), delivered latency seconds later (a fixed-size queue, no allocation).
 #pragma once
 
-#include "dqp/math.hpp"
+#include <Eigen/Geometry>
+
 #include "dqp/rng.hpp"
+#include "dqp/rotation_vector.hpp"
 
 namespace dqp {
 
@@ -18,8 +20,8 @@ struct MocapParams {
 struct MocapSample {
   double t_meas = 0;   // time the pose was true [s]
   long deliver_tick = 0;
-  V3 pos_W;
-  Quat q_WB;
+  Eigen::Vector3d pos_W = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
 };
 
 constexpr int kMocapQueue = 64;
@@ -38,8 +40,8 @@ inline void mocap_reset(MocapState& s, std::uint64_t seed) {
 }
 
 // Measure now (tick, time t); returns false if the queue is full (latency too long).
-inline bool mocap_measure(const MocapParams& p, MocapState& s, long tick, long latency_ticks, double t, V3 pos_W,
-                          Quat q_WB, bool perfect) {
+inline bool mocap_measure(const MocapParams& p, MocapState& s, long tick, long latency_ticks, double t,
+                          const Eigen::Vector3d& pos_W, const Eigen::Quaterniond& q_WB, bool perfect) {
   if (s.size == kMocapQueue) return false;
   MocapSample m;
   m.t_meas = t;
@@ -48,10 +50,11 @@ inline bool mocap_measure(const MocapParams& p, MocapState& s, long tick, long l
     m.pos_W = pos_W;
     m.q_WB = q_WB;
   } else {
-    V3 n{s.rng.normal(), s.rng.normal(), s.rng.normal()};
+    Eigen::Vector3d n, r;  // drawn in this order: x, y, z of n, then of r
+    for (int k = 0; k < 3; ++k) n[k] = s.rng.normal();
     m.pos_W = pos_W + p.position_noise * n;
-    V3 r{s.rng.normal(), s.rng.normal(), s.rng.normal()};
-    m.q_WB = qnormalized(qmul(q_WB, qexp(p.attitude_noise * r)));
+    for (int k = 0; k < 3; ++k) r[k] = s.rng.normal();
+    m.q_WB = (q_WB * quat_from_rotation_vector(p.attitude_noise * r)).normalized();
   }
   s.queue[(s.head + s.size) % kMocapQueue] = m;
   ++s.size;

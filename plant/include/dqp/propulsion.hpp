@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dqp/math.hpp"
+#include <Eigen/Core>
 
 namespace dqp {
 
@@ -64,9 +64,9 @@ inline RotorOutput propulsion_step(const PropulsionParams& p, RotorState& s, con
 }
 
 // Body drag in B [N]: F = -1/2 rho |v_rel| diag(C_D A) v_rel, v_rel = v - wind (B).
-inline V3 body_drag(const PropulsionParams& p, V3 v_rel_B, double rho) {
-  const double s = -0.5 * rho * norm(v_rel_B);
-  return {s * p.drag_area[0] * v_rel_B.x, s * p.drag_area[1] * v_rel_B.y, s * p.drag_area[2] * v_rel_B.z};
+inline Eigen::Vector3d body_drag(const PropulsionParams& p, const Eigen::Vector3d& v_rel_B, double rho) {
+  const double s = -0.5 * rho * v_rel_B.norm();
+  return {s * p.drag_area[0] * v_rel_B.x(), s * p.drag_area[1] * v_rel_B.y(), s * p.drag_area[2] * v_rel_B.z()};
 }
 
 }  // namespace dqp

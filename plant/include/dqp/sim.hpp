@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dqp/atmosphere.hpp"
@@ -72,6 +73,32 @@ enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujo
 enum StreamId : int {
   kTruth, kMotors, kBattery, kAir, kImu, kMocap, kEstimate, kControl, kRadio, kServo, kTelemetry, kArm, kNumStreams
 };
+
+// The log streams' names (index = StreamId) and columns after "t"; the
+// bindings export both (deltaquad._plant.STREAM_NAMES, STREAM_COLUMNS), so
+// Python reads every column by name. docs/simulator.md gives their units.
+constexpr const char* kStreamNames[kNumStreams] = {"truth", "motors", "battery", "air", "imu", "mocap",
+                                                   "estimate", "control", "radio", "servo", "telemetry", "arm"};
+constexpr const char* kTruthColumns[] = {"px", "py", "pz", "vx", "vy", "vz", "qw", "qx",
+                                         "qy", "qz", "wx", "wy", "wz", "arm0", "arm1", "arm2"};
+constexpr const char* kMotorsColumns[] = {"u0", "u1", "u2", "u3", "omega0", "omega1", "omega2", "omega3",
+                                          "thrust0", "thrust1", "thrust2", "thrust3", "current"};
+constexpr const char* kBatteryColumns[] = {"voltage", "current", "soc", "energy_J", "charge_C", "loss_J"};
+constexpr const char* kAirColumns[] = {"wind_x", "wind_y", "wind_z", "rho"};
+constexpr const char* kImuColumns[] = {"gx", "gy", "gz", "ax", "ay", "az"};
+constexpr const char* kMocapColumns[] = {"t_meas", "px", "py", "pz", "qw", "qx", "qy", "qz"};
+constexpr const char* kEstimateColumns[] = {"px", "py", "pz", "vx", "vy", "vz", "qw",
+                                            "qx", "qy", "qz", "wx", "wy", "wz"};
+constexpr const char* kControlColumns[] = {"sp_px", "sp_py", "sp_pz", "sp_yaw", "u0", "u1",
+                                           "u2", "u3", "goal0", "goal1", "goal2"};
+constexpr const char* kRadioColumns[] = {"seq", "lost", "received", "lost_seen", "late",
+                                         "ref_px", "ref_py", "ref_pz", "ref_yaw"};
+constexpr const char* kServoColumns[] = {"goal0", "goal1", "goal2", "theta0", "theta1",
+                                         "theta2", "torque0", "torque1", "torque2", "current"};
+constexpr const char* kArmColumns[] = {"tau_m_x", "tau_m_y", "tau_m_z", "f_m_x", "f_m_y", "f_m_z", "ee_x", "ee_y",
+                                       "ee_z", "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z"};
+// "t" and the columns of stream `stream` (StreamId); telemetry: kTelemetryColumns.
+std::vector<std::string> stream_columns(int stream);
 
 struct Metrics {
   long ticks = 0;

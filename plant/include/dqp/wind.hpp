@@ -11,9 +11,9 @@
 // Axes: u along the horizontal mean wind (world x if calm), v = z x u, w = z up.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cmath>
 
-#include "dqp/math.hpp"
 #include "dqp/rng.hpp"
 
 namespace dqp {
@@ -50,10 +50,11 @@ inline Biquad bilinear(double n0, double n1, double n2, double d0, double d1, do
 
 struct WindState {
   Biquad filt[3];
-  V3 axis_u{1, 0, 0}, axis_v{0, 1, 0}, axis_w{0, 0, 1};
+  Eigen::Vector3d axis_u = Eigen::Vector3d::UnitX(), axis_v = Eigen::Vector3d::UnitY(),
+                  axis_w = Eigen::Vector3d::UnitZ();
   double noise_std = 0;
   Rng rng;
-  V3 wind_W;  // current wind [m/s]
+  Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();  // current wind [m/s]
 };
 
 inline double wind_speed_scale(const WindParams& p) {
@@ -79,16 +80,16 @@ inline void wind_reset(const WindParams& p, WindState& s, double dt, std::uint64
   s.noise_std = std::sqrt(kPi / dt);
   const double h = std::hypot(p.mean[0], p.mean[1]);
   if (h > 1e-9) s.axis_u = {p.mean[0] / h, p.mean[1] / h, 0};
-  s.axis_v = cross(s.axis_w, s.axis_u);
-  s.wind_W = v3(p.mean);
+  s.axis_v = s.axis_w.cross(s.axis_u);
+  s.wind_W = Eigen::Vector3d(p.mean);
 }
 
 // Advance one sample: returns the wind in W [m/s].
-inline V3 wind_step(const WindParams& p, WindState& s) {
+inline Eigen::Vector3d wind_step(const WindParams& p, WindState& s) {
   const double u = s.filt[0].step(s.noise_std * s.rng.normal());
   const double v = s.filt[1].step(s.noise_std * s.rng.normal());
   const double w = s.filt[2].step(s.noise_std * s.rng.normal());
-  s.wind_W = v3(p.mean) + u * s.axis_u + v * s.axis_v + w * s.axis_w;
+  s.wind_W = Eigen::Vector3d(p.mean) + u * s.axis_u + v * s.axis_v + w * s.axis_w;
   return s.wind_W;
 }
 

@@ -7,12 +7,13 @@ it a Pythonic surface. Conventions (frames, units, geometry) are in DESIGN.md.
 
 from __future__ import annotations
 
-from . import delta, serial
+from . import delta, rotation, serial
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
 from .inertia import DeltaInertia, SerialArm
+from .rotation import GRAVITY
 from .vehicle import QuadParams
 
 __all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "QuadParams", "UnreachableError", "SingularError",
-           "delta", "serial"]
+           "delta", "serial", "rotation", "GRAVITY"]
 __version__ = "0.1.0"

@@ -183,7 +183,7 @@ def joint_motion(g: DeltaGeometry, p, v, a, *, strict: bool = True, check_limits
 
 #: Dynamics variants (docs/dynamics.md, "Model variants").
 MODELS = ("full", "lumped", "thesis")
-GRAVITY_D = (0.0, 0.0, -9.81)
+GRAVITY_D = (0.0, 0.0, -_core.GRAVITY)  # level: gravity in D [m/s^2]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -18,7 +18,7 @@ import numpy as np
 from . import _core
 from .params import check_finite_positive, fail, param
 
-G0 = 9.80665  # standard gravity [m/s^2]
+G0 = _core.STANDARD_GRAVITY  # standard gravity [m/s^2] (dq::kStandardGravity)
 
 
 @dataclass(frozen=True)

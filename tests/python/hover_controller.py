@@ -1,7 +1,8 @@
 """A minimal hover controller for the simulator's tests ONLY (the flight controller is
 core/'s FlightController). Position PID -> thrust vector -> attitude PD on the
 quaternion error -> torques -> inverse of the X mixer (rotor layout of
-core/include/dq/quadrotor.hpp) -> rotor speeds -> ESC commands at the measured voltage.
+core/include/dq/quadrotor.hpp) -> rotor speeds -> ESC commands at the measured voltage
+(ControllerContext.command_for_speed, the core's ESC map).
 Plain-float math so that it costs little per call."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import math
 
 import numpy as np
 
-from deltaquad.sim.controller import INPUT_FIELDS
+from deltaquad.sim.port import INPUT_FIELDS
 
 _F = {k: o for k, (o, _) in INPUT_FIELDS.items()}  # field offsets in the input array
 assert _F["vel_W"] == _F["pos_W"] + 3
@@ -79,12 +80,11 @@ class HoverController:
         tx = self.I[0] * (-self.kq * erx - self.kw * wx)
         ty = self.I[1] * (-self.kq * ery - self.kw * wy)
         tz = self.I[2] * (-0.3 * self.kq * erz - 0.5 * self.kw * wz)
-        wscale = self.wmax * max(V, 1.0) / self.vnom
         for i in range(4):
             a = self.Ainv[i]
             f = a[0] * T + a[1] * tx + a[2] * ty + a[3] * tz
             w = math.sqrt(max(f, 0.0) / self.kF)
-            out[i] = w / wscale
+            out[i] = self.ctx.command_for_speed(w, V)
 
 
 def factory(ctx):

@@ -3,7 +3,8 @@
 from pathlib import Path
 
 from deltaquad.sim.controller import attach, load_controller
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import STREAMS
 from deltaquad.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

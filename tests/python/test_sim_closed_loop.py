@@ -18,7 +18,8 @@ import pytest
 
 from deltaquad.sim.controller import attach
 from deltaquad.sim.logio import read_stream_numpy
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import STREAMS
 from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import ScenarioError, load_scenario, scenario_from_dict
 

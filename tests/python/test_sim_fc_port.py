@@ -1,6 +1,6 @@
 """The core FlightController in the simulator: the C++ port
-(plant/include/dqp/flight_controller_port.hpp) against the Python adapter
-(deltaquad.control.sim_adapter) step for step, the controller kinds and
+(plant/include/dqp/flight_controller_port.hpp) against its Python reference
+(fc_port_reference.py) step for step, the controller kinds and
 switches, the telemetry stream, NaN safety of the port."""
 
 import math
@@ -10,22 +10,24 @@ import pytest
 
 from deltaquad import _plant
 from deltaquad.control.params import FlightControllerParams
-from deltaquad.sim.controller import INPUT_FIELDS, CppFlightController, attach, load_controller
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.controller import CppFlightController, attach, load_controller
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import INPUT_FIELDS, STREAMS
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
+from fc_port_reference import ReferenceFlightController, reference_for
 from sim_helpers import HOVER, run_streams
 
 
 def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
-    """Closed loop on the Python adapter, the C++ port fed the same inputs every step."""
-    ov = [f"duration={duration}", f"controller.kind={kind}", "controller.impl=python", f"arm={arm}", *extra]
+    """Closed loop on the Python reference, the C++ port fed the same inputs every step."""
+    ov = [f"duration={duration}", f"controller.kind={kind}", f"arm={arm}", *extra]
     if arm == "serial":
         ov.append("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 1.2, 0.6]}]")
     s = load_scenario(HOVER, ov)
     plant = build_plant(s)
-    py = load_controller(kind, "", plant.context, spec=s.controller)
-    cpp = CppFlightController(py.params, plant.context).port()
+    py = reference_for(s.controller, plant.context)
+    cpp = load_controller(kind, "", plant.context, spec=s.controller).port()
     diffs, outs, tdiffs = [], [], []
     row = np.zeros(len(_plant.TELEMETRY_COLUMNS))
 
@@ -54,14 +56,14 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
 
 @pytest.mark.parametrize("kind,extra", [("baseline", ()), ("ctf_l1", ()),
                                         ("ctf_l1", ("controller.ee_hold=true", "controller.ctf_model=thesis"))])
-def test_cpp_port_matches_python_adapter_on_the_delta(kind, extra):
+def test_cpp_port_matches_python_reference_on_the_delta(kind, extra):
     d, outs, _ = _tee_run(kind, extra=extra)
     assert len(d) == 300  # 0.6 s at 500 Hz
     assert d.max() <= 1e-12
     assert np.ptp(outs[:, :4]) > 1e-4  # the commands moved: the comparison is not on constants
 
 
-def test_cpp_port_matches_python_adapter_on_the_serial_arm_with_its_ctf():
+def test_cpp_port_matches_python_reference_on_the_serial_arm_with_its_ctf():
     d, outs, cpp = _tee_run("ctf", arm="serial", duration=0.3)
     assert d.max() <= 1e-12
     tm = dict(zip(_plant.TELEMETRY_COLUMNS, cpp.telemetry()))
@@ -77,8 +79,6 @@ def test_kinds_select_the_parts():
     assert ControllerSpec(kind="baseline", ctf=True).switches()["enable_ctf"] is True
     with pytest.raises(ScenarioError, match="ctf_model"):
         load_scenario(HOVER, ["controller.ctf_model=exact"])
-    with pytest.raises(ScenarioError, match="impl"):
-        load_scenario(HOVER, ["controller.impl=rust"])
     with pytest.raises(ScenarioError, match="l1 = 1"):
         load_scenario(HOVER, ["controller.l1=1"])
 
@@ -106,9 +106,22 @@ def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     st, out = run_streams(["duration=0.1", "controller.kind=python", "controller.entry=hover_controller:factory"])
     assert st == 0
     assert np.isnan(out["telemetry"][1][:, 1:]).all()
-    st, out = run_streams(["duration=0.1", "controller.kind=ctf_l1", "controller.impl=python"])
-    tm = out["telemetry"][1]
-    assert np.isfinite(tm).all() and np.abs(tm[:, 1 + _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
+    from deltaquad.sim.runner import run_scenario
+
+    rows = []
+
+    class Rec(ReferenceFlightController):
+        def telemetry_row(self, row):
+            ok = super().telemetry_row(row)
+            rows.append(row.copy())
+            return ok
+
+    plant = build_plant(s)
+    run_scenario(s, controller=Rec(plant.context, reference_for(s.controller, plant.context).params))
+    tm = np.array(rows)
+    assert len(tm) == 50 and np.isfinite(tm).all()
+    assert np.abs(tm[:, _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 
 def test_port_is_nan_safe_and_clips_the_esc_command():
@@ -178,7 +191,7 @@ ACC_WPS = ("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], accelerati
            "{t = 0.4, position = [0.03, -0.01, 1.0], acceleration = [0.0, 0.0, 0.0]}]")
 
 
-def test_cpp_port_matches_python_adapter_with_reference_acceleration_and_correction_limit():
+def test_cpp_port_matches_python_reference_with_reference_acceleration_and_correction_limit():
     d, outs, _ = _tee_run("ctf_l1", extra=("controller.ee_hold=true", "controller.ee_max_correction=0.01",
                                            "radio.loss=0.0", ACC_WPS))
     assert d.max() <= 1e-12
@@ -220,41 +233,11 @@ def test_waypoint_acceleration_and_ee_max_correction_are_validated():
         load_scenario(HOVER, ["controller.ee_max_correction=inf"])
 
 
-def test_ee_max_correction_reaches_both_controllers():
-    for impl in ("cpp", "python"):
-        s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1", "controller.ee_hold=true",
-                                  "controller.ee_max_correction=0.04", f"controller.impl={impl}"])
-        c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
-        assert c.params.ee_max_correction == 0.04 and c.params.native.ee_hold.max_correction == 0.04
+def test_ee_max_correction_reaches_the_controller():
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1", "controller.ee_hold=true",
+                              "controller.ee_max_correction=0.04"])
+    c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
+    assert c.params.ee_max_correction == 0.04 and c.params.native.ee_hold.max_correction == 0.04
     s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
     c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
     assert c.params.native.ee_hold.max_correction == 0.0  # the core default: unlimited
-
-
-def test_adapter_estimates_the_acceleration_only_where_the_setpoints_carry_none():
-    from deltaquad.control.sim_adapter import CoreFlightControllerAdapter
-
-    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
-    ctx = build_plant(s).context
-    f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
-
-    def run(acc_ff: bool, acc):
-        c = CoreFlightControllerAdapter(ctx, acc_feedforward=acc_ff)
-        c.reset()
-        inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
-        inp[f["dt"]], inp[f["quat_WB"]], inp[f["battery_V"]] = ctx.control_dt, [1, 0, 0, 0], 12.0
-        inp[f["pos_W"]] = inp[f["sp_pos_W"]] = [0, 0, 1]
-        inp[f["sp_arm"]] = [0, 0, -0.18]
-        out, outs = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE), []
-        for k in range(50):
-            inp[f["t"]] = k * ctx.control_dt
-            inp[f["sp_vel_W"]] = [0.01 * (k // 5), 0.0, 0.0]  # a ramp in steps: 1 m/s^2 estimated
-            inp[f["sp_acc_W"]] = acc
-            c.step(inp, out)
-            outs.append(out.copy())
-        return np.array(outs)
-
-    # no acceleration in the setpoints: the option estimates it (the old behaviour)
-    assert np.abs(run(True, [0, 0, 0]) - run(False, [0, 0, 0])).max() > 1e-4
-    # the setpoints carry it: the input alone, with or without the option
-    np.testing.assert_array_equal(run(True, [1.0, 0, 0]), run(False, [1.0, 0, 0]))

@@ -13,7 +13,7 @@ so the recovery ratio is only reported.
 import numpy as np
 import pytest
 
-from deltaquad.studies.step_torque import euler_zyx, l1_step_experiment, peak_and_recovery
+from deltaquad.studies.step_torque import l1_step_experiment, peak_and_recovery
 
 TORQUE = 0.025 * 9.81 * 0.08
 
@@ -59,8 +59,3 @@ def test_peak_and_recovery_closed_form():
     assert pk == pytest.approx(1.0) and tpk == pytest.approx(0.0)
     assert rec == pytest.approx(0.5 * np.log(10.0), abs=2e-3)
 
-
-def test_euler_zyx_of_a_pure_roll():
-    a = 0.3
-    rpy = euler_zyx(np.cos(a / 2), np.sin(a / 2), 0.0, 0.0)
-    assert np.allclose(rpy, [[a, 0.0, 0.0]])

@@ -5,8 +5,8 @@
 // (v_W = R_WB v_B). Euler angles are roll, pitch, yaw in the ZYX convention of
 // Haberfeld 2017, eq. 3.1: R_WB = Rz(yaw) Ry(pitch) Rx(roll). From R:
 //   roll = atan2(R21, R22),  pitch = -asin(R20),  yaw = atan2(R10, R00)
-// (pitch clamped to [-pi/2, pi/2]; at pitch = +-pi/2 only roll -/+ yaw is
-// defined and the split follows atan2 of the rounded entries).
+// (pitch in [-pi/2, pi/2]). Within sqrt(eps) of pitch = +-pi/2 (gimbal lock)
+// only roll -/+ yaw is defined: yaw is reported 0 and roll carries the rest.
 #pragma once
 
 #include <algorithm>
@@ -30,8 +30,13 @@ inline Mat3 rotation_from_quat(const Vec4& q) {
 
 // roll, pitch, yaw (ZYX, eq. 3.1) of a rotation matrix R_WB [rad].
 inline Vec3 euler_from_rotation(const Mat3& R) {
-  return Vec3(std::atan2(R(2, 1), R(2, 2)), -std::asin(std::clamp(R(2, 0), real(-1), real(1))),
-              std::atan2(R(1, 0), R(0, 0)));
+  const real s = std::clamp(R(2, 0), real(-1), real(1));  // -sin(pitch)
+  const real pitch = -std::asin(s);
+  // |cos(pitch)| below sqrt(eps): R21, R22, R10, R00 are rounding noise and only
+  // roll - sin(pitch) yaw is defined, roll = atan2(-s R01, R11) with yaw = 0
+  const real lock = std::sqrt(kEps);
+  if (R(2, 1) * R(2, 1) + R(2, 2) * R(2, 2) < lock * lock) return Vec3(std::atan2(-s * R(0, 1), R(1, 1)), pitch, 0);
+  return Vec3(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0)));
 }
 
 // roll, pitch, yaw (ZYX, eq. 3.1) of a quaternion (w, x, y, z) [rad].

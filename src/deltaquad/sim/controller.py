@@ -12,21 +12,54 @@ A controller is made by a factory ``factory(context: ControllerContext)``, named
 scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory"``.
 ``controller.kind = "baseline"``, ``"ctf"``, ``"ctf_l1"`` are the core's FlightController
 (core/, thesis ch. 4) with those parts on (explicit ``ctf``/``l1``/``position``/``ee_hold``
-booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
-plant/include/dqp/flight_controller_port.hpp, no Python per step); ``controller.impl =
-"python"`` runs the Python adapter deltaquad.control.sim_adapter instead (cross-checks).
+booleans override), run by the C++ port in the loop (:class:`CppFlightController`,
+plant/include/dqp/flight_controller_port.hpp, no Python per step), with the parameters of
+:func:`sim_params`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import _core, _plant
+from ..control.params import FlightControllerParams
 from .port import INPUT_FIELDS, OUTPUT_FIELDS, ControllerContext
 from .scenario import ScenarioError
+
+
+def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf: bool = True,
+               enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
+               ctf_model: str = "full", ee_max_correction: float | None = None) -> FlightControllerParams:
+    """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
+    its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
+    L1 designed for the control period, and the switches. Serial arm: the CTF uses the
+    serial-arm model (serial_arm_reaction), the Delta's inertia cancellation and end-effector
+    hold are off, the joint command limits are the serial joints' (+-pi). ``ee_max_correction``
+    [m]: EeHoldParams.max_correction (None: the one of ``params``; the scenario's
+    ``controller.ee_max_correction``)."""
+    p = params or FlightControllerParams()
+    if ee_max_correction is not None:
+        p = dataclasses.replace(p, ee_max_correction=float(ee_max_correction))
+    arm = ctx.arm
+    ctf = dataclasses.replace(p.ctf, model=ctf_model)
+    ee_geom = p.ee_geom
+    if arm == "serial":
+        ctf = dataclasses.replace(ctf, inertia_cancellation=False)
+        ee_geom = dataclasses.replace(ee_geom, theta_min=-math.pi, theta_max=math.pi)
+        enable_ee_hold = False
+    if arm == "none":
+        enable_ctf = enable_ee_hold = False
+    return dataclasses.replace(
+        p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
+        position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
+        l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt, ctf=ctf,
+        ee_geom=ee_geom, enable_ctf=enable_ctf, enable_l1=enable_l1, enable_position=enable_position,
+        enable_ee_hold=enable_ee_hold)
 
 
 @dataclass
@@ -68,14 +101,11 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
             raise ScenarioError(f"controller.kind = {kind!r} is invalid in this build: it needs the core "
                                 "FlightController (deltaquad._core.FlightController), not built yet; use "
                                 "controller.kind = 'python' with controller.entry = 'module:factory'")
-        from ..control.sim_adapter import CoreFlightControllerAdapter, sim_params
         from .scenario import ControllerSpec
 
         spec = spec if spec is not None else ControllerSpec(kind=kind)
         params = sim_params(context, ctf_model=spec.ctf_model, ee_max_correction=spec.ee_max_correction,
                             **spec.switches())
-        if spec.impl == "python":
-            return CoreFlightControllerAdapter(context, params, serial=context.serial)
         return CppFlightController(params, context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 

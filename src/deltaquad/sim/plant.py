@@ -15,12 +15,11 @@ import mujoco
 import numpy as np
 
 from .. import _plant
+from ..rotation import GRAVITY
 from .airframe_mjcf import airframe_xml
 from .controller import ControllerContext
 from .scenario import Scenario, ScenarioError
 
-STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
-           "telemetry", "arm")
 
 
 def ticks_per(physics_hz: float, rate_hz: float, where: str) -> int:
@@ -211,13 +210,13 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     if cfg.payload_eq >= 0 and (s.arm == "none" or s.payload.attached):
         total_mass += float(s.payload.mass)
     rho = s.atmosphere.density(s.initial.position[2])
-    hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
+    hover_omega = math.sqrt(total_mass * GRAVITY / (4 * q.k_F * rho / s.propulsion.rho_ref))
     serial = None
     if s.arm == "serial":
         from .. import SerialArm
 
         serial = SerialArm(payload_mass=0.0)  # the controller's model: the payload is unknown
-    ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
+    ctx = ControllerContext(quad=q, mass=known_mass, gravity=GRAVITY,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
                             serial=serial)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

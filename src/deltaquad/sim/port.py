@@ -10,18 +10,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .. import _plant
+import numpy as np
+
+from .. import _core, _plant
 from ..vehicle import QuadParams
 
-INPUT_FIELDS: dict[str, tuple[int, int]] = {}
-_off = 0
-for _name, _n in (("t", 1), ("dt", 1), ("pos_W", 3), ("vel_W", 3), ("quat_WB", 4), ("omega_B", 3),
-                  ("sp_pos_W", 3), ("sp_vel_W", 3), ("sp_acc_W", 3), ("sp_yaw", 1), ("sp_arm", 3), ("battery_V", 1),
-                  ("arm_angle", 3), ("gyro_B", 3), ("accel_B", 3)):
-    INPUT_FIELDS[_name] = (_off, _n)
-    _off += _n
-OUTPUT_FIELDS = {"motor_cmd": (0, 4), "servo_goal": (4, 3)}
-assert _off == _plant.CONTROLLER_INPUT_SIZE and _plant.CONTROLLER_OUTPUT_SIZE == 7
+#: {field: (offset, size)} of the input array, from the C++ struct (dqp::kControllerInputFields).
+INPUT_FIELDS: dict[str, tuple[int, int]] = dict(_plant.CONTROLLER_INPUT_FIELDS)
+#: {field: (offset, size)} of the output array (dqp::kControllerOutputFields).
+OUTPUT_FIELDS: dict[str, tuple[int, int]] = dict(_plant.CONTROLLER_OUTPUT_FIELDS)
+#: The plant's log streams (dqp::kStreamNames; index = the Sim's stream id) and their columns.
+STREAMS: tuple[str, ...] = tuple(_plant.STREAM_NAMES)
+STREAM_COLUMNS: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _plant.STREAM_COLUMNS.items()}
+
+
+def field_views(arr: np.ndarray, fields: dict[str, tuple[int, int]] = INPUT_FIELDS) -> dict[str, np.ndarray]:
+    """{field: view of ``arr``} by the port's layout (views: they follow the buffer the plant
+    refills each period, so a controller can make them once)."""
+    return {k: arr[o:o + n] for k, (o, n) in fields.items()}
 
 
 @dataclass(frozen=True)
@@ -37,8 +43,9 @@ class ControllerContext:
     serial: object = None  # arm = "serial": the controller's SerialArm model (payload 0: unknown)
 
     def command_for_speed(self, omega: float, voltage: float) -> float:
-        """ESC command that gives rotor speed ``omega`` at pack ``voltage`` (the ESC's line)."""
-        return omega / (self.quad.omega_max * max(voltage, 1.0) / self.v_nominal)
+        """ESC command in [0, 1] that gives rotor speed ``omega`` at pack ``voltage`` (the
+        ESC's speed map, dq::esc_command)."""
+        return _core.esc_command(float(omega), float(self.quad.omega_max), float(voltage), float(self.v_nominal))
 
 
-__all__ = ["INPUT_FIELDS", "OUTPUT_FIELDS", "ControllerContext"]
+__all__ = ["INPUT_FIELDS", "OUTPUT_FIELDS", "STREAMS", "STREAM_COLUMNS", "field_views", "ControllerContext"]

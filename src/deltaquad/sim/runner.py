@@ -19,7 +19,8 @@ from pathlib import Path
 
 from .controller import attach, load_controller
 from .logio import LogWriter
-from .plant import STREAMS, build_plant
+from .plant import build_plant
+from .port import STREAMS
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite"}

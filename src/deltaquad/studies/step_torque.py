@@ -25,24 +25,17 @@ from pathlib import Path
 
 import numpy as np
 
+from deltaquad.rotation import euler_from_quat
 from deltaquad.scenarios import find
 from deltaquad.sim.logio import read_stream_numpy
 
 RECOVERY_BAND = 0.1  # recovery: back within 10 % of the peak (issue wording)
 
 
-def euler_zyx(qw, qx, qy, qz) -> np.ndarray:
-    """(N, 3) roll, pitch, yaw [rad] of unit quaternions q_WB (w, x, y, z), ZYX (eq. 3.1)."""
-    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1.0, 1.0))
-    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-    return np.column_stack([roll, pitch, yaw])
-
-
 def truth_attitude(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(t (N,) s, rpy (N, 3) rad) from a run's truth log."""
     tr = read_stream_numpy(run_dir, "truth")
-    return tr["t"], euler_zyx(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
+    return tr["t"], euler_from_quat(np.column_stack([tr["qw"], tr["qx"], tr["qy"], tr["qz"]]))
 
 
 def peak_and_recovery(t: np.ndarray, dev: np.ndarray, t_step: float,
@@ -136,5 +129,5 @@ def l1_step_experiment(out_dir: str | Path, perfect_sensors: bool,
     return res
 
 
-__all__ = ["euler_zyx", "truth_attitude", "peak_and_recovery", "StepResponse", "step_response",
+__all__ = ["truth_attitude", "peak_and_recovery", "StepResponse", "step_response",
            "l1_step_experiment", "RECOVERY_BAND"]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deltaquad.delta import GRAVITY_D
 from deltaquad.sim.mjcf import HOME_D, delta_home_qpos
 from deltaquad.sim.model import load, robot_xml
 from deltaquad.sim.params import PhysicsOptions, ServoLoop
@@ -90,7 +91,7 @@ def _ids(model, names, kind):
     return [mujoco.mj_name2id(model, kind, n) for n in names]
 
 
-def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), options=None,
+def run_delta(g, m, traj, duration: float, *, gravity_D=GRAVITY_D, options=None,
               servo=None, record_every: int = 1, settle: float = 0.3) -> StandRun:
     """Drive the Delta on the stand along ``traj(t) -> (p, v, a)`` (arrays (N,3)) for
     ``duration`` seconds; servo targets from the core IK and joint motion at each step.
@@ -208,7 +209,7 @@ def _run(model, data, n, t, ctrl, every, hq, hv, sq, sv, loops: bool) -> StandRu
                     loop_violation=viol, energy=out["energy"], step_seconds=dt)
 
 
-def run_serial(s, q_traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), options=None, servo=None,
+def run_serial(s, q_traj, duration: float, *, gravity_D=GRAVITY_D, options=None, servo=None,
                record_every: int = 1, settle: float = 0.3) -> StandRun:
     """Drive the serial arm on the stand along joint trajectory ``q_traj(t) -> (q, qd, qdd)``,
     after holding its start for ``settle`` seconds (see :func:`run_delta`)."""

@@ -15,11 +15,12 @@ import numpy as np
 
 from deltaquad import delta as _delta
 from deltaquad import serial as _serial
+from deltaquad.rotation import GRAVITY
 from deltaquad.sim.mjcf import HOME_D
 from deltaquad.sim.params import PhysicsOptions
 from .stand import THESIS_MOVE, lissajous, minimum_jerk, run_delta, run_serial
 
-G = 9.81
+G = GRAVITY
 #: Delta moves of docs/dynamics.md: (trajectory, duration [s]).
 MOVES = {
     "thesis_move": (lambda t: minimum_jerk(THESIS_MOVE["p0"], THESIS_MOVE["p1"], THESIS_MOVE["duration"], t), 0.6),
@@ -29,7 +30,7 @@ MOVES = {
 
 def tilt_gravity(roll_deg: float, pitch_deg: float = 0.0) -> np.ndarray:
     """Gravity in D for an airframe rolled then pitched (R_WB = Rx(roll) Ry(pitch)):
-    g_D = R_WB^T (0, 0, -9.81)."""
+    g_D = R_WB^T (0, 0, -GRAVITY)."""
     r, p = math.radians(roll_deg), math.radians(pitch_deg)
     Rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
     Ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])

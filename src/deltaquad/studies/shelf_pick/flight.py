@@ -41,6 +41,7 @@ import numpy as np
 
 from deltaquad.plan.pick_scenario import PickScenario, flight_reference, load_pick
 from deltaquad.plan.retime import FlightReference
+from deltaquad.rotation import rotation_from_quat
 from deltaquad.scenarios import find
 from deltaquad.sim.scenario import Scenario, ScenarioError, scenario_from_dict
 
@@ -167,18 +168,11 @@ class FlightObserver:
         return {k: np.asarray(getattr(self, k)) for k in ("t", "ee", "pos", "quat", "td", "d_env", "d_frame")}
 
 
-def _rot(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
-
-
 def arm_clearance_tilted(sc: PickScenario, s_W: np.ndarray, q_WB: np.ndarray, theta: np.ndarray,
                          per_link: int = 8) -> np.ndarray:
     """Smallest distance from the arm links (kinematic, at the truth joints and attitude)
     to the shelf, (N,) m: points of ``DeltaArm.links`` rotated by R_WB and moved to s_W."""
-    pts = np.einsum("nij,nabj->nabi", _rot(q_WB), sc.arm.links(theta)) + s_W[:, None, None, :]
+    pts = np.einsum("nij,nabj->nabi", rotation_from_quat(q_WB), sc.arm.links(theta)) + s_W[:, None, None, :]
     f = np.linspace(0.0, 1.0, per_link + 1)[:, None]
     segs = [pts[:, :, 0, None] + f * (pts[:, :, 1, None] - pts[:, :, 0, None]),
             pts[:, :, 1, None] + f * (pts[:, :, 2, None] - pts[:, :, 1, None])]

@@ -34,34 +34,13 @@ from pathlib import Path
 
 import numpy as np
 
+from deltaquad.rotation import euler_from_quat, gravity_W, rotation_from_quat
+
 from . import runs
 
 TAU_RATE_CUTOFF_HZ = 20.0
 TAU_CUTOFF_HZ = 50.0
 SG_WINDOW_S = 0.041
-
-
-def euler(qw, qx, qy, qz):
-    """roll, pitch, yaw [rad] (ZYX, eq. 3.1) from unit quaternions (arrays)."""
-    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1))
-    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-    return roll, pitch, yaw
-
-
-def rotation(qw, qx, qy, qz) -> np.ndarray:
-    """R_WB (N,3,3) from unit quaternions."""
-    R = np.empty((len(qw), 3, 3))
-    R[:, 0, 0] = 1 - 2 * (qy * qy + qz * qz)
-    R[:, 0, 1] = 2 * (qx * qy - qw * qz)
-    R[:, 0, 2] = 2 * (qx * qz + qw * qy)
-    R[:, 1, 0] = 2 * (qx * qy + qw * qz)
-    R[:, 1, 1] = 1 - 2 * (qx * qx + qz * qz)
-    R[:, 1, 2] = 2 * (qy * qz - qw * qx)
-    R[:, 2, 0] = 2 * (qx * qz - qw * qy)
-    R[:, 2, 1] = 2 * (qy * qz + qw * qx)
-    R[:, 2, 2] = 1 - 2 * (qx * qx + qy * qy)
-    return R
 
 
 def derivatives(x: np.ndarray, dt: float, window_s: float = SG_WINDOW_S):
@@ -145,7 +124,7 @@ def delta_tau_m(theta: np.ndarray, R_WB: np.ndarray, dt: float, payload: float):
     m = DeltaInertia(payload_mass=payload)
     p = delta.forward_kinematics(g, theta, strict=False, check_limits=False)
     v, a = derivatives(p, dt)
-    g_D = np.einsum("nji,j->ni", R_WB, np.array([0.0, 0.0, -9.81]))  # R_WB^T g_W
+    g_D = np.einsum("nji,j->ni", R_WB, gravity_W())  # R_WB^T g_W
     mount = QuadParams().delta_mount_B
     r = delta.base_reaction(g, m, p, v, a, gravity_D=g_D, mount_offset_B=mount, strict=False, check_limits=False)
     r0 = delta.base_reaction(g, m, p, 0 * v, 0 * a, gravity_D=g_D, mount_offset_B=mount, strict=False,
@@ -160,7 +139,7 @@ def serial_tau_m(q: np.ndarray, R_WB: np.ndarray, dt: float):
     arm = runs.serial_arm()
     p = serial.forward_kinematics(arm, q)
     qd, qdd = derivatives(q, dt)
-    g_D = np.einsum("nji,j->ni", R_WB, np.array([0.0, 0.0, -9.81]))
+    g_D = np.einsum("nji,j->ni", R_WB, gravity_W())
     mount = np.asarray(QuadParams().delta_mount_B)
     _, f, t = serial.inverse_dynamics(arm, q, qd, qdd, gravity_D=g_D)
     _, f0, t0 = serial.inverse_dynamics(arm, q, 0 * qd, 0 * qdd, gravity_D=g_D)
@@ -182,8 +161,9 @@ def run_metrics(run: "runs.Run", run_dir: str | Path) -> dict:
     tr = _stream(run_dir, "truth")
     t = tr["t"]
     dt = float(np.median(np.diff(t)))
-    roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
-    R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
+    q = np.column_stack([tr["qw"], tr["qx"], tr["qy"], tr["qz"]])
+    roll, pitch, _ = euler_from_quat(q).T
+    R = rotation_from_quat(q)
     w = t >= runs.MOVE_T0 - 1e-9
     pre = (t >= runs.MOVE_T0 - 0.5) & (t < runs.MOVE_T0)
     tilt = np.hypot(roll, pitch)
@@ -265,8 +245,9 @@ def series(run: "runs.Run", run_dir: str | Path) -> dict[str, np.ndarray]:
     tr = _stream(run_dir, "truth")
     t = tr["t"]
     dt = float(np.median(np.diff(t)))
-    roll, pitch, _ = euler(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
-    R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
+    q = np.column_stack([tr["qw"], tr["qx"], tr["qy"], tr["qz"]])
+    roll, pitch, _ = euler_from_quat(q).T
+    R = rotation_from_quat(q)
     theta = np.column_stack([tr["arm0"], tr["arm1"], tr["arm2"]])
     found = _find_tau_m(run_dir)
     p_D, tau, _ = arm_tau_m(run, theta, R, dt)

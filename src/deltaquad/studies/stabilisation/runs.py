@@ -235,7 +235,6 @@ def scenario_text(run: Run) -> str:
         "",
         "[controller]",
         f'kind = "{run.kind}"',
-        'impl = "cpp"            # the core FlightController in the C++ loop',
         'ctf_model = "full"      # the CTF on the full Delta dynamics',
         "position = true",
         "",
@@ -308,7 +307,8 @@ def fly_run(run: Run, out: Path, *, quick: bool = False) -> dict:
     runner's metrics, or ``{"termination": "unsupported", "reason": ...}`` when this build's
     simulator cannot fly it (the serial arm before the plant has it)."""
     from deltaquad.sim.controller import load_controller
-    from deltaquad.sim.plant import STREAMS, build_plant
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.port import STREAMS
     from deltaquad.sim.runner import run_scenario
     from deltaquad.sim.scenario import ScenarioError
 

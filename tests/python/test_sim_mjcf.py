@@ -1,4 +1,4 @@
-"""Every MJCF scene the simulator uses loads and steps with bounded random inputs
+"""Every airframe scene the simulator uses (deltaquad.sim.mjcf.airframe_model) compiles and steps with bounded random inputs
 without a MuJoCo warning (after MuJoCo Menagerie's model_test)."""
 
 import mujoco
@@ -6,23 +6,23 @@ import numpy as np
 import pytest
 
 import deltaquad as dq
-from deltaquad.sim.airframe_mjcf import airframe_xml
+from deltaquad.sim.mjcf import airframe_model
 
 
 def scenes():
     q = dq.QuadParams()
-    yield "airframe", airframe_xml(q)
-    yield "airframe_no_payload", airframe_xml(q, payload_mass=0.0)
-    yield "airframe_implicitfast", airframe_xml(q, integrator="implicitfast", timestep=5e-4)
+    yield "airframe", dict()
+    yield "airframe_no_payload", dict(payload_mass=0.0)
+    yield "airframe_implicitfast", dict(integrator="implicitfast", timestep=5e-4)
 
 
-@pytest.mark.parametrize("name,xml", list(scenes()), ids=[n for n, _ in scenes()])
-def test_scene_steps_without_warnings(name, xml):
-    m = mujoco.MjModel.from_xml_string(xml)
+@pytest.mark.parametrize("name,kw", list(scenes()), ids=[n for n, _ in scenes()])
+def test_scene_steps_without_warnings(name, kw):
+    m = airframe_model(dq.QuadParams(), **kw)
     d = mujoco.MjData(m)
     rng = np.random.default_rng(0)
     af = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "airframe")
-    weight = m.body_subtreemass[af] * 9.81
+    weight = m.body_subtreemass[af] * dq.GRAVITY
     for k in range(3000):
         if k % 10 == 0:
             d.xfrc_applied[af, :3] = [0, 0, weight] + rng.uniform(-0.5, 0.5, 3) * weight
@@ -35,7 +35,7 @@ def test_scene_steps_without_warnings(name, xml):
 
 
 def test_named_sites():
-    m = mujoco.MjModel.from_xml_string(airframe_xml(dq.QuadParams()))
+    m = airframe_model(dq.QuadParams())
     for s in ("imu", "rotor_0", "rotor_1", "rotor_2", "rotor_3", "end_effector", "delta_base"):
         assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, s) >= 0, s
     rotor = [m.site_pos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"rotor_{i}")] for i in range(4)]
@@ -50,7 +50,7 @@ def test_delta_scene_in_the_simulator_steps_without_warnings():
     m, d = p.model, p.data
     rng = np.random.default_rng(1)
     af = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "airframe")
-    weight = m.body_subtreemass[af] * 9.81
+    weight = m.body_subtreemass[af] * dq.GRAVITY
     for k in range(2000):
         if k % 10 == 0:
             d.xfrc_applied[af, :3] = [0, 0, weight] + rng.uniform(-0.3, 0.3, 3) * weight

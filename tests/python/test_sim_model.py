@@ -1,4 +1,4 @@
-"""MJCF builder: every robot and scene loads, steps with bounded random controls, and
+"""The model builder (MjSpec): every robot and scene compiles, steps with bounded random controls, and
 raises no MuJoCo warning; sites and sensors exist; numbers come from the parameters."""
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ from deltaquad import sim
 G, M = dq.DeltaGeometry(), dq.DeltaInertia()
 S = dq.SerialArm()
 CASES = {
-    "delta_scene": lambda: sim.load(sim.robot_xml("delta", G, M)),
-    "serial_scene": lambda: sim.load(sim.robot_xml(S, m=M)),
-    "delta_stand": lambda: sim.load(sim.robot_xml("delta", G, M, fixed_base=True), scene=False),
-    "serial_stand": lambda: sim.load(sim.robot_xml(S, fixed_base=True), scene=False),
+    "delta_scene": lambda: sim.robot_model("delta", G, M),
+    "serial_scene": lambda: sim.robot_model(S, m=M),
+    "delta_stand": lambda: sim.robot_model("delta", G, M, fixed_base=True),
+    "serial_stand": lambda: sim.robot_model(S, fixed_base=True),
 }
 
 
@@ -69,7 +69,7 @@ def test_model_numbers_come_from_the_parameters():
     ic = model.body_inertia[model.body("upper_arm_0").id]
     assert ic.max() + M.upper_arm_mass * M.upper_arm_com**2 == pytest.approx(M.upper_arm_inertia, rel=1e-9)
     # the keyframe hovers: total thrust = total weight
-    assert data.ctrl[:4].sum() == pytest.approx(9.81 * sim.total_mass("delta", M, q))
+    assert data.ctrl[:4].sum() == pytest.approx(dq.GRAVITY * sim.total_mass("delta", M, q))
 
 
 def test_hover_keyframe_holds_the_delta_vehicle():
@@ -84,4 +84,18 @@ def test_hover_keyframe_holds_the_delta_vehicle():
 
 def test_home_off_axis_is_rejected():
     with pytest.raises(ValueError, match=r"home p_D = \[0.01, 0.0, -0.18\] is invalid"):
-        sim.robot_xml("delta", G, M, home_D=(0.01, 0.0, -0.18))
+        sim.robot_spec("delta", G, M, home_D=(0.01, 0.0, -0.18))
+
+
+def test_the_spec_round_trips_through_mjcf_text():
+    """robot_spec(...).to_xml() is the MJCF of the same model (for viewers and files), to the
+    6 significant digits MuJoCo's writer prints."""
+    spec = sim.robot_spec("delta", G, dq.DeltaInertia(payload_mass=0.025), free_payload=True,
+                          boxes=[("shelf", (0.3, -0.2, 0.0), (0.5, 0.2, 0.6))])
+    a = spec.compile()
+    b = mujoco.MjModel.from_xml_string(spec.to_xml())
+    assert (a.nbody, a.njnt, a.ngeom, a.nsite, a.neq, a.nu, a.nsensor, a.nkey) == \
+        (b.nbody, b.njnt, b.ngeom, b.nsite, b.neq, b.nu, b.nsensor, b.nkey)
+    for k in ("body_mass", "body_inertia", "body_pos", "jnt_axis", "jnt_range", "eq_data", "actuator_gainprm",
+              "actuator_biasprm", "geom_size", "key_qpos", "key_ctrl"):
+        np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=5e-6, atol=1e-9, err_msg=k)

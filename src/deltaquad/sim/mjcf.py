@@ -1,38 +1,56 @@
-"""MJCF builder: the Delta (closed chains) and the serial arm, on the airframe or on a
-fixed test stand, generated from the same parameter objects as the core's model.
+"""The MuJoCo model of the robot, built with MuJoCo's model-editing API (``mujoco.MjSpec``)
+from the same parameter objects as the core's model: the airframe alone, or with the Delta
+(closed chains) or the serial arm under it, or the arm alone on a fixed test stand.
 
 Delta modelling (docs/dynamics.md, "MuJoCo model"): each upper arm is a body on a hinge
-about its actuated axis (``theta_i``, read directly as the DESIGN.md joint angle through
-the joint's ``ref``). Each lower parallelogram is ONE rod of the whole link's mass and
-inertia on a universal joint at the elbow, closed onto the platform by a ``connect``
-equality between the rod-end site and the platform-joint site. The parallelograms' only
-kinematic job, keeping the platform parallel to the base, is done by three slide joints
-of the platform on the base (``platform_x/y/z``, read directly as p in D): the couples the
-parallelograms would carry reach the base through the slides instead of through the upper
-arms, which changes no body's motion and not the total base wrench (they are internal).
-The rods then follow exactly the motion of the real parallelogram rods (both rods of a
-parallelogram have the same velocity field, see docs/dynamics.md).
+about its actuated axis (``theta_i``, read directly as the joint angle of
+docs/conventions.md through the joint's ``ref``). Each lower parallelogram is ONE rod of
+the whole link's mass and inertia on a universal joint at the elbow, closed onto the
+platform by a ``connect`` equality between the rod-end site and the platform-joint site.
+The parallelograms' only kinematic job, keeping the platform parallel to the base, is done
+by three slide joints of the platform on the base (``platform_x/y/z``, read directly as p
+in D): the couples the parallelograms would carry reach the base through the slides
+instead of through the upper arms, which changes no body's motion and not the total base
+wrench (they are internal). The rods then follow exactly the motion of the real
+parallelogram rods (both rods of a parallelogram have the same velocity field).
 
-Sites: ``imu``, ``rotor_0..3`` (airframe), ``delta_base`` / ``serial_base`` (frame D, with
-the force/torque sensors ``arm_force`` / ``arm_torque``: the wrench the airframe exerts on
-the arm), ``platform``, ``end_effector``.
+Names: bodies ``airframe``, ``arm_mount``, ``delta_base`` / ``serial_base``, ``payload``;
+sites ``imu``, ``rotor_0..3`` (numbered and placed as core/include/dq/quadrotor.hpp),
+``delta_base`` / ``serial_base`` (frame D, with the force/torque sensors ``arm_force`` /
+``arm_torque``: the wrench the airframe exerts on the arm), ``platform``,
+``end_effector``; joints ``airframe`` (free), ``theta_i`` / ``q_i`` (servos); the weld
+``payload_grasp`` (payload held at the end effector; the plant switches it off to release
+and on to grasp); the keyframe ``hover``.
+
+:func:`robot_spec` / :func:`airframe_spec` return the editable spec (``.to_xml()`` gives the
+MJCF text, for viewers), :func:`robot_model` / :func:`airframe_model` the compiled model.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
+from ..inertia import RX24F_MASS, RX24F_SIZE
+from ..rotation import GRAVITY
+from ..vehicle import QuadParams
 from .params import PhysicsOptions, ServoLoop
 
-PHI = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)  # DESIGN.md arm azimuths
+PHI = (-math.pi / 2, math.pi / 6, 5 * math.pi / 6)  # arm azimuths (docs/conventions.md)
 HOME_D = (0.0, 0.0, -0.18)  # thesis 6.1.1: end of the move, below the centre of mass
+#: Half sizes of the airframe's collision box (landing gear) [m], assumed: 7-inch frame.
+COLLISION_HALF_SIZE = (0.12, 0.12, 0.03)
+#: Height of the airframe in the robot's home pose (qpos0 and the hover keyframe) [m].
+HOME_HEIGHT = 0.5
 
-
-def _f(x) -> str:
-    return " ".join(f"{float(v):.12g}" for v in np.ravel(x))
+_VISUAL = dict(contype=0, conaffinity=0, group=2, density=0.0, rgba=(0.6, 0.6, 0.65, 1.0))
+_COLLISION = dict(contype=1, conaffinity=1, group=3, density=0.0, rgba=(0.8, 0.3, 0.3, 0.3))
+_SITE = dict(rgba=(0.2, 0.8, 0.2, 1.0), group=4)
+_T = mujoco.mjtObj
 
 
 def _rz(a: float) -> np.ndarray:
@@ -46,40 +64,103 @@ def _ry(a: float) -> np.ndarray:
 
 
 def _quat(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    """Unit quaternion (w, x, y, z) of a rotation matrix (MuJoCo's mju_mat2Quat)."""
     q = np.empty(4)
-    tr = np.trace(R)
-    if tr > 0:
-        s = 2 * math.sqrt(tr + 1)
-        q[:] = (0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).ravel())
+    return q
+
+
+def _geom(body, kind: dict, **kw):
+    return body.add_geom(**{**kind, **kw})
+
+
+def _site(body, name: str, pos=(0.0, 0.0, 0.0), size: float = 0.005, **kw):
+    return body.add_site(name=name, pos=list(pos), size=[size, 0.005, 0.005], **{**_SITE, **kw})
+
+
+def _inertial(body, mass: float, pos=(0.0, 0.0, 0.0), diag=None, full=None) -> None:
+    body.explicitinertial = True
+    body.mass = float(mass)
+    body.ipos = list(pos)
+    if full is not None:
+        body.fullinertia = list(full)
     else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2 * math.sqrt(1 + R[i, i] - R[j, j] - R[k, k])
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    return q / np.linalg.norm(q)
+        body.inertia = list(diag)
 
 
-def _rod_inertia(d: np.ndarray, transverse: float, axial: float) -> str:
-    """fullinertia (xx yy zz xy xz yz) of a thin rod along unit d."""
-    I = transverse * (np.eye(3) - np.outer(d, d)) + axial * np.outer(d, d)
-    return _f([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+def _hinge(body, name: str, axis, *, ref: float = 0.0, limits=None):
+    j = body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis), ref=float(ref))
+    if limits is not None:
+        j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        j.range = list(limits)
+    return j
+
+
+_INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "RK4": mujoco.mjtIntegrator.mjINT_RK4}
+
+
+def _new_spec(name: str, timestep: float, integrator: str) -> mujoco.MjSpec:
+    """An empty spec: radians, inertias as given (not from geoms), limits where a range is set."""
+    spec = mujoco.MjSpec()
+    spec.modelname = name
+    spec.compiler.degree = False
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.compiler.autolimits = True
+    spec.option.timestep = float(timestep)
+    spec.option.integrator = _INTEGRATORS[integrator]
+    return spec
+
+
+def _robot_spec_base(name: str, opts: PhysicsOptions, *, contact: bool = True, gravity=None) -> mujoco.MjSpec:
+    """An empty spec with the solver settings of ``opts`` (docs/dynamics.md)."""
+    spec = _new_spec(name, opts.timestep, opts.integrator)
+    o = spec.option
+    o.solver = {"Newton": mujoco.mjtSolver.mjSOL_NEWTON, "CG": mujoco.mjtSolver.mjSOL_CG,
+                "PGS": mujoco.mjtSolver.mjSOL_PGS}[opts.solver]
+    o.iterations = int(opts.iterations)
+    o.tolerance = float(opts.tolerance)
+    o.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    o.gravity = [0.0, 0.0, -GRAVITY] if gravity is None else [float(v) for v in gravity]
+    if opts.energy:
+        o.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+    if not contact:
+        o.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return spec
+
+
+def _servo_actuator(spec, name: str, joint: str, servo: ServoLoop, lo: float, hi: float) -> None:
+    """Position loop torque = kp (ctrl - q) - kv qdot within +-stall_torque (the plant
+    switches these gains off and applies its own servo model)."""
+    a = spec.add_actuator(name=name, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE)
+    a.gainprm[0] = servo.kp
+    a.biasprm[:3] = [0.0, -servo.kp, -servo.kv]
+    a.ctrllimited = a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    a.ctrlrange = [lo - 1.0, hi + 1.0]
+    a.forcerange = [-servo.stall_torque, servo.stall_torque]
 
 
 @dataclass(frozen=True)
 class DeltaHome:
-    """Home configuration the Delta's XML is written in (qpos0): platform at ``p_D``."""
+    """Home configuration the Delta is built in (qpos0): platform at ``p_D``."""
 
     p_D: tuple
     theta: tuple
     rod_dir: tuple  # unit link directions in each upper arm's frame at home
 
 
+def _rod_direction(g, p, theta_i: float, i: int) -> np.ndarray:
+    """Unit direction elbow -> platform joint of arm i, in the upper arm's frame."""
+    R_arm = _rz(PHI[i]) @ _ry(theta_i)
+    elbow = _rz(PHI[i]) @ np.array([g.base_radius + g.upper_arm * math.cos(theta_i), 0.0,
+                                     -g.upper_arm * math.sin(theta_i)])
+    s = p + _rz(PHI[i]) @ np.array([g.platform_radius, 0.0, 0.0]) - elbow
+    return R_arm.T @ (s / np.linalg.norm(s))
+
+
 def delta_home(g, p_D=HOME_D) -> DeltaHome:
-    """Joint angles (core IK, DESIGN.md conventions) and rod directions at ``p_D``."""
+    """Joint angles (core IK) and rod directions at ``p_D``."""
     from .. import delta as _delta
 
     p = np.asarray(p_D, dtype=float)
@@ -87,145 +168,317 @@ def delta_home(g, p_D=HOME_D) -> DeltaHome:
         raise ValueError(f"home p_D = {p.tolist()} is invalid: must lie on the base axis (x = y = 0), "
                          "where every rod is in its upper arm's plane")
     th = _delta.inverse_kinematics(g, p)
-    dirs = []
-    for i in range(3):
-        R_arm = _rz(PHI[i]) @ _ry(th[i])
-        elbow = _rz(PHI[i]) @ np.array([g.base_radius + g.upper_arm * math.cos(th[i]), 0.0,
-                                         -g.upper_arm * math.sin(th[i])])
-        s = p + _rz(PHI[i]) @ np.array([g.platform_radius, 0.0, 0.0]) - elbow
-        dirs.append(tuple(R_arm.T @ (s / np.linalg.norm(s))))
-    return DeltaHome(tuple(p), tuple(th), tuple(dirs))
-
-
-def _actuator(name: str, joint: str, servo: ServoLoop, lo: float, hi: float) -> str:
-    return (f'<general name="{name}" joint="{joint}" gaintype="fixed" biastype="affine" gainprm="{servo.kp:.12g}" '
-            f'biasprm="0 {-servo.kp:.12g} {-servo.kv:.12g}" ctrlrange="{lo - 1:.6g} {hi + 1:.6g}" '
-            f'forcerange="{-servo.stall_torque:.12g} {servo.stall_torque:.12g}"/>')
-
-
-def delta_xml(g, m, servo: ServoLoop, opts: PhysicsOptions, home: DeltaHome | None = None):
-    """Body XML of the Delta (children of the body that carries frame D) and its
-    <equality>, <actuator>, <sensor> items. Returns a dict of XML strings."""
-    home = home or delta_home(g)
-    L, l, R, r = g.upper_arm, g.lower_arm, g.base_radius, g.platform_radius
-    I1c = m.upper_arm_inertia - m.upper_arm_mass * m.upper_arm_com**2  # about the CoM (parallel axis)
-    rod_axial = m.lower_link_mass * 0.002**2 / 2  # 2 mm rod radius: small, keeps M positive definite
-    sol = f'solref="{opts.solref_timeconst:.6g} 1" solimp="{opts.loop_impedance} {opts.loop_impedance} 0.001 0.5 2"'
-    bodies, eq, act = [], [], []
-    for i in range(3):
-        Rb = _rz(PHI[i]) @ _ry(home.theta[i])
-        d0 = np.array(home.rod_dir[i])
-        w0 = np.cross([0.0, 1.0, 0.0], d0)
-        w0 /= np.linalg.norm(w0)
-        bodies.append(f'''
-      <body name="upper_arm_{i}" pos="{_f(_rz(PHI[i]) @ [R, 0, 0])}" quat="{_f(_quat(Rb))}">
-        <joint name="theta_{i}" type="hinge" axis="0 1 0" ref="{home.theta[i]:.15g}"
-               range="{g.theta_min:.12g} {g.theta_max:.12g}"/>
-        <inertial pos="{m.upper_arm_com:.12g} 0 0" mass="{m.upper_arm_mass:.12g}"
-                  diaginertia="{1e-3 * I1c + 1e-12:.6g} {I1c:.12g} {I1c:.12g}"/>
-        <geom class="visual" type="capsule" fromto="0 0 0 {L:.12g} 0 0" size="0.004"/>
-        <body name="lower_link_{i}" pos="{L:.12g} 0 0">
-          <joint name="elbow_{i}_a" type="hinge" axis="0 1 0"/>
-          <joint name="elbow_{i}_b" type="hinge" axis="{_f(w0)}"
-                 range="{-g.passive_max:.12g} {g.passive_max:.12g}"/>
-          <inertial pos="{_f(d0 * l / 2)}" mass="{m.lower_link_mass:.12g}"
-                    fullinertia="{_rod_inertia(d0, m.lower_link_inertia, rod_axial)}"/>
-          <geom class="visual" type="capsule" fromto="0 0 0 {_f(d0 * l)}" size="0.003"/>
-          <site name="rod_end_{i}" pos="{_f(d0 * l)}" size="0.003"/>
-        </body>
-      </body>''')
-        eq.append(f'<connect name="loop_{i}" site1="rod_end_{i}" site2="platform_joint_{i}" {sol}/>')
-        act.append(_actuator(f"servo_{i}", f"theta_{i}", servo, g.theta_min, g.theta_max))
-    p = home.p_D
-    joints = "".join(f'\n        <joint name="platform_{ax}" type="slide" axis="{_f(np.eye(3)[k])}" ref="{p[k]:.15g}"/>'
-                     for k, ax in enumerate("xyz"))
-    pj = "".join(f'\n        <site name="platform_joint_{i}" pos="{_f(_rz(PHI[i]) @ [r, 0, 0])}" size="0.003"/>'
-                 for i in range(3))
-    off = np.asarray(m.payload_offset, dtype=float)
-    payload = ""
-    if m.payload_mass > 0:
-        payload = f'''
-        <body name="payload" pos="{_f(off)}">
-          <inertial pos="0 0 0" mass="{m.payload_mass:.12g}" diaginertia="0 0 0"/>
-          <geom class="visual" type="sphere" size="0.012"/>
-        </body>'''
-    bodies.append(f'''
-      <body name="platform" pos="{_f(p)}">{joints}
-        <inertial pos="0 0 0" mass="{m.platform_mass:.12g}" diaginertia="1e-6 1e-6 1e-6"/>
-        <geom class="visual" type="cylinder" size="{r:.12g} 0.003"/>
-        <site name="platform" size="0.004"/>
-        <site name="end_effector" pos="{_f(off)}" size="0.004"/>{pj}{payload}
-      </body>''')
-    return dict(bodies="".join(bodies), equality="\n    ".join(eq), actuator="\n    ".join(act),
-                home_theta=home.theta, home_p=home.p_D, home_ctrl=home.theta)
+    return DeltaHome(tuple(p), tuple(th), tuple(tuple(_rod_direction(g, p, th[i], i)) for i in range(3)))
 
 
 def delta_home_qpos(model, g, p_D, theta=None) -> np.ndarray:
     """Consistent qpos of the Delta for platform position ``p_D`` (rods from the loop closure)."""
-    import mujoco
-
     from .. import delta as _delta
 
     p = np.asarray(p_D, dtype=float)
     th = _delta.inverse_kinematics(g, p) if theta is None else np.asarray(theta, dtype=float)
     qpos = model.qpos0.copy()
+
+    def adr(name: str) -> int:
+        return int(model.jnt_qposadr[mujoco.mj_name2id(model, _T.mjOBJ_JOINT, name)])
+
     for i in range(3):
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"theta_{i}")
-        qpos[model.jnt_qposadr[jid]] = th[i]
-        R_arm = _rz(PHI[i]) @ _ry(th[i])
-        elbow = _rz(PHI[i]) @ np.array([g.base_radius + g.upper_arm * math.cos(th[i]), 0.0,
-                                         -g.upper_arm * math.sin(th[i])])
-        s = p + _rz(PHI[i]) @ np.array([g.platform_radius, 0.0, 0.0]) - elbow
-        d = R_arm.T @ (s / np.linalg.norm(s))
-        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"lower_link_{i}")
-        ipos = model.body_ipos[bid]
+        qpos[adr(f"theta_{i}")] = th[i]
+        d = _rod_direction(g, p, th[i], i)
+        ipos = model.body_ipos[mujoco.mj_name2id(model, _T.mjOBJ_BODY, f"lower_link_{i}")]
         d0 = ipos / np.linalg.norm(ipos)
         # rod direction = R_y(a) R_w(b) d0 with w = y x d0: R_w(b) d0 = cos b d0 - sin b y
         b = -math.asin(float(np.clip(d[1], -1, 1)))
         psi = lambda v: math.atan2(-v[2], v[0])  # noqa: E731  angle about +y in the xz plane
-        a = psi(d) - psi(d0)
-        ja = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"elbow_{i}_a")
-        jb = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"elbow_{i}_b")
-        qpos[model.jnt_qposadr[ja]] = a
-        qpos[model.jnt_qposadr[jb]] = b
+        qpos[adr(f"elbow_{i}_a")] = psi(d) - psi(d0)
+        qpos[adr(f"elbow_{i}_b")] = b
     for k, ax in enumerate("xyz"):
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"platform_{ax}")
-        qpos[model.jnt_qposadr[jid]] = p[k]
+        qpos[adr(f"platform_{ax}")] = p[k]
     return qpos
 
 
-def serial_xml(s, servo: ServoLoop, home_q=(0.0, 0.0, 0.0), theta_range=(-math.pi, math.pi)):
-    """Body XML of the serial arm (children of the body carrying frame D), actuators.
-    ``home_q``: joint angles of the hover keyframe [rad]."""
-    lo, hi = theta_range
-    inert = []
-    for k in range(3):
-        inert.append(f'<inertial pos="{_f(s.link_com[k])}" mass="{s.link_mass[k]:.12g}" '
-                     f'diaginertia="{_f(s.link_inertia[k])}"/>')
-    payload = ""
-    if s.payload_mass > 0:
-        payload = f'''
-            <body name="payload" pos="{s.fore_link:.12g} 0 0">
-              <inertial pos="0 0 0" mass="{s.payload_mass:.12g}" diaginertia="0 0 0"/>
-              <geom class="visual" type="sphere" size="0.012"/>
-            </body>'''
-    bodies = f'''
-      <body name="link_0">
-        <joint name="q_0" type="hinge" axis="0 0 1"/>
-        {inert[0]}
-        <geom class="visual" type="box" pos="{_f(s.link_com[0])}" size="0.018 0.025 0.018"/>
-        <body name="link_1" pos="0 0 {-s.shoulder_drop:.12g}">
-          <joint name="q_1" type="hinge" axis="0 1 0"/>
-          {inert[1]}
-          <geom class="visual" type="capsule" fromto="0 0 0 {s.upper_link:.12g} 0 0" size="0.005"/>
-          <body name="link_2" pos="{s.upper_link:.12g} 0 0">
-            <joint name="q_2" type="hinge" axis="0 1 0"/>
-            {inert[2]}
-            <geom class="visual" type="capsule" fromto="0 0 0 {s.fore_link:.12g} 0 0" size="0.004"/>
-            <site name="platform" pos="{s.fore_link:.12g} 0 0" size="0.004"/>
-            <site name="end_effector" pos="{s.fore_link:.12g} 0 0" size="0.004"/>{payload}
-          </body>
-        </body>
-      </body>'''
-    act = "\n    ".join(_actuator(f"servo_{k}", f"q_{k}", servo, lo, hi) for k in range(3))
-    return dict(bodies=bodies, equality="", actuator=act, home_q=tuple(home_q), home_ctrl=tuple(home_q))
+def _add_delta(spec, base, g, m, servo: ServoLoop, opts: PhysicsOptions, home: DeltaHome) -> None:
+    """The Delta's bodies under ``base`` (the body carrying frame D), its loop closures and servos."""
+    L, l, r = g.upper_arm, g.lower_arm, g.platform_radius
+    I1c = m.upper_arm_inertia - m.upper_arm_mass * m.upper_arm_com**2  # about the CoM (parallel axis)
+    rod_axial = m.lower_link_mass * 0.002**2 / 2  # 2 mm rod radius: small, keeps M positive definite
+    for i in range(3):
+        arm = base.add_body(name=f"upper_arm_{i}", pos=list(_rz(PHI[i]) @ [g.base_radius, 0.0, 0.0]),
+                            quat=list(_quat(_rz(PHI[i]) @ _ry(home.theta[i]))))
+        _hinge(arm, f"theta_{i}", (0.0, 1.0, 0.0), ref=home.theta[i], limits=(g.theta_min, g.theta_max))
+        _inertial(arm, m.upper_arm_mass, (m.upper_arm_com, 0.0, 0.0), diag=(1e-3 * I1c + 1e-12, I1c, I1c))
+        _geom(arm, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, L, 0.0, 0.0], size=[0.004, 0, 0])
+        rod = arm.add_body(name=f"lower_link_{i}", pos=[L, 0.0, 0.0])
+        d0 = np.array(home.rod_dir[i])
+        w0 = np.cross([0.0, 1.0, 0.0], d0)
+        w0 /= np.linalg.norm(w0)
+        _hinge(rod, f"elbow_{i}_a", (0.0, 1.0, 0.0))
+        _hinge(rod, f"elbow_{i}_b", w0, limits=(-g.passive_max, g.passive_max))
+        I = m.lower_link_inertia * (np.eye(3) - np.outer(d0, d0)) + rod_axial * np.outer(d0, d0)  # thin rod along d0
+        _inertial(rod, m.lower_link_mass, d0 * l / 2, full=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
+        _geom(rod, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, *(d0 * l)], size=[0.003, 0, 0])
+        _site(rod, f"rod_end_{i}", d0 * l, 0.003)
+    plat = base.add_body(name="platform", pos=list(home.p_D))
+    for k, ax in enumerate("xyz"):
+        plat.add_joint(name=f"platform_{ax}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(np.eye(3)[k]),
+                       ref=float(home.p_D[k]))
+    _inertial(plat, m.platform_mass, diag=(1e-6, 1e-6, 1e-6))
+    _geom(plat, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, 0.003, 0])
+    off = np.asarray(m.payload_offset, dtype=float)
+    _site(plat, "platform", size=0.004)
+    _site(plat, "end_effector", off, 0.004)
+    for i in range(3):
+        _site(plat, f"platform_joint_{i}", _rz(PHI[i]) @ [r, 0.0, 0.0], 0.003)
+    if m.payload_mass > 0:  # rigid with the platform
+        pay = plat.add_body(name="payload", pos=list(off))
+        _inertial(pay, m.payload_mass, diag=(0.0, 0.0, 0.0))
+        _geom(pay, _VISUAL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
+    imp = opts.loop_impedance
+    for i in range(3):
+        spec.add_equality(name=f"loop_{i}", type=mujoco.mjtEq.mjEQ_CONNECT, objtype=_T.mjOBJ_SITE,
+                          name1=f"rod_end_{i}", name2=f"platform_joint_{i}", solref=[opts.solref_timeconst, 1.0],
+                          solimp=[imp, imp, 0.001, 0.5, 2.0])
+
+
+def _add_serial(base, s) -> None:
+    """The serial arm's links under ``base`` (yaw, shoulder pitch, elbow pitch)."""
+    l0 = base.add_body(name="link_0")
+    _hinge(l0, "q_0", (0.0, 0.0, 1.0))
+    _inertial(l0, s.link_mass[0], s.link_com[0], diag=s.link_inertia[0])
+    _geom(l0, _VISUAL, type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(s.link_com[0]), size=[0.018, 0.025, 0.018])
+    l1 = l0.add_body(name="link_1", pos=[0.0, 0.0, -s.shoulder_drop])
+    _hinge(l1, "q_1", (0.0, 1.0, 0.0))
+    _inertial(l1, s.link_mass[1], s.link_com[1], diag=s.link_inertia[1])
+    _geom(l1, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, s.upper_link, 0.0, 0.0],
+          size=[0.005, 0, 0])
+    l2 = l1.add_body(name="link_2", pos=[s.upper_link, 0.0, 0.0])
+    _hinge(l2, "q_2", (0.0, 1.0, 0.0))
+    _inertial(l2, s.link_mass[2], s.link_com[2], diag=s.link_inertia[2])
+    _geom(l2, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, s.fore_link, 0.0, 0.0],
+          size=[0.004, 0, 0])
+    _site(l2, "platform", (s.fore_link, 0.0, 0.0), 0.004)
+    _site(l2, "end_effector", (s.fore_link, 0.0, 0.0), 0.004)
+    if s.payload_mass > 0:  # rigid with the last link
+        pay = l2.add_body(name="payload", pos=[s.fore_link, 0.0, 0.0])
+        _inertial(pay, s.payload_mass, diag=(0.0, 0.0, 0.0))
+        _geom(pay, _VISUAL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
+
+
+def _add_housings(mount, arm, g) -> None:
+    """RX-24F housings behind the hinges: visual only, their mass is in QuadParams.mass."""
+    a, b, c = RX24F_SIZE
+    black = (0.1, 0.1, 0.1, 1.0)
+    if isinstance(arm, str):
+        for i in range(3):
+            _geom(mount, _VISUAL, name=f"servo_housing_{i}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                  pos=list(_rz(PHI[i]) @ np.array([g.base_radius - a / 2, 0.0, c / 2])),
+                  quat=list(_quat(_rz(PHI[i]))), size=[a / 2, b / 2, c / 2], rgba=black)
+    else:
+        _geom(mount, _VISUAL, name="servo_housing_yaw", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0.0, 0.0, c / 2],
+              size=[a / 2, b / 2, c / 2], rgba=black)
+
+
+def _add_scene(spec, boxes=()) -> None:
+    """Floor, light and the static obstacle ``boxes`` (name, lo, hi) in world axes [m]."""
+    spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    w = spec.worldbody
+    w.add_light(pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0])
+    _geom(w, _COLLISION, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5.0, 5.0, 0.1], rgba=(0.8, 0.8, 0.8, 1))
+    for name, lo, hi in boxes:
+        lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+        _geom(w, _COLLISION, name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(0.5 * (lo + hi)),
+              size=list(0.5 * (hi - lo)), rgba=(0.55, 0.4, 0.25, 1.0))
+
+
+def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: ServoLoop | None = None,
+               options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
+               tilt_gravity_D=None, serial_home_q=None, free_payload: bool = False, envelope_B=None,
+               scene: bool | None = None, boxes=()) -> mujoco.MjSpec:
+    """The robot as an ``mujoco.MjSpec``.
+
+    arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
+    :class:`~deltaquad.SerialArm`. ``fixed_base``: the arm's base (frame D) welded to the
+    world with no airframe, for validation; ``tilt_gravity_D`` then sets gravity in D
+    (default level, (0, 0, -GRAVITY)), which is how an airframe tilt is represented on the
+    stand. ``envelope_B``: optional (lo, hi) corners in B [m] of an extra collision box
+    ``rotor_envelope`` on the airframe (the rotor discs' envelope, say), for contact and
+    clearance checks against obstacles (massless, like every collision geom here).
+    ``free_payload`` (on the airframe only): the payload is its own free body held at the
+    end effector by the weld ``payload_grasp``; otherwise it is rigid with the platform /
+    last link. ``scene`` (default: on the airframe, not on the stand): floor, light and the
+    obstacle ``boxes`` (name, lo, hi) in world axes [m].
+    """
+    pay_mass, pay_off, carrier = 0.0, np.zeros(3), ""
+    if free_payload and not fixed_base:
+        if isinstance(arm, str):
+            pay_mass, pay_off = float(m.payload_mass), np.asarray(m.payload_offset, float)
+            m = dataclasses.replace(m, payload_mass=0.0)
+            carrier = "platform"
+        else:
+            pay_mass, pay_off = float(arm.payload_mass), np.array([arm.fore_link, 0.0, 0.0])
+            arm = dataclasses.replace(arm, payload_mass=0.0)
+            carrier = "link_2"
+    servo = servo or ServoLoop()
+    opts = options or PhysicsOptions()
+    delta_arm = isinstance(arm, str)
+    if delta_arm:
+        if arm != "delta":
+            raise ValueError(f"arm = {arm!r} is invalid: must be 'delta' or a SerialArm")
+        if g is None or m is None:
+            raise ValueError("arm = 'delta' needs the DeltaGeometry g and the DeltaInertia m")
+        home = delta_home(g, home_D)
+        base_name = "delta_base"
+    else:
+        if serial_home_q is None:  # the tool at home_D, from the core's IK
+            from .. import serial as _serial
+            serial_home_q = _serial.inverse_kinematics(arm, home_D)
+        base_name = "serial_base"
+    name = f"deltaquad_{'delta' if delta_arm else 'serial'}"
+    if fixed_base:
+        gvec = [0.0, 0.0, -GRAVITY] if tilt_gravity_D is None else np.asarray(tilt_gravity_D, float)
+        spec = _robot_spec_base(name, opts, contact=False, gravity=gvec)
+        parent = spec.worldbody
+    else:
+        spec = _robot_spec_base(name, opts)
+        q = vehicle or QuadParams()
+        af = spec.worldbody.add_body(name="airframe", pos=[0.0, 0.0, HOME_HEIGHT])
+        af.add_freejoint(name="airframe")
+        _inertial(af, airframe_mass(arm, m, q), diag=q.inertia)
+        hx, hy, _ = COLLISION_HALF_SIZE
+        _geom(af, _COLLISION, type=mujoco.mjtGeom.mjGEOM_BOX, size=list(COLLISION_HALF_SIZE))
+        _geom(af, _VISUAL, type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, 0.01])
+        if envelope_B is not None:
+            lo, hi = (np.asarray(v, float) for v in envelope_B)
+            _geom(af, _COLLISION, name="rotor_envelope", type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(0.5 * (lo + hi)),
+                  size=list(0.5 * (hi - lo)))
+        _site(af, "imu")
+        for k, r in enumerate(q.rotor_positions()):
+            _site(af, f"rotor_{k}", r, 0.01)
+        parent = af.add_body(name="arm_mount", pos=list(q.delta_mount_B))
+        _add_housings(parent, arm, g)
+    base = parent.add_body(name=base_name)
+    _site(base, base_name)
+    if delta_arm:
+        _add_delta(spec, base, g, m, servo, opts, home)
+    else:
+        _add_serial(base, arm)
+    if not fixed_base and pay_mass > 0:
+        pay = spec.worldbody.add_body(name="payload")
+        pay.add_freejoint(name="payload")
+        _inertial(pay, pay_mass, diag=(2e-6, 2e-6, 2e-6))
+        pay.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], density=0.0, contype=2,
+                     conaffinity=1, group=2)
+        weld = spec.add_equality(name="payload_grasp", type=mujoco.mjtEq.mjEQ_WELD, objtype=_T.mjOBJ_BODY,
+                                 name1=carrier, name2="payload", solref=[0.004, 1.0])
+        weld.data[0:10] = [0.0, 0.0, 0.0, *pay_off, 1.0, 0.0, 0.0, 0.0]  # anchor 0; relpose: at the end effector
+    if not fixed_base:  # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
+        for k, spin in enumerate(q.rotor_spins()):
+            a = spec.add_actuator(name=f"rotor_{k}", target=f"rotor_{k}", trntype=mujoco.mjtTrn.mjTRN_SITE,
+                                  gear=[0.0, 0.0, 1.0, 0.0, 0.0, -spin * q.k_Q / q.k_F])
+            a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            a.ctrlrange = [0.0, q.max_thrust / 4]
+    if delta_arm:
+        for i in range(3):
+            _servo_actuator(spec, f"servo_{i}", f"theta_{i}", servo, g.theta_min, g.theta_max)
+    else:
+        for k in range(3):
+            _servo_actuator(spec, f"servo_{k}", f"q_{k}", servo, -math.pi, math.pi)
+    spec.add_sensor(name="arm_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=_T.mjOBJ_SITE, objname=base_name)
+    spec.add_sensor(name="arm_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=_T.mjOBJ_SITE, objname=base_name)
+    spec.add_sensor(name="platform_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=_T.mjOBJ_SITE,
+                    objname="platform")
+    if not fixed_base:
+        spec.add_sensor(name="imu_acc", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER, objtype=_T.mjOBJ_SITE,
+                        objname="imu")
+        spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=_T.mjOBJ_SITE, objname="imu")
+        _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off)
+    if scene if scene is not None else not fixed_base:
+        _add_scene(spec, boxes)
+    return spec
+
+
+def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off) -> None:
+    """Keyframe ``hover``: airframe level at HOME_HEIGHT, the arm at home, the payload (free
+    body) held at the end effector, rotor thrusts carrying the take-off weight, servo targets
+    at the home joints."""
+    if home is not None:
+        qarm = [v for th in home.theta for v in (th, 0.0, 0.0)] + list(home.p_D)
+        home_ctrl = list(home.theta)
+    else:
+        qarm = [float(v) for v in serial_home_q]
+        home_ctrl = qarm[:]
+    if pay_mass > 0:
+        if home is not None:
+            R_c, c_pos = np.eye(3), np.asarray(home.p_D, float)
+        else:
+            q0, q1, q2 = serial_home_q
+            R_c = _rz(q0) @ _ry(q1 + q2)
+            c_pos = _rz(q0) @ (np.array([0.0, 0.0, -arm.shoulder_drop]) + _ry(q1) @ [arm.upper_link, 0.0, 0.0])
+        p_pay = np.array([0.0, 0.0, HOME_HEIGHT]) + np.asarray(q.delta_mount_B, float) + c_pos + R_c @ pay_off
+        qarm += [*p_pay, *_quat(R_c)]
+    hover = (total_mass(arm, m, q) + pay_mass) * GRAVITY / 4
+    spec.add_key(name="hover", qpos=[0.0, 0.0, HOME_HEIGHT, 1.0, 0.0, 0.0, 0.0, *qarm], ctrl=[hover] * 4 + home_ctrl)
+
+
+def robot_model(arm, g=None, m=None, **kw) -> mujoco.MjModel:
+    """The compiled model of :func:`robot_spec` (same arguments)."""
+    return robot_spec(arm, g, m, **kw).compile()
+
+
+def airframe_spec(quad: QuadParams, *, timestep: float = 1e-3, integrator: str = "Euler",
+                  position=(0.0, 0.0, 1.0), yaw: float = 0.0, payload_mass: float = 0.025,
+                  payload_offset_B=(0.0, 0.0, -0.22)) -> mujoco.MjSpec:
+    """The airframe alone on a free joint (floor, light), at ``position`` and ``yaw``, with an
+    ``end_effector`` site under the Delta mount and a payload body held there by the weld
+    ``payload_grasp`` (``payload_mass`` > 0). ``payload_offset_B``: where the payload hangs
+    when grasped, in B [m] (default: 0.18 m below the Delta base, thesis 6.1.1)."""
+    spec = _new_spec("deltaquad_airframe", timestep, integrator)  # MuJoCo's default solver settings
+    c, s = math.cos(yaw / 2), math.sin(yaw / 2)
+    af = spec.worldbody.add_body(name="airframe", pos=list(position), quat=[c, 0.0, 0.0, s])
+    af.add_freejoint(name="airframe")
+    _inertial(af, quad.mass, diag=quad.inertia)
+    _geom(af, _COLLISION, name="airframe", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(COLLISION_HALF_SIZE))
+    _site(af, "imu")
+    for k, r in enumerate(quad.rotor_positions()):
+        _site(af, f"rotor_{k}", r, 0.01)
+    _site(af, "delta_base", quad.delta_mount_B)
+    _site(af, "end_effector", payload_offset_B)
+    if payload_mass > 0:
+        p_pay = np.asarray(position, float) + _rz(yaw) @ np.asarray(payload_offset_B, float)
+        pay = spec.worldbody.add_body(name="payload", pos=list(p_pay), quat=[c, 0.0, 0.0, s])
+        pay.add_freejoint(name="payload")
+        _inertial(pay, payload_mass, diag=(2e-6, 2e-6, 2e-6))
+        pay.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], density=0.0, contype=2,
+                     conaffinity=1, group=2)
+        weld = spec.add_equality(name="payload_grasp", type=mujoco.mjtEq.mjEQ_WELD, objtype=_T.mjOBJ_BODY,
+                                 name1="airframe", name2="payload", solref=[0.004, 1.0])
+        weld.data[0:3] = [0.0, 0.0, 0.0]  # anchor 0; relpose (zero quaternion): from qpos0, held where it is built
+    _add_scene(spec)
+    return spec
+
+
+def airframe_model(quad: QuadParams, **kw) -> mujoco.MjModel:
+    """The compiled model of :func:`airframe_spec` (same arguments)."""
+    return airframe_spec(quad, **kw).compile()
+
+
+def airframe_mass(arm, m, vehicle: QuadParams) -> float:
+    """Mass of the airframe body [kg]. QuadParams.mass includes the Delta's three servo
+    housings; with the serial arm two of those servos ride on its links instead (their
+    mass is in SerialArm.link_mass), so they leave the airframe."""
+    if isinstance(arm, str):
+        return vehicle.mass
+    ms = m.actuator_mass if m is not None else RX24F_MASS
+    return vehicle.mass - 2 * ms
+
+
+def total_mass(arm, m, vehicle: QuadParams) -> float:
+    """Take-off mass of the robot [kg]: airframe (with the housings on it) and moving arm."""
+    if isinstance(arm, str):
+        return airframe_mass(arm, m, vehicle) + m.moving_mass
+    return airframe_mass(arm, m, vehicle) + sum(arm.link_mass) + arm.payload_mass
+
+
+__all__ = ["robot_spec", "robot_model", "airframe_spec", "airframe_model", "airframe_mass", "total_mass",
+           "delta_home", "delta_home_qpos", "DeltaHome", "HOME_D", "PHI", "COLLISION_HALF_SIZE", "HOME_HEIGHT"]

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _plant
 from ..rotation import GRAVITY
-from .airframe_mjcf import airframe_xml
+from .mjcf import airframe_model, delta_home_qpos, robot_model
 from .controller import ControllerContext
 from .scenario import Scenario, ScenarioError
 
@@ -45,17 +45,14 @@ class Plant:
 
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
-    """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
-    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model, the
-    Delta dynamics engineer's builder) or the serial arm (``arm = 'serial'``); with an
-    arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
-    With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
-    ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model)."""
+    """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
+    payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
+    arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
+    / tool point (``payload_grasp``). With an arm, ``boxes`` (name, lo, hi) are static
+    obstacle boxes in the scene and ``envelope_B`` (lo, hi) a collision box on the airframe."""
     if s.arm == "none":
-        xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
-                           position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
-        return mujoco.MjModel.from_xml_string(xml)
-    from . import model as mdl
+        return airframe_model(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
+                              position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
     from .params import PhysicsOptions
 
     opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
@@ -63,15 +60,13 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
 
-        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
-                            options=opts, free_payload=free, envelope_B=envelope_B)
-        return mdl.load(xml, boxes=boxes)
+        return robot_model("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass), vehicle=s.vehicle,
+                           options=opts, free_payload=free, envelope_B=envelope_B, boxes=boxes)
     if s.arm == "serial":
         from .. import SerialArm
 
-        xml = mdl.robot_xml(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
-                            free_payload=free, envelope_B=envelope_B)
-        return mdl.load(xml, boxes=boxes)
+        return robot_model(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
+                           free_payload=free, envelope_B=envelope_B, boxes=boxes)
     raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
 
 
@@ -137,7 +132,6 @@ def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjDa
     arm0 = s.setpoint.waypoints[0].arm
     if s.arm == "delta":
         from .. import DeltaGeometry
-        from .mjcf import delta_home_qpos
 
         q = delta_home_qpos(model, DeltaGeometry(), arm0)
         for j in range(model.njnt):

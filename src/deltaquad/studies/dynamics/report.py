@@ -19,8 +19,7 @@ from . import validation as V
 TILTS = {"level": (0.0, 0.0), "roll20_pitch10": (20.0, 10.0), "roll35": (35.0, 0.0)}
 
 
-def step_cost(xml: str, n: int = 20000) -> float:
-    model = sim.load(xml)
+def step_cost(model, n: int = 20000) -> float:
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
     for _ in range(500):
@@ -61,8 +60,8 @@ def main(out: pathlib.Path) -> dict:
         res["delta"][f"{mv}/power_0.1ms"] = V.power_residual(c["run"], c["full"]["reaction"].tau)
         cs = V.serial_case(s, mv if mv in V.SERIAL_MOVES else "thesis_move", options=opts)
         res["serial"][f"{mv}/power_0.1ms"] = V.power_residual(cs["run"], cs["tau_model"])
-    res["step_us"] = {"airframe+delta": step_cost(sim.robot_xml("delta", g, m)),
-                      "airframe+serial": step_cost(sim.robot_xml(s, m=m))}
+    res["step_us"] = {"airframe+delta": step_cost(sim.robot_model("delta", g, m)),
+                      "airframe+serial": step_cost(sim.robot_model(s, m=m))}
     # figure: thesis move and Lissajous, level: truth vs full vs thesis, torque x/y and force z
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex="row")
     for row, mv in enumerate(V.MOVES):

@@ -15,8 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deltaquad.delta import GRAVITY_D
-from deltaquad.sim.mjcf import HOME_D, delta_home_qpos
-from deltaquad.sim.model import load, robot_xml
+from deltaquad.sim.mjcf import HOME_D, delta_home_qpos, robot_model
 from deltaquad.sim.params import PhysicsOptions, ServoLoop
 
 
@@ -106,8 +105,7 @@ def run_delta(g, m, traj, duration: float, *, gravity_D=GRAVITY_D, options=None,
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()
-    model = load(robot_xml("delta", g, m, servo=servo, options=opts, fixed_base=True,
-                           tilt_gravity_D=gravity_D), scene=False)
+    model = robot_model("delta", g, m, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D)
     data = mujoco.MjData(model)
     h = model.opt.timestep
     n = int(round(duration / h))
@@ -217,8 +215,7 @@ def run_serial(s, q_traj, duration: float, *, gravity_D=GRAVITY_D, options=None,
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()
-    model = load(robot_xml(s, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D),
-                 scene=False)
+    model = robot_model(s, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D)
     data = mujoco.MjData(model)
     h = model.opt.timestep
     n = int(round(duration / h))

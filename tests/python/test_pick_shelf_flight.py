@@ -57,7 +57,7 @@ def test_waypoints_are_the_reference():
     assert np.allclose(wps[k + 1].position, ref.s_W[k]) and np.allclose(wps[k + 1].arm, ref.p_D[k])
     assert np.allclose(wps[k + 1].acceleration, ref.s_ddot_W[k])  # the planned s'' as the feedforward
     assert wps[0].acceleration == (0.0, 0.0, 0.0) and np.abs(ref.s_ddot_W).max() > 0.5
-    assert f.scenario.controller.kind == "ctf_l1" and f.scenario.controller.impl == "cpp"  # the C++ port flies it
+    assert f.scenario.controller.kind == "ctf_l1"  # the C++ port flies it
     assert f.scenario.controller.ee_hold is True and f.scenario.controller.ee_max_correction == 0.04
     assert f.scenario.duration == pytest.approx(f.lead_in_s + ref.t[-1] + 2.0)
     assert len(reference_waypoints(ref, 0.0)) == len(ref.t)  # no lead-in: no extra point

@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import _core, _plant
 from ..control.params import FlightControllerParams
-from .port import INPUT_FIELDS, OUTPUT_FIELDS, ControllerContext
+from .port import ControllerContext
 from .scenario import ScenarioError
 
 

@@ -2,10 +2,13 @@
 Delta parallel manipulator (after Haberfeld 2017).
 
 The flight math lives in the C++ core (``deltaquad._core``); these modules give
-it a Pythonic surface. Conventions (frames, units, geometry) are in DESIGN.md.
+it a Pythonic surface. Conventions (frames, units, geometry,
+the API every version keeps) are in docs/conventions.md.
 """
 
 from __future__ import annotations
+
+import importlib.metadata
 
 from . import delta, rotation, serial
 from .errors import SingularError, UnreachableError
@@ -16,4 +19,4 @@ from .vehicle import QuadParams
 
 __all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "QuadParams", "UnreachableError", "SingularError",
            "delta", "serial", "rotation", "GRAVITY"]
-__version__ = "0.1.0"
+__version__ = importlib.metadata.version("deltaquad")  # pyproject.toml's [project] version

@@ -222,7 +222,7 @@ def test_rms_attitude_error_definition(hover30):
 
 
 def test_delta_hover_servos_hold_and_draw_current(tmp_path):
-    """The Delta MJCF of deltaquad.sim.model in the loop: RX-24F torques on the actuated
+    """The Delta model of deltaquad.sim.mjcf in the loop: RX-24F torques on the actuated
     joints, the pack carries motors + servos + avionics."""
     s = hover(["duration=3"])
     assert s.arm == "delta"

@@ -160,7 +160,7 @@ def _rod_direction(g, p, theta_i: float, i: int) -> np.ndarray:
 
 
 def delta_home(g, p_D=HOME_D) -> DeltaHome:
-    """Joint angles (core IK) and rod directions at ``p_D``."""
+    """Joint angles (core IK, docs/conventions.md) and rod directions at ``p_D``."""
     from .. import delta as _delta
 
     p = np.asarray(p_D, dtype=float)

@@ -17,7 +17,7 @@ import numpy as np
 from .. import _plant
 from ..rotation import GRAVITY
 from .mjcf import airframe_model, delta_home_qpos, robot_model
-from .controller import ControllerContext
+from .port import ControllerContext
 from .scenario import Scenario, ScenarioError
 
 
@@ -120,9 +120,6 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.arm_force_adr = int(model.sensor("arm_force").adr[0])
     cfg.arm_torque_adr = int(model.sensor("arm_torque").adr[0])
     cfg.arm_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, base)
-
-
-_prepare_delta = _prepare_arm  # the earlier name
 
 
 def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData) -> None:

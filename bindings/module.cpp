@@ -19,4 +19,5 @@ NB_MODULE(_core, m) {
   dqb::bind_ee_hold(m);
   dqb::bind_rotation(m);
   dqb::bind_flight_controller(m);
+  dqb::bind_firmware(m);
 }

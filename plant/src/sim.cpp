@@ -375,7 +375,9 @@ void Sim::step_once() {
   // ---- metrics and termination ----
   met_.max_position_error = std::max(met_.max_position_error, (pos_W - v3(ref.pos_W)).norm());
   const Quat q_ref(std::cos(0.5 * ref.yaw), 0, 0, std::sin(0.5 * ref.yaw));
-  met_.sum_sq_attitude_error += rotation_vector_from_quat(q_ref.conjugate() * q_WB).squaredNorm();
+  const double e_att2 = rotation_vector_from_quat(q_ref.conjugate() * q_WB).squaredNorm();
+  met_.sum_sq_attitude_error += e_att2;
+  met_.max_attitude_error = std::max(met_.max_attitude_error, std::sqrt(e_att2));
   met_.min_voltage = std::min(met_.min_voltage, bat_s_.voltage);
   ++met_.ticks;
   const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
@@ -405,6 +407,14 @@ void Sim::step_once() {
       else for (int i = 7; i < 10; ++i) r[i] = NAN;
       store(dq::euler_from_rotation(R), r + 10);  // roll, pitch, yaw (ZYX, eq. 3.1)
       for (int i = 0; i < 3; ++i) r[13 + i] = dist_on ? cfg_.dist_torque_B[i] : 0.0;
+      // the payload body's pose (held or free), NaN without a payload body
+      if (cfg_.payload_eq >= 0) {
+        const int bp = m->eq_obj2id[cfg_.payload_eq];
+        for (int i = 0; i < 3; ++i) r[16 + i] = d->xpos[3 * bp + i];
+        for (int i = 0; i < 4; ++i) r[19 + i] = d->xquat[4 * bp + i];
+      } else {
+        for (int i = 16; i < 23; ++i) r[i] = NAN;
+      }
     }
   ++tick_;
   long warnings = 0;

@@ -96,7 +96,8 @@ constexpr const char* kRadioColumns[] = {"seq", "lost", "received", "lost_seen",
 constexpr const char* kServoColumns[] = {"goal0", "goal1", "goal2", "theta0", "theta1",
                                          "theta2", "torque0", "torque1", "torque2", "current"};
 constexpr const char* kArmColumns[] = {"tau_m_x", "tau_m_y", "tau_m_z", "f_m_x", "f_m_y", "f_m_z", "ee_x", "ee_y",
-                                       "ee_z", "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z"};
+                                       "ee_z", "roll", "pitch", "yaw", "dist_x", "dist_y", "dist_z", "payload_px", "payload_py",
+                                       "payload_pz", "payload_qw", "payload_qx", "payload_qy", "payload_qz"};
 // "t" and the columns of stream `stream` (StreamId); telemetry: kTelemetryColumns.
 std::vector<std::string> stream_columns(int stream);
 
@@ -104,6 +105,7 @@ struct Metrics {
   long ticks = 0;
   double max_position_error = 0;  // truth vs ground reference [m]
   double sum_sq_attitude_error = 0;  // [rad^2]
+  double max_attitude_error = 0;  // peak angle between the body and the reference attitude [rad]
   double min_voltage = 1e9;
   long mujoco_warnings = 0;
   double seconds_mujoco = 0, seconds_controller = 0, seconds_total = 0;  // with SimConfig::profile

@@ -86,7 +86,8 @@ def solver_iterations(s, opts: PhysicsOptions, ticks: int = 1500, skip: int = 50
     import numpy as np
 
     from deltaquad.sim.controller import attach, load_controller
-    from deltaquad.sim.plant import STREAMS, build_plant
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.port import STREAMS
 
     plant = build_plant(s)
     _set(plant.model, opts)

@@ -18,7 +18,8 @@ import pytest
 
 from deltaquad.sim.controller import attach
 from deltaquad.sim.logio import read_stream_numpy
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import STREAMS
 from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import ScenarioError, load_scenario, scenario_from_dict
 
@@ -223,7 +224,7 @@ def test_rms_attitude_error_definition(hover30):
 
 
 def test_delta_hover_servos_hold_and_draw_current(tmp_path):
-    """The Delta MJCF of deltaquad.sim.model in the loop: RX-24F torques on the actuated
+    """The Delta model of deltaquad.sim.mjcf in the loop: RX-24F torques on the actuated
     joints, the pack carries motors + servos + avionics."""
     s = hover(["duration=3"])
     assert s.arm == "delta"

@@ -11,7 +11,7 @@ from .params import FlightControllerParams
 
 # The tunable parts of FlightControllerParams a scenario's ``controller.gains`` may set;
 # the rest (airframe, mass, gravity, rates, the Delta's geometry and inertia) follows the
-# simulated vehicle (control.sim_adapter.sim_params).
+# simulated vehicle (deltaquad.sim.controller.sim_params).
 GAIN_ROOTS = ("attitude", "position", "l1", "ctf")
 _NOT_GAINS = {("position", "mass"), ("position", "gravity"), ("l1", "Ts"), ("ctf", "geom"), ("ctf", "inertia"),
               ("ctf", "model")}

@@ -15,15 +15,14 @@ import mujoco
 import numpy as np
 
 from .. import _plant
-from .airframe_mjcf import airframe_xml
+from ..rotation import GRAVITY
+from .mjcf import airframe_model, delta_home_qpos, robot_model
 from .port import ControllerContext
 from .reference import arm_setpoints, setpoint_table
 from .scenario import Scenario, ScenarioError
 
 SHELF_GEOM = "shelf"               # the obstacle box of a planned mission in the scene
 ENVELOPE_GEOM = "rotor_envelope"   # the planner's quad box on the airframe (deltaquad.sim.model)
-STREAMS = ("truth", "motors", "battery", "air", "imu", "mocap", "estimate", "control", "radio", "servo",
-           "telemetry", "arm")
 
 
 def ticks_per(physics_hz: float, rate_hz: float, where: str) -> int:
@@ -50,12 +49,12 @@ class Plant:
 
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
-    """The scene: airframe only (``arm = 'none'``, with a graspable payload) or the
-    airframe with the closed-chain Delta (``arm = 'delta'``: deltaquad.sim.model) or the serial arm (``arm = 'serial'``); with an
-    arm the payload is a free body welded to the platform / tool point (``payload_grasp``).
-    With an arm, ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and
-    ``envelope_B`` (lo, hi) a collision box on the airframe (deltaquad.sim.model). A
-    trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
+    """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
+    payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
+    arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
+    / tool point (``payload_grasp``). With an arm, ``boxes`` (name, lo, hi) are static
+    obstacle boxes in the scene and ``envelope_B`` (lo, hi) a collision box on the airframe.
+    A trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
     shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given."""
     if s.trajectory.planned and not boxes and envelope_B is None:
         for i, (_, pick) in enumerate(s.trajectory.planned.values()):
@@ -67,10 +66,8 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
         raise ScenarioError(f"payload.offset = {list(s.payload.offset)} is invalid: arm = {s.arm!r} holds the payload "
                             "at its tool point (an offset needs arm = 'delta')")
     if s.arm == "none":
-        xml = airframe_xml(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
-                           position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
-        return mujoco.MjModel.from_xml_string(xml)
-    from . import model as mdl
+        return airframe_model(s.vehicle, timestep=s.physics.timestep, integrator=s.physics.integrator,
+                              position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
     from .params import PhysicsOptions
 
     opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
@@ -78,16 +75,14 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
 
-        xml = mdl.robot_xml("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass,
-                                                                   payload_offset=s.payload.offset), vehicle=s.vehicle,
-                            options=opts, free_payload=free, envelope_B=envelope_B)
-        return mdl.load(xml, boxes=boxes)
+        return robot_model("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass,
+                                                                  payload_offset=s.payload.offset),
+                           vehicle=s.vehicle, options=opts, free_payload=free, envelope_B=envelope_B, boxes=boxes)
     if s.arm == "serial":
         from .. import SerialArm
 
-        xml = mdl.robot_xml(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
-                            free_payload=free, envelope_B=envelope_B)
-        return mdl.load(xml, boxes=boxes)
+        return robot_model(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
+                           free_payload=free, envelope_B=envelope_B, boxes=boxes)
     raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
 
 
@@ -150,7 +145,6 @@ def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjDa
     arm0 = arm_setpoints(s.trajectory, s.arm, s.trajectory.arm.start[None, :])[0]
     if s.arm == "delta":
         from .. import DeltaGeometry
-        from .mjcf import delta_home_qpos
 
         q = delta_home_qpos(model, DeltaGeometry(), arm0)
         for j in range(model.njnt):
@@ -228,13 +222,13 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     if cfg.payload_eq >= 0 and (s.arm == "none" or s.payload.attached):
         total_mass += float(s.payload.mass)
     rho = s.atmosphere.density(s.initial.position[2])
-    hover_omega = math.sqrt(total_mass * 9.81 / (4 * q.k_F * rho / s.propulsion.rho_ref))
+    hover_omega = math.sqrt(total_mass * GRAVITY / (4 * q.k_F * rho / s.propulsion.rho_ref))
     serial = None
     if s.arm == "serial":
         from .. import SerialArm
 
         serial = SerialArm(payload_mass=0.0)  # the controller's model: the payload is unknown
-    ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
+    ctx = ControllerContext(quad=q, mass=known_mass, gravity=GRAVITY,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
                             serial=serial)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass, wps)

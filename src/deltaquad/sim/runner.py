@@ -26,7 +26,8 @@ import numpy as np
 
 from .controller import attach, load_controller
 from .logio import LogWriter
-from .plant import STREAMS, build_plant
+from .plant import build_plant
+from .port import STREAMS
 from .scenario import Scenario, ScenarioError, scenario_to_dict
 from .world import world_geoms
 

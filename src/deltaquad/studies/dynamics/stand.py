@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deltaquad.sim.mjcf import HOME_D, delta_home_qpos
-from deltaquad.sim.model import load, robot_xml
+from deltaquad.delta import GRAVITY_D
+from deltaquad.sim.mjcf import HOME_D, delta_home_qpos, robot_model
 from deltaquad.sim.params import PhysicsOptions, ServoLoop
 from deltaquad.trajectory import min_jerk
 
@@ -72,7 +72,7 @@ def _ids(model, names, kind):
     return [mujoco.mj_name2id(model, kind, n) for n in names]
 
 
-def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), options=None,
+def run_delta(g, m, traj, duration: float, *, gravity_D=GRAVITY_D, options=None,
               servo=None, record_every: int = 1, settle: float = 0.3) -> StandRun:
     """Drive the Delta on the stand along ``traj(t) -> (p, v, a)`` (arrays (N,3)) for
     ``duration`` seconds; servo targets from the core IK and joint motion at each step.
@@ -85,8 +85,7 @@ def run_delta(g, m, traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), optio
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()
-    model = load(robot_xml("delta", g, m, servo=servo, options=opts, fixed_base=True,
-                           tilt_gravity_D=gravity_D), scene=False)
+    model = robot_model("delta", g, m, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D)
     data = mujoco.MjData(model)
     h = model.opt.timestep
     n = int(round(duration / h))
@@ -188,7 +187,7 @@ def _run(model, data, n, t, ctrl, every, hq, hv, sq, sv, loops: bool) -> StandRu
                     loop_violation=viol, energy=out["energy"], step_seconds=dt)
 
 
-def run_serial(s, q_traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), options=None, servo=None,
+def run_serial(s, q_traj, duration: float, *, gravity_D=GRAVITY_D, options=None, servo=None,
                record_every: int = 1, settle: float = 0.3) -> StandRun:
     """Drive the serial arm on the stand along joint trajectory ``q_traj(t) -> (q, qd, qdd)``,
     after holding its start for ``settle`` seconds (see :func:`run_delta`)."""
@@ -196,8 +195,7 @@ def run_serial(s, q_traj, duration: float, *, gravity_D=(0.0, 0.0, -9.81), optio
 
     opts = options or PhysicsOptions()
     servo = servo or ServoLoop()
-    model = load(robot_xml(s, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D),
-                 scene=False)
+    model = robot_model(s, servo=servo, options=opts, fixed_base=True, tilt_gravity_D=gravity_D)
     data = mujoco.MjData(model)
     h = model.opt.timestep
     n = int(round(duration / h))

@@ -5,8 +5,7 @@ stepping of the same model in the same run, printed as ratios.
 The controller in the loop is the core FlightController with every part on
 (``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
 L1), run by the C++ port (plant/include/dqp/flight_controller_port.hpp) inside the
-loop; ``--controller python`` runs the Python adapter over the same core object instead,
-``--controller stand-in`` the test-only Python hover controller. The controller's own
+loop; ``--controller stand-in`` runs the test-only Python hover controller instead. The controller's own
 time is measured and reported apart.
 
     .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--json out.json]
@@ -71,16 +70,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=20.0)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--controller", choices=("cpp", "python", "stand-in"), default="cpp",
-                    help="cpp: the core FlightController in the C++ port (default); python: the Python adapter "
-                         "over it; stand-in: the test-only Python hover controller")
+    ap.add_argument("--controller", choices=("cpp", "stand-in"), default="cpp",
+                    help="cpp: the core FlightController in the C++ port (default); stand-in: the test-only "
+                         "Python hover controller (the cost of a Python controller per step)")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
-    ctrl = {"cpp": ["controller.kind=ctf_l1", "controller.impl=cpp"],
-            "python": ["controller.kind=ctf_l1", "controller.impl=python"],
+    ctrl = {"cpp": ["controller.kind=ctf_l1"],
             "stand-in": ["controller.kind=python", "controller.entry=hover_controller:factory"]}[a.controller]
-    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}"])
-    T = s.duration
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}", "trajectory.settle=0.0"])
+    T = s.sim_duration
     ticks = int(round(T / s.physics.timestep))
     runs = []
     for _ in range(a.repeat):

@@ -137,7 +137,7 @@ void bind_plant_sim(nb::module_& m) {
             h->data_obj = data;
             mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
-            // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3), acc(3)
+            // waypoint rows: t, pos(3), vel(3), yaw, arm(3), acc(3); the plant interpolates each linearly
             if (waypoints.shape(1) != 14)
               throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc");
             std::vector<Waypoint> traj(waypoints.shape(0));
@@ -248,6 +248,7 @@ void bind_plant_sim(nb::module_& m) {
         d["ticks"] = mt.ticks;
         d["max_position_error"] = mt.max_position_error;
         d["sum_sq_attitude_error"] = mt.sum_sq_attitude_error;
+        d["max_attitude_error"] = mt.max_attitude_error;
         d["min_voltage"] = mt.min_voltage;
         d["mujoco_warnings"] = mt.mujoco_warnings;
         d["seconds_mujoco"] = mt.seconds_mujoco;
@@ -306,6 +307,16 @@ void bind_plant_sim(nb::module_& m) {
     std::vector<std::string> tc;
     for (const char* c : kTelemetryColumns) tc.emplace_back(c);
     m.attr("TELEMETRY_COLUMNS") = nb::cast(tc);
+  }
+  {
+    nb::list names;
+    nb::dict columns;
+    for (int i = 0; i < kNumStreams; ++i) {
+      names.append(kStreamNames[i]);
+      columns[kStreamNames[i]] = nb::tuple(nb::cast(stream_columns(i)));
+    }
+    m.attr("STREAM_NAMES") = nb::tuple(names);
+    m.attr("STREAM_COLUMNS") = columns;
   }
   m.def(
       "bare_step",

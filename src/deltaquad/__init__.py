@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import importlib.metadata
 
-from . import delta, serial
+from . import delta, rotation, serial
 from .errors import SingularError, UnreachableError
 from .geometry import DeltaGeometry
 from .inertia import DeltaInertia, SerialArm
+from .rotation import GRAVITY
 from .vehicle import QuadParams
 
 __all__ = ["DeltaGeometry", "DeltaInertia", "SerialArm", "QuadParams", "UnreachableError", "SingularError",
-           "delta", "serial"]
+           "delta", "serial", "rotation", "GRAVITY"]
 __version__ = importlib.metadata.version("deltaquad")  # pyproject.toml's [project] version

@@ -195,8 +195,12 @@ _SCEN_KEYS = {
     "payload": st.fixed_dictionaries({"mass": anyfloat}),
     "wind": st.fixed_dictionaries({"mean": st.lists(anyfloat, max_size=4)}),
     "termination": st.fixed_dictionaries({"max_tilt": anyfloat, "overload_time": anyfloat}),
-    "setpoint": st.fixed_dictionaries({"waypoints": st.lists(st.fixed_dictionaries(
-        {"t": anyfloat, "position": st.lists(anyfloat, min_size=3, max_size=3), "yaw": anyfloat}), max_size=3)}),
+    "trajectory": st.fixed_dictionaries({"settle": anyfloat, "vehicle": st.fixed_dictionaries(
+        {"position": st.lists(anyfloat, min_size=3, max_size=3), "yaw": anyfloat,
+         "segments": st.lists(st.fixed_dictionaries({"t": anyfloat, "duration": anyfloat,
+                                                      "profile": st.sampled_from(["linear", "min_jerk", "bogus"]),
+                                                      "position": st.lists(anyfloat, min_size=3, max_size=3)}),
+                              max_size=2)})}),
     "bogus_key": st.integers(),
     "controller": st.fixed_dictionaries({"kind": st.sampled_from(["baseline", "python", "evil", ""]),
                                          "entry": st.text(max_size=12)}),
@@ -208,6 +212,7 @@ _SCEN_KEYS = {
     lambda d: st.fixed_dictionaries({k: _SCEN_KEYS[k] for k in d})),
     st.lists(st.text(max_size=20), max_size=2))
 def test_fuzz_scenario_loader(raw, overrides):
+    from deltaquad.sim.reference import setpoint_table
     from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
 
     try:
@@ -218,6 +223,6 @@ def test_fuzz_scenario_loader(raw, overrides):
         pytest.fail(f"non-ScenarioError ValueError: {e!r}")
     assert "bogus_key" not in raw
     assert math.isfinite(s.duration) and s.duration > 0
-    for w in s.setpoint.waypoints:
-        assert all(math.isfinite(v) for v in w.position) and math.isfinite(w.yaw)
+    table = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
+    assert np.isfinite(table).all()
     assert math.isfinite(s.initial.yaw)

@@ -11,8 +11,9 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 PKG = "deltaquad"
 #: Compiled extension modules (no source file): leaves of the graph.
 EXTENSIONS = {"deltaquad._core", "deltaquad._plant"}
-#: Modules that may import the studies: the command line, which runs them.
-FRONT_ENDS = {"deltaquad.cli"}
+#: Modules that may import the studies: the command line, which runs them, and
+#: ``deltaquad run``'s dispatcher (a planar mission's figure is the 6.2 study's).
+FRONT_ENDS = {"deltaquad.cli", "deltaquad.run"}
 
 
 def _modules() -> dict[str, Path]:

@@ -32,7 +32,7 @@ def quiet(**over) -> dict:
     """A short, noise-free hover scenario as a dict (perfect sensors, no wind, no radio loss)."""
     raw = {"name": "t", "duration": 0.5, "seed": 3, "arm": "delta", "controller": {"kind": "baseline"},
            "sensors": {"perfect": True}, "radio": {"loss": 0.0}, "payload": {"mass": 0.025},
-           "setpoint": {"waypoints": [{"t": 0.0, "position": [0, 0, 1.0], "arm": [0, 0, -0.18]}]}}
+           "trajectory": {"settle": 0.0, "vehicle": {"position": [0, 0, 1.0]}, "arm": {"platform": [0, 0, -0.18]}}}
     for k, v in over.items():
         raw[k] = v
     return raw
@@ -84,24 +84,27 @@ def test_overloaded_cli_exit_code(tmp_path):
     assert "run: overloaded" in r.stdout
 
 
-def test_unreachable_later_waypoint_ends_the_run_naming_it():
-    wps = [{"t": 0.0, "position": [0, 0, 1.0], "arm": [0, 0, -0.18]},
-           {"t": 0.4, "position": [0, 0, 1.0], "arm": [0, 0, -0.18]},
-           {"t": 0.8, "position": [0, 0, 1.0], "arm": [0.4, 0, -0.18]}]  # 0.4 m out: beyond reach
-    s = scenario_from_dict(quiet(duration=1.2, setpoint={"waypoints": wps}))
-    m = run_scenario(s)
-    assert m["termination"] == "arm_unreachable"
-    info = m["arm_unreachable"]
-    assert info["waypoint"] == 2 and info["arm"] == [0.4, 0.0, -0.18]
-    assert 0.4 < info["t_s"] < 0.8 and m["sim_time_s"] <= info["t_s"] + 1e-9
-    assert "setpoint.waypoints[2].arm" in info["reason"]
+def test_unreachable_later_arm_point_is_an_error_at_load_naming_it():
+    # a scripted arm point outside the workspace is known before the flight: the scenario
+    # does not load (one mechanism: the trajectory's reach check), naming the point and its time
+    traj = {"settle": 0.0, "vehicle": {"position": [0, 0, 1.0]},
+            "arm": {"platform": [0, 0, -0.18],
+                    "segments": [{"t": 0.4, "duration": 0.4, "profile": "linear", "platform": [0.4, 0, -0.18]}]}}
+    with pytest.raises(ScenarioError) as e:
+        run_scenario(scenario_from_dict(quiet(duration=1.2, trajectory=traj)))
+    msg = str(e.value)
+    import re
+
+    t = float(re.search(r"at t = ([0-9.]+) s \(experiment time\)", msg).group(1))
+    assert msg.startswith("trajectory.arm: the platform point") and 0.4 < t < 0.8, msg
+    assert "outside the arm's workspace" in msg
 
 
-def test_unreachable_first_waypoint_is_a_message(tmp_path):
+def test_unreachable_first_arm_point_is_a_message(tmp_path):
     r = cli("run", str(HOVER), "--out", str(tmp_path / "o"), "--duration", "0.2", "--no-progress",
-            "--set", "setpoint.waypoints=[{t=0.0, position=[0,0,1], arm=[0.5,0,-0.18]}]")
+            "--set", "trajectory.arm.platform=[0.5,0,-0.18]")
     assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert "setpoint.waypoints[0].arm = [0.5, 0.0, -0.18] is invalid" in r.stderr
+    assert "0.5" in r.stderr and "trajectory" in r.stderr, r.stderr
 
 
 def test_battery_empty_ends_the_run_with_soc_at_zero_and_physical_current():
@@ -217,13 +220,13 @@ def test_metrics_json_is_strict_json(tmp_path, monkeypatch):
 
 
 def test_nan_yaw_never_reaches_metrics_json(tmp_path):
-    # a NaN heading in a waypoint used to fly and write "rms_attitude_error_deg": NaN
+    # a NaN heading in the trajectory used to fly and write "rms_attitude_error_deg": NaN
     out = tmp_path / "o"
     r = cli("run", str(HOVER), "--out", str(out), "--duration", "0.3", "--no-progress",
-            "--set", "setpoint.waypoints=[{t=0.0, position=[0,0,1], yaw=nan, arm=[0,0,-0.18]}]")
+            "--set", "trajectory.vehicle.yaw=nan")
     if (out / "metrics.json").exists():
         json.loads((out / "metrics.json").read_text(), parse_constant=lambda c: pytest.fail(f"JSON constant {c}"))
-    assert r.returncode == 2 and "Waypoint.yaw = nan is invalid: must be finite" in r.stderr
+    assert r.returncode == 2 and "trajectory.vehicle.yaw = nan is invalid: must be a finite number" in r.stderr
     from deltaquad.sim.outcome import dumps
 
     assert json.loads(dumps({"a": math.nan, "b": [math.inf, 1.0]})) == {"a": None, "b": [None, 1.0]}

@@ -18,14 +18,15 @@ import pytest
 
 from deltaquad.sim.controller import attach
 from deltaquad.sim.logio import read_stream_numpy
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import STREAMS
 from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import ScenarioError, load_scenario, scenario_from_dict
 
 import hover_controller
 
 ROOT = Path(__file__).resolve().parents[2]
-HOVER = ROOT / "scenarios" / "hover.toml"
+HOVER = Path(__file__).resolve().parent / "data" / "hover_now.toml"  # scenarios/hover.toml, no settle
 PY_CTRL = ["controller.kind=python", "controller.entry=hover_controller:factory"]
 
 
@@ -218,10 +219,12 @@ def test_rms_attitude_error_definition(hover30):
     truth = read_stream_numpy(out, "truth")
     ang = 2 * np.arccos(np.clip(np.abs(truth["qw"]), 0, 1))
     assert m["rms_attitude_error_deg"] == pytest.approx(math.degrees(np.sqrt(np.mean(ang**2))), rel=1e-6)
+    # the peak over every physics tick bounds the logged samples' peak and is close to it (1 kHz log)
+    assert m["max_attitude_error_deg"] == pytest.approx(math.degrees(ang.max()), rel=1e-6)
 
 
 def test_delta_hover_servos_hold_and_draw_current(tmp_path):
-    """The Delta MJCF of deltaquad.sim.model in the loop: RX-24F torques on the actuated
+    """The Delta model of deltaquad.sim.mjcf in the loop: RX-24F torques on the actuated
     joints, the pack carries motors + servos + avionics."""
     s = hover(["duration=3"])
     assert s.arm == "delta"

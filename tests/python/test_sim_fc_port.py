@@ -1,6 +1,6 @@
 """The core FlightController in the simulator: the C++ port
-(plant/include/dqp/flight_controller_port.hpp) against the Python adapter
-(deltaquad.control.sim_adapter) step for step, the controller kinds and
+(plant/include/dqp/flight_controller_port.hpp) against its Python reference
+(fc_port_reference.py) step for step, the controller kinds and
 switches, the telemetry stream, NaN safety of the port."""
 
 import math
@@ -11,22 +11,23 @@ import pytest
 from deltaquad import _plant
 from deltaquad.control.params import FlightControllerParams
 from deltaquad.sim.controller import CppFlightController, attach, load_controller
-from deltaquad.sim.port import INPUT_FIELDS
-from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.port import INPUT_FIELDS, STREAMS
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
+from fc_port_reference import ReferenceFlightController, reference_for
 from sim_helpers import HOVER, run_streams
 
 
 def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
-    """Closed loop on the Python adapter, the C++ port fed the same inputs every step."""
-    ov = [f"duration={duration}", f"controller.kind={kind}", "controller.impl=python", f"arm={arm}", *extra]
+    """Closed loop on the Python reference, the C++ port fed the same inputs every step."""
+    ov = [f"duration={duration}", f"controller.kind={kind}", f"arm={arm}", *extra]
     if arm == "serial":
-        ov.append("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 1.2, 0.6]}]")
+        ov.append("trajectory.arm={joints = [0.0, 1.2, 0.6]}")
     s = load_scenario(HOVER, ov)
     plant = build_plant(s)
-    py = load_controller(kind, "", plant.context, spec=s.controller)
-    cpp = CppFlightController(py.params, plant.context).port()
+    py = reference_for(s.controller, plant.context)
+    cpp = load_controller(kind, "", plant.context, spec=s.controller).port()
     diffs, outs, tdiffs = [], [], []
     row = np.zeros(len(_plant.TELEMETRY_COLUMNS))
 
@@ -55,14 +56,14 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
 
 @pytest.mark.parametrize("kind,extra", [("baseline", ()), ("ctf_l1", ()),
                                         ("ctf_l1", ("controller.ee_hold=true", "controller.ctf_model=thesis"))])
-def test_cpp_port_matches_python_adapter_on_the_delta(kind, extra):
+def test_cpp_port_matches_python_reference_on_the_delta(kind, extra):
     d, outs, _ = _tee_run(kind, extra=extra)
     assert len(d) == 300  # 0.6 s at 500 Hz
     assert d.max() <= 1e-12
     assert np.ptp(outs[:, :4]) > 1e-4  # the commands moved: the comparison is not on constants
 
 
-def test_cpp_port_matches_python_adapter_on_the_serial_arm_with_its_ctf():
+def test_cpp_port_matches_python_reference_on_the_serial_arm_with_its_ctf():
     d, outs, cpp = _tee_run("ctf", arm="serial", duration=0.3)
     assert d.max() <= 1e-12
     tm = dict(zip(_plant.TELEMETRY_COLUMNS, cpp.telemetry()))
@@ -78,8 +79,6 @@ def test_kinds_select_the_parts():
     assert ControllerSpec(kind="baseline", ctf=True).switches()["enable_ctf"] is True
     with pytest.raises(ScenarioError, match="ctf_model"):
         load_scenario(HOVER, ["controller.ctf_model=exact"])
-    with pytest.raises(ScenarioError, match="impl"):
-        load_scenario(HOVER, ["controller.impl=rust"])
     with pytest.raises(ScenarioError, match="l1 = 1"):
         load_scenario(HOVER, ["controller.l1=1"])
 
@@ -107,9 +106,22 @@ def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     st, out = run_streams(["duration=0.1", "controller.kind=python", "controller.entry=hover_controller:factory"])
     assert st == 0
     assert np.isnan(out["telemetry"][1][:, 1:]).all()
-    st, out = run_streams(["duration=0.1", "controller.kind=ctf_l1", "controller.impl=python"])
-    tm = out["telemetry"][1]
-    assert np.isfinite(tm).all() and np.abs(tm[:, 1 + _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
+    from deltaquad.sim.runner import run_scenario
+
+    rows = []
+
+    class Rec(ReferenceFlightController):
+        def telemetry_row(self, row):
+            ok = super().telemetry_row(row)
+            rows.append(row.copy())
+            return ok
+
+    plant = build_plant(s)
+    run_scenario(s, controller=Rec(plant.context, reference_for(s.controller, plant.context).params))
+    tm = np.array(rows)
+    assert len(tm) == 50 and np.isfinite(tm).all()
+    assert np.abs(tm[:, _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 
 def test_port_is_nan_safe_and_clips_the_esc_command():
@@ -174,88 +186,58 @@ def test_end_effector_hold_moves_the_joints_to_hold_the_world_target():
     np.testing.assert_allclose(ee, [0.0, 0.0, 1.0 - 0.04 - 0.18], atol=0.05)  # sp_pos + mount + sp_arm
 
 
-ACC_WPS = ("setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], acceleration = [0.0, 0.0, 0.0]}, "
-           "{t = 0.2, position = [0.01, 0.0, 1.0], acceleration = [0.8, -0.4, 0.2]}, "
-           "{t = 0.4, position = [0.03, -0.01, 1.0], acceleration = [0.0, 0.0, 0.0]}]")
+# a minimum-jerk vehicle move of 30 mm in x over 0.4 s: peak velocity 1.875 d/T = 0.141 m/s,
+# peak acceleration 10/sqrt(3) d/T^2 = 1.083 m/s^2 (at tau = 0.211)
+MOVE = "trajectory.vehicle.segments=[{t = 0.0, duration = 0.4, profile = 'min_jerk', position = [0.03, 0.0, 1.0]}]"
 
 
-def test_cpp_port_matches_python_adapter_with_reference_acceleration_and_correction_limit():
+def test_cpp_port_matches_python_reference_with_reference_acceleration_and_correction_limit():
     d, outs, _ = _tee_run("ctf_l1", extra=("controller.ee_hold=true", "controller.ee_max_correction=0.01",
-                                           "radio.loss=0.0", ACC_WPS))
+                                           "radio.loss=0.0", MOVE))
     assert d.max() <= 1e-12
     assert np.ptp(outs[:, :4]) > 1e-4
 
 
-def test_waypoint_acceleration_reaches_the_controller_input():
+def test_trajectory_velocity_and_acceleration_reach_the_controller_input():
     s = load_scenario(HOVER, ["duration=0.6", "controller.kind=python", "controller.entry=hover_controller:factory",
-                              "radio.loss=0.0", "radio.jitter=0.0", ACC_WPS])
-    assert s.setpoint.waypoints[1].acceleration == (0.8, -0.4, 0.2)
-    assert load_scenario(HOVER, []).setpoint.waypoints[0].acceleration == (0.0, 0.0, 0.0)  # default
+                              "radio.loss=0.0", "radio.jitter=0.0", MOVE])
     plant = build_plant(s)
     seen = []
-    sl = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_acc_W"]))
+    acc = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_acc_W"]))
+    vel = slice(*(lambda o, n: (o, o + n))(*INPUT_FIELDS["sp_vel_W"]))
 
     class Rec:
         def step(self, inp, out):
-            seen.append(inp[sl].copy())
+            seen.append(np.concatenate([inp[vel], inp[acc]]))
             out[:4] = 0.5
 
     attach(plant.sim, Rec())
     plant.sim.reset(plant.hover_omega)
     plant.sim.run(int(round(0.6 / plant.model.opt.timestep)))
     a = np.array(seen)
-    assert abs(a[:, 0].max() - 0.8) < 0.05 and abs(a[:, 1].min() + 0.4) < 0.05  # the peak at t = 0.2 s (+ latency)
-    assert np.all(a[-20:] == 0.0)  # after the last waypoint: at rest, no acceleration
-    i = a[:, 0].argmax()
-    assert np.allclose(a[i], [0.8, -0.4, 0.2], atol=0.05)
+    assert a[:, 0].max() == pytest.approx(1.875 * 0.03 / 0.4, rel=0.01)      # the trajectory's own velocity
+    assert a[:, 3].max() == pytest.approx(10 / 3**0.5 * 0.03 / 0.16, rel=0.02)  # and acceleration
+    assert a[:, 3].min() == pytest.approx(-10 / 3**0.5 * 0.03 / 0.16, rel=0.02)
+    assert np.all(a[:, [1, 2, 4, 5]] == 0.0)
+    assert np.all(a[-20:] == 0.0)  # after the move: at rest
 
 
-def test_waypoint_acceleration_and_ee_max_correction_are_validated():
-    with pytest.raises(ScenarioError, match="acceleration"):
-        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, 1.0]}]"])
-    with pytest.raises(ScenarioError, match="acceleration"):
-        load_scenario(HOVER, ["setpoint.waypoints=[{t = 0.0, acceleration = [0.0, nan, 0.0]}]"])
+def test_trajectory_fields_and_ee_max_correction_are_validated():
+    with pytest.raises(ScenarioError, match=r"trajectory.vehicle.segments\[0\].position"):
+        load_scenario(HOVER, ["trajectory.vehicle.segments=[{duration = 1.0, position = [0.0, 1.0]}]"])
+    with pytest.raises(ScenarioError, match=r"trajectory.vehicle.segments\[0\].position"):
+        load_scenario(HOVER, ["trajectory.vehicle.segments=[{duration = 1.0, position = [0.0, nan, 0.0]}]"])
     with pytest.raises(ScenarioError, match="ee_max_correction"):
         load_scenario(HOVER, ["controller.ee_max_correction=-0.01"])
     with pytest.raises(ScenarioError, match="ee_max_correction"):
         load_scenario(HOVER, ["controller.ee_max_correction=inf"])
 
 
-def test_ee_max_correction_reaches_both_controllers():
-    for impl in ("cpp", "python"):
-        s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1", "controller.ee_hold=true",
-                                  "controller.ee_max_correction=0.04", f"controller.impl={impl}"])
-        c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
-        assert c.params.ee_max_correction == 0.04 and c.params.native.ee_hold.max_correction == 0.04
+def test_ee_max_correction_reaches_the_controller():
+    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1", "controller.ee_hold=true",
+                              "controller.ee_max_correction=0.04"])
+    c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
+    assert c.params.ee_max_correction == 0.04 and c.params.native.ee_hold.max_correction == 0.04
     s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
     c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
     assert c.params.native.ee_hold.max_correction == 0.0  # the core default: unlimited
-
-
-def test_adapter_estimates_the_acceleration_only_where_the_setpoints_carry_none():
-    from deltaquad.control.sim_adapter import CoreFlightControllerAdapter
-
-    s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
-    ctx = build_plant(s).context
-    f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
-
-    def run(acc_ff: bool, acc):
-        c = CoreFlightControllerAdapter(ctx, acc_feedforward=acc_ff)
-        c.reset()
-        inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
-        inp[f["dt"]], inp[f["quat_WB"]], inp[f["battery_V"]] = ctx.control_dt, [1, 0, 0, 0], 12.0
-        inp[f["pos_W"]] = inp[f["sp_pos_W"]] = [0, 0, 1]
-        inp[f["sp_arm"]] = [0, 0, -0.18]
-        out, outs = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE), []
-        for k in range(50):
-            inp[f["t"]] = k * ctx.control_dt
-            inp[f["sp_vel_W"]] = [0.01 * (k // 5), 0.0, 0.0]  # a ramp in steps: 1 m/s^2 estimated
-            inp[f["sp_acc_W"]] = acc
-            c.step(inp, out)
-            outs.append(out.copy())
-        return np.array(outs)
-
-    # no acceleration in the setpoints: the option estimates it
-    assert np.abs(run(True, [0, 0, 0]) - run(False, [0, 0, 0])).max() > 1e-4
-    # the setpoints carry it: the input alone, with or without the option
-    np.testing.assert_array_equal(run(True, [1.0, 0, 0]), run(False, [1.0, 0, 0]))

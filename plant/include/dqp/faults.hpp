@@ -21,6 +21,8 @@
 //   payload_release  handled as a payload event (the weld turns off)
 #pragma once
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <vector>
 
@@ -37,7 +39,7 @@ struct Fault {
   long end_tick = -1;  // -1: to the end
   double magnitude = 0;
   int index = -1;      // servo or rotor, -1: all
-  double vec[3] = {0, 0, 0};
+  Eigen::Vector3d vec = Eigen::Vector3d::Zero();
 };
 
 inline bool fault_active(const Fault& f, long tick) {
@@ -48,12 +50,12 @@ inline bool fault_active(const Fault& f, long tick) {
 // What the active faults do this tick (filled by faults_at).
 struct FaultEffects {
   bool servo_stall[3] = {false, false, false};
-  double servo_stall_torque[3] = {1, 1, 1};  // fraction of the stall torque left
+  Eigen::Vector3d servo_stall_torque = Eigen::Vector3d::Ones();  // fraction of the stall torque left
   bool servo_silent[3] = {false, false, false};
   bool imu_dropout = false, imu_stuck = false, mocap_loss = false, radio_blackout = false;
   double extra_resistance = 0;   // [ohm]
-  double rotor_gain[4] = {1, 1, 1, 1};
-  double gust_W[3] = {0, 0, 0};  // [m/s]
+  Eigen::Vector4d rotor_gain = Eigen::Vector4d::Ones();
+  Eigen::Vector3d gust_W = Eigen::Vector3d::Zero();  // [m/s]
   bool any = false;
 };
 
@@ -89,7 +91,7 @@ inline FaultEffects faults_at(const std::vector<Fault>& faults, long tick) {
           if (f.index < 0 || f.index == i) e.rotor_gain[i] *= 1.0 - f.magnitude;
         break;
       case FaultKind::wind_gust:
-        for (int i = 0; i < 3; ++i) e.gust_W[i] += f.vec[i];
+        e.gust_W += f.vec;
         break;
       case FaultKind::payload_release: break;  // a payload event
     }

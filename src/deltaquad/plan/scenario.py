@@ -8,7 +8,6 @@ default. See ``scenarios/ch6_2/fig6_11.toml`` for the layout.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -131,8 +130,8 @@ def mission_from_dict(data: dict, source: str = "<dict>", quick: bool = False) -
 
 def load_mission(path: str | Path, quick: bool = False) -> Mission:
     """Read one mission file (a path, or a shipped scenario's name:
-    :func:`deltaquad.scenarios.find`) into a Mission."""
+    :func:`deltaquad.scenarios.find`; its ``base`` chain merged) into a Mission."""
+    from ..scenarios import read
+
     path = find(path)
-    with path.open("rb") as fh:
-        data = tomllib.load(fh)
-    return mission_from_dict(data, str(path), quick)
+    return mission_from_dict(read(path), str(path), quick)

@@ -66,7 +66,7 @@ def classify(metrics: dict, run_dir: Path, fault_t: float) -> dict:
     meta = json.loads((run_dir / "log" / "meta.json").read_text())
     pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)
     after_t = tr["t"] >= fault_t - 1e-9
-    e_after = np.linalg.norm(pos - reference_position(meta["scenario"], tr["t"]), axis=1)[after_t]
+    e_after = np.linalg.norm(pos - reference_position(meta, tr["t"]), axis=1)[after_t]
     term = metrics["termination"]
     if (term in ("crashed", "nonfinite", "mujoco_warning") or tilt.max() >= LOST_TILT_DEG
             or (not landing and err is not None and err >= LOST_ERROR_M)):
@@ -91,7 +91,7 @@ def run_faults(out: str | Path, scenario_dir: str | Path | None = None, *, overw
     from .runner import run_scenario
 
     src = Path(scenario_dir) if scenario_dir is not None else default_dir()
-    files = sorted(src.glob("*.toml"))
+    files = sorted(f for f in src.glob("*.toml") if not f.name.startswith("_"))  # _*: base files
     if not files:
         raise ScenarioError(f"no fault scenarios (*.toml) in {str(src)!r}")
     root = Path(out)
@@ -107,7 +107,7 @@ def run_faults(out: str | Path, scenario_dir: str | Path | None = None, *, overw
             raise ScenarioError(f"{str(f)!r} declares no [[faults]]")
         run_dir = prepare_out(root / s.name, overwrite=True)
         m = run_scenario(s, run_dir, overwrite=True)
-        results[s.name] = classify(m, run_dir, min(x.t for x in s.faults))
+        results[s.name] = classify(m, run_dir, s.settle + min(x.t for x in s.faults))  # sim time
     (root / "faults.json").write_text(dumps(results))
     return results
 

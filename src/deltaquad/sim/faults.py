@@ -82,22 +82,26 @@ class Fault:
             raise fail(self, "vector", self.vector, f"[0, 0, 0] for kind = {self.kind!r} (only wind_gust has one)")
 
 
-def fault_rows(faults, dt: float) -> np.ndarray:
-    """The plant's rows (F, 8) of every fault but the payload releases (events)."""
+def fault_rows(faults, dt: float, settle: float = 0.0) -> np.ndarray:
+    """The plant's rows (F, 8) of every fault but the payload releases (events).
+
+    Fault times are experiment time; the plant ticks count sim time = t + settle.
+    """
     rows = []
     for f in faults:
         if f.kind == "payload_release":
             continue
-        start = int(round(f.t / dt))
-        end = int(round((f.t + f.duration) / dt)) if math.isfinite(f.duration) else -1
+        start = int(round((f.t + settle) / dt))
+        end = int(round((f.t + settle + f.duration) / dt)) if math.isfinite(f.duration) else -1
         mag = 0.0 if math.isnan(f.magnitude) else f.magnitude
         rows.append([KINDS[f.kind], start, end, mag, f.index, *f.vector])
     return np.array(rows, dtype=float).reshape(-1, 8)
 
 
-def release_events(faults, dt: float, n_ticks: int) -> list[list[int]]:
-    """(tick, 0) payload-release events of the payload_release faults inside the run."""
-    return [[int(round(f.t / dt)), 0] for f in faults if f.kind == "payload_release" and f.t / dt < n_ticks]
+def release_events(faults, dt: float, n_ticks: int, settle: float = 0.0) -> list[list[int]]:
+    """(tick, 0) payload-release events of the payload_release faults inside the run (times as in fault_rows)."""
+    return [[int(round((f.t + settle) / dt)), 0] for f in faults
+            if f.kind == "payload_release" and (f.t + settle) / dt < n_ticks]
 
 
 __all__ = ["Fault", "KINDS", "MAGNITUDE", "fault_rows", "release_events"]

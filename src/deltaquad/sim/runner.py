@@ -1,18 +1,24 @@
-"""``deltaquad run SCENARIO_FILE --out DIR [--duration S] [--seed N] [--set key=value] [--overwrite]``:
-run one scenario in the simulator, write the log (Parquet, incrementally) and
+"""Fly one flight scenario in the simulator: write the log (Parquet, incrementally) and
 ``metrics.json`` (strict JSON).
 
 Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of simulated
 time), appending each chunk's log rows to the Parquet writer and updating the progress
-bar; the flight ends at the duration or cleanly on an empty battery, a crash, an
-overload, an arm reference outside the workspace, a landing or a MuJoCo warning
-(``termination`` in metrics.json, docs/robustness.md); the exit code is 0 only for
-``completed``.
+bar; the flight ends at the duration (the settle hover and the experiment) or cleanly on
+an empty battery, a crash, an overload, a landing or a MuJoCo warning (``termination`` in
+metrics.json, docs/robustness.md). An arm setpoint outside the workspace is an error when
+the scenario is loaded (deltaquad.trajectory), before anything flies.
+
+Metrics cover the experiment window (sim time from ``trajectory.settle`` to the end:
+experiment time t >= 0) unless the scenario says ``trajectory.metrics = "whole_run"``;
+``whole_run`` in metrics.json holds the same figures over the whole flight, as the C++
+loop accumulates them. The window's figures come from the truth and battery streams:
+position error against the reference (the setpoint table interpolated as the plant does),
+attitude error against the reference yaw (the rotation angle of q_ref^-1 q_WB).
 """
 
 from __future__ import annotations
 
-import argparse
+import json
 import math
 import os
 import sys
@@ -23,9 +29,11 @@ import numpy as np
 
 from .controller import attach, load_controller
 from .logio import LogWriter
-from .outcome import arm_reach_stop, dumps, os_error_message, prepare_out, strict_json
-from .plant import STREAMS, build_plant
-from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
+from .outcome import dumps, prepare_out, strict_json
+from .plant import build_plant
+from .port import STREAMS
+from .scenario import Scenario, ScenarioError, scenario_to_dict
+from .world import world_geoms
 
 TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warning", 4: "nonfinite",
                5: "overloaded"}
@@ -35,8 +43,36 @@ HEALTH_FLAGS = {"battery_low": 1 << 24, "arm_silent": 1 << 25, "arm_stuck": 1 <<
                 "imu_lost": 1 << 28, "landing": 1 << 29}
 
 
+def _window_metrics(truth: np.ndarray, battery: np.ndarray, table: np.ndarray, t0: float) -> dict:
+    """Position, attitude and battery figures over sim time >= ``t0`` (module doc)."""
+    tr = truth[truth[:, 0] >= t0 - 1e-9]
+    bt = battery[battery[:, 0] >= t0 - 1e-9]
+    if len(tr) == 0:
+        return {}
+    t = tr[:, 0]
+    ref = np.column_stack([np.interp(t, table[:, 0], table[:, 1 + i]) for i in range(3)])
+    yaw = np.interp(t, table[:, 0], table[:, 7])
+    e_pos = np.linalg.norm(tr[:, 1:4] - ref, axis=1)
+    q = tr[:, 7:11]
+    h = 0.5 * yaw
+    # q_ref^-1 q, q_ref = (cos h, 0, 0, sin h): its rotation angle 2 atan2(|vec|, |w|)
+    w = np.cos(h) * q[:, 0] + np.sin(h) * q[:, 3]
+    vec = np.column_stack([np.cos(h) * q[:, 1] + np.sin(h) * q[:, 2], np.cos(h) * q[:, 2] - np.sin(h) * q[:, 1],
+                           np.cos(h) * q[:, 3] - np.sin(h) * q[:, 0]])
+    ang = 2.0 * np.arctan2(np.linalg.norm(vec, axis=1), np.abs(w))
+    out = {"max_position_error_m": float(e_pos.max()),
+           "rms_attitude_error_deg": math.degrees(float(np.sqrt(np.mean(ang**2)))),
+           "max_attitude_error_deg": math.degrees(float(ang.max()))}
+    if len(bt):
+        out["energy_used_J"] = float(bt[-1, 4] - (battery[battery[:, 0] < t0 - 1e-9][-1, 4]
+                                                  if (battery[:, 0] < t0 - 1e-9).any() else 0.0))
+        out["battery_voltage_min_V"] = float(bt[:, 1].min())
+    return out
+
+
 def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None, progress: bool = False,
-                 profile: bool = False, observer=None, model=None, overwrite: bool = False) -> dict:
+                 profile: bool = False, observer=None, model=None, objects=(),
+                 max_time: float | None = None, overwrite: bool = False) -> dict:
     """Run ``s``; write ``out``/log and ``out``/metrics.json if ``out`` is given.
     ``controller``: an object with ``step(inp, out)`` (else made from ``s.controller``).
     ``profile``: add the loop's time split (MuJoCo, controller, C++ loop, Python side).
@@ -44,12 +80,15 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     and every ``every_s`` of simulated time (the loop then runs in chunks of that length);
     it may read ``plant.model``/``plant.data`` (e.g. contacts) and must not write them.
     ``model``: a prebuilt MuJoCo model of the scene (else ``build_model(s)``).
+    ``objects``: extra world shapes for the viewers, not in the physics (deltaquad.sim.world);
+    with the scene's static geoms they go to log/meta.json as ``world``.
+    ``max_time``: cap on the simulated time [s] (settle included).
     ``s.disturbance`` is applied by the plant (SimConfig.dist_tick).
     ``out`` must be empty or absent; a previous run there is cleared first with ``overwrite``
     (outcome.prepare_out). ``termination`` is ``completed`` only when the whole scenario was
-    flown: an arm reference that leaves the workspace ends the run there as
-    ``arm_unreachable`` (``metrics["arm_unreachable"]`` names the waypoint)."""
-    arm_stop = arm_reach_stop(s)  # ScenarioError if the first waypoint is unreachable
+    flown."""
+    if max_time is not None and not (max_time > 0 and math.isfinite(max_time)):
+        raise ScenarioError(f"--duration = {max_time!r} is invalid: must be a finite time > 0 s")
     if out is not None:
         out = prepare_out(out, overwrite)
     plant = build_plant(s, model, profile=profile)
@@ -58,27 +97,31 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
-    n_total = int(round(s.duration / dt))
-    if arm_stop is not None:
-        n_total = min(n_total, max(1, int(math.floor(arm_stop[0] / dt))))
+    sim_time = s.sim_duration if max_time is None else min(s.sim_duration, max_time)
+    n_total = int(round(sim_time / dt))
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
     obs_every = max(1, int(round(observer.every_s / dt))) if observer is not None else None
     if observer is not None:
         observer(plant)
-    writer = None
-    if out is not None:
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s)}, background=True)
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     tel = STREAMS.index("telemetry")
     flag_col = columns[tel].index("flags")
     health = 0  # every telemetry flag the flight code raised (health monitor bits 24..29)
+    writer = None
+    if out is not None:
+        world = world_geoms(plant.model) + [dict(o) for o in objects]
+        reference = plant.setpoints[:, :4].tolist()  # sim time, position in W (summary, fault runs)
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s), "world": world, "reference": reference},
+                           background=True)
+    i_truth, i_bat = STREAMS.index("truth"), STREAMS.index("battery")
+    kept = {i_truth: [], i_bat: []}  # truth (t, p, v, q) and battery (t, V, I, soc, E) for the window
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=round(s.duration, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
+        bar = tqdm(total=round(sim_time, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}{postfix}]")
     status = 0
     wall0 = time.perf_counter()
@@ -98,6 +141,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
             rows = sim.take(i)
             if i == tel and len(rows):
                 health |= int(np.bitwise_or.reduce(np.nan_to_num(rows[:, flag_col]).astype(np.int64)))
+            if i in kept and len(rows):
+                kept[i].append(np.array(rows[:, :11] if i == i_truth else rows[:, :5]))
             if writer is not None:
                 writer.append(name, columns[i], rows)
         if bar is not None:
@@ -109,10 +154,20 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         bar.close()
     st = sim.state()
     termination = TERMINATION[status]
-    if status == 0 and arm_stop is not None:
-        termination = "arm_unreachable"
     if termination == "overloaded" and health & HEALTH_FLAGS["landing"]:
         termination = "landed"  # below its reference because the flight code chose to land
+    whole = {"max_position_error_m": st["max_position_error"],
+             "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
+             "max_attitude_error_deg": math.degrees(st["max_attitude_error"]),
+             "energy_used_J": st["energy_J"], "battery_voltage_min_V": st["min_voltage"]}
+    t_win = s.settle if s.trajectory.spec.get("metrics", "experiment") == "experiment" else 0.0
+    stack = {i: np.concatenate(v) if v else np.zeros((0, 11 if i == i_truth else 5)) for i, v in kept.items()}
+    win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
+    if not win:  # stopped (or capped) before the experiment began: the whole run
+        t_win = 0.0
+        win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
+    window = {"from_sim_s": t_win, "to_sim_s": sim.time, "settle_s": s.settle,
+              "what": "experiment (experiment time t = sim time - settle >= 0)" if t_win > 0 else "whole run"}
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
@@ -120,12 +175,10 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "sim_time_s": sim.time,
         "wall_time_s": wall,
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
-        "max_position_error_m": st["max_position_error"],
-        "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
-        "energy_used_J": st["energy_J"],
+        "metrics_window": window,
+        **{**whole, **win},
         "charge_used_C": st["charge_C"],
         "battery_loss_J": st["loss_J"],
-        "battery_voltage_min_V": st["min_voltage"],
         "battery_voltage_end_V": st["voltage"],
         "soc_start": state0["soc"],
         "soc_end": st["soc"],
@@ -142,9 +195,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows": dict(writer.rows) if writer is not None else {},
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
-    if termination == "arm_unreachable":
-        metrics["arm_unreachable"] = arm_stop[1]
     metrics["health"] = [name for name, bit in HEALTH_FLAGS.items() if health & bit]
+    metrics["whole_run"] = whole
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
@@ -156,49 +208,4 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     return strict_json(metrics)
 
 
-def add_parser(sub) -> None:
-    """Register ``run`` on the CLI's subparsers (called by deltaquad.cli)."""
-    p = sub.add_parser("run", help="run one scenario in the simulator; write the log and metrics.json")
-    p.add_argument("scenario", help="scenario file (TOML) or a shipped scenario's name, e.g. hover")
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--duration", type=float, help="simulated time [s] (overrides the scenario's)")
-    p.add_argument("--seed", type=int, help="random seed (overrides the scenario's)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
-                   help="override a scenario field by its dotted path, e.g. --set wind.mean=[2,0,0]")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--overwrite", action="store_true",
-                   help="replace a previous run in --out (cleared first); without it a non-empty --out is refused")
-    p.set_defaults(func=_cmd_run)
-
-
-def _cmd_run(args: argparse.Namespace) -> int:
-    overrides = list(args.overrides)
-    if args.duration is not None:
-        overrides.append(f"duration={args.duration!r}")
-    if args.seed is not None:
-        overrides.append(f"seed={args.seed}")
-    try:
-        s = load_scenario(args.scenario, overrides)
-        m = run_scenario(s, args.out, progress=not args.no_progress, overwrite=args.overwrite)
-    except ScenarioError as e:
-        print(f"deltaquad run: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:  # the disk filled up or --out went away during the run
-        print(f"deltaquad run: {os_error_message(Path(args.out), e)}", file=sys.stderr)
-        return 2
-    if m["termination"] == "arm_unreachable":
-        print(f"run: arm_unreachable at t = {m['arm_unreachable']['t_s']:.3f} s: {m['arm_unreachable']['reason']}",
-              file=sys.stderr)
-    def f(key: str, spec: str, scale: float = 1.0) -> str:
-        v = m.get(key)
-        return "n/a" if v is None else format(v * scale, spec)
-
-    print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-          f"({f('real_time_factor', '.0f')}x real time); max position error "
-          f"{f('max_position_error_m', '.1f', 1000)} mm, rms attitude error {f('rms_attitude_error_deg', '.2f')} deg, "
-          f"energy {f('energy_used_J', '.0f')} J, V_min {f('battery_voltage_min_V', '.2f')} V, "
-          f"radio lost {m['radio_packets_lost']}; wrote {args.out}")
-    return 0 if m["termination"] == "completed" else 1
-
-
-__all__ = ["run_scenario", "add_parser", "TERMINATION"]
+__all__ = ["run_scenario", "TERMINATION"]

@@ -31,13 +31,11 @@ def temp_leftovers(run_dir: str | Path) -> list[Path]:
     return sorted(log.glob("*/.*.tmp")) if log.is_dir() else []
 
 
-def reference_position(scenario: dict, t: np.ndarray) -> np.ndarray:
-    """The ground station's position reference at times t (piecewise linear between the
-    waypoints, held outside them: the plant's Sim::reference)."""
-    wps = scenario["setpoint"]["waypoints"]
-    tw = np.array([float(w["t"]) for w in wps])
-    pw = np.array([[float(v) for v in w["position"]] for w in wps])
-    return np.stack([np.interp(t, tw, pw[:, i]) for i in range(3)], axis=1)
+def reference_position(meta: dict, t: np.ndarray) -> np.ndarray:
+    """The position reference at sim times t: the plant's setpoint table (``reference`` in the
+    log's meta.json: sim time and position in W) interpolated as the plant does, held outside it."""
+    ref = np.asarray(meta["reference"], dtype=float).reshape(-1, 4)
+    return np.stack([np.interp(t, ref[:, 0], ref[:, 1 + i]) for i in range(3)], axis=1)
 
 
 def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) -> dict:
@@ -76,7 +74,7 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
     t_end = min(ends.values())
     tr = {k: v[truth["t"] <= t_end] for k, v in truth.items()}
     pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)
-    err = np.linalg.norm(pos - reference_position(scen, tr["t"]), axis=1)
+    err = np.linalg.norm(pos - reference_position(meta, tr["t"]), axis=1)
     # tilt from the quaternion: cos(tilt) = 1 - 2 (qx^2 + qy^2)
     cos_tilt = np.clip(1 - 2 * (tr["qx"] ** 2 + tr["qy"] ** 2), -1, 1)
     m = {

@@ -1,11 +1,10 @@
 """The shelf pick flown in the MuJoCo simulator.
 
 ``fly_pick_shelf(out_dir, quick=False)`` loads ``scenarios/pick_shelf_flight.toml``
-(:func:`load_pick_flight`), plans the pick (:func:`deltaquad.studies.shelf_pick.plan.run_pick`),
-turns its 100 Hz reference into the simulator's setpoint waypoints (quad CoM s(t),
-yaw, platform p_D(t), acceleration s̈(t); the plant interpolates linearly, sends the
-slope as the velocity setpoint and the interpolated s̈ as the reference acceleration,
-the position loop's feedforward), builds the scene with the mission's shelf as a static collision
+(:func:`load_pick_flight`): a flight whose trajectory segments are the planned
+reference of the mission ``pick_shelf.toml`` (quad CoM s(t), yaw, platform p_D(t), with
+their velocities and the acceleration s̈(t), the position loop's feedforward; see
+docs/scenarios.md), builds the scene with the mission's shelf as a static collision
 box and the planner's quad box (rotor discs included) as a collision box on the
 airframe, and flies it with the flight controller's end-effector world hold
 (eq. 3.11 with the full attitude: the target x_d,W = s + R_z(ψ)(mount_B + p_D) is
@@ -32,28 +31,27 @@ with a vehicle-shelf contact), ``termination``. Writes ``pick_shelf_flight.png``
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from deltaquad.plan.pick_scenario import PickScenario, flight_reference, load_pick
+from deltaquad.plan.pick_scenario import PickScenario
 from deltaquad.plan.retime import FlightReference
-from deltaquad.scenarios import find
-from deltaquad.sim.scenario import Scenario, ScenarioError, scenario_from_dict
+from deltaquad.rotation import rotation_from_quat
+from deltaquad.sim.plant import ENVELOPE_GEOM, SHELF_GEOM
+from deltaquad.sim.scenario import Scenario, ScenarioError
 
-SCENARIO = find("pick_shelf_flight.toml")  # the shipped file
-SHELF_GEOM = "shelf"
-ENVELOPE_GEOM = "rotor_envelope"
+SCENARIO = "pick_shelf_flight"  # the shipped flight (deltaquad.scenarios.find)
 HOLD_DELAY_S = 1.0  # s after the reference comes to rest at the goal before the hold is judged
 
 
 @dataclass(frozen=True, eq=False)
 class PickFlight:
     """A flyable pick: the simulator scenario, the reference, the mission, and the timing
-    (``lead_in_s`` before the reference starts, ``hold_s`` after it ends, s)."""
+    (``lead_in_s``: the settle hover before the reference starts, ``hold_s`` after it ends, s)."""
 
     scenario: Scenario
     reference: FlightReference
@@ -67,57 +65,32 @@ class PickFlight:
         return self.lead_in_s + float(self.reference.t[-1])
 
 
-def reference_waypoints(ref: FlightReference, lead_in_s: float) -> list[dict]:
-    """The reference as waypoint tables {t, position, yaw, arm = p_D, acceleration = s̈}
-    (simulator time; the hover before the reference at rest: acceleration 0)."""
-    wps = [{"t": 0.0, "position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0]), "arm": ref.p_D[0].tolist(),
-            "acceleration": [0.0, 0.0, 0.0]}]
-    for k in range(len(ref.t)):
-        t = lead_in_s + float(ref.t[k])
-        if t <= wps[-1]["t"]:
-            continue
-        wps.append({"t": t, "position": ref.s_W[k].tolist(), "yaw": float(ref.yaw[k]), "arm": ref.p_D[k].tolist(),
-                    "acceleration": ref.s_ddot_W[k].tolist()})
-    return wps
-
-
 def load_pick_flight(path: str | Path = SCENARIO, overrides: list[str] | None = None,
-                     reference: FlightReference | None = None, hold_s: float | None = None) -> PickFlight:
-    """Read a pick-flight file: its ``[pick]`` table (``mission`` file relative to it,
-    ``lead_in_s``, ``hold_s``) and an ordinary scenario for the rest; the waypoints,
-    initial pose and duration come from the planned reference (``reference``: reuse one;
-    ``hold_s``: replaces the file's)."""
+                     hold_s: float | None = None) -> PickFlight:
+    """Read a pick flight (a flight file whose trajectory is one mission's planned
+    reference; ``hold_s``: the hover after the reference ends, replacing the file's)."""
+    from deltaquad.sim.scenario import load_scenario
 
-    p = find(path)
-    raw = tomllib.loads(p.read_text())
-    spec = raw.pop("pick", None)
-    if not isinstance(spec, dict) or "mission" not in spec:
-        raise ScenarioError(f"{p}: needs a [pick] table with mission = 'file.toml'")
-    extra = set(spec) - {"mission", "lead_in_s", "hold_s"}
-    if extra:
-        raise ScenarioError(f"{p}: unknown keys {sorted(extra)} in [pick] (known: mission, lead_in_s, hold_s)")
-    lead, hold = float(spec.get("lead_in_s", 2.0)), float(spec.get("hold_s", 3.0) if hold_s is None else hold_s)
-    if not (lead >= 0 and hold > HOLD_DELAY_S):
-        raise ScenarioError(f"{p}: pick.lead_in_s = {lead} must be >= 0 s and pick.hold_s = {hold} > {HOLD_DELAY_S} s")
-    for key in ("setpoint", "initial", "duration"):
-        if key in raw:
-            raise ScenarioError(f"{p}: {key} is invalid here: it comes from the planned reference")
-    sc = load_pick(p.parent / spec["mission"])
-    ref = reference if reference is not None else flight_reference(sc)
-    raw["setpoint"] = {"waypoints": reference_waypoints(ref, lead)}
-    raw["initial"] = {"position": ref.s_W[0].tolist(), "yaw": float(ref.yaw[0])}
-    raw["duration"] = lead + float(ref.t[-1]) + hold
-    return PickFlight(scenario_from_dict(raw, overrides), ref, sc, lead, hold)
+    s = load_scenario(path, overrides)
+    if len(s.trajectory.planned) != 1:
+        raise ScenarioError(f"{path}: a pick flight flies one planned mission; its trajectory plans "
+                            f"{len(s.trajectory.planned)}")
+    ref, pick = next(iter(s.trajectory.planned.values()))
+    t_ref = float(ref.t[-1] - ref.t[0])
+    if hold_s is not None:
+        s = dataclasses.replace(s, duration=t_ref + hold_s)
+    hold = s.duration - t_ref
+    if not hold > HOLD_DELAY_S:
+        raise ScenarioError(f"{path}: the hold after the reference ({hold:g} s) must be > {HOLD_DELAY_S} s")
+    return PickFlight(s, ref, pick, s.settle, hold)
 
 
 def build_scene(f: PickFlight):
     """MuJoCo model: the simulator's vehicle with the quad box on the airframe and the
-    mission's shelf in the scene (``build_model`` options ``envelope_B``, ``boxes``)."""
+    mission's shelf in the scene (what ``build_model`` puts in for a planned mission)."""
     from deltaquad.sim.plant import build_model
 
-    sh = f.pick.shelf
-    return build_model(f.scenario, boxes=[(SHELF_GEOM, sh.center - sh.half, sh.center + sh.half)],
-                       envelope_B=(-f.pick.extent_below, f.pick.extent_above))
+    return build_model(f.scenario)
 
 
 class FlightObserver:
@@ -167,18 +140,11 @@ class FlightObserver:
         return {k: np.asarray(getattr(self, k)) for k in ("t", "ee", "pos", "quat", "td", "d_env", "d_frame")}
 
 
-def _rot(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
-
-
 def arm_clearance_tilted(sc: PickScenario, s_W: np.ndarray, q_WB: np.ndarray, theta: np.ndarray,
                          per_link: int = 8) -> np.ndarray:
     """Smallest distance from the arm links (kinematic, at the truth joints and attitude)
     to the shelf, (N,) m: points of ``DeltaArm.links`` rotated by R_WB and moved to s_W."""
-    pts = np.einsum("nij,nabj->nabi", _rot(q_WB), sc.arm.links(theta)) + s_W[:, None, None, :]
+    pts = np.einsum("nij,nabj->nabi", rotation_from_quat(q_WB), sc.arm.links(theta)) + s_W[:, None, None, :]
     f = np.linspace(0.0, 1.0, per_link + 1)[:, None]
     segs = [pts[:, :, 0, None] + f * (pts[:, :, 1, None] - pts[:, :, 0, None]),
             pts[:, :, 1, None] + f * (pts[:, :, 2, None] - pts[:, :, 1, None])]
@@ -190,11 +156,13 @@ def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, di
     """Fly ``f``; return (metrics, traces). ``out_dir``: write the run's log there."""
     from deltaquad.sim.logio import read_stream_numpy
     from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.world import object_box
 
     model = build_scene(f)
     obs = FlightObserver(model)
     run_dir = Path(out_dir) / "run" if out_dir is not None else None
-    m = run_scenario(f.scenario, run_dir, observer=obs, model=model, overwrite=True)  # the study's run dir
+    obj = object_box("object", 0.5 * (f.pick.object_min + f.pick.object_max), f.pick.object_max - f.pick.object_min)
+    m = run_scenario(f.scenario, run_dir, observer=obs, model=model, objects=[obj], overwrite=True)  # the study's run dir
     a = obs.arrays()
     ref = f.reference
     t_ref = ref.t + f.lead_in_s
@@ -216,7 +184,7 @@ def fly_pick(f: PickFlight, out_dir: str | Path | None = None) -> tuple[dict, di
     metrics = {
         "termination": m["termination"],
         "sensors": "perfect" if f.scenario.sensors.perfect else "all models on",
-        "duration_s": f.scenario.duration,
+        "duration_s": f.scenario.sim_duration,
         "reference_end_s": f.t_reference_end,
         "hold_judged_from_s": f.t_reference_end + HOLD_DELAY_S,
         "grasp_W": f.pick.grasp.tolist(),
@@ -303,4 +271,4 @@ def fly_pick_shelf(out_dir: str | Path, quick: bool = False) -> dict:
 
 
 __all__ = ["fly_pick_shelf", "load_pick_flight", "fly_pick", "build_scene", "PickFlight", "FlightObserver",
-           "reference_waypoints", "arm_clearance_tilted", "plot_flight"]
+           "arm_clearance_tilted", "plot_flight"]

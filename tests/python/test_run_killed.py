@@ -48,12 +48,13 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     assert m["partial"] is True and m["termination"] == "incomplete"
     assert 0.7 <= m["sim_time_s"] < 30.0 and m["planned_duration_s"] == 30.0
     assert m["max_position_error_m"] < 0.2  # a hover in light wind, not a drift away
-    assert temp_leftovers(out) == [tmp]
+    left = temp_leftovers(out)  # ours, and the part the kill interrupted if it struck mid-write
+    assert tmp in left and all(p.name.startswith(".part-") and p.name.endswith(".parquet.tmp") for p in left)
     # the CLI: clean the leftovers, write partial metrics (strict JSON)
     r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "summary", str(out), "--clean", "--write"], cwd=ROOT,
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert not tmp.exists()
+    assert not tmp.exists() and temp_leftovers(out) == []
     saved = json.loads((out / "metrics.json").read_text())
     assert saved["partial"] is True and saved["sim_time_s"] == m["sim_time_s"]
 

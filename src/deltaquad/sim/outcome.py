@@ -24,6 +24,7 @@ from .scenario import ScenarioError
 #: only these (and at least ``metrics.json`` or ``log``) is a previous run.
 RUN_ENTRIES = ("log", "metrics.json")
 
+
 class OutputDirError(ScenarioError):
     """--out cannot be used: not empty, not a run directory, or not writable."""
 

@@ -18,7 +18,6 @@ attitude error against the reference yaw (the rotation angle of q_ref^-1 q_WB).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys

@@ -29,7 +29,7 @@ def _spec(tmp_path: Path, name: str, body: str) -> Path:
     return p
 
 
-TINY = '''set = ["duration = 0.5", "logging.chunk_s = 0.5", 'controller.entry = "deltaquad:no_such_controller"']
+TINY = '''set = ["duration = 0.5", "trajectory.settle = 0.0", "logging.chunk_s = 0.5", 'controller.entry = "deltaquad:no_such_controller"']
 [grid]
 seed = [1, 2]
 "controller.kind" = ["baseline", "python"]
@@ -217,9 +217,10 @@ def test_a_job_carries_the_scenario_unchanged(name):
     import pickle
 
     back = sa.rebuild(pickle.loads(pickle.dumps(sa.portable(s))))
-    assert back == s and sa.plain(back) == sa.plain(s)
+    assert sa.plain(back) == sa.plain(s)  # every field, the trajectory's table included
     # the many-runs resolver (the file parsed once) gives the loader's own result
-    assert sa.Resolver(ROOT / "scenarios" / name)(["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"]) == s
+    again = sa.Resolver(ROOT / "scenarios" / name)(["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"])
+    assert sa.plain(again) == sa.plain(s)
 
 
 def test_payload_offset_moves_the_payload_on_the_platform():
@@ -239,7 +240,7 @@ def test_payload_offset_moves_the_payload_on_the_platform():
     assert R.T @ (d.xpos[pay] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
     assert R.T @ (d.site_xpos[ee] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
     with pytest.raises(ScenarioError, match=r"payload.offset = \[0.02, 0.0, 0.0\] is invalid: arm = 'serial'"):
-        build_model(load_scenario(HOVER, ["arm=\"serial\"", "payload.offset=[0.02, 0, 0]"]))
+        build_model(load_scenario(HOVER.with_name("hover_serial.toml"), ["payload.offset=[0.02, 0, 0]"]))
     with pytest.raises(ScenarioError, match=r"Payload.offset = .* is invalid: must be within \+-0.1 m of the platform"):
         load_scenario(HOVER, ["payload.offset=[0.2, 0, 0]"])
 

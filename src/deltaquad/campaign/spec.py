@@ -96,11 +96,28 @@ SHORTHANDS: dict[str, Shorthand] = {
                               "(IMU noise density, bias walk and turn-on bias; mocap noise)"),
     "radio_loss": Shorthand(_number(0.0, 1.0), lambda v, b: [sa.override("radio.loss", v)],
                             "radio.loss, the packet loss probability"),
-    "arm": Shorthand(_one_of("delta", "serial", "none"), lambda v, b: [sa.override("arm", v)],
-                     "the arm: 'delta', 'serial' or 'none'"),
+    "arm": Shorthand(_one_of("delta", "serial", "none"), lambda v, b: _arm_overrides(v, b),
+                     "the arm: 'delta', 'serial' or 'none' (a Delta platform track flies as the serial "
+                     "arm's tool point and back: both are end-effector points in D)"),
     "controller": Shorthand(_one_of("baseline", "ctf", "ctf_l1"), lambda v, b: [sa.override("controller.kind", v)],
                             "controller.kind: 'baseline', 'ctf' or 'ctf_l1'"),
 }
+
+def _arm_overrides(arm: str, base: dict) -> list[str]:
+    """``arm = ...`` and, where the base's arm track is an end-effector point of the other
+    arm (``platform`` for the Delta, ``tool`` for the serial arm), the same track under the
+    key the new arm takes; joint tracks are left as they are (the loader refuses a mismatch)."""
+    out = [sa.override("arm", arm)]
+    track = (base.get("trajectory") or {}).get("arm")
+    rename = {"serial": ("platform", "tool"), "delta": ("tool", "platform")}.get(arm)
+    if isinstance(track, dict) and rename and rename[0] in track:
+        old, new = rename
+        moved = {(new if k == old else k): v for k, v in track.items()}
+        if isinstance(moved.get("segments"), list):
+            moved["segments"] = [{(new if k == old else k): v for k, v in seg.items()} for seg in moved["segments"]]
+        out.append(sa.override("trajectory.arm", moved))
+    return out
+
 
 RESERVED = ("run_id", "draw", "status", "error", "success", "wall_time_s", "cpu_time_s", "scenario_json",
             "code_version", "campaign")

@@ -6,6 +6,7 @@
 #   libdq_flight.a  the flight core (core/ in float) + the C interface + the servo bus driver
 #   dq_test.elf     the emulated test image (qemu-system-arm -M netduinoplus2)
 #   dq_flight.elf   a minimal flight image (init + step), sized by firmware/report
+#   dq_pil.elf      the processor-in-the-loop flight image (USART1 link, deltaquad.sim.mcu)
 cmake_minimum_required(VERSION 3.18)
 project(deltaquad_firmware LANGUAGES C CXX ASM)
 
@@ -48,7 +49,7 @@ target_compile_definitions(dq_defs INTERFACE
   EIGEN_DONT_VECTORIZE)
 target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion)
 
-add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c)
+add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c src/dq_link.c)
 target_include_directories(dq_flight PUBLIC include PRIVATE ${DQ_ROOT}/core/include)
 target_link_libraries(dq_flight PRIVATE Eigen3::Eigen PUBLIC dq_defs)
 
@@ -72,6 +73,7 @@ endfunction()
 dq_image(dq_test test/test_main.cpp)
 dq_image(dq_flight_image test/flight_main.c)
 set_target_properties(dq_flight_image PROPERTIES OUTPUT_NAME dq_flight)
+dq_image(dq_pil pil/pil_main.c)
 # the test image calls the core's kinematics and dynamics directly too
 target_include_directories(dq_test PRIVATE ${DQ_ROOT}/core/include)
 target_link_libraries(dq_test PRIVATE Eigen3::Eigen)

@@ -45,6 +45,7 @@ class PyController final : public ControllerPort {
   // telemetry_fn(row) fills a float64 array of kTelemetrySize and returns true
   bool telemetry(double* row) const override {
     if (tel_data_ == nullptr) return false;
+    for (int i = 0; i < kTelemetrySize; ++i) tel_data_[i] = NAN;  // a column left alone stays NaN
     if (!nb::cast<bool>(tel_(tel_buf_))) return false;
     std::memcpy(row, tel_data_, sizeof(double) * kTelemetrySize);
     return true;

@@ -260,7 +260,8 @@ void Sim::step_once() {
     }
     if (double* r = logs_[kTelemetry].push()) {
       r[0] = t;
-      if (!ctrl_ || !ctrl_->telemetry(r + 1))
+      for (int i = 0; i < kTelemetrySize; ++i) r[1 + i] = NAN;
+      if (ctrl_ && !ctrl_->telemetry(r + 1))
         for (int i = 0; i < kTelemetrySize; ++i) r[1 + i] = NAN;
     }
   }

@@ -39,13 +39,16 @@ constexpr int kControllerOutputSize = sizeof(ControllerOutput) / sizeof(double);
 // Columns of the "telemetry" stream after t (docs/simulator.md): the
 // controller's torque parts [N m, B], thrust [N], attitude command [rad],
 // flags (bit word as a double), L1 matched estimates [N m], the CTF's model
-// arm reaction [N m, B], the attitude it used [rad].
+// arm reaction [N m, B], the attitude it used [rad]; a controller run on the
+// emulated microcontroller (processor in the loop, deltaquad.sim.mcu) adds its
+// step's instructions, their cost-model time at 168 MHz [us] and 1 where the
+// step would overrun its control period.
 constexpr const char* kTelemetryColumns[] = {
     "torque_baseline_x", "torque_baseline_y", "torque_baseline_z", "torque_ff_x", "torque_ff_y", "torque_ff_z",
     "torque_l1_x",       "torque_l1_y",       "torque_l1_z",       "torque_cmd_x", "torque_cmd_y", "torque_cmd_z",
     "thrust_cmd",        "att_cmd_roll",      "att_cmd_pitch",     "att_cmd_yaw",  "flags",        "l1_sigma_roll",
     "l1_sigma_pitch",    "ctf_arm_x",         "ctf_arm_y",         "ctf_arm_z",    "att_roll",     "att_pitch",
-    "att_yaw"};
+    "att_yaw",           "mcu_insn",          "mcu_us_168MHz",  "mcu_overrun"};
 constexpr int kTelemetrySize = sizeof(kTelemetryColumns) / sizeof(kTelemetryColumns[0]);
 
 class ControllerPort {
@@ -55,7 +58,8 @@ class ControllerPort {
   virtual void step(const ControllerInput& in, ControllerOutput& out) = 0;
   // true if step() needs the Python interpreter (the loop then keeps the GIL)
   virtual bool needs_gil() const { return false; }
-  // Fill row[0..kTelemetrySize) after step(); false: no telemetry (NaN logged).
+  // Fill row[0..kTelemetrySize) after step() (the row arrives NaN-filled: a
+  // column left alone stays NaN); false: no telemetry (NaN logged).
   virtual bool telemetry(double* row) const {
     (void)row;
     return false;

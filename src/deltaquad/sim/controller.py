@@ -14,7 +14,9 @@ scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory
 (core/, thesis ch. 4) with those parts on (explicit ``ctf``/``l1``/``position``/``ee_hold``
 booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
 plant/include/dqp/flight_controller_port.hpp, no Python per step); ``controller.impl =
-"python"`` runs the Python adapter deltaquad.control.sim_adapter instead (cross-checks).
+"python"`` runs the Python adapter deltaquad.control.sim_adapter instead (cross-checks);
+``controller.impl = "mcu"`` flies the flight image on the emulated STM32F405
+(:mod:`deltaquad.sim.mcu`, processor in the loop).
 """
 
 from __future__ import annotations
@@ -72,6 +74,10 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
                             **spec.switches())
         if spec.impl == "python":
             return CoreFlightControllerAdapter(context, params, serial=context.serial)
+        if spec.impl == "mcu":
+            from .mcu import McuFlightController
+
+            return McuFlightController(params, context)
         return CppFlightController(params, context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 

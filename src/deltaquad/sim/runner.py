@@ -5,7 +5,9 @@ run one scenario in the simulator, write the log (Parquet, incrementally) and
 Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of simulated
 time), appending each chunk's log rows to the Parquet writer and updating the progress
 bar; the flight ends at the duration or cleanly on an empty battery, a crash or a MuJoCo
-warning (``termination`` in metrics.json).
+warning (``termination`` in metrics.json). A controller on the emulated microcontroller
+(``controller.impl = "mcu"``) whose link fails ends the flight with the fault's reason
+(``mcu_timeout``, ``mcu_exited``, ...) and ``termination_detail``; the log so far is kept.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from pathlib import Path
 
 from .controller import attach, load_controller
 from .logio import LogWriter
+from .mcu import McuLinkError
 from .plant import STREAMS, build_plant
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_to_dict
 from .world import world_geoms
@@ -41,6 +44,14 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context, spec=s.controller)
+    try:
+        return _run(s, plant, ctrl, out, progress, profile, observer, objects)
+    finally:
+        if controller is None and hasattr(ctrl, "close"):
+            ctrl.close()  # the emulator of controller.impl = "mcu": stopped and waited for
+
+
+def _run(s, plant, ctrl, out, progress, profile, observer, objects) -> dict:
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
@@ -65,18 +76,22 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         bar = tqdm(total=round(s.duration, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}{postfix}]")
     status = 0
+    fault = None
     wall0 = time.perf_counter()
     state0 = sim.state()
     done = 0
-    while done < n_total and status == 0:
+    while done < n_total and status == 0 and fault is None:
         n = min(chunk - done % chunk, n_total - done)
         if obs_every is not None:
             n = min(n, obs_every - done % obs_every)
-        status = sim.run(n)
+        try:
+            status = sim.run(n)
+        except McuLinkError as e:
+            fault = e  # the rows logged before the failed step are written below
         done = sim.tick
-        if obs_every is not None and done % obs_every == 0:
+        if fault is None and obs_every is not None and done % obs_every == 0:
             observer(plant)
-        if done % chunk and done < n_total and status == 0:
+        if fault is None and done % chunk and done < n_total and status == 0:
             continue  # logs are taken on whole chunks (one Parquet part each)
         if writer is not None:
             for i, name in enumerate(STREAMS):
@@ -95,7 +110,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
-        "termination": TERMINATION[status],
+        "termination": fault.reason if fault is not None else TERMINATION[status],
         "sim_time_s": sim.time,
         "wall_time_s": wall,
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
@@ -118,6 +133,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows": dict(writer.rows) if writer is not None else {},
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
+    if fault is not None:
+        metrics["termination_detail"] = str(fault)
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
@@ -149,13 +166,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         s = load_scenario(args.scenario, overrides)
         m = run_scenario(s, args.out, progress=not args.no_progress)
-    except ScenarioError as e:
+    except (ScenarioError, McuLinkError) as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2
     print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
           f"({m['real_time_factor']:.0f}x real time); max position error {m['max_position_error_m'] * 1000:.1f} mm, "
           f"rms attitude error {m['rms_attitude_error_deg']:.2f} deg, energy {m['energy_used_J']:.0f} J, "
           f"V_min {m['battery_voltage_min_V']:.2f} V, radio lost {m['radio_packets_lost']}; wrote {args.out}")
+    if "termination_detail" in m:
+        print(f"run: {m['termination_detail']}", file=sys.stderr)
     return 0 if m["termination"] == "completed" else 1
 
 

@@ -155,7 +155,8 @@ class ControllerSpec:
                       "'ctf_l1' (+ CTF + L1) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
     impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default) or 'python' "
-                      "(the Python adapter deltaquad.control.sim_adapter, for cross-checks)")
+                      "(the Python adapter deltaquad.control.sim_adapter, for cross-checks) or 'mcu' (the flight "
+                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu)")
     ctf: object = param(None, "-", "CTF on/off; absent: from kind")
     l1: object = param(None, "-", "L1 on/off; absent: from kind")
     position: object = param(None, "-", "position loop on/off; absent: on")
@@ -169,8 +170,8 @@ class ControllerSpec:
             raise fail(self, "kind", self.kind, "'baseline', 'ctf', 'ctf_l1' or 'python'")
         if self.kind == "python" and ":" not in self.entry:
             raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
-        if self.impl not in ("cpp", "python"):
-            raise fail(self, "impl", self.impl, "'cpp' or 'python'")
+        if self.impl not in ("cpp", "python", "mcu"):
+            raise fail(self, "impl", self.impl, "'cpp', 'python' or 'mcu'")
         for name in ("ctf", "l1", "position", "ee_hold"):
             _opt_bool(self, name)
         if self.ctf_model not in ("full", "lumped", "thesis"):

@@ -1,0 +1,133 @@
+"""Processor in the loop (deltaquad.sim.mcu): the simulator flies the vehicle with the flight
+image on the emulated STM32F405 (qemu-system-arm -M netduinoplus2, -icount shift=0), over
+the USART link (COBS frames, CRC-16). A short hover with the MCU in the loop is checked step
+by step against the host build of the same C interface (``_core.firmware.replay`` of the
+inputs the MCU received, float chip against the double core at the emulated test's float
+tolerance); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
+log, and no process left behind; the framing rejects corrupted frames."""
+
+import os
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deltaquad import _core, scenarios
+from deltaquad.sim import mcu
+from deltaquad.sim.controller import load_controller
+from deltaquad.sim.logio import read_stream_numpy
+from deltaquad.sim.plant import build_plant
+from deltaquad.sim.runner import run_scenario
+from deltaquad.sim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "firmware" / "tools"))
+import fwtools  # noqa: E402
+
+pytestmark = pytest.mark.skipif(not fwtools.env_ok(), reason="arm-none-eabi toolchain or qemu-system-arm missing "
+                                                            "(scripts/setup.sh installs them)")
+
+HOVER = ["controller.kind=ctf_l1", "controller.impl=mcu", "controller.ee_hold=true", "sensors.perfect=false",
+         "setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 0.0, -0.18]}, "
+         "{t = 0.1, position = [0.0, 0.0, 1.0], arm = [0.05, 0.0, -0.2]}]"]
+
+
+@pytest.fixture(scope="module")
+def image():
+    b = fwtools.build(ROOT / "build" / "firmware")
+    return b / "dq_pil.elf"
+
+
+def test_framing_round_trip_and_rejects_corruption():
+    rng = np.random.default_rng(12)
+    for n in (1, 5, 253, 254, 255, 600):
+        body = bytes(rng.integers(0, 3, n).astype(np.uint8))  # many zeros
+        f = mcu.frame(0x02, body)
+        assert f.count(0) == 1 and f[-1] == 0
+        assert mcu.unframe(f[:-1]) == (0x02, body)
+        bad = bytearray(f[:-1])
+        bad[len(bad) // 2] ^= 0x40
+        if 0 in bad:
+            continue
+        with pytest.raises(ValueError):
+            mcu.unframe(bytes(bad))
+    assert mcu.crc16(b"123456789") == 0x29B1  # CRC-16/CCITT-FALSE check value
+
+
+def test_hover_with_the_mcu_in_the_loop_matches_the_host_step_by_step(image, tmp_path, monkeypatch):
+    monkeypatch.setenv("DELTAQUAD_MCU_IMAGE", str(image))
+    s = load_scenario(scenarios.find("hover"), ["duration=0.4", *HOVER])
+    plant = build_plant(s)
+    ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+    try:
+        m = run_scenario(s, tmp_path, controller=ctrl)
+    finally:
+        ctrl.close()
+    assert ctrl.emu.proc.returncode == 0  # QUIT: the image exited through semihosting
+    assert m["termination"] == "completed"
+    x = np.asarray(ctrl.record["inputs"])
+    got = np.asarray(ctrl.record["outputs"], np.float64)
+    assert len(x) == 200
+    want, flags = _core.firmware.replay(ctrl._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
+    rtol, atol = fwtools.TOL[fwtools.SEC_FLIGHT]
+    err = np.abs(got - want) - (atol + rtol * np.abs(want))
+    assert err.max() <= 0, f"step {np.unravel_index(err.argmax(), err.shape)}"
+    assert np.array_equal(np.asarray(ctrl.record["flags"]), flags)
+    # the comparison is on a flight that moved: the arm swung and the CTF acted
+    assert np.ptp(want[:, 0]) > 1.0 and np.ptp(want[:, 18:21]) > 1e-3
+    tm = read_stream_numpy(tmp_path, "telemetry")
+    insn = tm["mcu_insn"]
+    assert len(insn) == 200 and np.isfinite(insn).all()
+    assert 2000 < insn.min() and insn.max() < 40000  # firmware/report: ~13 400 a full step
+    assert np.allclose(tm["mcu_us_168MHz"], insn * mcu.US_PER_INSN_168MHZ)
+    assert not tm["mcu_overrun"].any()
+    np.testing.assert_allclose(tm["thrust_cmd"], want[:, 14], rtol=1e-6)
+
+
+def test_killed_emulator_ends_the_run_with_a_readable_log(image, tmp_path, monkeypatch):
+    monkeypatch.setenv("DELTAQUAD_MCU_IMAGE", str(image))
+    s = load_scenario(scenarios.find("hover"), ["duration=0.6", "logging.chunk_s=0.1", *HOVER])
+    plant = build_plant(s)
+    ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+
+    class Killer:
+        """The MCU controller whose emulator is killed before step 120."""
+
+        def __init__(self):
+            self.k = 0
+
+        def reset(self):
+            ctrl.reset()
+
+        def telemetry_row(self, row):
+            return ctrl.telemetry_row(row)
+
+        def step(self, inp, out):
+            self.k += 1
+            if self.k == 120:
+                os.killpg(ctrl.emu.proc.pid, signal.SIGKILL)
+            ctrl.step(inp, out)
+
+    try:
+        m = run_scenario(s, tmp_path, controller=Killer())
+    finally:
+        ctrl.close()
+    assert m["termination"] == "mcu_exited"
+    assert "exited with code" in m["termination_detail"] or "closed its USART" in m["termination_detail"]
+    assert ctrl.emu.proc.returncode is not None  # waited for: no zombie
+    tm = read_stream_numpy(tmp_path, "telemetry")
+    n = len(tm["t"])
+    assert 50 <= n < 120 and np.isfinite(tm["mcu_insn"]).all()
+    truth = read_stream_numpy(tmp_path, "truth")
+    assert len(truth["t"]) > 0 and truth["t"][-1] < 0.25
+
+
+def test_missing_image_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("DELTAQUAD_MCU_IMAGE", str(tmp_path / "nope.elf"))
+    s = load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER])
+    plant = build_plant(s)
+    with pytest.raises(mcu.McuLinkError, match="nope.elf is missing") as e:
+        load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+    assert e.value.reason == "mcu_image_missing"

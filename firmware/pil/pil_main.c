@@ -5,7 +5,8 @@
  *
  * Under qemu-system-arm -M netduinoplus2 the first -serial (here a chardev
  * socket) is USART1. QEMU's STM32F2xx USART model transmits a byte on each DR
- * write and holds one received byte (RXNE) until DR is read; it drops bytes
+ * write and holds one received byte (RXNE) until DR is read (read here by the
+ * RXNE interrupt into a ring buffer); it drops bytes
  * while UE and RE are off, hence the HELLO frame once they are on: the host
  * sends nothing before it. SysTick (processor clock, no interrupt) times each
  * step; under -icount shift=0 it advances with the instructions run.
@@ -27,6 +28,7 @@
 #define USART_CR1_UE (1u << 13)
 #define USART_CR1_TE (1u << 3)
 #define USART_CR1_RE (1u << 2)
+#define USART_CR1_RXNEIE (1u << 5)
 
 static volatile uint32_t* const kSysTick = (volatile uint32_t*)0xE000E010u;
 static uint32_t elapsed(uint32_t from, uint32_t to) { return (from - to) & 0x00FFFFFFu; }
@@ -42,10 +44,44 @@ static void uart_put(uint8_t b) {
   USART_DR = b;
 }
 
-static uint8_t uart_get(void) {
-  while (!(USART_SR & USART_SR_RXNE)) {
+/* Reception by interrupt into a ring buffer; the main loop sleeps (WFI) while it is
+ * empty. Polling RXNE instead keeps the emulated CPU busy and QEMU then hands over
+ * the received bytes far more slowly (one per main-loop turn of its I/O thread). */
+#define RING 4096u
+static volatile uint8_t ring[RING];
+static volatile uint32_t ring_head, ring_tail;
+
+static void usart1_isr(void) {
+  while (USART_SR & USART_SR_RXNE) {
+    ring[ring_head % RING] = (uint8_t)(USART_DR & 0xFFu);
+    ++ring_head;
   }
-  return (uint8_t)(USART_DR & 0xFFu);
+}
+
+static uint8_t uart_get(void) {
+  for (;;) {
+    __asm__ volatile("cpsid i" ::: "memory");
+    if (ring_tail != ring_head) break;
+    __asm__ volatile("wfi\n cpsie i\n" ::: "memory"); /* wakes on the pending interrupt */
+  }
+  __asm__ volatile("cpsie i" ::: "memory");
+  const uint8_t b = ring[ring_tail % RING];
+  ++ring_tail;
+  return b;
+}
+
+/* The vector table moved to RAM (VTOR) with the USART1 interrupt (IRQ 37) added. */
+#define USART1_IRQ 37u
+extern void (*const dq_vectors[16])(void);
+static void (*vtab[16 + 82])(void) __attribute__((aligned(512)));
+
+static void uart_irq_on(void) {
+  for (unsigned i = 0; i < 16; ++i) vtab[i] = dq_vectors[i];
+  for (unsigned i = 16; i < 16 + 82; ++i) vtab[i] = dq_vectors[11]; /* Default_Handler */
+  vtab[16 + USART1_IRQ] = usart1_isr;
+  *(volatile uint32_t*)0xE000ED08u = (uint32_t)(uintptr_t)vtab; /* SCB->VTOR */
+  __asm__ volatile("dsb\n isb" ::: "memory");
+  *(volatile uint32_t*)(0xE000E100u + 4u * (USART1_IRQ / 32u)) = 1u << (USART1_IRQ % 32u); /* NVIC ISER */
 }
 
 static uint8_t tx_payload[DQ_LINK_MAX_PAYLOAD + 2];
@@ -109,7 +145,8 @@ int main(void) {
   kSysTick[2] = 0;           /* VAL */
   kSysTick[0] = 0x5u;        /* processor clock, enabled, no interrupt */
   USART_BRR = 0x16Du;        /* 460800 baud at 168 MHz APB2 84 MHz (the model ignores it) */
-  USART_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE;
+  uart_irq_on();
+  USART_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE;
   const uint32_t hello[2] = {DQ_LINK_VERSION, (uint32_t)sizeof(dq_params_t)};
   send(DQ_LINK_HELLO, hello, 2);
 

@@ -71,9 +71,13 @@ def test_hover_with_the_mcu_in_the_loop_matches_the_host_step_by_step(image, tmp
     got = np.asarray(ctrl.record["outputs"], np.float64)
     assert len(x) == 200
     want, flags = _core.firmware.replay(ctrl._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
-    rtol, atol = fwtools.TOL[fwtools.SEC_FLIGHT]
-    err = np.abs(got - want) - (atol + rtol * np.abs(want))
-    assert err.max() <= 0, f"step {np.unravel_index(err.argmax(), err.shape)}"
+    # float32 on the chip against the double core in closed loop: each output within 2e-5 of
+    # its own range (about 170 float ulps of it; the L1 filters and integrators carry the
+    # rounding over the steps) plus the emulated test's absolute floor
+    _, atol = fwtools.TOL[fwtools.SEC_FLIGHT]
+    err = np.abs(got - want) - (atol + 2e-5 * np.abs(want).max(axis=0))
+    assert err.max() <= 0, f"step, output {np.unravel_index(err.argmax(), err.shape)}"
+    assert np.abs(got - want).max(axis=0)[11:14].max() > 0  # not bit-equal: float on the chip
     assert np.array_equal(np.asarray(ctrl.record["flags"]), flags)
     # the comparison is on a flight that moved: the arm swung and the CTF acted
     assert np.ptp(want[:, 0]) > 1.0 and np.ptp(want[:, 18:21]) > 1e-3

@@ -5,7 +5,7 @@ qemu-system-arm). Prints the flight metrics of both (deltaquad.studies.stabilisa
 largest difference of every logged controller output (telemetry and control streams), the
 MCU's instructions per step and the wall time and real-time factor of each run.
 
-    .venv/bin/python benchmarks/pil.py [--run 6.5-ctf_l1] [--out out/pil] [--duration S]
+    .venv/bin/python benchmarks/pil.py [--run 6.5/ctf_l1] [--out out/pil] [--duration S]
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from deltaquad import scenarios
 from deltaquad.sim.logio import read_stream_numpy
 from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import load_scenario
@@ -27,18 +26,18 @@ from deltaquad.studies.stabilisation import metrics, runs
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", default="6.5-ctf_l1")
+    ap.add_argument("--run", default="6.5/ctf_l1", help="a deltaquad.studies.stabilisation run key")
     ap.add_argument("--out", default="out/pil")
     ap.add_argument("--duration", type=float)
     a = ap.parse_args()
     run = next(r for r in runs._runs() if r.key == a.run)
-    path = scenarios.find(f"ch6/{a.run}")
+    path = run.file
     out = Path(a.out)
     res = {}
     for impl in ("cpp", "mcu"):
         ov = [f"controller.impl={impl}"] + ([f"duration={a.duration}"] if a.duration else [])
         s = load_scenario(path, ov)
-        d = out / f"{a.run}-{impl}"
+        d = out / f"{a.run.replace('/', '-')}-{impl}"
         m = run_scenario(s, d)
         res[impl] = {"dir": d, "run": m, "flight": metrics.run_metrics(run, d) if m["termination"] == "completed"
                      else {}}
@@ -75,7 +74,7 @@ def main() -> int:
                "real_time_factor": {k: r["run"]["real_time_factor"] for k, r in res.items()},
                "flight_relative_diff": rel, "output_max_abs_diff": diffs,
                "mcu_insn_mean": float(np.nanmean(insn)), "mcu_insn_max": float(np.nanmax(insn))}
-    (out / f"{a.run}-summary.json").write_text(json.dumps(summary, indent=2))
+    (out / f"{a.run.replace('/', '-')}-summary.json").write_text(json.dumps(summary, indent=2))
     return 0
 
 

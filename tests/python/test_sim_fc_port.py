@@ -16,6 +16,9 @@ from deltaquad.sim.plant import STREAMS, build_plant
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
 from sim_helpers import HOVER, run_streams
+# the telemetry columns a host controller fills; the mcu_* ones (processor in the loop) stay NaN
+HOST = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if not c.startswith("mcu_")]
+MCU = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if c.startswith("mcu_")]
 
 
 def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
@@ -42,7 +45,7 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
             diffs.append(np.max(np.abs(out - o2)))
             outs.append(out.copy())
             assert py.telemetry_row(row)
-            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))))
+            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))[HOST]))
 
     attach(plant.sim, Tee())
     n = int(round(duration / plant.model.opt.timestep))
@@ -95,7 +98,7 @@ def test_telemetry_stream_parts_sum_to_the_command():
         total = col[f"torque_baseline_{ax}"] + col[f"torque_ff_{ax}"] + col[f"torque_l1_{ax}"]
         np.testing.assert_allclose(col[f"torque_cmd_{ax}"], total, atol=1e-12)
     assert np.abs(col["torque_l1_x"]).max() > 0  # the L1 is on
-    assert np.isfinite(tm).all()
+    assert np.isfinite(tm[:, 1:][:, HOST]).all() and np.isnan(tm[:, 1:][:, MCU]).all()
     # the baseline kind: no feedforward, no adaptive part
     st, out = run_streams(["duration=0.4", "controller.kind=baseline"])
     c, tm = out["telemetry"]
@@ -109,7 +112,7 @@ def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     assert np.isnan(out["telemetry"][1][:, 1:]).all()
     st, out = run_streams(["duration=0.1", "controller.kind=ctf_l1", "controller.impl=python"])
     tm = out["telemetry"][1]
-    assert np.isfinite(tm).all() and np.abs(tm[:, 1 + _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
+    assert np.isfinite(tm[:, 1:][:, HOST]).all() and np.isnan(tm[:, 1:][:, MCU]).all() and np.abs(tm[:, 1 + _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 
 def test_port_is_nan_safe_and_clips_the_esc_command():

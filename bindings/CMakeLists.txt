@@ -11,6 +11,16 @@ target_sources(_core PRIVATE ${PROJECT_SOURCE_DIR}/firmware/src/dq_servo_bus.c
                              ${PROJECT_SOURCE_DIR}/firmware/src/dq_flight.cpp)
 target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include)
 target_compile_options(_core PRIVATE -Wall -Wextra)
+# The same C interface over the float core (dq::real = float, the chip's type) for the
+# host-float reference of processor-in-the-loop runs: its C symbols renamed dq_f32_*
+# (the core's C++ symbols differ by their inline namespace, dq::f32).
+add_library(dq_flight_f32 STATIC ${PROJECT_SOURCE_DIR}/firmware/src/dq_flight.cpp)
+target_include_directories(dq_flight_f32 PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include)
+target_link_libraries(dq_flight_f32 PRIVATE dq_core_f)
+target_compile_definitions(dq_flight_f32 PRIVATE dq_fc_init=dq_f32_fc_init dq_fc_step=dq_f32_fc_step
+  dq_fc_telemetry=dq_f32_fc_telemetry dq_fc_error_name=dq_f32_fc_error_name
+  dq_fc_reference_params=dq_f32_fc_reference_params)
+target_link_libraries(_core PRIVATE dq_flight_f32 dq_core_f)
 
 # SLEEF (Debian's libsleef-dev): vectorised atan/sincos for the batch loops,
 # chosen at run time by CPU (simd_math.cpp). Without it the loops use std::.

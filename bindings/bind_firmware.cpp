@@ -41,6 +41,56 @@ dq_params_t params_from_bytes(const nb::bytes& b) {
   return p;
 }
 
+// The C interface over the float core (bindings/CMakeLists.txt: dq_flight_f32).
+extern "C" {
+dq_error_t dq_f32_fc_init(const dq_params_t* p);
+dq_error_t dq_f32_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out);
+void dq_f32_fc_telemetry(dq_telemetry_t* t);
+}
+
+struct CInterface {
+  dq_error_t (*init)(const dq_params_t*);
+  dq_error_t (*step)(float, const dq_sensors_t*, const dq_setpoints_t*, dq_commands_t*);
+  void (*telemetry)(dq_telemetry_t*);
+};
+
+std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, const F32In& dt,
+                                      const F32In& sensors, const F32In& setpoints) {
+  const dq_params_t p = params_from_bytes(b);
+  const dq_error_t e = fc.init(&p);
+  if (e != DQ_OK) throw nb::value_error(dq_fc_error_name(e));
+  const std::size_t n = dt.shape(0);
+  const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
+  if (sensors.ndim() != 2 || sensors.shape(0) != n || sensors.shape(1) != ns || setpoints.ndim() != 2 ||
+      setpoints.shape(0) != n || setpoints.shape(1) != nsp)
+    throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 20) float32");
+  float* out = new float[n * 24];
+  uint32_t* flags = new uint32_t[n];
+  for (std::size_t i = 0; i < n; ++i) {
+    dq_sensors_t s;
+    dq_setpoints_t sp;
+    std::memcpy(&s, sensors.data() + i * ns, sizeof s);
+    std::memcpy(&sp, setpoints.data() + i * nsp, sizeof sp);
+    dq_commands_t c;
+    fc.step(dt.data()[i], &s, &sp, &c);
+    dq_telemetry_t t;
+    fc.telemetry(&t);
+    float* o = out + i * 24;
+    std::memcpy(o, c.omega, 16);
+    std::memcpy(o + 4, c.omega_norm, 16);
+    std::memcpy(o + 8, c.theta_cmd, 12);
+    std::memcpy(o + 11, t.torque_cmd_B, 12);
+    o[14] = t.thrust_cmd;
+    std::memcpy(o + 15, t.att_cmd, 12);
+    std::memcpy(o + 18, t.torque_ff_B, 12);
+    std::memcpy(o + 21, t.torque_l1_B, 12);
+    flags[i] = t.flags;
+  }
+  nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
+  nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
+  return std::make_pair(F32Out(out, {n, std::size_t(24)}, co), U32Out(flags, {n}, cf));
+}
+
 }  // namespace
 
 void bind_firmware(nb::module_& m) {
@@ -190,43 +240,19 @@ void bind_firmware(nb::module_& m) {
   fw.def(
       "replay",
       [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints) {
-        const dq_params_t p = params_from_bytes(b);
-        const dq_error_t e = dq_fc_init(&p);
-        if (e != DQ_OK) throw nb::value_error(dq_fc_error_name(e));
-        const std::size_t n = dt.shape(0);
-        const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
-        if (sensors.ndim() != 2 || sensors.shape(0) != n || sensors.shape(1) != ns || setpoints.ndim() != 2 ||
-            setpoints.shape(0) != n || setpoints.shape(1) != nsp)
-          throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 20) float32");
-        float* out = new float[n * 24];
-        uint32_t* flags = new uint32_t[n];
-        for (std::size_t i = 0; i < n; ++i) {
-          dq_sensors_t s;
-          dq_setpoints_t sp;
-          std::memcpy(&s, sensors.data() + i * ns, sizeof s);
-          std::memcpy(&sp, setpoints.data() + i * nsp, sizeof sp);
-          dq_commands_t c;
-          dq_fc_step(dt.data()[i], &s, &sp, &c);
-          dq_telemetry_t t;
-          dq_fc_telemetry(&t);
-          float* o = out + i * 24;
-          std::memcpy(o, c.omega, 16);
-          std::memcpy(o + 4, c.omega_norm, 16);
-          std::memcpy(o + 8, c.theta_cmd, 12);
-          std::memcpy(o + 11, t.torque_cmd_B, 12);
-          o[14] = t.thrust_cmd;
-          std::memcpy(o + 15, t.att_cmd, 12);
-          std::memcpy(o + 18, t.torque_ff_B, 12);
-          std::memcpy(o + 21, t.torque_l1_B, 12);
-          flags[i] = t.flags;
-        }
-        nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
-        nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
-        return std::make_pair(F32Out(out, {n, std::size_t(24)}, co), U32Out(flags, {n}, cf));
+        return replay_with(CInterface{dq_fc_init, dq_fc_step, dq_fc_telemetry}, b, dt, sensors, setpoints);
       },
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
       "Steps the C interface over a record: (outputs (N, 24): omega 4, omega_norm 4, theta_cmd 3, "
       "torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3; flags (N,)).");
+  fw.def(
+      "replay_f32",
+      [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints) {
+        return replay_with(CInterface{dq_f32_fc_init, dq_f32_fc_step, dq_f32_fc_telemetry}, b, dt, sensors,
+                           setpoints);
+      },
+      "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
+      "As replay, over the float core (dq::real = float, the microcontroller's type) built for the host.");
 }
 
 }  // namespace dqb

@@ -116,6 +116,7 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects) -> dict:
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
         "max_position_error_m": st["max_position_error"],
         "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
+        "max_attitude_error_deg": math.degrees(st["max_attitude_error"]),
         "energy_used_J": st["energy_J"],
         "charge_used_C": st["charge_C"],
         "battery_loss_J": st["loss_J"],

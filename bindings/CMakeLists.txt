@@ -20,7 +20,7 @@ target_link_libraries(dq_flight_f32 PRIVATE dq_core_f)
 target_compile_definitions(dq_flight_f32 PRIVATE dq_fc_init=dq_f32_fc_init dq_fc_step=dq_f32_fc_step
   dq_fc_telemetry=dq_f32_fc_telemetry dq_fc_error_name=dq_f32_fc_error_name
   dq_fc_reference_params=dq_f32_fc_reference_params)
-target_link_libraries(_core PRIVATE dq_flight_f32 dq_core_f)
+target_link_libraries(_core PRIVATE dq_flight_f32)  # dq_core_f follows as link-only (no DQ_REAL_FLOAT here)
 
 # SLEEF (Debian's libsleef-dev): vectorised atan/sincos for the batch loops,
 # chosen at run time by CPU (simd_math.cpp). Without it the loops use std::.

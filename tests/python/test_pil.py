@@ -8,6 +8,7 @@ log, and no process left behind; the framing rejects corrupted frames."""
 
 import os
 import signal
+import struct
 import sys
 from pathlib import Path
 
@@ -135,3 +136,51 @@ def test_missing_image_is_a_clear_error(tmp_path, monkeypatch):
     with pytest.raises(mcu.McuLinkError, match="nope.elf is missing") as e:
         load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
     assert e.value.reason == "mcu_image_missing"
+
+
+def test_init_error_by_name_and_hanging_emulator_times_out(image, tmp_path, monkeypatch):
+    monkeypatch.setenv("DELTAQUAD_MCU_IMAGE", str(image))
+    s = load_scenario(scenarios.find("hover"), ["duration=0.3", *HOVER])
+    plant = build_plant(s)
+    spec = load_scenario(scenarios.find("hover"), ["duration=0.3", *HOVER[:1], *HOVER[2:]]).controller
+    params = load_controller(spec.kind, spec.entry, plant.context, spec=spec).params
+    ctrl = mcu.McuFlightController(params, plant.context, image=image, timeout_s=1.5)
+    try:
+        good = ctrl._blob
+        ctrl._blob = struct.pack("<f", -1.0) + good[4:]  # quad.mass, the first field of dq_params_t
+        with pytest.raises(mcu.McuLinkError, match=r"quad\.mass: finite and > 0") as e:
+            ctrl._init()
+        assert e.value.reason == "mcu_init_error"
+        ctrl._blob = good
+
+        class Freezer:
+            """The MCU controller whose emulator is stopped (SIGSTOP) before step 30."""
+
+            def __init__(self):
+                self.k = 0
+
+            def reset(self):
+                ctrl.reset()
+
+            def telemetry_row(self, row):
+                return ctrl.telemetry_row(row)
+
+            def step(self, inp, out):
+                self.k += 1
+                if self.k == 30:
+                    os.killpg(ctrl.emu.proc.pid, signal.SIGSTOP)
+                ctrl.step(inp, out)
+
+        m = run_scenario(s, tmp_path, controller=Freezer())
+    finally:
+        ctrl.close()
+    assert m["termination"] == "mcu_timeout" and "hanging" in m["termination_detail"]
+    assert ctrl.emu.proc.returncode is not None  # killed and reaped
+    assert len(read_stream_numpy(tmp_path, "telemetry")["t"]) == 29
+
+
+def test_qemu_missing_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(mcu.McuLinkError, match="needs qemu-system-arm") as e:
+        mcu.Emulator(tmp_path / "any.elf")
+    assert e.value.reason == "mcu_qemu_missing"

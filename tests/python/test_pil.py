@@ -3,7 +3,7 @@ image on the emulated STM32F405 (qemu-system-arm -M netduinoplus2, -icount shift
 the USART link (COBS frames, CRC-16). A short hover with the MCU in the loop is checked step
 by step against the host build of the same C interface (``_core.firmware.replay`` of the
 inputs the MCU received, float chip against the double core at the emulated test's float
-tolerance); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
+tolerance, and the C interface over the host's float core likewise); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
 log, and no process left behind; the framing rejects corrupted frames."""
 
 import os
@@ -79,6 +79,12 @@ def test_hover_with_the_mcu_in_the_loop_matches_the_host_step_by_step(image, tmp
     err = np.abs(got - want) - (atol + 2e-5 * np.abs(want).max(axis=0))
     assert err.max() <= 0, f"step, output {np.unravel_index(err.argmax(), err.shape)}"
     assert np.abs(got - want).max(axis=0)[11:14].max() > 0  # not bit-equal: float on the chip
+    # the host's float build of the same interface: as far from the chip as the double one
+    # (other rounding: the chip fuses multiply-adds, x86 here does not; its own libm)
+    f32, flags32 = _core.firmware.replay_f32(ctrl._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
+    err32 = np.abs(got - f32) - (atol + 2e-5 * np.abs(want).max(axis=0))
+    assert err32.max() <= 0, f"step, output {np.unravel_index(err32.argmax(), err32.shape)}"
+    assert np.array_equal(flags32, flags)
     assert np.array_equal(np.asarray(ctrl.record["flags"]), flags)
     # the comparison is on a flight that moved: the arm swung and the CTF acted
     assert np.ptp(want[:, 0]) > 1.0 and np.ptp(want[:, 18:21]) > 1e-3

@@ -1,7 +1,7 @@
 """Processor in the loop: the core FlightController kinds flown by the flight image
 running on an emulated STM32F405 (``[controller] impl = "mcu"``).
 
-:class:`McuFlightController` starts ``qemu-system-arm -M netduinoplus2 -icount shift=0``
+:class:`McuFlightController` starts ``qemu-system-arm -M netduinoplus2 -icount shift=0,sleep=off``
 (deterministic: one instruction a virtual nanosecond) with ``dq_pil.elf``
 (firmware/pil/pil_main.c), whose main loop calls the C interface (firmware/include/
 dq_flight.h) exactly as the Crazyflie app does. The emulated USART1 is a QEMU chardev
@@ -149,7 +149,7 @@ class Emulator:
         self._listen.settimeout(self.timeout_s)
         self.log_path = Path(self._dir.name) / "qemu.log"
         self._log = open(self.log_path, "wb")
-        args = [exe, "-M", "netduinoplus2", "-nographic", "-monitor", "none", "-icount", "shift=0",
+        args = [exe, "-M", "netduinoplus2", "-nographic", "-monitor", "none", "-icount", "shift=0,sleep=off",
                 "-semihosting-config", "enable=on,target=native", "-chardev", f"socket,id=usart1,path={path}",
                 "-serial", "chardev:usart1", "-kernel", str(image)]
         self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,

@@ -171,7 +171,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2
     print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-          f"({m['real_time_factor']:.0f}x real time); max position error {m['max_position_error_m'] * 1000:.1f} mm, "
+          f"({m['real_time_factor']:.3g}x real time); max position error {m['max_position_error_m'] * 1000:.1f} mm, "
           f"rms attitude error {m['rms_attitude_error_deg']:.2f} deg, energy {m['energy_used_J']:.0f} J, "
           f"V_min {m['battery_voltage_min_V']:.2f} V, radio lost {m['radio_packets_lost']}; wrote {args.out}")
     if "termination_detail" in m:

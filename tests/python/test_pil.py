@@ -31,8 +31,9 @@ pytestmark = pytest.mark.skipif(not fwtools.env_ok(), reason="arm-none-eabi tool
                                                             "(scripts/setup.sh installs them)")
 
 HOVER = ["controller.kind=ctf_l1", "controller.impl=mcu", "controller.ee_hold=true", "sensors.perfect=false",
-         "setpoint.waypoints=[{t = 0.0, position = [0.0, 0.0, 1.0], arm = [0.0, 0.0, -0.18]}, "
-         "{t = 0.1, position = [0.0, 0.0, 1.0], arm = [0.05, 0.0, -0.2]}]"]
+         "trajectory.settle=0.0",
+         "trajectory.arm={platform = [0.0, 0.0, -0.18], segments = [{t = 0.1, duration = 0.1, "
+         "profile = 'linear', platform = [0.05, 0.0, -0.2]}]}"]
 
 
 @pytest.fixture(scope="module")

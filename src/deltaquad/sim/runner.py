@@ -84,13 +84,13 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context, spec=s.controller)
     try:
-        return _run(s, plant, ctrl, out, progress, profile, observer, objects)
+        return _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time)
     finally:
         if controller is None and hasattr(ctrl, "close"):
             ctrl.close()  # the emulator of controller.impl = "mcu": stopped and waited for
 
 
-def _run(s, plant, ctrl, out, progress, profile, observer, objects) -> dict:
+def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) -> dict:
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)

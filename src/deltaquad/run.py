@@ -138,6 +138,7 @@ def add_parsers(sub) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from .scenarios import ScenarioFileError
+    from .sim.mcu import McuLinkError
     from .sim.scenario import ScenarioError
 
     overrides = list(args.overrides)
@@ -148,15 +149,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         m = run_file(args.scenario, args.out, overrides=overrides, max_time=args.duration,
                      progress=not args.no_progress)
-    except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError) as e:
+    except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError, McuLinkError) as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2
     if "sim_time_s" in m:
         w = m["metrics_window"]
         print(f"run: {m['termination']} after {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-              f"({m['real_time_factor']:.0f}x real time); over the {w['what']}: max position error "
+              f"({m['real_time_factor']:.3g}x real time); over the {w['what']}: max position error "
               f"{m['max_position_error_m'] * 1000:.1f} mm, rms attitude error {m['rms_attitude_error_deg']:.2f} deg, "
               f"energy {m['energy_used_J']:.0f} J; wrote {args.out}")
+        if "termination_detail" in m:
+            print(f"run: {m['termination_detail']}", file=sys.stderr)
         return 0 if m["termination"] == "completed" else 1
     print(f"run: mission {m['scenario']} {m['termination']}; wrote {args.out}")
     return 0 if m["termination"] in ("planned", "completed") else 1

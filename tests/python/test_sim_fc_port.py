@@ -17,6 +17,9 @@ from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
 from fc_port_reference import ReferenceFlightController, reference_for
 from sim_helpers import HOVER, run_streams
+# the telemetry columns a host controller fills; the mcu_* ones (processor in the loop) stay NaN
+HOST = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if not c.startswith("mcu_")]
+MCU = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if c.startswith("mcu_")]
 
 
 def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
@@ -43,7 +46,7 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
             diffs.append(np.max(np.abs(out - o2)))
             outs.append(out.copy())
             assert py.telemetry_row(row)
-            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))))
+            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))[HOST]))
 
     attach(plant.sim, Tee())
     n = int(round(duration / plant.model.opt.timestep))
@@ -94,7 +97,7 @@ def test_telemetry_stream_parts_sum_to_the_command():
         total = col[f"torque_baseline_{ax}"] + col[f"torque_ff_{ax}"] + col[f"torque_l1_{ax}"]
         np.testing.assert_allclose(col[f"torque_cmd_{ax}"], total, atol=1e-12)
     assert np.abs(col["torque_l1_x"]).max() > 0  # the L1 is on
-    assert np.isfinite(tm).all()
+    assert np.isfinite(tm[:, 1:][:, HOST]).all() and np.isnan(tm[:, 1:][:, MCU]).all()
     # the baseline kind: no feedforward, no adaptive part
     st, out = run_streams(["duration=0.4", "controller.kind=baseline"])
     c, tm = out["telemetry"]
@@ -120,7 +123,7 @@ def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     plant = build_plant(s)
     run_scenario(s, controller=Rec(plant.context, reference_for(s.controller, plant.context).params))
     tm = np.array(rows)
-    assert len(tm) == 50 and np.isfinite(tm).all()
+    assert len(tm) == 50 and np.isfinite(tm[:, HOST]).all()
     assert np.abs(tm[:, _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 

@@ -12,9 +12,10 @@ A controller is made by a factory ``factory(context: ControllerContext)``, named
 scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory"``.
 ``controller.kind = "baseline"``, ``"ctf"``, ``"ctf_l1"`` are the core's FlightController
 (core/, thesis ch. 4) with those parts on (explicit ``ctf``/``l1``/``position``/``ee_hold``
-booleans override), run by the C++ port in the loop (:class:`CppFlightController`,
+booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
 plant/include/dqp/flight_controller_port.hpp, no Python per step), with the parameters of
-:func:`sim_params`.
+:func:`sim_params`; ``controller.impl = "mcu"`` flies the flight image on the emulated STM32F405
+(:mod:`deltaquad.sim.mcu`, processor in the loop).
 """
 
 from __future__ import annotations
@@ -105,6 +106,10 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
                             **spec.switches())
         if spec.gains:
             params = with_gains(params, spec.gains)
+        if spec.impl == "mcu":
+            from .mcu import McuFlightController
+
+            return McuFlightController(params, context)
         return CppFlightController(params, context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 

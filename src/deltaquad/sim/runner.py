@@ -12,6 +12,9 @@ experiment time t >= 0) unless the scenario says ``trajectory.metrics = "whole_r
 loop accumulates them. The window's figures come from the truth and battery streams:
 position error against the reference (the setpoint table interpolated as the plant does),
 attitude error against the reference yaw (the rotation angle of q_ref^-1 q_WB).
+A controller on the emulated microcontroller (``controller.impl = "mcu"``) whose link
+fails ends the flight with the fault's reason (``mcu_timeout``, ``mcu_exited``, ...) and
+``termination_detail``; the log so far is kept.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import numpy as np
 
 from .controller import attach, load_controller
 from .logio import LogWriter
+from .mcu import McuLinkError
 from .plant import build_plant
 from .port import STREAMS
 from .scenario import Scenario, ScenarioError, scenario_to_dict
@@ -80,6 +84,14 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     plant = build_plant(s, model, profile=profile)
     ctrl = controller if controller is not None else load_controller(s.controller.kind, s.controller.entry,
                                                                     plant.context, spec=s.controller)
+    try:
+        return _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time)
+    finally:
+        if controller is None and hasattr(ctrl, "close"):
+            ctrl.close()  # the emulator of controller.impl = "mcu": stopped and waited for
+
+
+def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) -> dict:
     sim = plant.sim
     attach(sim, ctrl)
     dt = float(plant.model.opt.timestep)
@@ -107,18 +119,22 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         bar = tqdm(total=round(sim_time, 3), unit="sim s", file=sys.stderr, dynamic_ncols=True,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}{postfix}]")
     status = 0
+    fault = None
     wall0 = time.perf_counter()
     state0 = sim.state()
     done = 0
-    while done < n_total and status == 0:
+    while done < n_total and status == 0 and fault is None:
         n = min(chunk - done % chunk, n_total - done)
         if obs_every is not None:
             n = min(n, obs_every - done % obs_every)
-        status = sim.run(n)
+        try:
+            status = sim.run(n)
+        except McuLinkError as e:
+            fault = e  # the rows logged before the failed step are written below
         done = sim.tick
-        if obs_every is not None and done % obs_every == 0:
+        if fault is None and obs_every is not None and done % obs_every == 0:
             observer(plant)
-        if done % chunk and done < n_total and status == 0:
+        if fault is None and done % chunk and done < n_total and status == 0:
             continue  # logs are taken on whole chunks (one Parquet part each)
         for i, name in enumerate(STREAMS):
             rows = sim.take(i)
@@ -149,7 +165,7 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
     metrics = {
         "scenario": s.name,
         "seed": s.seed,
-        "termination": TERMINATION[status],
+        "termination": fault.reason if fault is not None else TERMINATION[status],
         "sim_time_s": sim.time,
         "wall_time_s": wall,
         "real_time_factor": sim.time / wall if wall > 0 else math.inf,
@@ -171,6 +187,8 @@ def run_scenario(s: Scenario, out: str | Path | None = None, *, controller=None,
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
     metrics["whole_run"] = whole
+    if fault is not None:
+        metrics["termination_detail"] = str(fault)
     if profile:
         metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
                               "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}

@@ -25,12 +25,14 @@ void bind_ctf(nb::module_& m) {
       .def(nb::init<>())
       .def_rw("theta_cmd", &dq::CtfInput::theta_cmd)
       .def_rw("gravity_B", &dq::CtfInput::gravity_B)
-      .def_rw("accel_B", &dq::CtfInput::accel_B);
+      .def_rw("accel_B", &dq::CtfInput::accel_B)
+      .def_rw("theta_offset", &dq::CtfInput::theta_offset);
   nb::class_<dq::CtfOutput>(m, "CtfOutput")
       .def(nb::init<>())
       .def_ro("torque_ff_B", &dq::CtfOutput::torque_ff_B)
       .def_ro("torque_arm_B", &dq::CtfOutput::torque_arm_B)
       .def_ro("torque_inertia_B", &dq::CtfOutput::torque_inertia_B)
+      .def_ro("force_arm_B", &dq::CtfOutput::force_arm_B)
       .def_ro("theta", &dq::CtfOutput::theta)
       .def_ro("theta_dot", &dq::CtfOutput::theta_dot)
       .def_ro("theta_ddot", &dq::CtfOutput::theta_ddot)

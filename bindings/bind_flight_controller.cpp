@@ -11,6 +11,26 @@
 
 namespace dqb {
 void bind_flight_controller(nb::module_& m) {
+  using A = dq::ArmFeedforwardParams;
+  nb::class_<A>(m, "ArmFeedforwardParams")
+      .def(nb::init<>())
+      .def_rw("servo", &A::servo)
+      .def_rw("preview_lead", &A::preview_lead)
+      .def_rw("servo_lead", &A::servo_lead)
+      .def_rw("feedback_latency", &A::feedback_latency)
+      .def_rw("feedback_rate", &A::feedback_rate)
+      .def_rw("offset_max", &A::offset_max)
+      .def_rw("payload_max", &A::payload_max)
+      .def_rw("payload_tau", &A::payload_tau)
+      .def_rw("payload_forget", &A::payload_forget)
+      .def_rw("payload_sigma_m", &A::payload_sigma_m)
+      .def_rw("payload_sigma_mc", &A::payload_sigma_mc)
+      .def_rw("payload_offset_max", &A::payload_offset_max)
+      .def_rw("static_rate", &A::static_rate);
+  m.def("arm_feedforward_validate", [](const A& p) { return dq::validate(p); });
+  nb::class_<dq::PayloadEstimate>(m, "PayloadEstimate")
+      .def_ro("mass", &dq::PayloadEstimate::mass)
+      .def_ro("offset_D", &dq::PayloadEstimate::offset_D);
   using P = dq::FlightControllerParams;
   nb::class_<P>(m, "FlightControllerParams")
       .def(nb::init<>())
@@ -28,7 +48,12 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("enable_position", &P::enable_position)
       .def_rw("enable_ctf", &P::enable_ctf)
       .def_rw("enable_l1", &P::enable_l1)
-      .def_rw("enable_ee_hold", &P::enable_ee_hold);
+      .def_rw("enable_ee_hold", &P::enable_ee_hold)
+      .def_rw("arm_ff", &P::arm_ff)
+      .def_rw("enable_preview", &P::enable_preview)
+      .def_rw("enable_servo_feedback", &P::enable_servo_feedback)
+      .def_rw("enable_payload_estimate", &P::enable_payload_estimate)
+      .def_rw("enable_force_ff", &P::enable_force_ff);
   m.def("reference_flight_controller_params", &dq::reference_flight_controller_params);
   m.def("flight_controller_validate", [](const P& p) { return dq::validate(p); });
   nb::class_<dq::Sensors>(m, "Sensors")
@@ -37,7 +62,8 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("vel_W", &dq::Sensors::vel_W)
       .def_rw("att", &dq::Sensors::att)
       .def_rw("rate_B", &dq::Sensors::rate_B)
-      .def_rw("accel_B", &dq::Sensors::accel_B);
+      .def_rw("accel_B", &dq::Sensors::accel_B)
+      .def_rw("theta_meas", &dq::Sensors::theta_meas);
   nb::class_<dq::Setpoints>(m, "Setpoints")
       .def(nb::init<>())
       .def_rw("pos_W", &dq::Setpoints::pos_W)
@@ -47,7 +73,10 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("att", &dq::Setpoints::att)
       .def_rw("thrust", &dq::Setpoints::thrust)
       .def_rw("ee_target_W", &dq::Setpoints::ee_target_W)
-      .def_rw("theta", &dq::Setpoints::theta);
+      .def_rw("theta", &dq::Setpoints::theta)
+      .def_rw("theta_ahead", &dq::Setpoints::theta_ahead)
+      .def_rw("torque_ff_B", &dq::Setpoints::torque_ff_B)
+      .def_rw("force_ff_B", &dq::Setpoints::force_ff_B);
   auto t = nb::class_<dq::Telemetry>(m, "Telemetry")
                .def_ro("flags", &dq::Telemetry::flags)
                .def_ro("pos_tick", &dq::Telemetry::pos_tick)
@@ -62,7 +91,10 @@ void bind_flight_controller(nb::module_& m) {
                .def_ro("torque_l1_B", &dq::Telemetry::torque_l1_B)
                .def_ro("torque_cmd_B", &dq::Telemetry::torque_cmd_B)
                .def_ro("thrust_cmd", &dq::Telemetry::thrust_cmd)
-               .def_ro("att_cmd", &dq::Telemetry::att_cmd);
+               .def_ro("att_cmd", &dq::Telemetry::att_cmd)
+               .def_ro("force_ff_B", &dq::Telemetry::force_ff_B)
+               .def_ro("payload", &dq::Telemetry::payload)
+               .def_ro("theta_offset", &dq::Telemetry::theta_offset);
   t.def_prop_ro("l1", [](const dq::Telemetry& x) { return std::array<dq::L1Output, 2>{x.l1[0], x.l1[1]}; });
   nb::class_<dq::FlightControllerOutput>(m, "FlightControllerOutput")
       .def_ro("omega", &dq::FlightControllerOutput::omega)
@@ -85,7 +117,8 @@ void bind_flight_controller(nb::module_& m) {
       .value("tilt_limited", dq::kFlagTiltLimited)
       .value("not_initialised", dq::kFlagNotInitialised)
       .value("output_guard", dq::kFlagOutputGuard)
-      .value("ee_clipped", dq::kFlagEeClipped);
+      .value("ee_clipped", dq::kFlagEeClipped)
+      .value("preview", dq::kFlagPreview);
   nb::class_<dq::SerialArmReactionContext>(
       m, "SerialArmReactionModel",
       "The serial arm as the CTF's arm model (serial_arm_reaction): arm params, D origin in B [m].")

@@ -128,7 +128,10 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("arm_site", &SimConfig::arm_site)
         .def_rw("ee_site", &SimConfig::ee_site)
         .def_rw("dist_tick", &SimConfig::dist_tick)
-        .def_rw("dist_end_tick", &SimConfig::dist_end_tick);
+        .def_rw("dist_end_tick", &SimConfig::dist_end_tick)
+        .def_rw("preview_horizon", &SimConfig::preview_horizon)
+        .def_rw("feedback_latency_ticks", &SimConfig::feedback_latency_ticks)
+        .def_rw("ideal_servo_omega", &SimConfig::ideal_servo_omega);
     array_field(c, "dist_torque_B", &SimConfig::dist_torque_B);
     array_field(c, "rotor_spin", &SimConfig::rotor_spin);
     c.def_prop_rw(

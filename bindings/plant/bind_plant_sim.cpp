@@ -137,11 +137,19 @@ void bind_plant_sim(nb::module_& m) {
             mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
             // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3), acc(3)
-            if (waypoints.shape(1) != 14)
-              throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc");
+            // [, torque_ff_B(3), force_ff_B(3)]
+            const std::size_t nc = waypoints.shape(1);
+            if (nc != 14 && nc != 20)
+              throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc, or (K, 20): + torque_ff_B, "
+                                    "force_ff_B");
             std::vector<Waypoint> traj(waypoints.shape(0));
             for (std::size_t k = 0; k < traj.size(); ++k) {
-              const double* r = waypoints.data() + 14 * k;
+              const double* r = waypoints.data() + nc * k;
+              if (nc == 20)
+                for (int i = 0; i < 3; ++i) {
+                  traj[k].sp.torque_ff_B[i] = r[14 + i];
+                  traj[k].sp.force_ff_B[i] = r[17 + i];
+                }
               traj[k].t = r[0];
               for (int i = 0; i < 3; ++i) {
                 traj[k].sp.pos_W[i] = r[1 + i];

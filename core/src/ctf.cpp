@@ -51,8 +51,14 @@ Status delta_platform_motion(const DeltaGeometry& g, const Vec3& th, const Vec3&
 
 Status delta_arm_reaction(const void* ctx, const Vec3& th, const Vec3& thd, const Vec3& thdd, const Vec3& g_B,
                           Vec3& torque_B) {
-  const auto& p = *static_cast<const CtfParams*>(ctx);
+  Vec3 force_B;
+  return delta_arm_wrench(*static_cast<const CtfParams*>(ctx), th, thd, thdd, g_B, force_B, torque_B);
+}
+
+Status delta_arm_wrench(const CtfParams& p, const Vec3& th, const Vec3& thd, const Vec3& thdd, const Vec3& g_B,
+                        Vec3& force_B, Vec3& torque_B) {
   torque_B.setZero();
+  force_B.setZero();
   Vec3 pD, vD, aD;
   Status st = delta_platform_motion(p.geom, th, thd, thdd, pD, vD, aD);
   if (st != Status::ok) return st;
@@ -60,7 +66,6 @@ Status delta_arm_reaction(const void* ctx, const Vec3& th, const Vec3& thd, cons
   // D axes parallel to B: gravity_D = gravity_B
   st = delta_dynamics(p.geom, p.inertia, pD, vD, aD, g_B, p.model, dyn, false);
   if (st != Status::ok) return st;
-  Vec3 force_B;
   // torque_B = torque_D + r_BD x force_D
   delta_wrench_to_body(dyn.force_D, dyn.torque_D, p.mount_B, force_B, torque_B);
   return Status::ok;
@@ -83,7 +88,7 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
   }
   // 4.4 step 2: theta, theta_dot, theta_ddot from the actuator model
   const ServoOutput sv = servo_update(p.servo, s.servo, in.theta_cmd, dt);
-  o.theta = sv.theta;
+  o.theta = sv.theta + (in.theta_offset.allFinite() ? in.theta_offset : Vec3(Vec3::Zero()));
   o.theta_dot = sv.theta_dot;
   o.theta_ddot = sv.theta_ddot;
   // 4.4 step 3: the arm's reaction torque, gravity in the current body frame
@@ -93,10 +98,13 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
     model.fn = &delta_arm_reaction;
     model.ctx = &p;
   }
-  o.status = model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B);
+  o.status = o.external_model
+                 ? model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B)
+                 : delta_arm_wrench(p, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B);
   if (o.status != Status::ok || !o.torque_arm_B.allFinite()) {
     if (o.status == Status::ok) o.status = Status::invalid_input;
     o.torque_arm_B.setZero();
+    o.force_arm_B.setZero();
     return o;
   }
   // eq. 3.10: tau_I = (m_p + m_payload) J^T a_D (the platform kept with the airframe),

@@ -1,5 +1,6 @@
 #include "dq/flight_controller.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace dq {
@@ -60,6 +61,13 @@ FlightControllerParams reference_flight_controller_params() {
   // unlimited: the nominal is FK of the joint setpoint, meaningful only when a plan
   // sends it (flying a plan: 0.04 m, sim_adapter.ee_hold_factory)
   p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, 0};
+  // preview lead: the rotor lag (35 ms) + the loop's sample delays, four bus periods so that
+  // the previewed goal is held in phase with the real one; servo lead and the servo model:
+  // identified on the plant's RX-24F model (docs/control.md, tests/python/test_servo_identification.py)
+  // (omega_n 57 rad/s, zeta 0.49, acc_max = stall torque at 11.7 V / 3.22e-3 kg m^2)
+  p.arm_ff = ArmFeedforwardParams{ServoParams{real(57), real(0.49), real(13.2), real(780)},
+                                  real(0.040), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
+                                  real(0.3),   real(5.0),   real(0.05),  real(1e-3), real(0.03),  real(0.05)};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;
@@ -68,18 +76,25 @@ FlightControllerParams reference_flight_controller_params() {
   p.enable_ctf = true;
   p.enable_l1 = true;
   p.enable_ee_hold = false;
+  p.enable_preview = false;
+  p.enable_servo_feedback = false;
+  p.enable_payload_estimate = false;
+  p.enable_force_ff = false;
   return p;
 }
 
 Status validate(const FlightControllerParams& p) {
   if (validate(p.quad) != Status::ok || validate(p.attitude) != Status::ok || validate(p.position) != Status::ok ||
-      validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok)
+      validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok || validate(p.arm_ff) != Status::ok)
     return Status::invalid_input;
   const real pos[] = {p.att_rate_hz, p.pos_rate_hz, p.servo_rate_hz, p.sensor_timeout,
                       p.inertia_total[0], p.inertia_total[1], p.inertia_total[2]};
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   if (!p.ee_hold.delta_mount_B.allFinite() || !(p.ee_hold.max_correction >= 0)) return Status::invalid_input;
+  // the ring buffers hold kRing attitude steps
+  if (!((p.arm_ff.preview_lead + p.arm_ff.feedback_latency) * p.att_rate_hz < real(kRing - 2)))
+    return Status::invalid_input;
   return Status::ok;
 }
 
@@ -97,7 +112,10 @@ Status FlightController::init(const FlightControllerParams& p) {
   return Status::ok;
 }
 
-void FlightController::reset() { s_ = FlightControllerState{}; }
+void FlightController::reset() {
+  s_ = FlightControllerState{};
+  payload_estimate_reset(p_.arm_ff, s_.payload);
+}
 
 FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {
   FlightControllerOutput out;
@@ -136,8 +154,20 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   sp_ok &= take_s(setpoints.thrust, sp.thrust);
   sp_ok &= take(setpoints.ee_target_W, sp.ee_target_W);
   sp_ok &= take(setpoints.theta, sp.theta);
+  sp_ok &= take(setpoints.torque_ff_B, sp.torque_ff_B);
+  sp_ok &= take(setpoints.force_ff_B, sp.force_ff_B);
   s_.last_setpoints = sp;
   if (!sp_ok) tm.flags |= kFlagSetpointHold;
+  // preview: used while the previewed reference is finite (no hold: without it, today's path)
+  const DeltaGeometry& jg = p_.ee_hold.geom;
+  const bool preview = p_.enable_preview && setpoints.theta_ahead.allFinite();
+  const int n_lead = int(std::lround(p_.arm_ff.preview_lead / dt));
+  Vec3 th_ahead = sp.theta;
+  if (preview) {
+    th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
+    s_.ahead.push(th_ahead);
+    tm.flags |= kFlagPreview;
+  }
 
   // --- position loop (100 Hz)
   real thrust = sp.thrust;
@@ -149,6 +179,12 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
       pin.pos_ref_W = sp.pos_W;
       pin.vel_ref_W = sp.vel_W;
       pin.acc_ref_W = sp.acc_W;
+      // feedforward force on the airframe (the arm's reaction, an external one) as acceleration
+      {
+        const Vec3 f_B = (p_.enable_force_ff ? s_.force_ff_B : Vec3(Vec3::Zero())) + sp.force_ff_B;
+        const Vec3 a_ff = rotation_from_euler(sn.att) * f_B / p_.position.mass;
+        if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+      }
       pin.yaw_ref = sp.yaw;
       pin.pos_W = sn.pos_W;
       pin.vel_W = sn.vel_W;
@@ -221,9 +257,17 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
         ein.nominal_D = n_D;
       tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
       s_.theta_cmd = tm.ee.theta_cmd;
+      // the previewed goal: the hold's command moved by the reference's change ahead
+      s_.theta_ahead_cmd = preview ? Vec3((s_.theta_cmd + th_ahead - sp.theta).cwiseMax(jg.theta_min)
+                                              .cwiseMin(jg.theta_max))
+                                   : s_.theta_cmd;
+    } else if (preview) {
+      // goal = the preview preview_lead ago = the reference servo_lead ahead
+      s_.theta_cmd = s_.ahead.ago(n_lead);
+      s_.theta_ahead_cmd = th_ahead;
     } else {
-      const DeltaGeometry& g = p_.ee_hold.geom;
-      s_.theta_cmd = sp.theta.cwiseMax(g.theta_min).cwiseMin(g.theta_max);
+      s_.theta_cmd = sp.theta.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
+      s_.theta_ahead_cmd = s_.theta_cmd;
     }
   }
   if (tm.ee.held) tm.flags |= kFlagEeHeld;
@@ -231,10 +275,31 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
 
   // --- CTF (every attitude step: the servo model integrates at this rate)
   Vec3 ff = Vec3::Zero();
+  s_.force_ff_B.setZero();
   if (p_.enable_ctf) {
     const Mat3 R = rotation_from_euler(sn.att);
-    CtfInput cin{s_.theta_cmd, R.transpose() * Vec3(0, 0, -p_.position.gravity), sn.accel_B};
-    tm.ctf = ctf_update(p_.ctf, s_.ctf, arm_model_, cin, dt);
+    const Vec3 g_B = R.transpose() * Vec3(0, 0, -p_.position.gravity);
+    // servo feedback: offset of the model against the present positions, compared with the
+    // model's own prediction of the same instant (preview_lead + latency back)
+    if (p_.enable_servo_feedback && sensors.theta_meas.allFinite() && !s_.model_hist.empty()) {
+      const int k = int(std::lround(((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency) / dt));
+      const Vec3 e = sensors.theta_meas - s_.model_hist.ago(k) - s_.theta_offset;
+      const real a = real(1) - std::exp(-p_.arm_ff.feedback_rate * dt);
+      if (e.allFinite()) {
+        s_.theta_offset += a * e;
+        s_.theta_offset = s_.theta_offset.cwiseMax(-p_.arm_ff.offset_max).cwiseMin(p_.arm_ff.offset_max);
+      }
+    }
+    CtfParams cp = p_.ctf;
+    if (p_.enable_servo_feedback) cp.servo = p_.arm_ff.servo;
+    if (p_.enable_payload_estimate) {
+      cp.inertia.payload_mass = s_.payload_est.mass;
+      cp.inertia.payload_offset = s_.payload_est.offset_D;
+    }
+    CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
+                 p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
+    tm.ctf = ctf_update(cp, s_.ctf, arm_model_, cin, dt);
+    s_.model_hist.push(tm.ctf.theta - cin.theta_offset);
     if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
       tm.flags |= kFlagCtfFailed;
       if (!s_.ctf.servo.theta.allFinite() || !s_.ctf.servo.theta_dot.allFinite()) s_.ctf = CtfState{};
@@ -243,11 +308,35 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     }
     if (tm.ctf.external_model) tm.flags |= kFlagCtfExternal;
     if (tm.ctf.limited) tm.flags |= kFlagCtfLimited;
+    // the arm's reaction force beyond the weight of its own moving parts (which the
+    // position loop's mass holds): F_ff = -(F_arm - m_arm g_B)
+    if (p_.enable_force_ff && !tm.ctf.external_model && tm.ctf.status == Status::ok) {
+      const DeltaInertia& mi = p_.ctf.inertia;
+      const real m_arm = 3 * mi.upper_arm_mass + mi.lower_link_mass * 3 + mi.platform_mass;
+      const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
+      if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
+    }
+    // payload: residual torque beyond the model at a quasi-static hover -> RLS
+    if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok) {
+      Vec3 pD;
+      if (delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
+        const Vec3 r_B = p_.ctf.mount_B + pD;
+        const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
+        const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
+        const bool still = tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate &&
+                           sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
+        s_.payload_est = payload_estimate_update(p_.arm_ff, s_.payload, Vec3(resid.x(), resid.y(), 0),
+                                                 model_payload, r_B, g_B, still, dt);
+      }
+    }
   }
   tm.torque_ff_B = ff;
+  tm.force_ff_B = s_.force_ff_B;
+  tm.payload = s_.payload_est;
+  tm.theta_offset = s_.theta_offset;
 
   // --- sum, mixer
-  torque += ua + ff;
+  torque += ua + ff + sp.torque_ff_B;
   if (failsafe) {
     tm.flags |= kFlagFailsafe;
     torque.setZero();

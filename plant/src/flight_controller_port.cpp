@@ -53,16 +53,23 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   // a_B = f_B + R_WB^T g_W, g_W = (0, 0, -g): R^T g = -g (R20, R21, R22)
   const double g = cfg_.gravity;
   s.accel_B = dq::Vec3(in.accel_B[0] - g * R20, in.accel_B[1] - g * R21, in.accel_B[2] - g * R22);
+  if (cfg_.arm != FcArm::none) s.theta_meas = dq::Vec3(in.arm_angle[0], in.arm_angle[1], in.arm_angle[2]);
   dq::Setpoints sp;
   sp.pos_W = dq::Vec3(in.sp_pos_W[0], in.sp_pos_W[1], in.sp_pos_W[2]);
   sp.vel_W = dq::Vec3(in.sp_vel_W[0], in.sp_vel_W[1], in.sp_vel_W[2]);
   sp.acc_W = dq::Vec3(in.sp_acc_W[0], in.sp_acc_W[1], in.sp_acc_W[2]);
   sp.yaw = in.sp_yaw;
+  sp.torque_ff_B = dq::Vec3(in.sp_torque_ff_B[0], in.sp_torque_ff_B[1], in.sp_torque_ff_B[2]);
+  sp.force_ff_B = dq::Vec3(in.sp_force_ff_B[0], in.sp_force_ff_B[1], in.sp_force_ff_B[2]);
+  const dq::Vec3 ahead_sp(in.sp_arm_ahead[0], in.sp_arm_ahead[1], in.sp_arm_ahead[2]);
   const dq::Vec3 arm_sp(in.sp_arm[0], in.sp_arm[1], in.sp_arm[2]);
   if (cfg_.arm == FcArm::delta) {
     dq::Vec3 th;
     if (dq::delta_ik(fc_.params().ctf.geom, arm_sp, th, true) != dq::Status::ok) th.setConstant(kNaN);
     sp.theta = th;
+    // the preview (NaN when none: IK is not asked)
+    if (ahead_sp.allFinite() && dq::delta_ik(fc_.params().ctf.geom, ahead_sp, th, true) == dq::Status::ok)
+      sp.theta_ahead = th;
     if (fc_.params().enable_ee_hold) {
       // ee_target_W = sp_pos_W + R_z(sp_yaw) (mount_B + sp_arm)
       const dq::Vec3 v = fc_.params().ee_hold.delta_mount_B + arm_sp;
@@ -71,6 +78,7 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
     }
   } else if (cfg_.arm == FcArm::serial) {
     sp.theta = arm_sp;
+    sp.theta_ahead = ahead_sp;
   }
   last_ = fc_.step(in.dt, s, sp);
   stepped_ = true;
@@ -101,6 +109,8 @@ bool FlightControllerPort::telemetry(double* r) const {
   r[16] = double(t.flags);
   r[17] = t.l1[0].sigma_m;
   r[18] = t.l1[1].sigma_m;
+  r[25] = t.payload.mass;
+  for (int i = 0; i < 3; ++i) r[26 + i] = t.force_ff_B[i];
   return true;
 }
 

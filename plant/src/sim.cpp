@@ -81,7 +81,7 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
     throw std::invalid_argument("arm sensor / site ids");
 }
 
-Setpoint Sim::reference(double t) const {
+Setpoint Sim::interpolate(double t) const {
   if (t <= traj_.front().t || traj_.size() == 1) return traj_.front().sp;
   if (t >= traj_.back().t) {
     Setpoint s = traj_.back().sp;
@@ -100,8 +100,21 @@ Setpoint Sim::reference(double t) const {
     s.vel_W[i] = (b.sp.pos_W[i] - a.sp.pos_W[i]) / T;
     s.arm[i] = a.sp.arm[i] + f * (b.sp.arm[i] - a.sp.arm[i]);
     s.acc_W[i] = a.sp.acc_W[i] + f * (b.sp.acc_W[i] - a.sp.acc_W[i]);  // the waypoints' acceleration, linear
+    s.torque_ff_B[i] = a.sp.torque_ff_B[i] + f * (b.sp.torque_ff_B[i] - a.sp.torque_ff_B[i]);
+    s.force_ff_B[i] = a.sp.force_ff_B[i] + f * (b.sp.force_ff_B[i] - a.sp.force_ff_B[i]);
   }
   s.yaw = a.sp.yaw + f * (b.sp.yaw - a.sp.yaw);
+  return s;
+}
+
+Setpoint Sim::reference(double t) const {
+  Setpoint s = interpolate(t);
+  // the waypoints' own arm_ahead is never used: the preview is the arm target ahead
+  for (int i = 0; i < 3; ++i) s.arm_ahead[i] = NAN;
+  if (cfg_.preview_horizon > 0) {
+    const Setpoint a = interpolate(t + cfg_.preview_horizon);
+    for (int i = 0; i < 3; ++i) s.arm_ahead[i] = a.arm[i];
+  }
   return s;
 }
 
@@ -129,7 +142,9 @@ void Sim::reset(double rotor_omega) {
   for (int i = 0; i < 3; ++i) {
     bus_goal_[i] = cfg_.n_servos ? d_->qpos[cfg_.servo_qpos[i]] : 0.0;
     cout_.servo_goal[i] = bus_goal_[i];
+    fb_now_[i] = fb_pending_[i] = cfg_.n_servos ? servo_quantize(servo_, bus_goal_[i]) : 0.0;
   }
+  fb_deliver_ = -1;
   const double hover_u = rotor_omega / (prop_.omega_max * bat_s_.voltage / prop_.v_nominal);
   for (double& u : cout_.motor_cmd) u = hover_u;
   for (int i = 0; i < mjNWARNING; ++i) warn_base_[i] = d_->warning[i].number;
@@ -221,6 +236,21 @@ void Sim::step_once() {
     }
   }
 
+  // ---- servo present positions: read at the bus ticks, arrive feedback_latency_ticks later ----
+  if (cfg_.n_servos) {
+    if (fb_deliver_ >= 0 && k >= fb_deliver_) {
+      for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i];
+      fb_deliver_ = -1;
+    }
+    if (k % cfg_.bus_every == 0) {
+      for (int i = 0; i < cfg_.n_servos; ++i)
+        fb_pending_[i] = cfg_.ideal_servo_omega > 0 ? arm[i] : servo_quantize(servo_, arm[i]);
+      fb_deliver_ = k + std::max(0L, cfg_.feedback_latency_ticks);
+      if (cfg_.feedback_latency_ticks <= 0)
+        for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i];
+    }
+  }
+
   // ---- controller ----
   if (k % cfg_.ctrl_every == 0) {
     ControllerInput& c = cin_;
@@ -238,7 +268,10 @@ void Sim::step_once() {
       c.sp_vel_W[i] = sp.vel_W[i];
       c.sp_acc_W[i] = sp.acc_W[i];
       c.sp_arm[i] = sp.arm[i];
-      c.arm_angle[i] = cfg_.n_servos ? servo_quantize(servo_, arm[i]) : 0.0;
+      c.arm_angle[i] = fb_now_[i];
+      c.sp_arm_ahead[i] = sp.arm_ahead[i];
+      c.sp_torque_ff_B[i] = sp.torque_ff_B[i];
+      c.sp_force_ff_B[i] = sp.force_ff_B[i];
     }
     c.sp_yaw = sp.yaw;
     c.battery_V = bat_s_.voltage;
@@ -263,17 +296,26 @@ void Sim::step_once() {
         for (int i = 0; i < kTelemetrySize; ++i) r[1 + i] = NAN;
     }
   }
-  if (k % cfg_.bus_every == 0)
+  if (k % cfg_.bus_every == 0 || cfg_.ideal_servo_omega > 0)
     for (int i = 0; i < 3; ++i) bus_goal_[i] = cout_.servo_goal[i];
 
   // ---- actuators and battery ----
   const RotorOutput ro = propulsion_step(prop_, rotor_s_, cout_.motor_cmd, bat_s_.voltage, rho_, dt_);
   servo_current_ = 0;
   for (int i = 0; i < cfg_.n_servos; ++i) {
-    const ServoOutput so = servo_torque(servo_, bus_goal_[i], arm[i], d->qvel[cfg_.servo_dof[i]], bat_s_.voltage);
-    servo_tau_[i] = so.torque;
-    servo_current_ += so.current;
-    d->qfrc_applied[cfg_.servo_dof[i]] = so.torque;
+    const int dof_i = cfg_.servo_dof[i];
+    if (cfg_.ideal_servo_omega > 0) {
+      // stiff critically damped loop on the joint's inertia (diagonal of M, armature included)
+      // diagonal of the sparse inertia (each CSR row ends on its diagonal)
+      const double J = d->M[m->M_rowadr[dof_i] + m->M_rownnz[dof_i] - 1], w = cfg_.ideal_servo_omega;
+      servo_tau_[i] = J * w * w * (bus_goal_[i] - arm[i]) - 2 * J * w * d->qvel[dof_i];
+      servo_current_ += servo_.idle_current;
+    } else {
+      const ServoOutput so = servo_torque(servo_, bus_goal_[i], arm[i], d->qvel[dof_i], bat_s_.voltage);
+      servo_tau_[i] = so.torque;
+      servo_current_ += so.current;
+    }
+    d->qfrc_applied[dof_i] = servo_tau_[i];
   }
   battery_step(bat_, bat_s_, ro.current + servo_current_, dt_);
 

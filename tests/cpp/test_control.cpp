@@ -298,3 +298,87 @@ TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
   const FlightControllerOutput o = fc.step(real(0.002), sn, sp);
   EXPECT_FALSE(o.telemetry.flags & (kFlagSensorHold | kFlagFailsafe | kFlagSetpointHold));
 }
+
+TEST(ArmFeedforward, PreviewDelaysTheGoalAndLeadsTheModel) {
+  // a joint reference ramp; the preview is the reference H = servo_lead + preview_lead ahead
+  FlightControllerParams p = reference_flight_controller_params();
+  p.enable_preview = true;
+  FlightController fc, plain;
+  ASSERT_EQ(fc.init(p), Status::ok);
+  p.enable_preview = false;
+  ASSERT_EQ(plain.init(p), Status::ok);
+  const real dt = real(0.002), H = p.arm_ff.servo_lead + p.arm_ff.preview_lead;
+  auto ref = [](real t) { return Vec3::Constant(real(0.5) + real(0.2) * (t > 1 ? t - 1 : 0)); };
+  Sensors sn;
+  FlightControllerOutput o, q;
+  for (int k = 0; k < 750; ++k) {
+    const real t = k * dt;
+    Setpoints sp;
+    sp.theta = ref(t);
+    Setpoints spp = sp;
+    spp.theta_ahead = ref(t + H);
+    o = fc.step(dt, sn, spp);
+    q = plain.step(dt, sn, sp);
+    ASSERT_TRUE(o.telemetry.flags & kFlagPreview);
+  }
+  // at t = 1.498 s (the last servo tick at 1.49 s): the goal is the reference servo_lead ahead
+  EXPECT_NEAR(o.theta_cmd[0], ref(real(1.49) + p.arm_ff.servo_lead)[0], 1e-4);
+  EXPECT_NEAR(q.theta_cmd[0], ref(real(1.49))[0], 1e-4);
+  // the CTF's model runs preview_lead ahead of the plain one's (same ramp, same lag)
+  EXPECT_NEAR(o.telemetry.ctf.theta[0] - q.telemetry.ctf.theta[0], real(0.2) * H, 2e-3);
+  // no preview in the setpoint (NaN): exactly the plain controller
+  FlightController fb;
+  p.enable_preview = true;
+  ASSERT_EQ(fb.init(p), Status::ok);
+  for (int k = 0; k < 300; ++k) {
+    Setpoints sp;
+    sp.theta = ref(k * dt);
+    const FlightControllerOutput a = fb.step(dt, sn, sp);
+    ASSERT_FALSE(a.telemetry.flags & kFlagPreview);
+    if (k == 299) {
+      FlightController ref_fc;
+      p.enable_preview = false;
+      ASSERT_EQ(ref_fc.init(p), Status::ok);
+      FlightControllerOutput b;
+      for (int j = 0; j < 300; ++j) {
+        Setpoints s2;
+        s2.theta = ref(j * dt);
+        b = ref_fc.step(dt, sn, s2);
+      }
+      EXPECT_EQ(a.theta_cmd, b.theta_cmd);
+      EXPECT_EQ(a.omega, b.omega);
+    }
+  }
+}
+
+TEST(ArmFeedforward, PayloadEstimateConvergesAndStaysBounded) {
+  const ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
+  const Vec3 g(0, 0, real(-9.81));
+  const real m = real(0.025), dt = real(0.002);
+  const Vec3 c(real(0.004), real(-0.006), 0);  // payload offset in D
+  PayloadEstimatorState s;
+  payload_estimate_reset(p, s);
+  PayloadEstimate e;
+  // two static poses (platform 80 mm to +y, then centred), 4 s each; residual = the true static torque
+  for (int k = 0; k < 4000; ++k) {
+    const Vec3 r = Vec3(0, k < 2000 ? real(0.08) : real(0.0), real(-0.22));
+    const Vec3 tau = m * (r + c).cross(g);
+    const Vec3 model = e.mass * (r + e.offset_D).cross(g);
+    e = payload_estimate_update(p, s, Vec3(tau.x() - model.x(), tau.y() - model.y(), 0), model, r, g, true, dt);
+    ASSERT_TRUE(std::isfinite(e.mass) && e.mass >= 0 && e.offset_D.allFinite());
+    if (k == 1999) {
+      EXPECT_NEAR(e.mass * (real(0.08) + e.offset_D.y()), m * (real(0.08) + c.y()), real(2e-4));
+    }
+  }
+  EXPECT_NEAR(e.mass, m, real(1.5e-3));
+  EXPECT_NEAR(e.offset_D.y(), c.y(), real(2e-3));
+  EXPECT_NEAR(e.offset_D.x(), c.x(), real(2e-3));
+  // a residual that asks for negative mass, and non-finite inputs: bounded, finite
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3 r(0, real(0.08), real(-0.22));
+    const Vec3 bad = k % 7 == 0 ? Vec3::Constant(kNaN) : Vec3(real(0.5), 0, 0);
+    e = payload_estimate_update(p, s, bad, Vec3::Zero(), r, g, true, dt);
+    ASSERT_TRUE(std::isfinite(e.mass) && e.mass >= 0 && e.mass <= p.payload_max && e.offset_D.allFinite());
+  }
+  EXPECT_EQ(e.mass, real(0));
+}

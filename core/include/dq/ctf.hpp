@@ -53,6 +53,9 @@ struct CtfParams {
 // delta_dynamics.hpp in the variant p.model, torque about the CoM in B.
 Status delta_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
                           const Vec3& gravity_B, Vec3& torque_B);
+// The same with the reaction force on the airframe too (B) [N].
+Status delta_arm_wrench(const CtfParams& p, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                        const Vec3& gravity_B, Vec3& force_B, Vec3& torque_B);
 
 struct CtfState {
   ServoState servo;
@@ -63,12 +66,14 @@ struct CtfInput {
   Vec3 theta_cmd;   // joint command [rad]
   Vec3 gravity_B;   // gravity in the current body frame [m/s^2]
   Vec3 accel_B;     // measured kinematic acceleration of the airframe, in B [m/s^2]
+  Vec3 theta_offset = Vec3::Zero();  // added to the predicted angles (servo feedback) [rad]
 };
 
 struct CtfOutput {
   Vec3 torque_ff_B = Vec3::Zero();       // u_ff [N m]
   Vec3 torque_arm_B = Vec3::Zero();      // model reaction T_arm_B [N m]
   Vec3 torque_inertia_B = Vec3::Zero();  // T_I_B [N m]
+  Vec3 force_arm_B = Vec3::Zero();       // model reaction force (built-in Delta model only; else 0) [N]
   Vec3 theta = Vec3::Zero(), theta_dot = Vec3::Zero(), theta_ddot = Vec3::Zero();  // predicted
   Status status = Status::ok;            // of the arm model
   bool external_model = false;           // an ArmReactionModel given by the caller was used

@@ -14,7 +14,13 @@
 //
 // Parts (switchable): baseline attitude cascade (always), position loop (or
 // direct attitude + thrust setpoints), CTF, L1 on roll and pitch, end-effector
-// position hold (or direct joint commands).
+// position hold (or direct joint commands); around the CTF (arm_feedforward.hpp):
+// preview of the arm reference (enable_preview, active while
+// Setpoints::theta_ahead is finite), the servos' present positions correcting
+// the CTF's prediction (enable_servo_feedback), the payload estimate fed into the
+// CTF model (enable_payload_estimate), the arm's reaction force into the position
+// loop (enable_force_ff). Setpoints::torque_ff_B / force_ff_B add a feedforward
+// computed elsewhere (a ground station, an oracle from a log).
 //
 // NaN safety: every input is checked. A non-finite sensor value is replaced by
 // the last finite one (sensor_hold); past sensor_timeout the controller gives
@@ -24,6 +30,7 @@
 // and flagged). Motor and servo outputs are always finite.
 #pragma once
 
+#include "dq/arm_feedforward.hpp"
 #include "dq/attitude_control.hpp"
 #include "dq/ctf.hpp"
 #include "dq/ee_hold.hpp"
@@ -42,6 +49,7 @@ struct FlightControllerParams {
   L1Params l1;
   CtfParams ctf;
   EeHoldParams ee_hold;
+  ArmFeedforwardParams arm_ff;
   real att_rate_hz;           // attitude / rate loops [Hz]
   real pos_rate_hz;           // position loop [Hz]
   real servo_rate_hz;         // servo bus [Hz]
@@ -50,6 +58,10 @@ struct FlightControllerParams {
   bool enable_ctf;
   bool enable_l1;
   bool enable_ee_hold;        // end-effector world hold (else direct joint commands)
+  bool enable_preview;        // use Setpoints::theta_ahead when finite (arm_feedforward.hpp)
+  bool enable_servo_feedback; // correct the CTF's joint prediction with Sensors::theta_meas
+  bool enable_payload_estimate;  // estimate the payload and feed it into the CTF model
+  bool enable_force_ff;       // the arm's reaction force into the position loop
 };
 
 struct Sensors {
@@ -58,6 +70,8 @@ struct Sensors {
   Vec3 att = Vec3::Zero();      // roll, pitch, yaw [rad]
   Vec3 rate_B = Vec3::Zero();   // gyro [rad/s]
   Vec3 accel_B = Vec3::Zero();  // kinematic acceleration of the airframe in B [m/s^2]
+  // servo present positions as read over the bus [rad]; NaN: no reading
+  Vec3 theta_meas = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
 };
 
 struct Setpoints {
@@ -67,6 +81,10 @@ struct Setpoints {
   real thrust = 0;                  // direct thrust (enable_position = false) [N]
   Vec3 ee_target_W = Vec3::Zero();  // end-effector target (enable_ee_hold) [m]
   Vec3 theta = Vec3::Zero();        // direct joint command (enable_ee_hold = false) [rad]
+  // the joint reference ArmFeedforwardParams::servo_lead + preview_lead ahead [rad]; NaN: no preview
+  Vec3 theta_ahead = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
+  Vec3 torque_ff_B = Vec3::Zero();  // external feedforward torque, added to the command [N m]
+  Vec3 force_ff_B = Vec3::Zero();   // external feedforward force on the airframe (position loop) [N]
 };
 
 // Flags, one bit each.
@@ -87,6 +105,7 @@ enum FcFlag : std::uint32_t {
   kFlagNotInitialised = 1u << 13,
   kFlagOutputGuard = 1u << 14,
   kFlagEeClipped = 1u << 15,    // the end-effector hold's correction hit EeHoldParams::max_correction
+  kFlagPreview = 1u << 16,      // the arm preview was used this step
 };
 
 struct Telemetry {
@@ -104,6 +123,9 @@ struct Telemetry {
   Vec3 torque_cmd_B = Vec3::Zero();       // sum sent to the mixer [N m]
   real thrust_cmd = 0;                    // [N]
   Vec3 att_cmd = Vec3::Zero();            // [rad]
+  Vec3 force_ff_B = Vec3::Zero();         // feedforward force into the position loop [N]
+  PayloadEstimate payload;                // the estimate fed into the CTF
+  Vec3 theta_offset = Vec3::Zero();       // servo-feedback offset of the CTF's joint model [rad]
 };
 
 struct FlightControllerOutput {
@@ -127,6 +149,13 @@ struct FlightControllerState {
   PositionOutput last_pos;
   Vec3 theta_cmd = Vec3::Zero();
   Vec3 last_ff = Vec3::Zero();
+  Vec3 theta_ahead_cmd = Vec3::Zero();  // the previewed goal latched at the servo tick
+  Vec3Ring ahead;                       // previewed references, one per step
+  Vec3Ring model_hist;                  // the CTF model's joint angles, one per step
+  Vec3 theta_offset = Vec3::Zero();
+  PayloadEstimatorState payload;
+  PayloadEstimate payload_est;
+  Vec3 force_ff_B = Vec3::Zero();       // the CTF's reaction-force feedforward, last step [N]
 };
 
 // The reference vehicle's defaults (QuadParams defaults, the tuned gains).

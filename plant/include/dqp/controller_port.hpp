@@ -24,9 +24,12 @@ struct ControllerInput {
   double sp_yaw;        // [rad]
   double sp_arm[3];     // arm target (Delta platform in D [m], or joint angles [rad])
   double battery_V;     // measured pack voltage [V]
-  double arm_angle[3];  // servo present positions [rad]
+  double arm_angle[3];  // servo present positions as read over the bus (its rate, ServoParams.feedback_latency) [rad]
   double gyro_B[3];     // raw IMU [rad/s]
   double accel_B[3];    // raw IMU specific force [m/s^2]
+  double sp_arm_ahead[3];   // arm target SimConfig::preview_horizon ahead (NaN: no preview)
+  double sp_torque_ff_B[3]; // feedforward torque from the ground [N m, B] (dq::Setpoints::torque_ff_B)
+  double sp_force_ff_B[3];  // feedforward force from the ground [N, B] (dq::Setpoints::force_ff_B)
 };
 constexpr int kControllerInputSize = sizeof(ControllerInput) / sizeof(double);
 
@@ -39,13 +42,14 @@ constexpr int kControllerOutputSize = sizeof(ControllerOutput) / sizeof(double);
 // Columns of the "telemetry" stream after t (docs/simulator.md): the
 // controller's torque parts [N m, B], thrust [N], attitude command [rad],
 // flags (bit word as a double), L1 matched estimates [N m], the CTF's model
-// arm reaction [N m, B], the attitude it used [rad].
+// arm reaction [N m, B], the attitude it used [rad], the payload estimate [kg],
+// the reaction-force feedforward into the position loop [N, B].
 constexpr const char* kTelemetryColumns[] = {
     "torque_baseline_x", "torque_baseline_y", "torque_baseline_z", "torque_ff_x", "torque_ff_y", "torque_ff_z",
     "torque_l1_x",       "torque_l1_y",       "torque_l1_z",       "torque_cmd_x", "torque_cmd_y", "torque_cmd_z",
     "thrust_cmd",        "att_cmd_roll",      "att_cmd_pitch",     "att_cmd_yaw",  "flags",        "l1_sigma_roll",
     "l1_sigma_pitch",    "ctf_arm_x",         "ctf_arm_y",         "ctf_arm_z",    "att_roll",     "att_pitch",
-    "att_yaw"};
+    "att_yaw",           "payload_mass",      "force_ff_x",        "force_ff_y",   "force_ff_z"};
 constexpr int kTelemetrySize = sizeof(kTelemetryColumns) / sizeof(kTelemetryColumns[0]);
 
 class ControllerPort {

@@ -4,6 +4,9 @@
 // Python adapter, kept for cross-checks; a test holds the two to 1e-12):
 //   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1):
 //     roll = atan2(R21, R22), pitch = -asin(R20), yaw = atan2(R10, R00)
+//   arm_angle (present positions over the bus) -> theta_meas; sp_arm_ahead (the
+//   preview; NaN: none) -> theta_ahead by the same IK; sp_torque_ff_B, sp_force_ff_B
+//   -> the external feedforwards
 //   omega_B -> rate_B;  pos_W, vel_W as given; sp_acc_W -> sp.acc_W (reference
 //   acceleration, the position loop's feedforward)
 //   accel_B is the IMU's specific force f_B; the kinematic acceleration the

@@ -5,6 +5,8 @@
 // applied (counted late), and counts lost packets from gaps in the sequence.
 #pragma once
 
+#include <limits>
+
 #include "dqp/rng.hpp"
 
 namespace dqp {
@@ -22,6 +24,11 @@ struct Setpoint {
   double yaw = 0;
   double arm[3] = {0, 0, 0};  // arm target (Delta platform in D, or joint angles)
   double acc_W[3] = {0, 0, 0};  // reference acceleration [m/s^2] (position-loop feedforward)
+  // arm target SimConfig::preview_horizon ahead (NaN: no preview)
+  double arm_ahead[3] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+                         std::numeric_limits<double>::quiet_NaN()};
+  double torque_ff_B[3] = {0, 0, 0};  // feedforward torque sent from the ground (an oracle) [N m, B]
+  double force_ff_B[3] = {0, 0, 0};   // feedforward force [N, B]
 };
 
 struct Packet {

@@ -65,6 +65,14 @@ struct SimConfig {
   // from tick dist_tick (-1: none) until dist_end_tick (-1: to the end).
   long dist_tick = -1, dist_end_tick = -1;
   double dist_torque_B[3] = {0, 0, 0};
+  // Preview: each setpoint also carries the arm target this far ahead [s] (0: none, NaN sent).
+  double preview_horizon = 0;
+  // Present-position reading: sampled at the bus ticks, delivered this many ticks later.
+  long feedback_latency_ticks = 2;
+  // Ideal servo: the joint follows the goal, refreshed every tick, through a stiff
+  // critically damped loop of this bandwidth on the joint's own inertia (no bus hold,
+  // no quantisation, no compliance margin, no torque limit) [rad/s]; 0: the RX-24F model.
+  double ideal_servo_omega = 0;
 };
 
 enum class Termination : int { running = 0, battery_empty = 1, crashed = 2, mujoco_warning = 3, nonfinite = 4 };
@@ -141,6 +149,9 @@ class Sim {
   ControllerInput cin_{};
   ControllerOutput cout_{};
   double bus_goal_[3] = {0, 0, 0};
+  double fb_now_[3] = {0, 0, 0}, fb_pending_[3] = {0, 0, 0};  // present-position readings
+  long fb_deliver_ = -1;
+  Setpoint interpolate(double t) const;
   double servo_tau_[3] = {0, 0, 0}, servo_current_ = 0;
   double rho_ = 1.225;
   double v_site_prev_[3] = {0, 0, 0};

@@ -174,6 +174,38 @@ class CtfParams:
 
 
 @dataclass(frozen=True)
+class ArmFeedforwardParams:
+    """Preview, servo feedback and payload estimate around the CTF (arm_feedforward.hpp)."""
+
+    servo: ServoParams = param(ServoParams(omega_n=57.0, zeta=0.49, acc_max=780.0), "-",
+                               "identified on the plant's RX-24F model (deltaquad.control.servo_id: step responses "
+                               "2-20 deg through the 100 Hz bus hold; acc_max = 2.5 N m stall at 11.7 V / 3.22e-3 "
+                               "kg m^2); the CTF's servo model when servo feedback is on")
+    preview_lead: float = param(0.040, "s", "the rotor lag (motor_tau 35 ms) + the loop's sample delays, rounded to "
+                                "four servo-bus periods (the previewed goal held in phase with the real one)")
+    servo_lead: float = param(0.025, "s", "identified: the RX-24F model's lag on a 10 deg minimum-jerk move over "
+                              "0.5 s (deltaquad.control.servo_id.move_lag; 21-33 ms for 20-5 deg)")
+    feedback_latency: float = param(0.007, "s", "mean age of a present-position reading: ServoParams.feedback_latency "
+                                    "2 ms + half a 100 Hz bus period")
+    feedback_rate: float = param(2.0, "1/s", "assumed: offset observer far below the servo's own bandwidth")
+    offset_max: float = param(0.035, "rad", "assumed: 2 deg, several compliance margins")
+    payload_max: float = param(0.2, "kg", "assumed: the Delta's rated load")
+    payload_tau: float = param(0.3, "s", "assumed: residual-torque low-pass, above the L1's settling")
+    payload_forget: float = param(5.0, "s", "assumed: RLS memory")
+    payload_sigma_m: float = param(0.05, "kg", "assumed: prior std of the payload mass")
+    payload_sigma_mc: float = param(1e-3, "kg m", "assumed: prior std of m c (a 25 g payload 40 mm off-centre)")
+    payload_offset_max: float = param(0.03, "m", "assumed: the platform's size")
+    static_rate: float = param(0.05, "rad/s", "assumed: quasi-static below this joint and body rate")
+
+    @property
+    def native(self) -> _core.ArmFeedforwardParams:
+        n = _fill(_core.ArmFeedforwardParams(), self, [f.name for f in fields(self) if f.name != "servo"])
+        n.servo = self.servo.native
+        _check(_core.arm_feedforward_validate(n), self)
+        return n
+
+
+@dataclass(frozen=True)
 class FlightControllerParams:
     """The whole flight controller (flight_controller.hpp)."""
 
@@ -195,6 +227,11 @@ class FlightControllerParams:
     enable_ctf: bool = param(True, "-", "issue: switchable parts")
     enable_l1: bool = param(True, "-", "issue: switchable parts")
     enable_ee_hold: bool = param(False, "-", "issue: switchable parts (direct joint commands by default)")
+    arm_ff: ArmFeedforwardParams = param(ArmFeedforwardParams(), "-", "see ArmFeedforwardParams")
+    enable_preview: bool = param(False, "-", "use the previewed arm reference when the setpoint carries one")
+    enable_servo_feedback: bool = param(False, "-", "correct the CTF's joint model with the present positions")
+    enable_payload_estimate: bool = param(False, "-", "estimate the payload, feed it into the CTF model")
+    enable_force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
 
     @property
     def native(self) -> _core.FlightControllerParams:
@@ -208,8 +245,10 @@ class FlightControllerParams:
         ee.delta_mount_B = np.asarray(self.quad.delta_mount_B, dtype=float)
         ee.max_correction = float(self.ee_max_correction)
         n.ee_hold = ee
+        n.arm_ff = self.arm_ff.native
         for name in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position",
-                     "enable_ctf", "enable_l1", "enable_ee_hold"):
+                     "enable_ctf", "enable_l1", "enable_ee_hold", "enable_preview", "enable_servo_feedback",
+                     "enable_payload_estimate", "enable_force_ff"):
             setattr(n, name, getattr(self, name))
         _check(_core.flight_controller_validate(n), self)
         return n

@@ -31,7 +31,8 @@ INPUT_FIELDS: dict[str, tuple[int, int]] = {}
 _off = 0
 for _name, _n in (("t", 1), ("dt", 1), ("pos_W", 3), ("vel_W", 3), ("quat_WB", 4), ("omega_B", 3),
                   ("sp_pos_W", 3), ("sp_vel_W", 3), ("sp_acc_W", 3), ("sp_yaw", 1), ("sp_arm", 3), ("battery_V", 1),
-                  ("arm_angle", 3), ("gyro_B", 3), ("accel_B", 3)):
+                  ("arm_angle", 3), ("gyro_B", 3), ("accel_B", 3), ("sp_arm_ahead", 3), ("sp_torque_ff_B", 3),
+                  ("sp_force_ff_B", 3)):
     INPUT_FIELDS[_name] = (_off, _n)
     _off += _n
 OUTPUT_FIELDS = {"motor_cmd": (0, 4), "servo_goal": (4, 3)}
@@ -49,6 +50,7 @@ class ControllerContext:
     v_nominal: float       # pack voltage at which quad.omega_max holds [V]
     arm: str               # "none", "delta" or "serial"
     serial: object = None  # arm = "serial": the controller's SerialArm model (payload 0: unknown)
+    servo_ideal: bool = False  # the plant's servos are ideal (ServoParams.ideal): the controller is told
 
     def command_for_speed(self, omega: float, voltage: float) -> float:
         """ESC command that gives rotor speed ``omega`` at pack ``voltage`` (the ESC's line)."""

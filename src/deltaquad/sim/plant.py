@@ -194,7 +194,20 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         cfg.dist_end_tick = int(round((dist.t + dist.duration) / dt)) if math.isfinite(dist.duration) else -1
         cfg.dist_torque_B = [float(v) for v in dist.torque_B]
 
-    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm, *w.acceleration] for w in s.setpoint.waypoints], dtype=float)
+    wps = np.array([[w.t, *w.position, 0.0, 0.0, 0.0, w.yaw, *w.arm, *w.acceleration, *w.torque_ff, *w.force_ff]
+                    for w in s.setpoint.waypoints], dtype=float)
+    from .servo import IDEAL_OMEGA
+
+    if s.controller.preview:
+        # the ground sends the arm target servo_lead + preview_lead ahead (sim_adapter.sim_params
+        # gives the controller the same: the ideal servo's lead is its own 2 / omega)
+        from ..control.params import ArmFeedforwardParams
+
+        a = ArmFeedforwardParams()
+        cfg.preview_horizon = (2.0 / IDEAL_OMEGA if s.servo.ideal else a.servo_lead) + a.preview_lead
+    cfg.feedback_latency_ticks = int(round(s.servo.feedback_latency / dt))
+    if s.servo.ideal:
+        cfg.ideal_servo_omega = IDEAL_OMEGA
     dur_ticks = int(round(s.duration / dt))
     events = np.array([[int(round(e.t / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
                        if e.t * hz < dur_ticks], dtype=float).reshape(-1, 2)
@@ -219,5 +232,5 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         serial = SerialArm(payload_mass=0.0)  # the controller's model: the payload is unknown
     ctx = ControllerContext(quad=q, mass=known_mass, gravity=9.81,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
-                            serial=serial)
+                            serial=serial, servo_ideal=s.servo.ideal)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass)

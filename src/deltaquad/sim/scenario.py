@@ -74,12 +74,17 @@ class Waypoint:
     arm: tuple = param((0.0, 0.0, -0.18), "m or rad", "Delta platform in D (thesis 6.1.1 end point), or joints")
     acceleration: tuple = param((0.0, 0.0, 0.0), "m/s^2", "reference acceleration in W (the position loop's "
                                 "feedforward, interpolated linearly like the arm); 0: none")
+    torque_ff: tuple = param((0.0, 0.0, 0.0), "N m", "feedforward torque on the airframe in B sent with the setpoint "
+                             "(added to the controller's command; the oracle runs), interpolated linearly; 0: none")
+    force_ff: tuple = param((0.0, 0.0, 0.0), "N", "feedforward force on the airframe in B (position loop); 0: none")
 
     def __post_init__(self) -> None:
         check_nonneg(self, "t")
         check_vector(self, "position")
         check_vector(self, "arm")
         check_vector(self, "acceleration")
+        check_vector(self, "torque_ff")
+        check_vector(self, "force_ff")
 
 
 def _hover() -> tuple:
@@ -162,6 +167,11 @@ class ControllerSpec:
     ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
     ee_max_correction: float = param(0.0, "m", "the end-effector hold's correction limit around the planned "
                                      "platform pose (EeHoldParams.max_correction); 0: unlimited (core default)")
+    preview: bool = param(False, "-", "the setpoints carry the arm target ahead (ArmFeedforwardParams.servo_lead + "
+                          "preview_lead) and the controller uses it (enable_preview)")
+    servo_feedback: bool = param(False, "-", "the CTF's joint model corrected by the servos' present positions")
+    payload_estimate: bool = param(False, "-", "the payload estimated and fed into the CTF model")
+    force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
@@ -175,6 +185,9 @@ class ControllerSpec:
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
         check_nonneg(self, "ee_max_correction")
+        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff"):
+            if not isinstance(getattr(self, name), bool):
+                raise fail(self, name, getattr(self, name), "true or false")
 
     def switches(self) -> dict:
         """The FlightController's enable_* flags this spec selects (kind, then explicit booleans)."""
@@ -182,7 +195,9 @@ class ControllerSpec:
         return {"enable_ctf": ctf if self.ctf is None else self.ctf,
                 "enable_l1": l1 if self.l1 is None else self.l1,
                 "enable_position": True if self.position is None else self.position,
-                "enable_ee_hold": False if self.ee_hold is None else self.ee_hold}
+                "enable_ee_hold": False if self.ee_hold is None else self.ee_hold,
+                "enable_preview": self.preview, "enable_servo_feedback": self.servo_feedback,
+                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff}
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 from .. import _plant
 from ..params import param
-from ._mirror import check_finite_positive, check_nonneg, check_range, check_rate, to_native
+from ._mirror import check_finite_positive, check_nonneg, check_range, check_rate, fail, to_native
 
 STEP = math.radians(300.0 / 1023.0)  # one position step, 0.293 deg
+IDEAL_OMEGA = 300.0  # rad/s: the ideal servo's loop bandwidth (its lag 2/omega = 6.7 ms; stable at 1 kHz physics)
 
 
 @dataclass(frozen=True)
@@ -36,7 +37,16 @@ class ServoParams:
                             "(a 17 mm coreless motor) x 193^2 (RX-24F 1/193 reduction); MuJoCo dof armature of "
                             "each servo joint (without it the servo loop rings at ~480 Hz, docs/ch6.md)")
 
+    feedback_latency: float = param(0.002, "s", "assumed: a present-position read (sync read, 1 Mbps) arrives this "
+                                    "long after the bus tick that sampled it; read at the bus rate")
+    ideal: bool = param(False, "-", "the thesis' assumption: the joints follow the goal (refreshed every tick, no "
+                        "bus hold, quantisation or compliance margin) through a stiff critically damped loop of "
+                        "IDEAL_OMEGA on the joint's inertia; the controller is told (its servo model and rate)")
+
     def __post_init__(self) -> None:
+        if not isinstance(self.ideal, bool):
+            raise fail(self, "ideal", self.ideal, "true or false")
+        check_nonneg(self, "feedback_latency")
         for name in ("stall_torque", "no_load_speed", "stall_current", "v_ref"):
             check_finite_positive(self, name)
         for name in ("idle_current", "resolution", "compliance_margin", "armature"):

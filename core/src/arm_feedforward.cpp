@@ -1,0 +1,99 @@
+#include "dq/arm_feedforward.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace dq {
+inline namespace DQ_PRECISION_NS {
+
+Status validate(const ArmFeedforwardParams& p) {
+  if (validate(p.servo) != Status::ok) return Status::invalid_input;
+  const real nonneg[] = {p.preview_lead, p.servo_lead, p.feedback_latency, p.offset_max, p.payload_sigma_mc,
+                         p.payload_offset_max};
+  for (real v : nonneg)
+    if (!std::isfinite(v) || !(v >= 0)) return Status::invalid_input;
+  const real pos[] = {p.feedback_rate, p.payload_max, p.payload_tau, p.payload_forget, p.payload_sigma_m,
+                      p.static_rate};
+  for (real v : pos)
+    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
+  return Status::ok;
+}
+
+void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstimatorState& s) {
+  s = PayloadEstimatorState{};
+  s.P.setZero();
+  s.P(0, 0) = p.payload_sigma_m * p.payload_sigma_m;
+  s.P(1, 1) = s.P(2, 2) = p.payload_sigma_mc * p.payload_sigma_mc;
+  s.primed = true;
+}
+
+PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEstimatorState& s,
+                                        const Vec3& residual_B, const Vec3& model_payload_B, const Vec3& r_B,
+                                        const Vec3& g_B, bool quasi_static, real dt) {
+  if (!s.primed) payload_estimate_reset(p, s);
+  // y = residual + what the model already attributes to the payload (x, y);
+  // regressor phi = r x g_B, and g_z for the offset terms
+  const Vec3 phi = r_B.cross(g_B);
+  const bool finite = residual_B.allFinite() && model_payload_B.allFinite() && r_B.allFinite() && g_B.allFinite() &&
+                      std::isfinite(dt) && dt > 0;
+  if (finite) {
+    const Vec2 y(residual_B.x() + model_payload_B.x(), residual_B.y() + model_payload_B.y());
+    const Vec3 h(phi.x(), phi.y(), g_B.z());
+    const real a = real(1) - std::exp(-dt / p.payload_tau);
+    if (s.samples == 0 && s.static_time == 0) {
+      s.y_f = y;
+      s.phi_f = h;
+    } else {
+      s.y_f += a * (y - s.y_f);
+      s.phi_f += a * (h - s.phi_f);
+    }
+    s.static_time = quasi_static ? s.static_time + dt : real(0);
+    // the filtered signals describe a static pose after ~3 filter time constants
+    if (s.static_time > 3 * p.payload_tau) {
+      const real lam = std::exp(-dt / p.payload_forget);
+      const Vec3 rows[2] = {Vec3(s.phi_f.x(), 0, s.phi_f.z()), Vec3(s.phi_f.y(), -s.phi_f.z(), 0)};
+      Mat3 P = s.P / lam;
+      Vec3 th = s.theta;
+      for (int k = 0; k < 2; ++k) {
+        const Vec3& hk = rows[k];
+        const Vec3 Ph = P * hk;
+        const real den = real(4e-6) + hk.dot(Ph);  // residual variance: (2 mN m)^2
+        const Vec3 gain = Ph / den;
+        th += gain * (s.y_f[k] - hk.dot(th));
+        P -= gain * Ph.transpose();
+      }
+      // keep P symmetric and within the prior (no wind-up along unexcited directions)
+      P = real(0.5) * (P + P.transpose());
+      const real P0[3] = {p.payload_sigma_m * p.payload_sigma_m, p.payload_sigma_mc * p.payload_sigma_mc,
+                          p.payload_sigma_mc * p.payload_sigma_mc};
+      for (int i = 0; i < 3; ++i)
+        if (!(P(i, i) <= P0[i])) {
+          const real k = std::sqrt(P0[i] / (P(i, i) > 0 ? P(i, i) : P0[i]));
+          P.row(i) *= k;
+          P.col(i) *= k;
+        }
+      if (th.allFinite() && P.allFinite()) {
+        th[0] = std::fmin(std::fmax(th[0], real(0)), p.payload_max);
+        s.theta = th;
+        s.P = P;
+        s.samples += 1;
+      } else {
+        payload_estimate_reset(p, s);
+      }
+    }
+  }
+  PayloadEstimate e;
+  e.mass = std::fmin(std::fmax(s.theta[0], real(0)), p.payload_max);
+  if (!std::isfinite(e.mass)) e.mass = 0;
+  const real m_c = real(5e-3);  // below 5 g the offset is not resolved
+  if (e.mass > m_c) {
+    Vec3 c(s.theta[1] / e.mass, s.theta[2] / e.mass, 0);
+    const real n = c.norm();
+    if (n > p.payload_offset_max) c *= p.payload_offset_max / n;
+    if (c.allFinite()) e.offset_D = c;
+  }
+  return e;
+}
+
+}  // namespace DQ_PRECISION_NS
+}  // namespace dq

@@ -16,7 +16,7 @@ from ..params import param
 from ._mirror import check_finite_positive, check_nonneg, check_range, check_rate, fail, to_native
 
 STEP = math.radians(300.0 / 1023.0)  # one position step, 0.293 deg
-IDEAL_OMEGA = 300.0  # rad/s: the ideal servo's loop bandwidth (its lag 2/omega = 6.7 ms; stable at 1 kHz physics)
+IDEAL_OMEGA = 100.0  # rad/s: the ideal servo's loop bandwidth (its lag 2/omega = 20 ms)
 
 
 @dataclass(frozen=True)

@@ -130,7 +130,7 @@ class L1Params:
 
 
 @dataclass(frozen=True)
-class ServoParams:
+class ServoModelParams:
     """Servo model for the CTF's prediction (servo_model.hpp), Dynamixel RX-24F."""
 
     omega_n: float = param(40.0, "rad/s", "assumed: RX-24F position loop")
@@ -149,7 +149,7 @@ class ServoParams:
 class CtfParams:
     """Computed-torque feedforward (thesis 3.3, 4.4; ctf.hpp) over the Delta model of delta_dynamics.hpp."""
 
-    servo: ServoParams = param(ServoParams(), "-", "see ServoParams")
+    servo: ServoModelParams = param(ServoModelParams(), "-", "see ServoModelParams")
     geom: DeltaGeometry = param(DeltaGeometry(), "-", "DeltaGeometry defaults")
     inertia: DeltaInertia = param(DeltaInertia(payload_mass=0.0), "-",
                                   "DeltaInertia defaults with payload_mass = 0: the payload is unknown to the controller")
@@ -177,8 +177,8 @@ class CtfParams:
 class ArmFeedforwardParams:
     """Preview, servo feedback and payload estimate around the CTF (arm_feedforward.hpp)."""
 
-    servo: ServoParams = param(ServoParams(omega_n=57.0, zeta=0.49, acc_max=780.0), "-",
-                               "identified on the plant's RX-24F model (deltaquad.control.servo_id: step responses "
+    servo: ServoModelParams = param(ServoModelParams(omega_n=57.0, zeta=0.49, acc_max=780.0), "-",
+                                    "identified on the plant's RX-24F model (deltaquad.control.servo_id: step responses "
                                "2-20 deg through the 100 Hz bus hold; acc_max = 2.5 N m stall at 11.7 V / 3.22e-3 "
                                "kg m^2); the CTF's servo model when servo feedback is on")
     preview_lead: float = param(0.040, "s", "the rotor lag (motor_tau 35 ms) + the loop's sample delays, rounded to "

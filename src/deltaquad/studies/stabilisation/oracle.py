@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ch6
-from .ch6_metrics import _stream
+from . import runs as ch6
+from .metrics import _stream
 
 WAYPOINT_DT = 0.005   # s: the feedforward's sampling in the waypoints (the radio sends at 100 Hz)
 LEADS = (0.035, 0.045, 0.055)   # s: candidate leads (rotor lag + path delays)
@@ -50,13 +50,13 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
     t = arm["t"]
     tau = np.column_stack([arm["tau_m_x"], arm["tau_m_y"], arm["tau_m_z"]])
     f = np.column_stack([arm["f_m_x"], arm["f_m_y"], arm["f_m_z"]])
-    from .ch6_metrics import rotation
+    from .metrics import rotation
 
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = R[np.clip(np.searchsorted(tr["t"], t), 0, len(tr["t"]) - 1)]
     g_B = np.einsum("nji,j->ni", R, np.array([0.0, 0.0, -9.81]))
     f_dyn = f - arm_moving_mass() * g_B
-    from .ch6_metrics import lowpass
+    from .metrics import lowpass
 
     dt = float(np.median(np.diff(t)))
     tau, f_dyn = lowpass(tau, dt, cutoff_hz), lowpass(f_dyn, dt, cutoff_hz)

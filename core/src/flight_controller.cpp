@@ -67,7 +67,7 @@ FlightControllerParams reference_flight_controller_params() {
   // (omega_n 57 rad/s, zeta 0.49, acc_max = stall torque at 11.7 V / 3.22e-3 kg m^2)
   p.arm_ff = ArmFeedforwardParams{ServoParams{real(57), real(0.49), real(13.2), real(780)},
                                   real(0.040), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
-                                  real(0.3),   real(5.0),   real(0.05),  real(1e-3), real(0.03),  real(0.05)};
+                                  real(0.3),   real(5.0),   real(0.05),  real(0),    real(0.03),  real(0.05)};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;

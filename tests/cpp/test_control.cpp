@@ -352,7 +352,8 @@ TEST(ArmFeedforward, PreviewDelaysTheGoalAndLeadsTheModel) {
 }
 
 TEST(ArmFeedforward, PayloadEstimateConvergesAndStaysBounded) {
-  const ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
+  ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
+  p.payload_sigma_mc = real(1e-3);  // the offset estimated: two poses make it observable
   const Vec3 g(0, 0, real(-9.81));
   const real m = real(0.025), dt = real(0.002);
   const Vec3 c(real(0.004), real(-0.006), 0);  // payload offset in D

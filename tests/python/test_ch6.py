@@ -14,7 +14,9 @@ from deltaquad.studies.stabilisation import serial_vs_parallel as ch6_serial
 from deltaquad.sim.scenario import load_scenario
 
 KEYS = ["6.3/baseline", "6.3/ctf", "6.4/baseline", "6.4/ctf", "6.5/baseline", "6.5/ctf", "6.5/ctf_l1",
-        "6.6/baseline", "6.6/ctf", "6.6/ctf_l1", "6.7/parallel", "6.7/serial", "6.9/ctf_l1"]
+        "6.6/baseline", "6.6/ctf", "6.6/ctf_l1", "6.7/parallel", "6.7/serial", "6.9/ctf_l1",
+        "6.3/ctf_preview", "6.5/ctf_l1_preview", "6.6/ctf_l1_preview", "6.9/ctf_l1_preview",
+        "6.5/ctf_l1_ideal", "6.7/parallel_ideal", "6.7/serial_ideal"]
 FIELDS = ["peak_pitch_error_deg", "rms_pitch_error_deg", "peak_roll_error_deg", "rms_roll_error_deg",
           "peak_tau_m_mNm", "peak_tau_m_rate_mNm_per_s", "max_position_drift_mm", "max_ee_world_error_mm",
           "energy_used_J", "peak_excited_axis_error_deg"]
@@ -86,7 +88,7 @@ def test_every_run_has_the_issue_metrics(quick):
         assert m[k]["termination"] == "completed", k
         assert m[k]["tau_m_source"] == "truth (logged tau_m)", k
     for f in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6", "fig6_7", "fig6_8", "fig6_9", "fig6_10",
-              "fig6_7_sensitivity"):
+              "fig6_7_sensitivity", "fig6_5_comparison"):
         assert (out / f"{f}.png").exists() and (out / f"{f}.svg").exists()
 
 
@@ -173,3 +175,48 @@ def test_serial_model_cross_check_static():
     _, f, _ = dq.serial.inverse_dynamics(arm, q[None], np.zeros((1, 3)), np.zeros((1, 3)))
     assert f[0, 2] == pytest.approx(-9.81 * (sum(arm.link_mass) + arm.payload_mass), rel=1e-9)
     assert np.isfinite(tau).all() and QuadParams().delta_mount_B[2] < 0
+
+
+def test_new_controller_against_the_thesis_one_and_the_oracle(quick):
+    """The servo-aware, previewed feedforward with the payload estimate (quick runs): the
+    measured gains over the thesis' controller, and within reach of the oracle (the true
+    reaction fed ahead). The issue's absolute targets are reported, checked against the
+    metrics they quote (they do not all hold: docs/ch6.md says why)."""
+    _, _, m = quick
+    pk = "peak_excited_axis_error_deg"
+    assert m["6.5/oracle"]["termination"] == "completed"
+    assert m["6.3/ctf"][pk] / m["6.3/ctf_preview"][pk] >= 3.0
+    assert m["6.3/baseline"][pk] / m["6.3/ctf_preview"][pk] >= 15.0
+    for fig in ("6.5", "6.6"):
+        assert m[f"{fig}/ctf_l1"][pk] / m[f"{fig}/ctf_l1_preview"][pk] >= 2.0, fig
+    assert m["6.9/ctf_l1"][pk] / m["6.9/ctf_l1_preview"][pk] >= 2.0
+    assert m["6.5/ctf_l1_preview"][pk] <= 1.5 * m["6.5/oracle"][pk]
+    assert m["6.5/ctf_l1_preview"]["max_ee_world_error_mm"] < 0.7 * m["6.5/ctf_l1"]["max_ee_world_error_mm"]
+    for row in m["ch6/project_targets"]:
+        metric = next(t[1] for t in __import__("deltaquad.studies.stabilisation.report", fromlist=["x"])
+                      .PROJECT_TARGETS if t[0] == row["run"] and t[3] == row["target (project's)"])
+        assert row["measured"] == m[row["run"]][metric]
+        assert row["holds"] == (row["measured"] <= next(t[2] for t in __import__(
+            "deltaquad.studies.stabilisation.report", fromlist=["x"]).PROJECT_TARGETS
+            if t[0] == row["run"] and t[3] == row["target (project's)"]))
+
+
+def test_payload_estimate_converges_in_flight(quick):
+    """6.5/ctf_l1_preview: the estimate of the unknown 25 g is within 20 % 2 s after the
+    settle hover starts, stays finite and in [0, payload_max] throughout."""
+    from deltaquad.sim.logio import read_stream_numpy
+
+    out, _, _ = quick
+    s = read_stream_numpy(out / "ch6" / "6.5-ctf_l1_preview", "telemetry")
+    t, mass = np.asarray(s["t"]), np.asarray(s["payload_mass"])
+    assert np.isfinite(mass).all() and (mass >= 0).all() and (mass <= 0.2).all()
+    after = mass[t >= 2.0]
+    assert np.abs(after - 0.025).max() < 0.2 * 0.025
+
+
+def test_ideal_servo_runs_are_flown(quick):
+    """The thesis' assumption: 6.5 and 6.7/6.8 with ideal servos, reported beside 0.005 / 0.03 deg."""
+    _, _, m = quick
+    for k in ("6.5/ctf_l1_ideal", "6.7/parallel_ideal", "6.7/serial_ideal"):
+        assert m[k]["termination"] == "completed", k
+        assert 0 < m[k]["peak_excited_axis_error_deg"] < 5.0, k

@@ -86,3 +86,19 @@ def test_discrete_loop_model_matches_the_core_step_for_step(params):
         err = max(err, abs(u_core - u_model))
         x = loop.A @ x + loop.B[:, 0] * up
     assert err < 1e-9
+
+
+def test_new_loop_keeps_the_delay_margin():
+    """The controller past the thesis: preview, servo feedback and the reaction torque are
+    feedforward; the payload estimate closes a slow loop (an integral action on the feedback
+    torque in its linear, full-gain limit). With it and the L1 the delay margin stays >= 20 ms,
+    checked by closing the sampled loop through 10 samples (20 ms) of delay."""
+    from deltaquad.control import analysis
+
+    m = analysis.margins(l1=True, payload=True)
+    assert m.delay_margin >= 0.020
+    assert m.phase_margin_deg > 45 and m.gain_margin_db > 20
+    loop = analysis.loop_discrete(l1=True, payload=True)
+    assert loop.closed_loop_radius(10) < 1.0
+    ref = analysis.margins(l1=True)
+    assert m.phase_margin_deg < ref.phase_margin_deg  # the extra integral action costs phase

@@ -82,7 +82,9 @@ def plot_workspace(ws: Workspace, path_stem: Path, *, marks: dict[str, np.ndarra
     axes[3].set_title("inscribed vertical cylinder")
     axes[3].legend(fontsize=8, loc="lower right")
     axes[3].set_xlim(left=0)
-    fig.legend(handles=[Patch(color=_COLOURS[c], label=lab) for c, lab in _LABELS.items()],
+    # the legend names only what the three slices show
+    shown = set(np.unique(np.concatenate([c.ravel() for _, c, *_ in panels])).tolist())
+    fig.legend(handles=[Patch(color=_COLOURS[c], label=lab) for c, lab in _LABELS.items() if c in shown],
                loc="lower center", ncol=4, fontsize=9)
     fig.suptitle(f"Delta workspace with joint limits (reachable volume {ws.volume * 1e6:.0f} cm$^3$)")
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))

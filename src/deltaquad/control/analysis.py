@@ -131,8 +131,16 @@ class DiscreteLoop:
         return float(max(abs(np.linalg.eigvals(M))))
 
 
-def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = True) -> DiscreteLoop:
-    """The sampled roll (axis 0) or pitch (1) loop at Ts, baseline (+ L1), broken at the plant input."""
+def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = True,
+                  payload: bool = False) -> DiscreteLoop:
+    """The sampled roll (axis 0) or pitch (1) loop at Ts, baseline (+ L1), broken at the plant input.
+
+    ``payload``: with the payload estimate's loop (arm_feedforward.hpp) in its fastest, linear
+    limit: the RLS at full gain sets the model's payload torque T_p to the low-passed residual,
+    T_p+ = T_p + a (-(u_b + u_a) + T_p - T_p) = T_p - a (u_b + u_a), a = 1 - e^{-Ts/payload_tau},
+    and the CTF adds -T_p: an integral action on the feedback torque. The preview, the servo
+    feedback and the reaction torque itself are feedforward (outside this loop); the
+    estimator's quasi-static gate only ever opens this loop further."""
     params = params or FlightControllerParams()
     d = _axis_design(params, axis)
     T = d.Ts
@@ -151,7 +159,8 @@ def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *
     Fu, Gu, Hu, Du = np.asarray(d.Fu), np.asarray(d.Gu), np.asarray(d.Hu), np.asarray(d.Du)
     PhiBm, PhiBum = np.asarray(d.PhiBm), np.asarray(d.PhiBum)
     n_l1 = 6 + 2 + 5 + 1 if l1 else 0
-    n = 3 + 3 + n_l1
+    n = 3 + 3 + n_l1 + (1 if payload else 0)
+    a_p = 1 - np.exp(-T / params.arm_ff.payload_tau)
 
     def f(x, up):
         phi, w, tau = x[0:3]
@@ -174,6 +183,10 @@ def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *
             out[19] = tmod + d.motor_alpha * (ub + ua - tmod)
         out[0:3] = Ap @ x[0:3] + Bp[:, 0] * up
         out[3:6] = [xI2 + T * (-phi), xD_new, xI1 + T * (wc - w)]
+        if payload:
+            tp = x[n - 1]
+            out[n - 1] = tp - a_p * (ub + ua)
+            return out, ub + ua - tp
         return out, ub + ua
 
     A = np.zeros((n, n))
@@ -186,9 +199,10 @@ def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *
     return DiscreteLoop(A, b[:, None], C, np.array([[dd]]), T)
 
 
-def margins(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = False) -> Margins:
+def margins(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = False,
+            payload: bool = False) -> Margins:
     """Gain/phase margins (and PM / w_gc) of the sampled loop at the plant input."""
-    loop = loop_discrete(params, axis, l1=l1)
+    loop = loop_discrete(params, axis, l1=l1, payload=payload)
     w = np.logspace(-2, np.log10(0.999 * np.pi / loop.Ts), 8000)
     return _margins(w, loop.response(w))
 

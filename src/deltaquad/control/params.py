@@ -179,8 +179,8 @@ class ArmFeedforwardParams:
 
     servo: ServoModelParams = param(ServoModelParams(omega_n=57.0, zeta=0.49, acc_max=780.0), "-",
                                     "identified on the plant's RX-24F model (deltaquad.control.servo_id: step responses "
-                               "2-20 deg through the 100 Hz bus hold; acc_max = 2.5 N m stall at 11.7 V / 3.22e-3 "
-                               "kg m^2); the CTF's servo model when servo feedback is on")
+                                    "2-20 deg through the 100 Hz bus hold; acc_max = 2.5 N m stall at 11.7 V / 3.22e-3 "
+                                    "kg m^2); the CTF's servo model when servo feedback is on")
     preview_lead: float = param(0.040, "s", "the rotor lag (motor_tau 35 ms) + the loop's sample delays, rounded to "
                                 "four servo-bus periods (the previewed goal held in phase with the real one)")
     servo_lead: float = param(0.025, "s", "identified: the RX-24F model's lag on a 10 deg minimum-jerk move over "
@@ -193,7 +193,7 @@ class ArmFeedforwardParams:
     payload_tau: float = param(0.3, "s", "assumed: residual-torque low-pass, above the L1's settling")
     payload_forget: float = param(5.0, "s", "assumed: RLS memory")
     payload_sigma_m: float = param(0.05, "kg", "assumed: prior std of the payload mass")
-    payload_sigma_mc: float = param(1e-3, "kg m", "assumed: prior std of m c (a 25 g payload 40 mm off-centre)")
+    payload_sigma_mc: float = param(0.0, "kg m", "prior std of m c; 0: the offset is not estimated (at one pose m and m c are not separable: the estimate drifted along that direction and fed the CTF a wrong inertia); 1e-3 for a 25 g payload 40 mm off-centre when the arm moves enough")
     payload_offset_max: float = param(0.03, "m", "assumed: the platform's size")
     static_rate: float = param(0.05, "rad/s", "assumed: quasi-static below this joint and body rate")
 

@@ -144,7 +144,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"seed={args.seed}")
     try:
         s = load_scenario(args.scenario, overrides)
-        m = run_scenario(s, args.out, progress=not args.no_progress)
+        m = run_scenario(s, args.out, progress=not args.no_progress and sys.stderr.isatty())
     except ScenarioError as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2

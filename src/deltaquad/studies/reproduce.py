@@ -7,6 +7,7 @@ and shows progress. ``quick=True`` runs shortened versions (for tests).
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 from typing import Callable
@@ -146,17 +147,22 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True
     from tqdm import tqdm
 
     global _PROGRESS
-    _PROGRESS = progress
+    # bars only on a terminal: to a file or a pipe tqdm's carriage returns and cursor-up escape
+    # codes (nested bars) would litter the output; there one plain line per experiment is printed
+    tty = sys.stderr.isatty()
+    _PROGRESS = progress and tty
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rep = Report(out, "deltaquad: reproduction of Haberfeld 2017",
                  intro=("Each section reproduces part of the thesis with deltaquad's models and states where and "
                         "why the numbers differ. " + ("**Quick mode**: shortened runs." if quick else "")))
     exps = experiments()
-    bar = tqdm(exps, desc="reproduce", unit="exp", disable=not progress)
+    bar = tqdm(exps, desc="reproduce", unit="exp", disable=not (progress and tty))
     t0 = time.perf_counter()
     for name, fn in bar:
         bar.set_postfix_str(name)
+        if progress and not tty:
+            print(f"reproduce: {name} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
         sec, m = fn(out, quick)
         rep.add(sec, m)
     rep.metrics["_run"] = {"quick": quick, "wall_time_s": time.perf_counter() - t0}

@@ -76,8 +76,9 @@ def plot_mission(mission: Mission, result: PlanResult, n_poses: int = 8, ax=None
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    # the thesis' 6.2 missions are in abstract units (its figures have no unit); so are ours
+    ax.set_xlabel("x [thesis' units]")
+    ax.set_ylabel("y [thesis' units]")
     ax.set_title(f"Fig. {mission.name}: {mission.title}\nstatus: {result.status}", fontsize=10)
     ax.legend(loc="best", fontsize=7)
     ax.grid(True, lw=0.3)

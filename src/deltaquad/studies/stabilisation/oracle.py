@@ -34,7 +34,7 @@ ORACLE_LEAD = 0.045   # s: the lead the report's oracle uses (the best of LEADS 
 
 def arm_moving_mass() -> float:
     """Mass of the Delta's moving parts without payload (the plant model's DeltaInertia) [kg]."""
-    from .. import DeltaInertia
+    from deltaquad import DeltaInertia
 
     m = DeltaInertia(payload_mass=0.0)
     return 3 * m.upper_arm_mass + 3 * m.lower_link_mass + m.platform_mass
@@ -76,7 +76,7 @@ def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LE
                     lag_inverse: float = 0.0, force: bool = True, overrides: tuple = ()):
     """The oracle's Scenario: ``run``'s, the CTF off, the truth feedforward in its waypoints
     (``force``: the reaction force too)."""
-    from ..sim.scenario import Waypoint
+    from deltaquad.sim.scenario import Waypoint
 
     s = ch6.scenario(run, quick, overrides)
     tq, tff, fff = truth_feedforward(first_run_dir, lead, lag_inverse)
@@ -95,6 +95,6 @@ def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LE
 def fly_oracle(run: "ch6.Run", first_run_dir: Path, out: Path, *, lead: float = ORACLE_LEAD,
                quick: bool = False) -> dict:
     """Fly the oracle of ``run`` from ``first_run_dir``'s truth into ``out``."""
-    from ..sim.runner import run_scenario
+    from deltaquad.sim.runner import run_scenario
 
     return run_scenario(oracle_scenario(run, first_run_dir, lead, quick), out)

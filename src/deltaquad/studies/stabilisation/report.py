@@ -29,6 +29,53 @@ TARGETS = (
 )
 
 
+# The project's own targets for the controller past the thesis (not the thesis'; it states no
+# such numbers): (key, metric, bound, text). Peak excited-axis error, full runs, realistic servos.
+PROJECT_TARGETS = (
+    ("6.3/ctf_preview", "peak_excited_axis_error_deg", 0.1, "peak <= 0.1 deg"),
+    ("6.5/ctf_l1_preview", "peak_excited_axis_error_deg", 0.05, "peak <= 0.05 deg"),
+    ("6.6/ctf_l1_preview", "peak_excited_axis_error_deg", 0.1, "peak <= 0.1 deg (sensor noise)"),
+    ("6.5/ctf_l1_preview", "max_ee_world_error_mm", 2.0, "end-effector world error <= 2 mm"),
+    ("6.5/ctf_l1_preview", "max_position_drift_mm", 3.0, "position drift <= 3 mm"),
+)
+# What the thesis' text states for each figure, beside what we measure (docs/ch6.md).
+THESIS_STATES = (
+    ("6.3", "CTF without payload: 'satisfactory performance' (no number)", "6.3/ctf"),
+    ("6.4", "a payload 'increases the model uncertainty dramatically', performance degrades (no number)", "6.4/ctf"),
+    ("6.5", "L1 'necessary to account for model uncertainties' (no number)", "6.5/ctf_l1"),
+    ("6.6", "the same with sensor noise (no number)", "6.6/ctf_l1"),
+    ("6.7", "tau_m: parallel 0 -> -5 mN m, serial 0 -> -30 mN m", "6.7/parallel"),
+    ("6.8", "pitch: parallel jumps to 0.005 deg, serial to 0.03 deg", "6.7/parallel"),
+    ("6.10", "multi-axis, all controllers, noise: stabilised (no number)", "6.9/ctf_l1"),
+)
+
+
+def project_targets(metrics: dict) -> list[dict]:
+    """The project's targets for the new controller, measured, with the oracle beside them."""
+    orc = metrics.get("6.5/oracle", {})
+    rows = []
+    for key, k, bound, text in PROJECT_TARGETS:
+        v = metrics[key][k]
+        rows.append({"run": key, "target (project's)": text, "measured": v, "holds": bool(v <= bound),
+                     "oracle (6.5)": orc.get(k, math.nan)})
+    return rows
+
+
+def thesis_vs_measured(metrics: dict) -> list[dict]:
+    rows = []
+    for fig, said, key in THESIS_STATES:
+        m = metrics[key]
+        meas = (f"tau_m change {m['peak_tau_m_change_mNm']:.1f} mN m (serial "
+                f"{metrics['6.7/serial'].get('peak_tau_m_change_mNm', math.nan):.1f})" if fig == "6.7" else
+                f"peak {m['peak_excited_axis_error_deg']:.3g} deg (serial "
+                f"{metrics['6.7/serial'].get('peak_excited_axis_error_deg', math.nan):.3g}); ideal servos "
+                f"{metrics['6.7/parallel_ideal']['peak_excited_axis_error_deg']:.3g} / "
+                f"{metrics['6.7/serial_ideal'].get('peak_excited_axis_error_deg', math.nan):.3g} deg" if fig == "6.8" else
+                f"peak {m['peak_excited_axis_error_deg']:.3g} deg, rms {m['rms_excited_axis_error_deg']:.3g} deg")
+        rows.append({"figure": fig, "thesis states": said, "we measure": meas, "run": key})
+    return rows
+
+
 def targets(metrics: dict) -> list[dict]:
     """Each target with the measured ratio (reference / improved) and whether it holds, on the
     error after the move starts (t_exp >= 2 s, from a settled hover; the issue's definition)."""
@@ -131,11 +178,25 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                                 scenario=str(run.file.relative_to(runs.SCENARIO_DIR.parent.parent)))
         series[run.key] = ch6_metrics.series(run, d)
 
+    # the oracle: the true reaction of the 6.5/ctf_l1 run, fed ahead as the feedforward
+    from . import oracle
+
+    first = runs.RUN_BY_KEY["6.5/ctf_l1"]
+    d = runs_dir / "6.5-oracle"
+    om = oracle.fly_oracle(first, runs_dir / "6.5-ctf_l1", d, quick=quick)
+    metrics["6.5/oracle"] = dict(ch6_metrics.run_metrics(first, d), flown=True, termination=om["termination"],
+                                 first_run="6.5/ctf_l1", lead_s=oracle.ORACLE_LEAD,
+                                 scenario="6.5/ctf_l1 with the CTF off and its truth reaction as waypoint torque_ff")
+    series["6.5/oracle"] = ch6_metrics.series(first, d)
+
     figs = []
     figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
     for f in ("6.3", "6.4", "6.5", "6.6"):
         figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in runs.RUNS
-                                                  if r.figure == f and r.key in series})
+                                                  if r.figure == f and r.key in series and not r.ideal})
+    figs += ch6_figures.fig_comparison(out, {k.split("/")[1]: series[k] for k in (
+        "6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/ctf_l1_ideal")
+        if k in series})
     fp = serial_vs_parallel.fair_pair()
     figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series.get("6.7/serial"), fp)
     serial_note = "" if "6.7/serial" in series else "serial arm: not flown (the simulator has no serial arm yet)"
@@ -158,14 +219,35 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                       "peak tau_m raw, no armature [mN m]": dg["peak_tau_m_raw_mNm"]})
     tg = targets(metrics)
     metrics["ch6/targets"] = tg
+    ptg = project_targets(metrics)
+    metrics["ch6/project_targets"] = ptg
+    tvm = thesis_vs_measured(metrics)
+    beyond = [{"run": k, "peak excited [deg]": metrics[k]["peak_excited_axis_error_deg"],
+               "rms excited [deg]": metrics[k]["rms_excited_axis_error_deg"],
+               "max EE world error [mm]": metrics[k]["max_ee_world_error_mm"],
+               "max drift [mm]": metrics[k]["max_position_drift_mm"],
+               "peak / oracle's": metrics[k]["peak_excited_axis_error_deg"]
+               / metrics["6.5/oracle"]["peak_excited_axis_error_deg"]}
+              for k in ("6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle",
+                        "6.5/ctf_l1_ideal", "6.3/ctf", "6.3/ctf_preview", "6.6/ctf_l1", "6.6/ctf_l1_preview",
+                        "6.9/ctf_l1", "6.9/ctf_l1_preview", "6.7/parallel_ideal", "6.7/serial_ideal")
+              if k in metrics and metrics[k].get("flown")]
 
     text = _text(metrics, tg, sens, adv, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
-             for k in (r.key for r in runs.RUNS)]
+             for k in [r.key for r in runs.RUNS] + ["6.5/oracle"]]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
              and r["move_duration_s"] in (0.5, 1.0)]
-    tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
+    tables = ["**What the thesis states, figure by figure, and what we measure** (the thesis gives numbers only "
+              "for fig. 6.7/6.8):\n\n" + markdown_table(tvm),
+              "**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition). Reused runs: "
+              "6.5/baseline and 6.5/ctf are the scenarios of 6.4 (same numbers), 6.7/parallel is 6.5/ctf_l1:\n\n" +
               markdown_table(mrows),
+              "**Past the thesis: the servo-aware, previewed feedforward against the oracle** (the oracle: the "
+              "true reaction of 6.5/ctf_l1's log fed ahead by the rotor lag, the limit of feedforward with these "
+              "rotors):\n\n" + markdown_table(beyond),
+              "**The project's own targets for the new controller** (the thesis states none of these):\n\n" +
+              markdown_table(ptg),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
               "**Diagnostic: the same runs without the servos' reflected rotor inertia** (`servo.armature = 0`, "
               "the plant as it was):\n\n" + markdown_table(drows),

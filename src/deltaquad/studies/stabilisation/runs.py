@@ -71,6 +71,8 @@ class Run:
     arm: str = "delta"
     path: str = "base"     # "base" (6.1.1 move) or "multi" (6.1.5)
     notes: tuple = field(default=())
+    switches: tuple = ()   # extra [controller] booleans on (NEW_CONTROLLER: preview, servo_feedback, ...)
+    ideal: bool = False    # [servo] ideal = true: the thesis' assumption, the joints follow the goal
 
     @property
     def key(self) -> str:
@@ -105,6 +107,16 @@ TITLES = _T
 
 _CTRL = {"baseline": (False, False), "ctf": (True, False), "ctf_l1": (True, True)}
 
+# The controller past the thesis' (docs/control.md, "Servo-aware, previewed feedforward"): the
+# CTF's servo model identified on the RX-24F and corrected by the present positions, the arm
+# reference previewed (the feedforward evaluated ahead by the rotor lag, the servo goal ahead by
+# the servo lag), the payload estimated and fed into the CTF model. The reaction force into the
+# position loop (controller.force_ff) is not in it: measured harmful (docs/ch6.md).
+NEW_CONTROLLER = ("preview", "servo_feedback", "payload_estimate")
+# Keys of the runs past the thesis (the report puts them beside the thesis-faithful ones).
+NEW_KEYS = ("6.3/ctf_preview", "6.5/ctf_l1_preview", "6.6/ctf_l1_preview", "6.9/ctf_l1_preview")
+IDEAL_KEYS = ("6.5/ctf_l1_ideal", "6.7/parallel_ideal", "6.7/serial_ideal")
+
 
 def _runs() -> tuple[Run, ...]:
     r = []
@@ -119,6 +131,18 @@ def _runs() -> tuple[Run, ...]:
     r.append(Run("6.7", "parallel", _T["6.7"], True, True, payload=0.025, noise=False))
     r.append(Run("6.7", "serial", _T["6.7"], True, True, payload=0.025, noise=False, arm="serial"))
     r.append(Run("6.9", "ctf_l1", _T["6.10"], True, True, payload=0.025, noise=True, path="multi"))
+    # past the thesis: the same experiments with the servo-aware, previewed feedforward
+    nc = NEW_CONTROLLER
+    r.append(Run("6.3", "ctf_preview", _T["6.3"], True, False, payload=0.0, noise=False, switches=nc))
+    r.append(Run("6.5", "ctf_l1_preview", _T["6.5"], True, True, payload=0.025, noise=False, switches=nc))
+    r.append(Run("6.6", "ctf_l1_preview", _T["6.6"], True, True, payload=0.025, noise=True, switches=nc))
+    r.append(Run("6.9", "ctf_l1_preview", _T["6.10"], True, True, payload=0.025, noise=True, path="multi",
+                 switches=nc))
+    # the thesis' own assumption: the thesis' controller with ideal servos
+    r.append(Run("6.5", "ctf_l1_ideal", _T["6.5"], True, True, payload=0.025, noise=False, ideal=True))
+    r.append(Run("6.7", "parallel_ideal", _T["6.7"], True, True, payload=0.025, noise=False, ideal=True))
+    r.append(Run("6.7", "serial_ideal", _T["6.7"], True, True, payload=0.025, noise=False, arm="serial",
+                 ideal=True))
     return tuple(r)
 
 
@@ -203,6 +227,10 @@ def scenario_text(run: Run) -> str:
     arm = arm_setpoints(run, t)
     ctrl = {(False, False): "baseline PI/PID cascade only", (True, False): "baseline + CTF",
             (True, True): "baseline + CTF + L1"}[(run.ctf, run.l1)]
+    if run.switches:
+        ctrl += " with " + ", ".join(run.switches).replace("_", " ") + " (past the thesis)"
+    if run.ideal:
+        ctrl += "; ideal servos (the thesis' assumption)"
     move = ("the base move (thesis 6.1.1): platform (0, 80, -180) mm -> (0, 0, -180) mm in D, minimum jerk, "
             f"{MOVE_DURATION:g} s from experiment time t = {MOVE_T0:g} s" if run.path == "base" else
             "the multi-axis path of thesis 6.1.5 (all three Delta DoF; deltaquad.studies.stabilisation.runs.MULTI_AXIS), from "
@@ -238,7 +266,9 @@ def scenario_text(run: Run) -> str:
         'impl = "cpp"            # the core FlightController in the C++ loop',
         'ctf_model = "full"      # the CTF on the full Delta dynamics',
         "position = true",
+        *[f"{s} = true" for s in run.switches],
         "",
+        *(["[servo]", "ideal = true", ""] if run.ideal else []),
         "[initial]",
         f"position = [{', '.join(_f(x) for x in HOVER_W)}]",
         "",

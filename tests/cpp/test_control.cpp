@@ -1,6 +1,8 @@
 // Flight-control blocks, run for dq::real = double and = float.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <limits>
 #include <random>

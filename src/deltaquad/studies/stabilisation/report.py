@@ -338,7 +338,45 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         f"{adv['peak_servo_torque_serial_Nm']:.3f} N m on the serial shoulder "
         f"({adv['peak_servo_torque_serial_Nm'] / adv['peak_servo_torque_delta_Nm']:.1f}x), i.e. more torque headroom "
         "(bandwidth) per servo for the same move.",
+        _beyond_text(m),
     ])
+
+
+def _beyond_text(m: dict) -> str:
+    """The controller past the thesis, the oracle, the ideal servos, the baseline's drift."""
+    pk = "peak_excited_axis_error_deg"
+    o, n5, t5 = m["6.5/oracle"], m["6.5/ctf_l1_preview"], m["6.5/ctf_l1"]
+    i5, ip, isr = m["6.5/ctf_l1_ideal"], m["6.7/parallel_ideal"], m["6.7/serial_ideal"]
+    return (
+        "**Past the thesis: servo-aware, previewed feedforward** (keys `*_preview`, docs/control.md): the CTF's "
+        "servo model identified on the RX-24F model and corrected by the present positions read over the bus, the arm "
+        "reference previewed (feedforward 40 ms ahead for the rotor lag, servo goal 25 ms ahead for the servo lag), "
+        "the payload estimated and fed into the model. 6.5: peak "
+        f"{n5[pk]:.3f} deg against the thesis controller's {t5[pk]:.3f} deg ({t5[pk] / n5[pk]:.1f}x), end-effector "
+        f"world error {n5['max_ee_world_error_mm']:.1f} mm (was {t5['max_ee_world_error_mm']:.1f}), drift "
+        f"{n5['max_position_drift_mm']:.1f} mm (was {t5['max_position_drift_mm']:.1f}). 6.3: "
+        f"{m['6.3/ctf_preview'][pk]:.3f} deg (CTF {m['6.3/ctf'][pk]:.2f}, baseline {m['6.3/baseline'][pk]:.2f}: "
+        f"{m['6.3/baseline'][pk] / m['6.3/ctf_preview'][pk]:.0f}x). "
+        f"**The oracle** (the true reaction of 6.5/ctf_l1's log, low-passed at 20 Hz, fed {o['lead_s'] * 1e3:.0f} ms "
+        "ahead as the feedforward with the CTF off; the best any feedforward can do with these rotors and servos): "
+        f"peak {o[pk]:.3f} deg, end-effector {o['max_ee_world_error_mm']:.1f} mm, drift "
+        f"{o['max_position_drift_mm']:.1f} mm. The new controller is at {n5[pk] / o[pk]:.2f}x the oracle's peak. "
+        "The project's targets (0.05 deg for 6.5, 2 mm, 3 mm; the thesis states none of them) are below what the "
+        "oracle reaches: the RX-24F model's compliance loop does not move the arm the same way twice (a run and its "
+        "repetition with a different attitude history differ by up to 7 mN m of reaction torque during the move), "
+        "so no feedforward, even one from the truth, cancels it; what remains is left to the feedback loop, whose "
+        "bandwidth the 35 ms rotor lag bounds. The end-effector error is the servo's tracking error during the "
+        "move plus the body's drift. "
+        f"**Ideal servos** (`[servo] ideal = true`, the thesis' assumption): the thesis' CTF+L1 flies 6.5 at "
+        f"{i5[pk]:.3f} deg; 6.7/6.8 parallel {ip[pk]:.3f} deg, serial {isr.get(pk, math.nan):.3f} deg against the "
+        "thesis' 0.005 / 0.03 deg. Even with ideal servos the thesis' level is not reached, so the remaining gap is "
+        "the controller's (rotor lag, payload), not only the servo's. "
+        "**The baseline's 0.5-0.7 m drift after the move**: the move takes away the 80 mm offset's static torque in "
+        "0.5 s; the baseline's attitude integrator, trimmed for it, unwinds over seconds (its -0.33 1/s mode), so "
+        "the airframe stays tilted by several degrees for seconds; each degree of tilt is 0.17 m/s^2 of horizontal "
+        "acceleration, and the position loop (kp 1 1/s) lets the vehicle run 0.5-0.7 m before it brings it back. "
+        "The CTF removes most of the torque step and with it most of the drift; the rest (8 mm with CTF+L1) is the "
+        "arm's momentum: moving 0.13 kg by 80 mm shifts the vehicle by ~10 mm unless the rotors push.")
 
 
 def _flown_pair(m: dict) -> str:

@@ -223,22 +223,15 @@ class FlightControllerParams:
     pos_rate_hz: float = param(100.0, "Hz", "Crazyflie firmware: position loop at 100 Hz")
     servo_rate_hz: float = param(100.0, "Hz", "assumed: RX-24F RS-485 bus, 3 servos at 1 Mbps")
     sensor_timeout: float = param(0.1, "s", "assumed: 50 attitude periods of held data before the failsafe")
-<<<<<<< HEAD
-    enable_position: bool = param(True, "-", "issue: switchable parts")
-    enable_ctf: bool = param(True, "-", "issue: switchable parts")
-    enable_l1: bool = param(True, "-", "issue: switchable parts")
-    enable_ee_hold: bool = param(False, "-", "issue: switchable parts (direct joint commands by default)")
+    enable_position: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_ctf: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_l1: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
+    enable_ee_hold: bool = param(False, "-", "assumed: off (direct joint commands); switched on to fly a plan")
     arm_ff: ArmFeedforwardParams = param(ArmFeedforwardParams(), "-", "see ArmFeedforwardParams")
     enable_preview: bool = param(False, "-", "use the previewed arm reference when the setpoint carries one")
     enable_servo_feedback: bool = param(False, "-", "correct the CTF's joint model with the present positions")
     enable_payload_estimate: bool = param(False, "-", "estimate the payload, feed it into the CTF model")
     enable_force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
-=======
-    enable_position: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
-    enable_ctf: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
-    enable_l1: bool = param(True, "-", "assumed: on; every part can be switched off (docs/control.md)")
-    enable_ee_hold: bool = param(False, "-", "assumed: off (direct joint commands); switched on to fly a plan")
->>>>>>> layout
 
     @property
     def native(self) -> _core.FlightControllerParams:

@@ -73,9 +73,10 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
 
 
 def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LEAD, quick: bool = False,
-                    lag_inverse: float = 0.0, force: bool = True, overrides: tuple = ()):
+                    lag_inverse: float = 0.0, force: bool = False, overrides: tuple = ()):
     """The oracle's Scenario: ``run``'s, the CTF off, the truth feedforward in its waypoints
-    (``force``: the reaction force too)."""
+    (``force``: the true reaction force too, into the position loop; off: measured harmful, as the
+    controller's force feedforward, docs/ch6.md)."""
     from deltaquad.sim.scenario import Waypoint
 
     s = ch6.scenario(run, quick, overrides)

@@ -80,7 +80,8 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
             ax.plot(flown["t"], flown["theta_deg"][:, i], color=f"C{i}", ls="-", lw=0.7, alpha=0.6,
                     label=f"theta_{i + 1} flown")
     if path == "base":
-        ax.text(0.02, 0.04, "theta_2 = theta_3 (symmetric move)", transform=ax.transAxes, fontsize=7)
+        ax.text(0.98, 0.95, "theta_2 = theta_3 (symmetric move)", transform=ax.transAxes, fontsize=7, ha="right",
+                va="top")
     ax.set_xlabel("t [s] (experiment time, after the settle hover)")
     ax.set_ylabel("joint angle [deg]")
     ax.set_title("joint space")

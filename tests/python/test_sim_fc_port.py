@@ -13,6 +13,7 @@ from deltaquad.control.params import FlightControllerParams
 from deltaquad.sim.controller import CppFlightController, attach, load_controller
 from deltaquad.sim.port import INPUT_FIELDS
 from deltaquad.sim.plant import STREAMS, build_plant
+from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
 from sim_helpers import HOVER, run_streams
@@ -73,7 +74,12 @@ def test_cpp_port_matches_python_adapter_on_the_serial_arm_with_its_ctf():
 def test_kinds_select_the_parts():
     assert ControllerSpec(kind="baseline").switches()["enable_ctf"] is False
     assert ControllerSpec(kind="ctf").switches() == {"enable_ctf": True, "enable_l1": False,
-                                                     "enable_position": True, "enable_ee_hold": False}
+                                                     "enable_position": True, "enable_ee_hold": False,
+                                                     "enable_preview": False, "enable_servo_feedback": False,
+                                                     "enable_payload_estimate": False, "enable_force_ff": False}
+    assert ControllerSpec(kind="ctf_l1", preview=True).switches()["enable_preview"] is True
+    with pytest.raises(ScenarioError, match="preview"):
+        load_scenario(HOVER, ["controller.preview=1"])
     assert ControllerSpec(kind="ctf_l1", l1=False).switches()["enable_l1"] is False
     assert ControllerSpec(kind="baseline", ctf=True).switches()["enable_ctf"] is True
     with pytest.raises(ScenarioError, match="ctf_model"):
@@ -259,3 +265,18 @@ def test_adapter_estimates_the_acceleration_only_where_the_setpoints_carry_none(
     assert np.abs(run(True, [0, 0, 0]) - run(False, [0, 0, 0])).max() > 1e-4
     # the setpoints carry it: the input alone, with or without the option
     np.testing.assert_array_equal(run(True, [1.0, 0, 0]), run(False, [1.0, 0, 0]))
+
+
+def test_new_parts_python_adapter_matches_the_port():
+    """The parts past the thesis (preview, servo feedback, payload estimate) through the Python
+    adapter and the C++ port: the same commands on a short 6.5-like flight."""
+    from deltaquad.studies.stabilisation import runs
+
+    ov = ["duration=16.0", "controller.preview=true", "controller.servo_feedback=true",
+          "controller.payload_estimate=true"]
+    r = runs.RUN_BY_KEY["6.5/ctf_l1"]
+    a = run_scenario(load_scenario(r.file, ov + ["controller.impl=python"]), None)
+    b = run_scenario(load_scenario(r.file, ov), None)
+    assert a["termination"] == b["termination"] == "completed"
+    assert a["max_position_error_m"] == pytest.approx(b["max_position_error_m"], rel=1e-9, abs=1e-12)
+    assert a["rms_attitude_error_deg"] == pytest.approx(b["rms_attitude_error_deg"], rel=1e-9, abs=1e-12)

@@ -154,7 +154,11 @@ class CoreFlightControllerAdapter:
         s = _core.Sensors()
         s.pos_W, s.vel_W, s.att, s.rate_B = inp[f["pos_W"]], inp[f["vel_W"]], att, inp[f["omega_B"]]
         s.accel_B = inp[f["accel_B"]] + R.T @ self._g_W
+        if self.ctx.arm != "none":
+            s.theta_meas = inp[f["arm_angle"]]
         sp = _core.Setpoints()
+        sp.torque_ff_B, sp.force_ff_B = inp[f["sp_torque_ff_B"]], inp[f["sp_force_ff_B"]]
+        ahead = inp[f["sp_arm_ahead"]]
         sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
         a_in = inp[f["sp_acc_W"]]
         sp.acc_W = a_in
@@ -173,11 +177,16 @@ class CoreFlightControllerAdapter:
         arm = self.ctx.arm
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
+            if np.isfinite(ahead).all():
+                th = _delta.inverse_kinematics(self.params.ctf.geom, ahead, strict=False)
+                if np.isfinite(th).all():
+                    sp.theta_ahead = th
             if self.params.enable_ee_hold:
                 sp.ee_target_W = ee_target_W(inp[f["sp_pos_W"]], sp.yaw, self.ctx.quad.delta_mount_B,
                                              inp[f["sp_arm"]])
         elif arm == "serial":
             sp.theta = inp[f["sp_arm"]]
+            sp.theta_ahead = ahead
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])

@@ -61,12 +61,12 @@ FlightControllerParams reference_flight_controller_params() {
   // unlimited: the nominal is FK of the joint setpoint, meaningful only when a plan
   // sends it (flying a plan: 0.04 m, sim_adapter.ee_hold_factory)
   p.ee_hold = EeHoldParams{g, p.quad.delta_mount_B, 0};
-  // preview lead: the rotor lag (35 ms) + the loop's sample delays, four bus periods so that
+  // preview lead: tuned on the 6.5 quick run (20-60 ms: 30 best; docs/control.md), three bus periods so that
   // the previewed goal is held in phase with the real one; servo lead and the servo model:
   // identified on the plant's RX-24F model (docs/control.md, tests/python/test_servo_identification.py)
   // (omega_n 57 rad/s, zeta 0.49, acc_max = stall torque at 11.7 V / 3.22e-3 kg m^2)
   p.arm_ff = ArmFeedforwardParams{ServoParams{real(57), real(0.49), real(13.2), real(780)},
-                                  real(0.040), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
+                                  real(0.030), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
                                   real(0.3),   real(5.0),   real(0.05),  real(0),    real(0.03),  real(0.05)};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;

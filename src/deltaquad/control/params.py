@@ -181,8 +181,9 @@ class ArmFeedforwardParams:
                                     "identified on the plant's RX-24F model (deltaquad.control.servo_id: step responses "
                                     "2-20 deg through the 100 Hz bus hold; acc_max = 2.5 N m stall at 11.7 V / 3.22e-3 "
                                     "kg m^2); the CTF's servo model when servo feedback is on")
-    preview_lead: float = param(0.040, "s", "the rotor lag (motor_tau 35 ms) + the loop's sample delays, rounded to "
-                                "four servo-bus periods (the previewed goal held in phase with the real one)")
+    preview_lead: float = param(0.030, "s", "tuned: the 6.5 quick run's peak over 0-60 ms is lowest at 30 ms (about the "
+                                "rotor lag, 35 ms), three servo-bus periods (the previewed goal held in phase with "
+                                "the real one); docs/control.md")
     servo_lead: float = param(0.025, "s", "identified: the RX-24F model's lag on a 10 deg minimum-jerk move over "
                               "0.5 s (deltaquad.control.servo_id.move_lag; 21-33 ms for 20-5 deg)")
     feedback_latency: float = param(0.007, "s", "mean age of a present-position reading: ServoParams.feedback_latency "

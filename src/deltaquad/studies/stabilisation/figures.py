@@ -14,10 +14,12 @@ from . import runs
 
 _COLORS = {"baseline": "tab:red", "ctf": "tab:blue", "ctf_l1": "tab:green", "parallel": "tab:green",
            "serial": "tab:purple", "ctf_preview": "tab:cyan", "ctf_l1_preview": "tab:orange", "oracle": "black",
+           "oracle_preview": "0.45",
            "ctf_l1_ideal": "tab:olive", "parallel_ideal": "tab:olive", "serial_ideal": "tab:pink"}
 _LABELS = {"baseline": "baseline (PI/PID)", "ctf": "CTF", "ctf_l1": "CTF + L1", "parallel": "parallel (Delta)",
            "serial": "serial", "ctf_preview": "CTF, servo-aware + preview", "ctf_l1_preview":
            "CTF + L1, servo-aware + preview + payload", "oracle": "oracle (true reaction, fed ahead)",
+           "oracle_preview": "oracle, servo lead (the new controller's arm timing)",
            "ctf_l1_ideal": "CTF + L1, ideal servos", "parallel_ideal": "parallel, ideal servos",
            "serial_ideal": "serial, ideal servos"}
 _ZERO_DEG = 1e-6  # below this an angle is numerical zero (the noise-free base move leaves pitch ~1e-13 deg)

@@ -88,6 +88,8 @@ def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LE
     wps = tuple(Waypoint(t=float(ts), position=ch6.HOVER_W, yaw=0.0, arm=tuple(float(x) for x in a),
                          torque_ff=tuple(float(x) for x in tf), force_ff=tuple(float(x) for x in ff))
                 for ts, a, tf, ff in zip(t_sim, arm, tff, fff))
+    # baseline + L1; a run with the preview keeps its servo lead (the preview acts on the goal
+    # outside the CTF; the CTF's servo feedback and payload estimate are inert with it off)
     ctrl = dataclasses.replace(s.controller, kind="ctf_l1", ctf=False)
     return dataclasses.replace(s, name=f"{s.name}-oracle", controller=ctrl,
                                setpoint=dataclasses.replace(s.setpoint, waypoints=wps))

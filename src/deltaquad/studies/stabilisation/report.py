@@ -52,11 +52,12 @@ THESIS_STATES = (
 def project_targets(metrics: dict) -> list[dict]:
     """The project's targets for the new controller, measured, with the oracle beside them."""
     orc = metrics.get("6.5/oracle", {})
+    orp = metrics.get("6.5/oracle_preview", {})
     rows = []
     for key, k, bound, text in PROJECT_TARGETS:
         v = metrics[key][k]
         rows.append({"run": key, "target (project's)": text, "measured": v, "holds": bool(v <= bound),
-                     "oracle (6.5)": orc.get(k, math.nan)})
+                     "oracle (6.5)": orc.get(k, math.nan), "oracle, servo lead (6.5)": orp.get(k, math.nan)})
     return rows
 
 
@@ -165,6 +166,17 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                                  first_run="6.5/ctf_l1", lead_s=oracle.ORACLE_LEAD,
                                  scenario="6.5/ctf_l1 with the CTF off and its truth reaction as waypoint torque_ff")
     series["6.5/oracle"] = ch6_metrics.series(first, d)
+    # the same from the new controller's run, its servo lead kept (preview on, the CTF off): the
+    # oracle of an arm that moves as the new controller moves it
+    newr = runs.RUN_BY_KEY["6.5/ctf_l1_preview"]
+    d = runs_dir / "6.5-oracle_preview"
+    om = oracle.fly_oracle(newr, runs_dir / "6.5-ctf_l1_preview", d, quick=quick)
+    metrics["6.5/oracle_preview"] = dict(ch6_metrics.run_metrics(newr, d), flown=True,
+                                         termination=om["termination"], first_run="6.5/ctf_l1_preview",
+                                         lead_s=oracle.ORACLE_LEAD,
+                                         scenario="6.5/ctf_l1_preview with the CTF off (the servo lead kept) and "
+                                                  "its truth reaction as waypoint torque_ff")
+    series["6.5/oracle_preview"] = ch6_metrics.series(newr, d)
 
     figs = []
     figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
@@ -172,7 +184,8 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
         figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in runs.RUNS
                                                   if r.figure == f and r.key in series and not r.ideal})
     figs += ch6_figures.fig_comparison(out, {k.split("/")[1]: series[k] for k in (
-        "6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/ctf_l1_ideal")
+        "6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/oracle_preview",
+        "6.5/ctf_l1_ideal")
         if k in series})
     fp = serial_vs_parallel.fair_pair()
     figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series["6.7/serial"], fp)
@@ -203,14 +216,14 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                "max drift [mm]": metrics[k]["max_position_drift_mm"],
                "peak / oracle's": metrics[k]["peak_excited_axis_error_deg"]
                / metrics["6.5/oracle"]["peak_excited_axis_error_deg"]}
-              for k in ("6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle",
+              for k in ("6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/oracle_preview",
                         "6.5/ctf_l1_ideal", "6.3/ctf", "6.3/ctf_preview", "6.6/ctf_l1", "6.6/ctf_l1_preview",
                         "6.9/ctf_l1", "6.9/ctf_l1_preview", "6.7/parallel_ideal", "6.7/serial_ideal")
               if k in metrics and metrics[k].get("flown")]
 
     text = _text(metrics, tg, sens, adv, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
-             for k in [r.key for r in runs.RUNS] + ["6.5/oracle"]]
+             for k in [r.key for r in runs.RUNS] + ["6.5/oracle", "6.5/oracle_preview"]]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
              and r["move_duration_s"] in (0.5, 1.0)]
     tables = ["**What the thesis states, figure by figure, and what we measure** (the thesis gives numbers only "

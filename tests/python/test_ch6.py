@@ -191,6 +191,8 @@ def test_new_controller_against_the_thesis_one_and_the_oracle(quick):
         assert m[f"{fig}/ctf_l1"][pk] / m[f"{fig}/ctf_l1_preview"][pk] >= 2.0, fig
     assert m["6.9/ctf_l1"][pk] / m["6.9/ctf_l1_preview"][pk] >= 2.0
     assert m["6.5/ctf_l1_preview"][pk] <= 1.5 * m["6.5/oracle"][pk]
+    assert m["6.5/oracle_preview"]["termination"] == "completed"
+    assert m["6.5/ctf_l1_preview"][pk] <= 2.0 * m["6.5/oracle_preview"][pk]
     assert m["6.5/ctf_l1_preview"]["max_ee_world_error_mm"] < 0.7 * m["6.5/ctf_l1"]["max_ee_world_error_mm"]
     for row in m["ch6/project_targets"]:
         metric = next(t[1] for t in __import__("deltaquad.studies.stabilisation.report", fromlist=["x"])

@@ -131,7 +131,7 @@ def fig_comparison(out: Path, series: dict[str, dict], stem: str = "fig6_5_compa
     included: how far each is from the limit of feedforward with these rotors."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 4.2))
+    fig, ax = plt.subplots(figsize=(8, 5.6))
     for v, s in series.items():
         ax.semilogy(s["t"], np.maximum(np.abs(s["roll_deg"]), 1e-5), color=_COLORS.get(v), lw=1.2,
                     label=_LABELS.get(v, v))
@@ -141,7 +141,7 @@ def fig_comparison(out: Path, series: dict[str, dict], stem: str = "fig6_5_compa
     ax.set_xlabel("t [s] (experiment time)")
     ax.set_ylabel("|roll error| [deg] (excited axis, log scale)")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)  # below: off the curves
     fig.suptitle("Thesis 6.5 conditions (25 g unknown payload): every controller against the oracle", fontsize=10)
     fig.tight_layout()
     return _save(fig, out, stem)

@@ -330,11 +330,12 @@ def _beyond_text(m: dict) -> str:
     """The controller past the thesis, the oracle, the ideal servos, the baseline's drift."""
     pk = "peak_excited_axis_error_deg"
     o, n5, t5 = m["6.5/oracle"], m["6.5/ctf_l1_preview"], m["6.5/ctf_l1"]
+    op = m["6.5/oracle_preview"]
     i5, ip, isr = m["6.5/ctf_l1_ideal"], m["6.7/parallel_ideal"], m["6.7/serial_ideal"]
     return (
         "**Past the thesis: servo-aware, previewed feedforward** (keys `*_preview`, docs/control.md): the CTF's "
         "servo model identified on the RX-24F model and corrected by the present positions read over the bus, the arm "
-        "reference previewed (feedforward 40 ms ahead for the rotor lag, servo goal 25 ms ahead for the servo lag), "
+        "reference previewed (feedforward 30 ms ahead for the rotor lag, servo goal 25 ms ahead for the servo lag), "
         "the payload estimated and fed into the model. 6.5: peak "
         f"{n5[pk]:.3f} deg against the thesis controller's {t5[pk]:.3f} deg ({t5[pk] / n5[pk]:.1f}x), end-effector "
         f"world error {n5['max_ee_world_error_mm']:.1f} mm (was {t5['max_ee_world_error_mm']:.1f}), drift "
@@ -344,7 +345,10 @@ def _beyond_text(m: dict) -> str:
         f"**The oracle** (the true reaction of 6.5/ctf_l1's log, low-passed at 20 Hz, fed {o['lead_s'] * 1e3:.0f} ms "
         "ahead as the feedforward with the CTF off; the best any feedforward can do with these rotors and servos): "
         f"peak {o[pk]:.3f} deg, end-effector {o['max_ee_world_error_mm']:.1f} mm, drift "
-        f"{o['max_position_drift_mm']:.1f} mm. The new controller is at {n5[pk] / o[pk]:.2f}x the oracle's peak. "
+        f"{o['max_position_drift_mm']:.1f} mm; from the new controller's own run, its servo lead kept "
+        f"(`6.5/oracle_preview`): peak {op[pk]:.3f} deg, end-effector {op['max_ee_world_error_mm']:.1f} mm, drift "
+        f"{op['max_position_drift_mm']:.1f} mm. The new controller is at {n5[pk] / o[pk]:.2f}x the first oracle's "
+        f"peak and {n5[pk] / op[pk]:.2f}x the second's. "
         "The project's targets (0.05 deg for 6.5, 2 mm, 3 mm; the thesis states none of them) are below what the "
         "oracle reaches: the RX-24F model's compliance loop does not move the arm the same way twice (a run and its "
         "repetition with a different attitude history differ by up to 7 mN m of reaction torque during the move), "

@@ -62,10 +62,10 @@ def fig_6_2(out: Path, flown: dict | None, path: str = "base", stem: str = "fig6
         if flown is not None:
             q = flown["p_D_mm"]
             ax.plot(q[:, 0], q[:, 1], q[:, 2], "g--", label="flown (truth)")
-        ax.scatter(*(1e3 * p[0]), color="tab:blue", s=50, marker="o", label="start (and end: the path closes)")
+        ax.scatter(*(1e3 * p[0]), color="tab:blue", s=50, marker="o", label="start")
         for q0, q1, t0, T in runs.segments(path):
             ax.scatter(*(1e3 * q1), color="tab:red", s=25, marker="s")
-        ax.scatter([], [], color="tab:red", s=25, marker="s", label="segment ends")
+        ax.scatter([], [], color="tab:red", s=25, marker="s", label="segment ends (the last: the end)")
         ax.set_xlabel("x_D [mm]")
         ax.set_ylabel("y_D [mm]")
         ax.set_zlabel("z_D [mm]")

@@ -87,16 +87,21 @@ FlightControllerParams reference_flight_controller_params() {
 
 Status validate(const FlightControllerParams& p) {
   if (validate(p.quad) != Status::ok || validate(p.attitude) != Status::ok || validate(p.position) != Status::ok ||
-      validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok || validate(p.arm_ff) != Status::ok)
+      validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok)
     return Status::invalid_input;
   const real pos[] = {p.att_rate_hz, p.pos_rate_hz, p.servo_rate_hz, p.sensor_timeout,
                       p.inertia_total[0], p.inertia_total[1], p.inertia_total[2]};
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   if (!p.ee_hold.delta_mount_B.allFinite() || !(p.ee_hold.max_correction >= 0)) return Status::invalid_input;
-  // the ring buffers hold kRing attitude steps
-  if (!((p.arm_ff.preview_lead + p.arm_ff.feedback_latency) * p.att_rate_hz < real(kRing - 2)))
-    return Status::invalid_input;
+  // the parts past the thesis need their parameters only when one of them is on (a caller
+  // that fills the struct field by field and leaves them off may leave arm_ff zero)
+  if (p.enable_preview || p.enable_servo_feedback || p.enable_payload_estimate || p.enable_force_ff) {
+    if (validate(p.arm_ff) != Status::ok) return Status::invalid_input;
+    // the ring buffers hold kRing attitude steps
+    if (!((p.arm_ff.preview_lead + p.arm_ff.feedback_latency) * p.att_rate_hz < real(kRing - 2)))
+      return Status::invalid_input;
+  }
   return Status::ok;
 }
 

@@ -1,0 +1,134 @@
+"""The campaign's one door into the scenario format.
+
+A campaign names a base scenario file and changes it run by run through the same dotted
+paths as ``deltaquad run --set`` (``wind.mean=[2,0,0]``): this module turns those into a
+validated :class:`~deltaquad.sim.scenario.Scenario` with the scenario loader's own
+``load_scenario``/override code, gives the resolved scenario as plain data (what a run's
+identity hashes), reads a value back by its dotted path, and flies one run with the
+simulator's runner. Nothing else in :mod:`deltaquad.campaign` knows the scenario format.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
+
+__all__ = ["ScenarioError", "locate", "resolve", "Resolver", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
+           "NOISE_PATHS"]
+
+# The sensor-noise parameters a noise scale multiplies (IMU white noise, bias random walk
+# and turn-on bias of both triads; motion-capture position and attitude noise).
+NOISE_PATHS = tuple(f"imu.{s}.{p}" for s in ("gyro", "accel") for p in ("noise_density", "bias_random_walk",
+                                                                         "bias_initial")) + \
+    ("mocap.position_noise", "mocap.attitude_noise")
+
+
+def locate(name: str, spec_dir: Path) -> Path:
+    """The base scenario a spec names: a file relative to the spec's folder, else a
+    shipped scenario by name (``"hover"``, ``"ch6/6.5-ctf_l1"``; deltaquad.scenarios)."""
+    from ..scenarios import ScenarioNotFound, find
+
+    p = (spec_dir / name).resolve()
+    if p.is_file():
+        return p
+    try:
+        found = find(name)
+    except ScenarioNotFound as e:
+        raise ScenarioError(f"{e} (nor a file relative to the spec, {p})") from None
+    if not found.is_file():
+        raise ScenarioError(f"scenario {name!r} is invalid: {found} is a directory, not one scenario")
+    return found.resolve()
+
+
+def resolve(path: str | Path, overrides: list[str]) -> Scenario:
+    """The scenario file ``path`` with ``overrides`` (``"dotted.key=value"``) applied and
+    validated by the loader (a ScenarioError names the field, the value and the limit)."""
+    return load_scenario(path, list(overrides))
+
+
+class Resolver:
+    """:func:`resolve` for many runs of one base file: the file is read and parsed once,
+    each run's overrides applied to a copy by the loader (``scenario_from_dict``)."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        load_scenario(self.path)  # the file alone must load (its errors name the file)
+        self._raw = tomllib.loads(self.path.read_text())
+
+    def __call__(self, overrides: list[str]) -> Scenario:
+        return scenario_from_dict(copy.deepcopy(self._raw), list(overrides))
+
+
+def plain(s: Scenario) -> dict:
+    """The resolved scenario as plain JSON data (every field, defaults included; what a
+    run's identity hashes and the table stores)."""
+    return scenario_to_dict(s)
+
+
+def portable(s: Scenario) -> dict:
+    """The resolved scenario as plain data that :func:`rebuild` turns back into an equal
+    Scenario: what crosses to a Dask worker (the parameter objects cache native structs,
+    which do not pickle)."""
+    if dataclasses.is_dataclass(s):
+        return {f.name: portable(getattr(s, f.name)) for f in dataclasses.fields(s)}
+    if isinstance(s, (tuple, list)):
+        return [portable(v) for v in s]
+    if isinstance(s, dict):
+        return {k: portable(v) for k, v in s.items()}
+    return s
+
+
+def rebuild(data: dict) -> Scenario:
+    """The Scenario of :func:`portable` data (validated again by the loader)."""
+    return scenario_from_dict(copy.deepcopy(data))
+
+
+def value_at(data: dict, dotted: str) -> Any:
+    """The value at ``dotted`` (``"wind.mean"``) in :func:`plain` data."""
+    node: Any = data
+    for key in dotted.split("."):
+        if not isinstance(node, dict) or key not in node:
+            raise ScenarioError(f"{dotted} is not a field of the scenario")
+        node = node[key]
+    return node
+
+
+def toml_literal(value: Any) -> str:
+    """``value`` written as a TOML value (what ``--set key=VALUE`` parses back)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_literal(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_literal(v)}" for k, v in value.items()) + "}"
+    raise ScenarioError(f"{value!r} cannot be written as a scenario value")
+
+
+def override(dotted: str, value: Any) -> str:
+    """The ``--set`` string that puts ``value`` at ``dotted``."""
+    return f"{dotted}={toml_literal(value)}"
+
+
+def fly(s: Scenario | dict) -> dict:
+    """Fly ``s`` (a Scenario or its :func:`portable` data) in the simulator (no log
+    written); the runner's metrics."""
+    from ..sim.runner import run_scenario
+
+    return run_scenario(s if isinstance(s, Scenario) else rebuild(s), None)

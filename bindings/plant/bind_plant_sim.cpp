@@ -136,8 +136,8 @@ void bind_plant_sim(nb::module_& m) {
             h->data_obj = data;
             mjModel* mm = address_of<mjModel>(model, "model");
             mjData* dd = address_of<mjData>(data, "data");
-            // waypoint rows: t, pos(3), vel(3, unused: from the slopes), yaw, arm(3), acc(3)
-            // [, torque_ff_B(3), force_ff_B(3)]
+            // setpoint table rows: t, pos(3), vel(3), yaw, arm(3), acc(3) [, torque_ff_B(3), force_ff_B(3)];
+            // the plant interpolates each linearly
             const std::size_t nc = waypoints.shape(1);
             if (nc != 14 && nc != 20)
               throw nb::value_error("waypoints must be (K, 14): t, pos, vel, yaw, arm, acc, or (K, 20): + torque_ff_B, "

@@ -52,7 +52,8 @@ def test_wheel_holds_the_scenarios(installed):
     where, n, hover = r.stdout.split()
     venv = str(bin_dir.parent)
     assert where.startswith(venv) and hover.startswith(venv), r.stdout  # the installed copy, not the tree
-    shipped = sorted(str(p.relative_to(ROOT / "scenarios")) for p in (ROOT / "scenarios").rglob("*.toml"))
+    shipped = sorted(str(p.relative_to(ROOT / "scenarios")) for p in (ROOT / "scenarios").rglob("*.toml")
+                     if not p.name.startswith("_"))  # base files (_*.toml) ship too but are not scenarios
     assert int(n) == len(shipped) > 0
 
 

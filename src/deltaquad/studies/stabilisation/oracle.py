@@ -4,8 +4,8 @@ A first run (the 6.5 scenario) is flown and its truth log gives the arm's true r
 the airframe, tau_m (about the CoM, in B, weight included) and f_m (force, B), from
 MuJoCo's force/torque sensor at the arm's base. The oracle run flies the same scenario
 with the CTF off (baseline + L1, the same feedback as CTF+L1) and that truth sent as the
-feedforward with the setpoints (waypoint fields ``torque_ff``/``force_ff`` -> radio ->
-dq::Setpoints::torque_ff_B/force_ff_B), evaluated ``lead`` ahead:
+feedforward with the setpoints (the trajectory's feedforward table, ``trajectory.feedforward`` ->
+setpoint table -> radio -> dq::Setpoints::torque_ff_B/force_ff_B), evaluated ``lead`` ahead:
 
     torque_ff(t) = -tau_m(t + lead),   force_ff(t) = -(f_m(t + lead) - m_arm g_B(t + lead))
 
@@ -26,7 +26,7 @@ import numpy as np
 from . import runs as ch6
 from .metrics import _stream
 
-WAYPOINT_DT = 0.005   # s: the feedforward's sampling in the waypoints (the radio sends at 100 Hz)
+WAYPOINT_DT = 0.005   # s: the feedforward table's row spacing (the radio sends at 100 Hz)
 LEADS = (0.035, 0.045, 0.055)   # s: candidate leads (rotor lag + path delays)
 CUTOFF_HZ = 20.0      # Hz: low-pass of the truth before it is sent
 ORACLE_LEAD = 0.045   # s: the lead the report's oracle uses (the best of LEADS on quick runs, docs/ch6.md)
@@ -74,25 +74,21 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
 
 def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LEAD, quick: bool = False,
                     lag_inverse: float = 0.0, force: bool = False, overrides: tuple = ()):
-    """The oracle's Scenario: ``run``'s, the CTF off, the truth feedforward in its waypoints
-    (``force``: the true reaction force too, into the position loop; off: measured harmful, as the
+    """The oracle's Scenario: ``run``'s, the CTF off, the truth feedforward as its
+    trajectory's feedforward table (``trajectory.feedforward``, docs/scenarios.md; ``force``:
+    the true reaction force too, into the position loop; off: measured harmful, as the
     controller's force feedforward, docs/ch6.md)."""
-    from deltaquad.sim.scenario import Waypoint
+    from deltaquad.trajectory import Feedforward
 
     s = ch6.scenario(run, quick, overrides)
     tq, tff, fff = truth_feedforward(first_run_dir, lead, lag_inverse)
     if not force:
         fff = np.zeros_like(fff)
-    t_sim = tq + ch6.SETTLE
-    arm = ch6.arm_setpoints(run, tq)
-    wps = tuple(Waypoint(t=float(ts), position=ch6.HOVER_W, yaw=0.0, arm=tuple(float(x) for x in a),
-                         torque_ff=tuple(float(x) for x in tf), force_ff=tuple(float(x) for x in ff))
-                for ts, a, tf, ff in zip(t_sim, arm, tff, fff))
+    traj = dataclasses.replace(s.trajectory, feedforward=Feedforward(tq, tff, fff))
     # baseline + L1; a run with the preview keeps its servo lead (the preview acts on the goal
     # outside the CTF; the CTF's servo feedback and payload estimate are inert with it off)
     ctrl = dataclasses.replace(s.controller, kind="ctf_l1", ctf=False)
-    return dataclasses.replace(s, name=f"{s.name}-oracle", controller=ctrl,
-                               setpoint=dataclasses.replace(s.setpoint, waypoints=wps))
+    return dataclasses.replace(s, name=f"{s.name}-oracle", controller=ctrl, trajectory=traj)
 
 
 def fly_oracle(run: "ch6.Run", first_run_dir: Path, out: Path, *, lead: float = ORACLE_LEAD,

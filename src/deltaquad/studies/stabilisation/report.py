@@ -164,7 +164,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
     om = oracle.fly_oracle(first, runs_dir / "6.5-ctf_l1", d, quick=quick)
     metrics["6.5/oracle"] = dict(ch6_metrics.run_metrics(first, d), flown=True, termination=om["termination"],
                                  first_run="6.5/ctf_l1", lead_s=oracle.ORACLE_LEAD,
-                                 scenario="6.5/ctf_l1 with the CTF off and its truth reaction as waypoint torque_ff")
+                                 scenario="6.5/ctf_l1 with the CTF off and its truth reaction as trajectory.feedforward torque_B")
     series["6.5/oracle"] = ch6_metrics.series(first, d)
     # the same from the new controller's run, its servo lead kept (preview on, the CTF off): the
     # oracle of an arm that moves as the new controller moves it
@@ -175,7 +175,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                                          termination=om["termination"], first_run="6.5/ctf_l1_preview",
                                          lead_s=oracle.ORACLE_LEAD,
                                          scenario="6.5/ctf_l1_preview with the CTF off (the servo lead kept) and "
-                                                  "its truth reaction as waypoint torque_ff")
+                                                  "its truth reaction as trajectory.feedforward torque_B")
     series["6.5/oracle_preview"] = ch6_metrics.series(newr, d)
 
     figs = []

@@ -37,7 +37,25 @@ def test_scenario_files_are_short_and_say_what_the_runs_are():
         assert s.payload.mass == r.payload and s.sensors.perfect == (not r.noise) and s.arm == r.arm
 
 
-@pytest.mark.parametrize("run", ch6.RUNS, ids=lambda r: r.key)
+THESIS_RUNS = [r for r in ch6.RUNS if r.file.stem in BEFORE]   # the 13 runs of thesis 6.1
+
+
+def test_the_runs_past_the_thesis_fly_their_thesis_runs_setpoints():
+    """The preview and ideal-servo runs are their thesis run plus switches: the same setpoints."""
+    assert len(THESIS_RUNS) == 13
+    for r in ch6.RUNS:
+        if r in THESIS_RUNS:
+            continue
+        s = load_scenario(r.file)
+        base = load_scenario(ch6.SCENARIO_DIR / f"{r.figure}-{r.variant.rsplit('_', 1)[0]}.toml")
+        a = setpoint_table(s.trajectory, s.arm, 0.01, s.duration)
+        b = setpoint_table(base.trajectory, base.arm, 0.01, base.duration)
+        assert a.shape == b.shape and np.array_equal(a, b), r.key
+        assert s.servo.ideal == r.ideal and all(getattr(s.controller, k) for k in r.switches), r.key
+        assert not base.servo.ideal and not base.controller.preview
+
+
+@pytest.mark.parametrize("run", THESIS_RUNS, ids=lambda r: r.key)
 def test_runs_fly_the_same_setpoints_as_before(run):
     """Every field and the setpoint stream of each run against the waypoint files the runs
     were flown from before they were written in segments (tests/data: their waypoints, 6

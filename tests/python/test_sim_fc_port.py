@@ -280,3 +280,37 @@ def test_new_parts_python_adapter_matches_the_port():
     assert a["termination"] == b["termination"] == "completed"
     assert a["max_position_error_m"] == pytest.approx(b["max_position_error_m"], rel=1e-9, abs=1e-12)
     assert a["rms_attitude_error_deg"] == pytest.approx(b["rms_attitude_error_deg"], rel=1e-9, abs=1e-12)
+
+
+def test_trajectory_feedforward_reaches_the_controller_command(tmp_path):
+    """A [trajectory.feedforward] torque goes through the setpoint table and the radio into
+    the command (the baseline kind: command = baseline + L1 + CTF + the sent torque)."""
+    f = tmp_path / "ff.toml"
+    f.write_text(f'base = "{HOVER.resolve()}"\nduration = 0.5\n\n[trajectory]\nsettle = 0.0\n\n'
+                 "[trajectory.feedforward]\nt = [0.0, 0.1]\ntorque_B = [[0.0, 0.0, 0.0], [0.01, -0.02, 0.0]]\n"
+                 "force_B = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n")
+    s = load_scenario(f, ["controller.kind=baseline"])
+    from deltaquad.sim.reference import setpoint_table
+
+    tab = setpoint_table(s.trajectory, s.arm, 0.01, s.duration)
+    assert tab.shape[1] == 20 and tab[-1, 14:17].tolist() == [0.01, -0.02, 0.0]
+    assert np.interp(0.05, tab[:, 0], tab[:, 14]) == pytest.approx(0.005)
+    st, out = run_streams(["controller.kind=baseline"], scenario=f)
+    c, tm = out["telemetry"]
+    col = {n: tm[:, i] for i, n in enumerate(c)}
+    late = col["t"] > 0.2
+    for ax, want in (("x", 0.01), ("y", -0.02), ("z", 0.0)):
+        sent = col[f"torque_cmd_{ax}"] - col[f"torque_baseline_{ax}"] - col[f"torque_ff_{ax}"] - col[f"torque_l1_{ax}"]
+        np.testing.assert_allclose(sent[late], want, atol=1e-9)
+        assert abs(sent[0]) < 1e-9  # zero at the start of the table
+
+
+def test_trajectory_feedforward_rejects_a_bad_table(tmp_path):
+    f = tmp_path / "ff.toml"
+    f.write_text(f'base = "{HOVER.resolve()}"\n\n[trajectory.feedforward]\nt = [0.0, 0.1]\n'
+                 "torque_B = [[0.0, 0.0, 0.0]]\n")
+    with pytest.raises(ScenarioError, match=r"trajectory.feedforward.torque_B has shape \(1, 3\): must be 2 rows"):
+        load_scenario(f)
+    f.write_text(f'base = "{HOVER.resolve()}"\n\n[trajectory.feedforward]\nt = [0.1, 0.1]\ntorque_B = [[0, 0, 0], [0, 0, 0]]\n')
+    with pytest.raises(ScenarioError, match="strictly increasing"):
+        load_scenario(f)

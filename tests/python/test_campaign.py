@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pyarrow.parquet as pq
+import numpy as np
 import pytest
 
 from deltaquad.campaign import SpecError, load_spec, run_campaign
@@ -19,13 +20,13 @@ from deltaquad.campaign.spec import spec_from_dict
 from deltaquad.campaign.worker import code_version
 
 ROOT = Path(__file__).resolve().parents[2]
-HOVER = ROOT / "scenarios" / "hover.toml"
+HOVER = ROOT / "tests" / "python" / "data" / "hover_now.toml"  # scenarios/hover.toml without its settle hover
 VOLATILE = ("wall_time_s", "cpu_time_s", "real_time_factor")  # wall-clock columns: differ run to run
 
 
-def _spec(tmp_path: Path, name: str, body: str) -> Path:
+def _spec(tmp_path: Path, name: str, body: str, scenario: Path = HOVER) -> Path:
     p = tmp_path / f"{name}.toml"
-    p.write_text(f'name = "{name}"\nscenario = "{HOVER.as_posix()}"\n' + body)
+    p.write_text(f'name = "{name}"\nscenario = "{scenario.as_posix()}"\n' + body)
     return p
 
 
@@ -172,11 +173,14 @@ def test_bad_run_values_are_rejected_before_anything_runs(tmp_path, body, match)
 
 
 def test_shorthands_resolve_to_scenario_fields(tmp_path):
-    base = load_spec(_spec(tmp_path, "b", '[grid]\nseed = [3]\n')).runs("v")[0].scenario
+    # a flight without an arm track (the arm rests), so that the arm type may change
+    flight = tmp_path / "rest.toml"
+    flight.write_text('name = "rest"\nduration = 0.5\n')
+    base = load_spec(_spec(tmp_path, "b", '[grid]\nseed = [3]\n', flight)).runs("v")[0].scenario
     s = load_spec(_spec(tmp_path, "s", '[grid]\nseed = [3]\nwind_speed = [2.0]\nturbulence = [0.4]\n'
                         'sensor_noise = [2.0]\nradio_loss = [0.1]\npayload_offset = [[0.01, 0, 0]]\narm = ["serial"]\n'
                         '"gains.attitude.roll.angle.kp" = [4.0]\n'
-                        'payload_mass = [0.0]\n')).runs("v")[0].scenario
+                        'payload_mass = [0.0]\n', flight)).runs("v")[0].scenario
     assert s.seed == 3 and s.wind.mean == (2.0, 0.0, 0.0) and s.wind.sigma == (0.4, 0.4, 0.4)
     assert s.imu.gyro.noise_density == pytest.approx(2 * base.imu.gyro.noise_density)
     assert s.mocap.attitude_noise == pytest.approx(2 * base.mocap.attitude_noise)
@@ -217,9 +221,17 @@ def test_a_job_carries_the_scenario_unchanged(name):
     import pickle
 
     back = sa.rebuild(pickle.loads(pickle.dumps(sa.portable(s))))
-    assert back == s and sa.plain(back) == sa.plain(s)
+    # the trajectory is parsed again (its objects compare by identity): the same table and setpoints
+    import dataclasses
+
+    from deltaquad.sim.reference import setpoint_table
+
+    assert dataclasses.replace(back, trajectory=s.trajectory) == s and sa.plain(back) == sa.plain(s)
+    np.testing.assert_array_equal(setpoint_table(back.trajectory, back.arm, 0.01, back.duration),
+                                  setpoint_table(s.trajectory, s.arm, 0.01, s.duration))
     # the many-runs resolver (the file parsed once) gives the loader's own result
-    assert sa.Resolver(ROOT / "scenarios" / name)(["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"]) == s
+    r = sa.Resolver(ROOT / "scenarios" / name)(["controller.gains.l1.omega_c=90.0", "disturbance.duration=inf"])
+    assert dataclasses.replace(r, trajectory=s.trajectory) == s and sa.plain(r) == sa.plain(s)
 
 
 def test_payload_offset_moves_the_payload_on_the_platform():
@@ -239,7 +251,7 @@ def test_payload_offset_moves_the_payload_on_the_platform():
     assert R.T @ (d.xpos[pay] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
     assert R.T @ (d.site_xpos[ee] - d.site_xpos[plat]) == pytest.approx([0.02, -0.01, 0.0], abs=1e-9)
     with pytest.raises(ScenarioError, match=r"payload.offset = \[0.02, 0.0, 0.0\] is invalid: arm = 'serial'"):
-        build_model(load_scenario(HOVER, ["arm=\"serial\"", "payload.offset=[0.02, 0, 0]"]))
+        build_model(load_scenario(ROOT / "scenarios" / "hover_serial.toml", ["payload.offset=[0.02, 0, 0]"]))
     with pytest.raises(ScenarioError, match=r"Payload.offset = .* is invalid: must be within \+-0.1 m of the platform"):
         load_scenario(HOVER, ["payload.offset=[0.2, 0, 0]"])
 

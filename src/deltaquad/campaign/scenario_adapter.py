@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..sim.scenario import Scenario, ScenarioError, load_scenario, scenario_from_dict, scenario_to_dict
+from ..trajectory import Trajectory
 
 __all__ = ["ScenarioError", "locate", "resolve", "Resolver", "plain", "portable", "rebuild", "value_at", "toml_literal", "override", "fly",
            "NOISE_PATHS"]
@@ -58,12 +59,16 @@ class Resolver:
     each run's overrides applied to a copy by the loader (``scenario_from_dict``)."""
 
     def __init__(self, path: str | Path):
-        self.path = Path(path)
-        load_scenario(self.path)  # the file alone must load (its errors name the file)
-        self._raw = tomllib.loads(self.path.read_text())
+        from ..scenarios import find, read, scenario_name
+
+        load_scenario(path)  # the file alone must load (its errors name the file)
+        self.path = find(path)
+        self._raw = read(self.path)  # its base chain merged
+        self._base_dir, self._name = self.path.parent, scenario_name(self.path)
 
     def __call__(self, overrides: list[str]) -> Scenario:
-        return scenario_from_dict(copy.deepcopy(self._raw), list(overrides))
+        return scenario_from_dict(copy.deepcopy(self._raw), list(overrides), base_dir=self._base_dir,
+                                  name=self._name)
 
 
 def plain(s: Scenario) -> dict:
@@ -76,6 +81,8 @@ def portable(s: Scenario) -> dict:
     """The resolved scenario as plain data that :func:`rebuild` turns back into an equal
     Scenario: what crosses to a Dask worker (the parameter objects cache native structs,
     which do not pickle)."""
+    if isinstance(s, Trajectory):  # its file table (the loader parses it again)
+        return scenario_to_dict(s)
     if dataclasses.is_dataclass(s):
         return {f.name: portable(getattr(s, f.name)) for f in dataclasses.fields(s)}
     if isinstance(s, (tuple, list)):

@@ -398,8 +398,12 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
 
 def scenario_to_dict(obj: Any) -> Any:
     """Plain data (for metrics.json / the log's metadata)."""
-    if isinstance(obj, Trajectory):
-        return scenario_to_dict(obj.spec)
+    if isinstance(obj, Trajectory):  # the table it was read from (+ a feedforward table given in code)
+        d = scenario_to_dict(obj.spec)
+        ff = obj.feedforward
+        if ff is not None:
+            d["feedforward"] = {"t": ff.t.tolist(), "torque_B": ff.torque_B.tolist(), "force_B": ff.force_B.tolist()}
+        return d
     if isinstance(obj, dict):
         return {k: scenario_to_dict(v) for k, v in obj.items()}
     if isinstance(obj, list):

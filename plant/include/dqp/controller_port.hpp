@@ -27,9 +27,12 @@ struct ControllerInput {
   double sp_yaw;        // [rad]
   double sp_arm[3];     // arm target (Delta platform in D [m], or joint angles [rad])
   double battery_V;     // measured pack voltage [V]
-  double arm_angle[3];  // servo present positions [rad]
+  double arm_angle[3];  // servo present positions as read over the bus (its rate, ServoParams.feedback_latency) [rad]
   double gyro_B[3];     // raw IMU [rad/s]
   double accel_B[3];    // raw IMU specific force [m/s^2]
+  double sp_arm_ahead[3];   // arm target SimConfig::preview_horizon ahead (NaN: no preview)
+  double sp_torque_ff_B[3]; // feedforward torque from the ground [N m, B] (dq::Setpoints::torque_ff_B)
+  double sp_force_ff_B[3];  // feedforward force from the ground [N, B] (dq::Setpoints::force_ff_B)
 };
 constexpr int kControllerInputSize = sizeof(ControllerInput) / sizeof(double);
 
@@ -45,7 +48,9 @@ constexpr FieldLayout kControllerInputFields[] = {
     DQP_FIELD(ControllerInput, vel_W),    DQP_FIELD(ControllerInput, quat_WB),   DQP_FIELD(ControllerInput, omega_B),
     DQP_FIELD(ControllerInput, sp_pos_W), DQP_FIELD(ControllerInput, sp_vel_W),  DQP_FIELD(ControllerInput, sp_acc_W),
     DQP_FIELD(ControllerInput, sp_yaw),   DQP_FIELD(ControllerInput, sp_arm),    DQP_FIELD(ControllerInput, battery_V),
-    DQP_FIELD(ControllerInput, arm_angle), DQP_FIELD(ControllerInput, gyro_B),   DQP_FIELD(ControllerInput, accel_B)};
+    DQP_FIELD(ControllerInput, arm_angle), DQP_FIELD(ControllerInput, gyro_B),   DQP_FIELD(ControllerInput, accel_B),
+    DQP_FIELD(ControllerInput, sp_arm_ahead), DQP_FIELD(ControllerInput, sp_torque_ff_B),
+    DQP_FIELD(ControllerInput, sp_force_ff_B)};
 
 struct ControllerOutput {
   double motor_cmd[4];   // ESC commands [0, 1]
@@ -75,16 +80,18 @@ static_assert(fields_tile(kControllerOutputFields, sizeof(kControllerOutputField
 // Columns of the "telemetry" stream after t (docs/simulator.md): the
 // controller's torque parts [N m, B], thrust [N], attitude command [rad],
 // flags (bit word as a double), L1 matched estimates [N m], the CTF's model
-// arm reaction [N m, B], the attitude it used [rad]; a controller run on the
-// emulated microcontroller (processor in the loop, deltaquad.sim.mcu) adds its
-// step's instructions, their cost-model time at 168 MHz [us] and 1 where the
+// arm reaction [N m, B], the attitude it used [rad], the payload estimate [kg],
+// the reaction-force feedforward into the position loop [N, B]; a controller run
+// on the emulated microcontroller (processor in the loop, deltaquad.sim.mcu) adds
+// its step's instructions, their cost-model time at 168 MHz [us] and 1 where the
 // step would overrun its control period.
 constexpr const char* kTelemetryColumns[] = {
     "torque_baseline_x", "torque_baseline_y", "torque_baseline_z", "torque_ff_x", "torque_ff_y", "torque_ff_z",
     "torque_l1_x",       "torque_l1_y",       "torque_l1_z",       "torque_cmd_x", "torque_cmd_y", "torque_cmd_z",
     "thrust_cmd",        "att_cmd_roll",      "att_cmd_pitch",     "att_cmd_yaw",  "flags",        "l1_sigma_roll",
     "l1_sigma_pitch",    "ctf_arm_x",         "ctf_arm_y",         "ctf_arm_z",    "att_roll",     "att_pitch",
-    "att_yaw",           "mcu_insn",          "mcu_us_168MHz",  "mcu_overrun"};
+    "att_yaw",           "payload_mass",      "force_ff_x",        "force_ff_y",   "force_ff_z",
+    "mcu_insn",          "mcu_us_168MHz",     "mcu_overrun"};
 constexpr int kTelemetrySize = sizeof(kTelemetryColumns) / sizeof(kTelemetryColumns[0]);
 
 class ControllerPort {

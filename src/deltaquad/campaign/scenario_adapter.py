@@ -59,13 +59,12 @@ class Resolver:
     each run's overrides applied to a copy by the loader (``scenario_from_dict``)."""
 
     def __init__(self, path: str | Path):
-        self.path = Path(path)
-        load_scenario(self.path)  # the file alone must load (its errors name the file)
         from ..scenarios import find, read, scenario_name
 
-        found = find(self.path)
-        self._raw = read(found)  # its base chain merged
-        self._base_dir, self._name = found.parent, scenario_name(found)
+        load_scenario(path)  # the file alone must load (its errors name the file)
+        self.path = find(path)
+        self._raw = read(self.path)  # its base chain merged
+        self._base_dir, self._name = self.path.parent, scenario_name(self.path)
 
     def __call__(self, overrides: list[str]) -> Scenario:
         return scenario_from_dict(copy.deepcopy(self._raw), list(overrides), base_dir=self._base_dir,
@@ -81,9 +80,9 @@ def plain(s: Scenario) -> dict:
 def portable(s: Scenario) -> dict:
     """The resolved scenario as plain data that :func:`rebuild` turns back into an equal
     Scenario: what crosses to a Dask worker (the parameter objects cache native structs,
-    which do not pickle; a trajectory travels as its table)."""
-    if isinstance(s, Trajectory):
-        return portable(s.spec)
+    which do not pickle)."""
+    if isinstance(s, Trajectory):  # its file table (the loader parses it again)
+        return scenario_to_dict(s)
     if dataclasses.is_dataclass(s):
         return {f.name: portable(getattr(s, f.name)) for f in dataclasses.fields(s)}
     if isinstance(s, (tuple, list)):

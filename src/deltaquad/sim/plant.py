@@ -206,6 +206,19 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         wps = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
     except ValueError as e:  # an arm point the inverse/forward kinematics cannot take
         raise ScenarioError(str(e) if str(e).startswith("trajectory.") else f"trajectory.arm: {e}") from None
+    from .servo import IDEAL_OMEGA
+
+    if s.controller.preview:
+        # the ground sends the arm target servo_lead + preview_lead ahead: the setpoint table
+        # (the trajectory sampled) read that far ahead (sim.controller.sim_params gives the
+        # controller the same; the ideal servo's lead is its own 2 / omega)
+        from ..control.params import ArmFeedforwardParams
+
+        a = ArmFeedforwardParams()
+        cfg.preview_horizon = (2.0 / IDEAL_OMEGA if s.servo.ideal else a.servo_lead) + a.preview_lead
+    cfg.feedback_latency_ticks = int(round(s.servo.feedback_latency / dt))
+    if s.servo.ideal:
+        cfg.ideal_servo_omega = IDEAL_OMEGA
     dur_ticks = int(round(s.sim_duration / dt))
     events = np.array([[int(round((e.t + settle) / dt)), 1 if e.action == "grasp" else 0] for e in s.payload.events
                        if (e.t + settle) * hz < dur_ticks], dtype=float).reshape(-1, 2)
@@ -230,5 +243,5 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
         serial = SerialArm(payload_mass=0.0)  # the controller's model: the payload is unknown
     ctx = ControllerContext(quad=q, mass=known_mass, gravity=GRAVITY,  # the payload is unknown to the controller
                             control_dt=cfg.ctrl_every * dt, v_nominal=s.propulsion.v_nominal, arm=s.arm,
-                            serial=serial)
+                            serial=serial, servo_ideal=s.servo.ideal)
     return Plant(s, model, data, sim, ctx, hover_omega, total_mass, wps)

@@ -28,6 +28,54 @@ TARGETS = (
 )
 
 
+# The project's own targets for the controller past the thesis (not the thesis'; it states no
+# such numbers): (key, metric, bound, text). Peak excited-axis error, full runs, realistic servos.
+PROJECT_TARGETS = (
+    ("6.3/ctf_preview", "peak_excited_axis_error_deg", 0.1, "peak <= 0.1 deg"),
+    ("6.5/ctf_l1_preview", "peak_excited_axis_error_deg", 0.05, "peak <= 0.05 deg"),
+    ("6.6/ctf_l1_preview", "peak_excited_axis_error_deg", 0.1, "peak <= 0.1 deg (sensor noise)"),
+    ("6.5/ctf_l1_preview", "max_ee_world_error_mm", 2.0, "end-effector world error <= 2 mm"),
+    ("6.5/ctf_l1_preview", "max_position_drift_mm", 3.0, "position drift <= 3 mm"),
+)
+# What the thesis' text states for each figure, beside what we measure (docs/ch6.md).
+THESIS_STATES = (
+    ("6.3", "CTF without payload: 'satisfactory performance' (no number)", "6.3/ctf"),
+    ("6.4", "a payload 'increases the model uncertainty dramatically', performance degrades (no number)", "6.4/ctf"),
+    ("6.5", "L1 'necessary to account for model uncertainties' (no number)", "6.5/ctf_l1"),
+    ("6.6", "the same with sensor noise (no number)", "6.6/ctf_l1"),
+    ("6.7", "tau_m: parallel 0 -> -5 mN m, serial 0 -> -30 mN m", "6.7/parallel"),
+    ("6.8", "pitch: parallel jumps to 0.005 deg, serial to 0.03 deg", "6.7/parallel"),
+    ("6.10", "multi-axis, all controllers, noise: stabilised (no number)", "6.9/ctf_l1"),
+)
+
+
+def project_targets(metrics: dict) -> list[dict]:
+    """The project's targets for the new controller, measured, with the oracle beside them."""
+    orc = metrics.get("6.5/oracle", {})
+    orp = metrics.get("6.5/oracle_preview", {})
+    rows = []
+    for key, k, bound, text in PROJECT_TARGETS:
+        v = metrics[key][k]
+        rows.append({"run": key, "target (project's)": text, "measured": v, "holds": bool(v <= bound),
+                     "oracle (6.5)": orc.get(k, math.nan), "oracle, servo lead (6.5)": orp.get(k, math.nan)})
+    return rows
+
+
+def thesis_vs_measured(metrics: dict) -> list[dict]:
+    rows = []
+    for fig, said, key in THESIS_STATES:
+        m = metrics[key]
+        meas = (f"tau_m change {m['peak_tau_m_change_mNm']:.1f} mN m (serial "
+                f"{metrics['6.7/serial'].get('peak_tau_m_change_mNm', math.nan):.1f})" if fig == "6.7" else
+                f"peak {m['peak_excited_axis_error_deg']:.3g} deg (serial "
+                f"{metrics['6.7/serial'].get('peak_excited_axis_error_deg', math.nan):.3g}); ideal servos "
+                f"{metrics['6.7/parallel_ideal']['peak_excited_axis_error_deg']:.3g} / "
+                f"{metrics['6.7/serial_ideal'].get('peak_excited_axis_error_deg', math.nan):.3g} deg" if fig == "6.8" else
+                f"peak {m['peak_excited_axis_error_deg']:.3g} deg, rms {m['rms_excited_axis_error_deg']:.3g} deg")
+        rows.append({"figure": fig, "thesis states": said, "we measure": meas, "run": key})
+    return rows
+
+
 def targets(metrics: dict) -> list[dict]:
     """Each target with the measured ratio (reference / improved) and whether it holds, on the
     error after the move starts (t_exp >= 2 s, from a settled hover; docs/ch6.md)."""
@@ -108,11 +156,37 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                                 scenario=str(run.file.relative_to(runs.SCENARIO_DIR.parent.parent)))
         series[run.key] = ch6_metrics.series(run, d)
 
+    # the oracle: the true reaction of the 6.5/ctf_l1 run, fed ahead as the feedforward
+    from . import oracle
+
+    first = runs.RUN_BY_KEY["6.5/ctf_l1"]
+    d = runs_dir / "6.5-oracle"
+    om = oracle.fly_oracle(first, runs_dir / "6.5-ctf_l1", d, quick=quick)
+    metrics["6.5/oracle"] = dict(ch6_metrics.run_metrics(first, d), flown=True, termination=om["termination"],
+                                 first_run="6.5/ctf_l1", lead_s=oracle.ORACLE_LEAD,
+                                 scenario="6.5/ctf_l1 with the CTF off and its truth reaction as trajectory.feedforward torque_B")
+    series["6.5/oracle"] = ch6_metrics.series(first, d)
+    # the same from the new controller's run, its servo lead kept (preview on, the CTF off): the
+    # oracle of an arm that moves as the new controller moves it
+    newr = runs.RUN_BY_KEY["6.5/ctf_l1_preview"]
+    d = runs_dir / "6.5-oracle_preview"
+    om = oracle.fly_oracle(newr, runs_dir / "6.5-ctf_l1_preview", d, quick=quick)
+    metrics["6.5/oracle_preview"] = dict(ch6_metrics.run_metrics(newr, d), flown=True,
+                                         termination=om["termination"], first_run="6.5/ctf_l1_preview",
+                                         lead_s=oracle.ORACLE_LEAD,
+                                         scenario="6.5/ctf_l1_preview with the CTF off (the servo lead kept) and "
+                                                  "its truth reaction as trajectory.feedforward torque_B")
+    series["6.5/oracle_preview"] = ch6_metrics.series(newr, d)
+
     figs = []
     figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
     for f in ("6.3", "6.4", "6.5", "6.6"):
         figs += ch6_figures.fig_attitude(out, f, {r.variant: series[r.key] for r in runs.RUNS
-                                                  if r.figure == f and r.key in series})
+                                                  if r.figure == f and r.key in series and not r.ideal})
+    figs += ch6_figures.fig_comparison(out, {k.split("/")[1]: series[k] for k in (
+        "6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/oracle_preview",
+        "6.5/ctf_l1_ideal")
+        if k in series})
     fp = serial_vs_parallel.fair_pair()
     figs += ch6_figures.fig_6_7(out, series["6.7/parallel"], series["6.7/serial"], fp)
     figs += ch6_figures.fig_attitude(out, "6.8", {k.split("/")[1]: series[k] for k in ("6.7/parallel", "6.7/serial")})
@@ -133,14 +207,35 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                       "peak tau_m raw, no armature [mN m]": dg["peak_tau_m_raw_mNm"]})
     tg = targets(metrics)
     metrics["ch6/targets"] = tg
+    ptg = project_targets(metrics)
+    metrics["ch6/project_targets"] = ptg
+    tvm = thesis_vs_measured(metrics)
+    beyond = [{"run": k, "peak excited [deg]": metrics[k]["peak_excited_axis_error_deg"],
+               "rms excited [deg]": metrics[k]["rms_excited_axis_error_deg"],
+               "max EE world error [mm]": metrics[k]["max_ee_world_error_mm"],
+               "max drift [mm]": metrics[k]["max_position_drift_mm"],
+               "peak / oracle's": metrics[k]["peak_excited_axis_error_deg"]
+               / metrics["6.5/oracle"]["peak_excited_axis_error_deg"]}
+              for k in ("6.5/baseline", "6.5/ctf", "6.5/ctf_l1", "6.5/ctf_l1_preview", "6.5/oracle", "6.5/oracle_preview",
+                        "6.5/ctf_l1_ideal", "6.3/ctf", "6.3/ctf_preview", "6.6/ctf_l1", "6.6/ctf_l1_preview",
+                        "6.9/ctf_l1", "6.9/ctf_l1_preview", "6.7/parallel_ideal", "6.7/serial_ideal")
+              if k in metrics and metrics[k].get("flown")]
 
     text = _text(metrics, tg, sens, adv, quick)
     mrows = [{"run": k, **{c: "n/a" if metrics[k].get(c) is None else metrics[k][c] for c in _METRIC_COLS}}
-             for k in (r.key for r in runs.RUNS)]
+             for k in [r.key for r in runs.RUNS] + ["6.5/oracle", "6.5/oracle_preview"]]
     srows = [r for r in sens if r["design"] in ("compact", "compact+elbow_at_base", "long_low")
              and r["move_duration_s"] in (0.5, 1.0)]
-    tables = ["**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition):\n\n" +
+    tables = ["**What the thesis states, figure by figure, and what we measure** (the thesis gives numbers only "
+              "for fig. 6.7/6.8):\n\n" + markdown_table(tvm),
+              "**Metrics per run** (excited axis = our roll; see docs/ch6.md for every definition). Reused runs: "
+              "6.5/baseline and 6.5/ctf are the scenarios of 6.4 (same numbers), 6.7/parallel is 6.5/ctf_l1:\n\n" +
               markdown_table(mrows),
+              "**Past the thesis: the servo-aware, previewed feedforward against the oracle** (the oracle: the "
+              "true reaction of 6.5/ctf_l1's log fed ahead by the rotor lag, the limit of feedforward with these "
+              "rotors):\n\n" + markdown_table(beyond),
+              "**The project's own targets for the new controller** (the thesis states none of these):\n\n" +
+              markdown_table(ptg),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
               "**Diagnostic: the same runs without the servos' reflected rotor inertia** (`servo.armature = 0`, "
               "the plant as it was):\n\n" + markdown_table(drows),
@@ -227,7 +322,49 @@ def _text(m: dict, tg: list[dict], sens: list[dict], adv: dict, quick: bool) -> 
         f"{adv['peak_servo_torque_serial_Nm']:.3f} N m on the serial shoulder "
         f"({adv['peak_servo_torque_serial_Nm'] / adv['peak_servo_torque_delta_Nm']:.1f}x), i.e. more torque headroom "
         "(bandwidth) per servo for the same move.",
+        _beyond_text(m),
     ])
+
+
+def _beyond_text(m: dict) -> str:
+    """The controller past the thesis, the oracle, the ideal servos, the baseline's drift."""
+    pk = "peak_excited_axis_error_deg"
+    o, n5, t5 = m["6.5/oracle"], m["6.5/ctf_l1_preview"], m["6.5/ctf_l1"]
+    op = m["6.5/oracle_preview"]
+    i5, ip, isr = m["6.5/ctf_l1_ideal"], m["6.7/parallel_ideal"], m["6.7/serial_ideal"]
+    return (
+        "**Past the thesis: servo-aware, previewed feedforward** (keys `*_preview`, docs/control.md): the CTF's "
+        "servo model identified on the RX-24F model and corrected by the present positions read over the bus, the arm "
+        "reference previewed (feedforward 30 ms ahead for the rotor lag, servo goal 25 ms ahead for the servo lag), "
+        "the payload estimated and fed into the model. 6.5: peak "
+        f"{n5[pk]:.3f} deg against the thesis controller's {t5[pk]:.3f} deg ({t5[pk] / n5[pk]:.1f}x), end-effector "
+        f"world error {n5['max_ee_world_error_mm']:.1f} mm (was {t5['max_ee_world_error_mm']:.1f}), drift "
+        f"{n5['max_position_drift_mm']:.1f} mm (was {t5['max_position_drift_mm']:.1f}). 6.3: "
+        f"{m['6.3/ctf_preview'][pk]:.3f} deg (CTF {m['6.3/ctf'][pk]:.2f}, baseline {m['6.3/baseline'][pk]:.2f}: "
+        f"{m['6.3/baseline'][pk] / m['6.3/ctf_preview'][pk]:.0f}x). "
+        f"**The oracle** (the true reaction of 6.5/ctf_l1's log, low-passed at 20 Hz, fed {o['lead_s'] * 1e3:.0f} ms "
+        "ahead as the feedforward with the CTF off; the best any feedforward can do with these rotors and servos): "
+        f"peak {o[pk]:.3f} deg, end-effector {o['max_ee_world_error_mm']:.1f} mm, drift "
+        f"{o['max_position_drift_mm']:.1f} mm; from the new controller's own run, its servo lead kept "
+        f"(`6.5/oracle_preview`): peak {op[pk]:.3f} deg, end-effector {op['max_ee_world_error_mm']:.1f} mm, drift "
+        f"{op['max_position_drift_mm']:.1f} mm. The new controller is at {n5[pk] / o[pk]:.2f}x the first oracle's "
+        f"peak and {n5[pk] / op[pk]:.2f}x the second's. "
+        "The project's targets (0.05 deg for 6.5, 2 mm, 3 mm; the thesis states none of them) are below what the "
+        "oracle reaches: the RX-24F model's compliance loop does not move the arm the same way twice (a run and its "
+        "repetition with a different attitude history differ by up to 7 mN m of reaction torque during the move), "
+        "so no feedforward, even one from the truth, cancels it; what remains is left to the feedback loop, whose "
+        "bandwidth the 35 ms rotor lag bounds. The end-effector error is the servo's tracking error during the "
+        "move plus the body's drift. "
+        f"**Ideal servos** (`[servo] ideal = true`, the thesis' assumption): the thesis' CTF+L1 flies 6.5 at "
+        f"{i5[pk]:.3f} deg; 6.7/6.8 parallel {ip[pk]:.3f} deg, serial {isr.get(pk, math.nan):.3f} deg against the "
+        "thesis' 0.005 / 0.03 deg. Even with ideal servos the thesis' level is not reached, so the remaining gap is "
+        "the controller's (rotor lag, payload), not only the servo's. "
+        "**The baseline's 0.5-0.7 m drift after the move**: the move takes away the 80 mm offset's static torque in "
+        "0.5 s; the baseline's attitude integrator, trimmed for it, unwinds over seconds (its -0.33 1/s mode), so "
+        "the airframe stays tilted by several degrees for seconds; each degree of tilt is 0.17 m/s^2 of horizontal "
+        "acceleration, and the position loop (kp 1 1/s) lets the vehicle run 0.5-0.7 m before it brings it back. "
+        "The CTF removes most of the torque step and with it most of the drift; the rest (8 mm with CTF+L1) is the "
+        "arm's momentum: moving 0.13 kg by 80 mm shifts the vehicle by ~10 mm unless the rotors push.")
 
 
 def _flown_pair(m: dict) -> str:

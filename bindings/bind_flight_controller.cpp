@@ -51,6 +51,26 @@ void real_field(nb::class_<C>& c, const char* cls, const char* name, dq::real C:
 }  // namespace
 
 void bind_flight_controller(nb::module_& m) {
+  using A = dq::ArmFeedforwardParams;
+  nb::class_<A>(m, "ArmFeedforwardParams")
+      .def(nb::init<>())
+      .def_rw("servo", &A::servo)
+      .def_rw("preview_lead", &A::preview_lead)
+      .def_rw("servo_lead", &A::servo_lead)
+      .def_rw("feedback_latency", &A::feedback_latency)
+      .def_rw("feedback_rate", &A::feedback_rate)
+      .def_rw("offset_max", &A::offset_max)
+      .def_rw("payload_max", &A::payload_max)
+      .def_rw("payload_tau", &A::payload_tau)
+      .def_rw("payload_forget", &A::payload_forget)
+      .def_rw("payload_sigma_m", &A::payload_sigma_m)
+      .def_rw("payload_sigma_mc", &A::payload_sigma_mc)
+      .def_rw("payload_offset_max", &A::payload_offset_max)
+      .def_rw("static_rate", &A::static_rate);
+  m.def("arm_feedforward_validate", [](const A& p) { return dq::validate(p); });
+  nb::class_<dq::PayloadEstimate>(m, "PayloadEstimate")
+      .def_ro("mass", &dq::PayloadEstimate::mass)
+      .def_ro("offset_D", &dq::PayloadEstimate::offset_D);
   using P = dq::FlightControllerParams;
   nb::class_<P>(m, "FlightControllerParams")
       .def(nb::init<>())
@@ -68,22 +88,21 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("enable_position", &P::enable_position)
       .def_rw("enable_ctf", &P::enable_ctf)
       .def_rw("enable_l1", &P::enable_l1)
-      .def_rw("enable_ee_hold", &P::enable_ee_hold);
+      .def_rw("enable_ee_hold", &P::enable_ee_hold)
+      .def_rw("arm_ff", &P::arm_ff)
+      .def_rw("enable_preview", &P::enable_preview)
+      .def_rw("enable_servo_feedback", &P::enable_servo_feedback)
+      .def_rw("enable_payload_estimate", &P::enable_payload_estimate)
+      .def_rw("enable_force_ff", &P::enable_force_ff);
   m.def("reference_flight_controller_params", &dq::reference_flight_controller_params);
   m.def("flight_controller_validate", [](const P& p) { return dq::validate(p); });
-  m.def(
-      "flight_controller_invalid_parameter",
-      [](const P& p) -> nb::object {
-        const char* f = dq::invalid_parameter(p);
-        return f ? nb::object(nb::str(f)) : nb::none();
-      },
-      "p"_a, "The dotted name of the first invalid parameter (dq::invalid_parameter), or None.");
   auto sensors = nb::class_<dq::Sensors>(m, "Sensors").def(nb::init<>());
   vec3_field(sensors, "Sensors", "pos_W", &dq::Sensors::pos_W);
   vec3_field(sensors, "Sensors", "vel_W", &dq::Sensors::vel_W);
   vec3_field(sensors, "Sensors", "att", &dq::Sensors::att);
   vec3_field(sensors, "Sensors", "rate_B", &dq::Sensors::rate_B);
   vec3_field(sensors, "Sensors", "accel_B", &dq::Sensors::accel_B);
+  vec3_field(sensors, "Sensors", "theta_meas", &dq::Sensors::theta_meas);
   auto setpoints = nb::class_<dq::Setpoints>(m, "Setpoints").def(nb::init<>());
   vec3_field(setpoints, "Setpoints", "pos_W", &dq::Setpoints::pos_W);
   vec3_field(setpoints, "Setpoints", "vel_W", &dq::Setpoints::vel_W);
@@ -93,6 +112,16 @@ void bind_flight_controller(nb::module_& m) {
   real_field(setpoints, "Setpoints", "thrust", &dq::Setpoints::thrust);
   vec3_field(setpoints, "Setpoints", "ee_target_W", &dq::Setpoints::ee_target_W);
   vec3_field(setpoints, "Setpoints", "theta", &dq::Setpoints::theta);
+  vec3_field(setpoints, "Setpoints", "theta_ahead", &dq::Setpoints::theta_ahead);
+  vec3_field(setpoints, "Setpoints", "torque_ff_B", &dq::Setpoints::torque_ff_B);
+  vec3_field(setpoints, "Setpoints", "force_ff_B", &dq::Setpoints::force_ff_B);
+  m.def(
+      "flight_controller_invalid_parameter",
+      [](const P& p) -> nb::object {
+        const char* f = dq::invalid_parameter(p);
+        return f ? nb::object(nb::str(f)) : nb::none();
+      },
+      "p"_a, "The dotted name of the first invalid parameter (dq::invalid_parameter), or None.");
   auto t = nb::class_<dq::Telemetry>(m, "Telemetry")
                .def_ro("flags", &dq::Telemetry::flags)
                .def_ro("pos_tick", &dq::Telemetry::pos_tick)
@@ -107,7 +136,10 @@ void bind_flight_controller(nb::module_& m) {
                .def_ro("torque_l1_B", &dq::Telemetry::torque_l1_B)
                .def_ro("torque_cmd_B", &dq::Telemetry::torque_cmd_B)
                .def_ro("thrust_cmd", &dq::Telemetry::thrust_cmd)
-               .def_ro("att_cmd", &dq::Telemetry::att_cmd);
+               .def_ro("att_cmd", &dq::Telemetry::att_cmd)
+               .def_ro("force_ff_B", &dq::Telemetry::force_ff_B)
+               .def_ro("payload", &dq::Telemetry::payload)
+               .def_ro("theta_offset", &dq::Telemetry::theta_offset);
   t.def_prop_ro("l1", [](const dq::Telemetry& x) { return std::array<dq::L1Output, 2>{x.l1[0], x.l1[1]}; });
   nb::class_<dq::FlightControllerOutput>(m, "FlightControllerOutput")
       .def_ro("omega", &dq::FlightControllerOutput::omega)
@@ -131,7 +163,8 @@ void bind_flight_controller(nb::module_& m) {
       .value("not_initialised", dq::kFlagNotInitialised)
       .value("output_guard", dq::kFlagOutputGuard)
       .value("ee_clipped", dq::kFlagEeClipped)
-      .value("invalid_dt", dq::kFlagInvalidDt);
+      .value("invalid_dt", dq::kFlagInvalidDt)
+      .value("preview", dq::kFlagPreview);
   nb::class_<dq::SerialArmReactionContext>(
       m, "SerialArmReactionModel",
       "The serial arm as the CTF's arm model (serial_arm_reaction): arm params, D origin in B [m].")

@@ -148,6 +148,7 @@ def add_parsers(sub) -> None:
 def _cmd_run(args: argparse.Namespace) -> int:
     from .scenarios import ScenarioFileError
     from .sim.outcome import os_error_message
+    from .sim.mcu import McuLinkError
     from .sim.scenario import ScenarioError
 
     overrides = list(args.overrides)
@@ -158,7 +159,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         m = run_file(args.scenario, args.out, overrides=overrides, max_time=args.duration,
                      progress=not args.no_progress, overwrite=args.overwrite)
-    except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError) as e:
+    except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError, McuLinkError) as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2
     except OSError as e:  # the disk filled up or --out went away during the run
@@ -176,6 +177,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"{f('max_position_error_m', '.1f', 1000)} mm, rms attitude error {f('rms_attitude_error_deg', '.2f')} deg, "
               f"energy {f('energy_used_J', '.0f')} J, V_min {f('battery_voltage_min_V', '.2f')} V, "
               f"radio lost {m['radio_packets_lost']}; wrote {args.out}")
+        if "termination_detail" in m:
+            print(f"run: {m['termination_detail']}", file=sys.stderr)
         return 0 if m["termination"] == "completed" else 1
     print(f"run: mission {m['scenario']} {m['termination']}; wrote {args.out}")
     return 0 if m["termination"] in ("planned", "completed") else 1

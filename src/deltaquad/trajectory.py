@@ -151,6 +151,42 @@ def planned_segment(t0: float, t, p, v, a, source: str = "") -> Segment:
 
 
 @dataclass(frozen=True, eq=False)
+class Feedforward:
+    """A table of feedforward wrenches on the airframe, sent with the setpoints: at
+    experiment times ``t`` (N,), strictly increasing, the torque ``torque_B`` (N, 3) [N m]
+    and force ``force_B`` (N, 3) [N], in B; linear between rows, held before the first and
+    after the last. They reach the controller as ``Setpoints::torque_ff_B`` / ``force_ff_B``
+    (added to its commands; the thesis 6.5 oracle runs use it)."""
+
+    t: np.ndarray
+    torque_B: np.ndarray
+    force_B: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, float).reshape(-1)
+        tq = np.asarray(self.torque_B, float)
+        fc = np.zeros((len(t), 3)) if self.force_B is None else np.asarray(self.force_B, float)
+        if len(t) < 1 or np.any(np.diff(t) <= 0):
+            raise ValueError(f"trajectory.feedforward.t = {t.tolist()[:4]}... is invalid: must be a non-empty list "
+                             "of strictly increasing times")
+        for name, v in (("torque_B", tq), ("force_B", fc)):
+            if v.shape != (len(t), 3) or not np.isfinite(v).all():
+                raise ValueError(f"trajectory.feedforward.{name} has shape {v.shape}: must be {len(t)} rows of 3 "
+                                 "finite numbers (one per time t)")
+        if not np.isfinite(t).all():
+            raise ValueError("trajectory.feedforward.t is invalid: must be finite numbers")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "torque_B", tq)
+        object.__setattr__(self, "force_B", fc)
+
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(torque_B, force_B), each (N, 3), at experiment times ``t``."""
+        t = np.atleast_1d(np.asarray(t, float))
+        return tuple(np.column_stack([np.interp(t, self.t, v[:, k]) for k in range(3)])
+                     for v in (self.torque_B, self.force_B))
+
+
+@dataclass(frozen=True, eq=False)
 class Trajectory:
     """The reference of one flight, in experiment time, and the ``settle`` hover before it."""
 
@@ -161,6 +197,7 @@ class Trajectory:
     settle: float = 0.0
     planned: dict = field(default_factory=dict)   # mission file -> (its planned reference, the mission)
     spec: dict = field(default_factory=dict)      # the description it was built from (plain data, for logs)
+    feedforward: Feedforward | None = None        # wrenches sent with the setpoints (none: zero)
 
     @property
     def end_time(self) -> float:
@@ -178,6 +215,8 @@ class Trajectory:
             for t0, t1, moving in tr.knots():
                 n = max(1, int(round((t1 - t0) / period))) if moving else 1
                 ts.extend(t0 + (t1 - t0) * np.arange(n + 1) / n)
+        if self.feedforward is not None:  # its rows too: the plant's interpolation is the table itself
+            ts.extend(self.feedforward.t[self.feedforward.t > -self.settle])
         ts = np.unique(np.round(np.asarray(ts, float), 6))
         if t_end is not None:
             ts = ts[ts <= t_end + 1e-9]
@@ -194,5 +233,5 @@ class Trajectory:
                 "arm_velocity": qd, "arm_acceleration": qdd}
 
 
-__all__ = ["PROFILES", "ARM_KINDS", "ARM_ACCEPTS", "min_jerk", "Segment", "Track", "planned_segment",
+__all__ = ["PROFILES", "ARM_KINDS", "ARM_ACCEPTS", "min_jerk", "Segment", "Track", "planned_segment", "Feedforward",
            "Trajectory"]

@@ -13,10 +13,14 @@ from deltaquad.control.params import FlightControllerParams
 from deltaquad.sim.controller import CppFlightController, attach, load_controller
 from deltaquad.sim.plant import build_plant
 from deltaquad.sim.port import INPUT_FIELDS, STREAMS
+from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import ControllerSpec, ScenarioError, load_scenario
 
 from fc_port_reference import ReferenceFlightController, reference_for
 from sim_helpers import HOVER, run_streams
+# the telemetry columns a host controller fills; the mcu_* ones (processor in the loop) stay NaN
+HOST = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if not c.startswith("mcu_")]
+MCU = [i for i, c in enumerate(_plant.TELEMETRY_COLUMNS) if c.startswith("mcu_")]
 
 
 def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
@@ -43,7 +47,7 @@ def _tee_run(kind: str, arm: str = "delta", duration: float = 0.6, extra=()):
             diffs.append(np.max(np.abs(out - o2)))
             outs.append(out.copy())
             assert py.telemetry_row(row)
-            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))))
+            tdiffs.append(np.max(np.abs(row - np.asarray(cpp.telemetry()))[HOST]))
 
     attach(plant.sim, Tee())
     n = int(round(duration / plant.model.opt.timestep))
@@ -74,7 +78,12 @@ def test_cpp_port_matches_python_reference_on_the_serial_arm_with_its_ctf():
 def test_kinds_select_the_parts():
     assert ControllerSpec(kind="baseline").switches()["enable_ctf"] is False
     assert ControllerSpec(kind="ctf").switches() == {"enable_ctf": True, "enable_l1": False,
-                                                     "enable_position": True, "enable_ee_hold": False}
+                                                     "enable_position": True, "enable_ee_hold": False,
+                                                     "enable_preview": False, "enable_servo_feedback": False,
+                                                     "enable_payload_estimate": False, "enable_force_ff": False}
+    assert ControllerSpec(kind="ctf_l1", preview=True).switches()["enable_preview"] is True
+    with pytest.raises(ScenarioError, match="preview"):
+        load_scenario(HOVER, ["controller.preview=1"])
     assert ControllerSpec(kind="ctf_l1", l1=False).switches()["enable_l1"] is False
     assert ControllerSpec(kind="baseline", ctf=True).switches()["enable_ctf"] is True
     with pytest.raises(ScenarioError, match="ctf_model"):
@@ -94,7 +103,7 @@ def test_telemetry_stream_parts_sum_to_the_command():
         total = col[f"torque_baseline_{ax}"] + col[f"torque_ff_{ax}"] + col[f"torque_l1_{ax}"]
         np.testing.assert_allclose(col[f"torque_cmd_{ax}"], total, atol=1e-12)
     assert np.abs(col["torque_l1_x"]).max() > 0  # the L1 is on
-    assert np.isfinite(tm).all()
+    assert np.isfinite(tm[:, 1:][:, HOST]).all() and np.isnan(tm[:, 1:][:, MCU]).all()
     # the baseline kind: no feedforward, no adaptive part
     st, out = run_streams(["duration=0.4", "controller.kind=baseline"])
     c, tm = out["telemetry"]
@@ -120,7 +129,7 @@ def test_python_controllers_log_nan_telemetry_unless_they_fill_it():
     plant = build_plant(s)
     run_scenario(s, controller=Rec(plant.context, reference_for(s.controller, plant.context).params))
     tm = np.array(rows)
-    assert len(tm) == 50 and np.isfinite(tm).all()
+    assert len(tm) == 50 and np.isfinite(tm[:, HOST]).all()
     assert np.abs(tm[:, _plant.TELEMETRY_COLUMNS.index("thrust_cmd")]).min() > 5
 
 
@@ -241,3 +250,37 @@ def test_ee_max_correction_reaches_the_controller():
     s = load_scenario(HOVER, ["duration=0.1", "controller.kind=ctf_l1"])
     c = load_controller(s.controller.kind, "", build_plant(s).context, spec=s.controller)
     assert c.params.native.ee_hold.max_correction == 0.0  # the core default: unlimited
+
+
+def test_trajectory_feedforward_reaches_the_controller_command(tmp_path):
+    """A [trajectory.feedforward] torque goes through the setpoint table and the radio into
+    the command (the baseline kind: command = baseline + L1 + CTF + the sent torque)."""
+    f = tmp_path / "ff.toml"
+    f.write_text(f'base = "{HOVER.resolve()}"\nduration = 0.5\n\n[trajectory]\nsettle = 0.0\n\n'
+                 "[trajectory.feedforward]\nt = [0.0, 0.1]\ntorque_B = [[0.0, 0.0, 0.0], [0.01, -0.02, 0.0]]\n"
+                 "force_B = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n")
+    s = load_scenario(f, ["controller.kind=baseline"])
+    from deltaquad.sim.reference import setpoint_table
+
+    tab = setpoint_table(s.trajectory, s.arm, 0.01, s.duration)
+    assert tab.shape[1] == 20 and tab[-1, 14:17].tolist() == [0.01, -0.02, 0.0]
+    assert np.interp(0.05, tab[:, 0], tab[:, 14]) == pytest.approx(0.005)
+    st, out = run_streams(["controller.kind=baseline"], scenario=f)
+    c, tm = out["telemetry"]
+    col = {n: tm[:, i] for i, n in enumerate(c)}
+    late = col["t"] > 0.2
+    for ax, want in (("x", 0.01), ("y", -0.02), ("z", 0.0)):
+        sent = col[f"torque_cmd_{ax}"] - col[f"torque_baseline_{ax}"] - col[f"torque_ff_{ax}"] - col[f"torque_l1_{ax}"]
+        np.testing.assert_allclose(sent[late], want, atol=1e-9)
+        assert abs(sent[0]) < 1e-9  # zero at the start of the table
+
+
+def test_trajectory_feedforward_rejects_a_bad_table(tmp_path):
+    f = tmp_path / "ff.toml"
+    f.write_text(f'base = "{HOVER.resolve()}"\n\n[trajectory.feedforward]\nt = [0.0, 0.1]\n'
+                 "torque_B = [[0.0, 0.0, 0.0]]\n")
+    with pytest.raises(ScenarioError, match=r"trajectory.feedforward.torque_B has shape \(1, 3\): must be 2 rows"):
+        load_scenario(f)
+    f.write_text(f'base = "{HOVER.resolve()}"\n\n[trajectory.feedforward]\nt = [0.1, 0.1]\ntorque_B = [[0, 0, 0], [0, 0, 0]]\n')
+    with pytest.raises(ScenarioError, match="strictly increasing"):
+        load_scenario(f)

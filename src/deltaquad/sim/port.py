@@ -41,6 +41,7 @@ class ControllerContext:
     v_nominal: float       # pack voltage at which quad.omega_max holds [V]
     arm: str               # "none", "delta" or "serial"
     serial: object = None  # arm = "serial": the controller's SerialArm model (payload 0: unknown)
+    servo_ideal: bool = False  # the plant's servos are ideal (ServoParams.ideal): the controller is told
 
     def command_for_speed(self, omega: float, voltage: float) -> float:
         """ESC command in [0, 1] that gives rotor speed ``omega`` at pack ``voltage`` (the

@@ -33,12 +33,13 @@ from typing import Any
 
 import numpy as np
 
-from ..trajectory import ARM_ACCEPTS, ARM_KINDS, PROFILES, Segment, Track, Trajectory, planned_segment
+from ..trajectory import ARM_ACCEPTS, ARM_KINDS, PROFILES, Feedforward, Segment, Track, Trajectory, planned_segment
 
 REST_PLATFORM_D = (0.0, 0.0, -0.18)   # m: the Delta's rest pose, platform below the CoM (thesis 6.1.1)
 HOVER_W = (0.0, 0.0, 1.0)             # m: default start, hover at 1 m
 
-_TOP = {"settle", "metrics", "vehicle", "arm"}
+_TOP = {"settle", "metrics", "vehicle", "arm", "feedforward"}
+_FF = {"t", "torque_B", "force_B"}
 _VEHICLE = {"position", "yaw", "segments"}
 _ARM = {"segments", "yaw_hint", *ARM_KINDS}
 _SEG = {"t", "duration", "profile", "plan"}
@@ -223,8 +224,24 @@ def parse_trajectory(raw: Any, arm: str, base_dir: Path | None = None, plans: di
     if "yaw_hint" in am:
         _num(am["yaw_hint"], "trajectory.arm.yaw_hint")
 
+    ff = None
+    if "feedforward" in raw:
+        fr = _table(raw["feedforward"], "trajectory.feedforward", _FF)
+        if "t" not in fr or "torque_B" not in fr:
+            raise TrajectoryError("trajectory.feedforward needs t and torque_B (force_B: optional, default 0)")
+        if not isinstance(fr["t"], list) or not fr["t"]:
+            raise TrajectoryError(f"trajectory.feedforward.t = {fr['t']!r} is invalid: must be a list of times")
+        t_ff = [_num(x, "trajectory.feedforward.t") for x in fr["t"]]
+        rows = {k: [_vec(r, f"trajectory.feedforward.{k}[{i}]") for i, r in enumerate(fr[k])]
+                if isinstance(fr[k], list) else _vec(fr[k], f"trajectory.feedforward.{k}")
+                for k in ("torque_B", "force_B") if k in fr}
+        try:
+            ff = Feedforward(t_ff, np.array(rows["torque_B"]), np.array(rows["force_B"]) if "force_B" in rows else None)
+        except ValueError as e:
+            raise TrajectoryError(str(e)) from None
+
     spec = {"settle": settle, "metrics": metrics, "vehicle": veh, "arm": am}
-    return Trajectory(position=Track(p_start, _fill_ends(p_start, vsegs["position"])),
+    return Trajectory(feedforward=ff, position=Track(p_start, _fill_ends(p_start, vsegs["position"])),
                       yaw=Track(y_start, _fill_ends(y_start, vsegs["yaw"])),
                       arm=Track(a_start, _fill_ends(a_start, asegs[kind])), arm_kind=kind, settle=settle,
                       planned={k: v for k, v in plans.refs.items() if k in _used(veh, am)}, spec=spec)
@@ -274,14 +291,18 @@ def check_reach(traj: Trajectory, arm: str, t: np.ndarray, q: np.ndarray) -> Non
 
 def setpoint_table(traj: Trajectory, arm: str, period: float, duration: float) -> np.ndarray:
     """The plant's setpoint table (K, 14): sim time t = experiment time + settle, position,
-    velocity, yaw, arm setpoint, acceleration; sampled at :meth:`Trajectory.sample_times`
+    velocity, yaw, arm setpoint, acceleration; with a ``trajectory.feedforward`` table
+    (K, 20): + its torque_B, force_B (at its own rows too); sampled at :meth:`Trajectory.sample_times`
     (``period``: the radio's send period, so the plant's linear interpolation between rows
     is the trajectory at every send) up to ``duration`` of experiment time."""
     t = traj.sample_times(period, duration)
     s = traj.sample(t)
     check_reach(traj, arm, t, s["arm"])
-    return np.column_stack([t + traj.settle, s["position"], s["velocity"], s["yaw"],
-                            arm_setpoints(traj, arm, s["arm"]), s["acceleration"]])
+    cols = [t + traj.settle, s["position"], s["velocity"], s["yaw"], arm_setpoints(traj, arm, s["arm"]),
+            s["acceleration"]]
+    if traj.feedforward is not None:
+        cols += list(traj.feedforward.sample(t))
+    return np.column_stack(cols)
 
 
 __all__ = ["parse_trajectory", "setpoint_table", "arm_setpoints", "TrajectoryError", "REST_PLATFORM_D", "HOVER_W"]

@@ -130,6 +130,8 @@ class ControllerSpec:
     kind: str = param("baseline", "-", "'baseline' (core FlightController: PID cascade), 'ctf' (+ CTF), "
                       "'ctf_l1' (+ CTF + L1) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
+    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default) or 'mcu' (the flight "
+                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu)")
     ctf: object = param(None, "-", "CTF on/off; absent: from kind")
     l1: object = param(None, "-", "L1 on/off; absent: from kind")
     position: object = param(None, "-", "position loop on/off; absent: on")
@@ -137,6 +139,11 @@ class ControllerSpec:
     ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
     ee_max_correction: float = param(0.0, "m", "the end-effector hold's correction limit around the planned "
                                      "platform pose (EeHoldParams.max_correction); 0: unlimited (core default)")
+    preview: bool = param(False, "-", "the setpoints carry the arm target ahead (ArmFeedforwardParams.servo_lead + "
+                          "preview_lead) and the controller uses it (enable_preview)")
+    servo_feedback: bool = param(False, "-", "the CTF's joint model corrected by the servos' present positions")
+    payload_estimate: bool = param(False, "-", "the payload estimated and fed into the CTF model")
+    force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
     gains: dict = field(default_factory=dict, metadata={
         "unit": "-", "source": "the tuned defaults of deltaquad.control.params; a nested table of "
         "FlightControllerParams fields replaces them, e.g. gains.attitude.roll.angle.kp = 4.0 (GAIN_PATHS)"})
@@ -146,11 +153,16 @@ class ControllerSpec:
             raise fail(self, "kind", self.kind, "'baseline', 'ctf', 'ctf_l1' or 'python'")
         if self.kind == "python" and ":" not in self.entry:
             raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
+        if self.impl not in ("cpp", "mcu"):
+            raise fail(self, "impl", self.impl, "'cpp' or 'mcu'")
         for name in ("ctf", "l1", "position", "ee_hold"):
             _opt_bool(self, name)
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
         check_nonneg(self, "ee_max_correction")
+        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff"):
+            if not isinstance(getattr(self, name), bool):
+                raise fail(self, name, getattr(self, name), "true or false")
         if not isinstance(self.gains, dict):
             raise fail(self, "gains", self.gains, "a table of FlightControllerParams fields")
         if self.gains:
@@ -167,7 +179,9 @@ class ControllerSpec:
         return {"enable_ctf": ctf if self.ctf is None else self.ctf,
                 "enable_l1": l1 if self.l1 is None else self.l1,
                 "enable_position": True if self.position is None else self.position,
-                "enable_ee_hold": False if self.ee_hold is None else self.ee_hold}
+                "enable_ee_hold": False if self.ee_hold is None else self.ee_hold,
+                "enable_preview": self.preview, "enable_servo_feedback": self.servo_feedback,
+                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff}
 
 
 @dataclass(frozen=True)
@@ -425,8 +439,12 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
 
 def scenario_to_dict(obj: Any) -> Any:
     """Plain data (for metrics.json / the log's metadata)."""
-    if isinstance(obj, Trajectory):
-        return scenario_to_dict(obj.spec)
+    if isinstance(obj, Trajectory):  # the table it was read from (+ a feedforward table given in code)
+        d = scenario_to_dict(obj.spec)
+        ff = obj.feedforward
+        if ff is not None:
+            d["feedforward"] = {"t": ff.t.tolist(), "torque_B": ff.torque_B.tolist(), "force_B": ff.force_B.tolist()}
+        return d
     if isinstance(obj, dict):
         return {k: scenario_to_dict(v) for k, v in obj.items()}
     if isinstance(obj, list):

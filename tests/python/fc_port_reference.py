@@ -79,6 +79,8 @@ class ReferenceFlightController:
         row[17], row[18] = t.l1[0].sigma_m, t.l1[1].sigma_m
         row[19:22] = t.ctf.torque_arm_B
         row[22:25] = self._att
+        row[25] = t.payload.mass
+        row[26:29] = t.force_ff_B
         return True
 
     def step(self, inp, out):
@@ -91,14 +93,23 @@ class ReferenceFlightController:
         sp = _core.Setpoints()
         sp.pos_W, sp.vel_W, sp.yaw = inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], float(inp[f["sp_yaw"]][0])
         sp.acc_W = inp[f["sp_acc_W"]]
+        sp.torque_ff_B, sp.force_ff_B = inp[f["sp_torque_ff_B"]], inp[f["sp_force_ff_B"]]
         arm = self.ctx.arm
+        if arm != "none":
+            s.theta_meas = inp[f["arm_angle"]]
+        ahead = inp[f["sp_arm_ahead"]]
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)
+            if np.isfinite(ahead).all():
+                th = _delta.inverse_kinematics(self.params.ctf.geom, ahead, strict=False)
+                if np.isfinite(th).all():
+                    sp.theta_ahead = th
             if self.params.enable_ee_hold:
                 sp.ee_target_W = ee_target_W(inp[f["sp_pos_W"]], sp.yaw, self.ctx.quad.delta_mount_B,
                                              inp[f["sp_arm"]])
         elif arm == "serial":
             sp.theta = inp[f["sp_arm"]]
+            sp.theta_ahead = ahead
         r = self.fc.step(float(inp[f["dt"]][0]), s, sp)
         self.telemetry = r.telemetry
         V = float(inp[f["battery_V"]][0])

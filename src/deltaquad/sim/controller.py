@@ -36,7 +36,9 @@ from .scenario import ScenarioError
 
 def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf: bool = True,
                enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
-               ctf_model: str = "full", ee_max_correction: float | None = None) -> FlightControllerParams:
+               ctf_model: str = "full", ee_max_correction: float | None = None, enable_preview: bool = False,
+               enable_servo_feedback: bool = False, enable_payload_estimate: bool = False,
+               enable_force_ff: bool = False) -> FlightControllerParams:
     """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
     its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
     L1 designed for the control period, and the switches. Serial arm: the CTF uses the
@@ -56,12 +58,22 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
         enable_ee_hold = False
     if arm == "none":
         enable_ctf = enable_ee_hold = False
+    if getattr(ctx, "servo_ideal", False):
+        # the thesis' assumption: the joints follow the goal; the CTF's servo model is the ideal
+        # loop (sim.servo.IDEAL_OMEGA, critically damped) and the goal is sent every attitude step
+        from .servo import IDEAL_OMEGA
+
+        ideal = dataclasses.replace(ctf.servo, omega_n=IDEAL_OMEGA, zeta=1.0, acc_max=1e4)
+        ctf = dataclasses.replace(ctf, servo=ideal)
+        p = dataclasses.replace(p, servo_rate_hz=1.0 / ctx.control_dt,
+                                arm_ff=dataclasses.replace(p.arm_ff, servo_lead=2.0 / IDEAL_OMEGA, servo=ideal))
     return dataclasses.replace(
         p, quad=ctx.quad, inertia_total=tuple(1.1 * np.asarray(ctx.quad.inertia)),
         position=dataclasses.replace(p.position, mass=ctx.mass, gravity=ctx.gravity),
         l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt, ctf=ctf,
         ee_geom=ee_geom, enable_ctf=enable_ctf, enable_l1=enable_l1, enable_position=enable_position,
-        enable_ee_hold=enable_ee_hold)
+        enable_ee_hold=enable_ee_hold, enable_preview=enable_preview, enable_servo_feedback=enable_servo_feedback,
+        enable_payload_estimate=enable_payload_estimate, enable_force_ff=enable_force_ff)
 
 
 @dataclass

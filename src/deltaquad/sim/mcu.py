@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _plant
 from .port import INPUT_FIELDS, ControllerContext
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -373,9 +374,10 @@ class McuFlightController:
         row[17:19] = tel[16:18]
         row[19:22] = tel[18:21]
         row[22:25] = x[7:10]
-        row[25] = insn
-        row[26] = us
-        row[27] = 1.0 if us > self._slot_us else 0.0
+        col = _plant.TELEMETRY_COLUMNS.index  # the MCU's columns by name (the host parts before them)
+        row[col("mcu_insn")] = insn
+        row[col("mcu_us_168MHz")] = us
+        row[col("mcu_overrun")] = 1.0 if us > self._slot_us else 0.0
         return True
 
     def close(self) -> None:

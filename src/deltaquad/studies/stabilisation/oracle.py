@@ -50,7 +50,7 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
     t = arm["t"]
     tau = np.column_stack([arm["tau_m_x"], arm["tau_m_y"], arm["tau_m_z"]])
     f = np.column_stack([arm["f_m_x"], arm["f_m_y"], arm["f_m_z"]])
-    from .metrics import rotation
+    from deltaquad.rotation import rotation_from_quat as rotation
 
     R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
     R = R[np.clip(np.searchsorted(tr["t"], t), 0, len(tr["t"]) - 1)]

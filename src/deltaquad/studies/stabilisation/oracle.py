@@ -50,11 +50,11 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
     t = arm["t"]
     tau = np.column_stack([arm["tau_m_x"], arm["tau_m_y"], arm["tau_m_z"]])
     f = np.column_stack([arm["f_m_x"], arm["f_m_y"], arm["f_m_z"]])
-    from deltaquad.rotation import rotation_from_quat as rotation
+    from deltaquad.rotation import GRAVITY, rotation_from_quat
 
-    R = rotation(tr["qw"], tr["qx"], tr["qy"], tr["qz"])
+    R = rotation_from_quat(np.column_stack([tr["qw"], tr["qx"], tr["qy"], tr["qz"]]))
     R = R[np.clip(np.searchsorted(tr["t"], t), 0, len(tr["t"]) - 1)]
-    g_B = np.einsum("nji,j->ni", R, np.array([0.0, 0.0, -9.81]))
+    g_B = np.einsum("nji,j->ni", R, np.array([0.0, 0.0, -GRAVITY]))
     f_dyn = f - arm_moving_mass() * g_B
     from .metrics import lowpass
 

@@ -397,30 +397,15 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: 
     return s
 
 
-def read_toml(path: str | Path, what: str = "scenario file") -> dict:
-    """The TOML table of a user's file, or a ScenarioError naming the path and what is wrong
-    (missing, a directory, unreadable, not UTF-8 text, not TOML)."""
-    p = Path(path)
+def read_toml(path: str | Path) -> dict:
+    """The TOML table of a user's file (deltaquad.scenarios' reader), or a ScenarioError naming
+    the path and what is wrong (missing, a directory, unreadable, not UTF-8 text, not TOML)."""
+    from ..scenarios import ScenarioFileError, _load
+
     try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise ScenarioError(f"{what} {str(p)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{what} {str(p)!r} is a directory, not a file") from None
-    except PermissionError:
-        raise ScenarioError(f"{what} {str(p)!r} cannot be read (permission denied)") from None
-    except OSError as e:
-        raise ScenarioError(f"{what} {str(p)!r} cannot be read: {e.strerror or e}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{what} {str(p)!r} is not UTF-8 text (byte {e.start}): a binary file?") from None
-    if "\x00" in text:
-        raise ScenarioError(f"{what} {str(p)!r} contains NUL bytes: a binary file, not TOML")
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{what} {str(p)!r}: not valid TOML: {e}") from None
+        return _load(Path(path))
+    except ScenarioFileError as e:
+        raise ScenarioError(str(e)) from None
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:

@@ -135,7 +135,8 @@ def add_parsers(sub) -> None:
                    help="override a scenario field by its dotted path, e.g. --set wind.mean=[2,0,0]")
     p.add_argument("--metrics-window", choices=("experiment", "whole_run"),
                    help="metrics over the experiment (after the settle; default) or the whole run")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (there is none either when stderr is not a terminal)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace a previous run in --out (cleared first); without it a non-empty --out is refused")
     p.set_defaults(func=_cmd_run)
@@ -158,7 +159,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"trajectory.metrics={args.metrics_window!r}")
     try:
         m = run_file(args.scenario, args.out, overrides=overrides, max_time=args.duration,
-                     progress=not args.no_progress, overwrite=args.overwrite)
+                     progress=not args.no_progress and sys.stderr.isatty(), overwrite=args.overwrite)
     except (ScenarioError, ScenarioFileError, FileNotFoundError, ValueError, McuLinkError) as e:
         print(f"deltaquad run: {e}", file=sys.stderr)
         return 2

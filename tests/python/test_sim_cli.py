@@ -51,3 +51,11 @@ def test_baseline_controller_needs_the_core_flight_controller(tmp_path):
         assert r.returncode == 0, r.stderr
     else:
         assert r.returncode == 2 and "FlightController" in r.stderr
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path):
+    # stderr captured into a pipe (a log file, CI): no bar and no carriage returns or escape codes
+    r = run("scenarios/hover.toml", "--out", str(tmp_path), "--duration", "0.5")
+    assert r.returncode == 0, r.stderr
+    assert "\r" not in r.stderr and "\x1b" not in r.stderr and "sim s" not in r.stderr, r.stderr[:200]
+    assert "run: completed" in r.stdout

@@ -269,3 +269,25 @@ def test_ideal_servo_runs_are_flown(quick):
     for k in ("6.5/ctf_l1_ideal", "6.7/parallel_ideal", "6.7/serial_ideal"):
         assert m[k]["termination"] == "completed", k
         assert 0 < m[k]["peak_excited_axis_error_deg"] < 5.0, k
+
+
+def test_thesis_assumptions_one_at_a_time(quick):
+    """6.5/ctf_l1_ideal with, one after the other, instantaneous rotors, no payload and setpoints
+    at the control rate: each rung lowers the peak, the CTF's torque matches MuJoCo's reaction
+    ever closer, and the oracle of the last rung bounds what any feedforward does there."""
+    from deltaquad.studies.stabilisation import assumptions
+
+    _, _, m = quick
+    rows = m["6.5/assumptions"]
+    assert [r["rung"] for r in rows] == list(range(len(assumptions.LADDER) + 1))
+    assert all(r["termination"] == "completed" for r in rows)
+    assert rows[0]["peak_excited_axis_error_deg"] == m["6.5/ctf_l1_ideal"]["peak_excited_axis_error_deg"]
+    ctf = rows[:-1]
+    peaks = [r["peak_excited_axis_error_deg"] for r in ctf]
+    assert all(b < a for a, b in zip(peaks, peaks[1:])), peaks
+    assert peaks[-1] < 0.4 * peaks[0], peaks
+    res = [r["ctf_residual_relative"] for r in ctf]
+    assert res[-1] < 0.03 and res[-1] < 0.2 * res[0], res   # the CTF's model within 3 % of MuJoCo's reaction
+    assert rows[-1]["peak_excited_axis_error_deg"] <= peaks[-1]
+    # what is left is mostly the position loop's own tilt command, answering the arm's momentum
+    assert rows[-1]["peak_excited_axis_command_deg"] > 0.5 * rows[-1]["peak_excited_axis_error_deg"]

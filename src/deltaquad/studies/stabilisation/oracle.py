@@ -73,7 +73,8 @@ def truth_feedforward(first_run_dir: Path, lead: float, lag_inverse: float = 0.0
 
 
 def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LEAD, quick: bool = False,
-                    lag_inverse: float = 0.0, force: bool = False, overrides: tuple = ()):
+                    lag_inverse: float = 0.0, force: bool = False, overrides: tuple = (),
+                    cutoff_hz: float = CUTOFF_HZ):
     """The oracle's Scenario: ``run``'s, the CTF off, the truth feedforward as its
     trajectory's feedforward table (``trajectory.feedforward``, docs/scenarios.md; ``force``:
     the true reaction force too, into the position loop; off: measured harmful, as the
@@ -81,7 +82,7 @@ def oracle_scenario(run: "ch6.Run", first_run_dir: Path, lead: float = ORACLE_LE
     from deltaquad.trajectory import Feedforward
 
     s = ch6.scenario(run, quick, overrides)
-    tq, tff, fff = truth_feedforward(first_run_dir, lead, lag_inverse)
+    tq, tff, fff = truth_feedforward(first_run_dir, lead, lag_inverse, cutoff_hz)
     if not force:
         fff = np.zeros_like(fff)
     traj = dataclasses.replace(s.trajectory, feedforward=Feedforward(tq, tff, fff))

@@ -177,6 +177,10 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
                                          scenario="6.5/ctf_l1_preview with the CTF off (the servo lead kept) and "
                                                   "its truth reaction as trajectory.feedforward torque_B")
     series["6.5/oracle_preview"] = ch6_metrics.series(newr, d)
+    # the thesis' 0.005 deg approached one of its assumptions at a time (assumptions.py)
+    from . import assumptions
+
+    metrics["6.5/assumptions"] = assumptions.fly_ladder(runs_dir, quick=quick)
 
     figs = []
     figs += ch6_figures.fig_6_2(out, series.get("6.5/ctf_l1"))
@@ -234,6 +238,13 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
               "**Past the thesis: the servo-aware, previewed feedforward against the oracle** (the oracle: the "
               "true reaction of 6.5/ctf_l1's log fed ahead by the rotor lag, the limit of feedforward with these "
               "rotors):\n\n" + markdown_table(beyond),
+              "**The thesis' 0.005 deg, one assumption at a time** (6.5/ctf_l1_ideal, each row the one above with "
+              "one more of what the thesis' simulation leaves out taken away; the CTF residual is the truth's "
+              "reaction minus the CTF's torque, low-passed at 20 Hz, over the move):\n\n" +
+              markdown_table(metrics["6.5/assumptions"], ["assumption", "peak_excited_axis_error_deg",
+                                                         "peak_over_thesis", "peak_excited_axis_command_deg",
+                                                         "max_position_drift_mm", "ctf_residual_rms_mNm",
+                                                         "ctf_residual_relative"]),
               "**The project's own targets for the new controller** (the thesis states none of these):\n\n" +
               markdown_table(ptg),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),

@@ -93,7 +93,9 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("enable_preview", &P::enable_preview)
       .def_rw("enable_servo_feedback", &P::enable_servo_feedback)
       .def_rw("enable_payload_estimate", &P::enable_payload_estimate)
-      .def_rw("enable_force_ff", &P::enable_force_ff);
+      .def_rw("enable_force_ff", &P::enable_force_ff)
+      .def_rw("enable_com_hold", &P::enable_com_hold)
+      .def_rw("com_hold_tau", &P::com_hold_tau);
   m.def("reference_flight_controller_params", &dq::reference_flight_controller_params);
   m.def("flight_controller_validate", [](const P& p) { return dq::validate(p); });
   auto sensors = nb::class_<dq::Sensors>(m, "Sensors").def(nb::init<>());

@@ -177,6 +177,25 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
   return st;
 }
 
+Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, Vec3& moment_D) {
+  Vec3 p;
+  const Status st = delta_fk(g, theta, p, false);
+  if (st != Status::ok || !p.allFinite()) {
+    moment_D.setConstant(kNaN);
+    return st == Status::ok ? Status::invalid_input : st;
+  }
+  Vec3 sum = (m.platform_mass + m.payload_mass) * p + m.payload_mass * m.payload_offset;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 u(kDeltaCos[i], kDeltaSin[i], real(0));
+    const Vec3 b = g.base_radius * u;
+    const Vec3 e = delta_elbow(g, i, theta[i]);
+    sum += m.upper_arm_mass * (b + (m.upper_arm_com / g.upper_arm) * (e - b));
+    sum += m.lower_link_mass * real(0.5) * (e + p + g.platform_radius * u);
+  }
+  moment_D = sum;
+  return Status::ok;
+}
+
 void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
                           Vec3& torque_B) {
   force_B = force_D;

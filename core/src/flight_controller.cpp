@@ -82,6 +82,8 @@ FlightControllerParams reference_flight_controller_params() {
   p.enable_servo_feedback = false;
   p.enable_payload_estimate = false;
   p.enable_force_ff = false;
+  p.enable_com_hold = false;
+  p.com_hold_tau = real(1.5);
   return p;
 }
 
@@ -94,6 +96,7 @@ Status validate(const FlightControllerParams& p) {
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   if (!p.ee_hold.delta_mount_B.allFinite() || !(p.ee_hold.max_correction >= 0)) return Status::invalid_input;
+  if (p.enable_com_hold && !(std::isfinite(p.com_hold_tau) && p.com_hold_tau > 0)) return Status::invalid_input;
   // the parts past the thesis need their parameters only when one of them is on (a caller
   // that fills the struct field by field and leaves them off may leave arm_ff zero)
   if (p.enable_preview || p.enable_servo_feedback || p.enable_payload_estimate || p.enable_force_ff) {
@@ -170,6 +173,7 @@ const char* invalid_parameter(const FlightControllerParams& p) {
   if (!pos_finite(p.pos_rate_hz)) return "pos_rate_hz";
   if (!pos_finite(p.servo_rate_hz)) return "servo_rate_hz";
   if (!pos_finite(p.sensor_timeout)) return "sensor_timeout";
+  if (p.enable_com_hold && !pos_finite(p.com_hold_tau)) return "com_hold_tau";
   if (validate(p) != Status::ok) return "params";
   return nullptr;
 }
@@ -199,6 +203,37 @@ Status FlightController::init(const FlightControllerParams& p, const L1Design (&
   reset();
   ok_ = true;
   return Status::ok;
+}
+
+void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real dt_pos, PositionInput& pin) {
+  if (arm_model_.fn != nullptr) return;
+  // the joints: the CTF's prediction of their motion (smooth, the servo model) when it runs,
+  // else the present positions read over the bus
+  Vec3 th;
+  if (p_.enable_ctf && s_.ctf.primed)
+    th = s_.ctf.servo.theta + (p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero()));
+  else if (theta_meas.allFinite())
+    th = theta_meas;
+  else
+    return;
+  DeltaInertia mi = p_.ctf.inertia;
+  if (p_.enable_payload_estimate) {
+    mi.payload_mass = s_.payload_est.mass;
+    mi.payload_offset = s_.payload_est.offset_D;
+  }
+  Vec3 moment;
+  if (delta_moving_first_moment(p_.ctf.geom, mi, th, moment) != Status::ok) return;
+  const Vec3 c_B = moment / p_.position.mass;  // D axes are B's
+  if (!s_.com_primed) {
+    s_.com_lp_B = c_B;
+    s_.com_primed = true;
+  }
+  s_.com_lp_B += (real(1) - std::exp(-dt_pos / p_.com_hold_tau)) * (c_B - s_.com_lp_B);
+  const Vec3 dev_W = rotation_from_euler(sn.att) * (c_B - s_.com_lp_B);
+  if (!dev_W.allFinite()) return;
+  pin.pos_W += dev_W;
+  if (dt_pos > 0) pin.vel_W += (dev_W - s_.com_dev_W) / dt_pos;
+  s_.com_dev_W = dev_W;
 }
 
 void FlightController::reset() {
@@ -277,7 +312,9 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
       pin.yaw_ref = sp.yaw;
       pin.pos_W = sn.pos_W;
       pin.vel_W = sn.vel_W;
-      const PositionOutput po = position_update(p_.position, s_.position, pin, s_.first ? dt : s_.pos_accum);
+      const real dt_pos = s_.first ? dt : s_.pos_accum;
+      if (p_.enable_com_hold) com_hold(sn, sensors.theta_meas, dt_pos, pin);
+      const PositionOutput po = position_update(p_.position, s_.position, pin, dt_pos);
       if (std::isfinite(po.thrust) && po.att_cmd.allFinite()) {
         s_.last_pos = po;
       } else {

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "dq/delta_dynamics.hpp"
@@ -163,6 +164,42 @@ TEST(DeltaDynamics, BaseWrenchEqualsMomentumBalance) {
     EXPECT_LT(rel(out.force_D, F), kTolRel) << k;
     EXPECT_LT(rel(out.torque_D, T), kDouble ? kTolRel : real(5e-3)) << k;
   }
+}
+
+// The moving parts' first moment, differentiated twice along a trajectory, is the sum of
+// m_i a_i, which the dynamics' base force gives independently: force_D = M g - sum m_i a_i.
+TEST(DeltaDynamics, FirstMomentSecondDerivativeIsTheBaseForce) {
+  if (!kDouble) GTEST_SKIP() << "finite differences of second order need double precision";
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.004), real(-0.003), real(-0.012)));
+  const real M = 3 * (m.upper_arm_mass + m.lower_link_mass) + m.platform_mass + m.payload_mass;
+  const Vec3 gv(real(0), real(0), real(-9.81));
+  const double h = 1e-4;
+  for (int k = 0; k < 20; ++k) {
+    const double t = 0.021 * k;
+    Vec3 mom[3];
+    for (int j = 0; j < 3; ++j) {
+      Vec3 p, v, a, th;
+      traj(t + (j - 1) * h, p, v, a);
+      ASSERT_EQ(delta_ik(g, p, th, false), Status::ok);
+      ASSERT_EQ(delta_moving_first_moment(g, m, th, mom[j]), Status::ok);
+    }
+    Vec3 p, v, a, th;
+    traj(t, p, v, a);
+    DeltaDynamics out;
+    ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, DeltaModel::full, out, false), Status::ok);
+    const Vec3 ma = (mom[2] - 2 * mom[1] + mom[0]) / real(h * h);
+    EXPECT_LT(rel(ma, M * gv - out.force_D), 1e-5) << k;
+  }
+  // on the axis the three chains are symmetric: no lateral first moment without a payload offset
+  Vec3 th, mom;
+  ASSERT_EQ(delta_ik(g, Vec3(0, 0, real(-0.18)), th, false), Status::ok);
+  ASSERT_EQ(delta_moving_first_moment(g, inertia(), th, mom), Status::ok);
+  EXPECT_LT(std::hypot(mom.x(), mom.y()), 1e-12);
+  EXPECT_LT(mom.z(), -real(0.18) * (m.platform_mass + m.payload_mass));  // the links hang below the base too
+  Vec3 bad;
+  EXPECT_NE(delta_moving_first_moment(g, m, Vec3::Constant(std::numeric_limits<real>::quiet_NaN()), bad), Status::ok);
+  EXPECT_FALSE(bad.allFinite());
 }
 
 // Actuator power equals the rate of change of the arm's kinetic plus potential energy.

@@ -50,7 +50,7 @@ def test_python_defaults_mirror_the_core_reference():
     for f in ("mass", "arm_length", "k_F", "k_Q", "omega_max", "omega_min", "motor_tau"):
         assert getattr(py.quad, f) == pytest.approx(getattr(core.quad, f)), f
     for f in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position", "enable_ctf",
-              "enable_l1", "enable_ee_hold"):
+              "enable_l1", "enable_ee_hold", "enable_com_hold", "com_hold_tau"):
         assert getattr(py, f) == getattr(core, f), f
     assert py.ee_hold.max_correction == pytest.approx(core.ee_hold.max_correction)
     assert FlightControllerParams().ee_max_correction == pytest.approx(core.ee_hold.max_correction)

@@ -257,6 +257,11 @@ def test_flight_controller_binding_errors_name_the_field():
     n.sensor_timeout = -1.0
     assert dq._core.flight_controller_invalid_parameter(n) == "sensor_timeout"
     n = dq._core.reference_flight_controller_params()
+    n.com_hold_tau = 0.0
+    assert dq._core.flight_controller_invalid_parameter(n) is None   # unused while the hold is off
+    n.enable_com_hold = True
+    assert dq._core.flight_controller_invalid_parameter(n) == "com_hold_tau"
+    n = dq._core.reference_flight_controller_params()
     pos = n.position
     pos.mass = float("nan")
     n.position = pos

@@ -80,7 +80,11 @@ def test_kinds_select_the_parts():
     assert ControllerSpec(kind="ctf").switches() == {"enable_ctf": True, "enable_l1": False,
                                                      "enable_position": True, "enable_ee_hold": False,
                                                      "enable_preview": False, "enable_servo_feedback": False,
-                                                     "enable_payload_estimate": False, "enable_force_ff": False}
+                                                     "enable_payload_estimate": False, "enable_force_ff": False,
+                                                     "enable_com_hold": False}
+    assert ControllerSpec(kind="ctf_l1", com_hold=True).switches()["enable_com_hold"] is True
+    with pytest.raises(ScenarioError, match="com_hold"):
+        load_scenario(HOVER, ["controller.com_hold=1"])
     assert ControllerSpec(kind="ctf_l1", preview=True).switches()["enable_preview"] is True
     with pytest.raises(ScenarioError, match="preview"):
         load_scenario(HOVER, ["controller.preview=1"])

@@ -90,6 +90,14 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
 void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
                           Vec3& torque_B);
 
+// First moment of the arm's moving parts about the D origin, D axes [kg m]:
+//   sum_i [m1 (b_i + l1c/L (e_i - b_i)) + m2 (e_i + p + Rz(phi_i)[r,0,0]) / 2] + mp p + m_pl (p + offset)
+// with b_i = Rz(phi_i)[R,0,0] the actuated axis, e_i the elbow, p = fk(theta) the platform
+// (the upper arm's CoM on its axis line, the parallelogram's at its middle). Divided by the
+// vehicle's mass it is the arm's share of the vehicle's centre of mass. Status of the forward
+// kinematics; NaN when it fails.
+Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, Vec3& moment_D);
+
 // Inertia cancellation, eq. 3.10: tau_I = J^T F_I, F_I = (mp + m_payload) a_D,
 // a_D = R_WB^T a_W the platform's acceleration in the world frame expressed in D.
 Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,

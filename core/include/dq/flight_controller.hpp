@@ -19,7 +19,11 @@
 // Setpoints::theta_ahead is finite), the servos' present positions correcting
 // the CTF's prediction (enable_servo_feedback), the payload estimate fed into the
 // CTF model (enable_payload_estimate), the arm's reaction force into the position
-// loop (enable_force_ff). Setpoints::torque_ff_B / force_ff_B add a feedforward
+// loop (enable_force_ff), the vehicle's centre of mass held instead of the airframe's
+// (enable_com_hold: the position loop sees the airframe plus the arm's share of the
+// centre of mass beyond its com_hold_tau low-pass, so the arm's fast moves, which
+// leave the centre of mass where it is, do not make the position loop tilt the
+// vehicle; the slow part returns the airframe to its setpoint). Setpoints::torque_ff_B / force_ff_B add a feedforward
 // computed elsewhere (a ground station, an oracle from a log).
 //
 // NaN safety: every input is checked. A non-finite sensor value is replaced by
@@ -62,6 +66,8 @@ struct FlightControllerParams {
   bool enable_servo_feedback; // correct the CTF's joint prediction with Sensors::theta_meas
   bool enable_payload_estimate;  // estimate the payload and feed it into the CTF model
   bool enable_force_ff;       // the arm's reaction force into the position loop
+  bool enable_com_hold;       // hold the vehicle's centre of mass through the arm's moves
+  real com_hold_tau;          // low-pass time constant of the arm's centre-of-mass share [s]
 };
 
 struct Sensors {
@@ -157,6 +163,9 @@ struct FlightControllerState {
   PayloadEstimatorState payload;
   PayloadEstimate payload_est;
   Vec3 force_ff_B = Vec3::Zero();       // the CTF's reaction-force feedforward, last step [N]
+  Vec3 com_lp_B = Vec3::Zero();         // the arm's centre-of-mass share, low-passed [m]
+  Vec3 com_dev_W = Vec3::Zero();        // its fast part in W at the last position step [m]
+  bool com_primed = false;
 };
 
 // The reference vehicle's defaults (QuadParams defaults, the tuned gains).
@@ -194,6 +203,10 @@ class FlightController {
   bool initialised() const { return ok_; }
 
  private:
+  // enable_com_hold: adds the fast part of the arm's centre-of-mass share to the position
+  // loop's measured position and velocity (the built-in Delta model only)
+  void com_hold(const Sensors& sn, const Vec3& theta_meas, real dt_pos, PositionInput& pin);
+
   FlightControllerParams p_{};
   FlightControllerState s_{};
   L1Design l1d_[2]{};

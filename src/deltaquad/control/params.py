@@ -270,6 +270,9 @@ class FlightControllerParams:
     enable_servo_feedback: bool = param(False, "-", "correct the CTF's joint model with the present positions")
     enable_payload_estimate: bool = param(False, "-", "estimate the payload, feed it into the CTF model")
     enable_force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
+    enable_com_hold: bool = param(False, "-", "hold the vehicle's centre of mass through the arm's moves")
+    com_hold_tau: float = param(1.5, "s", "assumed: slower than the position loop's tilt response (~0.3 s), "
+                                "so the arm's moves leave the position loop's tilt alone")
 
     @property
     def native(self) -> _core.FlightControllerParams:
@@ -286,7 +289,7 @@ class FlightControllerParams:
         n.arm_ff = self.arm_ff.native
         for name in ("att_rate_hz", "pos_rate_hz", "servo_rate_hz", "sensor_timeout", "enable_position",
                      "enable_ctf", "enable_l1", "enable_ee_hold", "enable_preview", "enable_servo_feedback",
-                     "enable_payload_estimate", "enable_force_ff"):
+                     "enable_payload_estimate", "enable_force_ff", "enable_com_hold", "com_hold_tau"):
             setattr(n, name, getattr(self, name))
         _check(_core.flight_controller_validate(n), self, _core.flight_controller_invalid_parameter(n))
         return n

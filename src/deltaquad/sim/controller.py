@@ -38,7 +38,7 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
                enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
                ctf_model: str = "full", ee_max_correction: float | None = None, enable_preview: bool = False,
                enable_servo_feedback: bool = False, enable_payload_estimate: bool = False,
-               enable_force_ff: bool = False) -> FlightControllerParams:
+               enable_force_ff: bool = False, enable_com_hold: bool = False) -> FlightControllerParams:
     """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
     its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
     L1 designed for the control period, and the switches. Serial arm: the CTF uses the
@@ -73,7 +73,8 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
         l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt, ctf=ctf,
         ee_geom=ee_geom, enable_ctf=enable_ctf, enable_l1=enable_l1, enable_position=enable_position,
         enable_ee_hold=enable_ee_hold, enable_preview=enable_preview, enable_servo_feedback=enable_servo_feedback,
-        enable_payload_estimate=enable_payload_estimate, enable_force_ff=enable_force_ff)
+        enable_payload_estimate=enable_payload_estimate, enable_force_ff=enable_force_ff,
+        enable_com_hold=enable_com_hold)
 
 
 @dataclass

@@ -144,6 +144,8 @@ class ControllerSpec:
     servo_feedback: bool = param(False, "-", "the CTF's joint model corrected by the servos' present positions")
     payload_estimate: bool = param(False, "-", "the payload estimated and fed into the CTF model")
     force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
+    com_hold: bool = param(False, "-", "the position loop holds the vehicle's centre of mass through the arm's "
+                           "moves (enable_com_hold; the Delta's model)")
     gains: dict = field(default_factory=dict, metadata={
         "unit": "-", "source": "the tuned defaults of deltaquad.control.params; a nested table of "
         "FlightControllerParams fields replaces them, e.g. gains.attitude.roll.angle.kp = 4.0 (GAIN_PATHS)"})
@@ -160,7 +162,7 @@ class ControllerSpec:
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
         check_nonneg(self, "ee_max_correction")
-        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff"):
+        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff", "com_hold"):
             if not isinstance(getattr(self, name), bool):
                 raise fail(self, name, getattr(self, name), "true or false")
         if not isinstance(self.gains, dict):
@@ -181,7 +183,8 @@ class ControllerSpec:
                 "enable_position": True if self.position is None else self.position,
                 "enable_ee_hold": False if self.ee_hold is None else self.ee_hold,
                 "enable_preview": self.preview, "enable_servo_feedback": self.servo_feedback,
-                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff}
+                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff,
+                "enable_com_hold": self.com_hold}
 
 
 @dataclass(frozen=True)

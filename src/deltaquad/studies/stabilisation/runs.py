@@ -112,9 +112,10 @@ _CTRL = {"baseline": (False, False), "ctf": (True, False), "ctf_l1": (True, True
 # The controller past the thesis' (docs/control.md, "Servo-aware, previewed feedforward"): the
 # CTF's servo model identified on the RX-24F and corrected by the present positions, the arm
 # reference previewed (the feedforward evaluated ahead by the rotor lag, the servo goal ahead by
-# the servo lag), the payload estimated and fed into the CTF model. The reaction force into the
-# position loop (controller.force_ff) is not in it: measured harmful (docs/ch6.md).
-NEW_CONTROLLER = ("preview", "servo_feedback", "payload_estimate")
+# the servo lag), the payload estimated and fed into the CTF model, and the position loop holding
+# the vehicle's centre of mass through the arm's move (controller.com_hold). The reaction force
+# into the position loop (controller.force_ff) is not in it: measured harmful (docs/ch6.md).
+NEW_CONTROLLER = ("preview", "servo_feedback", "payload_estimate", "com_hold")
 # Keys of the runs past the thesis (the report puts them beside the thesis-faithful ones).
 NEW_KEYS = ("6.3/ctf_preview", "6.5/ctf_l1_preview", "6.6/ctf_l1_preview", "6.9/ctf_l1_preview")
 IDEAL_KEYS = ("6.5/ctf_l1_ideal", "6.7/parallel_ideal", "6.7/serial_ideal")

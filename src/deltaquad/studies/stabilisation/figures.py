@@ -18,7 +18,7 @@ _COLORS = {"baseline": "tab:red", "ctf": "tab:blue", "ctf_l1": "tab:green", "par
            "ctf_l1_ideal": "tab:olive", "parallel_ideal": "tab:olive", "serial_ideal": "tab:pink"}
 _LABELS = {"baseline": "baseline (PI/PID)", "ctf": "CTF", "ctf_l1": "CTF + L1", "parallel": "parallel (Delta)",
            "serial": "serial", "ctf_preview": "CTF, servo-aware + preview", "ctf_l1_preview":
-           "CTF + L1, servo-aware + preview + payload", "oracle": "oracle (true reaction, fed ahead)",
+           "CTF + L1, servo-aware + preview + payload + CoM hold", "oracle": "oracle (true reaction, fed ahead)",
            "oracle_preview": "oracle, servo lead (the new controller's arm timing)",
            "ctf_l1_ideal": "CTF + L1, ideal servos", "parallel_ideal": "parallel, ideal servos",
            "serial_ideal": "serial, ideal servos"}

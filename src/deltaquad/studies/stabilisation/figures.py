@@ -17,7 +17,7 @@ _COLORS = {"baseline": "tab:red", "ctf": "tab:blue", "ctf_l1": "tab:green", "par
            "oracle_preview": "0.45",
            "ctf_l1_ideal": "tab:olive", "parallel_ideal": "tab:olive", "serial_ideal": "tab:pink"}
 _LABELS = {"baseline": "baseline (PI/PID)", "ctf": "CTF", "ctf_l1": "CTF + L1", "parallel": "parallel (Delta)",
-           "serial": "serial", "ctf_preview": "CTF, servo-aware + preview", "ctf_l1_preview":
+           "serial": "serial", "ctf_preview": "CTF, servo-aware + preview + CoM hold", "ctf_l1_preview":
            "CTF + L1, servo-aware + preview + payload + CoM hold", "oracle": "oracle (true reaction, fed ahead)",
            "oracle_preview": "oracle, servo lead (the new controller's arm timing)",
            "ctf_l1_ideal": "CTF + L1, ideal servos", "parallel_ideal": "parallel, ideal servos",

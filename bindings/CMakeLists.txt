@@ -4,11 +4,13 @@ find_package(nanobind CONFIG REQUIRED)
 file(GLOB DQ_BIND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 nanobind_add_module(_core NB_STATIC ${DQ_BIND_SOURCES})
 target_link_libraries(_core PRIVATE dq_core)
-# The firmware's host-portable parts: the servo bus driver (C) and the flight
-# controller's C interface, here over the double-precision core.
+# The firmware's host-portable parts: the servo bus driver (C), the flight
+# controller's C interface, here over the double-precision core, and the
+# processor-in-the-loop link's reply layout (dq_link.c).
 enable_language(C)
 target_sources(_core PRIVATE ${PROJECT_SOURCE_DIR}/firmware/src/dq_servo_bus.c
-                             ${PROJECT_SOURCE_DIR}/firmware/src/dq_flight.cpp)
+                             ${PROJECT_SOURCE_DIR}/firmware/src/dq_flight.cpp
+                             ${PROJECT_SOURCE_DIR}/firmware/src/dq_link.c)
 target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 # The same C interface over the float core (dq::real = float, the chip's type) for the

@@ -16,6 +16,7 @@
 #include "dq/flight_controller.hpp"
 #include "dq_flight.h"
 #include "dq_flight_core.hpp"
+#include "dq_link.h"
 #include "dq_servo_bus.h"
 
 namespace dqb {
@@ -89,6 +90,12 @@ std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, 
   nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
   nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
   return std::make_pair(F32Out(out, {n, std::size_t(24)}, co), U32Out(flags, {n}, cf));
+}
+
+const CInterface& c_interface(bool float_core) {
+  static const CInterface dbl{dq_fc_init, dq_fc_step, dq_fc_telemetry};
+  static const CInterface flt{dq_f32_fc_init, dq_f32_fc_step, dq_f32_fc_telemetry};
+  return float_core ? flt : dbl;
 }
 
 }  // namespace
@@ -253,6 +260,41 @@ void bind_firmware(nb::module_& m) {
       },
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
       "As replay, over the float core (dq::real = float, the microcontroller's type) built for the host.");
+  fw.attr("COMMAND_WORDS") = int(DQ_LINK_COMMAND_WORDS);
+  fw.def(
+      "host_init",
+      [](const nb::bytes& b, bool float_core) {
+        const dq_params_t p = params_from_bytes(b);
+        return int(c_interface(float_core).init(&p));
+      },
+      "params"_a, "float_core"_a,
+      "dq_fc_init of the host C interface (over the float core or the double one): the dq_error_t code. "
+      "One instance of each (the C interface's static storage).");
+  fw.def(
+      "host_step",
+      [](const F32In& x, bool float_core) {
+        const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
+        if (x.ndim() != 1 || x.shape(0) != 1 + ns + nsp)
+          throw nb::value_error(("host_step: x is dt, sensors, setpoints: " + std::to_string(1 + ns + nsp) +
+                                 " float32")
+                                    .c_str());
+        const CInterface& fc = c_interface(float_core);
+        dq_sensors_t s;
+        dq_setpoints_t sp;
+        std::memcpy(&s, x.data() + 1, sizeof s);
+        std::memcpy(&sp, x.data() + 1 + ns, sizeof sp);
+        dq_commands_t c;
+        const dq_error_t e = fc.step(x.data()[0], &s, &sp, &c);
+        dq_telemetry_t t;
+        fc.telemetry(&t);
+        uint32_t w[DQ_LINK_COMMAND_WORDS];
+        dq_link_pack_commands(0, uint32_t(e), 0, &c, &t, w);
+        return to_bytes(reinterpret_cast<const uint8_t*>(w), sizeof w);
+      },
+      "x"_a, "float_core"_a,
+      "One dq_fc_step + dq_fc_telemetry of the host C interface on x = (dt, dq_sensors_t, dq_setpoints_t) "
+      "float32: the words of the reply the flight image sends (dq_link.h COMMANDS; sequence number and "
+      "ticks 0).");
 }
 
 }  // namespace dqb

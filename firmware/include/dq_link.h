@@ -25,6 +25,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "dq_flight.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -53,6 +55,14 @@ typedef enum {
   DQ_LINK_OVERFLOW = 5,    /* longer than DQ_LINK_MAX_FRAME before its delimiter */
   DQ_LINK_NOT_INITIALISED = 6 /* STEP before a successful PARAMS */
 } dq_link_error_t;
+
+/* The words of a COMMANDS payload after its header (the layout above). */
+#define DQ_LINK_COMMAND_WORDS (3u + 4u + 4u + 3u + 1u + 1u + 12u + 1u + 3u + 2u + 3u)
+
+/* Fills w[DQ_LINK_COMMAND_WORDS] from one step's commands and telemetry (floats as
+ * their bits); the image's reply and the host's float reference share it. */
+void dq_link_pack_commands(uint32_t seq, uint32_t error, uint32_t ticks, const dq_commands_t* c,
+                           const dq_telemetry_t* t, uint32_t* w);
 
 uint16_t dq_link_crc16(const uint8_t* p, size_t n, uint16_t crc);
 

@@ -1,15 +1,23 @@
 /* The processor-in-the-loop flight image: the flight controller's C interface
  * (dq_flight.h, the same dq_fc_init / dq_fc_step / dq_fc_telemetry the
- * Crazyflie app calls) driven over USART1 by the simulator (deltaquad.sim.mcu)
- * with the framed, checksummed protocol of dq_link.h.
+ * Crazyflie app calls) driven by the simulator (deltaquad.sim.mcu) with the
+ * framed, checksummed protocol of dq_link.h, over one of two links chosen by
+ * the semihosting command line (QEMU's -append):
  *
- * Under qemu-system-arm -M netduinoplus2 the first -serial (here a chardev
- * socket) is USART1. QEMU's STM32F2xx USART model transmits a byte on each DR
- * write and holds one received byte (RXNE) until DR is read (read here by the
- * RXNE interrupt into a ring buffer); it drops bytes
- * while UE and RE are off, hence the HELLO frame once they are on: the host
- * sends nothing before it. SysTick (processor clock, no interrupt) times each
- * step; under -icount shift=0 it advances with the instructions run.
+ *   semihost (default): the frames move through ARM semihosting SYS_READ and
+ *     SYS_WRITE on ":tt", which QEMU serves from its own standard input and
+ *     output (the simulator's socket): a whole frame per call, the emulated
+ *     CPU stopped inside the call while it waits (no instructions run, the
+ *     virtual clock does not move).
+ *   uart ("link=uart" on the command line): USART1, the first -serial of
+ *     QEMU's netduinoplus2 (a chardev socket). QEMU's STM32F2xx USART model
+ *     transmits a byte on each DR write and holds one received byte (RXNE)
+ *     until DR is read (here by the RXNE interrupt into a ring buffer, WFI
+ *     while it is empty); it drops bytes while UE and RE are off, hence the
+ *     HELLO frame once they are on: the host sends nothing before it.
+ *
+ * SysTick (processor clock, no interrupt) times each step; under -icount
+ * shift=0 it advances with the instructions run.
  */
 #include <stdint.h>
 #include <string.h>
@@ -84,8 +92,75 @@ static void uart_irq_on(void) {
   *(volatile uint32_t*)(0xE000E100u + 4u * (USART1_IRQ / 32u)) = 1u << (USART1_IRQ % 32u); /* NVIC ISER */
 }
 
+/* ARM semihosting calls of the semihost link (the operation in r0, its argument block in r1). */
+enum { SYS_OPEN = 0x01, SYS_WRITE = 0x05, SYS_READ = 0x06, SYS_GET_CMDLINE = 0x15 };
+
+static uint32_t sh_op(uint32_t op, const void* arg) {
+  register uint32_t r0 __asm__("r0") = op;
+  register const void* r1 __asm__("r1") = arg;
+  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+
+static uint32_t sh_in, sh_out;               /* ":tt" opened for reading and for writing */
+static uint8_t sh_buf[DQ_LINK_MAX_FRAME];    /* bytes read and not yet used */
+static uint32_t sh_len, sh_pos;
+
+static uint32_t sh_open_tt(uint32_t mode) {
+  const uint32_t a[3] = {(uint32_t)(uintptr_t)":tt", mode, 3};
+  return sh_op(SYS_OPEN, a);
+}
+
+static uint8_t sh_get(void) {
+  while (sh_pos == sh_len) {
+    const uint32_t a[3] = {sh_in, (uint32_t)(uintptr_t)sh_buf, sizeof sh_buf};
+    const uint32_t left = sh_op(SYS_READ, a); /* the count NOT read; all of it: end of file */
+    if (left >= sizeof sh_buf) sh_exit(4);     /* the simulator closed its side */
+    sh_len = sizeof sh_buf - left;
+    sh_pos = 0;
+  }
+  return sh_buf[sh_pos++];
+}
+
+static int use_uart;
+
+/* "link=uart" in the semihosting command line (the image's name, then QEMU's -append). */
+static int cmdline_asks_uart(void) {
+  static char line[256];
+  uint32_t a[2] = {(uint32_t)(uintptr_t)line, sizeof line};
+  if (sh_op(SYS_GET_CMDLINE, a) != 0) return 0;
+  static const char key[] = "link=uart";
+  const uint32_t n = a[1] < sizeof line ? a[1] : (uint32_t)sizeof line; /* its length */
+  for (uint32_t i = 0; i + (sizeof key - 1) <= n; ++i)
+    if (memcmp(line + i, key, sizeof key - 1) == 0) return 1;
+  return 0;
+}
+
+static void link_open(void) {
+  use_uart = cmdline_asks_uart();
+  if (use_uart) {
+    USART_BRR = 0x16Du; /* 460800 baud at 168 MHz APB2 84 MHz (the model ignores it) */
+    uart_irq_on();
+    USART_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE;
+  } else {
+    sh_in = sh_open_tt(0);  /* "r": QEMU's standard input */
+    sh_out = sh_open_tt(4); /* "w": its standard output */
+  }
+}
+
+static uint8_t link_get(void) { return use_uart ? uart_get() : sh_get(); }
+
+static void link_write(const uint8_t* p, size_t n) {
+  if (use_uart) {
+    for (size_t i = 0; i < n; ++i) uart_put(p[i]);
+  } else {
+    const uint32_t a[3] = {sh_out, (uint32_t)(uintptr_t)p, (uint32_t)n};
+    if (sh_op(SYS_WRITE, a) != 0) sh_exit(4); /* the simulator is gone */
+  }
+}
+
 static uint8_t tx_payload[DQ_LINK_MAX_PAYLOAD + 2];
-static uint8_t tx_frame[DQ_LINK_MAX_FRAME];
+static uint8_t tx_frame[DQ_LINK_MAX_FRAME + 1];
 static uint8_t rx_frame[DQ_LINK_MAX_FRAME];
 static uint8_t rx_payload[DQ_LINK_MAX_PAYLOAD + 2];
 
@@ -97,9 +172,9 @@ static void send(uint8_t type, const uint32_t* words, size_t n_words) {
   const uint16_t crc = dq_link_crc16(tx_payload, n, 0xFFFFu);
   tx_payload[n++] = (uint8_t)(crc & 0xFFu);
   tx_payload[n++] = (uint8_t)(crc >> 8);
-  const size_t m = dq_link_cobs_encode(tx_payload, n, tx_frame, sizeof tx_frame);
-  for (size_t i = 0; i < m; ++i) uart_put(tx_frame[i]);
-  uart_put(0);
+  const size_t m = dq_link_cobs_encode(tx_payload, n, tx_frame, sizeof tx_frame - 1);
+  tx_frame[m] = 0;
+  link_write(tx_frame, m + 1);
 }
 
 static void send_error(dq_link_error_t e) {
@@ -112,7 +187,7 @@ static size_t receive(void) {
   size_t n = 0;
   int overflow = 0;
   for (;;) {
-    const uint8_t b = uart_get();
+    const uint8_t b = link_get();
     if (b == 0) break;
     if (n < sizeof rx_frame) rx_frame[n++] = b;
     else overflow = 1;
@@ -138,15 +213,11 @@ static size_t receive(void) {
   return m - 2;
 }
 
-#define COMMAND_WORDS (3 + 4 + 4 + 3 + 1 + 1 + 12 + 1 + 3 + 2 + 3)
-
 int main(void) {
   kSysTick[1] = 0x00FFFFFFu; /* LOAD */
   kSysTick[2] = 0;           /* VAL */
   kSysTick[0] = 0x5u;        /* processor clock, enabled, no interrupt */
-  USART_BRR = 0x16Du;        /* 460800 baud at 168 MHz APB2 84 MHz (the model ignores it) */
-  uart_irq_on();
-  USART_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE;
+  link_open();
   const uint32_t hello[2] = {DQ_LINK_VERSION, (uint32_t)sizeof(dq_params_t)};
   send(DQ_LINK_HELLO, hello, 2);
 
@@ -172,7 +243,7 @@ int main(void) {
       const uint32_t reply[2] = {(uint32_t)e, elapsed(t0, t1)};
       send(DQ_LINK_INIT_REPLY, reply, 2);
     } else if (type == DQ_LINK_STEP) {
-      if (n != 4 + 4 * (2 + 15 + 20)) {
+      if (n != 4 + 8 + sizeof(dq_sensors_t) + sizeof(dq_setpoints_t)) {
         send_error(DQ_LINK_BAD_LENGTH);
         continue;
       }
@@ -194,25 +265,9 @@ int main(void) {
       const uint32_t b = kSysTick[2];
       dq_telemetry_t t;
       dq_fc_telemetry(&t);
-      uint32_t w[COMMAND_WORDS];
-      uint32_t* p = w;
-      *p++ = seq;
-      *p++ = (uint32_t)e;
-      *p++ = elapsed(a, b);
-      memcpy(p, c.omega, 16), p += 4;
-      memcpy(p, c.omega_norm, 16), p += 4;
-      memcpy(p, c.theta_cmd, 12), p += 3;
-      *p++ = c.servo_tick;
-      *p++ = t.flags;
-      memcpy(p, t.torque_baseline_B, 12), p += 3;
-      memcpy(p, t.torque_ff_B, 12), p += 3;
-      memcpy(p, t.torque_l1_B, 12), p += 3;
-      memcpy(p, t.torque_cmd_B, 12), p += 3;
-      memcpy(p, &t.thrust_cmd, 4), p += 1;
-      memcpy(p, t.att_cmd, 12), p += 3;
-      memcpy(p, t.l1_sigma, 8), p += 2;
-      memcpy(p, t.ctf_arm_B, 12), p += 3;
-      send(DQ_LINK_COMMANDS, w, (size_t)(p - w));
+      uint32_t w[DQ_LINK_COMMAND_WORDS];
+      dq_link_pack_commands(seq, (uint32_t)e, elapsed(a, b), &c, &t, w);
+      send(DQ_LINK_COMMANDS, w, DQ_LINK_COMMAND_WORDS);
     } else {
       send_error(DQ_LINK_BAD_TYPE);
     }

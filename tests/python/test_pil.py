@@ -1,6 +1,6 @@
 """Processor in the loop (deltaquad.sim.mcu): the simulator flies the vehicle with the flight
 image on the emulated STM32F405 (qemu-system-arm -M netduinoplus2, -icount shift=0), over
-the USART link (COBS frames, CRC-16). A short hover with the MCU in the loop is checked step
+the semihosting link (COBS frames, CRC-16; the USART link flies the same steps bit for bit). A short hover with the MCU in the loop is checked step
 by step against the host build of the same C interface (``_core.firmware.replay`` of the
 inputs the MCU received, float chip against the double core at the emulated test's float
 tolerance, and the C interface over the host's float core likewise); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
@@ -127,7 +127,7 @@ def test_killed_emulator_ends_the_run_with_a_readable_log(image, tmp_path, monke
     finally:
         ctrl.close()
     assert m["termination"] == "mcu_exited"
-    assert "exited with code" in m["termination_detail"] or "closed its USART" in m["termination_detail"]
+    assert "exited with code" in m["termination_detail"] or "closed its semihost link" in m["termination_detail"]
     assert ctrl.emu.proc.returncode is not None  # waited for: no zombie
     tm = read_stream_numpy(tmp_path, "telemetry")
     n = len(tm["t"])
@@ -191,3 +191,99 @@ def test_qemu_missing_is_a_clear_error(tmp_path, monkeypatch):
     with pytest.raises(mcu.McuLinkError, match="needs qemu-system-arm") as e:
         mcu.Emulator(tmp_path / "any.elf")
     assert e.value.reason == "mcu_qemu_missing"
+
+
+def _fly(s, tmp_path, **kw):
+    plant = build_plant(s)
+    spec = s.controller
+    params = load_controller(spec.kind, spec.entry, plant.context,
+                             spec=load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER[:1], *HOVER[2:]])
+                             .controller).params
+    ctrl = kw.pop("make")(params, plant.context)
+    try:
+        m = run_scenario(s, tmp_path, controller=ctrl)
+    finally:
+        ctrl.close()
+    return m, ctrl
+
+
+def test_uart_link_flies_the_same_steps_bit_for_bit(image, tmp_path, monkeypatch):
+    s = load_scenario(scenarios.find("hover"), ["duration=0.06", *HOVER])
+    runs = {}
+    for link in mcu.LINKS:
+        m, ctrl = _fly(s, tmp_path / link, make=lambda p, c, link=link: mcu.McuFlightController(p, c, image=image,
+                                                                                                  link=link))
+        assert m["termination"] == "completed" and ctrl.emu.proc.returncode == 0
+        runs[link] = ctrl.record
+        tick = 1.0 / ctrl.ticks_per_insn  # instructions a SysTick tick (about 6)
+    assert len(runs["uart"]["outputs"]) == 30
+    for k in ("inputs", "outputs", "flags"):
+        assert np.array_equal(np.asarray(runs["uart"][k]), np.asarray(runs["semihost"][k])), k
+    # the count of a step is read off SysTick: its phase at the step's start follows every
+    # instruction before (the links' code differs), so the two agree to one tick
+    d = np.abs(np.asarray(runs["uart"]["insn"]) - np.asarray(runs["semihost"]["insn"]))
+    assert d.max() <= tick + 1e-9
+    with pytest.raises(mcu.McuLinkError, match="'spi' is invalid") as e:
+        mcu.Emulator(image, link="spi")
+    assert e.value.reason == "mcu_link_error"
+
+
+def test_host_float_flies_closed_loop_the_host_float_build(tmp_path):
+    s = load_scenario(scenarios.find("hover"), ["duration=0.2", *HOVER[:1], "controller.impl=host_float", *HOVER[2:]])
+    plant = build_plant(s)
+    ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+    assert isinstance(ctrl, mcu.HostFloatFlightController)
+    m = run_scenario(s, tmp_path, controller=ctrl)
+    assert m["termination"] == "completed"
+    x = np.asarray(ctrl.record["inputs"])
+    got = np.asarray(ctrl.record["outputs"])
+    want, flags = _core.firmware.replay_f32(ctrl._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
+    assert np.array_equal(got, want) and np.array_equal(np.asarray(ctrl.record["flags"]), flags)  # the same code
+    dbl, _ = _core.firmware.replay(ctrl._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
+    assert np.abs(got - dbl).max() > 0  # float, not the double core
+    tm = read_stream_numpy(tmp_path, "telemetry")
+    assert np.isnan(tm["mcu_insn"]).all() and np.isnan(tm["mcu_overrun"]).all()
+    np.testing.assert_array_equal(tm["thrust_cmd"], want[:, 14].astype(np.float64))
+
+
+def test_corrupted_and_lost_frames_end_the_flight_as_frame_corrupt(image, tmp_path):
+    s = load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER])
+    plant = build_plant(s)
+    params = load_controller(s.controller.kind, s.controller.entry, plant.context,
+                             spec=load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER[:1], *HOVER[2:]])
+                             .controller).params
+    ctrl = mcu.McuFlightController(params, plant.context, image=image, timeout_s=3.0)
+    try:
+        x = np.zeros(36, np.float32)
+        x[0] = 0.002
+        good = mcu.frame(mcu.STEP, struct.pack("<I", 1) + x.tobytes())
+        assert len(ctrl._exchange(1, x)) == 4 * mcu.COMMAND_WORDS  # the link works
+        bad = bytearray(good)
+        bad[20] = bad[20] ^ 0x01 if bad[20] ^ 0x01 else 0x02  # one byte flipped, still no zero inside
+        ctrl.emu.send(bytes(bad))
+        with pytest.raises(mcu.McuLinkError, match="bad CRC") as e:
+            ctrl._expect(mcu.COMMANDS)
+        assert e.value.reason == "mcu_frame_corrupt"
+        ctrl.emu.send(mcu.frame(mcu.STEP, struct.pack("<I", 7) + x.tobytes()))  # its reply taken for step 8's
+        with pytest.raises(mcu.McuLinkError, match="reply to step 7, expected 8") as e:
+            ctrl._exchange(8, x)
+        assert e.value.reason == "mcu_frame_corrupt"
+        ctrl.emu._buf += b"\x05\x01\x02\x00"  # a corrupted frame from the image's side
+        with pytest.raises(mcu.McuLinkError, match="corrupted frame from the microcontroller") as e:
+            ctrl.emu.receive()
+        assert e.value.reason == "mcu_frame_corrupt"
+    finally:
+        ctrl.close()
+    assert ctrl.emu.proc.returncode == 0
+
+
+def test_the_image_exits_when_the_simulator_side_closes(image, tmp_path):
+    emu = mcu.Emulator(image)
+    try:
+        kind, _ = emu.receive()
+        assert kind == mcu.HELLO
+        emu.sock.close()  # no QUIT: the simulator gone
+        emu.sock = None
+        assert emu.proc.wait(timeout=5) == 4  # end of file on SYS_READ: the image exits by itself
+    finally:
+        emu.close()

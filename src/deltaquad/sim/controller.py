@@ -15,7 +15,8 @@ scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory
 booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
 plant/include/dqp/flight_controller_port.hpp, no Python per step), with the parameters of
 :func:`sim_params`; ``controller.impl = "mcu"`` flies the flight image on the emulated STM32F405
-(:mod:`deltaquad.sim.mcu`, processor in the loop).
+(:mod:`deltaquad.sim.mcu`, processor in the loop), ``"host_float"`` the same C interface
+built for the host over the float core.
 """
 
 from __future__ import annotations
@@ -133,6 +134,10 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
             from .mcu import McuFlightController
 
             return McuFlightController(params, context)
+        if spec.impl == "host_float":
+            from .mcu import HostFloatFlightController
+
+            return HostFloatFlightController(params, context)
         return CppFlightController(params, context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 

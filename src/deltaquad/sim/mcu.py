@@ -1,14 +1,26 @@
 """Processor in the loop: the core FlightController kinds flown by the flight image
-running on an emulated STM32F405 (``[controller] impl = "mcu"``).
+running on an emulated STM32F405 (``[controller] impl = "mcu"``), and by the same C
+interface compiled for the host over the float core (``impl = "host_float"``).
 
 :class:`McuFlightController` starts ``qemu-system-arm -M netduinoplus2 -icount shift=0,sleep=off``
 (deterministic: one instruction a virtual nanosecond) with ``dq_pil.elf``
 (firmware/pil/pil_main.c), whose main loop calls the C interface (firmware/include/
-dq_flight.h) exactly as the Crazyflie app does. The emulated USART1 is a QEMU chardev
-socket; each control tick sends the sensor frame and the setpoints and receives the rotor
-and servo commands and the telemetry, in COBS frames with a CRC-16 (firmware/include/
-dq_link.h). The mapping of the plant's inputs to the C interface's is the C++ port's
+dq_flight.h) exactly as the Crazyflie app does. Each control tick sends the sensor frame
+and the setpoints and receives the rotor and servo commands and the telemetry, in COBS
+frames with a CRC-16 (firmware/include/dq_link.h), over one of two links (``link``, or
+$DELTAQUAD_MCU_LINK):
+
+- ``semihost`` (default): ARM semihosting SYS_READ / SYS_WRITE on ``:tt``, which QEMU
+  serves from its standard input and output, here one end of a socket pair: a whole
+  frame per call, about 0.1 ms a step's exchange;
+- ``uart``: the emulated USART1 on a QEMU chardev socket, which QEMU's STM32 USART model
+  moves one byte per turn of its I/O loop (about 0.1 ms a byte: 10-40 ms a step).
+
+The mapping of the plant's inputs to the C interface's is the C++ port's
 (plant/include/dqp/flight_controller_port.hpp), computed in double and rounded to float32.
+:class:`HostFloatFlightController` maps the same way and steps the host build of the C
+interface over the float core (``_core.firmware.host_step``), which answers in the
+image's reply layout (dq_link_pack_commands).
 
 Timing: each step's SysTick count (under -icount it advances with the instructions, the
 ratio calibrated at init on a loop of known length) gives its instructions
@@ -43,6 +55,8 @@ from .port import INPUT_FIELDS, ControllerContext
 ROOT = Path(__file__).resolve().parents[3]
 #: The flight image: $DELTAQUAD_MCU_IMAGE, else the firmware build of the source tree.
 DEFAULT_IMAGE = ROOT / "build" / "firmware" / "dq_pil.elf"
+#: The links the image speaks (firmware/pil/pil_main.c); $DELTAQUAD_MCU_LINK picks one.
+LINKS = ("semihost", "uart")
 #: The cost model's time per instruction at 168 MHz: firmware/report's traced full step
 #: (13 356 instructions, 148.9 us with zero flash wait states; the chip may add 0-40 %).
 US_PER_INSN_168MHZ = 148.9 / 13356
@@ -74,17 +88,27 @@ def crc16(data: bytes) -> int:
 
 
 def cobs_encode(data: bytes) -> bytes:
-    out = bytearray([0])
-    code_at, code = 0, 1
-    for b in data:
-        if b:
-            out.append(b)
-            code += 1
-        if not b or code == 0xFF:
-            out[code_at] = code
-            code, code_at = 1, len(out)
-            out.append(0)
-    out[code_at] = code
+    """COBS (dq_link_cobs_encode): each run of non-zero bytes up to a zero (or 254 of
+    them) behind a code byte of its length + 1; the zeros implied. Without a run of
+    254 (a step frame's floats have many zeros) each zero becomes the code of the run
+    after it, in one pass over the array."""
+    d = np.frombuffer(bytes(data), np.uint8)
+    z = np.flatnonzero(d == 0)
+    codes = np.diff(np.concatenate(([-1], z, [len(d)])))  # each run's length + 1
+    if codes.max() < 0xFF:
+        out = np.empty(len(d) + 1, np.uint8)
+        out[0] = codes[0]
+        out[1:] = d
+        out[1 + z] = codes[1:]
+        return out.tobytes()
+    out = bytearray()
+    for run in bytes(data).split(b"\0"):
+        while len(run) >= 254:
+            out.append(0xFF)
+            out += run[:254]
+            run = run[254:]
+        out.append(len(run) + 1)
+        out += run
     return bytes(out)
 
 
@@ -129,10 +153,20 @@ def image_path() -> Path:
     return Path(os.environ.get("DELTAQUAD_MCU_IMAGE", str(DEFAULT_IMAGE)))
 
 
-class Emulator:
-    """qemu-system-arm with the flight image, USART1 on a Unix socket this side listens on."""
+def link_name() -> str:
+    """$DELTAQUAD_MCU_LINK (``semihost`` when unset)."""
+    return os.environ.get("DELTAQUAD_MCU_LINK", "semihost")
 
-    def __init__(self, image: Path, timeout_s: float = 10.0):
+
+class Emulator:
+    """qemu-system-arm with the flight image and the link to it: ``semihost``, QEMU's
+    standard input and output on a socket pair; ``uart``, USART1 on a Unix socket this
+    side listens on."""
+
+    def __init__(self, image: Path, timeout_s: float = 10.0, link: str = "semihost"):
+        if link not in LINKS:
+            raise McuLinkError("mcu_link_error", f"the MCU link {link!r} is invalid: must be one of "
+                               f"{', '.join(LINKS)} (DELTAQUAD_MCU_LINK)")
         exe = qemu_available()
         if exe is None:
             raise McuLinkError("mcu_qemu_missing", "controller.impl = 'mcu' needs qemu-system-arm "
@@ -142,34 +176,47 @@ class Emulator:
             raise McuLinkError("mcu_image_missing", f"the flight image {image} is missing: build it with "
                                "cmake --build build/firmware --target dq_pil (docs/pil.md)")
         self.timeout_s = float(timeout_s)
+        self.link = link
         self._dir = tempfile.TemporaryDirectory(prefix="dq_mcu_")
-        path = os.path.join(self._dir.name, "usart1")
-        self._listen = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self._listen.bind(path)
-        self._listen.listen(1)
-        self._listen.settimeout(self.timeout_s)
         self.log_path = Path(self._dir.name) / "qemu.log"
         self._log = open(self.log_path, "wb")
-        args = [exe, "-M", "netduinoplus2", "-nographic", "-monitor", "none", "-icount", "shift=0,sleep=off",
-                "-semihosting-config", "enable=on,target=native", "-chardev", f"socket,id=usart1,path={path}",
-                "-serial", "chardev:usart1", "-kernel", str(image)]
-        self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True)
+        args = [exe, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-icount", "shift=0,sleep=off",
+                "-semihosting-config", "enable=on,target=native"]
         self.sock = None
+        self._listen = None
         self._buf = bytearray()
-        try:
-            self.sock, _ = self._listen.accept()
-        except socket.timeout:
-            self.close()
-            raise McuLinkError("mcu_timeout", f"qemu-system-arm did not connect its USART within {timeout_s} s"
-                               f"{self._tail()}") from None
+        if link == "semihost":
+            mine, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+            args += ["-serial", "none", "-kernel", str(image)]
+            try:
+                self.proc = subprocess.Popen(args, stdin=theirs, stdout=theirs, stderr=self._log,
+                                             start_new_session=True)
+            finally:
+                theirs.close()
+            self.sock = mine
+        else:
+            path = os.path.join(self._dir.name, "usart1")
+            self._listen = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            self._listen.bind(path)
+            self._listen.listen(1)
+            self._listen.settimeout(self.timeout_s)
+            args += ["-chardev", f"socket,id=usart1,path={path}", "-serial", "chardev:usart1", "-kernel", str(image),
+                     "-append", "link=uart"]
+            self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
+                                         start_new_session=True)
+            try:
+                self.sock, _ = self._listen.accept()
+            except socket.timeout:
+                self.close()
+                raise McuLinkError("mcu_timeout", f"qemu-system-arm did not connect its USART within {timeout_s} s"
+                                   f"{self._tail()}") from None
         self.sock.settimeout(self.timeout_s)
 
     def _tail(self) -> str:
         try:
             self._log.flush()
             t = self.log_path.read_text(errors="replace").strip()[-600:]
-        except OSError:
+        except (OSError, ValueError):
             t = ""
         return f"; emulator output: {t}" if t else ""
 
@@ -178,7 +225,7 @@ class Emulator:
             rc = self.proc.wait(timeout=1.0)
         except subprocess.TimeoutExpired:
             rc = None
-        what = f"exited with code {rc}" if rc is not None else "closed its USART"
+        what = f"exited with code {rc}" if rc is not None else f"closed its {self.link} link"
         return McuLinkError("mcu_exited", f"the emulated microcontroller {what} mid-run{self._tail()}")
 
     def send(self, data: bytes) -> None:
@@ -189,7 +236,7 @@ class Emulator:
 
     def receive(self) -> tuple[int, bytes]:
         """The next frame; McuLinkError on a timeout, the emulator's exit or a corrupted frame."""
-        deadline = time.monotonic() + self.timeout_s
+        deadline = None
         while True:
             k = self._buf.find(0)
             if k >= 0:
@@ -200,13 +247,16 @@ class Emulator:
                 except ValueError as e:
                     raise McuLinkError("mcu_frame_corrupt", f"a corrupted frame from the microcontroller: {e}") \
                         from None
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise McuLinkError("mcu_timeout", f"no frame from the microcontroller within {self.timeout_s} s "
-                                   f"(emulator hanging){self._tail()}")
-            self.sock.settimeout(left)
+            if deadline is None:
+                deadline = time.monotonic() + self.timeout_s
+            else:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise McuLinkError("mcu_timeout", f"no frame from the microcontroller within {self.timeout_s} s "
+                                       f"(emulator hanging){self._tail()}")
+                self.sock.settimeout(left)
             try:
-                chunk = self.sock.recv(4096)
+                chunk = self.sock.recv(65536)
             except socket.timeout:
                 continue
             except OSError:
@@ -241,114 +291,112 @@ class Emulator:
         self._dir.cleanup()
 
 
-# ------------------------------------------------------------------ the controller
-def _euler_R(q):
-    w, x, y, z = np.asarray(q, float) / math.sqrt(float(np.dot(q, q)))
-    R00, R10, R20 = 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)
-    R21, R22 = 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
-    att = (math.atan2(R21, R22), -math.asin(min(1.0, max(-1.0, R20))), math.atan2(R10, R00))
-    return att, (R20, R21, R22)
+# ------------------------------------------------------------------ the controllers
+class CInterfaceController:
+    """The FlightController of ``params`` (control.params.FlightControllerParams) behind the
+    C interface (dq_flight.h), as a Python controller of the plant (step, reset,
+    telemetry_row): the plant's inputs mapped as the C++ port maps them, the reply in the
+    image's COMMANDS layout. Subclasses say where the C interface runs (:meth:`_init`,
+    :meth:`_exchange`). ``record``: per step the float32 inputs sent (dt, sensors 15,
+    setpoints 20) and the outputs received (omega 4, omega_norm 4, theta_cmd 3, torque_cmd 3,
+    thrust 1, att_cmd 3, torque_ff 3, torque_l1 3: the layout of ``_core.firmware.replay``),
+    flags, instructions."""
 
-
-class McuFlightController:
-    """The FlightController of ``params`` (control.params.FlightControllerParams) on the
-    emulated microcontroller: a Python controller of the plant (step, reset, telemetry_row).
-    ``record``: per step the float32 inputs sent (dt, sensors 15, setpoints 20) and the
-    outputs received (omega 4, omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3,
-    torque_ff 3, torque_l1 3: the layout of ``_core.firmware.replay``), flags, instructions."""
-
-    def __init__(self, params, context: ControllerContext, image: Path | None = None, timeout_s: float = 10.0):
+    def __init__(self, params, context: ControllerContext):
         from .. import _core
 
         if context.arm != "delta":
-            raise McuLinkError("mcu_link_error", f"controller.impl = 'mcu' flies the Delta vehicle only "
-                               f"(arm = {context.arm!r}): the C interface carries the Delta's model")
+            raise McuLinkError("mcu_link_error", f"the C interface flies the Delta vehicle only "
+                               f"(arm = {context.arm!r}): it carries the Delta's model")
         self.params, self.context = params, context
         self._core = _core
         self._blob = _core.firmware.params_bytes(params.native)
-        g = params.native.ctf.geom
-        self._geom = g
-        self._mount = np.asarray(params.native.ee_hold.delta_mount_B, float)
+        self._geom = params.native.ctf.geom
+        self._mount = [float(v) for v in params.native.ee_hold.delta_mount_B]
         self._ee_hold = bool(params.native.enable_ee_hold)
         self._f = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
         self._slot_us = 1e6 * context.control_dt
-        self.emu = Emulator(image if image is not None else image_path(), timeout_s)
-        try:
-            kind, body = self.emu.receive()
-            if kind != HELLO:
-                raise McuLinkError("mcu_link_error", f"expected HELLO from the image, got frame type {kind:#x}")
-            version, nparams = struct.unpack_from("<II", body)
-            if version != LINK_VERSION or nparams != len(self._blob):
-                raise McuLinkError("mcu_link_error", f"the image speaks link version {version} with "
-                                   f"{nparams}-byte parameters; this side {LINK_VERSION}, {len(self._blob)}")
-            self._init()
-        except BaseException:
-            self.emu.close()
-            raise
+        cols = _plant.TELEMETRY_COLUMNS
+        self._mcu_cols = [cols.index(c) for c in MCU_COLUMNS]  # the MCU's columns (the host parts before them)
+        self._x = np.zeros(1 + 15 + 20)
+        self._arm_last = None
+        self._theta_last = None
         self._seq = 0
         self._last = None
         self.record = {"inputs": [], "outputs": [], "flags": [], "insn": []}
 
-    def _init(self) -> None:
-        self.emu.send(frame(PARAMS, self._blob))
-        kind, body = self._expect(INIT_REPLY)
-        err, cal = struct.unpack_from("<II", body)
-        if err != 0:
-            raise McuLinkError("mcu_init_error", f"the microcontroller's dq_fc_init refused the parameters: "
-                               f"{self._core.firmware.error_name(err)} (code {err})")
-        self.ticks_per_insn = cal / CAL_INSNS
-
-    def _expect(self, want: int) -> tuple[int, bytes]:
-        kind, body = self.emu.receive()
-        if kind == LINK_ERROR:
-            (code,) = struct.unpack_from("<I", body)
-            reason = "mcu_frame_corrupt" if code in (1, 2, 3, 5) else "mcu_link_error"
-            raise McuLinkError(reason, f"the microcontroller refused a frame: {LINK_ERRORS.get(code, code)}")
-        if kind != want:
-            raise McuLinkError("mcu_link_error", f"expected frame type {want:#x}, got {kind:#x}")
-        return kind, body
-
     def reset(self) -> None:
         self._init()
         self._last = None
+        self._arm_last = None
         for v in self.record.values():
             v.clear()
 
     def inputs(self, inp) -> np.ndarray:
         """dt, dq_sensors_t, dq_setpoints_t (float32) of one plant input (the C++ port's mapping)."""
-        f = self._f
-        att, (R20, R21, R22) = _euler_R(inp[f["quat_WB"]])
+        f, x = self._f, self._x
+        w, qx, qy, qz = inp[f["quat_WB"]]
+        r = math.sqrt(w * w + qx * qx + qy * qy + qz * qz)
+        w, qx, qy, qz = w / r, qx / r, qy / r, qz / r
+        R00, R10, R20 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + w * qz), 2 * (qx * qz - w * qy)
+        R21, R22 = 2 * (qy * qz + w * qx), 1 - 2 * (qx * qx + qy * qy)
         g = self.context.gravity
-        a = inp[f["accel_B"]] - g * np.array([R20, R21, R22])
-        arm = inp[f["sp_arm"]]
-        th, _, _, nf = self._core.delta_ik(self._geom, np.asarray(arm, float).reshape(1, 3), True)
-        theta = np.full(3, np.nan) if nf else np.asarray(th).reshape(3)
+        x[0] = inp[f["dt"]][0]
+        x[1:4] = inp[f["pos_W"]]
+        x[4:7] = inp[f["vel_W"]]
+        x[7] = math.atan2(R21, R22)
+        x[8] = -math.asin(min(1.0, max(-1.0, R20)))
+        x[9] = math.atan2(R10, R00)
+        x[10:13] = inp[f["omega_B"]]
+        a = inp[f["accel_B"]]
+        x[13], x[14], x[15] = a[0] - g * R20, a[1] - g * R21, a[2] - g * R22
+        x[16:19] = inp[f["sp_pos_W"]]
+        x[19:22] = inp[f["sp_vel_W"]]
+        x[22:25] = inp[f["sp_acc_W"]]
         yaw = float(inp[f["sp_yaw"]][0])
-        ee = np.zeros(3)
+        x[25] = yaw
+        x[26:30] = 0.0  # direct attitude and thrust: unused with the position loop on
+        arm = inp[f["sp_arm"]]
+        key = (float(arm[0]), float(arm[1]), float(arm[2]))
+        if key != self._arm_last:  # the IK of a new platform setpoint (the setpoint is often held)
+            th, _, _, nf = self._core.delta_ik(self._geom, np.array(key).reshape(1, 3), True)
+            self._theta_last = np.full(3, np.nan) if nf else np.asarray(th).reshape(3)
+            self._arm_last = key
         if self._ee_hold:
-            v = self._mount + arm
+            m = self._mount
+            v0, v1, v2 = m[0] + key[0], m[1] + key[1], m[2] + key[2]
             c, s = math.cos(yaw), math.sin(yaw)
-            ee = inp[f["sp_pos_W"]] + np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
-        return np.concatenate([inp[f["dt"]], inp[f["pos_W"]], inp[f["vel_W"]], att, inp[f["omega_B"]], a,
-                               inp[f["sp_pos_W"]], inp[f["sp_vel_W"]], inp[f["sp_acc_W"]], [yaw], np.zeros(3),
-                               [0.0], ee, theta]).astype(np.float32)
+            x[30] = x[16] + c * v0 - s * v1
+            x[31] = x[17] + s * v0 + c * v1
+            x[32] = x[18] + v2
+        else:
+            x[30:33] = 0.0
+        x[33:36] = self._theta_last
+        return x.astype(np.float32)
+
+    def _init(self) -> None:
+        raise NotImplementedError
+
+    def _exchange(self, seq: int, x: np.ndarray) -> bytes:
+        """The COMMANDS body answering step ``seq`` on the float32 inputs ``x``."""
+        raise NotImplementedError
+
+    def _insn(self, ticks: int) -> float:
+        return math.nan
 
     def step(self, inp, out) -> None:
         x = self.inputs(inp)
         self._seq = (self._seq + 1) & 0xFFFFFFFF
-        self.emu.send(frame(STEP, struct.pack("<I", self._seq) + x.tobytes()))
-        _, body = self._expect(COMMANDS)
+        body = self._exchange(self._seq, x)
         if len(body) != 4 * COMMAND_WORDS:
             raise McuLinkError("mcu_frame_corrupt", f"a COMMANDS frame of {len(body)} bytes, expected "
                                f"{4 * COMMAND_WORDS}")
-        seq, err, ticks = struct.unpack_from("<III", body)
-        if seq != self._seq:
-            raise McuLinkError("mcu_frame_corrupt", f"reply to step {seq}, expected {self._seq} (a frame lost)")
         w = np.frombuffer(body, np.float32)
-        servo_tick, flags = struct.unpack_from("<II", body, 4 * 14)
         omega, omega_norm, theta_cmd = w[3:7], w[7:11], w[11:14]
+        servo_tick, flags = struct.unpack_from("<II", body, 4 * 14)
+        ticks = struct.unpack_from("<I", body, 8)[0]
         tel = w[16:37]  # baseline 3, ff 3, l1 3, cmd 3, thrust, att_cmd 3, sigma 2, ctf_arm 3
-        insn = ticks / self.ticks_per_insn
+        insn = self._insn(ticks)
         us = insn * US_PER_INSN_168MHZ
         self._last = (tel, flags, insn, us, x)
         rec = self.record
@@ -374,15 +422,93 @@ class McuFlightController:
         row[17:19] = tel[16:18]
         row[19:22] = tel[18:21]
         row[22:25] = x[7:10]
-        col = _plant.TELEMETRY_COLUMNS.index  # the MCU's columns by name (the host parts before them)
-        row[col("mcu_insn")] = insn
-        row[col("mcu_us_168MHz")] = us
-        row[col("mcu_overrun")] = 1.0 if us > self._slot_us else 0.0
+        i_insn, i_us, i_over = self._mcu_cols
+        row[i_insn] = insn
+        row[i_us] = us
+        row[i_over] = 1.0 if us > self._slot_us else (math.nan if math.isnan(us) else 0.0)
         return True
+
+    def close(self) -> None:
+        pass
+
+
+class McuFlightController(CInterfaceController):
+    """The FlightController of ``params`` on the emulated microcontroller (``link``:
+    ``semihost`` or ``uart``; None: $DELTAQUAD_MCU_LINK, else ``semihost``)."""
+
+    def __init__(self, params, context: ControllerContext, image: Path | None = None, timeout_s: float = 10.0,
+                 link: str | None = None):
+        super().__init__(params, context)
+        self.emu = Emulator(image if image is not None else image_path(), timeout_s,
+                            link if link is not None else link_name())
+        try:
+            kind, body = self.emu.receive()
+            if kind != HELLO:
+                raise McuLinkError("mcu_link_error", f"expected HELLO from the image, got frame type {kind:#x}")
+            version, nparams = struct.unpack_from("<II", body)
+            if version != LINK_VERSION or nparams != len(self._blob):
+                raise McuLinkError("mcu_link_error", f"the image speaks link version {version} with "
+                                   f"{nparams}-byte parameters; this side {LINK_VERSION}, {len(self._blob)}")
+            self._init()
+        except BaseException:
+            self.emu.close()
+            raise
+
+    def _init(self) -> None:
+        self.emu.send(frame(PARAMS, self._blob))
+        kind, body = self._expect(INIT_REPLY)
+        err, cal = struct.unpack_from("<II", body)
+        if err != 0:
+            raise McuLinkError("mcu_init_error", f"the microcontroller's dq_fc_init refused the parameters: "
+                               f"{self._core.firmware.error_name(err)} (code {err})")
+        self.ticks_per_insn = cal / CAL_INSNS
+
+    def _expect(self, want: int) -> tuple[int, bytes]:
+        kind, body = self.emu.receive()
+        if kind == LINK_ERROR:
+            (code,) = struct.unpack_from("<I", body)
+            reason = "mcu_frame_corrupt" if code in (1, 2, 3, 5) else "mcu_link_error"
+            raise McuLinkError(reason, f"the microcontroller refused a frame: {LINK_ERRORS.get(code, code)}")
+        if kind != want:
+            raise McuLinkError("mcu_link_error", f"expected frame type {want:#x}, got {kind:#x}")
+        return kind, body
+
+    def _exchange(self, seq: int, x: np.ndarray) -> bytes:
+        self.emu.send(frame(STEP, struct.pack("<I", seq) + x.tobytes()))
+        _, body = self._expect(COMMANDS)
+        if len(body) >= 4:
+            (got,) = struct.unpack_from("<I", body)
+            if got != seq:
+                raise McuLinkError("mcu_frame_corrupt", f"reply to step {got}, expected {seq} (a frame lost)")
+        return body
+
+    def _insn(self, ticks: int) -> float:
+        return ticks / self.ticks_per_insn
 
     def close(self) -> None:
         self.emu.close()
 
 
-__all__ = ["McuFlightController", "McuLinkError", "Emulator", "frame", "unframe", "crc16", "cobs_encode",
-           "cobs_decode", "image_path", "MCU_COLUMNS", "US_PER_INSN_168MHZ"]
+class HostFloatFlightController(CInterfaceController):
+    """The FlightController of ``params`` on the host build of the C interface over the
+    float core (dq::real = float, the microcontroller's type; bindings/CMakeLists.txt
+    dq_flight_f32), flown closed loop: ``controller.impl = "host_float"``. One instance
+    at a time (the C interface's static storage)."""
+
+    def __init__(self, params, context: ControllerContext):
+        super().__init__(params, context)
+        self._init()
+
+    def _init(self) -> None:
+        err = self._core.firmware.host_init(self._blob, True)
+        if err != 0:
+            raise ValueError(f"the host float C interface's dq_fc_init refused the parameters: "
+                             f"{self._core.firmware.error_name(err)} (code {err})")
+
+    def _exchange(self, seq: int, x: np.ndarray) -> bytes:
+        return self._core.firmware.host_step(x, True)
+
+
+__all__ = ["McuFlightController", "HostFloatFlightController", "CInterfaceController", "McuLinkError", "Emulator",
+           "frame", "unframe", "crc16", "cobs_encode", "cobs_decode", "image_path", "link_name", "LINKS",
+           "MCU_COLUMNS", "US_PER_INSN_168MHZ"]

@@ -130,8 +130,9 @@ class ControllerSpec:
     kind: str = param("baseline", "-", "'baseline' (core FlightController: PID cascade), 'ctf' (+ CTF), "
                       "'ctf_l1' (+ CTF + L1) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
-    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default) or 'mcu' (the flight "
-                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu)")
+    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default), 'mcu' (the flight "
+                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu) or 'host_float' "
+                      "(the same C interface built for the host over the float core)")
     ctf: object = param(None, "-", "CTF on/off; absent: from kind")
     l1: object = param(None, "-", "L1 on/off; absent: from kind")
     position: object = param(None, "-", "position loop on/off; absent: on")
@@ -153,8 +154,8 @@ class ControllerSpec:
             raise fail(self, "kind", self.kind, "'baseline', 'ctf', 'ctf_l1' or 'python'")
         if self.kind == "python" and ":" not in self.entry:
             raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
-        if self.impl not in ("cpp", "mcu"):
-            raise fail(self, "impl", self.impl, "'cpp' or 'mcu'")
+        if self.impl not in ("cpp", "mcu", "host_float"):
+            raise fail(self, "impl", self.impl, "'cpp', 'mcu' or 'host_float'")
         for name in ("ctf", "l1", "position", "ee_hold"):
             _opt_bool(self, name)
         if self.ctf_model not in ("full", "lumped", "thesis"):

@@ -1,14 +1,21 @@
-"""Processor in the loop against the host: one thesis ch. 6 scenario flown with the core
-FlightController on the host (``controller.impl = "cpp"``, double precision, the C++ port)
-and on the emulated STM32F405 (``controller.impl = "mcu"``, the float flight image under
-qemu-system-arm). Prints the flight metrics of both (deltaquad.studies.stabilisation), the
-largest difference of every logged controller output (telemetry and control streams), the
-MCU's instructions per step and the wall time and real-time factor of each run. Then the
-inputs the MCU received are replayed through the same C interface on the host, over the
-double core (``_core.firmware.replay``) and over the float core (``replay_f32``): the
-largest difference of each output between the three on identical inputs.
+"""Processor in the loop against the host, three ways: one thesis ch. 6 scenario flown
+closed loop with the core FlightController
 
-    .venv/bin/python benchmarks/pil.py [--run 6.5/ctf_l1] [--out out/pil] [--duration S]
+- ``cpp``: the C++ port on the host, double precision (plant/include/dqp/flight_controller_port.hpp);
+- ``host_float``: the C interface (firmware/include/dq_flight.h) built for the host over
+  the float core (dq::real = float), stepped through the bindings;
+- ``mcu``: the flight image on the emulated STM32F405 (qemu-system-arm, semihosting link).
+
+Prints each run's wall time and real-time factor (with the load average around it) and
+the MCU run's wall time as a ratio of the host double run's; the flight metrics of the
+three (deltaquad.studies.stabilisation) and their relative differences; per pair the
+largest difference of every logged controller output (telemetry and control streams);
+the MCU's instructions per step. Then the inputs the MCU received are replayed open loop
+through the host C interface over the double core and over the float core: the largest
+difference of each output between the three on identical inputs. ``--uart S`` also flies
+the first S simulated seconds over the USART link and times them.
+
+    .venv/bin/python benchmarks/pil.py [--run 6.5/ctf_l1] [--out out/pil] [--duration S] [--uart 0.5]
 """
 
 from __future__ import annotations
@@ -16,12 +23,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 from deltaquad import _core
+from deltaquad.sim import mcu as mcu_mod
 from deltaquad.sim.controller import load_controller
 from deltaquad.sim.logio import read_stream_numpy
 from deltaquad.sim.plant import build_plant
@@ -29,84 +39,134 @@ from deltaquad.sim.runner import run_scenario
 from deltaquad.sim.scenario import load_scenario
 from deltaquad.studies.stabilisation import metrics, runs
 
+IMPLS = ("cpp", "host_float", "mcu")
+PAIRS = (("host_float", "cpp"), ("mcu", "host_float"), ("mcu", "cpp"))
+OUTPUTS = [f"omega_{i}" for i in range(1, 5)] + [f"omega_norm_{i}" for i in range(1, 5)] + \
+    [f"theta_cmd_{i}" for i in range(3)] + [f"torque_cmd_{a}" for a in "xyz"] + ["thrust_cmd"] + \
+    [f"att_cmd_{a}" for a in ("roll", "pitch", "yaw")] + [f"torque_ff_{a}" for a in "xyz"] + \
+    [f"torque_l1_{a}" for a in "xyz"]
+
+
+def fly(path, impl, overrides, d, max_time=None, link=None):
+    """One closed-loop run: (runner metrics, the controller, wall time incl. start-up, load before, after)."""
+    s = load_scenario(path, [f"controller.impl={impl}", *overrides])
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    plant = build_plant(s)
+    if impl == "mcu" and link is not None:
+        params = load_controller(s.controller.kind, s.controller.entry, plant.context,
+                                 spec=load_scenario(path, overrides).controller).params
+        ctrl = mcu_mod.McuFlightController(params, plant.context, link=link)
+    else:
+        ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+    try:
+        m = run_scenario(s, d, controller=ctrl, max_time=max_time)
+    finally:
+        if hasattr(ctrl, "close"):
+            ctrl.close()
+    return m, ctrl, time.perf_counter() - t0, load0, os.getloadavg()[0]
+
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", default="6.5/ctf_l1", help="a deltaquad.studies.stabilisation run key")
     ap.add_argument("--out", default="out/pil")
     ap.add_argument("--duration", type=float)
+    ap.add_argument("--uart", type=float, default=0.0, help="simulated seconds flown over the USART link too")
     a = ap.parse_args()
     run = next(r for r in runs._runs() if r.key == a.run)
-    path = run.file
     out = Path(a.out)
+    ov = [f"duration={a.duration}"] if a.duration else []
     res = {}
-    for impl in ("cpp", "mcu"):
-        ov = [f"controller.impl={impl}"] + ([f"duration={a.duration}"] if a.duration else [])
-        s = load_scenario(path, ov)
+    for impl in IMPLS:
         d = out / f"{a.run.replace('/', '-')}-{impl}"
-        if impl == "mcu":
-            plant = build_plant(s)
-            mcu = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
-            try:
-                m = run_scenario(s, d, controller=mcu)
-            finally:
-                mcu.close()
-        else:
-            m = run_scenario(s, d)
-        res[impl] = {"dir": d, "run": m, "flight": metrics.run_metrics(run, d) if m["termination"] == "completed"
-                     else {}}
-        print(f"{impl}: {m['termination']} {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.1f} s wall "
-              f"({m['real_time_factor']:.3f}x real time)", flush=True)
-    print("\nflight metrics (cpp = host double, mcu = emulated chip, float)")
-    rel = {}
+        m, ctrl, wall_all, l0, l1 = fly(run.file, impl, ov, d)
+        res[impl] = {"dir": d, "run": m, "ctrl": ctrl, "wall_all": wall_all, "load": (l0, l1),
+                     "flight": metrics.run_metrics(run, d) if m["termination"] == "completed" else {}}
+        print(f"{impl:10s}: {m['termination']} {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
+              f"({m['real_time_factor']:.2f}x real time; {wall_all:.2f} s with start-up), "
+              f"load average {l0:.2f} -> {l1:.2f}", flush=True)
+    ratio = res["mcu"]["run"]["wall_time_s"] / res["cpp"]["run"]["wall_time_s"]
+    print(f"MCU wall / host double wall: {ratio:.1f}")
+    uart = None
+    if a.uart > 0:
+        d = out / f"{a.run.replace('/', '-')}-mcu-uart"
+        m, _, _, l0, l1 = fly(run.file, "mcu", ov, d, max_time=a.uart, link="uart")
+        steps = round(m["sim_time_s"] / 0.002)
+        uart = {"sim_s": m["sim_time_s"], "wall_s": m["wall_time_s"], "real_time_factor": m["real_time_factor"],
+                "ms_per_step": 1e3 * m["wall_time_s"] / steps, "load": (l0, l1)}
+        print(f"uart link: {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall ({m['real_time_factor']:.3f}x "
+              f"real time, {uart['ms_per_step']:.1f} ms a step), load average {l0:.2f} -> {l1:.2f}")
+
+    print("\nflight metrics           " + "".join(f"{i:>14s}" for i in IMPLS) +
+          "".join(f"   {p}-{q} rel" for p, q in PAIRS))
+    rel = {f"{p}-{q}": {} for p, q in PAIRS}
     for k, v in res["cpp"]["flight"].items():
-        w = res["mcu"]["flight"].get(k)
-        if isinstance(v, float) and isinstance(w, float):
-            r = abs(w - v) / abs(v) if v else math.nan
-            rel[k] = r
-            print(f"  {k:45s} {v:12.6g} {w:12.6g}  diff {w - v:+.3g} ({100 * r:.3f} %)")
-    print("\nlargest |mcu - cpp| of each logged controller output")
-    diffs = {}
+        vals = [res[i]["flight"].get(k) for i in IMPLS]
+        if not all(isinstance(x, float) for x in vals):
+            continue
+        line = f"  {k:40s}" + "".join(f"{x:14.7g}" for x in vals)
+        for p, q in PAIRS:
+            x, y = res[p]["flight"][k], res[q]["flight"][k]
+            r = abs(x - y) / abs(y) if y else math.nan
+            rel[f"{p}-{q}"][k] = r
+            line += f"  {100 * r:12.5f} %"
+        print(line)
+
+    print("\nlargest difference of each logged controller output, per pair (closed loop)")
+    print(f"  {'stream.column':36s}" + "".join(f"{p + '-' + q:>20s}" for p, q in PAIRS) + "   range (cpp)")
+    diffs = {f"{p}-{q}": {} for p, q in PAIRS}
+    data = {i: {st: read_stream_numpy(res[i]["dir"], st) for st in ("telemetry", "control")} for i in IMPLS}
     for stream in ("telemetry", "control"):
-        A = read_stream_numpy(res["cpp"]["dir"], stream)
-        B = read_stream_numpy(res["mcu"]["dir"], stream)
-        n = min(len(A["t"]), len(B["t"]))
-        for c in A:
+        for c in data["cpp"][stream]:
             if c == "t" or c.startswith("mcu_") or c == "flags":
                 continue
-            x, y = np.asarray(A[c][:n], float), np.asarray(B[c][:n], float)
+            x = np.asarray(data["cpp"][stream][c], float)
             if not np.isfinite(x).any():
                 continue
-            d = float(np.nanmax(np.abs(x - y)))
-            diffs[f"{stream}.{c}"] = d
-            print(f"  {stream}.{c:28s} {d:.3g}  (range {np.nanmin(x):.3g} .. {np.nanmax(x):.3g})")
-    tm = read_stream_numpy(res["mcu"]["dir"], "telemetry")
+            line = f"  {stream + '.' + c:36s}"
+            for p, q in PAIRS:
+                A, B = data[p][stream][c], data[q][stream][c]
+                n = min(len(A), len(B))
+                dd = float(np.nanmax(np.abs(np.asarray(A[:n], float) - np.asarray(B[:n], float))))
+                diffs[f"{p}-{q}"][f"{stream}.{c}"] = dd
+                line += f"{dd:20.3g}"
+            print(line + f"   {np.nanmin(x):.3g} .. {np.nanmax(x):.3g}")
+    flags_equal = {f"{p}-{q}": bool(np.array_equal(data[p]["telemetry"]["flags"], data[q]["telemetry"]["flags"]))
+                   for p, q in PAIRS}
+    print(f"  flags equal: {flags_equal}")
+
+    tm = data["mcu"]["telemetry"]
     insn = tm["mcu_insn"]
     print(f"\nMCU step: {np.nanmean(insn):.0f} insn mean, {np.nanmax(insn):.0f} max "
           f"({np.nanmax(tm['mcu_us_168MHz']):.1f} us at 168 MHz), overruns {int(np.nansum(tm['mcu_overrun']))}")
-    x = np.asarray(mcu.record["inputs"])
-    got = np.asarray(mcu.record["outputs"], np.float64)
-    args = (mcu._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
+
+    rec = res["mcu"]["ctrl"].record
+    x = np.asarray(rec["inputs"])
+    got = np.asarray(rec["outputs"], np.float64)
+    args = (res["mcu"]["ctrl"]._blob, x[:, 0].copy(), x[:, 1:16].copy(), x[:, 16:36].copy())
     f64, _ = _core.firmware.replay(*args)
     f32, _ = _core.firmware.replay_f32(*args)
     f64, f32 = f64.astype(np.float64), f32.astype(np.float64)
-    names = [f"omega_{i}" for i in range(1, 5)] + [f"omega_norm_{i}" for i in range(1, 5)] + \
-        [f"theta_cmd_{i}" for i in range(3)] + [f"torque_cmd_{a}" for a in "xyz"] + ["thrust_cmd"] + \
-        [f"att_cmd_{a}" for a in ("roll", "pitch", "yaw")] + [f"torque_ff_{a}" for a in "xyz"] + \
-        [f"torque_l1_{a}" for a in "xyz"]
     print(f"\nthe MCU's {len(x)} inputs replayed on the host: largest difference of each output")
     print(f"  {'output':16s} {'mcu - f32':>11s} {'mcu - f64':>11s} {'f32 - f64':>11s}   max |f64|")
     replay = {}
-    for i, nme in enumerate(names):
+    for i, nme in enumerate(OUTPUTS):
         r = (float(np.abs(got[:, i] - f32[:, i]).max()), float(np.abs(got[:, i] - f64[:, i]).max()),
              float(np.abs(f32[:, i] - f64[:, i]).max()))
         replay[nme] = r
         print(f"  {nme:16s} {r[0]:11.3g} {r[1]:11.3g} {r[2]:11.3g}   {np.abs(f64[:, i]).max():.3g}")
-    summary = {"run": a.run, "wall": {k: r["run"]["wall_time_s"] for k, r in res.items()},
+    summary = {"run": a.run,
+               "wall": {k: r["run"]["wall_time_s"] for k, r in res.items()},
+               "wall_with_startup": {k: r["wall_all"] for k, r in res.items()},
                "real_time_factor": {k: r["run"]["real_time_factor"] for k, r in res.items()},
-               "flight_relative_diff": rel, "output_max_abs_diff": diffs, "replay_mcu_f32_f64": replay,
+               "load_average": {k: r["load"] for k, r in res.items()},
+               "mcu_over_cpp_wall": ratio, "uart": uart,
+               "flight": {k: r["flight"] for k, r in res.items()},
+               "flight_relative_diff": rel, "output_max_abs_diff": diffs, "flags_equal": flags_equal,
+               "replay_mcu_f32_f64": replay,
                "mcu_insn_mean": float(np.nanmean(insn)), "mcu_insn_max": float(np.nanmax(insn))}
-    (out / f"{a.run.replace('/', '-')}-summary.json").write_text(json.dumps(summary, indent=2))
+    (out / f"{a.run.replace('/', '-')}-summary.json").write_text(json.dumps(summary, indent=2, default=float))
     return 0
 
 

@@ -261,6 +261,44 @@ void bind_firmware(nb::module_& m) {
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
       "As replay, over the float core (dq::real = float, the microcontroller's type) built for the host.");
   fw.attr("COMMAND_WORDS") = int(DQ_LINK_COMMAND_WORDS);
+  fw.attr("LINK_MAX_PAYLOAD") = int(DQ_LINK_MAX_PAYLOAD);
+  fw.def(
+      "link_frame",
+      [](int kind, const nb::bytes& body) {
+        if (kind < 0 || kind > 0xFF) throw nb::value_error("link_frame: the frame type is one byte");
+        const std::size_t n = 4 + body.size();
+        if (n > DQ_LINK_MAX_PAYLOAD)
+          throw nb::value_error(("link_frame: a payload of " + std::to_string(n) + " bytes, at most " +
+                                 std::to_string(DQ_LINK_MAX_PAYLOAD))
+                                    .c_str());
+        uint8_t p[DQ_LINK_MAX_PAYLOAD + 2] = {uint8_t(kind), 0, 0, 0};
+        std::memcpy(p + 4, body.c_str(), body.size());
+        const uint16_t crc = dq_link_crc16(p, n, 0xFFFFu);
+        p[n] = uint8_t(crc & 0xFFu);
+        p[n + 1] = uint8_t(crc >> 8);
+        uint8_t f[DQ_LINK_MAX_FRAME + 1];
+        const std::size_t m = dq_link_cobs_encode(p, n + 2, f, DQ_LINK_MAX_FRAME);
+        f[m] = 0;
+        return to_bytes(f, m + 1);
+      },
+      "kind"_a, "body"_a,
+      "A frame on the wire (dq_link.h): COBS(type, 3 zero bytes, body, CRC-16 little-endian) and the 0x00 "
+      "delimiter, by the image's own dq_link.c.");
+  fw.def(
+      "link_unframe",
+      [](const nb::bytes& raw) {
+        uint8_t p[DQ_LINK_MAX_PAYLOAD + 2];
+        const std::size_t m = raw.size() == 0 ? 0
+            : dq_link_cobs_decode(reinterpret_cast<const uint8_t*>(raw.c_str()), raw.size(), p, sizeof p);
+        if (m == 0) throw nb::value_error("bad COBS block");
+        if (m < 6)
+          throw nb::value_error(("frame of " + std::to_string(m) + " bytes: shorter than header + CRC").c_str());
+        const uint16_t crc = uint16_t(p[m - 2] | (p[m - 1] << 8));
+        if (dq_link_crc16(p, m - 2, 0xFFFFu) != crc) throw nb::value_error("bad CRC");
+        return std::make_pair(int(p[0]), to_bytes(p + 4, m - 6));
+      },
+      "raw"_a,
+      "(type, body) of one frame without its delimiter (dq_link.c's COBS and CRC); ValueError when corrupted.");
   fw.def(
       "host_init",
       [](const nb::bytes& b, bool float_core) {

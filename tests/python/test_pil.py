@@ -6,6 +6,7 @@ inputs the MCU received, float chip against the double core at the emulated test
 tolerance, and the C interface over the host's float core likewise); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
 log, and no process left behind; the framing rejects corrupted frames."""
 
+import binascii
 import os
 import signal
 import struct
@@ -44,18 +45,39 @@ def image():
 
 def test_framing_round_trip_and_rejects_corruption():
     rng = np.random.default_rng(12)
-    for n in (1, 5, 253, 254, 255, 600):
-        body = bytes(rng.integers(0, 3, n).astype(np.uint8))  # many zeros
-        f = mcu.frame(0x02, body)
-        assert f.count(0) == 1 and f[-1] == 0
-        assert mcu.unframe(f[:-1]) == (0x02, body)
-        bad = bytearray(f[:-1])
-        bad[len(bad) // 2] ^= 0x40
-        if 0 in bad:
-            continue
-        with pytest.raises(ValueError):
-            mcu.unframe(bytes(bad))
-    assert mcu.crc16(b"123456789") == 0x29B1  # CRC-16/CCITT-FALSE check value
+    for n in (0, 1, 5, 247, 248, 249, 250, 253, 254, 255, 600, 1908):
+        for p_zero in (0.0, 0.5, 0.95):
+            body = bytes((rng.integers(1, 256, n) * (rng.random(n) >= p_zero)).astype(np.uint8))
+            f = mcu.frame(0x02, body)
+            assert f.count(0) == 1 and f[-1] == 0
+            assert len(f) <= 4 + n + 2 + (4 + n + 2) // 254 + 2  # COBS: one code byte per 254 and one
+            assert mcu.unframe(f[:-1]) == (0x02, body)
+            p = bytes([2, 0, 0, 0]) + body  # the CRC against Python's own CRC-16/CCITT-FALSE
+            crc = binascii.crc_hqx(p, 0xFFFF)
+            assert binascii.crc_hqx(b"123456789", 0xFFFF) == 0x29B1
+            assert _cobs_decode(f[:-1]) == p + struct.pack("<H", crc)
+            bad = bytearray(f[:-1])
+            bad[len(bad) // 2] ^= 0x40
+            if 0 in bad:
+                continue
+            with pytest.raises(ValueError):
+                mcu.unframe(bytes(bad))
+    with pytest.raises(ValueError, match="bad COBS"):
+        mcu.unframe(b"\x09\x01")  # a block past the end
+    with pytest.raises(ValueError, match="shorter than header"):
+        mcu.unframe(b"\x03\x01\x02")
+
+
+def _cobs_decode(data: bytes) -> bytes:
+    """A reference COBS decoder (the test's own)."""
+    out, i = bytearray(), 0
+    while i < len(data):
+        code = data[i]
+        out += data[i + 1:i + code]
+        i += code
+        if code != 0xFF and i < len(data):
+            out.append(0)
+    return bytes(out)
 
 
 def test_hover_with_the_mcu_in_the_loop_matches_the_host_step_by_step(image, tmp_path, monkeypatch):

@@ -35,7 +35,6 @@ emulator runs in its own process group, killed and waited for on close.
 
 from __future__ import annotations
 
-import binascii
 import math
 import os
 import shutil
@@ -49,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _plant
+from .. import _core, _plant
 from .port import INPUT_FIELDS, ControllerContext
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -68,6 +67,9 @@ LINK_VERSION = 1
 LINK_ERRORS = {1: "bad COBS block", 2: "bad CRC", 3: "bad length", 4: "unknown frame type", 5: "frame overflow",
                6: "step before a successful init"}
 COMMAND_WORDS = 37
+#: The COMMANDS words of ``record["outputs"]`` (``_core.firmware.replay``'s layout): omega 4,
+#: omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3.
+RECORD_WORDS = np.r_[3:14, 25:29, 29:32, 19:22, 22:25]
 MCU_COLUMNS = ("mcu_insn", "mcu_us_168MHz", "mcu_overrun")
 
 
@@ -82,66 +84,15 @@ class McuLinkError(RuntimeError):
 
 
 # ------------------------------------------------------------------ framing
-def crc16(data: bytes) -> int:
-    """CRC-16/CCITT-FALSE (dq_link_crc16)."""
-    return binascii.crc_hqx(data, 0xFFFF)
-
-
-def cobs_encode(data: bytes) -> bytes:
-    """COBS (dq_link_cobs_encode): each run of non-zero bytes up to a zero (or 254 of
-    them) behind a code byte of its length + 1; the zeros implied. Without a run of
-    254 (a step frame's floats have many zeros) each zero becomes the code of the run
-    after it, in one pass over the array."""
-    d = np.frombuffer(bytes(data), np.uint8)
-    z = np.flatnonzero(d == 0)
-    codes = np.diff(np.concatenate(([-1], z, [len(d)])))  # each run's length + 1
-    if codes.max() < 0xFF:
-        out = np.empty(len(d) + 1, np.uint8)
-        out[0] = codes[0]
-        out[1:] = d
-        out[1 + z] = codes[1:]
-        return out.tobytes()
-    out = bytearray()
-    for run in bytes(data).split(b"\0"):
-        while len(run) >= 254:
-            out.append(0xFF)
-            out += run[:254]
-            run = run[254:]
-        out.append(len(run) + 1)
-        out += run
-    return bytes(out)
-
-
-def cobs_decode(data: bytes) -> bytes:
-    out = bytearray()
-    i, n = 0, len(data)
-    while i < n:
-        code = data[i]
-        i += 1
-        if code == 0 or i + code - 1 > n:
-            raise ValueError("bad COBS block")
-        out += data[i:i + code - 1]
-        i += code - 1
-        if code != 0xFF and i < n:
-            out.append(0)
-    return bytes(out)
-
-
 def frame(kind: int, body: bytes) -> bytes:
-    """A frame on the wire: COBS(header || body || crc16 little-endian) 0x00."""
-    p = bytes([kind, 0, 0, 0]) + body
-    return cobs_encode(p + struct.pack("<H", crc16(p))) + b"\0"
+    """A frame on the wire: COBS(header || body || crc16 little-endian) 0x00, coded by the
+    image's own dq_link.c (CRC-16/CCITT-FALSE, Python's binascii.crc_hqx(p, 0xFFFF))."""
+    return _core.firmware.link_frame(kind, body)
 
 
 def unframe(raw: bytes) -> tuple[int, bytes]:
     """(type, body) of one frame without its delimiter; ValueError when corrupted."""
-    p = cobs_decode(raw)
-    if len(p) < 6:
-        raise ValueError(f"frame of {len(p)} bytes: shorter than header + CRC")
-    (crc,) = struct.unpack_from("<H", p, len(p) - 2)
-    if crc16(p[:-2]) != crc:
-        raise ValueError("bad CRC")
-    return p[0], p[4:-2]
+    return _core.firmware.link_unframe(raw)
 
 
 # ------------------------------------------------------------------ the emulator
@@ -303,8 +254,6 @@ class CInterfaceController:
     flags, instructions."""
 
     def __init__(self, params, context: ControllerContext):
-        from .. import _core
-
         if context.arm != "delta":
             raise McuLinkError("mcu_link_error", f"the C interface flies the Delta vehicle only "
                                f"(arm = {context.arm!r}): it carries the Delta's model")
@@ -392,17 +341,16 @@ class CInterfaceController:
             raise McuLinkError("mcu_frame_corrupt", f"a COMMANDS frame of {len(body)} bytes, expected "
                                f"{4 * COMMAND_WORDS}")
         w = np.frombuffer(body, np.float32)
-        omega, omega_norm, theta_cmd = w[3:7], w[7:11], w[11:14]
-        servo_tick, flags = struct.unpack_from("<II", body, 4 * 14)
-        ticks = struct.unpack_from("<I", body, 8)[0]
+        ticks, = struct.unpack_from("<I", body, 8)
+        flags, = struct.unpack_from("<I", body, 4 * 15)
+        omega, theta_cmd = w[3:7], w[11:14]
         tel = w[16:37]  # baseline 3, ff 3, l1 3, cmd 3, thrust, att_cmd 3, sigma 2, ctf_arm 3
         insn = self._insn(ticks)
         us = insn * US_PER_INSN_168MHZ
         self._last = (tel, flags, insn, us, x)
         rec = self.record
         rec["inputs"].append(x)
-        rec["outputs"].append(np.concatenate([omega, omega_norm, theta_cmd, tel[9:12], tel[12:13], tel[13:16],
-                                              tel[3:6], tel[6:9]]))
+        rec["outputs"].append(w[RECORD_WORDS])
         rec["flags"].append(flags)
         rec["insn"].append(insn)
         V = float(inp[self._f["battery_V"]][0])

@@ -198,6 +198,7 @@ def test_init_error_by_name_and_hanging_emulator_times_out(image, tmp_path, monk
                 self.k += 1
                 if self.k == 30:
                     os.killpg(ctrl.emu.proc.pid, signal.SIGSTOP)
+                    _wait_stopped(ctrl.emu.proc.pid)
                 ctrl.step(inp, out)
 
         m = run_scenario(s, tmp_path, controller=Freezer())
@@ -206,6 +207,24 @@ def test_init_error_by_name_and_hanging_emulator_times_out(image, tmp_path, monk
     assert m["termination"] == "mcu_timeout" and "hanging" in m["termination_detail"]
     assert ctrl.emu.proc.returncode is not None  # killed and reaped
     assert len(read_stream_numpy(tmp_path, "telemetry")["t"]) == 29
+
+
+def _wait_stopped(pid: int, timeout_s: float = 5.0) -> None:
+    """Until every thread of ``pid`` is stopped (a signal's stop is not immediate)."""
+    import time
+
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        states = []
+        for t in Path(f"/proc/{pid}/task").iterdir():
+            try:
+                states.append((t / "stat").read_text().rsplit(")", 1)[1].split()[0])
+            except OSError:
+                pass
+        if states and all(st in "Tt" for st in states):
+            return
+        time.sleep(0.001)
+    raise AssertionError(f"process {pid} did not stop")
 
 
 def test_qemu_missing_is_a_clear_error(tmp_path, monkeypatch):
@@ -290,6 +309,7 @@ def test_corrupted_and_lost_frames_end_the_flight_as_frame_corrupt(image, tmp_pa
         with pytest.raises(mcu.McuLinkError, match="reply to step 7, expected 8") as e:
             ctrl._exchange(8, x)
         assert e.value.reason == "mcu_frame_corrupt"
+        assert struct.unpack_from("<I", ctrl._expect(mcu.COMMANDS)[1])[0] == 8  # step 8's reply, late
         ctrl.emu._buf += b"\x05\x01\x02\x00"  # a corrupted frame from the image's side
         with pytest.raises(mcu.McuLinkError, match="corrupted frame from the microcontroller") as e:
             ctrl.emu.receive()

@@ -267,9 +267,15 @@ class CInterfaceController:
         self._slot_us = 1e6 * context.control_dt
         cols = _plant.TELEMETRY_COLUMNS
         self._mcu_cols = [cols.index(c) for c in MCU_COLUMNS]  # the MCU's columns (the host parts before them)
-        self._x = np.zeros(1 + 15 + 20)
+        self._x = np.zeros(1 + 15 + 20)  # direct attitude and thrust, and without the hold its target: 0
+        pairs = [(0, "dt"), (1, "pos_W"), (4, "vel_W"), (10, "omega_B"), (16, "sp_pos_W"), (19, "sp_vel_W"),
+                 (22, "sp_acc_W"), (25, "sp_yaw")]
+        self._dst = np.concatenate([np.arange(d, d + INPUT_FIELDS[k][1]) for d, k in pairs])
+        self._src = np.concatenate([np.arange(INPUT_FIELDS[k][0], sum(INPUT_FIELDS[k])) for _, k in pairs])
         self._arm_last = None
         self._theta_last = None
+        self._omega_max, self._v_nominal = float(context.quad.omega_max), float(context.v_nominal)
+        self._volt = self._v_nominal  # the last finite pack voltage (V_nominal before any)
         self._seq = 0
         self._last = None
         self.record = {"inputs": [], "outputs": [], "flags": [], "insn": []}
@@ -284,29 +290,20 @@ class CInterfaceController:
     def inputs(self, inp) -> np.ndarray:
         """dt, dq_sensors_t, dq_setpoints_t (float32) of one plant input (the C++ port's mapping)."""
         f, x = self._f, self._x
-        w, qx, qy, qz = inp[f["quat_WB"]]
+        x[self._dst] = inp[self._src]  # the fields passed as they are (one gather)
+        w, qx, qy, qz = inp[f["quat_WB"]].tolist()
         r = math.sqrt(w * w + qx * qx + qy * qy + qz * qz)
         w, qx, qy, qz = w / r, qx / r, qy / r, qz / r
         R00, R10, R20 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + w * qz), 2 * (qx * qz - w * qy)
         R21, R22 = 2 * (qy * qz + w * qx), 1 - 2 * (qx * qx + qy * qy)
         g = self.context.gravity
-        x[0] = inp[f["dt"]][0]
-        x[1:4] = inp[f["pos_W"]]
-        x[4:7] = inp[f["vel_W"]]
         x[7] = math.atan2(R21, R22)
         x[8] = -math.asin(min(1.0, max(-1.0, R20)))
         x[9] = math.atan2(R10, R00)
-        x[10:13] = inp[f["omega_B"]]
-        a = inp[f["accel_B"]]
-        x[13], x[14], x[15] = a[0] - g * R20, a[1] - g * R21, a[2] - g * R22
-        x[16:19] = inp[f["sp_pos_W"]]
-        x[19:22] = inp[f["sp_vel_W"]]
-        x[22:25] = inp[f["sp_acc_W"]]
-        yaw = float(inp[f["sp_yaw"]][0])
-        x[25] = yaw
-        x[26:30] = 0.0  # direct attitude and thrust: unused with the position loop on
-        arm = inp[f["sp_arm"]]
-        key = (float(arm[0]), float(arm[1]), float(arm[2]))
+        a0, a1, a2 = inp[f["accel_B"]].tolist()
+        x[13], x[14], x[15] = a0 - g * R20, a1 - g * R21, a2 - g * R22
+        yaw = x[25]
+        key = tuple(inp[f["sp_arm"]].tolist())
         if key != self._arm_last:  # the IK of a new platform setpoint (the setpoint is often held)
             th, _, _, nf = self._core.delta_ik(self._geom, np.array(key).reshape(1, 3), True)
             self._theta_last = np.full(3, np.nan) if nf else np.asarray(th).reshape(3)
@@ -318,8 +315,6 @@ class CInterfaceController:
             x[30] = x[16] + c * v0 - s * v1
             x[31] = x[17] + s * v0 + c * v1
             x[32] = x[18] + v2
-        else:
-            x[30:33] = 0.0
         x[33:36] = self._theta_last
         return x.astype(np.float32)
 
@@ -354,11 +349,10 @@ class CInterfaceController:
         rec["flags"].append(flags)
         rec["insn"].append(insn)
         V = float(inp[self._f["battery_V"]][0])
-        volt = V if math.isfinite(V) else getattr(self, "_volt", self.context.v_nominal)
+        volt = V if math.isfinite(V) else self._volt
         self._volt = volt
-        scale = self.context.quad.omega_max * max(volt, 1.0) / self.context.v_nominal
-        u = omega.astype(float) / scale
-        out[0:4] = np.where(np.isfinite(u), np.clip(u, 0.0, 1.0), 0.0)
+        scale = self._omega_max * max(volt, 1.0) / self._v_nominal
+        out[0:4] = [min(1.0, max(0.0, u)) if math.isfinite(u) else 0.0 for u in (omega / scale).tolist()]
         out[4:7] = theta_cmd
 
     def telemetry_row(self, row) -> bool:

@@ -24,6 +24,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -47,10 +48,18 @@ OUTPUTS = [f"omega_{i}" for i in range(1, 5)] + [f"omega_norm_{i}" for i in rang
     [f"torque_l1_{a}" for a in "xyz"]
 
 
+def cpu_seconds() -> float:
+    """CPU time (user + system) of this process and of its reaped children (the emulator)."""
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+
 def fly(path, impl, overrides, d, max_time=None, link=None):
-    """One closed-loop run: (runner metrics, the controller, wall time incl. start-up, load before, after)."""
+    """One closed-loop run: (runner metrics, the controller, wall time incl. start-up, load before, after,
+    CPU time of the simulator and the emulator incl. start-up)."""
     s = load_scenario(path, [f"controller.impl={impl}", *overrides])
     load0 = os.getloadavg()[0]
+    c0 = cpu_seconds()
     t0 = time.perf_counter()
     plant = build_plant(s)
     if impl == "mcu" and link is not None:
@@ -64,7 +73,7 @@ def fly(path, impl, overrides, d, max_time=None, link=None):
     finally:
         if hasattr(ctrl, "close"):
             ctrl.close()
-    return m, ctrl, time.perf_counter() - t0, load0, os.getloadavg()[0]
+    return m, ctrl, time.perf_counter() - t0, load0, os.getloadavg()[0], cpu_seconds() - c0
 
 
 def main() -> int:
@@ -80,26 +89,28 @@ def main() -> int:
     res = {}
     for impl in IMPLS:
         d = out / f"{a.run.replace('/', '-')}-{impl}"
-        m, ctrl, wall_all, l0, l1 = fly(run.file, impl, ov, d)
-        res[impl] = {"dir": d, "run": m, "ctrl": ctrl, "wall_all": wall_all, "load": (l0, l1),
+        m, ctrl, wall_all, l0, l1, cpu = fly(run.file, impl, ov, d)
+        res[impl] = {"dir": d, "run": m, "ctrl": ctrl, "wall_all": wall_all, "load": (l0, l1), "cpu": cpu,
                      "flight": metrics.run_metrics(run, d) if m["termination"] == "completed" else {}}
         print(f"{impl:10s}: {m['termination']} {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall "
-              f"({m['real_time_factor']:.2f}x real time; {wall_all:.2f} s with start-up), "
+              f"({m['real_time_factor']:.2f}x real time; {wall_all:.2f} s with start-up), CPU {cpu:.2f} s "
+              f"(simulator + emulator, {m['sim_time_s'] / cpu:.2f} sim s per CPU s), "
               f"load average {l0:.2f} -> {l1:.2f}", flush=True)
     ratio = res["mcu"]["run"]["wall_time_s"] / res["cpp"]["run"]["wall_time_s"]
-    print(f"MCU wall / host double wall: {ratio:.1f}")
+    print(f"MCU wall / host double wall: {ratio:.1f}; MCU CPU / host double CPU: "
+          f"{res['mcu']['cpu'] / res['cpp']['cpu']:.1f}")
     uart = None
     if a.uart > 0:
         d = out / f"{a.run.replace('/', '-')}-mcu-uart"
-        m, _, _, l0, l1 = fly(run.file, "mcu", ov, d, max_time=a.uart, link="uart")
+        m, _, _, l0, l1, _ = fly(run.file, "mcu", ov, d, max_time=a.uart, link="uart")
         steps = round(m["sim_time_s"] / 0.002)
         uart = {"sim_s": m["sim_time_s"], "wall_s": m["wall_time_s"], "real_time_factor": m["real_time_factor"],
                 "ms_per_step": 1e3 * m["wall_time_s"] / steps, "load": (l0, l1)}
         print(f"uart link: {m['sim_time_s']:.2f} s sim in {m['wall_time_s']:.2f} s wall ({m['real_time_factor']:.3f}x "
               f"real time, {uart['ms_per_step']:.1f} ms a step), load average {l0:.2f} -> {l1:.2f}")
 
-    print("\nflight metrics           " + "".join(f"{i:>14s}" for i in IMPLS) +
-          "".join(f"   {p}-{q} rel" for p, q in PAIRS))
+    print("\nflight metrics                          " + "".join(f"{i:>14s}" for i in IMPLS) +
+          "".join(f"   {p} - {q} (relative)" for p, q in PAIRS))
     rel = {f"{p}-{q}": {} for p, q in PAIRS}
     for k, v in res["cpp"]["flight"].items():
         vals = [res[i]["flight"].get(k) for i in IMPLS]
@@ -110,7 +121,7 @@ def main() -> int:
             x, y = res[p]["flight"][k], res[q]["flight"][k]
             r = abs(x - y) / abs(y) if y else math.nan
             rel[f"{p}-{q}"][k] = r
-            line += f"  {100 * r:12.5f} %"
+            line += f"  {x - y:+10.2e} ({100 * r:.5f} %)"
         print(line)
 
     print("\nlargest difference of each logged controller output, per pair (closed loop)")
@@ -128,7 +139,8 @@ def main() -> int:
             for p, q in PAIRS:
                 A, B = data[p][stream][c], data[q][stream][c]
                 n = min(len(A), len(B))
-                dd = float(np.nanmax(np.abs(np.asarray(A[:n], float) - np.asarray(B[:n], float))))
+                e = np.abs(np.asarray(A[:n], float) - np.asarray(B[:n], float))
+                dd = float(np.nanmax(e)) if np.isfinite(e).any() else math.nan  # nan: not logged by one
                 diffs[f"{p}-{q}"][f"{stream}.{c}"] = dd
                 line += f"{dd:20.3g}"
             print(line + f"   {np.nanmin(x):.3g} .. {np.nanmax(x):.3g}")
@@ -161,6 +173,7 @@ def main() -> int:
                "wall_with_startup": {k: r["wall_all"] for k, r in res.items()},
                "real_time_factor": {k: r["run"]["real_time_factor"] for k, r in res.items()},
                "load_average": {k: r["load"] for k, r in res.items()},
+               "cpu_s": {k: r["cpu"] for k, r in res.items()},
                "mcu_over_cpp_wall": ratio, "uart": uart,
                "flight": {k: r["flight"] for k, r in res.items()},
                "flight_relative_diff": rel, "output_max_abs_diff": diffs, "flags_equal": flags_equal,

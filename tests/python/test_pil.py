@@ -1,10 +1,13 @@
 """Processor in the loop (deltaquad.sim.mcu): the simulator flies the vehicle with the flight
 image on the emulated STM32F405 (qemu-system-arm -M netduinoplus2, -icount shift=0), over
-the semihosting link (COBS frames, CRC-16; the USART link flies the same steps bit for bit). A short hover with the MCU in the loop is checked step
-by step against the host build of the same C interface (``_core.firmware.replay`` of the
-inputs the MCU received, float chip against the double core at the emulated test's float
-tolerance, and the C interface over the host's float core likewise); the emulator killed mid-run ends the flight with ``mcu_exited`` and a readable
-log, and no process left behind; the framing rejects corrupted frames."""
+the semihosting link (COBS frames, CRC-16; the USART link flies the same steps bit for
+bit). A short hover with the MCU in the loop is checked step by step against the host
+build of the same C interface (``_core.firmware.replay`` of the inputs the MCU received,
+float chip against the double core at the emulated test's float tolerance, and the C
+interface over the host's float core likewise); ``impl = "host_float"`` flies that float
+build closed loop; the emulator killed mid-run ends the flight with ``mcu_exited`` and a
+readable log, a stopped one with ``mcu_timeout``, and no process is left behind; the
+framing rejects corrupted frames, and the link reports corrupted and lost ones."""
 
 import binascii
 import os

@@ -352,7 +352,7 @@ class CInterfaceController:
         volt = V if math.isfinite(V) else self._volt
         self._volt = volt
         scale = self._omega_max * max(volt, 1.0) / self._v_nominal
-        out[0:4] = [min(1.0, max(0.0, u)) if math.isfinite(u) else 0.0 for u in (omega / scale).tolist()]
+        out[0:4] = [min(1.0, max(0.0, u)) if math.isfinite(u) else 0.0 for u in (o / scale for o in omega.tolist())]
         out[4:7] = theta_cmd
 
     def telemetry_row(self, row) -> bool:

@@ -230,6 +230,14 @@ def _wait_stopped(pid: int, timeout_s: float = 5.0) -> None:
     raise AssertionError(f"process {pid} did not stop")
 
 
+def test_switches_the_c_interface_does_not_carry_are_refused():
+    s = load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER[:1], "controller.impl=host_float",
+                                                "controller.force_ff=true", *HOVER[2:]])
+    plant = build_plant(s)
+    with pytest.raises(ValueError, match="controller.force_ff = true is not carried by the C interface"):
+        load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+
+
 def test_qemu_missing_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))
     with pytest.raises(mcu.McuLinkError, match="needs qemu-system-arm") as e:

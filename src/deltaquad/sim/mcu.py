@@ -70,6 +70,8 @@ COMMAND_WORDS = 37
 #: The COMMANDS words of ``record["outputs"]`` (``_core.firmware.replay``'s layout): omega 4,
 #: omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3.
 RECORD_WORDS = np.r_[3:14, 25:29, 29:32, 19:22, 22:25]
+#: Controller switches of the core that the C interface (firmware/include/dq_flight.h) does not carry.
+NOT_CARRIED = ("preview", "servo_feedback", "payload_estimate", "force_ff")
 MCU_COLUMNS = ("mcu_insn", "mcu_us_168MHz", "mcu_overrun")
 
 
@@ -257,6 +259,10 @@ class CInterfaceController:
         if context.arm != "delta":
             raise McuLinkError("mcu_link_error", f"the C interface flies the Delta vehicle only "
                                f"(arm = {context.arm!r}): it carries the Delta's model")
+        on = [k for k in NOT_CARRIED if getattr(params.native, f"enable_{k}")]
+        if on:
+            raise ValueError(f"controller.{on[0]} = true is not carried by the C interface (dq_params_t has no "
+                             f"such switch): fly it with controller.impl = 'cpp'")
         self.params, self.context = params, context
         self._core = _core
         self._blob = _core.firmware.params_bytes(params.native)

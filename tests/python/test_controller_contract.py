@@ -1,5 +1,6 @@
 """The controller contract: every controller implementation the plant can fly (the C++
-FlightController port, its Python reference, a Python plug-in controller) reads the
+FlightController port, its Python reference, the C interface over the host's float core
+(``impl = "host_float"``), a Python plug-in controller) reads the
 port's input by the field names the bindings export (dqp::kControllerInputFields) and
 passes the same named-field checks: hover thrust, the sign of its answer to a position
 error, a roll rate and a sagging pack, and (where it drives an arm) the servo goals."""
@@ -9,6 +10,7 @@ import pytest
 
 from deltaquad import _plant
 from deltaquad.sim.controller import load_controller
+from deltaquad.sim.mcu import HostFloatFlightController
 from deltaquad.sim.plant import build_plant
 from deltaquad.sim.port import INPUT_FIELDS, OUTPUT_FIELDS, field_views
 from deltaquad.sim.scenario import load_scenario
@@ -38,6 +40,8 @@ def ctx():
 IMPLEMENTATIONS = {
     "cpp_port": (lambda s, c: load_controller("ctf_l1", "", c, spec=s.controller).port(), True),
     "python_reference": (lambda s, c: reference_for(s.controller, c), True),
+    "host_float": (lambda s, c: HostFloatFlightController(
+        load_controller("ctf_l1", "", c, spec=s.controller).params, c), True),
     "python_plugin": (lambda s, c: load_controller("python", "hover_controller:factory", c), False),
 }
 

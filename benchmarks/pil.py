@@ -15,7 +15,10 @@ through the host C interface over the double core and over the float core: the l
 difference of each output between the three on identical inputs. ``--uart S`` also flies
 the first S simulated seconds over the USART link and times them.
 
-    .venv/bin/python benchmarks/pil.py [--run 6.5/ctf_l1] [--out out/pil] [--duration S] [--uart 0.5]
+    .venv/bin/python benchmarks/pil.py [--run 6.5/ctf_l1 ...] [--out out/pil] [--duration S] [--uart 0.5]
+
+With several runs a closing table gives per scenario the proof metrics of the three, the
+largest output difference relative to its range and the MCU's instructions and speed.
 """
 
 from __future__ import annotations
@@ -69,7 +72,7 @@ def fly(path, impl, overrides, d, max_time=None, link=None):
     else:
         ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
     try:
-        m = run_scenario(s, d, controller=ctrl, max_time=max_time)
+        m = run_scenario(s, d, controller=ctrl, max_time=max_time, overwrite=True)
     finally:
         if hasattr(ctrl, "close"):
             ctrl.close()
@@ -78,17 +81,42 @@ def fly(path, impl, overrides, d, max_time=None, link=None):
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--run", default="6.5/ctf_l1", help="a deltaquad.studies.stabilisation run key")
+    ap.add_argument("--run", nargs="+", default=["6.5/ctf_l1"], help="deltaquad.studies.stabilisation run keys")
     ap.add_argument("--out", default="out/pil")
     ap.add_argument("--duration", type=float)
     ap.add_argument("--uart", type=float, default=0.0, help="simulated seconds flown over the USART link too")
     a = ap.parse_args()
-    run = next(r for r in runs._runs() if r.key == a.run)
-    out = Path(a.out)
-    ov = [f"duration={a.duration}"] if a.duration else []
+    keys = {r.key: r for r in runs._runs()}
+    bad = [k for k in a.run if k not in keys]
+    if bad:
+        ap.error(f"--run {bad[0]!r} is not a run key: one of {', '.join(keys)}")
+    summaries = [compare(keys[k], Path(a.out), [f"duration={a.duration}"] if a.duration else [], a.uart)
+                 for k in a.run]
+    if len(summaries) > 1:
+        scenario_table(summaries)
+    return 0
+
+
+def scenario_table(summaries) -> None:
+    """Per scenario: the two proof metrics of the three runs, the largest output difference
+    relative to the output's range, the MCU's instructions and real-time factor."""
+    print("\nper scenario (closed loop): peak excited-axis error [deg], peak tau_m [mN m] of cpp / host_float / "
+          "mcu; largest |mcu - host_float| of any logged output over its range; MCU insn mean / max; RT")
+    for sm in summaries:
+        f = sm["flight"]
+        e = " / ".join(f"{f[i].get('peak_excited_axis_error_deg', math.nan):.7g}" for i in IMPLS)
+        t = " / ".join(f"{f[i].get('peak_tau_m_mNm', math.nan):.7g}" for i in IMPLS)
+        worst = max(sm["output_relative_diff"]["mcu-host_float"].items(), key=lambda kv: kv[1],
+                    default=("-", math.nan))
+        print(f"  {sm['run']:14s} {e}   {t}   {worst[1]:.2g} ({worst[0]})   {sm['mcu_insn_mean']:.0f} / "
+              f"{sm['mcu_insn_max']:.0f}   {sm['real_time_factor']['mcu']:.2f}x (load {sm['load_average']['mcu'][1]:.1f})")
+
+
+def compare(run, out: Path, ov: list, uart_s: float) -> dict:
+    """The three closed-loop runs of ``run`` and their comparison (printed; returned and written as JSON)."""
     res = {}
     for impl in IMPLS:
-        d = out / f"{a.run.replace('/', '-')}-{impl}"
+        d = out / f"{run.key.replace('/', '-')}-{impl}"
         m, ctrl, wall_all, l0, l1, cpu = fly(run.file, impl, ov, d)
         res[impl] = {"dir": d, "run": m, "ctrl": ctrl, "wall_all": wall_all, "load": (l0, l1), "cpu": cpu,
                      "flight": metrics.run_metrics(run, d) if m["termination"] == "completed" else {}}
@@ -100,9 +128,9 @@ def main() -> int:
     print(f"MCU wall / host double wall: {ratio:.1f}; MCU CPU / host double CPU: "
           f"{res['mcu']['cpu'] / res['cpp']['cpu']:.1f}")
     uart = None
-    if a.uart > 0:
-        d = out / f"{a.run.replace('/', '-')}-mcu-uart"
-        m, _, _, l0, l1, _ = fly(run.file, "mcu", ov, d, max_time=a.uart, link="uart")
+    if uart_s > 0:
+        d = out / f"{run.key.replace('/', '-')}-mcu-uart"
+        m, _, _, l0, l1, _ = fly(run.file, "mcu", ov, d, max_time=uart_s, link="uart")
         steps = round(m["sim_time_s"] / 0.002)
         uart = {"sim_s": m["sim_time_s"], "wall_s": m["wall_time_s"], "real_time_factor": m["real_time_factor"],
                 "ms_per_step": 1e3 * m["wall_time_s"] / steps, "load": (l0, l1)}
@@ -127,6 +155,7 @@ def main() -> int:
     print("\nlargest difference of each logged controller output, per pair (closed loop)")
     print(f"  {'stream.column':36s}" + "".join(f"{p + '-' + q:>20s}" for p, q in PAIRS) + "   range (cpp)")
     diffs = {f"{p}-{q}": {} for p, q in PAIRS}
+    reldiffs = {f"{p}-{q}": {} for p, q in PAIRS}
     data = {i: {st: read_stream_numpy(res[i]["dir"], st) for st in ("telemetry", "control")} for i in IMPLS}
     for stream in ("telemetry", "control"):
         for c in data["cpp"][stream]:
@@ -142,6 +171,9 @@ def main() -> int:
                 e = np.abs(np.asarray(A[:n], float) - np.asarray(B[:n], float))
                 dd = float(np.nanmax(e)) if np.isfinite(e).any() else math.nan  # nan: not logged by one
                 diffs[f"{p}-{q}"][f"{stream}.{c}"] = dd
+                span = float(np.nanmax(x) - np.nanmin(x))
+                if math.isfinite(dd) and span > 1e-9:  # relative to a range that is not rounding noise
+                    reldiffs[f"{p}-{q}"][f"{stream}.{c}"] = dd / span
                 line += f"{dd:20.3g}"
             print(line + f"   {np.nanmin(x):.3g} .. {np.nanmax(x):.3g}")
     flags_equal = {f"{p}-{q}": bool(np.array_equal(data[p]["telemetry"]["flags"], data[q]["telemetry"]["flags"]))
@@ -168,7 +200,7 @@ def main() -> int:
              float(np.abs(f32[:, i] - f64[:, i]).max()))
         replay[nme] = r
         print(f"  {nme:16s} {r[0]:11.3g} {r[1]:11.3g} {r[2]:11.3g}   {np.abs(f64[:, i]).max():.3g}")
-    summary = {"run": a.run,
+    summary = {"run": run.key,
                "wall": {k: r["run"]["wall_time_s"] for k, r in res.items()},
                "wall_with_startup": {k: r["wall_all"] for k, r in res.items()},
                "real_time_factor": {k: r["run"]["real_time_factor"] for k, r in res.items()},
@@ -176,11 +208,12 @@ def main() -> int:
                "cpu_s": {k: r["cpu"] for k, r in res.items()},
                "mcu_over_cpp_wall": ratio, "uart": uart,
                "flight": {k: r["flight"] for k, r in res.items()},
-               "flight_relative_diff": rel, "output_max_abs_diff": diffs, "flags_equal": flags_equal,
+               "flight_relative_diff": rel, "output_max_abs_diff": diffs, "output_relative_diff": reldiffs,
+               "flags_equal": flags_equal,
                "replay_mcu_f32_f64": replay,
                "mcu_insn_mean": float(np.nanmean(insn)), "mcu_insn_max": float(np.nanmax(insn))}
-    (out / f"{a.run.replace('/', '-')}-summary.json").write_text(json.dumps(summary, indent=2, default=float))
-    return 0
+    (out / f"{run.key.replace('/', '-')}-summary.json").write_text(json.dumps(summary, indent=2, default=float))
+    return summary
 
 
 if __name__ == "__main__":

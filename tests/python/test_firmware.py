@@ -97,7 +97,7 @@ SOFT_FLOAT = ("__aeabi_d", "__aeabi_f2d", "__aeabi_i2d", "__aeabi_ui2d", "__aeab
               "__extendsfdf2", "__truncdfsf2", "__addsf3", "__mulsf3", "__divsf3")
 
 
-@pytest.mark.parametrize("image", ["dq_test.elf", "dq_flight.elf"])
+@pytest.mark.parametrize("image", ["dq_test.elf", "dq_flight.elf", "dq_pil.elf"])
 def test_no_double_precision_or_soft_float_in_the_image(fw, image):
     b, _, _ = fw
     dis = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(b / image)], capture_output=True,

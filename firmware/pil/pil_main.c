@@ -111,15 +111,13 @@ static uint32_t sh_open_tt(uint32_t mode) {
   return sh_op(SYS_OPEN, a);
 }
 
-static uint8_t sh_get(void) {
-  while (sh_pos == sh_len) {
-    const uint32_t a[3] = {sh_in, (uint32_t)(uintptr_t)sh_buf, sizeof sh_buf};
-    const uint32_t left = sh_op(SYS_READ, a); /* the count NOT read; all of it: end of file */
-    if (left >= sizeof sh_buf) sh_exit(4);     /* the simulator closed its side */
-    sh_len = sizeof sh_buf - left;
-    sh_pos = 0;
-  }
-  return sh_buf[sh_pos++];
+/* Refills sh_buf by one SYS_READ (whatever has arrived, at least a byte). */
+static void sh_fill(void) {
+  const uint32_t a[3] = {sh_in, (uint32_t)(uintptr_t)sh_buf, sizeof sh_buf};
+  const uint32_t left = sh_op(SYS_READ, a); /* the count NOT read; all of it: end of file */
+  if (left >= sizeof sh_buf) sh_exit(4);     /* the simulator closed its side */
+  sh_len = sizeof sh_buf - left;
+  sh_pos = 0;
 }
 
 static int use_uart;
@@ -147,8 +145,6 @@ static void link_open(void) {
     sh_out = sh_open_tt(4); /* "w": its standard output */
   }
 }
-
-static uint8_t link_get(void) { return use_uart ? uart_get() : sh_get(); }
 
 static void link_write(const uint8_t* p, size_t n) {
   if (use_uart) {
@@ -182,15 +178,33 @@ static void send_error(dq_link_error_t e) {
   send(DQ_LINK_ERROR, &w, 1);
 }
 
-/* Receives one frame; returns the payload length (CRC removed) or 0 after reporting the error. */
+/* Receives one frame; returns the payload length (CRC removed) or 0 after reporting the error.
+ * The semihost link takes the bytes up to the delimiter out of its buffer a run at a time. */
 static size_t receive(void) {
   size_t n = 0;
   int overflow = 0;
-  for (;;) {
-    const uint8_t b = link_get();
-    if (b == 0) break;
-    if (n < sizeof rx_frame) rx_frame[n++] = b;
-    else overflow = 1;
+  if (use_uart) {
+    for (;;) {
+      const uint8_t b = uart_get();
+      if (b == 0) break;
+      if (n < sizeof rx_frame) rx_frame[n++] = b;
+      else overflow = 1;
+    }
+  } else {
+    for (;;) {
+      if (sh_pos == sh_len) sh_fill();
+      const uint8_t* p = sh_buf + sh_pos;
+      const uint8_t* z = memchr(p, 0, sh_len - sh_pos);
+      const size_t take = z ? (size_t)(z - p) : sh_len - sh_pos;
+      if (n + take <= sizeof rx_frame) {
+        memcpy(rx_frame + n, p, take);
+        n += take;
+      } else {
+        overflow = 1;
+      }
+      sh_pos += (uint32_t)take + (z ? 1u : 0u);
+      if (z) break;
+    }
   }
   if (overflow) {
     send_error(DQ_LINK_OVERFLOW);

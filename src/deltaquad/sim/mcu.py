@@ -144,6 +144,11 @@ class Emulator:
             try:
                 self.proc = subprocess.Popen(args, stdin=theirs, stdout=theirs, stderr=self._log,
                                              start_new_session=True)
+            except OSError as e:
+                mine.close()
+                self._log.close()
+                self._dir.cleanup()
+                raise McuLinkError("mcu_exited", f"qemu-system-arm could not be started: {e}") from None
             finally:
                 theirs.close()
             self.sock = mine

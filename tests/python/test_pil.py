@@ -230,11 +230,15 @@ def _wait_stopped(pid: int, timeout_s: float = 5.0) -> None:
     raise AssertionError(f"process {pid} did not stop")
 
 
-def test_switches_the_c_interface_does_not_carry_are_refused():
+def test_switches_and_the_serial_arm_the_c_interface_does_not_carry_are_refused():
     s = load_scenario(scenarios.find("hover"), ["duration=0.1", *HOVER[:1], "controller.impl=host_float",
                                                 "controller.force_ff=true", *HOVER[2:]])
     plant = build_plant(s)
     with pytest.raises(ValueError, match="controller.force_ff = true is not carried by the C interface"):
+        load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
+    s = load_scenario(ROOT / "scenarios" / "ch6" / "6.7-serial.toml", ["controller.impl=mcu"])
+    plant = build_plant(s)
+    with pytest.raises(ValueError, match="flies the Delta vehicle only \\(arm = 'serial'\\)"):
         load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
 
 

@@ -262,8 +262,8 @@ class CInterfaceController:
 
     def __init__(self, params, context: ControllerContext):
         if context.arm != "delta":
-            raise McuLinkError("mcu_link_error", f"the C interface flies the Delta vehicle only "
-                               f"(arm = {context.arm!r}): it carries the Delta's model")
+            raise ValueError(f"the C interface flies the Delta vehicle only (arm = {context.arm!r}): dq_params_t "
+                             f"carries the Delta's model; fly it with controller.impl = 'cpp'")
         on = [k for k in NOT_CARRIED if getattr(params.native, f"enable_{k}")]
         if on:
             raise ValueError(f"controller.{on[0]} = true is not carried by the C interface (dq_params_t has no "

@@ -66,7 +66,7 @@ HELLO, INIT_REPLY, COMMANDS, LINK_ERROR = 0x80, 0x81, 0x82, 0x83
 LINK_VERSION = 1
 LINK_ERRORS = {1: "bad COBS block", 2: "bad CRC", 3: "bad length", 4: "unknown frame type", 5: "frame overflow",
                6: "step before a successful init"}
-COMMAND_WORDS = 37
+COMMAND_WORDS = _core.firmware.COMMAND_WORDS  # DQ_LINK_COMMAND_WORDS (dq_link.h)
 #: The COMMANDS words of ``record["outputs"]`` (``_core.firmware.replay``'s layout): omega 4,
 #: omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3.
 RECORD_WORDS = np.r_[3:14, 25:29, 29:32, 19:22, 22:25]

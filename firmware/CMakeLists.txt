@@ -6,7 +6,8 @@
 #   libdq_flight.a  the flight core (core/ in float) + the C interface + the servo bus driver
 #   dq_test.elf     the emulated test image (qemu-system-arm -M netduinoplus2)
 #   dq_flight.elf   a minimal flight image (init + step), sized by firmware/report
-#   dq_pil.elf      the processor-in-the-loop flight image (USART1 link, deltaquad.sim.mcu)
+#   dq_pil.elf      the processor-in-the-loop flight image (semihosting or USART1 link, deltaquad.sim.mcu)
+#   dq_link_echo.elf  the transports for that link side by side (benchmarks/pil_links.py)
 cmake_minimum_required(VERSION 3.18)
 project(deltaquad_firmware LANGUAGES C CXX ASM)
 
@@ -74,6 +75,7 @@ dq_image(dq_test test/test_main.cpp)
 dq_image(dq_flight_image test/flight_main.c)
 set_target_properties(dq_flight_image PROPERTIES OUTPUT_NAME dq_flight)
 dq_image(dq_pil pil/pil_main.c)
+dq_image(dq_link_echo pil/link_echo.c)
 # the test image calls the core's kinematics and dynamics directly too
 target_include_directories(dq_test PRIVATE ${DQ_ROOT}/core/include)
 target_link_libraries(dq_test PRIVATE Eigen3::Eigen)

@@ -344,3 +344,23 @@ def test_the_image_exits_when_the_simulator_side_closes(image, tmp_path):
         assert emu.proc.wait(timeout=5) == 4  # end of file on SYS_READ: the image exits by itself
     finally:
         emu.close()
+
+
+@pytest.mark.slow
+def test_6_5_on_the_mcu_is_within_2_percent_of_host_float(image, tmp_path, monkeypatch):
+    """Thesis fig. 6.5 (ctf_l1, 21 s) flown on the MCU and on the host's float build: the
+    peak excited-axis error and the peak reaction torque within 2 % of each other."""
+    from deltaquad.studies.stabilisation import metrics, runs
+
+    monkeypatch.setenv("DELTAQUAD_MCU_IMAGE", str(image))
+    run = next(r for r in runs._runs() if r.key == "6.5/ctf_l1")
+    got = {}
+    for impl in ("host_float", "mcu"):
+        m = run_scenario(load_scenario(run.file, [f"controller.impl={impl}"]), tmp_path / impl)
+        assert m["termination"] == "completed"
+        got[impl] = metrics.run_metrics(run, tmp_path / impl)
+    for k in ("peak_excited_axis_error_deg", "peak_tau_m_mNm"):
+        assert got["mcu"][k] == pytest.approx(got["host_float"][k], rel=0.02), k
+    assert got["mcu"]["peak_excited_axis_error_deg"] > 0.1  # the move excited the roll axis
+    tm = read_stream_numpy(tmp_path / "mcu", "telemetry")
+    assert len(tm["t"]) == 10500 and not tm["mcu_overrun"].any()

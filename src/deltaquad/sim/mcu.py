@@ -71,7 +71,7 @@ COMMAND_WORDS = _core.firmware.COMMAND_WORDS  # DQ_LINK_COMMAND_WORDS (dq_link.h
 #: omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3.
 RECORD_WORDS = np.r_[3:14, 25:29, 29:32, 19:22, 22:25]
 #: Controller switches of the core that the C interface (firmware/include/dq_flight.h) does not carry.
-NOT_CARRIED = ("preview", "servo_feedback", "payload_estimate", "force_ff")
+NOT_CARRIED = ("preview", "servo_feedback", "payload_estimate", "force_ff", "com_hold")
 MCU_COLUMNS = ("mcu_insn", "mcu_us_168MHz", "mcu_overrun")
 
 

@@ -56,7 +56,9 @@ def resolve(path: str | Path, overrides: list[str]) -> Scenario:
 
 class Resolver:
     """:func:`resolve` for many runs of one base file: the file is read and parsed once,
-    each run's overrides applied to a copy by the loader (``scenario_from_dict``)."""
+    each run's overrides applied to a copy by the loader (``scenario_from_dict``); a
+    planner mission a run flies (a trajectory segment ``{plan = "mission.toml"}``, relative
+    to the base file) is planned once for all the runs."""
 
     def __init__(self, path: str | Path):
         from ..scenarios import find, read, scenario_name
@@ -65,10 +67,31 @@ class Resolver:
         self.path = find(path)
         self._raw = read(self.path)  # its base chain merged
         self._base_dir, self._name = self.path.parent, scenario_name(self.path)
+        self._plans: dict = {}   # mission file (as the scenario names it) -> (reference, mission)
+        self._tables: dict = {}  # mission file -> (its path, its tables with the base chain merged)
 
     def __call__(self, overrides: list[str]) -> Scenario:
-        return scenario_from_dict(copy.deepcopy(self._raw), list(overrides), base_dir=self._base_dir,
-                                  name=self._name)
+        s = scenario_from_dict(copy.deepcopy(self._raw), list(overrides), base_dir=self._base_dir,
+                               name=self._name, plans=self._plans)
+        self._plans.update(s.trajectory.planned)
+        return s
+
+    def plans(self, s: Scenario) -> dict:
+        """The planner missions ``s`` flies, as they travel to a worker (:func:`rebuild`
+        takes them): mission file -> {``source``: its path, ``mission``: its tables (base
+        chain merged; part of the run's identity), ``reference``: the planned reference}.
+        A worker then reads no file and plans nothing (the mission files need not exist
+        where it runs)."""
+        from ..scenarios import find, read
+
+        out = {}
+        for name, (ref, _) in s.trajectory.planned.items():
+            if name not in self._tables:
+                p = find(name, relative_to=self._base_dir)
+                self._tables[name] = (str(Path(p).resolve()), read(p))
+            src, tables = self._tables[name]
+            out[name] = {"source": src, "mission": tables, "reference": ref}
+        return out
 
 
 def plain(s: Scenario) -> dict:
@@ -92,9 +115,17 @@ def portable(s: Scenario) -> dict:
     return s
 
 
-def rebuild(data: dict) -> Scenario:
-    """The Scenario of :func:`portable` data (validated again by the loader)."""
-    return scenario_from_dict(copy.deepcopy(data))
+def rebuild(data: dict, plans: dict | None = None) -> Scenario:
+    """The Scenario of :func:`portable` data (validated again by the loader); ``plans``: the
+    missions it flies (:meth:`Resolver.plans`), rebuilt here from their tables and planned
+    references instead of being read and planned again."""
+    given = None
+    if plans:
+        from ..plan.pick_scenario import pick_from_dict
+
+        given = {name: (p["reference"], pick_from_dict(copy.deepcopy(p["mission"]), p["source"]))
+                 for name, p in plans.items()}
+    return scenario_from_dict(copy.deepcopy(data), plans=given)
 
 
 def value_at(data: dict, dotted: str) -> Any:
@@ -133,9 +164,9 @@ def override(dotted: str, value: Any) -> str:
     return f"{dotted}={toml_literal(value)}"
 
 
-def fly(s: Scenario | dict) -> dict:
-    """Fly ``s`` (a Scenario or its :func:`portable` data) in the simulator (no log
-    written); the runner's metrics."""
+def fly(s: Scenario | dict, plans: dict | None = None) -> dict:
+    """Fly ``s`` (a Scenario, or its :func:`portable` data and the missions it flies,
+    :meth:`Resolver.plans`) in the simulator (no log written); the runner's metrics."""
     from ..sim.runner import run_scenario
 
-    return run_scenario(s if isinstance(s, Scenario) else rebuild(s), None)
+    return run_scenario(s if isinstance(s, Scenario) else rebuild(s, plans), None)

@@ -226,6 +226,7 @@ class Run:
     params: dict
     scenario: Any
     plain: dict
+    plans: dict = field(default_factory=dict)  # the planner missions it flies (scenario_adapter.Resolver.plans)
 
 
 @dataclass(frozen=True)
@@ -293,12 +294,13 @@ class CampaignSpec:
                 for a in params:  # the value as the scenario holds it (typed by the loader)
                     if a not in SHORTHANDS:
                         params[a] = sa.value_at(plain, _axis_path(a))
-                rid = run_id(plain, code_version)
+                plans = resolve.plans(s)
+                rid = run_id(plain, code_version, {k: v["mission"] for k, v in plans.items()})
                 if rid in seen:
                     raise SpecError(f"{self.path}: runs {seen[rid]!r} and {params!r} resolve to the same scenario "
                                     "(duplicate axis values)")
                 seen[rid] = dict(params)
-                runs.append(Run(rid, draw, params, s, plain))
+                runs.append(Run(rid, draw, params, s, plain, plans))
         self._cache[key] = runs
         return runs
 
@@ -306,11 +308,14 @@ class CampaignSpec:
         return SHORTHANDS[axis].check(where, v) if axis in SHORTHANDS else v
 
 
-def run_id(plain: dict, code_version: str) -> str:
+def run_id(plain: dict, code_version: str, missions: dict | None = None) -> str:
     """SHA-256 (first 20 hex digits) of the canonical JSON of the resolved scenario (seed
-    included) and the code version: the run's file name."""
-    text = json.dumps({"scenario": plain, "code": code_version}, sort_keys=True, separators=(",", ":"),
-                      allow_nan=True)
+    included), the code version and the tables of the planner missions it flies (file ->
+    tables; an edited mission file reruns its runs): the run's file name."""
+    ident = {"scenario": plain, "code": code_version}
+    if missions:
+        ident["missions"] = missions
+    text = json.dumps(ident, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 

@@ -40,7 +40,7 @@ def code_version() -> str:
 def job(run, campaign: str, code: str) -> dict:
     """The job of a :class:`~deltaquad.campaign.spec.Run` (what crosses to the worker)."""
     return {"run_id": run.run_id, "campaign": campaign, "draw": run.draw, "params": dict(run.params),
-            "seed": run.scenario.seed, "scenario": sa.portable(run.scenario),
+            "seed": run.scenario.seed, "scenario": sa.portable(run.scenario), "plans": run.plans,
             "scenario_json": json.dumps(run.plain, sort_keys=True), "code": code}
 
 
@@ -67,7 +67,7 @@ def run_one(j: dict) -> dict:
     the error text, the wall and CPU time [s] (model build, flight and row)."""
     t0, c0 = time.perf_counter(), time.process_time()
     try:
-        m = sa.fly(j["scenario"])
+        m = sa.fly(j["scenario"], j.get("plans"))
     except Exception:  # noqa: BLE001 - a failing run is a recorded row, never a crashed campaign
         row = failed_row(j, traceback.format_exc(limit=8), time.perf_counter() - t0)
         row["cpu_time_s"] = time.process_time() - c0

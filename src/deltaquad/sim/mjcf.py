@@ -172,7 +172,10 @@ def delta_home(g, p_D=HOME_D) -> DeltaHome:
 
 
 def delta_home_qpos(model, g, p_D, theta=None) -> np.ndarray:
-    """Consistent qpos of the Delta for platform position ``p_D`` (rods from the loop closure)."""
+    """Consistent qpos of the Delta for platform position ``p_D`` (rods from the loop
+    closure), for every representation of :data:`DELTA_MODELS`: the servo hinges, each rod's
+    universal joint (``elbow_*_a``/``_b``), the platform's slides (its orientation joint, if
+    any, level). The other joints keep ``model.qpos0``."""
     from .. import delta as _delta
 
     p = np.asarray(p_D, dtype=float)
@@ -180,49 +183,98 @@ def delta_home_qpos(model, g, p_D, theta=None) -> np.ndarray:
     qpos = model.qpos0.copy()
 
     def adr(name: str) -> int:
-        return int(model.jnt_qposadr[mujoco.mj_name2id(model, _T.mjOBJ_JOINT, name)])
+        j = mujoco.mj_name2id(model, _T.mjOBJ_JOINT, name)
+        return -1 if j < 0 else int(model.jnt_qposadr[j])
 
+    psi = lambda v: math.atan2(-v[2], v[0])  # noqa: E731  angle about +y in the xz plane
     for i in range(3):
         qpos[adr(f"theta_{i}")] = th[i]
         d = _rod_direction(g, p, th[i], i)
-        ipos = model.body_ipos[mujoco.mj_name2id(model, _T.mjOBJ_BODY, f"lower_link_{i}")]
-        d0 = ipos / np.linalg.norm(ipos)
-        # rod direction = R_y(a) R_w(b) d0 with w = y x d0: R_w(b) d0 = cos b d0 - sin b y
         b = -math.asin(float(np.clip(d[1], -1, 1)))
-        psi = lambda v: math.atan2(-v[2], v[0])  # noqa: E731  angle about +y in the xz plane
-        qpos[adr(f"elbow_{i}_a")] = psi(d) - psi(d0)
-        qpos[adr(f"elbow_{i}_b")] = b
+        for rod in (f"lower_link_{i}", f"lower_link_{i}_0", f"lower_link_{i}_1"):
+            bid = mujoco.mj_name2id(model, _T.mjOBJ_BODY, rod)
+            if bid < 0:
+                continue
+            ipos = model.body_ipos[bid]
+            d0 = ipos / np.linalg.norm(ipos)
+            # rod direction = R_y(a) R_w(b) d0 with w = y x d0: R_w(b) d0 = cos b d0 - sin b y
+            suffix = rod[len("lower_link"):]
+            qpos[adr(f"elbow{suffix}_a")] = psi(d) - psi(d0)
+            qpos[adr(f"elbow{suffix}_b")] = b
     for k, ax in enumerate("xyz"):
         qpos[adr(f"platform_{ax}")] = p[k]
+    a = adr("platform_rot")
+    if a >= 0:
+        qpos[a:a + 4] = [1.0, 0.0, 0.0, 0.0]
     return qpos
 
 
-def _add_delta(spec, base, g, m, servo: ServoLoop, opts: PhysicsOptions, home: DeltaHome) -> None:
-    """The Delta's bodies under ``base`` (the body carrying frame D), its loop closures and servos."""
-    L, l, r = g.upper_arm, g.lower_arm, g.platform_radius
+def delta_joints(model) -> list[int]:
+    """Ids of the Delta's joints (servo hinges, rod joints, platform joints): what
+    :func:`delta_home_qpos` sets."""
+    out = []
+    for j in range(model.njnt):
+        name = mujoco.mj_id2name(model, _T.mjOBJ_JOINT, j) or ""
+        if name.startswith(("theta_", "elbow_", "platform_")):
+            out.append(j)
+    return out
+
+
+#: Representations of the Delta in the MuJoCo model (PhysicsOptions.delta_model,
+#: scenario ``physics.delta_model``; docs/dynamics.md "Representations").
+DELTA_MODELS = ("pairs", "rods", "lumped")
+#: Half the distance between a parallelogram's two rods (along the hinge axis) [m], assumed:
+#: a 40 mm elbow bar. Only the ``pairs`` representation has it (the others need none).
+PARALLELOGRAM_HALF_WIDTH = 0.02
+
+
+def _upper_arm(base, g, m, home: DeltaHome, i: int, extra_mass: float = 0.0):
+    """Upper arm i on its servo hinge ``theta_i`` (with ``extra_mass`` as a point mass at the elbow)."""
+    L = g.upper_arm
     I1c = m.upper_arm_inertia - m.upper_arm_mass * m.upper_arm_com**2  # about the CoM (parallel axis)
-    rod_axial = m.lower_link_mass * 0.002**2 / 2  # 2 mm rod radius: small, keeps M positive definite
-    for i in range(3):
-        arm = base.add_body(name=f"upper_arm_{i}", pos=list(_rz(PHI[i]) @ [g.base_radius, 0.0, 0.0]),
-                            quat=list(_quat(_rz(PHI[i]) @ _ry(home.theta[i]))))
-        _hinge(arm, f"theta_{i}", (0.0, 1.0, 0.0), ref=home.theta[i], limits=(g.theta_min, g.theta_max))
-        _inertial(arm, m.upper_arm_mass, (m.upper_arm_com, 0.0, 0.0), diag=(1e-3 * I1c + 1e-12, I1c, I1c))
-        _geom(arm, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, L, 0.0, 0.0], size=[0.004, 0, 0])
-        rod = arm.add_body(name=f"lower_link_{i}", pos=[L, 0.0, 0.0])
-        d0 = np.array(home.rod_dir[i])
-        w0 = np.cross([0.0, 1.0, 0.0], d0)
-        w0 /= np.linalg.norm(w0)
-        _hinge(rod, f"elbow_{i}_a", (0.0, 1.0, 0.0))
-        _hinge(rod, f"elbow_{i}_b", w0, limits=(-g.passive_max, g.passive_max))
-        I = m.lower_link_inertia * (np.eye(3) - np.outer(d0, d0)) + rod_axial * np.outer(d0, d0)  # thin rod along d0
-        _inertial(rod, m.lower_link_mass, d0 * l / 2, full=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
-        _geom(rod, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, *(d0 * l)], size=[0.003, 0, 0])
-        _site(rod, f"rod_end_{i}", d0 * l, 0.003)
+    arm = base.add_body(name=f"upper_arm_{i}", pos=list(_rz(PHI[i]) @ [g.base_radius, 0.0, 0.0]),
+                        quat=list(_quat(_rz(PHI[i]) @ _ry(home.theta[i]))))
+    _hinge(arm, f"theta_{i}", (0.0, 1.0, 0.0), ref=home.theta[i], limits=(g.theta_min, g.theta_max))
+    mass = m.upper_arm_mass + extra_mass
+    com = (m.upper_arm_mass * m.upper_arm_com + extra_mass * L) / mass
+    # about the combined CoM: the arm's own (parallel axis to com) + the point mass
+    Iyy = I1c + m.upper_arm_mass * (m.upper_arm_com - com) ** 2 + extra_mass * (L - com) ** 2
+    _inertial(arm, mass, (com, 0.0, 0.0), diag=(1e-3 * I1c + 1e-12, Iyy, Iyy))
+    _geom(arm, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, L, 0.0, 0.0], size=[0.004, 0, 0])
+    return arm
+
+
+def _rod(arm, g, name: str, suffix: str, d0: np.ndarray, mass: float, inertia: float, pos) -> None:
+    """A thin rod body at ``pos`` of the upper arm on a universal joint (``elbow{suffix}_a``
+    about the hinge axis, ``_b`` sideways), along ``d0`` at home, site ``rod_end{suffix}``."""
+    l = g.lower_arm
+    rod = arm.add_body(name=name, pos=list(pos))
+    w0 = np.cross([0.0, 1.0, 0.0], d0)
+    w0 /= np.linalg.norm(w0)
+    _hinge(rod, f"elbow{suffix}_a", (0.0, 1.0, 0.0))
+    _hinge(rod, f"elbow{suffix}_b", w0, limits=(-g.passive_max, g.passive_max))
+    axial = mass * 0.002**2 / 2  # 2 mm rod radius: small, keeps M positive definite
+    I = inertia * (np.eye(3) - np.outer(d0, d0)) + axial * np.outer(d0, d0)  # thin rod along d0
+    _inertial(rod, mass, d0 * l / 2, full=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
+    _geom(rod, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0.0, 0.0, 0.0, *(d0 * l)], size=[0.003, 0, 0])
+    _site(rod, f"rod_end{suffix}", d0 * l, 0.003)
+
+
+def _platform(base, g, m, home: DeltaHome, *, rotates: bool, extra_mass: float = 0.0):
+    """The platform on three slides ``platform_x/y/z`` (read directly as p in D), with a
+    ball joint ``platform_rot`` when ``rotates`` (its orientation then held by the loops);
+    sites ``platform``, ``end_effector``, ``platform_joint_i``; the rigid payload body."""
+    r = g.platform_radius
     plat = base.add_body(name="platform", pos=list(home.p_D))
     for k, ax in enumerate("xyz"):
         plat.add_joint(name=f"platform_{ax}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(np.eye(3)[k]),
                        ref=float(home.p_D[k]))
-    _inertial(plat, m.platform_mass, diag=(1e-6, 1e-6, 1e-6))
+    if rotates:
+        plat.add_joint(name="platform_rot", type=mujoco.mjtJoint.mjJNT_BALL)
+    # a real plate's rotational inertia where it can rotate (disc of radius r), a token one otherwise
+    mp = m.platform_mass + extra_mass
+    Ip = (mp * r**2 / 4, mp * r**2 / 4, mp * r**2 / 2) if rotates else (1e-6, 1e-6, 1e-6)
+    _inertial(plat, mp, diag=Ip)
     _geom(plat, _VISUAL, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, 0.003, 0])
     off = np.asarray(m.payload_offset, dtype=float)
     _site(plat, "platform", size=0.004)
@@ -233,11 +285,75 @@ def _add_delta(spec, base, g, m, servo: ServoLoop, opts: PhysicsOptions, home: D
         pay = plat.add_body(name="payload", pos=list(off))
         _inertial(pay, m.payload_mass, diag=(0.0, 0.0, 0.0))
         _geom(pay, _VISUAL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
+    return plat
+
+
+def _connect(spec, name: str, a: str, b: str, opts: PhysicsOptions) -> None:
+    imp = opts.loop_impedance
+    spec.add_equality(name=name, type=mujoco.mjtEq.mjEQ_CONNECT, objtype=_T.mjOBJ_SITE, name1=a, name2=b,
+                      solref=[opts.solref_timeconst, 1.0], solimp=[imp, imp, 0.001, 0.5, 2.0])
+
+
+def _add_delta(spec, base, g, m, opts: PhysicsOptions, home: DeltaHome) -> list:
+    """The Delta's bodies under ``base`` (the body carrying frame D) and its loop closures, in
+    the representation ``opts.delta_model``; returns the arm joints' home qpos (keyframe)."""
+    return {"rods": _add_delta_rods, "pairs": _add_delta_pairs, "lumped": _add_delta_lumped}[opts.delta_model](
+        spec, base, g, m, opts, home)
+
+
+def _add_delta_rods(spec, base, g, m, opts: PhysicsOptions, home: DeltaHome) -> list:
+    """``rods``: ONE rod per parallelogram, with the whole link's mass and inertia, on a
+    universal joint at the elbow, closed onto the platform by a ``connect``; the platform's
+    parallelism held by its three slides (docs/dynamics.md)."""
+    for i in range(3):
+        arm = _upper_arm(base, g, m, home, i)
+        _rod(arm, g, f"lower_link_{i}", f"_{i}", np.array(home.rod_dir[i]), m.lower_link_mass,
+             m.lower_link_inertia, (g.upper_arm, 0.0, 0.0))
+    _platform(base, g, m, home, rotates=False)
+    for i in range(3):
+        _connect(spec, f"loop_{i}", f"rod_end_{i}", f"platform_joint_{i}", opts)
+    return [v for th in home.theta for v in (th, 0.0, 0.0)] + list(home.p_D)
+
+
+def _add_delta_pairs(spec, base, g, m, opts: PhysicsOptions, home: DeltaHome) -> list:
+    """``pairs``: the parallelograms as built, two rods each (half the link's mass and
+    inertia) PARALLELOGRAM_HALF_WIDTH either side of the elbow along the hinge axis, each on
+    its universal joint and closed by a ``connect`` onto the matching point of the platform;
+    the platform free to rotate (ball joint), its orientation held by the parallelograms."""
+    h = PARALLELOGRAM_HALF_WIDTH
+    for i in range(3):
+        arm = _upper_arm(base, g, m, home, i)
+        for k, sgn in enumerate((1.0, -1.0)):
+            _rod(arm, g, f"lower_link_{i}_{k}", f"_{i}_{k}", np.array(home.rod_dir[i]), m.lower_link_mass / 2,
+                 m.lower_link_inertia / 2, (g.upper_arm, sgn * h, 0.0))
+    plat = _platform(base, g, m, home, rotates=True)
+    for i in range(3):
+        u = _rz(PHI[i]) @ [0.0, 1.0, 0.0]
+        for k, sgn in enumerate((1.0, -1.0)):
+            _site(plat, f"platform_joint_{i}_{k}", _rz(PHI[i]) @ [g.platform_radius, 0.0, 0.0] + sgn * h * u, 0.002)
+            _connect(spec, f"loop_{i}_{k}", f"rod_end_{i}_{k}", f"platform_joint_{i}_{k}", opts)
+    return [v for th in home.theta for v in (th, 0.0, 0.0, 0.0, 0.0)] + list(home.p_D) + [1.0, 0.0, 0.0, 0.0]
+
+
+def _add_delta_lumped(spec, base, g, m, opts: PhysicsOptions, home: DeltaHome) -> list:
+    """``lumped``: no rod bodies. Half of each link's mass rides at the elbow (on the upper
+    arm), half on the platform (thesis table 3.1's lumping; the links' rotational inertia is
+    lost); each loop is one tendon ``elbow_i`` -> ``platform_joint_i`` held at the link length
+    by a tendon equality (one constraint row per arm instead of three)."""
+    half = m.lower_link_mass / 2
     imp = opts.loop_impedance
     for i in range(3):
-        spec.add_equality(name=f"loop_{i}", type=mujoco.mjtEq.mjEQ_CONNECT, objtype=_T.mjOBJ_SITE,
-                          name1=f"rod_end_{i}", name2=f"platform_joint_{i}", solref=[opts.solref_timeconst, 1.0],
-                          solimp=[imp, imp, 0.001, 0.5, 2.0])
+        arm = _upper_arm(base, g, m, home, i, extra_mass=half)
+        _site(arm, f"elbow_{i}", (g.upper_arm, 0.0, 0.0), 0.003)
+    _platform(base, g, m, home, rotates=False, extra_mass=3 * half)
+    for i in range(3):
+        t = spec.add_tendon(name=f"link_{i}")
+        t.wrap_site(f"elbow_{i}")
+        t.wrap_site(f"platform_joint_{i}")
+        e = spec.add_equality(name=f"loop_{i}", type=mujoco.mjtEq.mjEQ_TENDON, name1=f"link_{i}",
+                              solref=[opts.solref_timeconst, 1.0], solimp=[imp, imp, 0.001, 0.5, 2.0])
+        e.data[0:5] = [0.0, 0.0, 0.0, 0.0, 0.0]  # length - its qpos0 length (= lower_arm at home) = 0
+    return list(home.theta) + list(home.p_D)
 
 
 def _add_serial(base, s) -> None:
@@ -359,8 +475,9 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
         _add_housings(parent, arm, g)
     base = parent.add_body(name=base_name)
     _site(base, base_name)
+    qarm = None
     if delta_arm:
-        _add_delta(spec, base, g, m, servo, opts, home)
+        qarm = _add_delta(spec, base, g, m, opts, home)
     else:
         _add_serial(base, arm)
     if not fixed_base and pay_mass > 0:
@@ -392,18 +509,18 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
         spec.add_sensor(name="imu_acc", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER, objtype=_T.mjOBJ_SITE,
                         objname="imu")
         spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=_T.mjOBJ_SITE, objname="imu")
-        _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off)
+        _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off, qarm)
     if scene if scene is not None else not fixed_base:
         _add_scene(spec, boxes)
     return spec
 
 
-def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off) -> None:
+def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off, qarm_delta) -> None:
     """Keyframe ``hover``: airframe level at HOME_HEIGHT, the arm at home, the payload (free
     body) held at the end effector, rotor thrusts carrying the take-off weight, servo targets
     at the home joints."""
     if home is not None:
-        qarm = [v for th in home.theta for v in (th, 0.0, 0.0)] + list(home.p_D)
+        qarm = list(qarm_delta)
         home_ctrl = list(home.theta)
     else:
         qarm = [float(v) for v in serial_home_q]
@@ -481,4 +598,5 @@ def total_mass(arm, m, vehicle: QuadParams) -> float:
 
 
 __all__ = ["robot_spec", "robot_model", "airframe_spec", "airframe_model", "airframe_mass", "total_mass",
-           "delta_home", "delta_home_qpos", "DeltaHome", "HOME_D", "PHI", "COLLISION_HALF_SIZE", "HOME_HEIGHT"]
+           "delta_home", "delta_home_qpos", "delta_joints", "DeltaHome", "DELTA_MODELS",
+           "PARALLELOGRAM_HALF_WIDTH", "HOME_D", "PHI", "COLLISION_HALF_SIZE", "HOME_HEIGHT"]

@@ -44,6 +44,8 @@ class PhysicsOptions:
     loop_timeconst: float = param(0.0, "s", "docs/dynamics.md: 0 = 2 timesteps, MuJoCo's stiffest stable choice")
     loop_impedance: float = param(0.9999, "-", "docs/dynamics.md: near-rigid loop-closure constraints")
     energy: bool = param(False, "-", "enable MuJoCo's energy computation (power-balance checks)")
+    delta_model: str = param("rods", "-", "docs/dynamics.md, Representations: one rod per parallelogram, "
+                             "platform on slides (pairs: both rods, the fine model; lumped: no rod bodies)")
 
     def __post_init__(self) -> None:
         check_finite_positive(self, "timestep")
@@ -56,6 +58,8 @@ class PhysicsOptions:
         check_finite_positive(self, "tolerance")
         if check_finite(self, "loop_timeconst") < 0:
             raise fail(self, "loop_timeconst", self.loop_timeconst, ">= 0")
+        if self.delta_model not in ("pairs", "rods", "lumped"):
+            raise fail(self, "delta_model", self.delta_model, "one of pairs, rods, lumped")
         imp = check_finite(self, "loop_impedance")
         if not 0 < imp < 1:
             raise fail(self, "loop_impedance", self.loop_impedance, "within (0, 1)")

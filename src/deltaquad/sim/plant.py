@@ -17,7 +17,7 @@ import numpy as np
 from .. import _plant
 from ..rotation import GRAVITY
 from .faults import fault_rows, release_events
-from .mjcf import airframe_model, delta_home_qpos, robot_model
+from .mjcf import airframe_model, delta_home_qpos, delta_joints, robot_model
 from .port import ControllerContext
 from .reference import arm_setpoints, setpoint_table
 from .scenario import Scenario, ScenarioError
@@ -71,7 +71,8 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
                               position=s.initial.position, yaw=s.initial.yaw, payload_mass=s.payload.mass)
     from .params import PhysicsOptions
 
-    opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
+    opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator,
+                          delta_model=s.physics.delta_model)
     free = s.payload.mass > 0
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
@@ -148,11 +149,10 @@ def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjDa
         from .. import DeltaGeometry
 
         q = delta_home_qpos(model, DeltaGeometry(), arm0)
-        for j in range(model.njnt):
-            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
-            if name.startswith(("theta_", "elbow_", "platform_")):
-                a = int(model.jnt_qposadr[j])
-                data.qpos[a] = q[a]
+        for j in delta_joints(model):
+            a = int(model.jnt_qposadr[j])
+            n = 4 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_BALL else 1
+            data.qpos[a:a + n] = q[a:a + n]
     else:
         for i in range(3):
             j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"q_{i}")

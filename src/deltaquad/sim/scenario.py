@@ -38,15 +38,20 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class PhysicsSpec:
-    timestep: float = param(1e-3, "s", "assumed: physics at 1 kHz or finer (docs/dynamics.md measures the 1 ms step)")
+    timestep: float = param(2e-3, "s", "docs/simulator.md, Representation and step: the 2 ms step keeps the arm's "
+                            "reaction within 0.8 % RMS of the fine-step truth; 0.001 is the 1 kHz fine plant")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
+    delta_model: str = param("rods", "-", "docs/dynamics.md, Representations: the Delta in MuJoCo (rods: one rod "
+                             "per parallelogram; pairs: both rods, the fine model; lumped: no rod bodies)")
 
     def __post_init__(self) -> None:
         check_finite_positive(self, "timestep")
-        if self.timestep > 1e-3:
-            raise fail(self, "timestep", self.timestep, "<= 0.001 s (physics at >= 1 kHz)")
+        if self.timestep > 2e-3:
+            raise fail(self, "timestep", self.timestep, "<= 0.002 s (physics at >= 500 Hz)")
         if self.integrator not in ("Euler", "implicitfast", "implicit"):
             raise fail(self, "integrator", self.integrator, "one of Euler, implicitfast, implicit")
+        if self.delta_model not in ("pairs", "rods", "lumped"):
+            raise fail(self, "delta_model", self.delta_model, "one of pairs, rods, lumped")
 
 
 @dataclass(frozen=True)
@@ -59,9 +64,10 @@ class Rates:
 
 @dataclass(frozen=True)
 class Logging:
-    truth_hz: float = param(1000.0, "Hz", "physics rate: the truth as MuJoCo integrates it")
-    motors_hz: float = param(1000.0, "Hz", "physics rate")
-    battery_hz: float = param(1000.0, "Hz", "physics rate (energy balance checks use it)")
+    truth_hz: float = param(500.0, "Hz", "physics rate (the default; scenario_from_dict sets it from "
+                            "physics.timestep): the truth as MuJoCo integrates it")
+    motors_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz)")
+    battery_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz; energy balance checks use it)")
     air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
     chunk_s: float = param(2.0, "s", "simulated time between Parquet parts (at most what a crash loses)")
 
@@ -390,11 +396,31 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: 
     if "duration" not in raw and traj.end_time > 0:
         changes["duration"] = traj.end_time
     s = dataclasses.replace(s, **changes)
+    s = _rates_from_physics(s, raw)
     try:  # every arm setpoint reachable: the error names the point and its time
         setpoint_table(traj, s.arm, 1.0 / s.radio.rate_hz, s.duration)
     except ValueError as e:
         raise ScenarioError(str(e) if str(e).startswith("trajectory.") else f"trajectory.arm: {e}") from None
     return s
+
+
+#: Rates that default to the physics rate (one sample per tick), the IMU's capped at its
+#: 1 kHz (Crazyflie 2.0 firmware): table -> fields.
+PHYSICS_RATE_DEFAULTS = {"imu": ("rate_hz",), "logging": ("truth_hz", "motors_hz", "battery_hz")}
+IMU_MAX_HZ = 1000.0
+
+
+def _rates_from_physics(s: Scenario, raw: dict) -> Scenario:
+    """The rates of :data:`PHYSICS_RATE_DEFAULTS` the file does not give: the physics rate
+    (500 Hz at the default 2 ms step, 1 kHz at 1 ms), the IMU's at most IMU_MAX_HZ."""
+    hz = 1.0 / s.physics.timestep
+    changes = {}
+    for table, names in PHYSICS_RATE_DEFAULTS.items():
+        given = raw.get(table) if isinstance(raw.get(table), dict) else {}
+        sub = {n: (min(hz, IMU_MAX_HZ) if table == "imu" else hz) for n in names if n not in given}
+        if sub:
+            changes[table] = dataclasses.replace(getattr(s, table), **sub)
+    return dataclasses.replace(s, **changes) if changes else s
 
 
 def read_toml(path: str | Path) -> dict:

@@ -58,7 +58,8 @@ class ImuParams:
     accel: InertialAxisParams = field(default_factory=_accel, metadata={
         "unit": "m/s^2", "source": "MPU-9250 datasheet: 300 ug/sqrt(Hz) noise, 2048 LSB/g, +-16 g; assumed: bias "
         "random walk 1e-3 m/s^2/sqrt(s), residual turn-on bias 0.05 m/s^2"})
-    rate_hz: float = param(1000.0, "Hz", "Crazyflie 2.0 firmware: IMU read at 1 kHz")
+    rate_hz: float = param(1000.0, "Hz", "Crazyflie 2.0 firmware: IMU read at 1 kHz; a scenario that does not "
+                           "set it samples once per physics tick, at most 1 kHz (500 Hz at the 2 ms step)")
 
     def __post_init__(self) -> None:
         for name in ("gyro", "accel"):

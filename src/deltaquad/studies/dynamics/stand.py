@@ -55,7 +55,7 @@ class StandRun:
     actuator_torque: np.ndarray  # (N,3) N m, what the servos applied
     force_D: np.ndarray      # (N,3) N, wrench the arm exerts on its base (weight included)
     torque_D: np.ndarray     # (N,3) N m, about the D origin
-    loop_violation: np.ndarray   # (N,) m, max distance between rod end and platform joint
+    loop_violation: np.ndarray   # (N,) m, largest loop-closure gap (stand.loop_gap)
     energy: np.ndarray       # (N,2) J, potential and kinetic (NaN unless options.energy)
     step_seconds: float      # wall time per mj_step [s]
 
@@ -115,16 +115,24 @@ def _settle(model, data, ctrl0, seconds: float) -> None:
 
 
 def _loop_jacobian(model, data):
-    """(9, nv) Jacobian of the three loop-closure gaps rod_end_i - platform_joint_i."""
+    """(rows, nv) Jacobian of the loop-closure constraints (every equality row of the stand
+    model, whatever the Delta's representation; the builder's Jacobians are dense)."""
     import mujoco
 
-    rows = []
-    for i in range(3):
-        ja, jb = np.zeros((3, model.nv)), np.zeros((3, model.nv))
-        mujoco.mj_jacSite(model, data, ja, None, model.site(f"rod_end_{i}").id)
-        mujoco.mj_jacSite(model, data, jb, None, model.site(f"platform_joint_{i}").id)
-        rows.append(ja - jb)
-    return np.vstack(rows)
+    J = data.efc_J.reshape(data.nefc, model.nv)
+    return J[data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY]
+
+
+def loop_gap(model, data) -> float:
+    """Largest loop-closure violation [m] at the state MuJoCo last computed: per equality,
+    the norm of its rows' residuals (a connect's site gap; a tendon's length error)."""
+    import mujoco
+
+    eq = data.efc_type[:data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    if not eq.any():
+        return 0.0
+    ids, pos = data.efc_id[:data.nefc][eq], data.efc_pos[:data.nefc][eq]
+    return float(max(np.linalg.norm(pos[ids == e]) for e in np.unique(ids)))
 
 
 def _set_consistent_velocity(model, data, hv, sv, thd0, v0):
@@ -136,7 +144,8 @@ def _set_consistent_velocity(model, data, hv, sv, thd0, v0):
     qvel[hv], qvel[sv] = thd0, v0
     J = _loop_jacobian(model, data)
     free = np.setdiff1d(np.arange(model.nv), np.concatenate([hv, sv]))
-    qvel[free] = np.linalg.lstsq(J[:, free], -J @ qvel, rcond=None)[0]
+    if free.size:
+        qvel[free] = np.linalg.lstsq(J[:, free], -J @ qvel, rcond=None)[0]
     data.qvel[:] = qvel
     mujoco.mj_forward(model, data)
 
@@ -148,8 +157,6 @@ def _run(model, data, n, t, ctrl, every, hq, hv, sq, sv, loops: bool) -> StandRu
 
     fs = model.sensor("arm_force").adr[0]
     ts = model.sensor("arm_torque").adr[0]
-    ends = _ids(model, [f"rod_end_{i}" for i in range(3)], mujoco.mjtObj.mjOBJ_SITE) if loops else []
-    joints = _ids(model, [f"platform_joint_{i}" for i in range(3)], mujoco.mjtObj.mjOBJ_SITE) if loops else []
     tip = model.site("platform").id
     k = (n + every - 1) // every
     out = {key: np.empty((k, w)) for key, w in (("qpos", model.nq), ("qvel", model.nv), ("qacc", model.nv),
@@ -173,7 +180,7 @@ def _run(model, data, n, t, ctrl, every, hq, hv, sq, sv, loops: bool) -> StandRu
             out["energy"][j] = data.energy
             out["tip"][j] = data.site_xpos[tip]
             if loops:
-                viol[j] = max(np.linalg.norm(data.site_xpos[a] - data.site_xpos[b]) for a, b in zip(ends, joints))
+                viol[j] = loop_gap(model, data)
             j += 1
     dt = (time.perf_counter() - t0) / n
     tt = t[::every]

@@ -1,6 +1,9 @@
 """Simulator benchmark: real-time factor of the full closed loop (every model on,
-500 Hz control, 1 kHz physics, hover 20 s, log written to Parquet) against bare MuJoCo
-stepping of the same model in the same run, printed as ratios.
+500 Hz control, the plant's default physics step (2 ms; ``--set physics.timestep=0.001``
+for the 1 kHz fine plant), hover 20 s, log written to Parquet) against bare MuJoCo
+stepping of the same model in the same run, printed as ratios, with the load average.
+Wall-clock figures and CPU-time figures (the process's own time: what the run takes on a
+core of its own, the "low load" figure on a shared machine) are both given.
 
 The controller in the loop is the core FlightController with every part on
 (``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
@@ -8,13 +11,14 @@ L1), run by the C++ port (plant/include/dqp/flight_controller_port.hpp) inside t
 loop; ``--controller stand-in`` runs the test-only Python hover controller instead. The controller's own
 time is measured and reported apart.
 
-    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--json out.json]
+    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--set KEY=VALUE] [--json out.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
@@ -34,7 +38,7 @@ import hover_controller  # noqa: E402,F401  (the scenario's controller.entry)
 
 
 def bare_mujoco(s, seconds: float) -> tuple[float, float]:
-    """(C++ loop, Python loop) wall time of mj_step on the same model, held in hover
+    """(C++ loop, Python loop) wall time and the C++ loop's CPU time of mj_step on the same model, held in hover
     without contacts: the builder's hover keyframe (rotor thrusts and servo position
     loops as MuJoCo actuators) for the Delta, a constant wrench for the airframe alone."""
     m = build_model(s)
@@ -54,16 +58,16 @@ def bare_mujoco(s, seconds: float) -> tuple[float, float]:
 
     n = int(round(seconds / m.opt.timestep))
     reset()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     _plant.bare_step(m, d, n)
-    t_c = time.perf_counter() - t0
+    t_c, cpu_c = time.perf_counter() - t0, time.thread_time() - c0
     assert abs(d.qpos[2] - s.initial.position[2]) < 0.5 and d.qpos[2] > 0.3, "bare model left hover"
     reset()
     t0 = time.perf_counter()
     for _ in range(n):
         mujoco.mj_step(m, d)
     t_py = time.perf_counter() - t0
-    return t_c, t_py
+    return t_c, t_py, cpu_c
 
 
 def main(argv=None) -> int:
@@ -73,25 +77,32 @@ def main(argv=None) -> int:
     ap.add_argument("--controller", choices=("cpp", "stand-in"), default="cpp",
                     help="cpp: the core FlightController in the C++ port (default); stand-in: the test-only "
                          "Python hover controller (the cost of a Python controller per step)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario override (e.g. physics.timestep=0.001: the 1 kHz fine plant)")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
     ctrl = {"cpp": ["controller.kind=ctf_l1"],
             "stand-in": ["controller.kind=python", "controller.entry=hover_controller:factory"]}[a.controller]
-    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}", "trajectory.settle=0.0"])
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}", "trajectory.settle=0.0",
+                                                          *a.set])
     T = s.sim_duration
     ticks = int(round(T / s.physics.timestep))
+    load0 = os.getloadavg()
     runs = []
     for _ in range(a.repeat):
         with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             m = run_scenario(s, tmp, profile=True)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             assert m["termination"] == "completed"
-        t_c, t_py = bare_mujoco(s, T)
-        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"]))
-    wall, prof, t_c, t_py, err = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
+        t_c, t_py, cpu_c = bare_mujoco(s, T)
+        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"], cpu, cpu_c))
+    wall, prof, t_c, t_py, err, _, _ = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
     t_c = min(r[2] for r in runs)
     t_py = min(r[3] for r in runs)
+    cpu = min(r[5] for r in runs)
+    cpu_c = min(r[6] for r in runs)
+    load1 = os.getloadavg()
     mj, ctl, loop = prof["seconds_mujoco"], prof["seconds_controller"], prof["seconds_cpp_loop"]
     models = loop - mj - ctl
     io = wall - loop
@@ -109,9 +120,13 @@ def main(argv=None) -> int:
         "us_per_tick": {"mujoco": us(mj), "environment_models_and_scheduler": us(models),
                         "controller": us(ctl), "python_log_io": us(io), "bare_mujoco": us(t_c)},
         "max_position_error_m": err,
+        "delta_model": s.physics.delta_model,
+        "cpu_rtf_full_loop": T / cpu, "cpu_rtf_bare_mujoco_c": T / cpu_c, "cpu_ratio_full_to_bare": cpu_c / cpu,
+        "load_average": [load0[0], load1[0]],
     }
-    print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz, control {s.rates.control_hz:.0f} Hz,"
-          f" every model on, controller {a.controller}, log to Parquet; best of {a.repeat} (shared machine: noisy)")
+    print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz ({s.physics.delta_model}), control "
+          f"{s.rates.control_hz:.0f} Hz, every model on, controller {a.controller}, log to Parquet; best of {a.repeat} "
+          f"(shared machine: noisy); load average {load0[0]:.2f} -> {load1[0]:.2f} on {os.cpu_count()} cores")
     print(f"  full closed loop                     {out['rtf_full_loop']:7.1f}x real time  "
           f"{out['ratio_full_to_bare']:6.1%} of bare MuJoCo")
     print(f"  same, minus the controller ({a.controller:>8}) "
@@ -121,7 +136,9 @@ def main(argv=None) -> int:
     print(f"  bare MuJoCo mj_step, C++ loop        {out['rtf_bare_mujoco_c']:7.1f}x real time  (the limit)")
     print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")
     print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
-    print("  goals: >= 50x real time with every model on; >= 60 % of bare MuJoCo")
+    print(f"  CPU time (the run's own core):       {out['cpu_rtf_full_loop']:7.1f}x real time  "
+          f"{out['cpu_ratio_full_to_bare']:6.1%} of bare MuJoCo ({out['cpu_rtf_bare_mujoco_c']:.1f}x)")
+    print("  goal: >= 100x real time with every model on at low load")
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2))
     return 0

@@ -7,11 +7,14 @@ docs/dynamics.md come from deltaquad.studies.dynamics.report with the same funct
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import deltaquad as dq
 from deltaquad import sim
+from deltaquad.studies.dynamics import representation as R
 from deltaquad.studies.dynamics import validation as V
 
 G, M, S = dq.DeltaGeometry(), dq.DeltaInertia(), dq.SerialArm()
@@ -43,16 +46,42 @@ def test_simplified_variants_are_measurably_worse(delta_cases, move):
     assert c["lumped"]["force"][0] < 0.5
 
 
-def test_production_step_matches_10us_reference():
-    """Production options vs the same move at a 10 us step: wrench within 2 % RMS."""
+@pytest.fixture(scope="module")
+def fine_truth():
+    """The fine-step truth of docs/simulator.md: the parallelograms as built (pairs), 10 us."""
+    return R.truth_runs(G, M)
+
+
+def test_plant_reaction_within_2_percent_of_fine_truth(fine_truth):
+    """The flight plant's representation and step (the scenario's physics defaults: one rod
+    per parallelogram, platform on slides, 2 ms) keep the arm's reaction on the airframe
+    (torque about its CoM, force) within 2 % RMS of the fine-step truth on both validation
+    moves (measured 0.35 / 0.73 % torque); the lumped representation (no rod bodies) does
+    not (3.3 / 5.5 %), so the bound separates the representations."""
+    from deltaquad.sim.scenario import PhysicsSpec
+
+    spec = PhysicsSpec()
+    assert (spec.timestep, spec.delta_model, spec.integrator) == (R.PLANT.timestep, R.PLANT.delta_model,
+                                                                  R.PLANT.integrator)
+    acc = R.accuracy(R.PLANT, fine_truth, G, M)
+    for move, a in acc.items():
+        assert a["torque_rms_pct"] < R.LIMIT_PCT and a["force_rms_pct"] < R.LIMIT_PCT, (move, a)
+        assert a["loop_gap_mm"] < 0.5, (move, a)
+    assert acc["lissajous_2hz"]["torque_rms_pct"] > 0.1  # a real step error, not the truth compared with itself
+    lumped = R.accuracy(dataclasses.replace(R.PLANT, delta_model="lumped"),
+                        {"thesis_move": fine_truth["thesis_move"]}, G, M)
+    assert lumped["thesis_move"]["torque_rms_pct"] > R.LIMIT_PCT
+
+
+def test_one_rod_per_link_equals_the_rod_pairs():
+    """One rod per parallelogram with the platform on slides moves and loads the base as the
+    two-rod parallelograms do (docs/dynamics.md, section 2): at the same step the reaction
+    torques agree to < 0.01 % RMS and the platform paths to < 1 um."""
     for move in V.MOVES:
-        prod = V.delta_case(G, M, move)["run"]
-        ref = V.delta_case(G, M, move, options=sim.PhysicsOptions(timestep=1e-5), record_every=100)["run"]
-        n = min(len(prod.t), len(ref.t))
-        np.testing.assert_allclose(prod.t[:n], ref.t[:n], atol=1e-9)
-        for key in ("torque_D", "force_D"):
-            rms, _ = V.errors(getattr(prod, key)[:n], getattr(ref, key)[:n])
-            assert rms < 2.0, (move, key, rms)
+        a = R.stand_run(dataclasses.replace(R.PLANT, delta_model="pairs"), move, G, M)
+        b = R.stand_run(R.PLANT, move, G, M)
+        assert V.errors(R.reaction_B(b)[0], R.reaction_B(a)[0])[0] < 0.01
+        assert np.abs(a.p_D - b.p_D).max() < 1e-6
 
 
 def test_power_balance_delta_and_serial():

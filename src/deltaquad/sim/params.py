@@ -12,6 +12,12 @@ from ..params import check_finite, check_finite_positive, fail, param
 
 
 
+#: The flight plant's physics step [s] (the scenario's ``physics.timestep`` default): the
+#: fastest setting whose arm reaction stays within 2 % RMS of the fine-step truth
+#: (docs/simulator.md, "Representation and step"; deltaquad.studies.dynamics.representation).
+PLANT_TIMESTEP = 2e-3
+
+
 @dataclass(frozen=True)
 class ServoLoop:
     """Position loop of an RX-24F-like servo, as a MuJoCo actuator.
@@ -33,10 +39,12 @@ class ServoLoop:
 
 @dataclass(frozen=True)
 class PhysicsOptions:
-    """MuJoCo options of the plant. The defaults are the production settings measured in
-    docs/dynamics.md (wrench within 2 % RMS of a 10 us run, loop closure < 0.1 mm)."""
+    """MuJoCo options of the plant. The defaults are the validation stand's settings measured
+    in docs/dynamics.md (wrench within 2 % RMS of a 10 us run, loop closure < 0.1 mm); the
+    flight plant takes its step, integrator and Delta representation from the scenario's
+    ``physics`` table (default step :data:`PLANT_TIMESTEP`)."""
 
-    timestep: float = param(1e-3, "s", "docs/dynamics.md: production step (physics at 1 kHz or finer, assumed)")
+    timestep: float = param(1e-3, "s", "docs/dynamics.md: the stand's step (the flight plant's: PLANT_TIMESTEP)")
     integrator: str = param("Euler", "-", "docs/dynamics.md: semi-implicit Euler, cheapest that meets the targets")
     solver: str = param("Newton", "-", "docs/dynamics.md: converges in 1-3 iterations on this small model")
     iterations: int = param(20, "-", "MuJoCo's cap on solver iterations")

@@ -25,6 +25,7 @@ from ._mirror import check_finite, check_finite_positive, check_nonneg, check_ra
 from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
 from .faults import Fault
+from .params import PLANT_TIMESTEP
 from .propulsion import PropulsionParams
 from .radio import RadioParams
 from .reference import TrajectoryError, parse_trajectory, setpoint_table
@@ -38,7 +39,7 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class PhysicsSpec:
-    timestep: float = param(2e-3, "s", "docs/simulator.md, Representation and step: the 2 ms step keeps the arm's "
+    timestep: float = param(PLANT_TIMESTEP, "s", "docs/simulator.md, Representation and step: the 2 ms step keeps the arm's "
                             "reaction within 0.8 % RMS of the fine-step truth; 0.001 is the 1 kHz fine plant")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
     delta_model: str = param("rods", "-", "docs/dynamics.md, Representations: the Delta in MuJoCo (rods: one rod "

@@ -151,6 +151,16 @@ def test_killed_campaign_restarts_with_every_run_exactly_once(tmp_path):
     ('[sample.axes]\nwind_speed = {uniform = [2, 1]}\n', r"sample.axes.wind_speed.uniform = \[2, 1\] is invalid"),
     ('[sample.axes]\nwind_speed = {beta = [2, 1]}\n', r"sample.axes.wind_speed.beta is not a distribution"),
     ('[success]\nmax_speed = 1.0\n[grid]\nseed = [1]\n', r"success.max_speed is not a key"),
+    ('[sample.axes]\npayload_mass = {uniform = [-0.5, 0.5]}\n',
+     r"sample.axes.payload_mass.uniform\[0\] = -0.5 is invalid: must be within \[0, 1\] kg"),
+    ('[sample.axes]\nradio_loss = {choice = [0.1, 2.0]}\n',
+     r"sample.axes.radio_loss.choice\[1\] = 2.0 is invalid: must be within \[0, 1\]"),
+    ('[sample.axes]\nseed = {integers = [-3, 5]}\n',
+     r"sample.axes.seed.integers\[0\] = -3 is invalid: must be an integer within \[0, "),
+    ('[sample.axes]\ncontroller = {choice = ["ctf", "pid"]}\n',
+     r"sample.axes.controller.choice\[1\] = 'pid' is invalid: must be one of 'baseline'"),
+    ('[grid]\nseed = [1]\n[[report.map]]\nmetric = "x"\nx = "seed"\ntitle = 3\n',
+     r"report.map\[0\].title = 3 is invalid: must be a string"),
     ('[grid]\nseed = [1]\n[[report.map]]\nmetric = "x"\nx = "wind_speed"\n',
      r"report.map\[0\].x = 'wind_speed' is invalid: must be an axis \(seed\)"),
 ])
@@ -353,3 +363,58 @@ def test_the_spec_in_docs_reads_and_resolves(tmp_path):
 def test_shipped_specs_resolve(name, n):
     spec = load_spec(ROOT / "campaigns" / f"{name}.toml")
     assert len(spec.runs("v")) == n
+
+
+PLANNED = '''set = ["duration = 0.5", "trajectory.settle = 0.5", "logging.chunk_s = 0.5"]
+[grid]
+seed = [1, 2]
+'''
+
+
+def test_planned_mission_flies_on_workers_that_cannot_read_its_plan(tmp_path):
+    """A base scenario flying a planner mission (trajectory segments ``{plan = ...}``, the
+    mission file in a folder beside the flight): the workers get the mission's tables and
+    its planned reference with the job, so they read no plan file and plan nothing. The
+    flight names its plan relative to itself, a path the workers (started elsewhere) could
+    not resolve; the mission is moved away once the runs are resolved, so a worker that
+    tried to read it would fail its run."""
+    from deltaquad.campaign import engine
+
+    work = tmp_path / "user"
+    (work / "plans").mkdir(parents=True)
+    (work / "plans" / "pick.toml").write_text((ROOT / "scenarios" / "pick_shelf.toml").read_text())
+    flight = (ROOT / "scenarios" / "pick_shelf_flight.toml").read_text().replace('"pick_shelf.toml"',
+                                                                                 '"plans/pick.toml"')
+    assert flight.count("plans/pick.toml") == 2
+    (work / "flight.toml").write_text(flight)
+    spec = load_spec(_spec(tmp_path, "planned", PLANNED, work / "flight.toml"))
+    runs = spec.runs(code_version())
+    assert len(runs) == 2 and all(set(r.plans) == {"plans/pick.toml"} for r in runs)
+    real_execute = engine.execute
+
+    def execute_without_the_plan_file(*args, **kw):
+        (work / "plans" / "pick.toml").rename(work / "moved.toml")
+        return real_execute(*args, **kw)
+
+    engine.execute = execute_without_the_plan_file
+    try:
+        r = run_campaign(spec, tmp_path / "out", workers=2, progress=False, report=False)
+    finally:
+        engine.execute = real_execute
+    assert not (work / "plans" / "pick.toml").exists()
+    rows = r.table.to_pylist()
+    assert [row["status"] for row in rows] == ["ok", "ok"], [row["error"] for row in rows]
+    assert all(row["termination"] == "completed" and row["sim_time_s"] == pytest.approx(1.0) for row in rows)
+    # the workers flew the flight the client resolved: the same figures as flying it here
+    from deltaquad.sim.runner import run_scenario
+
+    for row in rows:
+        here = run_scenario(next(x for x in runs if x.run_id == row["run_id"]).scenario, None)
+        for k in ("max_position_error_m", "rms_attitude_error_deg", "energy_used_J"):
+            assert row[k] == here[k], (k, row[k], here[k])
+    # the mission's tables are part of each run's identity: an edited mission is a new run
+    (work / "moved.toml").rename(work / "plans" / "pick.toml")
+    text = (work / "plans" / "pick.toml").read_text()
+    (work / "plans" / "pick.toml").write_text(text.replace("margin = 0.05", "margin = 0.06"))
+    edited = load_spec(_spec(tmp_path, "planned", PLANNED, work / "flight.toml")).runs(code_version())
+    assert {x.run_id for x in edited}.isdisjoint({x.run_id for x in runs})

@@ -354,6 +354,9 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
     for k in ("name", "scenario"):
         if k not in raw:
             raise SpecError(f"{path}: {k} is missing (a campaign spec needs name and scenario)")
+    if not raw["scenario"].strip():
+        raise SpecError("scenario = '' is invalid: must name a scenario file (relative to the spec) or a shipped "
+                        "scenario")
     name = raw["name"]
     if not name or not all(c.isalnum() or c in "-_." for c in name):
         raise SpecError(f"name = {name!r} is invalid: must be a non-empty word of letters, digits, '-', '_', '.'")
@@ -392,6 +395,8 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
         if a in grid:
             raise SpecError(f"sample.axes.{a} is invalid: {a} is already a grid axis")
         sample[a] = _check_distribution(f"sample.axes.{a}", d)
+        if a in SHORTHANDS:
+            _check_support(f"sample.axes.{a}", SHORTHANDS[a], sample[a])
     if not grid and not sample:
         raise SpecError(f"{path}: no axes (give a [grid] or [sample.axes] table)")
 
@@ -421,10 +426,29 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
         if (not isinstance(pct, list) or not pct or not all(isinstance(q, (int, float)) and not isinstance(q, bool)
                                                              and 0 <= q <= 100 for q in pct)):
             raise SpecError(f"{where}.percentiles = {pct!r} is invalid: must be numbers within [0, 100]")
+        if not isinstance(m.get("title", ""), str):
+            raise SpecError(f"{where}.title = {m['title']!r} is invalid: must be a string")
         maps.append(MapSpec(m["metric"], m["x"], m.get("y"), tuple(float(q) for q in pct), m.get("title", "")))
     return CampaignSpec(name=name, path=path, scenario=scen, fixed=tuple(fixed), grid=grid, sample=sample,
                         sample_count=count if sample else 1, sample_seed=seed, success=dict(success),
                         maps=tuple(maps), description=raw.get("description", ""))
+
+
+def _check_support(where: str, sh: Shorthand, dist: tuple[str, Any]) -> None:
+    """Every value a bounded distribution can draw is a valid value of the shorthand: its
+    bounds (uniform: lo and hi; integers: lo and hi - 1) and every choice, each checked by
+    the shorthand (the error names the bound, its value and the allowed range). A normal
+    distribution is unbounded: each draw is checked as it is made."""
+    kind, args = dist
+    if kind == "choice":
+        for i, v in enumerate(args):
+            sh.check(f"{where}.choice[{i}]", v)
+    elif kind == "uniform":
+        sh.check(f"{where}.uniform[0]", args[0])
+        sh.check(f"{where}.uniform[1]", args[1])
+    elif kind == "integers":
+        sh.check(f"{where}.integers[0]", args[0])
+        sh.check(f"{where}.integers[1] - 1", args[1] - 1)
 
 
 def _check_axis_name(where: str, name: str) -> None:

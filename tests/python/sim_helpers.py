@@ -31,3 +31,17 @@ def run_streams(overrides, scenario=HOVER, plant_out=None):
 def col(stream, name):
     c, rows = stream
     return rows[:, c.index(name)]
+
+
+def during(stream, t0, t1=float("inf")):
+    """Rows of ``stream`` with t0 <= t < t1 (times in s, tolerant to the tick's rounding)."""
+    t = col(stream, "t")
+    return (t >= t0 - 1e-9) & (t < t1 - 1e-9)
+
+
+def at(stream, name, t):
+    """``name`` in the row of ``stream`` at time ``t`` [s] (the row whose tick is t)."""
+    tt = col(stream, "t")
+    i = int(abs(tt - t).argmin())
+    assert abs(tt[i] - t) < 1e-9, f"no row at t = {t}"
+    return col(stream, name)[i]

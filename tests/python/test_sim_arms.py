@@ -11,7 +11,7 @@ import pytest
 import deltaquad as dq
 from deltaquad.sim.scenario import ScenarioError, load_scenario
 
-from sim_helpers import CALM, HOVER, col, run_streams
+from sim_helpers import CALM, HOVER, at, col, during, run_streams
 
 
 def _arm(kind, start, end=None, t=0.0, duration=1.0):
@@ -28,7 +28,8 @@ def test_static_reaction_torque_matches_the_core_delta_model(yaw):
     st, out = run_streams(["duration=3.0", *CALM, f"trajectory.vehicle.yaw={yaw}",
                             _arm("platform", p_D)])
     assert st == 0
-    arm, k = out["arm"], slice(2000, None)  # the last second, settled
+    arm = out["arm"]
+    k = during(arm, 2.0)  # the last second, settled
     g, m = dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.025)
     r = dq.delta.base_reaction(g, m, np.array([p_D]), np.zeros((1, 3)), np.zeros((1, 3)))
     tau_B = r.torque_D[0] + np.cross(dq.QuadParams().delta_mount_B, r.force_D[0])
@@ -54,13 +55,15 @@ def test_disturbance_torque_step_and_the_l1_rejecting_it():
                                "disturbance.torque_B=[0.0196, 0, 0]"])
         assert st == 0
         arm = out["arm"]
+        dt = float(np.diff(col(arm, "t"))[0])
         dist = col(arm, "dist_x")
-        assert dist[1999] == 0.0 and dist[2000] == 0.0196 and dist[-1] == 0.0196
+        assert at(arm, "dist_x", 2.0 - dt) == 0.0 and at(arm, "dist_x", 2.0) == 0.0196 and dist[-1] == 0.0196
         roll = col(arm, "roll")
-        assert np.abs(roll[1000:2000]).max() < 1e-6  # calm before the step
-        peaks[kind] = np.abs(roll[2000:]).max()
-        if kind == "ctf_l1":  # the L1's torque settles against the step (telemetry at 500 Hz)
-            assert col(out["telemetry"], "torque_l1_x")[1750:].mean() == pytest.approx(-0.0196, rel=0.2)
+        assert np.abs(roll[during(arm, 1.0, 2.0)]).max() < 1e-6  # calm before the step
+        peaks[kind] = np.abs(roll[during(arm, 2.0)]).max()
+        if kind == "ctf_l1":  # the L1's torque settles against the step
+            tel = out["telemetry"]
+            assert col(tel, "torque_l1_x")[during(tel, 3.5)].mean() == pytest.approx(-0.0196, rel=0.2)
     assert peaks["baseline"] > 0.03  # 2 gf at 0.1 m tilts the PID-only vehicle by > 1.7 deg
     assert peaks["ctf_l1"] < 0.3 * peaks["baseline"]
     with pytest.raises(ScenarioError, match="duration"):
@@ -70,8 +73,10 @@ def test_disturbance_torque_step_and_the_l1_rejecting_it():
 def test_disturbance_with_a_duration_ends():
     st, out = run_streams(["duration=1.0", *CALM, "disturbance.t=0.2", "disturbance.duration=0.3",
                            "disturbance.torque_B=[0, 0.01, 0]"])
-    d = col(out["arm"], "dist_y")
-    assert d[199] == 0 and d[200] == 0.01 and d[499] == 0.01 and d[500] == 0
+    arm = out["arm"]
+    dt = float(np.diff(col(arm, "t"))[0])
+    assert at(arm, "dist_y", 0.2 - dt) == 0 and at(arm, "dist_y", 0.2) == 0.01
+    assert at(arm, "dist_y", 0.5 - dt) == 0.01 and at(arm, "dist_y", 0.5) == 0
 
 
 @pytest.mark.parametrize("arm", ["delta", "serial"])
@@ -84,9 +89,11 @@ def test_payload_released_and_grasped_at_run_time(arm):
                            "payload.events=[{t = 0.8, action = 'release'}, {t = 0.82, action = 'grasp'}, "
                            "{t = 1.4, action = 'release'}]"], plant_out=plants)
     assert st == 0
-    fz = col(out["arm"], "f_m_z")
+    arm = out["arm"]
+    fz = col(arm, "f_m_z")
     w = 0.025 * 9.81
-    held, regrasped, released = fz[300:800].mean(), fz[1000:1400].mean(), fz[2000:].mean()
+    held, regrasped, released = (fz[during(arm, 0.3, 0.8)].mean(), fz[during(arm, 1.0, 1.4)].mean(),
+                                 fz[during(arm, 2.0)].mean())
     # the arm no longer carries it (the vehicle accelerating in z moves the figure by up to ~25 %)
     assert released - held == pytest.approx(w, rel=0.3)
     assert regrasped == pytest.approx(held, abs=0.3 * w)
@@ -141,12 +148,16 @@ def test_ctf_model_reaction_against_the_truth_and_the_unknown_payload():
     for pm in (0.0, 0.025):
         st, out = run_streams(["duration=3.0", *CALM, "controller.kind=ctf", f"payload.mass={pm}", move])
         assert st == 0
-        truth, model = col(out["arm"], "tau_m_y"), col(out["telemetry"], "ctf_arm_y")
-        gap[pm] = truth[2500:].mean() - model[1250:].mean()
+        arm, tel = out["arm"], out["telemetry"]
+        truth, model = col(arm, "tau_m_y"), col(tel, "ctf_arm_y")
+        gap[pm] = truth[during(arm, 2.5)].mean() - model[during(tel, 2.5)].mean()
         if pm == 0.0:
-            assert model[1250:].mean() == pytest.approx(truth[2500:].mean(), rel=0.05)  # 0.039 N m at rest
-            filt = np.convolve(truth, np.ones(20) / 20, "same")[::2]  # 20 ms mean, at the control rate
+            assert model[during(tel, 2.5)].mean() == pytest.approx(truth[during(arm, 2.5)].mean(), rel=0.05)  # 0.039
+            dt_a, dt_c = (float(np.diff(col(x, "t"))[0]) for x in (arm, tel))
+            n = int(round(0.02 / dt_a))  # 20 ms mean, sampled at the control rate
+            filt = np.convolve(truth, np.ones(n) / n, "same")[::int(round(dt_c / dt_a))]
             rms = lambda x: np.sqrt(np.mean(x**2))  # noqa: E731
-            assert rms(filt[250:750] - model[250:750]) < 0.3 * rms(model[250:750])  # during the move
+            mv = during(tel, 0.5, 1.5)  # during the move
+            assert rms(filt[mv] - model[mv]) < 0.3 * rms(model[mv])
     assert abs(gap[0.0]) < 0.003
     assert gap[0.025] == pytest.approx(0.025 * 9.81 * 0.08, rel=0.25)

@@ -32,7 +32,8 @@ def test_run_hover_writes_log_and_metrics(tmp_path):
     import pyarrow.parquet as pq
 
     truth = pq.read_table(tmp_path / "log" / "truth")  # a stream directory reads as one table
-    assert truth.num_rows == 2000 and truth.column_names[:4] == ["t", "px", "py", "pz"]
+    assert truth.num_rows == round(2.0 * meta["scenario"]["logging"]["truth_hz"])  # 2 s at the truth rate
+    assert truth.column_names[:4] == ["t", "px", "py", "pz"]
 
 
 def test_bad_override_names_field_value_and_limit(tmp_path):

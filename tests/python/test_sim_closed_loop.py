@@ -78,7 +78,9 @@ def test_energy_is_the_integral_of_v_i_and_soc_follows_capacity(hover30):
 
 def test_each_stream_at_its_own_rate(hover30):
     s, m, out = hover30
-    expect = {"truth": 1000, "motors": 1000, "battery": 1000, "servo": 1000, "air": 100, "imu": s.imu.rate_hz,
+    phys = 1.0 / s.physics.timestep  # truth, motors, battery and servo at the physics rate by default
+    assert s.logging.truth_hz == s.logging.motors_hz == s.logging.battery_hz == phys
+    expect = {"truth": phys, "motors": phys, "battery": phys, "servo": phys, "air": 100, "imu": s.imu.rate_hz,
               "estimate": s.rates.control_hz, "control": s.rates.control_hz, "radio": s.radio.rate_hz}
     for name, hz in expect.items():
         t = read_stream_numpy(out, name)["t"]
@@ -161,10 +163,10 @@ def test_log_of_a_killed_run_is_readable(tmp_path):
         proc.wait()
     assert not (tmp_path / "metrics.json").exists()
     truth = read_stream_numpy(tmp_path, "truth")
-    assert len(truth["t"]) >= 800
+    assert truth["t"][-1] >= 0.79  # four whole parts of 0.2 s
     assert np.all(np.diff(truth["t"]) > 0)
     bat = read_stream_numpy(tmp_path, "battery")
-    assert len(bat["t"]) >= 800
+    assert bat["t"][-1] >= 0.79
 
 
 def _payload_rel(plant):

@@ -15,11 +15,13 @@ tolerance, the integrator):
   previous 1 kHz plant (``rods, 1 ms``) measured in the same run (the cases interleaved,
   round after round, the best round of each kept: a shared machine's load changes by the
   minute);
-- the constraint solver's iterations per physics step in the closed loop (mean/max).
+- the constraint solver's iterations per physics step in the closed loop (mean/max);
+- with ``--ch6 KEY ...``: those thesis 6.1 runs flown on the default plant and on the
+  1 kHz fine plant, their peak figures side by side.
 
 The table of docs/simulator.md ("Representation and step") is this script's output.
 
-    .venv/bin/python benchmarks/plant_options.py [--duration 10] [--repeat 2] [--json out.json]
+    .venv/bin/python benchmarks/plant_options.py [--duration 10] [--repeat 2] [--ch6 6.5/ctf_l1 ...] [--json out.json]
 """
 
 from __future__ import annotations
@@ -105,13 +107,44 @@ def cost(s, opts: PhysicsOptions) -> dict:
             "rms_attitude_error_deg": m["rms_attitude_error_deg"]}
 
 
+CH6_FIGURES = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg", "peak_tau_m_mNm", "max_position_drift_mm",
+               "max_ee_world_error_mm")
+
+
+def ch6_check(keys: list[str]) -> dict:
+    """Thesis 6.1 runs (deltaquad.studies.stabilisation) flown on the default plant and on
+    the 1 kHz fine plant (``physics.timestep = 0.001``): their peak figures side by side."""
+    import tempfile
+
+    from deltaquad.studies.stabilisation import metrics as M
+    from deltaquad.studies.stabilisation import runs as SR
+
+    by_key = {r.key: r for r in SR.RUNS}
+    out = {}
+    for k in keys:
+        res = {}
+        for label, ov in (("default", ()), ("fine 1 ms", ("physics.timestep=0.001",))):
+            with tempfile.TemporaryDirectory() as d:
+                m = run_scenario(SR.scenario(by_key[k], overrides=ov), Path(d) / "run")
+                res[label] = {"termination": m["termination"], **{f: M.run_metrics(by_key[k], Path(d) / "run")[f]
+                                                                  for f in CH6_FIGURES}}
+        out[k] = res
+        print(f"ch6 {k}: " + "; ".join(f"{f} {res['default'][f]:.4g} vs {res['fine 1 ms'][f]:.4g} "
+                                       f"({100 * (res['default'][f] / res['fine 1 ms'][f] - 1):+.1f} %)"
+                                       for f in CH6_FIGURES), flush=True)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0, help="closed-loop hover [s] (after its settle)")
     ap.add_argument("--repeat", type=int, default=2, help="closed-loop repeats (best kept: shared machine)")
+    ap.add_argument("--ch6", nargs="*", default=[], metavar="KEY",
+                    help="also fly these thesis 6.1 runs (e.g. 6.5/ctf_l1) on the default and the fine plant")
     ap.add_argument("--json")
     a = ap.parse_args(argv)
     load0 = os.getloadavg()
+    ch6 = ch6_check(a.ch6) if a.ch6 else {}
     truth = R.truth_runs()
     res = {}
     for name, opts in R.CASES.items():
@@ -158,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
           f"solver): {fastest}")
     if a.json:
         Path(a.json).write_text(json.dumps({"load_before": load0, "load_after": load1, "cases": res,
-                                            "fastest_within_limit": fastest}, indent=2))
+                                            "fastest_within_limit": fastest, "ch6": ch6}, indent=2))
     return 0
 
 

@@ -58,11 +58,13 @@ def scenario_for(opts: PhysicsOptions, duration: float):
 
 
 def model_for(s, opts: PhysicsOptions) -> mujoco.MjModel:
-    """The scene of ``s`` with the case's solver settings (the scenario does not carry them)."""
+    """The scene of ``s`` with the case's solver settings and island switch (the scenario does not carry them)."""
     m = build_model(s)
     m.opt.solver = _SOLVER[opts.solver]
     m.opt.iterations = opts.iterations
     m.opt.tolerance = opts.tolerance
+    island = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+    m.opt.disableflags = (m.opt.disableflags & ~island) | (0 if opts.islands else island)
     return m
 
 
@@ -150,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, opts in R.CASES.items():
         s = scenario_for(opts, a.duration)
         res[name] = {"options": {k: getattr(opts, k) for k in ("delta_model", "timestep", "integrator", "solver",
-                                                              "iterations", "tolerance")},
+                                                              "iterations", "tolerance", "islands")},
                      "accuracy": R.accuracy(opts, truth), "solver_iterations": solver_iterations(s, opts)}
     for _ in range(a.repeat):
         for name, opts in R.CASES.items():
@@ -183,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{1e3 * c['max_position_error_m']:.1f} mm, {c['rms_attitude_error_deg']:.3f} deg rms |")
     # the choice: representation x step at the default solver settings (the solver variants
     # take the same one Newton iteration per step, so their cost differs by noise only)
-    solver = {k: getattr(R.PLANT, k) for k in ("integrator", "solver", "iterations", "tolerance")}
+    solver = {k: getattr(R.PLANT, k) for k in ("integrator", "solver", "iterations", "tolerance", "islands")}
     ok = [n for n, r in res.items() if R.within_limit(r["accuracy"])
           and all(r["options"][k] == v for k, v in solver.items())]
     fastest = min(ok, key=lambda n: res[n]["cost"]["us_bare_per_sim_ms"]) if ok else None

@@ -126,6 +126,8 @@ def _robot_spec_base(name: str, opts: PhysicsOptions, *, contact: bool = True, g
         o.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     if not contact:
         o.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    if not opts.islands:  # one robot (and its payload): nothing for island discovery to split
+        o.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
     return spec
 
 

@@ -52,6 +52,8 @@ class PhysicsOptions:
     loop_timeconst: float = param(0.0, "s", "docs/dynamics.md: 0 = 2 timesteps, MuJoCo's stiffest stable choice")
     loop_impedance: float = param(0.9999, "-", "docs/dynamics.md: near-rigid loop-closure constraints")
     energy: bool = param(False, "-", "enable MuJoCo's energy computation (power-balance checks)")
+    islands: bool = param(False, "-", "measured (docs/simulator.md): MuJoCo's constraint-island discovery costs "
+                          "~9 % of a step on this one-robot scene and changes no result; off")
     delta_model: str = param("rods", "-", "docs/dynamics.md, Representations: one rod per parallelogram, "
                              "platform on slides (pairs: both rods, the fine model; lumped: no rod bodies)")
 

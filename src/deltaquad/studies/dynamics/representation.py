@@ -39,6 +39,7 @@ CASES: dict[str, PhysicsOptions] = {
     "pairs, 2 ms": replace(PLANT, delta_model="pairs"),
     "rods, 2 ms (default)": PLANT,
     "lumped, 2 ms": replace(PLANT, delta_model="lumped"),
+    "rods, 2 ms, islands on": replace(PLANT, islands=True),
     "rods, 2 ms, Newton 1 it": replace(PLANT, iterations=1),
     "rods, 2 ms, Newton tol 1e-6": replace(PLANT, tolerance=1e-6),
     "rods, 2 ms, CG": replace(PLANT, solver="CG"),

@@ -16,6 +16,10 @@ CASES = {
     "serial_scene": lambda: sim.robot_model(S, m=M),
     "delta_stand": lambda: sim.robot_model("delta", G, M, fixed_base=True),
     "serial_stand": lambda: sim.robot_model(S, fixed_base=True),
+    "delta_pairs_scene": lambda: sim.robot_model("delta", G, M, options=sim.PhysicsOptions(delta_model="pairs")),
+    "delta_lumped_scene": lambda: sim.robot_model("delta", G, M, options=sim.PhysicsOptions(delta_model="lumped")),
+    "delta_pairs_stand": lambda: sim.robot_model("delta", G, M, fixed_base=True,
+                                                 options=sim.PhysicsOptions(delta_model="pairs")),
 }
 
 
@@ -99,3 +103,37 @@ def test_the_spec_round_trips_through_mjcf_text():
     for k in ("body_mass", "body_inertia", "body_pos", "jnt_axis", "jnt_range", "eq_data", "actuator_gainprm",
               "actuator_biasprm", "geom_size", "key_qpos", "key_ctrl"):
         np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=5e-6, atol=1e-9, err_msg=k)
+
+
+@pytest.mark.parametrize("rep, nv_arm, rows", [("rods", 12, 9), ("pairs", 21, 18), ("lumped", 6, 3)])
+def test_delta_representations_close_their_loops_and_keep_the_mass(rep, nv_arm, rows):
+    """Each representation of docs/dynamics.md (section 5) on the stand: its dof and loop
+    constraint rows; at a platform pose off the axis (delta_home_qpos) and at the hover
+    keyframe of the scene every loop closes; the moving mass is the same."""
+    from deltaquad.studies.dynamics.stand import loop_gap
+
+    opts = sim.PhysicsOptions(delta_model=rep)
+    stand = sim.robot_model("delta", G, M, fixed_base=True, options=opts)
+    d = mujoco.MjData(stand)
+    assert stand.nv == nv_arm
+    d.qpos[:] = sim.delta_home_qpos(stand, G, (0.03, -0.05, -0.2))
+    mujoco.mj_forward(stand, d)
+    assert d.nefc == rows and loop_gap(stand, d) < 1e-9
+    np.testing.assert_allclose(d.site("platform").xpos, (0.03, -0.05, -0.2), atol=1e-12)
+    np.testing.assert_allclose(stand.body_subtreemass[0], M.moving_mass, rtol=1e-12)
+    scene = sim.robot_model("delta", G, M, options=opts)
+    ds = mujoco.MjData(scene)
+    mujoco.mj_resetDataKeyframe(scene, ds, 0)
+    mujoco.mj_forward(scene, ds)
+    assert loop_gap(scene, ds) < 1e-9
+
+
+def test_unknown_representation_names_the_field():
+    with pytest.raises(ValueError, match=r"delta_model.*'beams'.*one of pairs, rods, lumped"):
+        sim.PhysicsOptions(delta_model="beams")
+    from deltaquad.sim.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError, match=r"physics: PhysicsSpec.delta_model = .beams. is invalid: must be one of pairs, rods, lumped"):
+        load_scenario("hover", ["physics.delta_model=beams"])
+    with pytest.raises(ScenarioError, match=r"physics: PhysicsSpec.timestep = 0.004 is invalid: must be <= 0.002 s"):
+        load_scenario("hover", ["physics.timestep=0.004"])

@@ -2,8 +2,10 @@
 500 Hz control, the plant's default physics step (2 ms; ``--set physics.timestep=0.001``
 for the 1 kHz fine plant), hover 20 s, log written to Parquet) against bare MuJoCo
 stepping of the same model in the same run, printed as ratios, with the load average.
-Wall-clock figures and CPU-time figures (the process's own time: what the run takes on a
-core of its own, the "low load" figure on a shared machine) are both given.
+Wall-clock figures and CPU-time figures are both given: the CPU time of the loop's thread
+(what the run takes with a core of its own and the Parquet writer, a background thread, on
+the other: the "low load" figure on a shared machine), the writer's CPU time, and both on
+one core.
 
 The controller in the loop is the core FlightController with every part on
 (``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
@@ -91,17 +93,18 @@ def main(argv=None) -> int:
     runs = []
     for _ in range(a.repeat):
         with tempfile.TemporaryDirectory() as tmp:
-            t0, c0 = time.perf_counter(), time.process_time()
+            t0, c0, th0 = time.perf_counter(), time.process_time(), time.thread_time()
             m = run_scenario(s, tmp, profile=True)
-            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            wall, cpu_all, cpu = time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - th0
             assert m["termination"] == "completed"
         t_c, t_py, cpu_c = bare_mujoco(s, T)
-        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"], cpu, cpu_c))
-    wall, prof, t_c, t_py, err, _, _ = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
+        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"], cpu, cpu_c, cpu_all - cpu))
+    wall, prof, t_c, t_py, err, _, _, _ = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
     t_c = min(r[2] for r in runs)
     t_py = min(r[3] for r in runs)
     cpu = min(r[5] for r in runs)
     cpu_c = min(r[6] for r in runs)
+    cpu_writer = min(r[7] for r in runs)
     load1 = os.getloadavg()
     mj, ctl, loop = prof["seconds_mujoco"], prof["seconds_controller"], prof["seconds_cpp_loop"]
     models = loop - mj - ctl
@@ -122,6 +125,7 @@ def main(argv=None) -> int:
         "max_position_error_m": err,
         "delta_model": s.physics.delta_model,
         "cpu_rtf_full_loop": T / cpu, "cpu_rtf_bare_mujoco_c": T / cpu_c, "cpu_ratio_full_to_bare": cpu_c / cpu,
+        "cpu_s_log_writer_thread": cpu_writer, "cpu_rtf_full_loop_with_writer_on_the_same_core": T / (cpu + cpu_writer),
         "load_average": [load0[0], load1[0]],
     }
     print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz ({s.physics.delta_model}), control "
@@ -136,8 +140,10 @@ def main(argv=None) -> int:
     print(f"  bare MuJoCo mj_step, C++ loop        {out['rtf_bare_mujoco_c']:7.1f}x real time  (the limit)")
     print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")
     print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
-    print(f"  CPU time (the run's own core):       {out['cpu_rtf_full_loop']:7.1f}x real time  "
-          f"{out['cpu_ratio_full_to_bare']:6.1%} of bare MuJoCo ({out['cpu_rtf_bare_mujoco_c']:.1f}x)")
+    print(f"  CPU time of the loop's thread:       {out['cpu_rtf_full_loop']:7.1f}x real time  "
+          f"{out['cpu_ratio_full_to_bare']:6.1%} of bare MuJoCo ({out['cpu_rtf_bare_mujoco_c']:.1f}x, CPU time)")
+    print(f"  the log writer's thread: {cpu_writer:.3f} s CPU; loop and writer on one core: "
+          f"{out['cpu_rtf_full_loop_with_writer_on_the_same_core']:.1f}x real time")
     print("  goal: >= 100x real time with every model on at low load")
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2))

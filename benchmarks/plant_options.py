@@ -12,7 +12,7 @@ tolerance, the integrator):
   ctf_l1 in the C++ port, no log, model build included) as real-time factor, both on CPU
   time (the process's own: what one core given to the run would take; wall time on the
   shared machine counts the other jobs' share too); both as ratios against the
-  previous 1 kHz plant (``rods, 1 ms``) measured in the same run (the cases interleaved,
+  1 kHz fine plant (``rods, 1 ms``) measured in the same run (the cases interleaved,
   round after round, the best round of each kept: a shared machine's load changes by the
   minute);
 - the constraint solver's iterations per physics step in the closed loop (mean/max);

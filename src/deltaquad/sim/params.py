@@ -68,6 +68,8 @@ class PhysicsOptions:
         check_finite_positive(self, "tolerance")
         if check_finite(self, "loop_timeconst") < 0:
             raise fail(self, "loop_timeconst", self.loop_timeconst, ">= 0")
+        if not isinstance(self.islands, bool):
+            raise fail(self, "islands", self.islands, "true or false")
         if self.delta_model not in ("pairs", "rods", "lumped"):
             raise fail(self, "delta_model", self.delta_model, "one of pairs, rods, lumped")
         imp = check_finite(self, "loop_impedance")

@@ -226,6 +226,7 @@ class Run:
     params: dict
     scenario: Any
     plain: dict
+    plans: dict = field(default_factory=dict)  # the planner missions it flies (scenario_adapter.Resolver.plans)
 
 
 @dataclass(frozen=True)
@@ -293,12 +294,13 @@ class CampaignSpec:
                 for a in params:  # the value as the scenario holds it (typed by the loader)
                     if a not in SHORTHANDS:
                         params[a] = sa.value_at(plain, _axis_path(a))
-                rid = run_id(plain, code_version)
+                plans = resolve.plans(s)
+                rid = run_id(plain, code_version, {k: v["mission"] for k, v in plans.items()})
                 if rid in seen:
                     raise SpecError(f"{self.path}: runs {seen[rid]!r} and {params!r} resolve to the same scenario "
                                     "(duplicate axis values)")
                 seen[rid] = dict(params)
-                runs.append(Run(rid, draw, params, s, plain))
+                runs.append(Run(rid, draw, params, s, plain, plans))
         self._cache[key] = runs
         return runs
 
@@ -306,11 +308,14 @@ class CampaignSpec:
         return SHORTHANDS[axis].check(where, v) if axis in SHORTHANDS else v
 
 
-def run_id(plain: dict, code_version: str) -> str:
+def run_id(plain: dict, code_version: str, missions: dict | None = None) -> str:
     """SHA-256 (first 20 hex digits) of the canonical JSON of the resolved scenario (seed
-    included) and the code version: the run's file name."""
-    text = json.dumps({"scenario": plain, "code": code_version}, sort_keys=True, separators=(",", ":"),
-                      allow_nan=True)
+    included), the code version and the tables of the planner missions it flies (file ->
+    tables; an edited mission file reruns its runs): the run's file name."""
+    ident = {"scenario": plain, "code": code_version}
+    if missions:
+        ident["missions"] = missions
+    text = json.dumps(ident, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
@@ -349,6 +354,9 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
     for k in ("name", "scenario"):
         if k not in raw:
             raise SpecError(f"{path}: {k} is missing (a campaign spec needs name and scenario)")
+    if not raw["scenario"].strip():
+        raise SpecError("scenario = '' is invalid: must name a scenario file (relative to the spec) or a shipped "
+                        "scenario")
     name = raw["name"]
     if not name or not all(c.isalnum() or c in "-_." for c in name):
         raise SpecError(f"name = {name!r} is invalid: must be a non-empty word of letters, digits, '-', '_', '.'")
@@ -387,6 +395,8 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
         if a in grid:
             raise SpecError(f"sample.axes.{a} is invalid: {a} is already a grid axis")
         sample[a] = _check_distribution(f"sample.axes.{a}", d)
+        if a in SHORTHANDS:
+            _check_support(f"sample.axes.{a}", SHORTHANDS[a], sample[a])
     if not grid and not sample:
         raise SpecError(f"{path}: no axes (give a [grid] or [sample.axes] table)")
 
@@ -416,10 +426,29 @@ def spec_from_dict(raw: dict, path: Path) -> CampaignSpec:
         if (not isinstance(pct, list) or not pct or not all(isinstance(q, (int, float)) and not isinstance(q, bool)
                                                              and 0 <= q <= 100 for q in pct)):
             raise SpecError(f"{where}.percentiles = {pct!r} is invalid: must be numbers within [0, 100]")
+        if not isinstance(m.get("title", ""), str):
+            raise SpecError(f"{where}.title = {m['title']!r} is invalid: must be a string")
         maps.append(MapSpec(m["metric"], m["x"], m.get("y"), tuple(float(q) for q in pct), m.get("title", "")))
     return CampaignSpec(name=name, path=path, scenario=scen, fixed=tuple(fixed), grid=grid, sample=sample,
                         sample_count=count if sample else 1, sample_seed=seed, success=dict(success),
                         maps=tuple(maps), description=raw.get("description", ""))
+
+
+def _check_support(where: str, sh: Shorthand, dist: tuple[str, Any]) -> None:
+    """Every value a bounded distribution can draw is a valid value of the shorthand: its
+    bounds (uniform: lo and hi; integers: lo and hi - 1) and every choice, each checked by
+    the shorthand (the error names the bound, its value and the allowed range). A normal
+    distribution is unbounded: each draw is checked as it is made."""
+    kind, args = dist
+    if kind == "choice":
+        for i, v in enumerate(args):
+            sh.check(f"{where}.choice[{i}]", v)
+    elif kind == "uniform":
+        sh.check(f"{where}.uniform[0]", args[0])
+        sh.check(f"{where}.uniform[1]", args[1])
+    elif kind == "integers":
+        sh.check(f"{where}.integers[0]", args[0])
+        sh.check(f"{where}.integers[1] - 1", args[1] - 1)
 
 
 def _check_axis_name(where: str, name: str) -> None:

@@ -271,14 +271,16 @@ def test_uart_link_flies_the_same_steps_bit_for_bit(image, tmp_path, monkeypatch
                                                                                                   link=link))
         assert m["termination"] == "completed" and ctrl.emu.proc.returncode == 0
         runs[link] = ctrl.record
-        tick = 1.0 / ctrl.ticks_per_insn  # instructions a SysTick tick (about 6)
+        # SysTick ticks of each step (each run converts them with its own calibration, about
+        # 6 instructions a tick)
+        runs[link]["ticks"] = np.rint(np.asarray(ctrl.record["insn"]) * ctrl.ticks_per_insn)
     assert len(runs["uart"]["outputs"]) == 30
     for k in ("inputs", "outputs", "flags"):
         assert np.array_equal(np.asarray(runs["uart"][k]), np.asarray(runs["semihost"][k])), k
     # the count of a step is read off SysTick: its phase at the step's start follows every
     # instruction before (the links' code differs), so the two agree to one tick
-    d = np.abs(np.asarray(runs["uart"]["insn"]) - np.asarray(runs["semihost"]["insn"]))
-    assert d.max() <= tick + 1e-9
+    d = np.abs(runs["uart"]["ticks"] - runs["semihost"]["ticks"])
+    assert d.max() <= 1
     with pytest.raises(mcu.McuLinkError, match="'spi' is invalid") as e:
         mcu.Emulator(image, link="spi")
     assert e.value.reason == "mcu_link_error"

@@ -92,6 +92,7 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
       (cfg_.arm_force_adr >= 0 && (cfg_.arm_force_adr + 3 > m->nsensordata || cfg_.arm_torque_adr + 3 > m->nsensordata)) ||
       cfg_.arm_site >= m->nsite || cfg_.ee_site >= m->nsite)
     throw std::invalid_argument("arm sensor / site ids");
+  if (cfg_.gripper_actuator >= m->nu) throw std::invalid_argument("gripper actuator id");
 }
 
 Setpoint Sim::interpolate(double t) const {
@@ -399,7 +400,10 @@ void Sim::step_once() {
   // ---- events: grasp / release the payload ----
   while (next_event_ < events_.size() && events_[next_event_].tick <= k) {
     const int e = cfg_.payload_eq;
-    if (e >= 0 && events_[next_event_].kind == 1) {
+    if (cfg_.gripper_actuator >= 0) {
+      // the gripper: on at a grasp (it holds what it touches), off at a release
+      d->ctrl[cfg_.gripper_actuator] = events_[next_event_].kind == 1 ? 1.0 : 0.0;
+    } else if (e >= 0 && events_[next_event_].kind == 1) {
       // grasp where the payload is now: weld relpose = pose of body2 in body1's frame
       const int b1 = m->eq_obj1id[e], b2 = m->eq_obj2id[e];
       const Quat q1 = q4(d->xquat + 4 * b1), q2 = q4(d->xquat + 4 * b2);

@@ -63,7 +63,12 @@ def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=Non
     from .sim.outcome import prepare_out
     from .sim.scenario import apply_overrides
 
+    if mission_kind(raw) == "pick_place":  # --seed and --metrics-window are the flight's
+        overrides = [f"flight.{o}" if o.split("=", 1)[0].strip() in ("seed", "trajectory.metrics") else o
+                     for o in overrides]
     raw = apply_overrides(copy.deepcopy(raw), list(overrides))
+    if mission_kind(raw) == "pick_place":
+        return fly_pick_place(raw, path, out, max_time=max_time, progress=progress, overwrite=overwrite)
     if max_time is not None:
         st = raw.setdefault("settings", {})
         if isinstance(st, dict):
@@ -104,6 +109,32 @@ def plan_mission(raw: dict, path: Path, out: Path, *, overrides=(), max_time=Non
     m.update({"termination": fm["termination"], "flight": {k: fm[k] for k in (
         "termination", "sim_time_s", "max_position_error_m", "rms_attitude_error_deg", "energy_used_J",
         "metrics_window")}})
+    _write_json(out / "metrics.json", m)
+    return m
+
+
+def fly_pick_place(raw: dict, path: Path, out: Path, *, max_time=None, progress=False,
+                   overwrite: bool = False) -> dict:
+    """Plan a pick-and-place mission, fly it (``OUT/flight``) and judge it: ``OUT/metrics.json``
+    (the mission's termination and metrics, docs/missions.md) and ``OUT/mission.png``.
+    ``--duration`` caps the flight's simulated time (a mission cut short is ``mission_failed``)."""
+    from .plan.pick_place import pick_place_from_dict, plan_pick_place
+    from .sim.mission import fly_mission
+    from .sim.outcome import prepare_out
+    from .studies.pick_place.figures import plot_mission
+
+    mp = plan_pick_place(pick_place_from_dict(raw, str(path)))
+    arm = str(raw.get("flight", {}).get("arm", "delta"))
+    out = prepare_out(out, overwrite)
+    fm, jm = fly_mission(mp, str(path), path.parent, out / "flight", max_time=max_time, progress=progress,
+                         arm=arm)
+    m = {"scenario": mp.mission.name, "kind": "pick-and-place mission: planned, flown and judged", "arm": arm,
+         **jm, "legs": [{"name": g.name, "t0": g.t0, "t1": g.t1} for g in mp.legs],
+         "plans": {k: {"status": r.status, "time_s": float(r.t[-1])} for k, r in mp.plans.items()},
+         "flight": {k: fm.get(k) for k in ("termination", "sim_time_s", "wall_time_s", "max_position_error_m",
+                                            "rms_attitude_error_deg", "energy_used_J", "metrics_window")}}
+    plot_mission(mp, out / "flight", out / "mission.png")
+    m["figure"] = "mission.png"
     _write_json(out / "metrics.json", m)
     return m
 
@@ -181,6 +212,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"run: {m['termination_detail']}", file=sys.stderr)
         return 0 if m["termination"] == "completed" else 1
     print(f"run: mission {m['scenario']} {m['termination']}; wrote {args.out}")
+    if m["termination"] == "mission_failed":
+        print(f"run: failed in leg {m['failed_leg']}: {m['failure_reason']}", file=sys.stderr)
     return 0 if m["termination"] in ("planned", "completed") else 1
 
 

@@ -40,7 +40,7 @@ struct Waypoint {
 
 struct PlantEvent {
   long tick;
-  int kind;  // 0 release payload, 1 grasp payload
+  int kind;  // 0 release payload, 1 grasp payload (the weld, or the gripper when the model has one)
 };
 
 struct SimConfig {
@@ -52,6 +52,9 @@ struct SimConfig {
   int n_servos = 0;
   int servo_qpos[3] = {-1, -1, -1}, servo_dof[3] = {-1, -1, -1};
   int payload_eq = -1;
+  // The gripper's actuator (-1: none): with one, grasp and release events set its control
+  // to 1 and 0 (the gripper holds what it touches) and leave the weld payload_eq alone.
+  int gripper_actuator = -1;
   long imu_every = 1, ctrl_every = 2, mocap_every = 10, radio_every = 10, bus_every = 10;
   long mocap_latency_ticks = 10;
   long log_every[4] = {1, 1, 1, 1};  // truth, motors, battery, air

@@ -154,8 +154,12 @@ def kind(raw: dict) -> str:
 
 def mission_kind(raw: dict) -> str:
     """A mission's planner: ``"planar"`` (thesis 6.2: a planar quad with a two-link arm,
-    ``arm.type = "planar_two_link"``) or ``"vehicle"`` (the quad with its Delta in 3-D:
-    planned, then flown)."""
+    ``arm.type = "planar_two_link"``), ``"vehicle"`` (the quad with its Delta in 3-D:
+    planned, then flown) or ``"pick_place"`` (``mission.kind = "pick_place"``: the whole
+    pick-and-place job, planned leg by leg, flown and judged; docs/missions.md)."""
+    mi = raw.get("mission", {})
+    if isinstance(mi, dict) and mi.get("kind") == "pick_place":
+        return "pick_place"
     arm = raw.get("arm", {})
     return "planar" if isinstance(arm, dict) and arm.get("type") == "planar_two_link" else "vehicle"
 

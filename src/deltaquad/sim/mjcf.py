@@ -47,6 +47,51 @@ COLLISION_HALF_SIZE = (0.12, 0.12, 0.03)
 #: Height of the airframe in the robot's home pose (qpos0 and the hover keyframe) [m].
 HOME_HEIGHT = 0.5
 
+
+@dataclass(frozen=True)
+class Gripper:
+    """An adhesion pad at the end effector (MuJoCo's adhesion actuator ``gripper`` on the
+    carrier body, the platform or the serial arm's last link): a collision geom
+    ``gripper_pad`` whose contacts within ``reach`` [m] carry an attraction of up to ``force``
+    [N] (split over the pad's contacts) once the control is 1, building up with the time
+    constant ``build_up`` [s] (a suction cup's or an electro-adhesive pad's). The pad is a
+    disc of ``radius`` [m] and ``thickness`` [m] whose lower face is the end-effector site;
+    the contact only attracts what it touches: a pad beyond ``reach`` of the object, or an
+    object pulled away faster than the force holds it, is not grasped."""
+
+    force: float = 2.0
+    reach: float = 0.006
+    build_up: float = 0.05
+    radius: float = 0.02
+    thickness: float = 0.004
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("force", "reach", "build_up", "radius", "thickness", "friction"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"gripper.{name} = {v!r} is invalid: must be finite and > 0")
+
+
+def _add_gripper(spec, carrier, site_pos, gr: Gripper, serial: bool) -> None:
+    """The pad under the end-effector site of ``carrier`` and its adhesion actuator."""
+    t = gr.thickness
+    kw = dict(name="gripper_pad", contype=1, conaffinity=1, group=2, density=0.0, rgba=(0.2, 0.2, 0.9, 1.0),
+              margin=gr.reach, gap=gr.reach, friction=[gr.friction, 0.005, 0.0001], condim=4)
+    if serial:  # the last link turns with q1 + q2: a ball pad whose lowest point is the tool point when level
+        _geom(carrier, kw, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=list(np.asarray(site_pos) + [0.0, 0.0, gr.radius]),
+              size=[gr.radius, 0, 0])
+    else:  # the platform stays parallel to the base: a flat disc, its lower face at the site
+        _geom(carrier, kw, type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=list(np.asarray(site_pos) + [0.0, 0.0, t / 2]),
+              size=[gr.radius, t / 2, 0])
+    a = spec.add_actuator(name="gripper", target=carrier.name, trntype=mujoco.mjtTrn.mjTRN_BODY,
+                          dyntype=mujoco.mjtDyn.mjDYN_FILTEREXACT, gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+                          biastype=mujoco.mjtBias.mjBIAS_NONE)
+    a.dynprm[0] = gr.build_up
+    a.gainprm[0] = gr.force
+    a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    a.ctrlrange = [0.0, 1.0]
+
 _VISUAL = dict(contype=0, conaffinity=0, group=2, density=0.0, rgba=(0.6, 0.6, 0.65, 1.0))
 _COLLISION = dict(contype=1, conaffinity=1, group=3, density=0.0, rgba=(0.8, 0.3, 0.3, 0.3))
 _SITE = dict(rgba=(0.2, 0.8, 0.2, 1.0), group=4)
@@ -294,7 +339,8 @@ def _add_scene(spec, boxes=()) -> None:
 def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo: ServoLoop | None = None,
                options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
                tilt_gravity_D=None, serial_home_q=None, free_payload: bool = False, envelope_B=None,
-               scene: bool | None = None, boxes=()) -> mujoco.MjSpec:
+               scene: bool | None = None, boxes=(), payload_size=None, gripper: Gripper | None = None,
+               gear_height: float | None = None) -> mujoco.MjSpec:
     """The robot as an ``mujoco.MjSpec``.
 
     arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
@@ -308,6 +354,11 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
     end effector by the weld ``payload_grasp``; otherwise it is rigid with the platform /
     last link. ``scene`` (default: on the airframe, not on the stand): floor, light and the
     obstacle ``boxes`` (name, lo, hi) in world axes [m].
+    ``payload_size`` (with ``free_payload``): the payload is a box of these full sizes [m]
+    (its inertia a uniform box's) instead of a small sphere. ``gripper``: an adhesion pad at
+    the end effector (:class:`Gripper`). ``gear_height`` [m]: four landing legs reaching this
+    far below the airframe's centre of mass (collision capsules at the rotor hubs), so that
+    the vehicle stands on the floor with the arm and what it holds above it.
     """
     pay_mass, pay_off, carrier = 0.0, np.zeros(3), ""
     if free_payload and not fixed_base:
@@ -352,6 +403,13 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
             lo, hi = (np.asarray(v, float) for v in envelope_B)
             _geom(af, _COLLISION, name="rotor_envelope", type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(0.5 * (lo + hi)),
                   size=list(0.5 * (hi - lo)))
+        if gear_height is not None:
+            if not (math.isfinite(gear_height) and gear_height > 0):
+                raise ValueError(f"gear_height = {gear_height!r} is invalid: must be finite and > 0 m")
+            for k, r in enumerate(q.rotor_positions()):
+                _geom(af, _COLLISION, name=f"gear_{k}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                      fromto=[0.6 * r[0], 0.6 * r[1], 0.0, 0.6 * r[0], 0.6 * r[1], -gear_height + 0.005],
+                      size=[0.005, 0, 0])
         _site(af, "imu")
         for k, r in enumerate(q.rotor_positions()):
             _site(af, f"rotor_{k}", r, 0.01)
@@ -366,12 +424,22 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
     if not fixed_base and pay_mass > 0:
         pay = spec.worldbody.add_body(name="payload")
         pay.add_freejoint(name="payload")
-        _inertial(pay, pay_mass, diag=(2e-6, 2e-6, 2e-6))
-        pay.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], density=0.0, contype=2,
-                     conaffinity=1, group=2)
+        if payload_size is None:
+            _inertial(pay, pay_mass, diag=(2e-6, 2e-6, 2e-6))
+            pay.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], density=0.0,
+                         contype=2, conaffinity=1, group=2)
+        else:
+            a, b, c = (float(v) for v in payload_size)
+            if not all(math.isfinite(v) and v > 0 for v in (a, b, c)):
+                raise ValueError(f"payload_size = {list(payload_size)} is invalid: must be three sizes > 0 m")
+            _inertial(pay, pay_mass, diag=(pay_mass * (b * b + c * c) / 12, pay_mass * (a * a + c * c) / 12,
+                                           pay_mass * (a * a + b * b) / 12))
+            pay.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX, size=[a / 2, b / 2, c / 2], density=0.0,
+                         contype=2, conaffinity=1, group=2, rgba=(0.85, 0.6, 0.2, 1.0), condim=4)
         weld = spec.add_equality(name="payload_grasp", type=mujoco.mjtEq.mjEQ_WELD, objtype=_T.mjOBJ_BODY,
                                  name1=carrier, name2="payload", solref=[0.004, 1.0])
         weld.data[0:10] = [0.0, 0.0, 0.0, *pay_off, 1.0, 0.0, 0.0, 0.0]  # anchor 0; relpose: at the end effector
+
     if not fixed_base:  # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
         for k, spin in enumerate(q.rotor_spins()):
             a = spec.add_actuator(name=f"rotor_{k}", target=f"rotor_{k}", trntype=mujoco.mjtTrn.mjTRN_SITE,
@@ -384,6 +452,12 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
     else:
         for k in range(3):
             _servo_actuator(spec, f"servo_{k}", f"q_{k}", servo, -math.pi, math.pi)
+    if gripper is not None:  # the last actuator: rotors 0..3 and servos keep their indices
+        if fixed_base:
+            raise ValueError("gripper needs the airframe (fixed_base = False)")
+        carrier_body = spec.body("platform" if delta_arm else "link_2")
+        site = m.payload_offset if delta_arm else (arm.fore_link, 0.0, 0.0)
+        _add_gripper(spec, carrier_body, site, gripper, not delta_arm)
     spec.add_sensor(name="arm_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=_T.mjOBJ_SITE, objname=base_name)
     spec.add_sensor(name="arm_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=_T.mjOBJ_SITE, objname=base_name)
     spec.add_sensor(name="platform_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=_T.mjOBJ_SITE,
@@ -392,13 +466,15 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
         spec.add_sensor(name="imu_acc", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER, objtype=_T.mjOBJ_SITE,
                         objname="imu")
         spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=_T.mjOBJ_SITE, objname="imu")
-        _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off)
+        _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off,
+                       gripper is not None)
     if scene if scene is not None else not fixed_base:
         _add_scene(spec, boxes)
     return spec
 
 
-def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off) -> None:
+def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off,
+                   gripper: bool = False) -> None:
     """Keyframe ``hover``: airframe level at HOME_HEIGHT, the arm at home, the payload (free
     body) held at the end effector, rotor thrusts carrying the take-off weight, servo targets
     at the home joints."""
@@ -418,7 +494,7 @@ def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: f
         p_pay = np.array([0.0, 0.0, HOME_HEIGHT]) + np.asarray(q.delta_mount_B, float) + c_pos + R_c @ pay_off
         qarm += [*p_pay, *_quat(R_c)]
     hover = (total_mass(arm, m, q) + pay_mass) * GRAVITY / 4
-    spec.add_key(name="hover", qpos=[0.0, 0.0, HOME_HEIGHT, 1.0, 0.0, 0.0, 0.0, *qarm], ctrl=[hover] * 4 + home_ctrl)
+    spec.add_key(name="hover", qpos=[0.0, 0.0, HOME_HEIGHT, 1.0, 0.0, 0.0, 0.0, *qarm], ctrl=[hover] * 4 + home_ctrl + [0.0] * gripper)
 
 
 def robot_model(arm, g=None, m=None, **kw) -> mujoco.MjModel:
@@ -481,4 +557,4 @@ def total_mass(arm, m, vehicle: QuadParams) -> float:
 
 
 __all__ = ["robot_spec", "robot_model", "airframe_spec", "airframe_model", "airframe_mass", "total_mass",
-           "delta_home", "delta_home_qpos", "DeltaHome", "HOME_D", "PHI", "COLLISION_HALF_SIZE", "HOME_HEIGHT"]
+           "delta_home", "delta_home_qpos", "DeltaHome", "Gripper", "HOME_D", "PHI", "COLLISION_HALF_SIZE", "HOME_HEIGHT"]

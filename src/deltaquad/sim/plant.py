@@ -49,14 +49,17 @@ class Plant:
     setpoints: np.ndarray   # (K, 14) the setpoint table the plant interpolates (reference.setpoint_table)
 
 
-def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
+def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gripper=None,
+                gear_height=None) -> mujoco.MjModel:
     """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
     payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
     arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
     / tool point (``payload_grasp``). With an arm, ``boxes`` (name, lo, hi) are static
     obstacle boxes in the scene and ``envelope_B`` (lo, hi) a collision box on the airframe.
     A trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
-    shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given."""
+    shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given.
+    ``payload_size``, ``gripper``, ``gear_height``: the free payload as a box, the adhesion
+    gripper at the end effector and the landing legs (deltaquad.sim.mjcf.robot_spec; with an arm)."""
     if s.trajectory.planned and not boxes and envelope_B is None:
         for i, (_, pick) in enumerate(s.trajectory.planned.values()):
             sh = pick.shelf
@@ -73,17 +76,19 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None) -> mujoco.MjModel:
 
     opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator)
     free = s.payload.mass > 0
+    extra = dict(payload_size=payload_size, gripper=gripper, gear_height=gear_height)
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
 
         return robot_model("delta", DeltaGeometry(), DeltaInertia(payload_mass=s.payload.mass,
                                                                   payload_offset=s.payload.offset),
-                           vehicle=s.vehicle, options=opts, free_payload=free, envelope_B=envelope_B, boxes=boxes)
+                           vehicle=s.vehicle, options=opts, free_payload=free, envelope_B=envelope_B, boxes=boxes,
+                           **extra)
     if s.arm == "serial":
         from .. import SerialArm
 
         return robot_model(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
-                           free_payload=free, envelope_B=envelope_B, boxes=boxes)
+                           free_payload=free, envelope_B=envelope_B, boxes=boxes, **extra)
     raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
 
 
@@ -123,7 +128,10 @@ def _prepare_arm(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -
     cfg.servo_dof = [int(model.jnt_dofadr[j]) for j in jid]
     for d in cfg.servo_dof:  # the gearbox's reflected rotor inertia (ServoParams.armature)
         model.dof_armature[d] += s.servo.armature
+    grip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "gripper")
     for a in range(model.nu):
+        if a == grip:  # the adhesion gripper keeps its gain (its control is the plant's, 0 = off)
+            continue
         model.actuator_gainprm[a, :] = 0.0
         model.actuator_biasprm[a, :] = 0.0
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
@@ -173,6 +181,7 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     cfg.rotor_pos_B = [float(v) for v in q.rotor_positions().ravel()]
     cfg.rotor_spin = [float(v) for v in q.rotor_spins()]
     cfg.payload_eq = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, "payload_grasp")
+    cfg.gripper_actuator = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "gripper")
     cfg.imu_every = ticks_per(hz, s.imu.rate_hz, "imu.rate_hz")
     cfg.ctrl_every = ticks_per(hz, s.rates.control_hz, "rates.control_hz")
     cfg.mocap_every = ticks_per(hz, s.mocap.rate_hz, "mocap.rate_hz")

@@ -204,12 +204,13 @@ def parse_trajectory(raw: Any, arm: str, base_dir: Path | None = None, plans: di
                               f"{' or '.join(ARM_ACCEPTS[arm])}, not {kind}")
 
     def arm_series(ref, w):
-        if kind == "platform":
+        if kind == "platform" or (kind == "tool" and arm == "serial"):
+            # the planned end-effector point in D: the Delta's platform, the serial arm's tool
             return {kind: (ref.p_D, ref.p_D_dot, ref.p_D_ddot)}
         if kind == "joints" and arm == "delta":
             return {kind: (ref.theta, ref.theta_dot, ref.theta_ddot)}
         raise TrajectoryError(f"{w}.plan is invalid for a {kind} track of arm = {arm!r}: the planned reference "
-                              "is the Delta's (platform or joints)")
+                              "is the Delta's (platform or joints) or its end-effector point (a serial arm's tool)")
 
     asegs, a0 = _segments(am.get("segments", []), "trajectory.arm.segments", (kind,), plans, arm_series)
     if kind in am:

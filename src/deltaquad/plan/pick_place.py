@@ -57,7 +57,7 @@ _KEYS = {
     "object": {"center_xy", "size", "mass", "displacement"},
     "place": {"center_xy", "tolerance"},
     "gripper": {"force", "reach", "build_up", "radius", "friction"},
-    "legs": {"clearance", "speed", "grasp_s", "place_s", "release_after_s", "land_s"},
+    "legs": {"clearance", "speed", "grasp_s", "place_s", "release_after_s", "land_s", "gap", "drop"},
     "position": {"gain", "speed_limit", "weight", "tolerance"},
     "configuration": {"gain", "rate_limit_deg", "weight", "tolerance_deg"},
     "joint_limits": {"buffer_deg", "weight"},
@@ -121,13 +121,17 @@ class PickPlace:
 
     @property
     def grasp_point(self) -> np.ndarray:
-        """End-effector (the pad's face) at the grasp: the object's top-face centre."""
-        return self.object_start + [0.0, 0.0, self.object_size[2] / 2]
+        """End-effector (the pad's face) at the grasp: ``legs.gap`` above the object's
+        top-face centre (the pad draws the object up across the gap: a pad pressed onto an
+        object that stands on a shelf would push the vehicle up through the stiff arm)."""
+        return self.object_start + [0.0, 0.0, self.object_size[2] / 2 + self.legs["gap"]]
 
     @property
     def place_point(self) -> np.ndarray:
-        """End-effector at the place: the top-face centre of the object resting on shelf B."""
-        return self.place_target + [0.0, 0.0, self.object_size[2] / 2]
+        """End-effector at the place, over the target: the pad stops ``legs.gap + legs.drop``
+        above the top of the object at rest on shelf B (the held object hangs about
+        ``legs.gap`` below the pad: it drops about ``legs.drop`` at the release)."""
+        return self.place_target + [0.0, 0.0, self.object_size[2] / 2 + self.legs["gap"] + self.legs["drop"]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,6 +231,9 @@ def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
     if cruise <= gear:
         raise ValueError(f"mission.cruise_height = {cruise} m must exceed vehicle.gear_height = {gear} m")
     legs = {k: _pos(data["legs"], k, "legs") for k in _KEYS["legs"]}
+    if legs["gap"] >= float(data["gripper"]["reach"]):
+        raise ValueError(f"legs.gap = {legs['gap']} m is invalid: must be below gripper.reach = "
+                         f"{data['gripper']['reach']} m (the pad attracts only within its reach)")
     gr = dict(data["gripper"])
     from ..sim.mjcf import Gripper
 

@@ -156,11 +156,13 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict) -> dict:
     if end_t >= lift.t1:
         k = int(np.searchsorted(t, lift.t1))
         risen = float(w["obj"][k, 2] - mi.object_actual[2])
-        grasped = bool(held[k] and risen > 0.5 * mi.legs["clearance"])
+        lifted = float(x_ref[k, 2] - mi.grasp_point[2])  # the planned end effector's rise so far
+        grasped = bool(held[k] and lifted > 0 and risen > 0.5 * lifted)
         if not grasped:
-            failures.append((float(t[k]), "lift", f"grasp missed: the object rose {1000 * risen:.0f} mm with the lift "
-                             f"of {1000 * mi.legs['clearance']:.0f} mm and is {1000 * float(np.linalg.norm(w['obj'][k] - (w['ee'][k] - [0, 0, half_h]))):.0f} mm "
-                             "from the pad"))
+            gap = float(np.linalg.norm(w["obj"][k] - (w["ee"][k] - [0, 0, half_h])))
+            failures.append((float(t[k]), "lift", f"grasp missed: the object rose {1000 * risen:.0f} mm while the "
+                             f"end effector's reference rose {1000 * lifted:.0f} mm, and is {1000 * gap:.0f} mm from "
+                             "the pad"))
     dropped_t = None
     if grasped:
         carry = window(lift.t1, mp.release)
@@ -195,8 +197,11 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict) -> dict:
     elif not flown:
         failures.append((end_t, mp.leg_at(end_t), f"timeout: the flight stopped at t = {end_t:.2f} s, before the "
                          f"mission's end at {ref_end:.2f} s"))
+    health = [h for h in flight.get("health", []) if h in ("battery_low", "landing", "arm_frozen", "imu_lost")]
+    if health:
+        failures.append((end_t, mp.leg_at(end_t), f"the flight code's health monitor acted: {', '.join(health)}"))
     failures.sort(key=lambda f: f[0])
-    ok = flown and grasped and placed and not unplanned
+    ok = flown and grasped and placed and not unplanned and not health
     m = {
         "termination": "completed" if ok else "mission_failed",
         "grasped": grasped, "placed": placed,

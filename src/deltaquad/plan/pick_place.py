@@ -365,7 +365,7 @@ def plan_pick_place(mp: PickPlace) -> MissionPlan:
         a, b = lead + i0 * dt, lead + i1 * dt
         still = None
         if name in ("grasp", "place"):
-            still = (a + delay, b)
+            still = (a + delay, b - 2 * dt)  # the central differences at its end see the next leg
             if still[0] >= still[1]:
                 raise ValueError(f"legs.{name}_s = {lg[name + '_s']} s is invalid: must exceed the smoothing "
                                  f"{t1 + t2:g} s (retime.smoothing_s) to leave the {name} at rest")

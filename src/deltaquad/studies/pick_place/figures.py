@@ -87,7 +87,7 @@ def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path) -> P
     for k, a in enumerate(axes):
         _legs(a, mp, top=k == 0)
         a.set_xlim(0, t[-1])
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.02, right=0.98, top=0.88, bottom=0.07, wspace=0.12, hspace=0.3)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)

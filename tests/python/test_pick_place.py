@@ -1,0 +1,134 @@
+"""The pick-and-place mission (scenarios/missions/pick_place.toml, docs/missions.md):
+planned leg by leg, flown with every sensor model on, and judged from the scene.
+
+- the shipped mission completes: grasped, placed within its tolerance, the end effector
+  within 5 mm of its plan over the grasp and place windows, no unplanned contact;
+- the box moved off the planned spot: the pad finds nothing, the mission is
+  ``mission_failed`` in the lift with ``grasp missed`` (never ``completed``);
+- seeds 1-5 with every sensor model on all complete (slow);
+- a bad field is an error naming it, and the take-off from the floor is not a crash.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deltaquad.plan.pick_place import LEGS, pick_place_from_dict, plan_pick_place
+from deltaquad.run import run_file
+from deltaquad.scenarios import find, read
+from deltaquad.sim.mission import planned_contact
+
+MISSION = "missions/pick_place"
+
+
+@pytest.fixture(scope="module")
+def raw() -> dict:
+    return read(find(MISSION))
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("pick_place")
+    return out, run_file(MISSION, out / "run")
+
+
+def test_the_mission_completes(flown):
+    out, m = flown
+    print(f"\npick-place: {m['termination']}, place {m['place_error_mm']:.1f} mm, EE grasp "
+          f"{m['ee_world_error_grasp_mm']:.1f} / place {m['ee_world_error_place_mm']:.1f} mm, vehicle "
+          f"{m['max_vehicle_tracking_error_mm']:.0f} mm, sag {m['takeoff_sag_mm']:.1f} mm, clearance "
+          f"{m['min_rotor_clearance_mm']:.0f} mm, energy {m['energy_used_J']:.0f} J")
+    assert m["termination"] == "completed", m.get("failure_reason")
+    assert m["grasped"] and m["placed"]
+    assert m["place_error_mm"] <= 10.0
+    assert m["ee_world_error_grasp_mm"] <= 5.0 and m["ee_world_error_place_mm"] <= 5.0
+    assert m["unplanned_contacts"] == 0
+    assert [g["name"] for g in m["legs"]] == list(LEGS)
+    assert (out / "run" / "mission.png").stat().st_size > 0
+    assert json.loads((out / "run" / "metrics.json").read_text())["termination"] == "completed"
+    # the flight started on the floor and flew the whole reference (not crashed at take-off)
+    assert m["flight"]["termination"] == "completed"
+    assert m["flight"]["sim_time_s"] >= m["mission_time_s"]
+
+
+def test_the_object_rests_on_shelf_b(flown, raw):
+    out, m = flown
+    w = np.load(out / "run" / "flight" / "mission_watch.npz")
+    mp = pick_place_from_dict(copy.deepcopy(raw))
+    end = w["obj"][-1]
+    assert abs(end[2] - mp.place_target[2]) < 2e-3        # standing on shelf B's top
+    assert np.linalg.norm(end[:2] - mp.place_target[:2]) <= mp.place_tolerance
+    start = w["obj"][0]
+    assert np.linalg.norm(start - mp.object_actual) < 2e-3  # it began on shelf A
+
+
+def test_a_displaced_object_is_not_grasped(tmp_path):
+    # the pad (20 mm radius) comes down 50 mm off the box's centre (25 mm half width): no contact
+    m = run_file(MISSION, tmp_path / "moved", overrides=["object.displacement=[0.0, 0.05]"])
+    assert m["termination"] == "mission_failed"
+    assert not m["grasped"] and not m["placed"]
+    assert m["failed_leg"] == "lift"
+    assert m["failure_reason"].startswith("grasp missed")
+
+
+def test_a_capped_flight_is_a_timeout(tmp_path):
+    m = run_file(MISSION, tmp_path / "short", max_time=4.0)
+    assert m["termination"] == "mission_failed"
+    assert m["failure_reason"].startswith("timeout") and m["failed_leg"] == "takeoff"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [2, 3, 4, 5])
+def test_seeds_with_every_sensor_model_complete(tmp_path, seed):
+    m = run_file(MISSION, tmp_path / f"s{seed}", overrides=[f"seed={seed}"])
+    assert m["termination"] == "completed", (seed, m.get("failure_reason"))
+    assert m["ee_world_error_grasp_mm"] <= 5.0 and m["ee_world_error_place_mm"] <= 5.0
+
+
+def test_a_bad_field_is_named(raw):
+    bad = copy.deepcopy(raw)
+    bad["object"]["size"] = [0.05, 0.05]
+    with pytest.raises(ValueError, match="object.size"):
+        pick_place_from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["legs"]["gap"] = 0.01
+    with pytest.raises(ValueError, match="legs.gap"):
+        pick_place_from_dict(bad)
+    bad = copy.deepcopy(raw)
+    del bad["shelf_b"]["max"]
+    with pytest.raises(ValueError, match=r"\[shelf_b\] is missing max"):
+        pick_place_from_dict(bad)
+
+
+def test_the_legs_join_smoothly_and_the_holds_rest(raw):
+    mp = plan_pick_place(pick_place_from_dict(copy.deepcopy(raw)))
+    ref = mp.reference
+    assert all(r.status == "reached" for r in mp.plans.values())
+    # smooth: velocity and acceleration bounded, no jumps between samples
+    assert np.abs(np.diff(ref.s_dot_W, axis=0)).max() < 0.05
+    for name in ("grasp", "place"):
+        a, b = mp.leg(name).still
+        sel = (ref.t >= a) & (ref.t <= b)
+        assert np.abs(ref.s_dot_W[sel]).max() < 1e-9
+    assert mp.leg("grasp").still[0] <= mp.grasp_on < mp.leg("grasp").still[1]
+    assert mp.leg("place").still[0] <= mp.release < mp.leg("place").still[1]
+    # the end effector at rest over the box, standing off by legs.gap
+    k = np.searchsorted(ref.t, mp.grasp_on)
+    np.testing.assert_allclose(ref.x_W[k], mp.mission.grasp_point, atol=2e-3)
+    # takes off from and lands on the floor
+    assert ref.s_W[0, 2] == pytest.approx(mp.mission.gear_height)
+    assert ref.s_W[-1, 2] == pytest.approx(mp.mission.gear_height)
+
+
+def test_planned_contacts(raw):
+    mp = plan_pick_place(pick_place_from_dict(copy.deepcopy(raw)))
+    assert planned_contact(("object", "shelf_a"), 1.0, mp)
+    assert not planned_contact(("object", "shelf_a"), mp.leg("carry").t0 + 1.0, mp)
+    assert planned_contact(("floor", "gear"), 0.5, mp)
+    assert not planned_contact(("floor", "gear"), mp.leg("carry").t0, mp)
+    assert not planned_contact(("rotors", "shelf_a"), 1.0, mp)

@@ -340,11 +340,17 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     tm.servo_tick = true;
     if (p_.enable_ee_hold) {
       EeHoldInput ein{sp.ee_target_W, sn.pos_W, rotation_from_euler(sn.att)};
-      // nominal platform = FK of the direct joint setpoint (the plan's arm pose)
+      // nominal platform (tool point) = FK of the direct joint setpoint (the plan's arm pose)
       Vec3 n_D;
-      if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
-        ein.nominal_D = n_D;
-      tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
+      if (ee_serial_) {
+        n_D = serial_fk(*ee_serial_, sp.theta);
+        if (p_.ee_hold.max_correction > 0 && n_D.allFinite()) ein.nominal_D = n_D;
+        tm.ee = serial_ee_hold_update(*ee_serial_, p_.ee_hold, s_.ee, ein);
+      } else {
+        if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
+          ein.nominal_D = n_D;
+        tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
+      }
       s_.theta_cmd = tm.ee.theta_cmd;
       // the previewed goal: the hold's command moved by the reference's change ahead
       s_.theta_ahead_cmd = preview ? Vec3((s_.theta_cmd + th_ahead - sp.theta).cwiseMax(jg.theta_min)

@@ -28,6 +28,9 @@ FlightControllerPort::FlightControllerPort(const dq::FlightControllerParams& p, 
     if (dq::validate(cfg_.serial.arm) != dq::Status::ok)
       throw std::invalid_argument("FlightControllerPort: invalid serial-arm model");
     fc_.set_arm_model(dq::ArmReactionModel{dq::serial_arm_reaction, &cfg_.serial});
+    fc_.set_ee_serial(&cfg_.serial.arm);  // the end-effector hold, when enabled, holds the tool point
+  } else if (cfg_.arm == FcArm::serial && p.enable_ee_hold) {
+    throw std::invalid_argument("FlightControllerPort: the serial arm's end-effector hold needs the serial-arm model");
   }
 }
 
@@ -74,6 +77,11 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   } else if (cfg_.arm == FcArm::serial) {
     sp.theta = arm_sp;
     sp.theta_ahead = ahead_sp;
+    if (fc_.params().enable_ee_hold && cfg_.serial_ctf) {
+      // the tool point the joint setpoint puts in D, seen from the position setpoint
+      const dq::Vec3 tool_D = dq::serial_fk(cfg_.serial.arm, arm_sp);
+      sp.ee_target_W = dq::ee_target_from_setpoint(sp.pos_W, in.sp_yaw, cfg_.serial.mount_B, tool_D);
+    }
   }
   dq::HealthInput hi;
   hi.dt = in.dt;

@@ -128,7 +128,8 @@ def test_the_legs_join_smoothly_and_the_holds_rest(raw):
 def test_planned_contacts(raw):
     mp = plan_pick_place(pick_place_from_dict(copy.deepcopy(raw)))
     assert planned_contact(("object", "shelf_a"), 1.0, mp)
-    assert not planned_contact(("object", "shelf_a"), mp.leg("carry").t0 + 1.0, mp)
+    assert not planned_contact(("object", "shelf_b"), mp.leg("carry").t0 + 1.0, mp)
+    assert planned_contact(("object", "shelf_b"), mp.leg("place").t0, mp)
     assert planned_contact(("floor", "gear"), 0.5, mp)
     assert not planned_contact(("floor", "gear"), mp.leg("carry").t0, mp)
     assert not planned_contact(("rotors", "shelf_a"), 1.0, mp)

@@ -9,12 +9,14 @@
 // (a plan flown in the simulator: docs/control.md, "Flying a plan").
 // A target outside the workspace (reach, joint or passive limits) keeps the
 // last reachable command and says so (held = true, status = the reason).
+// serial_ee_hold_update is the hold for the serial arm (the tool point, serial_ik).
 #pragma once
 
 #include <limits>
 
 #include "dq/delta_kinematics.hpp"
 #include "dq/rotation.hpp"
+#include "dq/serial_arm.hpp"
 
 namespace dq {
 inline namespace DQ_PRECISION_NS {
@@ -46,6 +48,13 @@ struct EeHoldOutput {
 };
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in);
+
+// The same hold for the serial arm (its tool point in place of the platform): the
+// target in D and the correction authority as above (p.geom is not used), the joint
+// command by serial_ik with the last command as its yaw hint (elbow-up branch). A
+// target out of the links' reach keeps the last reachable command (held = true).
+EeHoldOutput serial_ee_hold_update(const SerialArmParams& arm, const EeHoldParams& p, EeHoldState& s,
+                                   const EeHoldInput& in);
 
 // The hold's world target for a setpoint: the platform setpoint sp_arm (in D)
 // seen from the position setpoint, level at the yaw setpoint,

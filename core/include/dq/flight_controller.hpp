@@ -187,6 +187,10 @@ class FlightController {
   FlightControllerOutput step(real dt, const Sensors& sensors, const Setpoints& setpoints);
   // Replaces the CTF's built-in Delta model (a serial arm's own model, say).
   void set_arm_model(const ArmReactionModel& m) { arm_model_ = m; }
+  // The end-effector hold for the serial arm: with a model set (nullptr: none, the
+  // default) enable_ee_hold holds its tool point (serial_ee_hold_update; the joint
+  // setpoint is the arm's joint angles, its FK the nominal) instead of the Delta's platform.
+  void set_ee_serial(const SerialArmParams* arm) { ee_serial_ = arm; }
 
   const FlightControllerParams& params() const { return p_; }
   const FlightControllerState& state() const { return s_; }
@@ -198,6 +202,7 @@ class FlightController {
   FlightControllerState s_{};
   L1Design l1d_[2]{};
   ArmReactionModel arm_model_{};
+  const SerialArmParams* ee_serial_ = nullptr;
   bool ok_ = false;
 };
 

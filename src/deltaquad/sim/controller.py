@@ -42,8 +42,9 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
     """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
     its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
     L1 designed for the control period, and the switches. Serial arm: the CTF uses the
-    serial-arm model (serial_arm_reaction), the Delta's inertia cancellation and end-effector
-    hold are off, the joint command limits are the serial joints' (+-pi). ``ee_max_correction``
+    serial-arm model (serial_arm_reaction), the Delta's inertia cancellation is off, the
+    end-effector hold holds the tool point (serial_ee_hold_update), the joint command limits
+    are the serial joints' (+-pi). ``ee_max_correction``
     [m]: EeHoldParams.max_correction (None: the one of ``params``; the scenario's
     ``controller.ee_max_correction``)."""
     p = params or FlightControllerParams()
@@ -52,10 +53,9 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
     arm = ctx.arm
     ctf = dataclasses.replace(p.ctf, model=ctf_model)
     ee_geom = p.ee_geom
-    if arm == "serial":
+    if arm == "serial":  # the end-effector hold holds the tool point (serial_ee_hold_update)
         ctf = dataclasses.replace(ctf, inertia_cancellation=False)
         ee_geom = dataclasses.replace(ee_geom, theta_min=-math.pi, theta_max=math.pi)
-        enable_ee_hold = False
     if arm == "none":
         enable_ctf = enable_ee_hold = False
     if getattr(ctx, "servo_ideal", False):
@@ -87,8 +87,8 @@ class CppFlightController:
     def attach(self, sim: _plant.Sim) -> None:
         ctx = self.context
         arm = {"none": 0, "delta": 1, "serial": 2}[ctx.arm]
-        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and self.params.enable_ctf) \
-            else None
+        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and
+                                       (self.params.enable_ctf or self.params.enable_ee_hold)) else None
         sim.set_flight_controller(self.params.native, arm, float(ctx.quad.omega_max), float(ctx.v_nominal),
                                   float(ctx.gravity), serial, [float(v) for v in ctx.quad.delta_mount_B])
 
@@ -96,8 +96,8 @@ class CppFlightController:
         """The same port stand-alone (step(inp, out) on arrays), for cross-checks."""
         ctx = self.context
         arm = {"none": 0, "delta": 1, "serial": 2}[ctx.arm]
-        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and self.params.enable_ctf) \
-            else None
+        serial = ctx.serial.native if (ctx.arm == "serial" and ctx.serial is not None and
+                                       (self.params.enable_ctf or self.params.enable_ee_hold)) else None
         return _plant.FlightControllerPort(self.params.native, arm, float(ctx.quad.omega_max), float(ctx.v_nominal),
                                            float(ctx.gravity), serial, [float(v) for v in ctx.quad.delta_mount_B])
 

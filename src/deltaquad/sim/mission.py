@@ -16,7 +16,7 @@ was flown to its end and the object rests on shelf B within ``place.tolerance`` 
 target, having been grasped, carried and released, with no unplanned contact; otherwise it
 is ``mission_failed`` with the leg and the reason (``grasp missed``, ``object dropped``,
 ``collision``, ``not placed``, ``timeout``, or the flight's own termination: ``crashed``,
-...). Planned contacts: the object on shelf A until the lift ends, the pad on the object from
+...). Planned contacts: the object on shelf A, the pad on the object from
 the descent to the retreat, the object on shelf B from the lowering on, the legs on the floor
 during take-off and landing. Every other touching pair is an unplanned contact (counted once
 per onset).
@@ -35,6 +35,11 @@ from ..plan.pick_place import LEGS, MissionPlan
 from .mjcf import Gripper
 
 WATCH_S = 0.01            # s between the observer's samples
+#: The serial arm flies the plan with its tool this far forward of where the Delta's platform
+#: is (in D, m), and the vehicle that far behind, so the end effector's path in W is the
+#: plan's: on its yaw axis (the Delta's rest point) a small correction of the tool point
+#: would swing the serial arm's base yaw by up to 180 degrees.
+SERIAL_TOOL_OFFSET_D = (0.06, 0.0, 0.0)
 HELD_TOLERANCE = 0.015    # m: the object's top face this close to the pad = held
 REST_SPEED = 0.01         # m/s: the object at rest on the shelf
 REST_TILT_DEG = 5.0       # deg: the object upright
@@ -111,7 +116,7 @@ def planned_contact(pair: tuple[str, str], t: float, mp: MissionPlan) -> bool:
     """Whether the touching ``pair`` (sorted categories) is part of the mission at reference time t."""
     leg = mp.leg
     rules = {
-        ("object", "shelf_a"): t < leg("lift").t1,
+        ("object", "shelf_a"): True,  # where it stands (a box dropped back is the judge's "dropped")
         ("object", "pad"): leg("descend").t0 <= t < leg("retreat").t1,
         ("object", "shelf_b"): t >= leg("lower").t0,
         ("floor", "gear"): t < leg("takeoff").t1 or t >= leg("land").t0,
@@ -125,12 +130,13 @@ def _tilt_deg(q: np.ndarray) -> float:
     return math.degrees(math.acos(float(np.clip(1 - 2 * (x * x + y * y), -1.0, 1.0))))
 
 
-def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict) -> dict:
+def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: float = 0.0) -> dict:
     """The mission's termination and metrics from the observer's samples ``w``/``contacts``
-    and the flight's metrics ``flight`` (module doc)."""
+    and the flight's metrics ``flight`` (module doc). ``pad_below`` [m]: the pad's face below
+    the end-effector site (0 for the Delta's disc, the ball's radius on the serial arm)."""
     mi, ref = mp.mission, mp.reference
     t = w["t"]
-    half_h = mi.object_size[2] / 2
+    half_h = mi.object_size[2] / 2 + pad_below  # end-effector site to the held box's centre
     in_ref = t >= 0
     x_ref = np.column_stack([np.interp(t, ref.t, ref.x_W[:, i]) for i in range(3)])
     s_ref = np.column_stack([np.interp(t, ref.t, ref.s_W[:, i]) for i in range(3)])
@@ -156,7 +162,7 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict) -> dict:
     if end_t >= lift.t1:
         k = int(np.searchsorted(t, lift.t1))
         risen = float(w["obj"][k, 2] - mi.object_actual[2])
-        lifted = float(x_ref[k, 2] - mi.grasp_point[2])  # the planned end effector's rise so far
+        lifted = float(x_ref[k, 2] - pad_below - mi.grasp_point[2])  # the planned end effector's rise so far
         grasped = bool(held[k] and lifted > 0 and risen > 0.5 * lifted)
         if not grasped:
             gap = float(np.linalg.norm(w["obj"][k] - (w["ee"][k] - [0, 0, half_h])))
@@ -231,7 +237,7 @@ def flight_dict(mp: MissionPlan, key: str, arm: str = "delta") -> dict:
 
     mi = mp.mission
     base = {"arm": arm, "seed": 1,
-            "controller": {"kind": "ctf_l1", "ee_hold": arm == "delta", "ee_max_correction": 0.04},
+            "controller": {"kind": "ctf_l1", "ee_hold": True, "ee_max_correction": 0.04},
             "trajectory": {"settle": 1.0}}
     fl = merge(base, mi.flight)
     traj = dict(fl.get("trajectory", {}))
@@ -253,6 +259,18 @@ def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrid
     from .scenario import scenario_from_dict
 
     mi = mp.mission
+    pad_below = 0.0
+    if arm == "serial":
+        import dataclasses
+
+        # D is parallel to W at the plan's yaw 0; the ball pad's lowest point is its radius below
+        # the tool point, so the tool point flies that much higher than the Delta's platform
+        pad_below = float(mi.gripper["radius"])
+        off = np.asarray(SERIAL_TOOL_OFFSET_D, float)
+        up = np.array([0.0, 0.0, pad_below])
+        ref = dataclasses.replace(mp.reference, s_W=mp.reference.s_W - off, p_D=mp.reference.p_D + off + up,
+                                  x_W=mp.reference.x_W + up)
+        mp = dataclasses.replace(mp, reference=ref)
     fl = flight_dict(mp, key, arm)
     s = scenario_from_dict(fl, list(overrides), base_dir=base_dir, name=f"{mi.name}-flight",
                            plans={key: (mp.reference, mi)})
@@ -264,7 +282,7 @@ def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrid
                       overwrite=overwrite)
     fm["figure"] = plot_run(out).name
     w = watch.arrays()
-    jm = judge(mp, w, watch.contacts, fm)
+    jm = judge(mp, w, watch.contacts, fm, pad_below)
     est = _payload_estimate(out, mp, s.settle)
     jm["payload_mass_estimate_g"] = est
     np.savez_compressed(out / "mission_watch.npz", **w)

@@ -55,7 +55,8 @@ class Gripper:
     ``gripper_pad`` whose contacts within ``reach`` [m] carry an attraction of up to ``force``
     [N] (split over the pad's contacts) once the control is 1, building up with the time
     constant ``build_up`` [s] (a suction cup's or an electro-adhesive pad's). The pad is a
-    disc of ``radius`` [m] and ``thickness`` [m] whose lower face is the end-effector site;
+    disc of ``radius`` [m] and ``thickness`` [m] whose lower face is the end-effector site
+    (on the serial arm, whose last link turns, a ball of ``radius`` centred on the tool point);
     the contact only attracts what it touches: a pad beyond ``reach`` of the object, or an
     object pulled away faster than the force holds it, is not grasped."""
 
@@ -78,9 +79,8 @@ def _add_gripper(spec, carrier, site_pos, gr: Gripper, serial: bool) -> None:
     t = gr.thickness
     kw = dict(name="gripper_pad", contype=1, conaffinity=1, group=2, density=0.0, rgba=(0.2, 0.2, 0.9, 1.0),
               margin=gr.reach, gap=gr.reach, friction=[gr.friction, 0.005, 0.0001], condim=4)
-    if serial:  # the last link turns with q1 + q2: a ball pad whose lowest point is the tool point when level
-        _geom(carrier, kw, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=list(np.asarray(site_pos) + [0.0, 0.0, gr.radius]),
-              size=[gr.radius, 0, 0])
+    if serial:  # the last link turns with q2 + q3: a ball pad centred on the tool point (the site)
+        _geom(carrier, kw, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=list(site_pos), size=[gr.radius, 0, 0])
     else:  # the platform stays parallel to the base: a flat disc, its lower face at the site
         _geom(carrier, kw, type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=list(np.asarray(site_pos) + [0.0, 0.0, t / 2]),
               size=[gr.radius, t / 2, 0])
@@ -408,7 +408,7 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
                 raise ValueError(f"gear_height = {gear_height!r} is invalid: must be finite and > 0 m")
             for k, r in enumerate(q.rotor_positions()):
                 _geom(af, _COLLISION, name=f"gear_{k}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                      fromto=[0.6 * r[0], 0.6 * r[1], 0.0, 0.6 * r[0], 0.6 * r[1], -gear_height + 0.005],
+                      fromto=[r[0], r[1], 0.0, r[0], r[1], -gear_height + 0.005],
                       size=[0.005, 0, 0])
         _site(af, "imu")
         for k, r in enumerate(q.rotor_positions()):

@@ -135,7 +135,7 @@ class ControllerSpec:
     ctf: object = param(None, "-", "CTF on/off; absent: from kind")
     l1: object = param(None, "-", "L1 on/off; absent: from kind")
     position: object = param(None, "-", "position loop on/off; absent: on")
-    ee_hold: object = param(None, "-", "end-effector world hold on/off (Delta only); absent: off")
+    ee_hold: object = param(None, "-", "end-effector world hold on/off (the Delta's platform, the serial arm's tool point); absent: off")
     ctf_model: str = param("full", "-", "the CTF's Delta model: 'full', 'lumped' or 'thesis' (eq. 3.7-3.9)")
     ee_max_correction: float = param(0.0, "m", "the end-effector hold's correction limit around the planned "
                                      "platform pose (EeHoldParams.max_correction); 0: unlimited (core default)")

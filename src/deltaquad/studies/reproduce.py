@@ -129,6 +129,13 @@ def pick_shelf_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
                    [markdown_table(rows)]), {"pick_shelf": m, "pick_shelf_flight": f}
 
 
+def pick_place_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
+    """Beyond the thesis: the pick-and-place mission flown end to end with each arm."""
+    from .pick_place.compare import pick_place_section
+
+    return pick_place_section(out, quick)
+
+
 def stabilisation_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
     """Thesis 6.1 / fig. 6.2-6.10: the stabilisation runs in the full simulator (scenarios/ch6/)."""
     from .stabilisation.report import reproduce_ch6
@@ -164,7 +171,7 @@ def experiments() -> list[tuple[str, Experiment]]:
     """The experiments, in order, as (name, function)."""
     return [("workspace", workspace_experiment), ("stabilisation 6.1", stabilisation_experiment),
             ("planner 6.2", planner_experiment), ("shelf pick", pick_shelf_experiment),
-            ("animations", visual_experiment)]
+            ("pick and place", pick_place_experiment), ("animations", visual_experiment)]
 
 
 def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:

@@ -1,0 +1,67 @@
+"""The pick-and-place mission flown with each arm (``flight.arm = delta`` and ``serial``,
+the same planned reference: the Delta's platform track is the serial arm's tool track),
+compared in one table, and the report's section "Beyond the thesis: pick and place"."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from ...analysis.report import Section, markdown_table
+
+MISSION = "missions/pick_place"
+#: The metrics of the comparison table, in order.
+ROWS = ("termination", "grasped", "placed", "place_error_mm", "ee_world_error_grasp_mm", "ee_world_error_place_mm",
+        "max_vehicle_tracking_error_mm", "takeoff_sag_mm", "min_rotor_clearance_mm", "unplanned_contacts",
+        "mission_time_s", "energy_used_J", "payload_mass_estimate_g", "failure_reason")
+
+
+def fly_arms(out: Path, arms=("delta", "serial")) -> dict[str, dict]:
+    """Fly the mission once per arm into ``out/pick_place_<arm>``; metrics by arm."""
+    from ...run import run_file
+
+    res = {}
+    for arm in arms:
+        res[arm] = run_file(MISSION, out / f"pick_place_{arm}", overrides=[f"flight.arm={arm}"], overwrite=True)
+    return res
+
+
+def table(res: dict[str, dict]) -> str:
+    """Markdown table: one row per metric, one column per arm."""
+    def cell(v):
+        return f"{v:.1f}" if isinstance(v, float) else ("-" if v is None else str(v))
+
+    rows = [{"metric": k, **{arm: cell(m.get(k)) for arm, m in res.items()}} for k in ROWS]
+    return markdown_table(rows)
+
+
+def pick_place_section(out: Path, quick: bool) -> tuple[Section, dict]:
+    """The report's section: both arms (the Delta only in quick mode), their figures and table."""
+    arms = ("delta",) if quick else ("delta", "serial")
+    res = fly_arms(out, arms)
+    figs = []
+    for arm in arms:
+        src = out / f"pick_place_{arm}" / "mission.png"
+        if src.is_file():
+            dst = out / f"pick_place_{arm}.png"
+            shutil.copyfile(src, dst)
+            figs.append(dst.name)
+    d = res["delta"]
+    text = ("The job the vehicle exists for, planned and flown end to end (docs/missions.md): take-off from the "
+            "floor, approach shelf A, grasp a box with an adhesion pad, lift it, carry it over a wall to shelf B, "
+            "place it, release, retreat and land. The approach, the carry and the transit are planned by the "
+            "Chapter 5 planner (energy weights, joint and passive-joint limits, obstacle potentials on the rotor "
+            "box grown down to the arm and the box), the other legs are vertical minimum-jerk moves; the legs are "
+            "stitched into one smooth reference. The box is a free body resting on the shelf by contact, its mass "
+            "unknown to the controller; the mission counts as completed only when the box ends at rest on shelf B "
+            f"within its tolerance. Delta: {d['termination']}, box {d['place_error_mm']:.1f} mm from its target, "
+            f"end effector within {max(d['ee_world_error_grasp_mm'] or 0, d['ee_world_error_place_mm'] or 0):.1f} mm "
+            f"of its plan over the grasp and place windows, vehicle tracking error up to "
+            f"{d['max_vehicle_tracking_error_mm']:.0f} mm (goal 20 mm: "
+            + ("met)." if d["max_vehicle_tracking_error_mm"] <= 20 else
+               "not met; docs/missions.md, \"Tracking\", says where it comes from).")
+            + ("" if "serial" in res else " **Quick mode**: the serial arm is not flown."))
+    return Section("pick_place", "Beyond the thesis: pick and place", text, figs, [table(res)]), {"pick_place": res}
+
+
+__all__ = ["fly_arms", "table", "pick_place_section", "ROWS", "MISSION"]

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "dq/ee_hold.hpp"
 #include "dq/serial_arm.hpp"
 
 using namespace dq;
@@ -213,4 +214,41 @@ TEST(SerialArm, ReactionAdapterMovesTheWrenchToTheCoM) {
   EXPECT_NEAR(tau.x(), dyn.torque_D.x() + ctx.mount_B.y() * dyn.force_D.z(), tol);
   EXPECT_NEAR(tau.y(), dyn.torque_D.y() - ctx.mount_B.x() * dyn.force_D.z(), tol);
   EXPECT_EQ(serial_arm_reaction(nullptr, z, z, z, z, tau), Status::invalid_input);
+}
+
+// The serial arm's end-effector world hold (ee_hold.hpp): the tool point on a target in W
+// under a tilted, yawed airframe; the correction authority around the nominal; a target
+// out of reach holds the last command.
+TEST(SerialEeHold, PutsTheToolOnTargetAndHoldsWhenOutOfReach) {
+  const SerialArmParams s = arm();
+  EeHoldParams p{};
+  p.delta_mount_B = Vec3(0, 0, real(-0.04));
+  EeHoldState st;
+  const Vec3 pos(real(1.0), real(-2.0), real(1.5));
+  const Mat3 R = rz(real(2.3)) * ry(real(-0.1));
+  const Vec3 tool_D(real(0.07), real(0.02), real(-0.17));
+  const Vec3 target = pos + R * (p.delta_mount_B + tool_D);
+  const EeHoldOutput o = serial_ee_hold_update(s, p, st, EeHoldInput{target, pos, R});
+  ASSERT_EQ(o.status, Status::ok);
+  ASSERT_FALSE(o.held);
+  const Vec3 ee_W = pos + R * (p.delta_mount_B + serial_fk(s, o.theta_cmd));
+  EXPECT_LT((ee_W - target).norm(), kDouble ? 1e-10 : 2e-5);
+  // with the authority: a target 60 mm off the nominal is cut to 40 mm along the same line
+  p.max_correction = real(0.04);
+  EeHoldInput in{pos + R * (p.delta_mount_B + tool_D + Vec3(0, real(0.06), 0)), pos, R};
+  in.nominal_D = tool_D;
+  const EeHoldOutput c = serial_ee_hold_update(s, p, st, in);
+  EXPECT_TRUE(c.clipped);
+  EXPECT_LT((c.target_D - (tool_D + Vec3(0, real(0.04), 0))).norm(), kDouble ? 1e-12 : 1e-6);
+  EXPECT_LT((serial_fk(s, c.theta_cmd) - c.target_D).norm(), kDouble ? 1e-10 : 2e-5);
+  // out of reach (1 m below): the last command, flagged
+  p.max_correction = 0;
+  const EeHoldOutput far = serial_ee_hold_update(s, p, st, EeHoldInput{pos + Vec3(0, 0, -1), pos, R});
+  EXPECT_TRUE(far.held);
+  EXPECT_NE(far.status, Status::ok);
+  EXPECT_EQ(far.theta_cmd, c.theta_cmd);
+  // non-finite input: held, invalid_input
+  const EeHoldOutput bad = serial_ee_hold_update(s, p, st, EeHoldInput{Vec3::Constant(NAN), pos, R});
+  EXPECT_TRUE(bad.held);
+  EXPECT_EQ(bad.status, Status::invalid_input);
 }

@@ -117,6 +117,9 @@ def test_deltaquad_run_runs_every_shipped_scenario(name, tmp_path):
         return
     run_dir = out / "flight" if mission else out
     fm = json.loads((run_dir / "metrics.json").read_text())
+    if mission and scenarios.mission_kind(raw) == "pick_place":  # 0.3 s flown of a whole job: not done
+        assert r == 1 and m["termination"] == "mission_failed" and m["failure_reason"].startswith("timeout")
+        r = 0
     assert r == 0 and fm["termination"] == "completed" and fm["sim_time_s"] == pytest.approx(0.3)
     assert (run_dir / "quicklook.png").stat().st_size > 20_000
 

@@ -165,7 +165,10 @@ def _box(lo, hi, name: str) -> Box:
 
 
 def _pos(table: dict, key: str, where: str) -> float:
-    v = float(table[key])
+    try:
+        v = float(table[key])
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}.{key} = {table[key]!r} is invalid: must be a number > 0") from None
     if not (np.isfinite(v) and v > 0):
         raise ValueError(f"{where}.{key} = {v!r} is invalid: must be finite and > 0")
     return v

@@ -130,6 +130,9 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
         if spec.gains:
             params = with_gains(params, spec.gains)
         if spec.impl == "mcu":
+            if context.arm == "serial" and params.enable_ee_hold:
+                raise ScenarioError("controller.ee_hold = true is invalid with arm = 'serial' and impl = 'mcu': the "
+                                    "flight image holds the Delta's platform only (impl = 'cpp' holds the tool point)")
             from .mcu import McuFlightController
 
             return McuFlightController(params, context)

@@ -14,8 +14,8 @@ vehicle, the end-effector site, the object (pose and speed), every touching cont
 :func:`judge` turns that into the outcome. The mission ``completed`` only when the flight
 was flown to its end and the object rests on shelf B within ``place.tolerance`` of its
 target, having been grasped, carried and released, with no unplanned contact; otherwise it
-is ``mission_failed`` with the leg and the reason (``grasp missed``, ``object dropped``,
-``collision``, ``not placed``, ``timeout``, or the flight's own termination: ``crashed``,
+is ``mission_failed`` with the leg and the reason (``grasp missed``, ``object dropped``
+(off the pad between the lift and the lowering), ``collision``, ``not placed``, ``timeout``, or the flight's own termination: ``crashed``,
 ...). Planned contacts: the object on shelf A, the pad on the object from
 the descent to the retreat, the object on shelf B from the lowering on, the legs on the floor
 during take-off and landing. Every other touching pair is an unplanned contact (counted once
@@ -171,7 +171,7 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
                              "the pad"))
     dropped_t = None
     if grasped:
-        carry = window(lift.t1, mp.release)
+        carry = window(lift.t1, mp.leg("lower").t0)  # from the lowering on, shelf B may take it off the pad
         lost = carry & ~held
         if lost.any():
             dropped_t = float(t[np.argmax(lost)])

@@ -40,7 +40,7 @@ WATCH_S = 0.01            # s between the observer's samples
 #: plan's: on its yaw axis (the Delta's rest point) a small correction of the tool point
 #: would swing the serial arm's base yaw by up to 180 degrees.
 SERIAL_TOOL_OFFSET_D = (0.06, 0.0, 0.0)
-HELD_TOLERANCE = 0.015    # m: the object's top face this close to the pad = held
+HELD_TOLERANCE = 0.015    # m: the centre of the object's top face this close to the pad's = held
 REST_SPEED = 0.01         # m/s: the object at rest on the shelf
 REST_TILT_DEG = 5.0       # deg: the object upright
 
@@ -136,11 +136,15 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
     the end-effector site (0 for the Delta's disc, the ball's radius on the serial arm)."""
     mi, ref = mp.mission, mp.reference
     t = w["t"]
-    half_h = mi.object_size[2] / 2 + pad_below  # end-effector site to the held box's centre
     in_ref = t >= 0
     x_ref = np.column_stack([np.interp(t, ref.t, ref.x_W[:, i]) for i in range(3)])
     s_ref = np.column_stack([np.interp(t, ref.t, ref.s_W[:, i]) for i in range(3)])
-    held = np.linalg.norm(w["obj"] - (w["ee"] - [0.0, 0.0, half_h]), axis=1) < HELD_TOLERANCE
+    # held: the centre of the object's top face (its own axes: a swinging object turns about it)
+    # at the pad's face
+    qw, qx, qy, qz = w["obj_quat"].T
+    up = np.column_stack([2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)])
+    top = w["obj"] + (mi.object_size[2] / 2) * up
+    held = np.linalg.norm(top - (w["ee"] - [0.0, 0.0, pad_below]), axis=1) < HELD_TOLERANCE
     end_t = float(t[-1]) if len(t) else -math.inf
     failures: list[tuple[float, str, str]] = []  # (t, leg, reason)
 
@@ -165,7 +169,7 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
         lifted = float(x_ref[k, 2] - pad_below - mi.grasp_point[2])  # the planned end effector's rise so far
         grasped = bool(held[k] and lifted > 0 and risen > 0.5 * lifted)
         if not grasped:
-            gap = float(np.linalg.norm(w["obj"][k] - (w["ee"][k] - [0, 0, half_h])))
+            gap = float(np.linalg.norm(top[k] - (w["ee"][k] - [0, 0, pad_below])))
             failures.append((float(t[k]), "lift", f"grasp missed: the object rose {1000 * risen:.0f} mm while the "
                              f"end effector's reference rose {1000 * lifted:.0f} mm, and is {1000 * gap:.0f} mm from "
                              "the pad"))
@@ -175,7 +179,9 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
         lost = carry & ~held
         if lost.any():
             dropped_t = float(t[np.argmax(lost)])
-            failures.append((dropped_t, mp.leg_at(dropped_t), "object dropped: it left the pad before the release"))
+            failures.append((dropped_t, mp.leg_at(dropped_t), "object dropped: the centre of its top face moved "
+                             f"more than {1000 * HELD_TOLERANCE:.0f} mm off the pad before the release (slipped or "
+                             "fell)"))
     placed, place_err = False, math.nan
     if len(t):
         last = w["obj"][-1]

@@ -20,7 +20,8 @@ sites ``imu``, ``rotor_0..3`` (numbered and placed as core/include/dq/quadrotor.
 ``arm_torque``: the wrench the airframe exerts on the arm), ``platform``,
 ``end_effector``; joints ``airframe`` (free), ``theta_i`` / ``q_i`` (servos); the weld
 ``payload_grasp`` (payload held at the end effector; the plant switches it off to release
-and on to grasp); the keyframe ``hover``.
+and on to grasp); the keyframe ``hover``; with a :class:`Gripper`, the geom ``gripper_pad``
+and the last actuator ``gripper`` (adhesion); with landing legs, the geoms ``gear_0..3``.
 
 :func:`robot_spec` / :func:`airframe_spec` return the editable spec (``.to_xml()`` gives the
 MJCF text, for viewers), :func:`robot_model` / :func:`airframe_model` the compiled model.

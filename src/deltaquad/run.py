@@ -212,6 +212,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"run: {m['termination_detail']}", file=sys.stderr)
         return 0 if m["termination"] == "completed" else 1
     print(f"run: mission {m['scenario']} {m['termination']}; wrote {args.out}")
+    if "place_error_mm" in m:  # a pick-and-place mission: its figures
+        def mm(key: str) -> str:
+            v = m.get(key)
+            return "n/a" if v is None else f"{v:.1f} mm"
+
+        print(f"run: grasped {m['grasped']}, placed {m['placed']} ({mm('place_error_mm')} from the target); end "
+              f"effector {mm('ee_world_error_grasp_mm')} / {mm('ee_world_error_place_mm')} off its plan over the "
+              f"grasp / place; vehicle error up to {mm('max_vehicle_tracking_error_mm')}; take-off sag "
+              f"{mm('takeoff_sag_mm')}; {m['unplanned_contacts']} unplanned contacts")
     if m["termination"] == "mission_failed":
         print(f"run: failed in leg {m['failed_leg']}: {m['failure_reason']}", file=sys.stderr)
     return 0 if m["termination"] in ("planned", "completed") else 1

@@ -133,3 +133,48 @@ def test_planned_contacts(raw):
     assert planned_contact(("floor", "gear"), 0.5, mp)
     assert not planned_contact(("floor", "gear"), mp.leg("carry").t0, mp)
     assert not planned_contact(("rotors", "shelf_a"), 1.0, mp)
+
+
+def _pad_and_box(gap: float, on: bool, steps: int = 400) -> float:
+    """The Delta with the gripper and a 50 g box ``gap`` below the pad, the vehicle weightless,
+    the gripper on or off; the box's weight applied as a force after 100 ms (before that it
+    rests, as on a shelf, while the attraction builds up); the pad-to-box gap after ``steps``
+    ms [m]."""
+    import mujoco
+
+    import deltaquad as dq
+    from deltaquad.sim.mjcf import Gripper, robot_model
+
+    m = robot_model("delta", dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=0.05), free_payload=True,
+                    payload_size=(0.05, 0.05, 0.08), gripper=Gripper(force=10.0, reach=0.006), gear_height=0.26)
+    m.opt.gravity[:] = 0.0
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.eq_active[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "payload_grasp")] = 0
+    a = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "payload")]
+    mujoco.mj_forward(m, d)
+    ee = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+    d.qpos[a:a + 3] = d.site_xpos[ee] - [0.0, 0.0, 0.04 + gap]
+    d.qpos[a + 3:a + 7] = [1.0, 0.0, 0.0, 0.0]
+    grip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "gripper")
+    assert grip == m.nu - 1  # rotors and servos keep their indices
+    for i in range(m.nu - 1):  # rotors and servos off: the arm rests where it is built
+        m.actuator_gainprm[i, :] = 0.0
+        m.actuator_biasprm[i, :] = 0.0
+    d.ctrl[:] = 0.0
+    d.ctrl[grip] = 1.0 if on else 0.0
+    box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    for k in range(steps):
+        d.xfrc_applied[box, 2] = -0.05 * 9.80665 if k >= 100 else 0.0
+        if k < 100:
+            d.qvel[m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "payload")]:][:6] = 0.0
+        mujoco.mj_step(m, d)
+    return float(d.site_xpos[ee][2] - (d.xpos[box][2] + 0.04))
+
+
+def test_the_pad_holds_a_box_within_its_reach_and_nothing_beyond():
+    # the arm is unpowered here (it may drift a few mm towards the box): 15 mm is well beyond
+    held = _pad_and_box(0.005, on=True)
+    assert 0.0 < held < 0.006          # hangs inside the reach
+    assert _pad_and_box(0.005, on=False) > 0.05   # off: the box falls away
+    assert _pad_and_box(0.015, on=True) > 0.05    # well beyond the reach: nothing to attract

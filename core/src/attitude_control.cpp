@@ -6,7 +6,11 @@ namespace dq {
 inline namespace DQ_PRECISION_NS {
 
 real wrap_pi(real a) {
-  a = std::fmod(a + kPi, 2 * kPi);
+  // within (-pi, pi) fmod(a + pi, 2 pi) is a + pi itself: the same value without the
+  // library's bitwise remainder loop
+  const real x = a + kPi;
+  if (x > 0 && x < 2 * kPi) return x - kPi;
+  a = std::fmod(x, 2 * kPi);
   if (a <= 0) a += 2 * kPi;
   return a - kPi;
 }

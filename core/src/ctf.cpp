@@ -9,43 +9,42 @@ inline namespace DQ_PRECISION_NS {
 namespace {
 // Hinge axis of arm i: h_i = (-sin phi_i, cos phi_i, 0); +theta turns the upper arm down about it.
 inline Vec3 hinge_axis(int i) { return Vec3(-kDeltaSin[i], kDeltaCos[i], 0); }
-// d elbow_i / d theta_i = Rz(phi_i) [-L sin th, 0, -L cos th]
-inline Vec3 elbow_d(const DeltaGeometry& g, int i, real th) {
-  return Vec3(-g.upper_arm * std::sin(th) * kDeltaCos[i], -g.upper_arm * std::sin(th) * kDeltaSin[i],
-              -g.upper_arm * std::cos(th));
+// d elbow_i / d theta_i = Rz(phi_i) [-L sin th, 0, -L cos th]  (c, s: cos th, sin th)
+inline Vec3 elbow_d(const DeltaGeometry& g, int i, real c, real s) {
+  return Vec3(-g.upper_arm * s * kDeltaCos[i], -g.upper_arm * s * kDeltaSin[i], -g.upper_arm * c);
 }
-inline Vec3 elbow_dd(const DeltaGeometry& g, int i, real th) {
-  return Vec3(-g.upper_arm * std::cos(th) * kDeltaCos[i], -g.upper_arm * std::cos(th) * kDeltaSin[i],
-              g.upper_arm * std::sin(th));
+inline Vec3 elbow_dd(const DeltaGeometry& g, int i, real c, real s) {
+  return Vec3(-g.upper_arm * c * kDeltaCos[i], -g.upper_arm * c * kDeltaSin[i], g.upper_arm * s);
 }
 }  // namespace
 
 Status delta_platform_motion(const DeltaGeometry& g, const Vec3& th, const Vec3& thd, const Vec3& thdd, Vec3& p,
                              Vec3& v, Vec3& a) {
   if (!th.allFinite() || !thd.allFinite() || !thdd.allFinite()) return Status::invalid_input;
-  const Status st = delta_fk(g, th, p, false);
+  DeltaPose pose;
+  const Status st = delta_pose(g, th, pose);
   if (st != Status::ok) return st;
-  // s_i = p + Rz(phi_i)[r,0,0] - elbow_i, e_i = d elbow_i / d theta_i
-  Mat3 S;
-  Vec3 se, rhs;
-  Vec3 e[3];
-  for (int i = 0; i < 3; ++i) {
-    const Vec3 s = p + Vec3(g.platform_radius * kDeltaCos[i], g.platform_radius * kDeltaSin[i], 0) -
-                   delta_elbow(g, i, th[i]);
-    S.row(i) = s.transpose();
-    e[i] = elbow_d(g, i, th[i]);
-    se[i] = s.dot(e[i]);
-  }
-  if (!(std::abs(S.determinant()) > real(1e-9) * g.lower_arm * g.lower_arm * g.lower_arm)) return Status::singular;
-  Eigen::PartialPivLU<Mat3> lu(S);
+  p = pose.p_D;
+  return delta_platform_motion(g, pose, thd, thdd, v, a);
+}
+
+Status delta_platform_motion(const DeltaGeometry& g, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd,
+                             Vec3& v, Vec3& a) {
+  if (!thd.allFinite() || !thdd.allFinite()) return Status::invalid_input;
+  if (!(std::abs(pose.det_Jp) > real(1e-9) * g.lower_arm * g.lower_arm * g.lower_arm)) return Status::singular;
+  // s_i = p + Rz(phi_i)[r,0,0] - elbow_i (rows of J_p), s_i.e_i = J_q_i, e_i = d elbow_i / d theta_i
+  const Mat3& S = pose.parts.Jp;
+  const Vec3& se = pose.parts.Jq;
   // s_i.v = (s_i.e_i) thd_i
-  v = lu.solve(se.cwiseProduct(thd));
+  v = pose.Jp_inv * se.cwiseProduct(thd);
   // s_i.a = thdd_i (s_i.e_i) - |v - e_i thd_i|^2 + (s_i.e2_i) thd_i^2
+  Vec3 rhs;
   for (int i = 0; i < 3; ++i) {
-    const Vec3 sd = v - e[i] * thd[i];
-    rhs[i] = thdd[i] * se[i] - sd.squaredNorm() + S.row(i).dot(elbow_dd(g, i, th[i])) * thd[i] * thd[i];
+    const real c = pose.cos_theta[i], s = pose.sin_theta[i];
+    const Vec3 sd = v - elbow_d(g, i, c, s) * thd[i];
+    rhs[i] = thdd[i] * se[i] - sd.squaredNorm() + S.row(i).dot(elbow_dd(g, i, c, s)) * thd[i] * thd[i];
   }
-  a = lu.solve(rhs);
+  a = pose.Jp_inv * rhs;
   return Status::ok;
 }
 
@@ -59,12 +58,23 @@ Status delta_arm_wrench(const CtfParams& p, const Vec3& th, const Vec3& thd, con
                         Vec3& force_B, Vec3& torque_B) {
   torque_B.setZero();
   force_B.setZero();
-  Vec3 pD, vD, aD;
-  Status st = delta_platform_motion(p.geom, th, thd, thdd, pD, vD, aD);
+  if (!th.allFinite() || !thd.allFinite() || !thdd.allFinite()) return Status::invalid_input;
+  DeltaPose pose;
+  const Status st = delta_pose(p.geom, th, pose);
+  if (st != Status::ok) return st;
+  return delta_arm_wrench(p, pose, thd, thdd, g_B, force_B, torque_B);
+}
+
+Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd,
+                        const Vec3& g_B, Vec3& force_B, Vec3& torque_B) {
+  torque_B.setZero();
+  force_B.setZero();
+  Vec3 vD, aD;
+  Status st = delta_platform_motion(p.geom, pose, thd, thdd, vD, aD);
   if (st != Status::ok) return st;
   DeltaDynamics dyn;
   // D axes parallel to B: gravity_D = gravity_B
-  st = delta_dynamics(p.geom, p.inertia, pD, vD, aD, g_B, p.model, dyn, false);
+  st = delta_dynamics(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, dyn);
   if (st != Status::ok) return st;
   // torque_B = torque_D + r_BD x force_D
   delta_wrench_to_body(dyn.force_D, dyn.torque_D, p.mount_B, force_B, torque_B);
@@ -98,23 +108,35 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
     model.fn = &delta_arm_reaction;
     model.ctx = &p;
   }
-  o.status = o.external_model
-                 ? model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B)
-                 : delta_arm_wrench(p, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B);
+  // the built-in model: the joint angles' pose (FK, J_p^-1, one sine and cosine each) made
+  // once for the platform motion, the dynamics and the inertia cancellation below
+  DeltaPose pose;
+  if (o.external_model) {
+    o.status = model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B);
+  } else {
+    o.status = delta_pose(p.geom, o.theta, pose);
+    if (o.status == Status::ok)
+      o.status = delta_arm_wrench(p, pose, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B);
+    if (o.status == Status::ok) o.platform_D = pose.p_D;
+  }
   if (o.status != Status::ok || !o.torque_arm_B.allFinite()) {
     if (o.status == Status::ok) o.status = Status::invalid_input;
     o.torque_arm_B.setZero();
     o.force_arm_B.setZero();
+    o.platform_D.setZero();
     return o;
   }
   // eq. 3.10: tau_I = (m_p + m_payload) J^T a_D (the platform kept with the airframe),
   // reacting on the base as -sum_i tau_I,i u_i (eq. 3.9)
   if (p.inertia_cancellation && in.accel_B.allFinite()) {
     Vec3 pD, tauI;
-    if (delta_fk(p.geom, o.theta, pD, false) == Status::ok &&
-        delta_inertia_cancellation(p.geom, p.inertia, pD, in.accel_B, Mat3::Identity(), tauI, false) == Status::ok) {
+    const bool ok = o.external_model
+                        ? delta_fk(p.geom, o.theta, pD, false) == Status::ok &&
+                              delta_inertia_cancellation(p.geom, p.inertia, pD, in.accel_B, Mat3::Identity(), tauI,
+                                                         false) == Status::ok
+                        : delta_inertia_cancellation(p.inertia, pose, in.accel_B, tauI) == Status::ok;
+    if (ok)
       for (int i = 0; i < 3; ++i) o.torque_inertia_B -= tauI[i] * hinge_axis(i);
-    }
   }
   // u_ff = -(T_arm + T_I)
   Vec3 u = -(o.torque_arm_B + o.torque_inertia_B);

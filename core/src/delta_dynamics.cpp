@@ -57,6 +57,13 @@ Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
 // |det| of a matrix of unit columns below this: coplanar directions.
 inline real coplanar_tol() { return std::sqrt(kEps); }
 
+// The Newton-Euler solution for the joint motion in out.joints at the platform position
+// p_D and acceleration a_D, with the joint angles' cosines cth and sines sth; pose (or
+// nullptr) gives det J_p and J_p^-1 already made. ok, singular or invalid_input (outputs NaN).
+Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D, const Vec3& a_D,
+                   const Vec3& gravity_D, DeltaModel model, const real* cth, const real* sth, const DeltaPose* pose,
+                   DeltaDynamics& out);
+
 }  // namespace
 
 Status validate(const DeltaInertia& m) {
@@ -88,6 +95,49 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
     fill_nan(out);
     return st;
   }
+  real c[3], s[3];
+  for (int i = 0; i < 3; ++i) {
+    c[i] = std::cos(out.joints.theta[i]);
+    s[i] = std::sin(out.joints.theta[i]);
+  }
+  const Status sd = dynamics_at(g, m, p_D, a_D, gravity_D, model, c, s, nullptr, out);
+  return sd == Status::ok ? st : sd;
+}
+
+Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& theta_dot,
+                      const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
+                      DeltaDynamics& out) {
+  if (!gravity_D.allFinite() || !theta_dot.allFinite() || !theta_ddot.allFinite() || !a_D.allFinite() ||
+      validate(m) != Status::ok) {
+    fill_nan(out);
+    out.joints.theta.setConstant(kNaN);
+    out.joints.theta_dot.setConstant(kNaN);
+    out.joints.theta_ddot.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  out.joints.theta = pose.theta;
+  // an arm stretched or folded (J_q_i ~ 0): singular, as delta_joint_motion finds it
+  const real tol = std::sqrt(kEps) * g.upper_arm * g.lower_arm;
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::fabs(pose.parts.Jq[i]) > tol)) {
+      fill_nan(out);
+      out.joints.theta_dot.setConstant(kNaN);
+      out.joints.theta_ddot.setConstant(kNaN);
+      return Status::singular;
+    }
+  }
+  out.joints.theta_dot = theta_dot;
+  out.joints.theta_ddot = theta_ddot;
+  const real c[3] = {pose.cos_theta[0], pose.cos_theta[1], pose.cos_theta[2]};
+  const real s[3] = {pose.sin_theta[0], pose.sin_theta[1], pose.sin_theta[2]};
+  return dynamics_at(g, m, pose.p_D, a_D, gravity_D, model, c, s, &pose, out);
+}
+
+namespace {
+
+Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D, const Vec3& a_D,
+                   const Vec3& gravity_D, DeltaModel model, const real* cth, const real* sth, const DeltaPose* pose,
+                   DeltaDynamics& out) {
   const real L = g.upper_arm;
   const real l = g.lower_arm;
   const Bodies b = bodies_of(m, L, model);
@@ -98,11 +148,10 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
   Mat3 S, W;  // columns: rod directions s^_i, couple axes w^_i = u_i x s^_i
   Vec3 fperp_sum = Vec3::Zero();
   for (int i = 0; i < 3; ++i) {
-    const real th = out.joints.theta[i];
     const real td = out.joints.theta_dot[i];
     const real tdd = out.joints.theta_ddot[i];
-    const real c = std::cos(th);
-    const real s = std::sin(th);
+    const real c = cth[i];
+    const real s = sth[i];
     const Vec3 r = radial(i);
     E[i] = g.base_radius * r + L * (c * r - s * Vec3::UnitZ());
     const Vec3 e1 = L * (-s * r - c * Vec3::UnitZ());  // d E / d theta
@@ -123,12 +172,16 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
     S.col(i) = si / l;
     W.col(i) = hinge_axis(i).cross(S.col(i));
   }
-  if (!(std::fabs(S.determinant()) > coplanar_tol())) {
+  // S = J_p^T / l (the pose's rows s_i are the same link vectors): det S = det J_p / l^3,
+  // S^-1 = l J_p^-T
+  const real detS = pose ? pose->det_Jp / (l * l * l) : S.determinant();
+  if (!(std::fabs(detS) > coplanar_tol())) {
     fill_nan(out);
     return Status::singular;
   }
+  const Mat3 Sinv = pose ? Mat3(l * pose->Jp_inv.transpose()) : Mat3(S.inverse());
   // platform forces: sum_i (-f_Pi) + M g = M a  ->  S T = -M (a - g) - sum f_perp
-  out.rod_tension = S.inverse() * (-b.M * (a_D - gv) - fperp_sum);
+  out.rod_tension = Sinv * (-b.M * (a_D - gv) - fperp_sum);
   Vec3 f_P[3];
   Vec3 moment = Vec3::Zero();
   for (int i = 0; i < 3; ++i) {
@@ -174,14 +227,24 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
     fill_nan(out);
     return Status::invalid_input;
   }
-  return st;
+  return Status::ok;
 }
+
+}  // namespace
 
 void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3& r_BD, Vec3& force_B,
                           Vec3& torque_B) {
   force_B = force_D;
   torque_B = torque_D + r_BD.cross(force_D);
 }
+
+namespace {
+// eq. 3.10: tau_I = J^T F_I, F_I = (mp + ml) a_p, a_p in D (D axes = B axes)
+inline Vec3 inertia_torques(const DeltaInertia& m, const Mat3& J, const Vec3& a_D) {
+  const Vec3 F_I = (m.platform_mass + m.payload_mass) * a_D;
+  return J.transpose() * F_I;
+}
+}  // namespace
 
 Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,
                                   const Vec3& a_W, const Mat3& R_WB, Vec3& tau_I, bool check_limits) {
@@ -201,10 +264,23 @@ Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m,
     tau_I.setConstant(kNaN);
     return sj;
   }
-  // eq. 3.10: tau_I = J^T F_I, F_I = (mp + ml) a_p, a_p in D (D axes = B axes)
-  const Vec3 F_I = (m.platform_mass + m.payload_mass) * (R_WB.transpose() * a_W);
-  tau_I = J.transpose() * F_I;
+  tau_I = inertia_torques(m, J, R_WB.transpose() * a_W);
   return st;
+}
+
+Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D, Vec3& tau_I) {
+  if (!a_D.allFinite() || validate(m) != Status::ok) {
+    tau_I.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  Mat3 J;
+  const Status sj = delta_jacobian(pose, J);
+  if (sj != Status::ok) {
+    tau_I.setConstant(kNaN);
+    return sj;
+  }
+  tau_I = inertia_torques(m, J, a_D);
+  return Status::ok;
 }
 
 }  // namespace DQ_PRECISION_NS

@@ -244,14 +244,22 @@ inline real hadamard_ratio(const Mat3& Jp) {
   return den > 0 ? std::fabs(Jp.determinant()) / den : real(0);
 }
 
+inline bool jacobian_conditioned(const DeltaJacobianParts& parts) {
+  return hadamard_ratio(parts.Jp) > singular_rcond();
+}
+
+// eq. 3.6: J = J_p^-1 J_q (Jp_inv: J_p^-1)
+inline Status jacobian_from_inverse(const Mat3& Jp_inv, const Vec3& Jq, Mat3& J) {
+  J = Jp_inv * Jq.asDiagonal();
+  return J.allFinite() ? Status::ok : Status::singular;
+}
+
 inline Status jacobian_from_parts(const DeltaJacobianParts& parts, Mat3& J) {
-  if (!(hadamard_ratio(parts.Jp) > singular_rcond())) {
+  if (!jacobian_conditioned(parts)) {
     J.setConstant(kNaN);
     return Status::singular;
   }
-  // eq. 3.6: J = J_p^-1 J_q
-  J = parts.Jp.inverse() * parts.Jq.asDiagonal();
-  return J.allFinite() ? Status::ok : Status::singular;
+  return jacobian_from_inverse(parts.Jp.inverse(), parts.Jq, J);
 }
 
 inline Status inverse_jacobian_from_parts(const DeltaGeometry& g, const DeltaJacobianParts& parts, Mat3& Jinv) {
@@ -318,6 +326,34 @@ DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& thet
 
 Status delta_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& J) {
   return jacobian_from_parts(delta_jacobian_parts(g, theta, p_D), J);
+}
+
+Status delta_pose(const DeltaGeometry& g, const Vec3& theta, DeltaPose& out) {
+  FkWork w;
+  const Status st = fk_point(g, theta, out.p_D, w);
+  if (st != Status::ok) return st;
+  out.theta = theta;
+  out.cos_theta = Vec3(w.c[0], w.c[1], w.c[2]);
+  out.sin_theta = Vec3(w.s[0], w.s[1], w.s[2]);
+  jacobian_parts_from(g, out.p_D, w, out.parts);
+  const Mat3& S = out.parts.Jp;
+  const Vec3 s0 = S.row(0).transpose(), s1 = S.row(1).transpose(), s2 = S.row(2).transpose();
+  const Vec3 c0 = s1.cross(s2);
+  out.det_Jp = s0.dot(c0);
+  const real inv = real(1) / out.det_Jp;
+  out.Jp_inv.col(0) = c0 * inv;
+  out.Jp_inv.col(1) = s2.cross(s0) * inv;
+  out.Jp_inv.col(2) = s0.cross(s1) * inv;
+  out.jacobian = jacobian_conditioned(out.parts) ? Status::ok : Status::singular;
+  return st;
+}
+
+Status delta_jacobian(const DeltaPose& pose, Mat3& J) {
+  if (pose.jacobian != Status::ok) {
+    J.setConstant(kNaN);
+    return pose.jacobian;
+  }
+  return jacobian_from_inverse(pose.Jp_inv, pose.parts.Jq, J);
 }
 
 Status delta_inverse_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& Jinv) {

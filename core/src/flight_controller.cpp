@@ -196,6 +196,8 @@ Status FlightController::init(const FlightControllerParams& p, const L1Design (&
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
   p_ = p;
   for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
+  mix_A_ = mixer_matrix(p_.quad);
+  mix_Ai_ = mixer_inverse(p_.quad);
   reset();
   ok_ = true;
   return Status::ok;
@@ -208,14 +210,27 @@ void FlightController::reset() {
 
 FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {
   FlightControllerOutput out;
+  step(dt, sensors, setpoints, out);
+  return out;
+}
+
+void FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints,
+                            FlightControllerOutput& out) {
   Telemetry& tm = out.telemetry;
   if (!ok_ || !std::isfinite(dt) || !(dt > 0)) {
+    out = FlightControllerOutput{};
     out.omega.setConstant(ok_ ? p_.quad.omega_min : real(0));
     out.omega_norm = ok_ ? Vec4(out.omega / p_.quad.omega_max) : Vec4(Vec4::Zero());
     out.theta_cmd = s_.theta_cmd;
     tm.flags |= ok_ ? kFlagInvalidDt : kFlagNotInitialised;
-    return out;
+    return;
   }
+  // the telemetry of the parts that run only on some steps (the rest is written below)
+  tm.flags = 0;
+  tm.pos_tick = tm.servo_tick = false;
+  tm.l1[0] = tm.l1[1] = L1Output{};
+  tm.ctf = CtfOutput{};
+  tm.ee = EeHoldOutput{};
   // --- inputs: a non-finite value is replaced by the last finite one
   Sensors sn = s_.last_sensors;
   bool sens_ok = take(sensors.att, sn.att);
@@ -234,6 +249,16 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     s_.sensor_bad_time = 0;
   }
   const bool failsafe = !sens_ok && s_.sensor_bad_time > p_.sensor_timeout;
+  // R_WB of the attitude held above, made on first use (the position loop, the hold, the CTF)
+  Mat3 R_WB;
+  bool have_R = false;
+  auto rot = [&]() -> const Mat3& {
+    if (!have_R) {
+      R_WB = rotation_from_euler(sn.att);
+      have_R = true;
+    }
+    return R_WB;
+  };
   Setpoints sp = s_.last_setpoints;
   bool sp_ok = take(setpoints.pos_W, sp.pos_W);
   sp_ok &= take(setpoints.vel_W, sp.vel_W);
@@ -271,8 +296,10 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
       // feedforward force on the airframe (the arm's reaction, an external one) as acceleration
       {
         const Vec3 f_B = (p_.enable_force_ff ? s_.force_ff_B : Vec3(Vec3::Zero())) + sp.force_ff_B;
-        const Vec3 a_ff = rotation_from_euler(sn.att) * f_B / p_.position.mass;
-        if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+        if ((f_B.array() != 0).any()) {  // (a zero force adds nothing)
+          const Vec3 a_ff = rot() * f_B / p_.position.mass;
+          if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+        }
       }
       pin.yaw_ref = sp.yaw;
       pin.pos_W = sn.pos_W;
@@ -339,7 +366,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     s_.servo_accum = 0;
     tm.servo_tick = true;
     if (p_.enable_ee_hold) {
-      EeHoldInput ein{sp.ee_target_W, sn.pos_W, rotation_from_euler(sn.att)};
+      EeHoldInput ein{sp.ee_target_W, sn.pos_W, rot()};
       // nominal platform = FK of the direct joint setpoint (the plan's arm pose)
       Vec3 n_D;
       if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
@@ -366,8 +393,8 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   Vec3 ff = Vec3::Zero();
   s_.force_ff_B.setZero();
   if (p_.enable_ctf) {
-    const Mat3 R = rotation_from_euler(sn.att);
-    const Vec3 g_B = R.transpose() * Vec3(0, 0, -p_.position.gravity);
+    // g_B = R_WB^T (0, 0, -g): the last row of R_WB scaled
+    const Vec3 g_B = -p_.position.gravity * rot().row(2).transpose();
     // servo feedback: offset of the model against the present positions, compared with the
     // model's own prediction of the same instant (preview_lead + latency back)
     if (p_.enable_servo_feedback && sensors.theta_meas.allFinite() && !s_.model_hist.empty()) {
@@ -407,8 +434,8 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     }
     // payload: residual torque beyond the model at a quasi-static hover -> RLS
     if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok) {
-      Vec3 pD;
-      if (delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
+      Vec3 pD = tm.ctf.platform_D;  // the built-in model's FK of its joint angles
+      if (!tm.ctf.external_model || delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
         const Vec3 r_B = p_.ctf.mount_B + pD;
         const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
         const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
@@ -441,7 +468,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   tm.thrust_cmd = thrust;
   tm.att_cmd = att_cmd;
   const Vec4 wrench(thrust, torque[0], torque[1], torque[2]);
-  tm.mixer = mixer_update(MixerParams{p_.quad}, wrench);
+  tm.mixer = mixer_update(MixerParams{p_.quad}, mix_A_, mix_Ai_, wrench);
   if (tm.mixer.saturated) tm.flags |= kFlagMixerSaturated;
   if (tm.mixer.thrust_limited) tm.flags |= kFlagThrustLimited;
   // the L1 motor model sees the torque command of its loop (u_b + u_a)
@@ -458,7 +485,6 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     tm.flags |= kFlagOutputGuard;
   }
   s_.first = false;
-  return out;
 }
 
 }  // namespace DQ_PRECISION_NS

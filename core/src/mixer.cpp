@@ -37,20 +37,23 @@ Vec4 mixer_wrench(const QuadParams& q, const Vec4& omega) {
 }
 
 MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench) {
+  return mixer_update(p, mixer_matrix(p.quad), mixer_inverse(p.quad), wrench);
+}
+
+MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench) {
   const QuadParams& q = p.quad;
   MixerOutput o;
   const real nmin = q.omega_min * q.omega_min, nmax = q.omega_max * q.omega_max;
   if (!wrench.allFinite()) {
     o.omega.setConstant(q.omega_min);
     o.omega_norm = o.omega / q.omega_max;
-    o.wrench_achieved = mixer_wrench(q, o.omega);
+    o.wrench_achieved = A * o.omega.cwiseProduct(o.omega);
     o.saturated = true;
     o.thrust_limited = true;
     o.rp_scale = 0;
     o.yaw_scale = 0;
     return o;
   }
-  const Mat4 Ai = mixer_inverse(q);
   // n = A^-1 u, split into collective, roll/pitch and yaw parts
   const real c0 = Ai(0, 0) * wrench[0];
   Vec4 n_rp = Ai.col(1) * wrench[1] + Ai.col(2) * wrench[2];
@@ -83,7 +86,7 @@ MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench) {
   n = n.cwiseMax(nmin).cwiseMin(nmax);  // rounding only
   o.omega = n.cwiseSqrt();
   o.omega_norm = o.omega / q.omega_max;
-  o.wrench_achieved = mixer_matrix(q) * n;
+  o.wrench_achieved = A * n;
   o.saturated = o.thrust_limited || o.rp_scale < 1 || o.yaw_scale < 1;
   return o;
 }

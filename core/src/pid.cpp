@@ -26,7 +26,12 @@ PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas
     s.d_filt = rate_meas;
     s.primed = true;
   } else {
-    s.d_filt += (real(1) - std::exp(-dt / p.tau_d)) * (rate_meas - s.d_filt);
+    if (!(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) {
+      s.alpha = real(1) - std::exp(-dt / p.tau_d);
+      s.alpha_dt = dt;
+      s.alpha_tau = p.tau_d;
+    }
+    s.d_filt += s.alpha * (rate_meas - s.d_filt);
   }
   o.p = p.kp * error;
   o.i = p.ki * s.integral;

@@ -22,9 +22,9 @@ using dq::Vec3;
 // needs the C++ constructors to have run at start-up (the Crazyflie's start-up code
 // does not run them).
 alignas(dq::FlightController) unsigned char g_fc_mem[sizeof(dq::FlightController)];
-alignas(dq::Telemetry) unsigned char g_tm_mem[sizeof(dq::Telemetry)];
+alignas(dq::FlightControllerOutput) unsigned char g_out_mem[sizeof(dq::FlightControllerOutput)];
 dq::FlightController* g_fc = nullptr;
-dq::Telemetry* g_tm = nullptr;
+dq::FlightControllerOutput* g_out = nullptr;  // the last step's output and telemetry (written in place)
 bool g_stepped = false;
 
 bool fin(float v) { return std::isfinite(v); }
@@ -333,7 +333,7 @@ extern "C" {
 
 DQ_COLD dq_error_t dq_fc_init(const dq_params_t* p) {
   g_stepped = false;
-  g_tm = new (g_tm_mem) dq::Telemetry();
+  g_out = new (g_out_mem) dq::FlightControllerOutput();
   g_fc = new (g_fc_mem) dq::FlightController();  // uninitialised until init succeeds
   if (!p) return DQ_ERR_NULL;
   const dq_error_t e = check(*p);
@@ -386,14 +386,14 @@ dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp,
     st.ee_target_W.setConstant(nan);
     st.theta.setConstant(nan);
   }
-  const dq::FlightControllerOutput o = g_fc->step(real(dt), sn, st);
+  g_fc->step(real(dt), sn, st, *g_out);
+  const dq::FlightControllerOutput& o = *g_out;
   for (int i = 0; i < 4; ++i) {
     out->omega[i] = float(o.omega[i]);
     out->omega_norm[i] = float(o.omega_norm[i]);
   }
   put3(o.theta_cmd, out->theta_cmd);
   out->servo_tick = o.telemetry.servo_tick ? 1 : 0;
-  *g_tm = o.telemetry;
   g_stepped = true;
   return g_fc->initialised() ? DQ_OK : DQ_ERR_NOT_INITIALISED;
 }
@@ -401,8 +401,8 @@ dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp,
 void dq_fc_telemetry(dq_telemetry_t* t) {
   if (!t) return;
   std::memset(t, 0, sizeof(*t));
-  if (!g_stepped || !g_tm) return;
-  const dq::Telemetry& tm = *g_tm;
+  if (!g_stepped || !g_out) return;
+  const dq::Telemetry& tm = g_out->telemetry;
   t->flags = tm.flags;
   t->pos_tick = tm.pos_tick ? 1 : 0;
   t->servo_tick = tm.servo_tick ? 1 : 0;

@@ -38,6 +38,9 @@ struct ArmReactionModel {
 // differentiated: s_i.v = (s_i.e_i) thd_i, s_i.a = thdd_i s_i.e_i - |sdot_i|^2 + s_i.e2_i thd_i^2).
 Status delta_platform_motion(const DeltaGeometry& g, const Vec3& theta, const Vec3& theta_dot,
                              const Vec3& theta_ddot, Vec3& p_D, Vec3& v_D, Vec3& a_D);
+// The same at a pose (delta_pose of theta): J_p^-1 and the joint trig made once.
+Status delta_platform_motion(const DeltaGeometry& g, const DeltaPose& pose, const Vec3& theta_dot,
+                             const Vec3& theta_ddot, Vec3& v_D, Vec3& a_D);
 
 struct CtfParams {
   ServoParams servo;
@@ -55,6 +58,10 @@ Status delta_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_
                           const Vec3& gravity_B, Vec3& torque_B);
 // The same with the reaction force on the airframe too (B) [N].
 Status delta_arm_wrench(const CtfParams& p, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
+                        const Vec3& gravity_B, Vec3& force_B, Vec3& torque_B);
+// The same at a pose of the joint angles (delta_pose): platform motion and dynamics from
+// one FK, one J_p^-1 and one sine and cosine per joint.
+Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& theta_dot, const Vec3& theta_ddot,
                         const Vec3& gravity_B, Vec3& force_B, Vec3& torque_B);
 
 struct CtfState {
@@ -74,6 +81,7 @@ struct CtfOutput {
   Vec3 torque_arm_B = Vec3::Zero();      // model reaction T_arm_B [N m]
   Vec3 torque_inertia_B = Vec3::Zero();  // T_I_B [N m]
   Vec3 force_arm_B = Vec3::Zero();       // model reaction force (built-in Delta model only; else 0) [N]
+  Vec3 platform_D = Vec3::Zero();        // platform centre of the built-in model, FK of theta (else 0) [m]
   Vec3 theta = Vec3::Zero(), theta_dot = Vec3::Zero(), theta_ddot = Vec3::Zero();  // predicted
   Status status = Status::ok;            // of the arm model
   bool external_model = false;           // an ArmReactionModel given by the caller was used

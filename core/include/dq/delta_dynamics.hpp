@@ -84,6 +84,15 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
                       const Vec3& a_D, const Vec3& gravity_D, DeltaModel model, DeltaDynamics& out,
                       bool check_limits = true);
 
+// The same at a joint motion already known: the joint angles solved into a pose
+// (delta_pose: FK, J_p^-1, their sines and cosines), their rates and accelerations, and
+// the platform's acceleration a_D that goes with them (delta_platform_motion). No inverse
+// kinematics; out.joints holds the given motion. singular also where delta_joint_motion
+// finds it (an arm stretched or folded, |J_q_i| ~ 0).
+Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& theta_dot,
+                      const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
+                      DeltaDynamics& out);
+
 // Wrench about the D origin transferred to the vehicle's centre of mass, body
 // frame: D axes are parallel to B (docs/conventions.md), r_BD is D's origin in B.
 //   force_B = force_D,  torque_B = torque_D + r_BD x force_D
@@ -94,6 +103,9 @@ void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3&
 // a_D = R_WB^T a_W the platform's acceleration in the world frame expressed in D.
 Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,
                                   const Vec3& a_W, const Mat3& R_WB, Vec3& tau_I, bool check_limits = true);
+// The same at a pose (delta_pose) with the platform's acceleration already in D, a_D:
+// tau_I = J^T (mp + m_payload) a_D; singular where delta_jacobian is.
+Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D, Vec3& tau_I);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

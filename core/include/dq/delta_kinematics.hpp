@@ -96,6 +96,24 @@ Status delta_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D
 // J^-1 = J_q^-1 J_p, thetadot = J^-1 pdot [rad/m]. singular when a J_q_i vanishes.
 Status delta_inverse_jacobian(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D, Mat3& Jinv);
 
+// One joint configuration worked out once for what a controller evaluates there every
+// step (the CTF: platform motion, dynamics, inertia cancellation), from one sine and one
+// cosine per joint: FK, the Jacobian parts, det J_p and J_p^-1. J_p^-1 by cofactors: with
+// rows s_0, s_1, s_2 its columns are (s_1 x s_2, s_2 x s_0, s_0 x s_1) / det J_p.
+struct DeltaPose {
+  Vec3 theta = Vec3::Zero();
+  Vec3 cos_theta = Vec3::Zero(), sin_theta = Vec3::Zero();
+  Vec3 p_D = Vec3::Zero();         // FK [m]
+  DeltaJacobianParts parts{Mat3::Zero(), Vec3::Zero()};  // J_p rows s_i = p - C_i (the links), J_q
+  real det_Jp = 0;                 // det J_p [m^3]
+  Mat3 Jp_inv = Mat3::Zero();      // J_p^-1 [1/m] (not finite when det J_p = 0)
+  Status jacobian = Status::ok;    // delta_jacobian's verdict here (singular: J_p near singular)
+};
+// delta_fk's status without limit checks; the rest of out is filled when ok.
+Status delta_pose(const DeltaGeometry& g, const Vec3& theta, DeltaPose& out);
+// J = J_p^-1 J_q at a pose (the status and value of delta_jacobian at its theta, p_D).
+Status delta_jacobian(const DeltaPose& pose, Mat3& J);
+
 // Singularity measures, dimensionless: J_p's smallest singular value over l and
 // its condition number (type-2, "direct" singularity), and the smallest
 // |J_q_i| / (L l) (type-1, "inverse" singularity: an arm stretched or folded).

@@ -185,6 +185,9 @@ class FlightController {
   Status init(const FlightControllerParams& p, const L1Design (&l1)[2]);
   void reset();
   FlightControllerOutput step(real dt, const Sensors& sensors, const Setpoints& setpoints);
+  // The same into out, which the caller keeps (a loop that holds its output in static
+  // storage: no copy of the telemetry). Every field of out is written.
+  void step(real dt, const Sensors& sensors, const Setpoints& setpoints, FlightControllerOutput& out);
   // Replaces the CTF's built-in Delta model (a serial arm's own model, say).
   void set_arm_model(const ArmReactionModel& m) { arm_model_ = m; }
 
@@ -198,6 +201,7 @@ class FlightController {
   FlightControllerState s_{};
   L1Design l1d_[2]{};
   ArmReactionModel arm_model_{};
+  Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
   bool ok_ = false;
 };
 

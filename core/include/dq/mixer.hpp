@@ -44,6 +44,9 @@ Mat4 mixer_inverse(const QuadParams& q);
 // wrench = [u_f, u_phi, u_theta, u_psi]. A non-finite wrench gives idle
 // speeds and saturated = true.
 MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench);
+// The same with A = mixer_matrix(p.quad) and Ai = mixer_inverse(p.quad) made once by the
+// caller (a loop at a fixed airframe).
+MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench);
 
 // Forward map: wrench produced by rotor speeds omega.
 Vec4 mixer_wrench(const QuadParams& q, const Vec4& omega);

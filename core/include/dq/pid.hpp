@@ -27,6 +27,9 @@ struct PidState {
   real integral = 0;  // x_I = int e dt [err s]
   real d_filt = 0;    // x_D, filtered measured rate [err/s]
   bool primed = false;  // d_filt initialised from the first sample
+  // the filter's 1 - exp(-dt / tau_d) for the (dt, tau_d) it was last computed for: the
+  // loops run at a fixed period, so the exponential is evaluated once, not every step
+  real alpha_dt = 0, alpha_tau = 0, alpha = 0;
 };
 
 struct PidOutput {

@@ -185,7 +185,9 @@ void bind_flight_controller(nb::module_& m) {
       .def(nb::init<>())
       .def("init", nb::overload_cast<const P&>(&dq::FlightController::init), "params"_a)
       .def("reset", &dq::FlightController::reset)
-      .def("step", &dq::FlightController::step, "dt"_a, "sensors"_a, "setpoints"_a,
+      .def("step",
+           nb::overload_cast<dq::real, const dq::Sensors&, const dq::Setpoints&>(&dq::FlightController::step),
+           "dt"_a, "sensors"_a, "setpoints"_a,
            "One control period; dt <= 0 or non-finite returns idle with the invalid_dt flag.")
       .def("l1_design_axis", [](const dq::FlightController& f, int i) {
         if (i < 0 || i > 1) throw nb::index_error("axis must be 0 (roll) or 1 (pitch)");

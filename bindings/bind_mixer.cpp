@@ -18,7 +18,8 @@ void bind_mixer(nb::module_& m) {
       .def_ro("saturated", &dq::MixerOutput::saturated);
   m.def("mixer_matrix", &dq::mixer_matrix);
   m.def("mixer_inverse", &dq::mixer_inverse);
-  m.def("mixer_update", &dq::mixer_update, "params"_a, "wrench"_a);
+  m.def("mixer_update", nb::overload_cast<const dq::MixerParams&, const dq::Vec4&>(&dq::mixer_update), "params"_a,
+        "wrench"_a);
   m.def("mixer_wrench", &dq::mixer_wrench, "quad"_a, "omega"_a);
 }
 }  // namespace dqb

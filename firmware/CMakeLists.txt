@@ -47,7 +47,7 @@ target_compile_definitions(dq_defs INTERFACE
   EIGEN_MPL2_ONLY
   EIGEN_MAX_STATIC_ALIGN_BYTES=0
   EIGEN_DONT_VECTORIZE)
-target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion)
+target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion -ffp-contract=off)
 
 add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c src/dq_link.c)
 target_include_directories(dq_flight PUBLIC include PRIVATE ${DQ_ROOT}/core/include)

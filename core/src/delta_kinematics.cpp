@@ -124,12 +124,22 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
   Vec3 y_local;
   real c[3], s[3];
   for (int i = 0; i < 3; ++i) {
-    if (!ik_arm(g, i, p_D, theta[i], y_local[i])) {
+    real t;
+    if (!closure_half_angle(g, i, p_D, t, y_local[i])) {
       theta.setConstant(kNaN);
       return p_D.allFinite() ? Status::unreachable : Status::invalid_input;
     }
-    c[i] = std::cos(theta[i]);
-    s[i] = std::sin(theta[i]);
+    theta[i] = 2 * std::atan(t);
+    // cos, sin of theta = 2 atan(t) from t itself: (1 - t^2) / (1 + t^2), 2 t / (1 + t^2)
+    // (the arm straight up, |t| huge or infinite, through the functions)
+    if (std::fabs(t) < real(1e6)) {
+      const real k = real(1) / (1 + t * t);
+      c[i] = (1 - t * t) * k;
+      s[i] = 2 * t * k;
+    } else {
+      c[i] = std::cos(theta[i]);
+      s[i] = std::sin(theta[i]);
+    }
   }
   if (!lower_assembly(g, p_D, c, s)) {
     theta.setConstant(kNaN);

@@ -232,7 +232,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   tm.ctf = CtfOutput{};
   tm.ee = EeHoldOutput{};
   // --- inputs: a non-finite value is replaced by the last finite one
-  Sensors sn = s_.last_sensors;
+  Sensors& sn = s_.last_sensors;  // updated in place: the held values
   bool sens_ok = take(sensors.att, sn.att);
   sens_ok &= take(sensors.rate_B, sn.rate_B);
   bool nav_ok = take(sensors.pos_W, sn.pos_W);
@@ -241,7 +241,6 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   if (s_.first && !(sens_ok && nav_ok)) {
     // nothing to hold yet: zeros stand in for the missing values
   }
-  s_.last_sensors = sn;
   if (!(sens_ok && nav_ok && acc_ok)) {
     tm.flags |= kFlagSensorHold;
     s_.sensor_bad_time += dt;
@@ -259,7 +258,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     }
     return R_WB;
   };
-  Setpoints sp = s_.last_setpoints;
+  Setpoints& sp = s_.last_setpoints;
   bool sp_ok = take(setpoints.pos_W, sp.pos_W);
   sp_ok &= take(setpoints.vel_W, sp.vel_W);
   sp_ok &= take(setpoints.acc_W, sp.acc_W);
@@ -270,7 +269,6 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   sp_ok &= take(setpoints.theta, sp.theta);
   sp_ok &= take(setpoints.torque_ff_B, sp.torque_ff_B);
   sp_ok &= take(setpoints.force_ff_B, sp.force_ff_B);
-  s_.last_setpoints = sp;
   if (!sp_ok) tm.flags |= kFlagSetpointHold;
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
@@ -406,15 +404,21 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
         s_.theta_offset = s_.theta_offset.cwiseMax(-p_.arm_ff.offset_max).cwiseMin(p_.arm_ff.offset_max);
       }
     }
-    CtfParams cp = p_.ctf;
-    if (p_.enable_servo_feedback) cp.servo = p_.arm_ff.servo;
-    if (p_.enable_payload_estimate) {
-      cp.inertia.payload_mass = s_.payload_est.mass;
-      cp.inertia.payload_offset = s_.payload_est.offset_D;
+    // the CTF's parameters, changed by the servo feedback and the payload estimate
+    CtfParams cp_changed;
+    const CtfParams* cp = &p_.ctf;
+    if (p_.enable_servo_feedback || p_.enable_payload_estimate) {
+      cp_changed = p_.ctf;
+      if (p_.enable_servo_feedback) cp_changed.servo = p_.arm_ff.servo;
+      if (p_.enable_payload_estimate) {
+        cp_changed.inertia.payload_mass = s_.payload_est.mass;
+        cp_changed.inertia.payload_offset = s_.payload_est.offset_D;
+      }
+      cp = &cp_changed;
     }
     CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
                  p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
-    tm.ctf = ctf_update(cp, s_.ctf, arm_model_, cin, dt);
+    tm.ctf = ctf_update(*cp, s_.ctf, arm_model_, cin, dt);
     s_.model_hist.push(tm.ctf.theta - cin.theta_offset);
     if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
       tm.flags |= kFlagCtfFailed;

@@ -218,8 +218,11 @@ L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
   if (ua > d.u_limit) ua = d.u_limit, o.limited = true;
   if (ua < -d.u_limit) ua = -d.u_limit, o.limited = true;
   o.u_a = ua;
-  // xh(k+1) = e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2)
-  s.x_hat = d.eAT * s.x_hat + d.PhiBr * in.r + d.PhiBm * (ua + o.sigma_m) + d.PhiBum * o.sigma_um;
+  // xh(k+1) = e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2); with [s1; s2] = K x_tilde
+  // and Phi [B_m B_um] K = -e^{A Ts}, Phi (B_m s1 + B_um s2) = -e^{A Ts} x_tilde, so
+  //   xh(k+1) = e^{A Ts} x + Phi B_r r + Phi B_m u_a
+  // (the adaptation resets the prediction onto the measured state; tests/cpp check the two forms)
+  s.x_hat = d.eAT * x + d.PhiBr * in.r + d.PhiBm * ua;
   return o;
 }
 

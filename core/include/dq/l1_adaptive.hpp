@@ -22,7 +22,9 @@
 //   xh(k+1) = e^{A_m Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2),  Phi = int_0^Ts e^{A_m t} dt
 // Adaptation (4.2; the thesis calls Phi "Phi^-1"):
 //   [s1; s2] = -[B_m B_um]^-1 Phi^-1 e^{A_m Ts} (xh - x)
-// which drives the prediction error to zero in one step.
+// which drives the prediction error to zero in one step: Phi (B_m s1 + B_um s2) =
+// -e^{A_m Ts} (xh - x), so the update is evaluated in the equal, shorter form
+//   xh(k+1) = e^{A_m Ts} x + Phi B_r r + Phi B_m u_a.
 // Control law (4.3.3): u_a = -C(s) s1 - C(s) H1^-1(s) H2(s) s2, with
 //   C(s) = omega_c^2 / (s + omega_c)^2 (DC gain 1, strictly proper).
 // H1 = C_m (sI - A_m)^-1 B_m has a double zero at the origin (the two

@@ -17,7 +17,7 @@ target_compile_options(_core PRIVATE -Wall -Wextra)
 add_library(dq_flight_f32 STATIC ${PROJECT_SOURCE_DIR}/firmware/src/dq_flight.cpp)
 target_include_directories(dq_flight_f32 PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include)
 target_link_libraries(dq_flight_f32 PRIVATE dq_core_f)
-target_compile_definitions(dq_flight_f32 PRIVATE dq_fc_init=dq_f32_fc_init dq_fc_step=dq_f32_fc_step
+target_compile_definitions(dq_flight_f32 PRIVATE dq_fc_init=dq_f32_fc_init dq_fc_step=dq_f32_fc_step dq_fc_step_arm=dq_f32_fc_step_arm
   dq_fc_telemetry=dq_f32_fc_telemetry dq_fc_error_name=dq_f32_fc_error_name
   dq_fc_reference_params=dq_f32_fc_reference_params)
 target_link_libraries(_core PRIVATE dq_flight_f32)  # dq_core_f follows as link-only (no DQ_REAL_FLOAT here)

@@ -46,16 +46,23 @@ extern "C" {
 dq_error_t dq_f32_fc_init(const dq_params_t* p);
 dq_error_t dq_f32_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out);
 void dq_f32_fc_telemetry(dq_telemetry_t* t);
+dq_error_t dq_f32_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, const dq_arm_inputs_t* arm,
+                              dq_commands_t* out);
 }
 
 struct CInterface {
   dq_error_t (*init)(const dq_params_t*);
-  dq_error_t (*step)(float, const dq_sensors_t*, const dq_setpoints_t*, dq_commands_t*);
+  dq_error_t (*step)(float, const dq_sensors_t*, const dq_setpoints_t*, const dq_arm_inputs_t*, dq_commands_t*);
   void (*telemetry)(dq_telemetry_t*);
 };
 
+// Outputs per step: omega 4, omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3,
+// torque_l1 3; with the arm inputs also force_ff 3, payload mass 1, theta_offset 3.
+constexpr std::size_t kOut = 24, kOutArm = 31;
+constexpr std::size_t kArmFloats = sizeof(dq_arm_inputs_t) / sizeof(float);
+
 std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, const F32In& dt,
-                                      const F32In& sensors, const F32In& setpoints) {
+                                      const F32In& sensors, const F32In& setpoints, const F32In* arm) {
   const dq_params_t p = params_from_bytes(b);
   const dq_error_t e = fc.init(&p);
   if (e != DQ_OK) throw nb::value_error(dq_fc_error_name(e));
@@ -64,18 +71,23 @@ std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, 
   if (sensors.ndim() != 2 || sensors.shape(0) != n || sensors.shape(1) != ns || setpoints.ndim() != 2 ||
       setpoints.shape(0) != n || setpoints.shape(1) != nsp)
     throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 20) float32");
-  float* out = new float[n * 24];
+  if (arm && (arm->ndim() != 2 || arm->shape(0) != n || arm->shape(1) != kArmFloats))
+    throw nb::value_error("replay_arm: arm (N, 12) float32 (theta_meas, theta_ahead, torque_ff_B, force_ff_B)");
+  const std::size_t w = arm ? kOutArm : kOut;
+  float* out = new float[n * w];
   uint32_t* flags = new uint32_t[n];
   for (std::size_t i = 0; i < n; ++i) {
     dq_sensors_t s;
     dq_setpoints_t sp;
+    dq_arm_inputs_t a;
     std::memcpy(&s, sensors.data() + i * ns, sizeof s);
     std::memcpy(&sp, setpoints.data() + i * nsp, sizeof sp);
+    if (arm) std::memcpy(&a, arm->data() + i * kArmFloats, sizeof a);
     dq_commands_t c;
-    fc.step(dt.data()[i], &s, &sp, &c);
+    fc.step(dt.data()[i], &s, &sp, arm ? &a : nullptr, &c);
     dq_telemetry_t t;
     fc.telemetry(&t);
-    float* o = out + i * 24;
+    float* o = out + i * w;
     std::memcpy(o, c.omega, 16);
     std::memcpy(o + 4, c.omega_norm, 16);
     std::memcpy(o + 8, c.theta_cmd, 12);
@@ -84,11 +96,16 @@ std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, 
     std::memcpy(o + 15, t.att_cmd, 12);
     std::memcpy(o + 18, t.torque_ff_B, 12);
     std::memcpy(o + 21, t.torque_l1_B, 12);
+    if (arm) {
+      std::memcpy(o + 24, t.force_ff_B, 12);
+      o[27] = t.payload_mass;
+      std::memcpy(o + 28, t.theta_offset, 12);
+    }
     flags[i] = t.flags;
   }
   nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
   nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
-  return std::make_pair(F32Out(out, {n, std::size_t(24)}, co), U32Out(flags, {n}, cf));
+  return std::make_pair(F32Out(out, {n, w}, co), U32Out(flags, {n}, cf));
 }
 
 }  // namespace
@@ -240,7 +257,8 @@ void bind_firmware(nb::module_& m) {
   fw.def(
       "replay",
       [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints) {
-        return replay_with(CInterface{dq_fc_init, dq_fc_step, dq_fc_telemetry}, b, dt, sensors, setpoints);
+        return replay_with(CInterface{dq_fc_init, dq_fc_step_arm, dq_fc_telemetry}, b, dt, sensors, setpoints,
+                           nullptr);
       },
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
       "Steps the C interface over a record: (outputs (N, 24): omega 4, omega_norm 4, theta_cmd 3, "
@@ -248,11 +266,21 @@ void bind_firmware(nb::module_& m) {
   fw.def(
       "replay_f32",
       [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints) {
-        return replay_with(CInterface{dq_f32_fc_init, dq_f32_fc_step, dq_f32_fc_telemetry}, b, dt, sensors,
-                           setpoints);
+        return replay_with(CInterface{dq_f32_fc_init, dq_f32_fc_step_arm, dq_f32_fc_telemetry}, b, dt, sensors,
+                           setpoints, nullptr);
       },
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a,
       "As replay, over the float core (dq::real = float, the microcontroller's type) built for the host.");
+  fw.attr("ARM_FLOATS") = kArmFloats;
+  fw.def(
+      "replay_arm",
+      [](const nb::bytes& b, const F32In& dt, const F32In& sensors, const F32In& setpoints, const F32In& arm) {
+        return replay_with(CInterface{dq_fc_init, dq_fc_step_arm, dq_fc_telemetry}, b, dt, sensors, setpoints,
+                           &arm);
+      },
+      "params"_a, "dt"_a, "sensors"_a, "setpoints"_a, "arm"_a,
+      "As replay through dq_fc_step_arm with the arm inputs (N, 12: theta_meas, theta_ahead, torque_ff_B, "
+      "force_ff_B): outputs (N, 31), replay's 24 then force_ff_B 3, payload mass 1, theta_offset 3.");
 }
 
 }  // namespace dqb

@@ -20,6 +20,10 @@ bool take(const V& v, V& held) {
   }
   return false;
 }
+// Attitude steps in a duration t >= 0, to the nearest, a half step rounded up with a
+// 1e-3 step margin: a lead of exactly n + 1/2 steps (0.037 s at 2 ms) gives the same count
+// in float and double and from parameters rounded to float.
+int steps_in(real t, real dt) { return int(std::floor(t / dt + real(0.5) + real(1e-3))); }
 bool take_s(real v, real& held) {
   if (std::isfinite(v)) {
     held = v;
@@ -273,7 +277,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
   const bool preview = p_.enable_preview && setpoints.theta_ahead.allFinite();
-  const int n_lead = int(std::lround(p_.arm_ff.preview_lead / dt));
+  const int n_lead = steps_in(p_.arm_ff.preview_lead, dt);
   Vec3 th_ahead = sp.theta;
   if (preview) {
     th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
@@ -396,7 +400,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     // servo feedback: offset of the model against the present positions, compared with the
     // model's own prediction of the same instant (preview_lead + latency back)
     if (p_.enable_servo_feedback && sensors.theta_meas.allFinite() && !s_.model_hist.empty()) {
-      const int k = int(std::lround(((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency) / dt));
+      const int k = steps_in((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency, dt);
       const Vec3 e = sensors.theta_meas - s_.model_hist.ago(k) - s_.theta_offset;
       const real a = real(1) - std::exp(-p_.arm_ff.feedback_rate * dt);
       if (e.allFinite()) {

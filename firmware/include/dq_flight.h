@@ -85,6 +85,32 @@ typedef struct {
   float sensor_timeout;      /* [s] */
   uint8_t enable_position, enable_ctf, enable_l1, enable_ee_hold;
   dq_l1_design_t l1_design[2]; /* roll, pitch */
+  /* The arm feedforward around the CTF (core/include/dq/arm_feedforward.hpp): preview of
+   * the arm reference, servo feedback, payload estimate, the arm's force into the position
+   * loop. Checked only when one of the four switches is on (zeros are fine otherwise).
+   * An ideal servo (the thesis' assumption) is the servo model here and in servo (omega_n
+   * of the ideal loop, zeta 1), its lead 2 / omega_n as servo_lead, and servo_rate_hz =
+   * att_rate_hz (the goal sent every step). */
+  struct {
+    float omega_n, zeta, rate_max, acc_max; /* the identified servo model, used with servo feedback
+                                               [rad/s], [-], [rad/s], [rad/s^2] */
+    float preview_lead;      /* the feedforward is evaluated this far ahead of the servos [s] */
+    float servo_lead;        /* the servo goal leads the reference by this much [s] */
+    float feedback_latency;  /* age of a present-position reading when it arrives [s] */
+    float feedback_rate;     /* bandwidth of the offset observer [1/s] */
+    float offset_max;        /* |joint offset| bound [rad] */
+    float payload_max;       /* upper bound of the payload estimate [kg] */
+    float payload_tau;       /* low-pass of the residual torque [s] */
+    float payload_forget;    /* RLS forgetting time constant [s] */
+    float payload_sigma_m;   /* prior std of the payload mass [kg] */
+    float payload_sigma_mc;  /* prior std of m c_x, m c_y [kg m] (0: offset not estimated) */
+    float payload_offset_max; /* |c| bound [m] */
+    float static_rate;       /* quasi-static below this joint and body rate [rad/s] */
+  } arm_ff;
+  uint8_t enable_preview;          /* use dq_arm_inputs_t.theta_ahead while finite */
+  uint8_t enable_servo_feedback;   /* correct the CTF's joint model with dq_arm_inputs_t.theta_meas */
+  uint8_t enable_payload_estimate; /* estimate the payload and feed it into the CTF model */
+  uint8_t enable_force_ff;         /* the arm's reaction force into the position loop */
 } dq_params_t;
 
 /* What dq_fc_init found wrong: one code per parameter (group). */
@@ -129,6 +155,22 @@ typedef enum {
   DQ_ERR_L1_DESIGN_PITCH,
   DQ_ERR_REJECTED,             /* the core refused a combination the checks above passed */
   DQ_ERR_NOT_INITIALISED,      /* dq_fc_step before a successful dq_fc_init */
+  /* arm_ff (checked when enable_preview, enable_servo_feedback, enable_payload_estimate
+   * or enable_force_ff is on) */
+  DQ_ERR_FF_OMEGA_N, DQ_ERR_FF_ZETA, DQ_ERR_FF_RATE_MAX, DQ_ERR_FF_ACC_MAX, /* > 0 */
+  DQ_ERR_FF_PREVIEW_LEAD,      /* >= 0 */
+  DQ_ERR_FF_SERVO_LEAD,        /* >= 0 */
+  DQ_ERR_FF_FEEDBACK_LATENCY,  /* >= 0 */
+  DQ_ERR_FF_FEEDBACK_RATE,     /* > 0 */
+  DQ_ERR_FF_OFFSET_MAX,        /* >= 0 */
+  DQ_ERR_FF_PAYLOAD_MAX,       /* > 0 */
+  DQ_ERR_FF_PAYLOAD_TAU,       /* > 0 */
+  DQ_ERR_FF_PAYLOAD_FORGET,    /* > 0 */
+  DQ_ERR_FF_PAYLOAD_SIGMA_M,   /* > 0 */
+  DQ_ERR_FF_PAYLOAD_SIGMA_MC,  /* >= 0 */
+  DQ_ERR_FF_PAYLOAD_OFFSET_MAX, /* >= 0 */
+  DQ_ERR_FF_STATIC_RATE,       /* > 0 */
+  DQ_ERR_FF_HORIZON,           /* (preview_lead + feedback_latency) att_rate_hz < 62 steps (the history kept) */
   DQ_ERR_COUNT
 } dq_error_t;
 
@@ -152,6 +194,14 @@ typedef struct {
   float theta[3];                     /* joint setpoint [rad] */
 } dq_setpoints_t;
 
+/* What the arm feedforward reads beyond dq_sensors_t and dq_setpoints_t (dq_fc_step_arm). */
+typedef struct {
+  float theta_meas[3];   /* servo present positions as read over the bus [rad]; NaN: no reading */
+  float theta_ahead[3];  /* joint reference servo_lead + preview_lead ahead [rad]; NaN: no preview */
+  float torque_ff_B[3];  /* external feedforward torque added to the command (a ground station) [N m] */
+  float force_ff_B[3];   /* external feedforward force on the airframe, into the position loop [N] */
+} dq_arm_inputs_t;
+
 typedef struct {
   float omega[4];       /* rotor speeds, rotors 1..4 (front-right, back-right, back-left, front-left) [rad/s] */
   float omega_norm[4];  /* omega / omega_max */
@@ -167,6 +217,10 @@ typedef struct {
   float att_cmd[3];     /* [rad] */
   float l1_sigma[2];    /* matched estimates, roll, pitch [N m] */
   float ctf_arm_B[3];   /* the CTF's model arm reaction [N m] */
+  float force_ff_B[3];  /* the arm's reaction force fed into the position loop (enable_force_ff) [N] */
+  float payload_mass;   /* the payload estimate fed into the CTF (enable_payload_estimate) [kg] */
+  float payload_offset_D[3]; /* its offset from the platform centre, D axes [m] */
+  float theta_offset[3]; /* servo-feedback offset of the CTF's joint model [rad] */
 } dq_telemetry_t;
 
 /* The reference vehicle's parameters (core's reference_flight_controller_params)
@@ -180,6 +234,11 @@ dq_error_t dq_fc_init(const dq_params_t* p);
 /* One attitude period. Outputs are always finite (idle when not initialised,
  * which returns DQ_ERR_NOT_INITIALISED). */
 dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out);
+
+/* The same with the arm feedforward's inputs (arm may be NULL: no present positions, no
+ * preview, no external feedforward; dq_fc_step is this with NULL). */
+dq_error_t dq_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, const dq_arm_inputs_t* arm,
+                          dq_commands_t* out);
 
 /* Telemetry of the last step (zeros before the first). */
 void dq_fc_telemetry(dq_telemetry_t* t);

@@ -111,6 +111,27 @@ DQ_COLD dq_error_t check(const dq_params_t& p) {
   if (!pos(p.sensor_timeout)) return DQ_ERR_SENSOR_TIMEOUT;
   for (int i = 0; i < 2; ++i)
     if (!design_ok(p.l1_design[i], p)) return dq_error_t(DQ_ERR_L1_DESIGN_ROLL + i);
+  if (p.enable_preview || p.enable_servo_feedback || p.enable_payload_estimate || p.enable_force_ff) {
+    const auto& f = p.arm_ff;
+    if (!pos(f.omega_n)) return DQ_ERR_FF_OMEGA_N;
+    if (!pos(f.zeta)) return DQ_ERR_FF_ZETA;
+    if (!pos(f.rate_max)) return DQ_ERR_FF_RATE_MAX;
+    if (!pos(f.acc_max)) return DQ_ERR_FF_ACC_MAX;
+    if (!nonneg(f.preview_lead)) return DQ_ERR_FF_PREVIEW_LEAD;
+    if (!nonneg(f.servo_lead)) return DQ_ERR_FF_SERVO_LEAD;
+    if (!nonneg(f.feedback_latency)) return DQ_ERR_FF_FEEDBACK_LATENCY;
+    if (!pos(f.feedback_rate)) return DQ_ERR_FF_FEEDBACK_RATE;
+    if (!nonneg(f.offset_max)) return DQ_ERR_FF_OFFSET_MAX;
+    if (!pos(f.payload_max)) return DQ_ERR_FF_PAYLOAD_MAX;
+    if (!pos(f.payload_tau)) return DQ_ERR_FF_PAYLOAD_TAU;
+    if (!pos(f.payload_forget)) return DQ_ERR_FF_PAYLOAD_FORGET;
+    if (!pos(f.payload_sigma_m)) return DQ_ERR_FF_PAYLOAD_SIGMA_M;
+    if (!nonneg(f.payload_sigma_mc)) return DQ_ERR_FF_PAYLOAD_SIGMA_MC;
+    if (!nonneg(f.payload_offset_max)) return DQ_ERR_FF_PAYLOAD_OFFSET_MAX;
+    if (!pos(f.static_rate)) return DQ_ERR_FF_STATIC_RATE;
+    // the controller keeps kRing attitude steps of history (arm_feedforward.hpp)
+    if (!((f.preview_lead + f.feedback_latency) * p.att_rate_hz < float(dq::kRing - 2))) return DQ_ERR_FF_HORIZON;
+  }
   return DQ_OK;
 }
 
@@ -153,6 +174,16 @@ DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
   p.enable_ctf = c.enable_ctf != 0;
   p.enable_l1 = c.enable_l1 != 0;
   p.enable_ee_hold = c.enable_ee_hold != 0;
+  const auto& f = c.arm_ff;
+  p.arm_ff = dq::ArmFeedforwardParams{
+      dq::ServoParams{real(f.omega_n), real(f.zeta), real(f.rate_max), real(f.acc_max)},
+      real(f.preview_lead),   real(f.servo_lead),         real(f.feedback_latency), real(f.feedback_rate),
+      real(f.offset_max),     real(f.payload_max),        real(f.payload_tau),      real(f.payload_forget),
+      real(f.payload_sigma_m), real(f.payload_sigma_mc), real(f.payload_offset_max), real(f.static_rate)};
+  p.enable_preview = c.enable_preview != 0;
+  p.enable_servo_feedback = c.enable_servo_feedback != 0;
+  p.enable_payload_estimate = c.enable_payload_estimate != 0;
+  p.enable_force_ff = c.enable_force_ff != 0;
   return p;
 }
 
@@ -235,6 +266,24 @@ DQ_COLD const char* dq_fc_error_name(dq_error_t e) {
     case DQ_ERR_L1_DESIGN_PITCH: return "l1_design[1] (pitch): finite, 0 < motor_alpha < 1, Ts and u_limit equal l1's";
     case DQ_ERR_REJECTED: return "parameters rejected by the core";
     case DQ_ERR_NOT_INITIALISED: return "not initialised (dq_fc_init failed or was not called)";
+    case DQ_ERR_FF_OMEGA_N: return "arm_ff.omega_n: finite and > 0";
+    case DQ_ERR_FF_ZETA: return "arm_ff.zeta: finite and > 0";
+    case DQ_ERR_FF_RATE_MAX: return "arm_ff.rate_max: finite and > 0";
+    case DQ_ERR_FF_ACC_MAX: return "arm_ff.acc_max: finite and > 0";
+    case DQ_ERR_FF_PREVIEW_LEAD: return "arm_ff.preview_lead: finite and >= 0";
+    case DQ_ERR_FF_SERVO_LEAD: return "arm_ff.servo_lead: finite and >= 0";
+    case DQ_ERR_FF_FEEDBACK_LATENCY: return "arm_ff.feedback_latency: finite and >= 0";
+    case DQ_ERR_FF_FEEDBACK_RATE: return "arm_ff.feedback_rate: finite and > 0";
+    case DQ_ERR_FF_OFFSET_MAX: return "arm_ff.offset_max: finite and >= 0";
+    case DQ_ERR_FF_PAYLOAD_MAX: return "arm_ff.payload_max: finite and > 0";
+    case DQ_ERR_FF_PAYLOAD_TAU: return "arm_ff.payload_tau: finite and > 0";
+    case DQ_ERR_FF_PAYLOAD_FORGET: return "arm_ff.payload_forget: finite and > 0";
+    case DQ_ERR_FF_PAYLOAD_SIGMA_M: return "arm_ff.payload_sigma_m: finite and > 0";
+    case DQ_ERR_FF_PAYLOAD_SIGMA_MC: return "arm_ff.payload_sigma_mc: finite and >= 0";
+    case DQ_ERR_FF_PAYLOAD_OFFSET_MAX: return "arm_ff.payload_offset_max: finite and >= 0";
+    case DQ_ERR_FF_STATIC_RATE: return "arm_ff.static_rate: finite and > 0";
+    case DQ_ERR_FF_HORIZON:
+      return "arm_ff.preview_lead + arm_ff.feedback_latency: under 62 attitude steps (the history kept)";
     case DQ_ERR_COUNT: break;
   }
   return "unknown error code";
@@ -306,6 +355,28 @@ DQ_COLD void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_para
   o->enable_ctf = p.enable_ctf;
   o->enable_l1 = p.enable_l1;
   o->enable_ee_hold = p.enable_ee_hold;
+  const auto& f = p.arm_ff;
+  auto& c = o->arm_ff;
+  c.omega_n = float(f.servo.omega_n);
+  c.zeta = float(f.servo.zeta);
+  c.rate_max = float(f.servo.rate_max);
+  c.acc_max = float(f.servo.acc_max);
+  c.preview_lead = float(f.preview_lead);
+  c.servo_lead = float(f.servo_lead);
+  c.feedback_latency = float(f.feedback_latency);
+  c.feedback_rate = float(f.feedback_rate);
+  c.offset_max = float(f.offset_max);
+  c.payload_max = float(f.payload_max);
+  c.payload_tau = float(f.payload_tau);
+  c.payload_forget = float(f.payload_forget);
+  c.payload_sigma_m = float(f.payload_sigma_m);
+  c.payload_sigma_mc = float(f.payload_sigma_mc);
+  c.payload_offset_max = float(f.payload_offset_max);
+  c.static_rate = float(f.static_rate);
+  o->enable_preview = p.enable_preview;
+  o->enable_servo_feedback = p.enable_servo_feedback;
+  o->enable_payload_estimate = p.enable_payload_estimate;
+  o->enable_force_ff = p.enable_force_ff;
 }
 
 DQ_COLD void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {
@@ -344,6 +415,11 @@ DQ_COLD dq_error_t dq_fc_init(const dq_params_t* p) {
 }
 
 dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out) {
+  return dq_fc_step_arm(dt, s, sp, nullptr, out);
+}
+
+dq_error_t dq_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, const dq_arm_inputs_t* arm,
+                          dq_commands_t* out) {
   if (!out) return DQ_ERR_NULL;
   if (!g_fc) {  // never initialised: idle (rotors off, joints at zero)
     std::memset(out, 0, sizeof(*out));
@@ -386,6 +462,12 @@ dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp,
     st.ee_target_W.setConstant(nan);
     st.theta.setConstant(nan);
   }
+  if (arm) {  // (without: theta_meas and theta_ahead NaN, the feedforward zero, Sensors' and Setpoints' defaults)
+    sn.theta_meas = v3(arm->theta_meas);
+    st.theta_ahead = v3(arm->theta_ahead);
+    st.torque_ff_B = v3(arm->torque_ff_B);
+    st.force_ff_B = v3(arm->force_ff_B);
+  }
   g_fc->step(real(dt), sn, st, *g_out);
   const dq::FlightControllerOutput& o = *g_out;
   for (int i = 0; i < 4; ++i) {
@@ -415,6 +497,10 @@ void dq_fc_telemetry(dq_telemetry_t* t) {
   t->l1_sigma[0] = float(tm.l1[0].sigma_m);
   t->l1_sigma[1] = float(tm.l1[1].sigma_m);
   put3(tm.ctf.torque_arm_B, t->ctf_arm_B);
+  put3(tm.force_ff_B, t->force_ff_B);
+  t->payload_mass = float(tm.payload.mass);
+  put3(tm.payload.offset_D, t->payload_offset_D);
+  put3(tm.theta_offset, t->theta_offset);
 }
 
 }  // extern "C"

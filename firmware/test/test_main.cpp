@@ -165,13 +165,122 @@ uint32_t test_params(const dq_params_t& base) {
   expect("Ts != 1/att_rate", DQ_ERR_L1_TS);
   p.att_rate[2].tau_d = 0.0f;
   expect("yaw rate tau_d = 0", DQ_ERR_ATT_RATE_YAW);
+  // the arm feedforward's parameters: checked once a switch is on
+  p.arm_ff.feedback_rate = 0.0f;
+  expect("feedback_rate = 0, switches off", DQ_OK);
+  p.enable_servo_feedback = 1;
+  p.arm_ff.feedback_rate = 0.0f;
+  expect("feedback_rate = 0 with servo feedback", DQ_ERR_FF_FEEDBACK_RATE);
+  p.enable_preview = 1;
+  p.arm_ff.preview_lead = 1.0f;
+  expect("preview_lead past the history", DQ_ERR_FF_HORIZON);
+  p.enable_payload_estimate = 1;
+  p.arm_ff.payload_sigma_m = NAN;
+  expect("payload_sigma_m NaN", DQ_ERR_FF_PAYLOAD_SIGMA_M);
+  p.enable_preview = p.enable_servo_feedback = p.enable_payload_estimate = p.enable_force_ff = 1;
+  expect("every switch on", DQ_OK);
   if (dq_fc_init(&base) != DQ_OK) ++fails;
   dq_commands_t c;
   if (dq_fc_step(0.002f, nullptr, nullptr, &c) != DQ_OK) ++fails;  // no sensors: held, outputs finite
   for (float w : c.omega)
     if (!std::isfinite(w)) ++fails;
-  sh_puts("SECTION params checks=6 fails=");
+  sh_puts("SECTION params checks=11 fails=");
   sh_put_u32(fails);
+  sh_puts("\n");
+  return fails;
+}
+
+constexpr uint32_t kInitFailed = 0xFFFFFFFFu;
+
+// Replays a recorded flight through the C interface (with the arm inputs when Arm), compares
+// every output, prints the section line and the step costs (SysTick), the markers around each
+// step for an instruction trace. Returns the mismatches (kInitFailed: dq_fc_init refused).
+template <class Rec, bool Arm>
+uint32_t replay_flight(const char* name, const dq_vec_section_t* s, const dq_params_t& params, const Rec* r) {
+  Check c = make_check(name, s);
+  if (dq_fc_init(&params) != DQ_OK) {
+    sh_puts(name);
+    sh_puts(": dq_fc_init failed\n");
+    return kInitFailed;
+  }
+  constexpr int n_out = int(sizeof(r->want) / sizeof(float));
+  const uint32_t stack_before = dq_stack_repaint();
+  uint32_t tmin = 0xFFFFFFFFu, tmax = 0, tsum = 0, imax = 0, full_max = 0, full_n = 0, full_sum = 0;
+  for (uint32_t i = 0; i < s->count; ++i, ++r) {
+    dq_sensors_t sn;
+    dq_setpoints_t st;
+    std::memcpy(&sn, r->sensors, sizeof sn);
+    std::memcpy(&st, r->setpoints, sizeof st);
+    dq_commands_t o;
+    uint32_t a, b;
+    if constexpr (Arm) {
+      dq_arm_inputs_t arm;
+      std::memcpy(&arm, r->arm, sizeof arm);
+      dq_mark_step_begin(i);
+      a = systick();
+      dq_fc_step_arm(r->dt, &sn, &st, &arm, &o);
+      b = systick();
+      dq_mark_step_end(i);
+    } else {
+      dq_mark_step_begin(i);
+      a = systick();
+      dq_fc_step(r->dt, &sn, &st, &o);
+      b = systick();
+      dq_mark_step_end(i);
+    }
+    const uint32_t t = elapsed(a, b);
+    dq_telemetry_t tm;
+    dq_fc_telemetry(&tm);
+    if (t < tmin) tmin = t;
+    if (t > tmax) tmax = t, imax = i;
+    tsum += t;
+    if (tm.pos_tick && tm.servo_tick) {  // the full step: position loop and hold IK too
+      ++full_n;
+      full_sum += t;
+      if (t > full_max) full_max = t;
+    }
+    float got[DQ_FLIGHT_ARM_OUT_FLOATS];
+    std::memcpy(got, o.omega, 16);
+    std::memcpy(got + 4, o.omega_norm, 16);
+    std::memcpy(got + 8, o.theta_cmd, 12);
+    std::memcpy(got + 11, tm.torque_cmd_B, 12);
+    got[14] = tm.thrust_cmd;
+    std::memcpy(got + 15, tm.att_cmd, 12);
+    std::memcpy(got + 18, tm.torque_ff_B, 12);
+    std::memcpy(got + 21, tm.torque_l1_B, 12);
+    std::memcpy(got + 24, tm.force_ff_B, 12);
+    got[27] = tm.payload_mass;
+    std::memcpy(got + 28, tm.theta_offset, 12);
+    for (int k = 0; k < n_out; ++k) {
+      if (k == DQ_FLIGHT_OUT_FLOATS) c.rtol = s->rtol2, c.atol = s->atol2;  // the arm flight's own outputs
+      c.value(got[k], r->want[k], int(i));
+    }
+    c.rtol = s->rtol;
+    c.atol = s->atol;
+    c.exact(tm.flags, r->want_flags, int(i));
+  }
+  const uint32_t fails = c.report();
+  sh_puts(Arm ? "STEP_ARM" : "STEP");
+  sh_puts(" ticks_min=");
+  sh_put_u32(tmin);
+  sh_puts(" ticks_max=");
+  sh_put_u32(tmax);
+  sh_puts(" at=");
+  sh_put_u32(imax);
+  sh_puts(" ticks_sum=");
+  sh_put_u32(tsum);
+  sh_puts(" steps=");
+  sh_put_u32(s->count);
+  sh_puts(" full_steps=");
+  sh_put_u32(full_n);
+  sh_puts(" full_ticks_max=");
+  sh_put_u32(full_max);
+  sh_puts(" full_ticks_sum=");
+  sh_put_u32(full_sum);
+  sh_puts("\n");
+  sh_puts(Arm ? "FLIGHT_ARM_STACK" : "FLIGHT_STACK");
+  sh_puts(" step_bytes=");
+  sh_put_u32(dq_stack_high_water() - stack_before);
   sh_puts("\n");
   return fails;
 }
@@ -298,70 +407,19 @@ int main() {
   sh_puts("\n");
 
   if (const dq_vec_section_t* s = section(DQ_SEC_FLIGHT)) {
-    Check c = make_check("flight", s);
     if (s->record_words * 4 != sizeof(dq_vec_flight_t)) return 2;
-    if (dq_fc_init(&params) != DQ_OK) {
-      sh_puts("flight: dq_fc_init failed\n");
-      return 1;
-    }
-    const dq_vec_flight_t* r = records<dq_vec_flight_t>(s);
-    const uint32_t stack_before = dq_stack_repaint();
-    uint32_t tmin = 0xFFFFFFFFu, tmax = 0, tsum = 0, imax = 0, full_max = 0, full_n = 0, full_sum = 0;
-    for (uint32_t i = 0; i < s->count; ++i, ++r) {
-      dq_sensors_t sn;
-      dq_setpoints_t st;
-      std::memcpy(&sn, r->sensors, sizeof sn);
-      std::memcpy(&st, r->setpoints, sizeof st);
-      dq_commands_t o;
-      dq_mark_step_begin(i);
-      const uint32_t a = systick();
-      dq_fc_step(r->dt, &sn, &st, &o);
-      const uint32_t b = systick();
-      dq_mark_step_end(i);
-      const uint32_t t = elapsed(a, b);
-      dq_telemetry_t tm;
-      dq_fc_telemetry(&tm);
-      if (t < tmin) tmin = t;
-      if (t > tmax) tmax = t, imax = i;
-      tsum += t;
-      if (tm.pos_tick && tm.servo_tick) {  // the full step: position loop and hold IK too
-        ++full_n;
-        full_sum += t;
-        if (t > full_max) full_max = t;
-      }
-      float got[DQ_FLIGHT_OUT_FLOATS];
-      std::memcpy(got, o.omega, 16);
-      std::memcpy(got + 4, o.omega_norm, 16);
-      std::memcpy(got + 8, o.theta_cmd, 12);
-      std::memcpy(got + 11, tm.torque_cmd_B, 12);
-      got[14] = tm.thrust_cmd;
-      std::memcpy(got + 15, tm.att_cmd, 12);
-      std::memcpy(got + 18, tm.torque_ff_B, 12);
-      std::memcpy(got + 21, tm.torque_l1_B, 12);
-      for (int k = 0; k < DQ_FLIGHT_OUT_FLOATS; ++k) c.value(got[k], r->want[k], int(i));
-      c.exact(tm.flags, r->want_flags, int(i));
-    }
-    fails += c.report();
-    sh_puts("STEP ticks_min=");
-    sh_put_u32(tmin);
-    sh_puts(" ticks_max=");
-    sh_put_u32(tmax);
-    sh_puts(" at=");
-    sh_put_u32(imax);
-    sh_puts(" ticks_sum=");
-    sh_put_u32(tsum);
-    sh_puts(" steps=");
-    sh_put_u32(s->count);
-    sh_puts(" full_steps=");
-    sh_put_u32(full_n);
-    sh_puts(" full_ticks_max=");
-    sh_put_u32(full_max);
-    sh_puts(" full_ticks_sum=");
-    sh_put_u32(full_sum);
-    sh_puts("\n");
-    sh_puts("FLIGHT_STACK step_bytes=");
-    sh_put_u32(dq_stack_high_water() - stack_before);
-    sh_puts("\n");
+    const uint32_t f = replay_flight<dq_vec_flight_t, false>("flight", s, params, records<dq_vec_flight_t>(s));
+    if (f == kInitFailed) return 1;
+    fails += f;
+  }
+  if (const dq_vec_section_t* s = section(DQ_SEC_FLIGHT_ARM)) {
+    if (s->record_words * 4 != sizeof(dq_vec_flight_arm_t)) return 2;
+    static dq_params_t arm_params;
+    std::memcpy(&arm_params, kBlob + s->offset, sizeof arm_params);
+    const auto* r = reinterpret_cast<const dq_vec_flight_arm_t*>(kBlob + s->offset + sizeof(dq_params_t));
+    const uint32_t f = replay_flight<dq_vec_flight_arm_t, true>("flight_arm", s, arm_params, r);
+    if (f == kInitFailed) return 1;
+    fails += f;
   }
   sh_puts("STACK used=");
   sh_put_u32(dq_stack_high_water());

@@ -16,13 +16,14 @@ enum {
   DQ_SEC_JAC = 4,     /* theta[3] -> J[9] (column-major), status */
   DQ_SEC_REACT = 5,   /* p, v, a, g_D -> torque_D, force_D, status */
   DQ_SEC_SERVO = 6,   /* servo-bus packets */
-  DQ_SEC_FLIGHT = 7   /* recorded closed-loop flight: sensors, setpoints -> commands, telemetry */
+  DQ_SEC_FLIGHT = 7,  /* recorded closed-loop flight: sensors, setpoints -> commands, telemetry */
+  DQ_SEC_FLIGHT_ARM = 8 /* the same with the arm feedforward on: dq_params_t, then its records */
 };
 
 typedef struct {
   uint32_t kind, count, offset, record_words; /* offset in bytes from the blob start */
   float rtol, atol;                           /* |got - want| <= atol + rtol |want| */
-  uint32_t reserved[2];
+  float rtol2, atol2;                         /* DQ_SEC_FLIGHT_ARM: for its own outputs (want[24..30]) */
 } dq_vec_section_t;
 
 typedef struct {
@@ -56,5 +57,16 @@ typedef struct {
                                        torque_ff 3, torque_l1 3 */
   uint32_t want_flags;
 } dq_vec_flight_t;
+
+/* DQ_SEC_FLIGHT_ARM record (after the section's dq_params_t). */
+#define DQ_FLIGHT_ARM_OUT_FLOATS 31
+typedef struct {
+  float dt;
+  float sensors[15];   /* dq_sensors_t */
+  float setpoints[20]; /* dq_setpoints_t */
+  float arm[12];       /* dq_arm_inputs_t */
+  float want[DQ_FLIGHT_ARM_OUT_FLOATS]; /* as dq_vec_flight_t, then force_ff_B 3, payload mass 1, theta_offset 3 */
+  uint32_t want_flags;
+} dq_vec_flight_arm_t;
 
 #endif

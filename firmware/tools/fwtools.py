@@ -27,11 +27,13 @@ VECTORS_ADDR = 0x08080000
 MAGIC = 0x31565144
 QEMU_ARGS = ["-M", "netduinoplus2", "-nographic", "-monitor", "none", "-serial", "none"]
 
-SEC_PARAMS, SEC_IK, SEC_FK, SEC_JAC, SEC_REACT, SEC_SERVO, SEC_FLIGHT = range(1, 8)
+SEC_PARAMS, SEC_IK, SEC_FK, SEC_JAC, SEC_REACT, SEC_SERVO, SEC_FLIGHT, SEC_FLIGHT_ARM = range(1, 9)
 SERVO_GOAL, SERVO_READ, SERVO_PARSE, SERVO_SYNC = 1, 2, 3, 4
 SERVO_RECORD = struct.Struct("<I8I9f3i5II64sIIII64s")
 FLIGHT_FLOATS_IN = 1 + 15 + 20
 FLIGHT_OUT = 24
+ARM_FLOATS = 12       # dq_arm_inputs_t: theta_meas, theta_ahead, torque_ff_B, force_ff_B
+FLIGHT_ARM_OUT = 31   # FLIGHT_OUT, force_ff_B 3, payload mass 1, theta_offset 3
 
 # Tolerances |got - want| <= atol + rtol |want| (float32 on the chip against double on the
 # host). One-shot kinematics: a few float ulps through atan/acos/sqrt chains. The flight:
@@ -43,7 +45,12 @@ TOL = {
     SEC_REACT: (1e-5, 1e-6),     # N m, N
     SEC_SERVO: (0.0, 0.0),       # bytes: exact
     SEC_FLIGHT: (2e-5, 2e-6),    # rad/s, rad, N m, N
+    SEC_FLIGHT_ARM: (2e-5, 2e-6),
 }
+# The arm flight's own outputs (force_ff_B, payload mass, theta_offset): differences of much
+# larger terms (the arm's reaction force minus its ~1 N weight; the servo reading minus the
+# model's ~0.4 rad angle), so their float error is relative to those terms: atol 2e-5 (N, kg, rad).
+TOL_ARM_EXTRA = (2e-5, 2e-5)
 
 
 def which_tools() -> dict:
@@ -75,12 +82,23 @@ class Flight:
     sensors: np.ndarray    # (N, 15) float32, dq_sensors_t
     setpoints: np.ndarray  # (N, 20) float32, dq_setpoints_t
     params: object         # the controller's deltaquad.control.params.FlightControllerParams
+    arm: np.ndarray | None = None  # (N, 12) float32, dq_arm_inputs_t (the arm feedforward's flight)
+
+    def head(self, n: int) -> "Flight":
+        return Flight(self.dt[:n], self.sensors[:n], self.setpoints[:n], self.params,
+                      None if self.arm is None else self.arm[:n])
 
 
-def record_flight(duration: float = 0.6) -> Flight:
+# the arm feedforward's switches (scenario keys, sim.scenario.ControllerSpec)
+ARM_FF_SWITCHES = ("preview", "servo_feedback", "payload_estimate", "force_ff")
+
+
+def record_flight(duration: float = 0.6, arm_ff: bool = False) -> Flight:
     """Fly the Delta-carrying vehicle in the simulator (C++ FlightController port, CTF + L1 +
     end-effector hold, the platform moving 60 mm sideways) and record what the controller
-    saw each step, in the C interface's layout."""
+    saw each step, in the C interface's layout. ``arm_ff``: with the arm feedforward on too
+    (preview, servo feedback, payload estimate, force feedforward), its inputs recorded as
+    dq_arm_inputs_t."""
     from deltaquad import _plant, delta, scenarios
     from deltaquad.geometry import DeltaGeometry
     from deltaquad.sim.controller import attach, load_controller
@@ -92,6 +110,8 @@ def record_flight(duration: float = 0.6) -> Flight:
           "trajectory.settle=0.0",  # the recording starts at once (the loop below runs `duration`)
           "trajectory.arm={platform = [0.0, 0.0, -0.18], segments = [{t = 0.0, duration = 0.25, "
           "profile = 'linear', platform = [0.06, 0.0, -0.2]}]}"]
+    if arm_ff:
+        ov += [f"controller.{k}=true" for k in ARM_FF_SWITCHES]
     s = load_scenario(scenarios.find("hover"), ov)
     plant = build_plant(s)
     ctrl = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller)
@@ -104,7 +124,7 @@ def record_flight(duration: float = 0.6) -> Flight:
     geom = DeltaGeometry(base_radius=gp.base_radius, platform_radius=gp.platform_radius, upper_arm=gp.upper_arm,
                          lower_arm=gp.lower_arm)
     att_col = list(_plant.TELEMETRY_COLUMNS).index("att_roll")
-    rows_s, rows_sp, rows_dt = [], [], []
+    rows_s, rows_sp, rows_dt, rows_arm = [], [], [], []
 
     class Recorder:
         """The C++ port in the loop; each step also records its inputs as the C interface's
@@ -132,6 +152,12 @@ def record_flight(duration: float = 0.6) -> Flight:
             rows_s.append(sens)
             rows_sp.append(sp)
             rows_dt.append(inp[f["dt"]][0])
+            # the port's mapping: present positions as read, the preview by the same IK (NaN: none)
+            ahead = np.asarray(inp[f["sp_arm_ahead"]], float)
+            th_ahead = (delta.inverse_kinematics(geom, ahead, strict=False) if np.all(np.isfinite(ahead))
+                        else np.full(3, np.nan))
+            rows_arm.append(np.concatenate([inp[f["arm_angle"]], th_ahead, inp[f["sp_torque_ff_B"]],
+                                            inp[f["sp_force_ff_B"]]]))
 
     attach(plant.sim, Recorder())
     n = int(round(duration / plant.model.opt.timestep))
@@ -141,7 +167,8 @@ def record_flight(duration: float = 0.6) -> Flight:
     if status != 0:
         raise RuntimeError(f"the recorded flight ended early (status {status})")
     return Flight(np.asarray(rows_dt, np.float32), np.asarray(rows_s, np.float32),
-                  np.asarray(rows_sp, np.float32), ctrl.params)
+                  np.asarray(rows_sp, np.float32), ctrl.params,
+                  np.asarray(rows_arm, np.float32) if arm_ff else None)
 
 
 # ------------------------------------------------------------------ vectors
@@ -253,8 +280,11 @@ def _servo_records(rng) -> list[bytes]:
     return recs
 
 
-def make_vectors(path: Path, flight: Flight, seed: int = 11, n_points: int = 60, max_steps: int | None = None) -> dict:
-    """Write the vector blob; returns a summary (counts, host reference of the flight)."""
+def make_vectors(path: Path, flight: Flight, seed: int = 11, n_points: int = 60, max_steps: int | None = None,
+                 arm_flight: Flight | None = None) -> dict:
+    """Write the vector blob; returns a summary (counts, host reference of the flight).
+    ``arm_flight`` (record_flight(arm_ff=True)): a second flight section, with its own
+    parameters and the arm feedforward's inputs and outputs."""
     from deltaquad import _core
 
     rng = np.random.default_rng(seed)
@@ -262,8 +292,8 @@ def make_vectors(path: Path, flight: Flight, seed: int = 11, n_points: int = 60,
     g, m = _geometry(flight.params.native)
     ik, fk, jac, react = _kinematics_records(g, m, rng, n_points)
     if max_steps is not None:
-        flight = Flight(flight.dt[:max_steps], flight.sensors[:max_steps], flight.setpoints[:max_steps],
-                        flight.params)
+        flight = flight.head(max_steps)
+        arm_flight = arm_flight.head(max_steps) if arm_flight is not None else None
     out, flags = _core.firmware.replay(params, flight.dt, flight.sensors, flight.setpoints)
     flight_blob = bytearray()
     for k in range(len(flight.dt)):
@@ -277,30 +307,45 @@ def make_vectors(path: Path, flight: Flight, seed: int = 11, n_points: int = 60,
         sections.append((kind, len(rows), blob, words))
     sections.append((SEC_SERVO, len(servo), b"".join(servo), SERVO_RECORD.size // 4))
     sections.append((SEC_FLIGHT, len(flight.dt), bytes(flight_blob), FLIGHT_FLOATS_IN + FLIGHT_OUT + 1))
+    arm_out = arm_flags = None
+    if arm_flight is not None:
+        # the section starts with its dq_params_t, then one record per step
+        arm_params = _core.firmware.params_bytes(arm_flight.params.native)
+        arm_out, arm_flags = _core.firmware.replay_arm(arm_params, arm_flight.dt, arm_flight.sensors,
+                                                       arm_flight.setpoints, arm_flight.arm)
+        blob = bytearray(arm_params)
+        for k in range(len(arm_flight.dt)):
+            blob += np.concatenate([[arm_flight.dt[k]], arm_flight.sensors[k], arm_flight.setpoints[k],
+                                    arm_flight.arm[k], arm_out[k]]).astype(np.float32).tobytes()
+            blob += struct.pack("<I", int(arm_flags[k]))
+        sections.append((SEC_FLIGHT_ARM, len(arm_flight.dt), bytes(blob),
+                         FLIGHT_FLOATS_IN + ARM_FLOATS + FLIGHT_ARM_OUT + 1))
     header_size = 16 + 8 * 32
     body = bytearray()
     table = bytearray()
     for kind, count, blob, words in sections:
         rtol, atol = TOL.get(kind, (0.0, 0.0))
-        table += struct.pack("<IIIIffII", kind, count, header_size + len(body), words, rtol, atol, 0, 0)
+        rtol2, atol2 = TOL_ARM_EXTRA if kind == SEC_FLIGHT_ARM else (0.0, 0.0)
+        table += struct.pack("<IIIIffff", kind, count, header_size + len(body), words, rtol, atol, rtol2, atol2)
         body += blob
     table += b"\0" * (8 * 32 - len(table))
     total = header_size + len(body)
     data = struct.pack("<IIII", MAGIC, total, len(sections), len(params)) + bytes(table) + bytes(body)
     Path(path).write_bytes(data)
     return {"bytes": total, "flight_steps": len(flight.dt), "points": n_points, "servo_records": len(servo),
-            "host_out": out, "host_flags": flags}
+            "host_out": out, "host_flags": flags, "arm_out": arm_out, "arm_flags": arm_flags}
 
 
-def flight_record_offset(path: Path) -> tuple[int, int]:
-    """(byte offset, record bytes) of the flight section in a vector file."""
+def flight_record_offset(path: Path, section: int = SEC_FLIGHT) -> tuple[int, int]:
+    """(byte offset of the first record, record bytes) of a flight section in a vector file."""
     data = Path(path).read_bytes()
     n = struct.unpack_from("<I", data, 8)[0]
+    params_bytes = struct.unpack_from("<I", data, 12)[0]
     for i in range(n):
         kind, count, off, words = struct.unpack_from("<IIII", data, 16 + 32 * i)
-        if kind == SEC_FLIGHT:
-            return off, 4 * words
-    raise ValueError("no flight section")
+        if kind == section:
+            return off + (params_bytes if section == SEC_FLIGHT_ARM else 0), 4 * words
+    raise ValueError(f"no section {section}")
 
 
 # ------------------------------------------------------------------ QEMU

@@ -20,6 +20,7 @@ import trace as tr  # noqa: E402
 
 F_CPU = 168e6
 LOOP_HZ = 500.0
+N_TRACED = 25  # steps traced per flight (5 full steps)
 
 
 def _sizes(elf: Path) -> dict:
@@ -54,9 +55,10 @@ def main() -> int:
         return 2
     b = fwtools.build(fwtools.ROOT / "build" / "firmware")
     flight = fwtools.record_flight(0.6)
+    arm = fwtools.record_flight(0.6, arm_ff=True)  # the arm feedforward on as well
     with tempfile.TemporaryDirectory() as td:
         td = Path(td)
-        fwtools.make_vectors(td / "v.bin", flight)
+        fwtools.make_vectors(td / "v.bin", flight, arm_flight=arm)
         run = fwtools.run_qemu(b / "dq_test.elf", td / "v.bin")
         if run.returncode != 0:
             print(run.output)
@@ -64,20 +66,25 @@ def main() -> int:
             return 1
         cal = fwtools.parse_fields("CAL", run.output)
         ticks_per_insn = int(cal["ticks"]) / int(cal["insns"])
-        st = fwtools.parse_fields("STEP", run.output)
+        st = fwtools.parse_fields("STEP ", run.output)
+        st_arm = fwtools.parse_fields("STEP_ARM ", run.output)
         stack = int(fwtools.parse_fields("FLIGHT_STACK", run.output)["step_bytes"])
-        # exact counts from an execution trace of the first 25 steps (5 full ones)
-        fwtools.make_vectors(td / "t.bin", flight, n_points=1, max_steps=25)
+        stack_arm = int(fwtools.parse_fields("FLIGHT_ARM_STACK", run.output)["step_bytes"])
+        # exact counts from an execution trace of the first 25 steps (5 full ones) of each flight
+        fwtools.make_vectors(td / "t.bin", flight, n_points=1, max_steps=N_TRACED, arm_flight=arm)
         log = td / "trace.log"
         r2 = fwtools.run_qemu(b / "dq_test.elf", td / "t.bin", timeout=300,
                               extra=["-d", "in_asm,exec,nochain", "-D", str(log)])
         if r2.returncode != 0:
             print(r2.output)
             return 1
-        steps = tr.analyse(log)
+        traced = tr.analyse(log)
+    steps, steps_arm = traced[:N_TRACED], traced[N_TRACED:]
     full = [s for i, s in enumerate(steps) if i % 5 == 0]  # position and servo ticks every 5th step
     worst = max(full, key=lambda s: s["cycles"])
     worst_any = max(steps, key=lambda s: s["cycles"])
+    full_arm = [s for i, s in enumerate(steps_arm) if i % 5 == 0]
+    worst_arm = max(full_arm, key=lambda s: s["cycles"])
     sz = _sizes(b / "dq_flight.elf")
     us = worst["cycles"] / F_CPU * 1e6
     print("deltaquad flight code on the STM32F405 (Cortex-M4F, 168 MHz), measured under qemu-system-arm 7.2")
@@ -91,10 +98,19 @@ def main() -> int:
           f"= {us:.1f} us at 168 MHz = {100 * us * 1e-6 * LOOP_HZ:.2f} % of the 500 Hz loop")
     print(f"    flash wait states may add 0-40 %: up to {1.4 * us:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
-          f"double-precision instructions executed: {sum(s['double'] for s in steps)}")
+          f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
     print("  where a full step goes (instructions):")
-    for name, n in tr.function_split([worst])[:12]:
+    for name, n in tr.function_split([worst])[:16]:
         print(f"    {n:7.0f}  {name[:100]}")
+    us_arm = worst_arm["cycles"] / F_CPU * 1e6
+    print("  with the arm feedforward on as well (preview, servo feedback, payload estimate, force feedforward):")
+    print(f"    full step exact {worst_arm['insns']} instructions, {worst_arm['cycles']} cycles = {us_arm:.1f} us "
+          f"({100 * us_arm * 1e-6 * LOOP_HZ:.2f} % of the loop); over its flight ({st_arm['steps']} steps) by "
+          f"SysTick: mean {int(st_arm['ticks_sum']) / int(st_arm['steps']) / ticks_per_insn:.0f} insn, worst "
+          f"{int(st_arm['ticks_max']) / ticks_per_insn:.0f} insn (step {st_arm['at']}); stack {stack_arm} B")
+    print("    its largest parts (instructions):")
+    for name, n in tr.function_split([worst_arm])[:8]:
+        print(f"      {n:7.0f}  {name[:100]}")
     print(f"  flash: flight core (core/ + Eigen) {sz['core']} B, C interface {sz['c_interface']} B, "
           f"libm/libc {sz['libm_libc']} B; whole flight image {sz['image_flash']} B")
     print(f"  RAM: static {sz['image_ram_static']} B, heap {sz['heap']} B (no heap: malloc fails to link), "
@@ -104,8 +120,9 @@ def main() -> int:
     bud = sb.budget(1_000_000, 3, 4, 6, 20.0, 100.0)
     print(f"  servo bus at 1 Mbaud, 100 Hz: goal sync write {bud['write_us']:.0f} us + 3 reads of position, speed, "
           f"load {bud['read_us']:.0f} us = {bud['total_us']:.0f} us per cycle ({100 * bud['share']:.1f} % of the bus)")
+    print(f"  feedforward on: insn_per_step={worst_arm['insns']} est_us_168MHz={us_arm:.1f} stack_bytes={stack_arm}")
     goals = [("<= 25 us per full step", us <= 25.0), ("flight core <= 32 KB flash", sz["core"] <= 32 * 1024),
-             ("zero heap", sz["heap"] == 0), ("no double precision executed", all(s["double"] == 0 for s in steps))]
+             ("zero heap", sz["heap"] == 0), ("no double precision executed", all(s["double"] == 0 for s in traced))]
     for g, ok in goals:
         print(f"  goal {g}: {'met' if ok else 'NOT MET'}")
     print(f"insn_per_step={worst['insns']} est_us_168MHz={us:.1f} flash_bytes={sz['core']} "

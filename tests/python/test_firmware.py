@@ -25,7 +25,7 @@ pytestmark = pytest.mark.skipif(not fwtools.env_ok(), reason="arm-none-eabi tool
 def fw(tmp_path_factory):
     b = fwtools.build(ROOT / "build" / "firmware")
     vec = tmp_path_factory.mktemp("fw") / "vectors.bin"
-    info = fwtools.make_vectors(vec, fwtools.record_flight(0.6))
+    info = fwtools.make_vectors(vec, fwtools.record_flight(0.6), arm_flight=fwtools.record_flight(0.6, arm_ff=True))
     return b, vec, info
 
 
@@ -35,13 +35,19 @@ def test_emulated_image_passes_every_vector(fw):
     assert not r.timed_out, r.output
     assert r.returncode == 0, r.output
     assert "PASS" in r.output
-    for name, n in (("ik", 62), ("fk", 60), ("jacobian", 60), ("reaction", 60), ("servo_bus", 80), ("flight", 300)):
+    for name, n in (("ik", 62), ("fk", 60), ("jacobian", 60), ("reaction", 60), ("servo_bus", 80), ("flight", 300),
+                    ("flight_arm", 300)):
         f = fwtools.parse_fields(f"SECTION {name} ", r.output)
         assert int(f["records"]) == n and int(f["fails"]) == 0
     assert int(fwtools.parse_fields("SECTION params", r.output)["fails"]) == 0
     # the comparison is on a flight that moved: commands and the CTF torque vary
     out = info["host_out"]
     assert np.ptp(out[:, 0]) > 1.0 and np.ptp(out[:, 18:21]) > 1e-3
+    # and the arm feedforward worked in its flight: the preview was used, the servo-feedback
+    # offset and the arm's force feedforward moved
+    arm, flags = info["arm_out"], info["arm_flags"]
+    assert np.mean((flags & (1 << 16)) != 0) > 0.9
+    assert np.ptp(arm[:, 24:27]) > 1e-3 and np.ptp(arm[:, 28:31]) > 1e-4
 
 
 def test_one_perturbed_flight_value_fails_the_image(fw):
@@ -58,6 +64,22 @@ def test_one_perturbed_flight_value_fails_the_image(fw):
     assert "mismatch flight record 150" in r.output
     f = fwtools.parse_fields("SECTION flight ", r.output)
     assert int(f["fails"]) == 1
+
+
+def test_one_perturbed_arm_flight_value_fails_the_image(fw):
+    b, vec, _ = fw
+    data = bytearray(vec.read_bytes())
+    off, size = fwtools.flight_record_offset(vec, fwtools.SEC_FLIGHT_ARM)
+    k = off + 150 * size + 4 * (1 + 15 + 20 + 12 + 1)  # record 150, want[1] = omega of rotor 2
+    (v,) = struct.unpack_from("<f", data, k)
+    struct.pack_into("<f", data, k, v * 1.001)
+    bad = vec.with_name("perturbed_arm.bin")
+    bad.write_bytes(bytes(data))
+    r = fwtools.run_qemu(b / "dq_test.elf", bad)
+    assert r.returncode == 1, r.output
+    assert "mismatch flight_arm record 150" in r.output
+    assert int(fwtools.parse_fields("SECTION flight_arm ", r.output)["fails"]) == 1
+    assert int(fwtools.parse_fields("SECTION flight ", r.output)["fails"]) == 0
 
 
 def test_a_hang_or_fault_is_a_failure(fw, tmp_path):

@@ -12,9 +12,8 @@ L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.i
 #endif
 
 // Copy v into held when finite, else keep held; returns whether v was finite.
-template <class V>
-bool take(const V& v, V& held) {
-  if (v.allFinite()) {
+inline bool take(const Vec3& v, Vec3& held) {
+  if (std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])) {
     held = v;
     return true;
   }

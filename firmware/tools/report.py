@@ -23,6 +23,13 @@ LOOP_HZ = 500.0
 N_TRACED = 25  # steps traced per flight (5 full steps)
 
 
+def _short(sym: str) -> str:
+    """dq::f32::delta_pose(...) for _ZN2dq3f3210delta_poseE...: the demangled name without arguments."""
+    r = subprocess.run(["arm-none-eabi-c++filt", sym], capture_output=True, text=True)
+    name = r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else sym
+    return (name.split("(")[0] if "(" in name else name)[:90]
+
+
 def _sizes(elf: Path) -> dict:
     out = subprocess.run(["arm-none-eabi-nm", "-S", "-C", str(elf)], capture_output=True, text=True, check=True).stdout
     groups = {"core": 0, "c_interface": 0, "libm_libc": 0}
@@ -99,18 +106,20 @@ def main() -> int:
     print(f"    flash wait states may add 0-40 %: up to {1.4 * us:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
           f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
-    print("  where a full step goes (instructions):")
+    print("  where a full step goes (instructions, cycles of the model, by function; callees apart):")
+    cyc = dict(tr.function_split([worst], "func_cycles"))
     for name, n in tr.function_split([worst])[:16]:
-        print(f"    {n:7.0f}  {name[:100]}")
+        print(f"    {n:7.0f} {cyc.get(name, 0):7.0f}  {_short(name)}")
     us_arm = worst_arm["cycles"] / F_CPU * 1e6
     print("  with the arm feedforward on as well (preview, servo feedback, payload estimate, force feedforward):")
     print(f"    full step exact {worst_arm['insns']} instructions, {worst_arm['cycles']} cycles = {us_arm:.1f} us "
           f"({100 * us_arm * 1e-6 * LOOP_HZ:.2f} % of the loop); over its flight ({st_arm['steps']} steps) by "
           f"SysTick: mean {int(st_arm['ticks_sum']) / int(st_arm['steps']) / ticks_per_insn:.0f} insn, worst "
           f"{int(st_arm['ticks_max']) / ticks_per_insn:.0f} insn (step {st_arm['at']}); stack {stack_arm} B")
-    print("    its largest parts (instructions):")
+    print("    its largest parts (instructions, cycles):")
+    cyc_arm = dict(tr.function_split([worst_arm], "func_cycles"))
     for name, n in tr.function_split([worst_arm])[:8]:
-        print(f"      {n:7.0f}  {name[:100]}")
+        print(f"      {n:7.0f} {cyc_arm.get(name, 0):7.0f}  {_short(name)}")
     print(f"  flash: flight core (core/ + Eigen) {sz['core']} B, C interface {sz['c_interface']} B, "
           f"libm/libc {sz['libm_libc']} B; whole flight image {sz['image_flash']} B")
     print(f"  RAM: static {sz['image_ram_static']} B, heap {sz['heap']} B (no heap: malloc fails to link), "

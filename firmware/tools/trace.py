@@ -102,28 +102,31 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
             if insns is None:
                 continue
             if sym == begin_sym:
-                cur = {"insns": 0, "cycles": 0, "func": Counter(), "double": 0}
+                cur = {"insns": 0, "cycles": 0, "func": Counter(), "func_cycles": Counter(), "double": 0}
             elif sym == end_sym and cur is not None:
                 steps.append(cur)
                 cur = None
             if cur is not None:
                 if prev_last is not None and prev_last[0] + prev_last[1] != pc:
                     cur["cycles"] += 2  # the previous block ended in a taken branch
+                    cur["func_cycles"][sym or "?"] += 2
                 for _, _, mn, ops in insns:
                     c = insn_cycles(mn, ops)
                     cur["insns"] += 1
                     cur["cycles"] += c
                     cur["func"][sym or "?"] += 1
+                    cur["func_cycles"][sym or "?"] += c
                     if _is_float_double(mn, ops):
                         cur["double"] += 1
             prev_last = (insns[-1][0], insns[-1][1])
     return steps
 
 
-def function_split(steps) -> list[tuple[str, float]]:
+def function_split(steps, key: str = "func") -> list[tuple[str, float]]:
+    """Mean per step by function (key "func": instructions, "func_cycles": cycles), largest first."""
     tot = defaultdict(int)
     for s in steps:
-        for k, v in s["func"].items():
+        for k, v in s[key].items():
             tot[k] += v
     n = max(len(steps), 1)
     return sorted(((k, v / n) for k, v in tot.items()), key=lambda kv: -kv[1])

@@ -1,6 +1,8 @@
 // Flight-control blocks, run for dq::real = double and = float.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -107,6 +109,31 @@ TEST(L1, PredictorTracksThePlantExactlyWithoutUncertainty) {
   }
   EXPECT_LT(run.max_xtilde, kDouble ? 1e-12 : 2e-5);
   EXPECT_LT(max_ua, kDouble ? 1e-9 : 2e-3);
+}
+
+// The update's short predictor form, xh(k+1) = e^{A Ts} x + Phi B_r r + Phi B_m u_a, against
+// the long one it equals, e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2), on a run with
+// a disturbance (so that xh and x differ and the adaptation acts).
+TEST(L1, ShortPredictorFormEqualsTheLongOne) {
+  L1Run run;
+  real worst = 0, scale = 0;
+  for (int k = 0; k < 400; ++k) {
+    const real r = k > 50 ? real(0.1) : 0;
+    const Vec6 xh = run.s.x_hat;
+    const bool primed = run.s.primed;
+    run.s.tau_model = run.plant.x(2);
+    const L1Input in = run.plant.input(r);
+    const L1Output o = l1_update(run.d, run.s, in);
+    const Vec6 x = l1_measured_state(run.s, in);
+    const Vec6 xh0 = primed ? xh : x;
+    const Vec6 longform = run.d.eAT * xh0 + run.d.PhiBr * in.r + run.d.PhiBm * (o.u_a + o.sigma_m) +
+                          run.d.PhiBum * o.sigma_um;
+    worst = std::max(worst, (run.s.x_hat - longform).cwiseAbs().maxCoeff());
+    scale = std::max(scale, longform.cwiseAbs().maxCoeff());
+    run.plant.step(run.d, r, o.u_a, k > 100 ? real(0.02) : real(0));
+  }
+  EXPECT_GT(scale, real(1e-3));
+  EXPECT_LT(worst, (kDouble ? real(1e-10) : real(2e-4)) * scale);
 }
 
 TEST(L1, EstimatesAConstantMatchedDisturbanceWithinAFewSteps) {
@@ -270,6 +297,45 @@ TEST(Ctf, BuiltInDeltaModelStaticsAndVariants) {
   EXPECT_EQ(o.status, Status::ok);
   EXPECT_FALSE(o.external_model);
   EXPECT_LT((o.torque_ff_B + T).norm(), kDouble ? 1e-9 : 1e-4);
+}
+
+// The in-place step writes every output: into a stale output (the last step's, or garbage)
+// it gives what the value-returning step gives, on full steps and the ones between.
+TEST(FlightController, InPlaceStepWritesEveryOutput) {
+  FlightControllerParams p = reference_flight_controller_params();
+  p.enable_ee_hold = true;
+  FlightController a, b;
+  ASSERT_EQ(a.init(p), Status::ok);
+  ASSERT_EQ(b.init(p), Status::ok);
+  FlightControllerOutput kept;
+  for (int k = 0; k < 60; ++k) {
+    Sensors sn;
+    sn.att = Vec3(real(0.01) * std::sin(real(0.1) * k), real(-0.02), real(0.1));
+    sn.rate_B = Vec3(real(0.05), real(-0.03) * std::cos(real(0.2) * k), 0);
+    sn.accel_B = Vec3(0, real(0.1), real(-0.2));
+    Setpoints sp;
+    sp.ee_target_W = Vec3(real(0.01) * k / 60, 0, real(-0.25));
+    sp.theta = Vec3::Constant(real(0.4));
+    if (k == 30) std::memset(static_cast<void*>(&kept), 0xFF, sizeof kept);  // NaN everywhere
+    const FlightControllerOutput o = a.step(real(0.002), sn, sp);
+    b.step(real(0.002), sn, sp, kept);
+    const Telemetry &t = o.telemetry, &u = kept.telemetry;
+    ASSERT_EQ(o.omega, kept.omega);
+    ASSERT_EQ(o.theta_cmd, kept.theta_cmd);
+    ASSERT_EQ(t.flags, u.flags);
+    ASSERT_EQ(t.pos_tick, u.pos_tick);
+    ASSERT_EQ(t.servo_tick, u.servo_tick);
+    ASSERT_EQ(t.torque_cmd_B, u.torque_cmd_B);
+    ASSERT_EQ(t.ctf.torque_arm_B, u.ctf.torque_arm_B);
+    ASSERT_EQ(t.ctf.platform_D, u.ctf.platform_D);
+    ASSERT_EQ(t.ee.theta_cmd, u.ee.theta_cmd);
+    ASSERT_EQ(t.ee.target_D, u.ee.target_D);
+    ASSERT_EQ(t.l1[0].x_tilde, u.l1[0].x_tilde);
+    ASSERT_EQ(t.l1[1].sigma_um, u.l1[1].sigma_um);
+    ASSERT_EQ(t.mixer.wrench_achieved, u.mixer.wrench_achieved);
+    ASSERT_EQ(t.position.att_cmd, u.position.att_cmd);
+    ASSERT_EQ(t.attitude.torque_B, u.attitude.torque_B);
+  }
 }
 
 TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {

@@ -250,3 +250,47 @@ TEST(DeltaDynamics, InertiaCancellation) {
     EXPECT_NEAR(tau[j], F.dot((pp - pm) / (2 * h)), kDouble ? 1e-8 : 2e-4);
   }
 }
+
+// The pose path (one FK, J_p^-1 by cofactors, the joint motion given) against the path
+// from the platform trajectory (inverse kinematics, LU): the same wrench, torques, tensions.
+TEST(DeltaDynamics, PosePathAgreesWithTheTrajectoryPath) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.01), real(-0.005), 0));
+  const Vec3 gv(real(0.8), real(-0.5), real(-9.7));
+  const real tol = kDouble ? real(1e-9) : real(1e-3);
+  for (int k = 0; k < 40; ++k) {
+    Vec3 p, v, a;
+    traj(0.013 * k, p, v, a);
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      DeltaDynamics ref;
+      ASSERT_EQ(delta_dynamics(g, m, p, v, a, gv, model, ref, false), Status::ok);
+      DeltaPose pose;
+      ASSERT_EQ(delta_pose(g, ref.joints.theta, pose), Status::ok);
+      EXPECT_LT((pose.p_D - p).norm(), kDouble ? 1e-12 : 2e-6);
+      EXPECT_LT((pose.Jp_inv * pose.parts.Jp - Mat3::Identity()).norm(), kDouble ? 1e-12 : 1e-5);
+      Mat3 J, Jref;
+      ASSERT_EQ(delta_jacobian(pose, J), Status::ok);
+      ASSERT_EQ(delta_jacobian(g, ref.joints.theta, p, Jref), Status::ok);
+      EXPECT_LT((J - Jref).norm(), tol * Jref.norm());
+      DeltaDynamics d;
+      ASSERT_EQ(delta_dynamics(g, m, pose, ref.joints.theta_dot, ref.joints.theta_ddot, a, gv, model, d), Status::ok);
+      const real scale = ref.force_D.norm() + ref.torque_D.norm() / g.lower_arm;
+      EXPECT_LT((d.force_D - ref.force_D).norm(), tol * scale);
+      EXPECT_LT((d.torque_D - ref.torque_D).norm(), tol * scale * g.lower_arm);
+      EXPECT_LT((d.tau - ref.tau).norm(), tol * (ref.tau.norm() + scale * g.upper_arm));
+      EXPECT_LT((d.rod_tension - ref.rod_tension).norm(), tol * (ref.rod_tension.norm() + scale));
+      Vec3 ti, ti_ref;
+      ASSERT_EQ(delta_inertia_cancellation(m, pose, a, ti), Status::ok);
+      ASSERT_EQ(delta_inertia_cancellation(g, m, p, a, Mat3::Identity(), ti_ref, false), Status::ok);
+      EXPECT_LT((ti - ti_ref).norm(), tol * ti_ref.norm() + (kDouble ? 1e-15 : 1e-8));
+    }
+  }
+  // an arm folded onto its link (J_q_i = 0): singular, as the trajectory path finds it
+  DeltaPose pose;
+  ASSERT_EQ(delta_pose(g, Vec3(0, 0, 0), pose), Status::ok);
+  pose.parts.Jq[1] = 0;
+  DeltaDynamics d;
+  EXPECT_EQ(delta_dynamics(g, inertia(), pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), gv, DeltaModel::full, d),
+            Status::singular);
+  EXPECT_FALSE(d.tau.allFinite());
+}

@@ -15,7 +15,9 @@
  *
  * The Delta: the platform target in D comes from dqCfSetArmTarget (default: the rest
  * pose); the servo goal packet (dq_servo_bus.h) goes to dqCfServoBusSend on the servo
- * ticks, a weak no-op that the board's RS-485 UART code overrides. */
+ * ticks. dqCfServoBusInit and dqCfServoBusSend are weak no-ops here: the RS-485 bus of
+ * dq_cf_servo_uart.c (the firmware's UART2 with the transceiver's direction enable)
+ * replaces them in the firmware build; the suite compiles this file alone. */
 #include <math.h>
 #include <string.h>
 
@@ -35,6 +37,8 @@ static float g_arm_D[3] = {0.0f, 0.0f, -0.18f};
 static float g_mount_B[3];
 static dq_sb_servo_t g_servos[3] = {{1, 512.0f, 1}, {2, 512.0f, 1}, {3, 512.0f, 1}};
 static float g_servo_rate = 13.2f; /* rad/s, the RX-24F's no-load speed */
+
+__attribute__((weak)) void dqCfServoBusInit(void) {}
 
 __attribute__((weak)) void dqCfServoBusSend(const uint8_t* data, uint32_t n) {
   (void)data;
@@ -60,6 +64,7 @@ void controllerOutOfTreeInit(void) {
   memcpy(&p, dq_cf_params_blob, sizeof p);
   memcpy(g_mount_B, p.quad.delta_mount_B, sizeof g_mount_B);
   g_init = dq_fc_init(&p);
+  if (g_init == DQ_OK) dqCfServoBusInit();
 }
 
 bool controllerOutOfTreeTest(void) { return g_init == DQ_OK; }

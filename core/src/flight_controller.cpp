@@ -13,7 +13,8 @@ L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.i
 
 // Copy v into held when finite, else keep held; returns whether v was finite.
 inline bool take(const Vec3& v, Vec3& held) {
-  if (std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2])) {
+  // x - x is 0 for a finite x and NaN for an infinite or NaN one
+  if ((v[0] - v[0]) + (v[1] - v[1]) + (v[2] - v[2]) == 0) {
     held = v;
     return true;
   }
@@ -199,6 +200,7 @@ Status FlightController::init(const FlightControllerParams& p, const L1Design (&
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
   p_ = p;
   for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
+  mix_p_ = MixerParams{p_.quad};
   mix_A_ = mixer_matrix(p_.quad);
   mix_Ai_ = mixer_inverse(p_.quad);
   reset();
@@ -422,7 +424,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
                  p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
     tm.ctf = ctf_update(*cp, s_.ctf, arm_model_, cin, dt);
-    s_.model_hist.push(tm.ctf.theta - cin.theta_offset);
+    if (p_.enable_servo_feedback) s_.model_hist.push(tm.ctf.theta - cin.theta_offset);  // (read only there)
     if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
       tm.flags |= kFlagCtfFailed;
       if (!s_.ctf.servo.theta.allFinite() || !s_.ctf.servo.theta_dot.allFinite()) s_.ctf = CtfState{};
@@ -475,7 +477,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   tm.thrust_cmd = thrust;
   tm.att_cmd = att_cmd;
   const Vec4 wrench(thrust, torque[0], torque[1], torque[2]);
-  tm.mixer = mixer_update(MixerParams{p_.quad}, mix_A_, mix_Ai_, wrench);
+  tm.mixer = mixer_update(mix_p_, mix_A_, mix_Ai_, wrench);
   if (tm.mixer.saturated) tm.flags |= kFlagMixerSaturated;
   if (tm.mixer.thrust_limited) tm.flags |= kFlagThrustLimited;
   // the L1 motor model sees the torque command of its loop (u_b + u_a)

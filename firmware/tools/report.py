@@ -27,6 +27,7 @@ def _short(sym: str) -> str:
     """dq::f32::delta_pose(...) for _ZN2dq3f3210delta_poseE...: the demangled name without arguments."""
     r = subprocess.run(["arm-none-eabi-c++filt", sym], capture_output=True, text=True)
     name = r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else sym
+    name = name.replace("(anonymous namespace)", "{anonymous}")
     return (name.split("(")[0] if "(" in name else name)[:90]
 
 
@@ -104,6 +105,9 @@ def main() -> int:
     print(f"    exact {worst['insns']} instructions, {worst['cycles']} cycles (cost model, zero wait states) "
           f"= {us:.1f} us at 168 MHz = {100 * us * 1e-6 * LOOP_HZ:.2f} % of the 500 Hz loop")
     print(f"    flash wait states may add 0-40 %: up to {1.4 * us:.1f} us")
+    last = full[-1]  # past the first steps' one-time work (the filters' exponentials)
+    print(f"    the last full step traced (step {5 * (len(full) - 1)}): {last['insns']} instructions, "
+          f"{last['cycles']} cycles = {last['cycles'] / F_CPU * 1e6:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
           f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
     print("  where a full step goes (instructions, cycles of the model, by function; callees apart):")

@@ -201,6 +201,7 @@ class FlightController {
   FlightControllerState s_{};
   L1Design l1d_[2]{};
   ArmReactionModel arm_model_{};
+  MixerParams mix_p_{};
   Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
   bool ok_ = false;
 };

@@ -16,6 +16,7 @@
 #include "dq/flight_controller.hpp"
 #include "dq_flight.h"
 #include "dq_flight_core.hpp"
+#include "dq_link.h"
 #include "dq_servo_bus.h"
 
 namespace dqb {
@@ -106,6 +107,12 @@ std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, 
   nb::capsule co(out, [](void* q) noexcept { delete[] static_cast<float*>(q); });
   nb::capsule cf(flags, [](void* q) noexcept { delete[] static_cast<uint32_t*>(q); });
   return std::make_pair(F32Out(out, {n, w}, co), U32Out(flags, {n}, cf));
+}
+
+const CInterface& c_interface(bool float_core) {
+  static const CInterface dbl{dq_fc_init, dq_fc_step_arm, dq_fc_telemetry};
+  static const CInterface flt{dq_f32_fc_init, dq_f32_fc_step_arm, dq_f32_fc_telemetry};
+  return float_core ? flt : dbl;
 }
 
 }  // namespace
@@ -281,6 +288,79 @@ void bind_firmware(nb::module_& m) {
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a, "arm"_a,
       "As replay through dq_fc_step_arm with the arm inputs (N, 12: theta_meas, theta_ahead, torque_ff_B, "
       "force_ff_B): outputs (N, 31), replay's 24 then force_ff_B 3, payload mass 1, theta_offset 3.");
+  fw.attr("COMMAND_WORDS") = int(DQ_LINK_COMMAND_WORDS);
+  fw.attr("LINK_MAX_PAYLOAD") = int(DQ_LINK_MAX_PAYLOAD);
+  fw.def(
+      "link_frame",
+      [](int kind, const nb::bytes& body) {
+        if (kind < 0 || kind > 0xFF) throw nb::value_error("link_frame: the frame type is one byte");
+        const std::size_t n = 4 + body.size();
+        if (n > DQ_LINK_MAX_PAYLOAD)
+          throw nb::value_error(("link_frame: a payload of " + std::to_string(n) + " bytes, at most " +
+                                 std::to_string(DQ_LINK_MAX_PAYLOAD))
+                                    .c_str());
+        uint8_t p[DQ_LINK_MAX_PAYLOAD + 2] = {uint8_t(kind), 0, 0, 0};
+        std::memcpy(p + 4, body.c_str(), body.size());
+        const uint16_t crc = dq_link_crc16(p, n, 0xFFFFu);
+        p[n] = uint8_t(crc & 0xFFu);
+        p[n + 1] = uint8_t(crc >> 8);
+        uint8_t f[DQ_LINK_MAX_FRAME + 1];
+        const std::size_t m = dq_link_cobs_encode(p, n + 2, f, DQ_LINK_MAX_FRAME);
+        f[m] = 0;
+        return to_bytes(f, m + 1);
+      },
+      "kind"_a, "body"_a,
+      "A frame on the wire (dq_link.h): COBS(type, 3 zero bytes, body, CRC-16 little-endian) and the 0x00 "
+      "delimiter, by the image's own dq_link.c.");
+  fw.def(
+      "link_unframe",
+      [](const nb::bytes& raw) {
+        uint8_t p[DQ_LINK_MAX_PAYLOAD + 2];
+        const std::size_t m = raw.size() == 0 ? 0
+            : dq_link_cobs_decode(reinterpret_cast<const uint8_t*>(raw.c_str()), raw.size(), p, sizeof p);
+        if (m == 0) throw nb::value_error("bad COBS block");
+        if (m < 6)
+          throw nb::value_error(("frame of " + std::to_string(m) + " bytes: shorter than header + CRC").c_str());
+        const uint16_t crc = uint16_t(p[m - 2] | (p[m - 1] << 8));
+        if (dq_link_crc16(p, m - 2, 0xFFFFu) != crc) throw nb::value_error("bad CRC");
+        return std::make_pair(int(p[0]), to_bytes(p + 4, m - 6));
+      },
+      "raw"_a,
+      "(type, body) of one frame without its delimiter (dq_link.c's COBS and CRC); ValueError when corrupted.");
+  fw.def(
+      "host_init",
+      [](const nb::bytes& b, bool float_core) {
+        const dq_params_t p = params_from_bytes(b);
+        return int(c_interface(float_core).init(&p));
+      },
+      "params"_a, "float_core"_a,
+      "dq_fc_init of the host C interface (over the float core or the double one): the dq_error_t code. "
+      "One instance of each (the C interface's static storage).");
+  fw.def(
+      "host_step",
+      [](const F32In& x, bool float_core) {
+        const std::size_t ns = sizeof(dq_sensors_t) / sizeof(float), nsp = sizeof(dq_setpoints_t) / sizeof(float);
+        if (x.ndim() != 1 || x.shape(0) != 1 + ns + nsp)
+          throw nb::value_error(("host_step: x is dt, sensors, setpoints: " + std::to_string(1 + ns + nsp) +
+                                 " float32")
+                                    .c_str());
+        const CInterface& fc = c_interface(float_core);
+        dq_sensors_t s;
+        dq_setpoints_t sp;
+        std::memcpy(&s, x.data() + 1, sizeof s);
+        std::memcpy(&sp, x.data() + 1 + ns, sizeof sp);
+        dq_commands_t c;
+        const dq_error_t e = fc.step(x.data()[0], &s, &sp, nullptr, &c);
+        dq_telemetry_t t;
+        fc.telemetry(&t);
+        uint32_t w[DQ_LINK_COMMAND_WORDS];
+        dq_link_pack_commands(0, uint32_t(e), 0, &c, &t, w);
+        return to_bytes(reinterpret_cast<const uint8_t*>(w), sizeof w);
+      },
+      "x"_a, "float_core"_a,
+      "One dq_fc_step + dq_fc_telemetry of the host C interface on x = (dt, dq_sensors_t, dq_setpoints_t) "
+      "float32: the words of the reply the flight image sends (dq_link.h COMMANDS; sequence number and "
+      "ticks 0).");
 }
 
 }  // namespace dqb

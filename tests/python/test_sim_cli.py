@@ -32,7 +32,8 @@ def test_run_hover_writes_log_and_metrics(tmp_path):
     import pyarrow.parquet as pq
 
     truth = pq.read_table(tmp_path / "log" / "truth")  # a stream directory reads as one table
-    assert truth.num_rows == 2000 and truth.column_names[:4] == ["t", "px", "py", "pz"]
+    assert truth.num_rows == round(2.0 * meta["scenario"]["logging"]["truth_hz"])  # 2 s at the truth rate
+    assert truth.column_names[:4] == ["t", "px", "py", "pz"]
 
 
 def test_bad_override_names_field_value_and_limit(tmp_path):
@@ -51,3 +52,11 @@ def test_baseline_controller_needs_the_core_flight_controller(tmp_path):
         assert r.returncode == 0, r.stderr
     else:
         assert r.returncode == 2 and "FlightController" in r.stderr
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path):
+    # stderr captured into a pipe (a log file, CI): no bar and no carriage returns or escape codes
+    r = run("scenarios/hover.toml", "--out", str(tmp_path), "--duration", "0.5")
+    assert r.returncode == 0, r.stderr
+    assert "\r" not in r.stderr and "\x1b" not in r.stderr and "sim s" not in r.stderr, r.stderr[:200]
+    assert "run: completed" in r.stdout

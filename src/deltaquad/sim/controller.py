@@ -15,7 +15,8 @@ scenario as ``controller.kind = "python"``, ``controller.entry = "module:factory
 booleans override): by default the C++ port in the loop (:class:`CppFlightController`,
 plant/include/dqp/flight_controller_port.hpp, no Python per step), with the parameters of
 :func:`sim_params`; ``controller.impl = "mcu"`` flies the flight image on the emulated STM32F405
-(:mod:`deltaquad.sim.mcu`, processor in the loop).
+(:mod:`deltaquad.sim.mcu`, processor in the loop), ``"host_float"`` the same C interface
+built for the host over the float core.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
                enable_l1: bool = True, enable_position: bool = True, enable_ee_hold: bool = False,
                ctf_model: str = "full", ee_max_correction: float | None = None, enable_preview: bool = False,
                enable_servo_feedback: bool = False, enable_payload_estimate: bool = False,
-               enable_force_ff: bool = False) -> FlightControllerParams:
+               enable_force_ff: bool = False, enable_com_hold: bool = False) -> FlightControllerParams:
     """The controller's parameters for the simulated vehicle of ``ctx`` (ControllerContext):
     its airframe, the mass it knows (payload excluded), total inertia +10 % for the arm, the
     L1 designed for the control period, and the switches. Serial arm: the CTF uses the
@@ -73,7 +74,8 @@ def sim_params(ctx, params: FlightControllerParams | None = None, *, enable_ctf:
         l1=dataclasses.replace(p.l1, Ts=ctx.control_dt), att_rate_hz=1.0 / ctx.control_dt, ctf=ctf,
         ee_geom=ee_geom, enable_ctf=enable_ctf, enable_l1=enable_l1, enable_position=enable_position,
         enable_ee_hold=enable_ee_hold, enable_preview=enable_preview, enable_servo_feedback=enable_servo_feedback,
-        enable_payload_estimate=enable_payload_estimate, enable_force_ff=enable_force_ff)
+        enable_payload_estimate=enable_payload_estimate, enable_force_ff=enable_force_ff,
+        enable_com_hold=enable_com_hold)
 
 
 @dataclass
@@ -133,6 +135,10 @@ def load_controller(kind: str, entry: str, context: ControllerContext, spec=None
             from .mcu import McuFlightController
 
             return McuFlightController(params, context)
+        if spec.impl == "host_float":
+            from .mcu import HostFloatFlightController
+
+            return HostFloatFlightController(params, context)
         return CppFlightController(params, context)
     raise ScenarioError(f"controller.kind = {kind!r} is invalid: must be 'baseline', 'ctf', 'ctf_l1' or 'python'")
 

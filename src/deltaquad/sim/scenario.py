@@ -25,6 +25,7 @@ from ._mirror import check_finite, check_finite_positive, check_nonneg, check_ra
 from .atmosphere import AtmosphereParams, WindParams
 from .battery import BatteryParams
 from .faults import Fault
+from .params import PLANT_TIMESTEP
 from .propulsion import PropulsionParams
 from .radio import RadioParams
 from .reference import TrajectoryError, parse_trajectory, setpoint_table
@@ -38,15 +39,20 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class PhysicsSpec:
-    timestep: float = param(1e-3, "s", "assumed: physics at 1 kHz or finer (docs/dynamics.md measures the 1 ms step)")
+    timestep: float = param(PLANT_TIMESTEP, "s", "docs/simulator.md, Representation and step: the 2 ms step keeps the arm's "
+                            "reaction within 0.8 % RMS of the fine-step truth; 0.001 is the 1 kHz fine plant")
     integrator: str = param("Euler", "-", "semi-implicit Euler (the loop splits mj_step1/mj_step2; not RK4)")
+    delta_model: str = param("rods", "-", "docs/dynamics.md, Representations: the Delta in MuJoCo (rods: one rod "
+                             "per parallelogram; pairs: both rods, the fine model; lumped: no rod bodies)")
 
     def __post_init__(self) -> None:
         check_finite_positive(self, "timestep")
-        if self.timestep > 1e-3:
-            raise fail(self, "timestep", self.timestep, "<= 0.001 s (physics at >= 1 kHz)")
+        if self.timestep > 2e-3:
+            raise fail(self, "timestep", self.timestep, "<= 0.002 s (physics at >= 500 Hz)")
         if self.integrator not in ("Euler", "implicitfast", "implicit"):
             raise fail(self, "integrator", self.integrator, "one of Euler, implicitfast, implicit")
+        if self.delta_model not in ("pairs", "rods", "lumped"):
+            raise fail(self, "delta_model", self.delta_model, "one of pairs, rods, lumped")
 
 
 @dataclass(frozen=True)
@@ -59,9 +65,10 @@ class Rates:
 
 @dataclass(frozen=True)
 class Logging:
-    truth_hz: float = param(1000.0, "Hz", "physics rate: the truth as MuJoCo integrates it")
-    motors_hz: float = param(1000.0, "Hz", "physics rate")
-    battery_hz: float = param(1000.0, "Hz", "physics rate (energy balance checks use it)")
+    truth_hz: float = param(500.0, "Hz", "physics rate (the default; scenario_from_dict sets it from "
+                            "physics.timestep): the truth as MuJoCo integrates it")
+    motors_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz)")
+    battery_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz; energy balance checks use it)")
     air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
     chunk_s: float = param(2.0, "s", "simulated time between Parquet parts (at most what a crash loses)")
 
@@ -130,8 +137,9 @@ class ControllerSpec:
     kind: str = param("baseline", "-", "'baseline' (core FlightController: PID cascade), 'ctf' (+ CTF), "
                       "'ctf_l1' (+ CTF + L1) or 'python' (a factory)")
     entry: str = param("", "-", "'module:factory' for kind = 'python'")
-    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default) or 'mcu' (the flight "
-                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu)")
+    impl: str = param("cpp", "-", "the FlightController kinds: 'cpp' (C++ port in the loop, default), 'mcu' (the flight "
+                      "image on the emulated STM32F405, processor in the loop: deltaquad.sim.mcu) or 'host_float' "
+                      "(the same C interface built for the host over the float core)")
     ctf: object = param(None, "-", "CTF on/off; absent: from kind")
     l1: object = param(None, "-", "L1 on/off; absent: from kind")
     position: object = param(None, "-", "position loop on/off; absent: on")
@@ -144,6 +152,8 @@ class ControllerSpec:
     servo_feedback: bool = param(False, "-", "the CTF's joint model corrected by the servos' present positions")
     payload_estimate: bool = param(False, "-", "the payload estimated and fed into the CTF model")
     force_ff: bool = param(False, "-", "the arm's reaction force into the position loop")
+    com_hold: bool = param(False, "-", "the position loop holds the vehicle's centre of mass through the arm's "
+                           "moves (enable_com_hold; the Delta's model)")
     gains: dict = field(default_factory=dict, metadata={
         "unit": "-", "source": "the tuned defaults of deltaquad.control.params; a nested table of "
         "FlightControllerParams fields replaces them, e.g. gains.attitude.roll.angle.kp = 4.0 (GAIN_PATHS)"})
@@ -153,14 +163,14 @@ class ControllerSpec:
             raise fail(self, "kind", self.kind, "'baseline', 'ctf', 'ctf_l1' or 'python'")
         if self.kind == "python" and ":" not in self.entry:
             raise fail(self, "entry", self.entry, "'module:factory' when kind = 'python'")
-        if self.impl not in ("cpp", "mcu"):
-            raise fail(self, "impl", self.impl, "'cpp' or 'mcu'")
+        if self.impl not in ("cpp", "mcu", "host_float"):
+            raise fail(self, "impl", self.impl, "'cpp', 'mcu' or 'host_float'")
         for name in ("ctf", "l1", "position", "ee_hold"):
             _opt_bool(self, name)
         if self.ctf_model not in ("full", "lumped", "thesis"):
             raise fail(self, "ctf_model", self.ctf_model, "'full', 'lumped' or 'thesis'")
         check_nonneg(self, "ee_max_correction")
-        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff"):
+        for name in ("preview", "servo_feedback", "payload_estimate", "force_ff", "com_hold"):
             if not isinstance(getattr(self, name), bool):
                 raise fail(self, name, getattr(self, name), "true or false")
         if not isinstance(self.gains, dict):
@@ -181,7 +191,8 @@ class ControllerSpec:
                 "enable_position": True if self.position is None else self.position,
                 "enable_ee_hold": False if self.ee_hold is None else self.ee_hold,
                 "enable_preview": self.preview, "enable_servo_feedback": self.servo_feedback,
-                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff}
+                "enable_payload_estimate": self.payload_estimate, "enable_force_ff": self.force_ff,
+                "enable_com_hold": self.com_hold}
 
 
 @dataclass(frozen=True)
@@ -390,11 +401,31 @@ def scenario_from_dict(raw: dict, overrides: list[str] | None = None, base_dir: 
     if "duration" not in raw and traj.end_time > 0:
         changes["duration"] = traj.end_time
     s = dataclasses.replace(s, **changes)
+    s = _rates_from_physics(s, raw)
     try:  # every arm setpoint reachable: the error names the point and its time
         setpoint_table(traj, s.arm, 1.0 / s.radio.rate_hz, s.duration)
     except ValueError as e:
         raise ScenarioError(str(e) if str(e).startswith("trajectory.") else f"trajectory.arm: {e}") from None
     return s
+
+
+#: Rates that default to the physics rate (one sample per tick), the IMU's capped at its
+#: 1 kHz (Crazyflie 2.0 firmware): table -> fields.
+PHYSICS_RATE_DEFAULTS = {"imu": ("rate_hz",), "logging": ("truth_hz", "motors_hz", "battery_hz")}
+IMU_MAX_HZ = 1000.0
+
+
+def _rates_from_physics(s: Scenario, raw: dict) -> Scenario:
+    """The rates of :data:`PHYSICS_RATE_DEFAULTS` the file does not give: the physics rate
+    (500 Hz at the default 2 ms step, 1 kHz at 1 ms), the IMU's at most IMU_MAX_HZ."""
+    hz = 1.0 / s.physics.timestep
+    changes = {}
+    for table, names in PHYSICS_RATE_DEFAULTS.items():
+        given = raw.get(table) if isinstance(raw.get(table), dict) else {}
+        sub = {n: (min(hz, IMU_MAX_HZ) if table == "imu" else hz) for n in names if n not in given}
+        if sub:
+            changes[table] = dataclasses.replace(getattr(s, table), **sub)
+    return dataclasses.replace(s, **changes) if changes else s
 
 
 def read_toml(path: str | Path) -> dict:

@@ -111,6 +111,8 @@ typedef struct {
   uint8_t enable_servo_feedback;   /* correct the CTF's joint model with dq_arm_inputs_t.theta_meas */
   uint8_t enable_payload_estimate; /* estimate the payload and feed it into the CTF model */
   uint8_t enable_force_ff;         /* the arm's reaction force into the position loop */
+  uint8_t enable_com_hold;         /* hold the vehicle's centre of mass through the arm's moves */
+  float com_hold_tau;              /* low-pass of the arm's centre-of-mass share [s] (> 0 when on) */
 } dq_params_t;
 
 /* What dq_fc_init found wrong: one code per parameter (group). */
@@ -171,6 +173,7 @@ typedef enum {
   DQ_ERR_FF_PAYLOAD_OFFSET_MAX, /* >= 0 */
   DQ_ERR_FF_STATIC_RATE,       /* > 0 */
   DQ_ERR_FF_HORIZON,           /* (preview_lead + feedback_latency) att_rate_hz < 62 steps (the history kept) */
+  DQ_ERR_COM_HOLD_TAU,         /* com_hold_tau > 0 (enable_com_hold) */
   DQ_ERR_COUNT
 } dq_error_t;
 

@@ -179,12 +179,15 @@ uint32_t test_params(const dq_params_t& base) {
   expect("payload_sigma_m NaN", DQ_ERR_FF_PAYLOAD_SIGMA_M);
   p.enable_preview = p.enable_servo_feedback = p.enable_payload_estimate = p.enable_force_ff = 1;
   expect("every switch on", DQ_OK);
+  p.enable_com_hold = 1;
+  p.com_hold_tau = 0.0f;
+  expect("com_hold_tau = 0 with the hold on", DQ_ERR_COM_HOLD_TAU);
   if (dq_fc_init(&base) != DQ_OK) ++fails;
   dq_commands_t c;
   if (dq_fc_step(0.002f, nullptr, nullptr, &c) != DQ_OK) ++fails;  // no sensors: held, outputs finite
   for (float w : c.omega)
     if (!std::isfinite(w)) ++fails;
-  sh_puts("SECTION params checks=11 fails=");
+  sh_puts("SECTION params checks=12 fails=");
   sh_put_u32(fails);
   sh_puts("\n");
   return fails;

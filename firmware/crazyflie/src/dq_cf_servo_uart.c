@@ -102,9 +102,15 @@ void dqCfServoBusInit(void) {
   g_started = true;
 }
 
-/* Replaces the glue's weak no-op: queues one packet for the bus task (never blocks). */
+/* Replaces the glue's weak no-op: queues one packet for the bus task (never blocks).
+ * A packet longer than the driver's DMA buffer (UART2_DMA_BUFFER_SIZE, 128 bytes; the goal
+ * packet is 23) is refused and counted as late. */
 void dqCfServoBusSend(const uint8_t* data, uint32_t n) {
-  if (!g_started || n == 0 || n > DQ_SB_MAX_PACKET) return;
+  if (!g_started || n == 0) return;
+  if (n > UART2_DMA_BUFFER_SIZE || n > DQ_SB_MAX_PACKET) {
+    ++g_late;
+    return;
+  }
   static dq_cf_packet_t pkt;
   pkt.n = n;
   memcpy(pkt.data, data, n);

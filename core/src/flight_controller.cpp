@@ -12,14 +12,18 @@ L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.i
 #endif
 
 // Copy v into held when finite, else keep held; returns whether v was finite.
-template <class V>
-bool take(const V& v, V& held) {
-  if (v.allFinite()) {
+inline bool take(const Vec3& v, Vec3& held) {
+  // x - x is 0 for a finite x and NaN for an infinite or NaN one
+  if ((v[0] - v[0]) + (v[1] - v[1]) + (v[2] - v[2]) == 0) {
     held = v;
     return true;
   }
   return false;
 }
+// Attitude steps in a duration t >= 0, to the nearest, a half step rounded up with a
+// 1e-3 step margin: a lead of exactly n + 1/2 steps (0.037 s at 2 ms) gives the same count
+// in float and double and from parameters rounded to float.
+int steps_in(real t, real dt) { return int(std::floor(t / dt + real(0.5) + real(1e-3))); }
 bool take_s(real v, real& held) {
   if (std::isfinite(v)) {
     held = v;
@@ -200,6 +204,9 @@ Status FlightController::init(const FlightControllerParams& p, const L1Design (&
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
   p_ = p;
   for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
+  mix_p_ = MixerParams{p_.quad};
+  mix_A_ = mixer_matrix(p_.quad);
+  mix_Ai_ = mixer_inverse(p_.quad);
   reset();
   ok_ = true;
   return Status::ok;
@@ -243,16 +250,29 @@ void FlightController::reset() {
 
 FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {
   FlightControllerOutput out;
+  step(dt, sensors, setpoints, out);
+  return out;
+}
+
+void FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints,
+                            FlightControllerOutput& out) {
   Telemetry& tm = out.telemetry;
   if (!ok_ || !std::isfinite(dt) || !(dt > 0)) {
+    out = FlightControllerOutput{};
     out.omega.setConstant(ok_ ? p_.quad.omega_min : real(0));
     out.omega_norm = ok_ ? Vec4(out.omega / p_.quad.omega_max) : Vec4(Vec4::Zero());
     out.theta_cmd = s_.theta_cmd;
     tm.flags |= ok_ ? kFlagInvalidDt : kFlagNotInitialised;
-    return out;
+    return;
   }
+  // the telemetry of the parts that run only on some steps (the rest is written below)
+  tm.flags = 0;
+  tm.pos_tick = tm.servo_tick = false;
+  tm.l1[0] = tm.l1[1] = L1Output{};
+  tm.ctf = CtfOutput{};
+  tm.ee = EeHoldOutput{};
   // --- inputs: a non-finite value is replaced by the last finite one
-  Sensors sn = s_.last_sensors;
+  Sensors& sn = s_.last_sensors;  // updated in place: the held values
   bool sens_ok = take(sensors.att, sn.att);
   sens_ok &= take(sensors.rate_B, sn.rate_B);
   bool nav_ok = take(sensors.pos_W, sn.pos_W);
@@ -261,7 +281,6 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   if (s_.first && !(sens_ok && nav_ok)) {
     // nothing to hold yet: zeros stand in for the missing values
   }
-  s_.last_sensors = sn;
   if (!(sens_ok && nav_ok && acc_ok)) {
     tm.flags |= kFlagSensorHold;
     s_.sensor_bad_time += dt;
@@ -269,7 +288,17 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     s_.sensor_bad_time = 0;
   }
   const bool failsafe = !sens_ok && s_.sensor_bad_time > p_.sensor_timeout;
-  Setpoints sp = s_.last_setpoints;
+  // R_WB of the attitude held above, made on first use (the position loop, the hold, the CTF)
+  Mat3 R_WB;
+  bool have_R = false;
+  auto rot = [&]() -> const Mat3& {
+    if (!have_R) {
+      R_WB = rotation_from_euler(sn.att);
+      have_R = true;
+    }
+    return R_WB;
+  };
+  Setpoints& sp = s_.last_setpoints;
   bool sp_ok = take(setpoints.pos_W, sp.pos_W);
   sp_ok &= take(setpoints.vel_W, sp.vel_W);
   sp_ok &= take(setpoints.acc_W, sp.acc_W);
@@ -280,12 +309,11 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   sp_ok &= take(setpoints.theta, sp.theta);
   sp_ok &= take(setpoints.torque_ff_B, sp.torque_ff_B);
   sp_ok &= take(setpoints.force_ff_B, sp.force_ff_B);
-  s_.last_setpoints = sp;
   if (!sp_ok) tm.flags |= kFlagSetpointHold;
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
   const bool preview = p_.enable_preview && setpoints.theta_ahead.allFinite();
-  const int n_lead = int(std::lround(p_.arm_ff.preview_lead / dt));
+  const int n_lead = steps_in(p_.arm_ff.preview_lead, dt);
   Vec3 th_ahead = sp.theta;
   if (preview) {
     th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
@@ -306,8 +334,10 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
       // feedforward force on the airframe (the arm's reaction, an external one) as acceleration
       {
         const Vec3 f_B = (p_.enable_force_ff ? s_.force_ff_B : Vec3(Vec3::Zero())) + sp.force_ff_B;
-        const Vec3 a_ff = rotation_from_euler(sn.att) * f_B / p_.position.mass;
-        if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+        if ((f_B.array() != 0).any()) {  // (a zero force adds nothing)
+          const Vec3 a_ff = rot() * f_B / p_.position.mass;
+          if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+        }
       }
       pin.yaw_ref = sp.yaw;
       pin.pos_W = sn.pos_W;
@@ -376,7 +406,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     s_.servo_accum = 0;
     tm.servo_tick = true;
     if (p_.enable_ee_hold) {
-      EeHoldInput ein{sp.ee_target_W, sn.pos_W, rotation_from_euler(sn.att)};
+      EeHoldInput ein{sp.ee_target_W, sn.pos_W, rot()};
       // nominal platform (tool point) = FK of the direct joint setpoint (the plan's arm pose)
       Vec3 n_D;
       if (ee_serial_) {
@@ -409,12 +439,12 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   Vec3 ff = Vec3::Zero();
   s_.force_ff_B.setZero();
   if (p_.enable_ctf) {
-    const Mat3 R = rotation_from_euler(sn.att);
-    const Vec3 g_B = R.transpose() * Vec3(0, 0, -p_.position.gravity);
+    // g_B = R_WB^T (0, 0, -g): the last row of R_WB scaled
+    const Vec3 g_B = -p_.position.gravity * rot().row(2).transpose();
     // servo feedback: offset of the model against the present positions, compared with the
     // model's own prediction of the same instant (preview_lead + latency back)
     if (p_.enable_servo_feedback && sensors.theta_meas.allFinite() && !s_.model_hist.empty()) {
-      const int k = int(std::lround(((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency) / dt));
+      const int k = steps_in((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency, dt);
       const Vec3 e = sensors.theta_meas - s_.model_hist.ago(k) - s_.theta_offset;
       const real a = real(1) - std::exp(-p_.arm_ff.feedback_rate * dt);
       if (e.allFinite()) {
@@ -422,16 +452,22 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
         s_.theta_offset = s_.theta_offset.cwiseMax(-p_.arm_ff.offset_max).cwiseMin(p_.arm_ff.offset_max);
       }
     }
-    CtfParams cp = p_.ctf;
-    if (p_.enable_servo_feedback) cp.servo = p_.arm_ff.servo;
-    if (p_.enable_payload_estimate) {
-      cp.inertia.payload_mass = s_.payload_est.mass;
-      cp.inertia.payload_offset = s_.payload_est.offset_D;
+    // the CTF's parameters, changed by the servo feedback and the payload estimate
+    CtfParams cp_changed;
+    const CtfParams* cp = &p_.ctf;
+    if (p_.enable_servo_feedback || p_.enable_payload_estimate) {
+      cp_changed = p_.ctf;
+      if (p_.enable_servo_feedback) cp_changed.servo = p_.arm_ff.servo;
+      if (p_.enable_payload_estimate) {
+        cp_changed.inertia.payload_mass = s_.payload_est.mass;
+        cp_changed.inertia.payload_offset = s_.payload_est.offset_D;
+      }
+      cp = &cp_changed;
     }
     CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
                  p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
-    tm.ctf = ctf_update(cp, s_.ctf, arm_model_, cin, dt);
-    s_.model_hist.push(tm.ctf.theta - cin.theta_offset);
+    tm.ctf = ctf_update(*cp, s_.ctf, arm_model_, cin, dt);
+    if (p_.enable_servo_feedback) s_.model_hist.push(tm.ctf.theta - cin.theta_offset);  // (read only there)
     if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
       tm.flags |= kFlagCtfFailed;
       if (!s_.ctf.servo.theta.allFinite() || !s_.ctf.servo.theta_dot.allFinite()) s_.ctf = CtfState{};
@@ -450,8 +486,8 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     }
     // payload: residual torque beyond the model at a quasi-static hover -> RLS
     if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok) {
-      Vec3 pD;
-      if (delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
+      Vec3 pD = tm.ctf.platform_D;  // the built-in model's FK of its joint angles
+      if (!tm.ctf.external_model || delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
         const Vec3 r_B = p_.ctf.mount_B + pD;
         const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
         const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
@@ -484,7 +520,7 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
   tm.thrust_cmd = thrust;
   tm.att_cmd = att_cmd;
   const Vec4 wrench(thrust, torque[0], torque[1], torque[2]);
-  tm.mixer = mixer_update(MixerParams{p_.quad}, wrench);
+  tm.mixer = mixer_update(mix_p_, mix_A_, mix_Ai_, wrench);
   if (tm.mixer.saturated) tm.flags |= kFlagMixerSaturated;
   if (tm.mixer.thrust_limited) tm.flags |= kFlagThrustLimited;
   // the L1 motor model sees the torque command of its loop (u_b + u_a)
@@ -501,7 +537,6 @@ FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, c
     tm.flags |= kFlagOutputGuard;
   }
   s_.first = false;
-  return out;
 }
 
 }  // namespace DQ_PRECISION_NS

@@ -71,7 +71,9 @@ COMMAND_WORDS = _core.firmware.COMMAND_WORDS  # DQ_LINK_COMMAND_WORDS (dq_link.h
 #: omega_norm 4, theta_cmd 3, torque_cmd 3, thrust 1, att_cmd 3, torque_ff 3, torque_l1 3.
 RECORD_WORDS = np.r_[3:14, 25:29, 29:32, 19:22, 22:25]
 #: Controller switches of the core that the C interface (firmware/include/dq_flight.h) does not carry.
-NOT_CARRIED = ("preview", "servo_feedback", "payload_estimate", "force_ff", "com_hold")
+# switches that need the arm inputs of dq_fc_step_arm (present positions, previewed joints),
+# which the link's STEP frame does not carry; the rest travel with the parameters
+NOT_CARRIED = ("preview", "servo_feedback")
 MCU_COLUMNS = ("mcu_insn", "mcu_us_168MHz", "mcu_overrun")
 
 
@@ -266,8 +268,8 @@ class CInterfaceController:
                              f"carries the Delta's model; fly it with controller.impl = 'cpp'")
         on = [k for k in NOT_CARRIED if getattr(params.native, f"enable_{k}")]
         if on:
-            raise ValueError(f"controller.{on[0]} = true is not carried by the C interface (dq_params_t has no "
-                             f"such switch): fly it with controller.impl = 'cpp'")
+            raise ValueError(f"controller.{on[0]} = true needs the arm inputs (dq_arm_inputs_t), which the link's "
+                             f"STEP frame does not carry: fly it with controller.impl = 'cpp'")
         self.params, self.context = params, context
         self._core = _core
         self._blob = _core.firmware.params_bytes(params.native)

@@ -48,7 +48,10 @@ def image():
 
 def test_framing_round_trip_and_rejects_corruption():
     rng = np.random.default_rng(12)
-    for n in (0, 1, 5, 247, 248, 249, 250, 253, 254, 255, 600, 1908):
+    from deltaquad.control.params import FlightControllerParams
+
+    n_params = len(_core.firmware.params_bytes(FlightControllerParams().native))  # the largest frame, PARAMS
+    for n in (0, 1, 5, 247, 248, 249, 250, 253, 254, 255, 600, n_params):
         for p_zero in (0.0, 0.5, 0.95):
             body = bytes((rng.integers(1, 256, n) * (rng.random(n) >= p_zero)).astype(np.uint8))
             f = mcu.frame(0x02, body)

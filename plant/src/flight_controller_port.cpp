@@ -84,8 +84,25 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   hi.arm_angle = dq::Vec3(in.arm_angle[0], in.arm_angle[1], in.arm_angle[2]);
   hi.arm_cmd = last_.theta_cmd;
   hi.has_arm = cfg_.arm != FcArm::none && stepped_;
+  hi.sp_pos_W = sp.pos_W;
+  hi.sp_yaw = sp.yaw;
+  hi.arm_sp = sp.theta;
+  hi.imu_period = in.imu_period;
+  hi.mocap_period = in.mocap_period;
+  hi.radio_period = in.radio_period;
+  hi.mocap_fixes = in.mocap_fixes;
+  hi.radio_packets = in.radio_packets;
   const dq::HealthOutput ho = dq::health_update(hp_, hs_, hi);
   health_flags_ = ho.flags;
+  if (ho.hold) {  // where the vehicle was told to be, still; no feedforward of a motion
+    sp.pos_W = ho.hold_W;
+    sp.yaw = ho.hold_yaw;
+    sp.vel_W.setZero();
+    sp.acc_W.setZero();
+    sp.torque_ff_B.setZero();
+    sp.force_ff_B.setZero();
+    sp.theta_ahead.setConstant(kNaN);
+  }
   if (ho.landing) {
     sp.pos_W = ho.land_sp_W;
     sp.vel_W = ho.land_vel_W;

@@ -310,6 +310,11 @@ void Sim::step_once() {
     }
     c.sp_yaw = sp.yaw;
     c.battery_V = bat_s_.voltage;
+    c.imu_period = cfg_.imu_every * dt_;
+    c.mocap_period = cfg_.mocap_every * dt_;
+    c.mocap_fixes = double(mocap_s_.delivered);
+    c.radio_period = cfg_.radio_every * dt_;
+    c.radio_packets = double(radio_s_.received);
     store(imu_s_.gyro, c.gyro_B);
     store(imu_s_.accel, c.accel_B);
     if (fx.imu_dropout) {  // nothing from the IMU: the rates and accelerations are unknown

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <random>
 
 #include "dq/delta_kinematics.hpp"
 #include "dq/health.hpp"
@@ -101,6 +103,178 @@ TEST(Health, NonFiniteImuIsReportedAndBadParamsRejected) {
   EXPECT_EQ(validate(bad), Status::invalid_input);
   bad = p;
   bad.cells = 0;
+  EXPECT_EQ(validate(bad), Status::invalid_input);
+}
+
+namespace {
+
+// A monitored nominal input: IMU at 1 kHz, fixes and packets at 100 Hz, each
+// period's counts advanced by the caller.
+HealthInput monitored_input() {
+  HealthInput in = nominal_input();
+  in.imu_period = real(0.001);
+  in.mocap_period = real(0.01);
+  in.radio_period = real(0.01);
+  in.sp_pos_W = Vec3(real(0.2), real(-0.1), real(1.0));
+  in.sp_yaw = real(0.3);
+  in.arm_sp = in.arm_cmd;
+  return in;
+}
+
+// The reference IMU's samples (docs/simulator.md): white noise of 0.01 deg/s/sqrt(Hz)
+// and 300 ug/sqrt(Hz) at 1 kHz, quantised to 1/16.4 deg/s and 1/2048 g.
+struct NoisyImu {
+  std::mt19937_64 rng{7};
+  std::normal_distribution<double> n{0.0, 1.0};
+  void sample(HealthInput& in) {
+    const double deg = 3.14159265358979 / 180, g0 = 9.80665;
+    const double sg = 0.01 * deg * std::sqrt(1000.0), qg = deg / 16.4;
+    const double sa = 300e-6 * g0 * std::sqrt(1000.0), qa = g0 / 2048;
+    for (int k = 0; k < 3; ++k) {
+      in.gyro_B[k] = real(std::nearbyint((0.01 + sg * n(rng)) / qg) * qg);
+      in.accel_B[k] = real(std::nearbyint(((k == 2 ? g0 : 0.0) + sa * n(rng)) / qa) * qa);
+    }
+  }
+};
+
+}  // namespace
+
+TEST(Health, NoisyImuAndLiveLinksRaiseNothing) {
+  const HealthParams p = reference_health_params();
+  HealthState s;
+  health_reset(s);
+  HealthInput in = monitored_input();
+  NoisyImu imu;
+  for (int k = 0; k < 50000; ++k) {  // 100 s at 500 Hz
+    imu.sample(in);
+    if (k % 5 == 0) in.mocap_fixes += 1;
+    if (k % 5 == 2 && k % 35 != 2) in.radio_packets += 1;  // one packet in seven lost
+    const HealthOutput o = health_update(p, s, in);
+    ASSERT_EQ(o.flags, 0u) << "at step " << k;
+    ASSERT_FALSE(o.hold || o.landing || o.arm_frozen);
+  }
+}
+
+TEST(Health, StuckImuIsDetectedAfterItsSampleCountAndHolds) {
+  const HealthParams p = reference_health_params();
+  HealthState s;
+  health_reset(s);
+  HealthInput in = monitored_input();
+  NoisyImu imu;
+  HealthOutput o;
+  for (int k = 0; k < 100; ++k) {
+    imu.sample(in);
+    in.mocap_fixes += k % 5 == 0;
+    in.radio_packets += k % 5 == 0;
+    o = health_update(p, s, in);
+  }
+  ASSERT_EQ(o.flags, 0u);
+  // stuck from here: the same sample every period; detected after imu_stuck_samples IMU periods
+  int k = 0;
+  for (; k < 1000 && !(o.flags & kHealthImuStuck); ++k) {
+    in.mocap_fixes += k % 5 == 0;
+    in.radio_packets += k % 5 == 0;
+    o = health_update(p, s, in);
+  }
+  // counted from the last fresh sample (the one the IMU repeats)
+  EXPECT_NEAR(real(k) * in.dt, real(p.imu_stuck_samples) * in.imu_period, in.dt * real(0.5));
+  EXPECT_TRUE(o.hold && (o.flags & kHealthHold) && o.arm_frozen);
+  EXPECT_TRUE(o.hold_W.isApprox(in.sp_pos_W));
+  EXPECT_NEAR(o.hold_yaw, in.sp_yaw, real(1e-6));
+  EXPECT_TRUE(o.frozen_cmd.isApprox(in.arm_cmd));
+  // the setpoint moves on: the hold stays where it was
+  const Vec3 held = in.sp_pos_W;
+  in.sp_pos_W += Vec3(1, 1, 1);
+  in.arm_cmd = Vec3(1, 1, 1);
+  o = health_update(p, s, in);
+  EXPECT_TRUE(o.hold_W.isApprox(held));
+  EXPECT_TRUE(o.frozen_cmd.isApprox(Vec3(real(0.5), real(0.5), real(0.5))));
+  // fresh samples again: the hold ends with a rejoin, the position setpoint and the arm
+  // back to the live ones at the rejoin speed and rate; then released
+  in.arm_sp = Vec3(real(0.6), real(0.5), real(0.4));
+  imu.sample(in);
+  o = health_update(p, s, in);
+  ASSERT_TRUE(o.hold && o.arm_frozen && (o.flags & kHealthHold));
+  EXPECT_NEAR((o.hold_W - held).norm(), p.rejoin_speed * in.dt, real(1e-5));
+  EXPECT_NEAR(o.frozen_cmd[0] - real(0.5), p.rejoin_rate * in.dt, real(1e-5));
+  EXPECT_NEAR(o.frozen_cmd[2] - real(0.5), -p.rejoin_rate * in.dt, real(1e-5));
+  const int n_back = int(std::ceil(std::sqrt(real(3)) / (p.rejoin_speed * in.dt)));
+  for (int k = 0; k < n_back - 3; ++k) {
+    imu.sample(in);
+    o = health_update(p, s, in);
+  }
+  EXPECT_TRUE(o.hold);  // still on its way
+  for (int k = 0; k < 6; ++k) {
+    imu.sample(in);
+    o = health_update(p, s, in);
+  }
+  EXPECT_FALSE(o.hold || o.arm_frozen || (o.flags & kHealthHold));
+  EXPECT_TRUE(o.flags & kHealthImuStuck);
+}
+
+TEST(Health, LostMocapAndRadioAreDetectedAfterTheirPeriodsAndALongHoldLands) {
+  const HealthParams p = reference_health_params();
+  for (int which = 0; which < 2; ++which) {
+    HealthState s;
+    health_reset(s);
+    HealthInput in = monitored_input();
+    NoisyImu imu;
+    HealthOutput o;
+    for (int k = 0; k < 100; ++k) {
+      imu.sample(in);
+      in.mocap_fixes += k % 5 == 0;
+      in.radio_packets += k % 5 == 0;
+      o = health_update(p, s, in);
+    }
+    ASSERT_EQ(o.flags, 0u);
+    const std::uint32_t bit = which == 0 ? kHealthMocapLost : kHealthRadioLost;
+    const real period = which == 0 ? in.mocap_period : in.radio_period;
+    int k = 0;
+    for (; k < 10000 && !(o.flags & bit); ++k) {  // the last fix / packet came 4 periods ago
+      imu.sample(in);
+      (which == 0 ? in.radio_packets : in.mocap_fixes) += k % 5 == 0;
+      o = health_update(p, s, in);
+    }
+    EXPECT_NEAR(real(k + 4) * in.dt, real(p.link_lost_periods) * period, real(1.01) * in.dt) << which;
+    EXPECT_TRUE(o.hold && o.arm_frozen) << which;
+    EXPECT_EQ(o.flags & (kHealthMocapLost | kHealthRadioLost), bit) << which;
+    // still lost after hold_land_time: a landing from where the vehicle is
+    int n = 0;
+    for (; n < 10000 && !o.landing; ++n) {
+      imu.sample(in);
+      (which == 0 ? in.radio_packets : in.mocap_fixes) += n % 5 == 0;
+      o = health_update(p, s, in);
+    }
+    EXPECT_NEAR(real(n) * in.dt, p.hold_land_time, real(1.01) * in.dt) << which;
+    EXPECT_TRUE(o.landing && !o.hold && (o.flags & kHealthLanding) && o.arm_frozen) << which;
+    EXPECT_TRUE(o.land_sp_W.head<2>().isApprox(in.pos_W.head<2>())) << which;
+    // back again: the landing goes on (it latches)
+    (which == 0 ? in.mocap_fixes : in.radio_packets) += 1;
+    o = health_update(p, s, in);
+    EXPECT_TRUE(o.landing) << which;
+  }
+}
+
+TEST(Health, UnmonitoredInputsAndNewParamsAreChecked) {
+  const HealthParams p = reference_health_params();
+  HealthState s;
+  health_reset(s);
+  HealthInput in = monitored_input();
+  in.imu_period = 0;  // not monitored: a constant IMU, no fixes, no packets raise nothing
+  in.mocap_period = std::numeric_limits<real>::quiet_NaN();
+  in.radio_period = -1;
+  for (int k = 0; k < 5000; ++k) ASSERT_EQ(health_update(p, s, in).flags, 0u);
+  HealthParams bad = p;
+  bad.imu_stuck_samples = 1;
+  EXPECT_EQ(validate(bad), Status::invalid_input);
+  bad = p;
+  bad.link_lost_periods = 0;
+  EXPECT_EQ(validate(bad), Status::invalid_input);
+  bad = p;
+  bad.hold_land_time = std::numeric_limits<real>::infinity();
+  EXPECT_EQ(validate(bad), Status::invalid_input);
+  bad = p;
+  bad.rejoin_rate = 0;
   EXPECT_EQ(validate(bad), Status::invalid_input);
 }
 

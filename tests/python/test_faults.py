@@ -21,9 +21,9 @@ EXPECTED = {
     "servo_stall": ("survived", True, 5, 0.15),
     "servo_silent": ("survived", True, 5, 0.15),
     "imu_dropout": ("survived", True, 5, 0.15),
-    "imu_stuck": ("survived", False, 5, 0.15),
-    "mocap_loss": ("survived", False, 5, 0.15),
-    "radio_blackout": ("survived", False, 10, 0.15),
+    "imu_stuck": ("survived", True, 5, 0.15),
+    "mocap_loss": ("survived", True, 5, 0.15),
+    "radio_blackout": ("survived", True, 10, 0.15),
     "battery_sag": ("landed", True, 5, 0.85),
     "motor_loss": ("survived", False, 10, 0.4),
     "payload_release": ("survived", False, 5, 0.15),
@@ -68,6 +68,40 @@ def test_battery_sag_lands_before_the_cut_off(faults):
     assert b["voltage"].min() > 3 * 3.3 - 0.3  # never held below the cut-off long enough to die
     assert r["end_height_m"] < 0.35 and r["end_speed_ms"] < 0.2
     assert r["detected_at_s"] > r["fault_t_s"]  # the voltage takes seconds to sag
+
+
+# fault -> (its health flag, detection delay bound after the onset [s]: the test's
+# length (20 IMU samples; 10 fix or packet periods) plus the last arrival's latency)
+LINK_DETECTIONS = {"imu_stuck": (1 << 30, 0.025), "mocap_loss": (1 << 31, 0.125), "radio_blackout": (1 << 23, 0.125)}
+HOLD, ARM_FROZEN, LANDING = 1 << 22, 1 << 27, 1 << 29
+
+
+@pytest.mark.parametrize("name", sorted(LINK_DETECTIONS))
+def test_lost_inputs_are_detected_and_held_through(faults, name):
+    """A stuck IMU, lost motion capture, a radio blackout: detected by the health monitor
+    in the time its test needs, the hold flown (arm frozen) while it lasts, released after;
+    the detection in metrics.json's health_first_s."""
+    out, res = faults
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.scenario import load_scenario
+
+    bit, delay = LINK_DETECTIONS[name]
+    r = res[name]
+    assert r["fault_t_s"] < r["detected_at_s"] <= r["fault_t_s"] + delay
+    tel = read_stream_numpy(out / name, "telemetry")
+    flags = np.nan_to_num(tel["flags"]).astype(np.int64)
+    first = np.argmax((flags & bit) != 0)
+    assert tel["t"][first] == r["detected_at_s"]
+    hold = (flags & HOLD) != 0
+    s = load_scenario(default_dir() / f"{name}.toml")
+    end = s.settle + s.faults[0].t + s.faults[0].duration
+    during = (tel["t"] >= r["detected_at_s"]) & (tel["t"] < end)
+    assert hold[during].all() and (flags[during] & ARM_FROZEN).all()
+    after = tel["t"] > end + 0.2
+    assert not hold[after].any() and not (flags[after] & (ARM_FROZEN | LANDING)).any()  # released: back to the plan
+    m = json.loads((out / name / "metrics.json").read_text())
+    key = {"imu_stuck": "imu_stuck", "mocap_loss": "mocap_lost", "radio_blackout": "radio_lost"}[name]
+    assert m["health_first_s"][key] == r["detected_at_s"] and "hold" in m["health"]
 
 
 def test_stalled_servo_freezes_the_arm(faults):

@@ -46,7 +46,8 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     assert pq.read_table(out / "log" / "truth").num_rows == n  # pyarrow skips dot-files too
     m = summarise(out)
     assert m["partial"] is True and m["termination"] == "incomplete"
-    assert 0.7 <= m["sim_time_s"] < 30.0 and m["planned_duration_s"] == 30.0
+    # planned: the 5 s settle hover and the 30 s experiment, in sim time like sim_time_s
+    assert 0.7 <= m["sim_time_s"] < 35.0 and m["planned_duration_s"] == 35.0 and m["settle_s"] == 5.0
     assert m["max_position_error_m"] < 0.2  # a hover in light wind, not a drift away
     left = temp_leftovers(out)  # ours, and the part the kill interrupted if it struck mid-write
     assert tmp in left and all(p.name.startswith(".part-") and p.name.endswith(".parquet.tmp") for p in left)
@@ -70,3 +71,23 @@ def test_summary_of_a_finished_run_and_of_a_non_run(tmp_path):
     r = subprocess.run([sys.executable, "-m", "deltaquad.cli", "summary", str(tmp_path)], cwd=ROOT,
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "not a run directory" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_partial_summary_plans_the_settle_and_the_experiment(tmp_path):
+    """A run cut short after its end (metrics.json lost): the partial summary's planned
+    duration is the whole sim time, the settle hover included, and the log reached it."""
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+    from deltaquad.sim.summary import planned_sim_time
+
+    s = load_scenario(ROOT / "scenarios" / "hover.toml",
+                      ["duration=0.2", "trajectory.settle=0.3", "sensors.perfect=true", "logging.chunk_s=0.1"])
+    run_scenario(s, tmp_path / "r")
+    (tmp_path / "r" / "metrics.json").unlink()
+    m = summarise(tmp_path / "r")
+    assert m["partial"] is True and m["planned_duration_s"] == 0.5 and m["settle_s"] == 0.3
+    assert abs(m["sim_time_s"] - m["planned_duration_s"]) < 0.01  # the whole plan was logged
+    # a log written without planned_sim_time_s: settle + duration from its scenario
+    meta = json.loads((tmp_path / "r" / "log" / "meta.json").read_text())
+    assert meta.pop("planned_sim_time_s") == 0.5
+    assert planned_sim_time(meta) == 0.5

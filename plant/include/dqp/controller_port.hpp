@@ -33,6 +33,11 @@ struct ControllerInput {
   double sp_arm_ahead[3];   // arm target SimConfig::preview_horizon ahead (NaN: no preview)
   double sp_torque_ff_B[3]; // feedforward torque from the ground [N m, B] (dq::Setpoints::torque_ff_B)
   double sp_force_ff_B[3];  // feedforward force from the ground [N, B] (dq::Setpoints::force_ff_B)
+  double imu_period;        // nominal IMU sample period [s] (what the flight code is configured for)
+  double mocap_period;      // nominal motion-capture fix period [s]
+  double mocap_fixes;       // motion-capture fixes received so far [-]
+  double radio_period;      // nominal setpoint packet period [s]
+  double radio_packets;     // setpoint packets received so far [-]
 };
 constexpr int kControllerInputSize = sizeof(ControllerInput) / sizeof(double);
 
@@ -50,7 +55,9 @@ constexpr FieldLayout kControllerInputFields[] = {
     DQP_FIELD(ControllerInput, sp_yaw),   DQP_FIELD(ControllerInput, sp_arm),    DQP_FIELD(ControllerInput, battery_V),
     DQP_FIELD(ControllerInput, arm_angle), DQP_FIELD(ControllerInput, gyro_B),   DQP_FIELD(ControllerInput, accel_B),
     DQP_FIELD(ControllerInput, sp_arm_ahead), DQP_FIELD(ControllerInput, sp_torque_ff_B),
-    DQP_FIELD(ControllerInput, sp_force_ff_B)};
+    DQP_FIELD(ControllerInput, sp_force_ff_B), DQP_FIELD(ControllerInput, imu_period),
+    DQP_FIELD(ControllerInput, mocap_period), DQP_FIELD(ControllerInput, mocap_fixes),
+    DQP_FIELD(ControllerInput, radio_period), DQP_FIELD(ControllerInput, radio_packets)};
 
 struct ControllerOutput {
   double motor_cmd[4];   // ESC commands [0, 1]

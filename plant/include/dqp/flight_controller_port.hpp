@@ -23,8 +23,10 @@
 // this adapter adds only the NaN-safe ESC command.
 // Around the controller it runs the core's health monitor (dq/health.hpp), as
 // the firmware does: a low battery replaces the setpoint by a landing ramp, a
-// silent or stuck servo freezes the arm command; its flags are ORed into the
-// telemetry flags (bits 24..29).
+// silent or stuck servo freezes the arm command; a stuck IMU, a lost motion
+// capture or a lost radio (imu_period, mocap_fixes, radio_packets, ...)
+// replaces the setpoint by a hold, and a long hold by a landing; its flags are
+// ORed into the telemetry flags (bits 22, 23 and 24..31).
 #pragma once
 
 #include "dq/flight_controller.hpp"

@@ -37,7 +37,8 @@ from .mission import (
 from .obstacle import Box
 from .planner import PlanResult, plan
 from .retime import FlightReference, retime
-from .scenario import check_sections
+from .scenario import built, check_sections
+from .validate import PICK, check_values
 from .weights import MovingMassWeights
 
 #: The shipped mission (:func:`deltaquad.scenarios.find`).
@@ -104,6 +105,7 @@ def _box(lo, hi, name: str) -> Box:
 
 def _check(data: dict, source: str) -> None:
     check_sections(data, source, _KEYS, sorted(_KEYS))
+    check_values(data, source, PICK)
 
 
 def _masses(table: dict) -> dq.DeltaInertia:
@@ -112,8 +114,13 @@ def _masses(table: dict) -> dq.DeltaInertia:
 
 
 def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:
-    """Build the :class:`PickScenario` from parsed TOML; ValueError on bad input."""
+    """Build the :class:`PickScenario` from parsed TOML; bad input raises
+    :class:`~deltaquad.plan.validate.MissionError` (a ValueError) naming the file and key."""
     _check(data, source)
+    return built(source, _pick, data)
+
+
+def _pick(data: dict) -> PickScenario:
     quad = dq.QuadParams()
     geometry = dq.DeltaGeometry()
     arm = DeltaArm(geometry, quad.delta_mount_B, _masses(data["arm"]["masses"]))
@@ -142,7 +149,10 @@ def pick_from_dict(data: dict, source: str = "<dict>") -> PickScenario:
     obj_min = np.array([*(cxy - size[:2] / 2), hi[2]])
     obj_max = np.array([*(cxy + size[:2] / 2), hi[2] + size[2]])
     grasp = np.array([cxy[0], cxy[1], obj_max[2]])
-    theta_rest = dq.delta.inverse_kinematics(geometry, mi["rest_platform_D"])
+    try:
+        theta_rest = dq.delta.inverse_kinematics(geometry, mi["rest_platform_D"])
+    except ValueError as e:
+        raise ValueError(f"[mission].rest_platform_D = {mi['rest_platform_D']} is invalid: {e}") from None
     body_goal = grasp - arm.position(theta_rest)
     if zone.signed_distance(body_goal)[0] <= 0:
         raise ValueError(f"grasp {grasp} m needs the CoM at {body_goal} m with the arm at rest, inside the "

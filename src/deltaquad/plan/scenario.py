@@ -3,7 +3,9 @@
 Angles are in degrees in the files (keys ending in ``_deg``) and radians in
 the returned :class:`~deltaquad.plan.mission.Mission`; everything else SI.
 Unknown keys raise ValueError, so a typo can not silently fall back to a
-default. See ``scenarios/ch6_2/fig6_11.toml`` for the layout.
+default; every value is checked for its kind and range first
+(:mod:`deltaquad.plan.validate`: :class:`MissionError` names ``[section].key``,
+the value and the range). See ``scenarios/ch6_2/fig6_11.toml`` for the layout.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from .mission import (
     Settings,
 )
 from .obstacle import Box, SineCurve
+from .validate import PLANAR, PLANAR_BY_TYPE, MissionError, check_values
 from .weights import ConstantWeights, MovingMassWeights
 
 _SECTIONS = {
@@ -44,18 +47,33 @@ def check_sections(data: dict, source: str, sections: dict[str, set[str]], requi
     """Reject unknown sections and keys of a scenario file and name missing required sections."""
     for section, body in data.items():
         if section not in sections:
-            raise ValueError(f"{source}: unknown section [{section}]; known: {sorted(sections)}")
+            raise MissionError(f"{source}: unknown section [{section}]; known: {sorted(sections)}")
+        if not isinstance(body, dict):
+            raise MissionError(f"{source}: [{section}] = {body!r} is invalid: must be a table")
         extra = set(body) - sections[section]
         if extra:
-            raise ValueError(f"{source}: unknown keys {sorted(extra)} in [{section}]")
+            raise MissionError(f"{source}: unknown keys {sorted(extra)} in [{section}]")
     missing = [r for r in required if r not in data]
     if missing:
-        raise ValueError(f"{source}: missing section{'s' if len(missing) > 1 else ''} "
+        raise MissionError(f"{source}: missing section{'s' if len(missing) > 1 else ''} "
                          + ", ".join(f"[{r}]" for r in missing))
 
 
 def _check_keys(data: dict, source: str) -> None:
     check_sections(data, source, _SECTIONS, ("mission", "arm", "position", "actuation"))
+    check_values(data, source, PLANAR, PLANAR_BY_TYPE)
+
+
+def built(source: str, build, *args):
+    """``build(*args)``, a ValueError of the model classes (a consistency check across
+    keys: joint_min above joint_max, a goal of the wrong dimension, ...) as a MissionError
+    naming the file."""
+    try:
+        return build(*args)
+    except MissionError:
+        raise
+    except (ValueError, TypeError) as e:
+        raise MissionError(f"{source}: {e}") from None
 
 
 def _arm(spec: dict) -> PlanarTwoLink:
@@ -94,8 +112,13 @@ def _actuation(spec: dict, arm: PlanarTwoLink):
 
 
 def mission_from_dict(data: dict, source: str = "<dict>", quick: bool = False) -> Mission:
-    """Build a Mission from parsed TOML ``data``; ``quick`` applies the [quick] overrides."""
+    """Build a Mission from parsed TOML ``data``; ``quick`` applies the [quick] overrides.
+    Bad input raises :class:`MissionError` (a ValueError) naming the file and the key."""
     _check_keys(data, source)
+    return built(source, _mission, data, source, quick)
+
+
+def _mission(data: dict, source: str, quick: bool) -> Mission:
     arm = _arm(data["arm"])
     mi, po = data["mission"], data["position"]
     position = PositionTask(goal=po["goal"], **{k: po[k] for k in po if k != "goal"})

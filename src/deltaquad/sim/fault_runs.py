@@ -13,7 +13,7 @@ Outcome, from the truth and telemetry logs:
 - ``survived``: the scenario flown to its end, none of the above.
 
 ``detected_at_s``: the first control period at or after the fault's onset whose
-telemetry flags carry a detection (the health monitor's bits 24..28, the controller's
+telemetry flags carry a detection (the health monitor's bits 23..26, 28, 30, 31, the controller's
 sensor hold / failsafe), or None when the flight code did not notice.
 ``max_position_error_m``: truth against the ground's reference over the whole run (a
 landing counts its descent; the start's settling sag too), ``max_position_error_after_fault_m``
@@ -38,7 +38,8 @@ LANDED_SPEED_MS = 0.2
 
 #: Telemetry flag bits that mean "the flight code noticed": sensor hold, failsafe
 #: (core FcFlag) and the health monitor's detections (dq/health.hpp).
-DETECTION_BITS = (1 << 0) | (1 << 1) | (1 << 24) | (1 << 25) | (1 << 26) | (1 << 28)
+DETECTION_BITS = ((1 << 0) | (1 << 1) | (1 << 23) | (1 << 24) | (1 << 25) | (1 << 26) | (1 << 28) | (1 << 30)
+                  | (1 << 31))
 LANDING_BIT = 1 << 29
 
 

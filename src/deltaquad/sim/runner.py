@@ -43,7 +43,8 @@ TERMINATION = {0: "completed", 1: "battery_empty", 2: "crashed", 3: "mujoco_warn
 
 #: The health monitor's telemetry flag bits (core/include/dq/health.hpp).
 HEALTH_FLAGS = {"battery_low": 1 << 24, "arm_silent": 1 << 25, "arm_stuck": 1 << 26, "arm_frozen": 1 << 27,
-                "imu_lost": 1 << 28, "landing": 1 << 29}
+                "imu_lost": 1 << 28, "landing": 1 << 29, "hold": 1 << 22, "radio_lost": 1 << 23,
+                "imu_stuck": 1 << 30, "mocap_lost": 1 << 31}
 
 
 def _window_metrics(truth: np.ndarray, battery: np.ndarray, table: np.ndarray, t0: float) -> dict:
@@ -119,12 +120,14 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
     columns = [sim.columns(i) for i in range(len(STREAMS))]
     tel = STREAMS.index("telemetry")
     flag_col = columns[tel].index("flags")
-    health = 0  # every telemetry flag the flight code raised (health monitor bits 24..29)
+    health = 0  # every telemetry flag the flight code raised (health monitor bits 22..31)
+    health_first: dict[str, float] = {}  # health flag -> sim time it was first raised [s]
     writer = None
     if out is not None:
         world = world_geoms(plant.model) + [dict(o) for o in objects]
         reference = plant.setpoints[:, :4].tolist()  # sim time, position in W (summary, fault runs)
-        writer = LogWriter(out, {"scenario": scenario_to_dict(s), "world": world, "reference": reference},
+        writer = LogWriter(out, {"scenario": scenario_to_dict(s), "world": world, "reference": reference,
+                                 "planned_sim_time_s": s.sim_duration},
                            background=True)
     i_truth, i_bat = STREAMS.index("truth"), STREAMS.index("battery")
     kept = {i_truth: [], i_bat: []}  # truth (t, p, v, q) and battery (t, V, I, soc, E) for the window
@@ -155,7 +158,11 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
         for i, name in enumerate(STREAMS):
             rows = sim.take(i)
             if i == tel and len(rows):
-                health |= int(np.bitwise_or.reduce(np.nan_to_num(rows[:, flag_col]).astype(np.int64)))
+                fl = np.nan_to_num(rows[:, flag_col]).astype(np.int64)
+                health |= int(np.bitwise_or.reduce(fl))
+                for flag, bit in HEALTH_FLAGS.items():
+                    if flag not in health_first and health & bit:
+                        health_first[flag] = float(rows[np.argmax((fl & bit) != 0), 0])
             if i in kept and len(rows):
                 kept[i].append(np.array(rows[:, :11] if i == i_truth else rows[:, :5]))
             if writer is not None:
@@ -211,6 +218,7 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
         "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
     }
     metrics["health"] = [name for name, bit in HEALTH_FLAGS.items() if health & bit]
+    metrics["health_first_s"] = {name: health_first[name] for name in metrics["health"]}
     metrics["whole_run"] = whole
     if fault is not None:
         metrics["termination_detail"] = str(fault)

@@ -38,6 +38,22 @@ def reference_position(meta: dict, t: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(t, ref[:, 0], ref[:, 1 + i]) for i in range(3)], axis=1)
 
 
+def _settle(scen: dict) -> float:
+    traj = scen.get("trajectory")
+    return float(traj.get("settle", 0.0)) if isinstance(traj, dict) else 0.0
+
+
+def planned_sim_time(meta: dict) -> float | None:
+    """The sim time the run was to fly [s]: the settle hover and the experiment (the
+    ``planned_sim_time_s`` the runner records in meta.json; a log without it: the
+    scenario's ``trajectory.settle`` + ``duration``). Comparable with ``sim_time_s``."""
+    if isinstance(meta.get("planned_sim_time_s"), (int, float)):
+        return float(meta["planned_sim_time_s"])
+    scen = meta.get("scenario", {})
+    dur = scen.get("duration")
+    return _settle(scen) + float(dur) if isinstance(dur, (int, float)) else None
+
+
 def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) -> dict:
     """Metrics of the run in ``run_dir``: its metrics.json when the run finished, else
     computed from the log (``partial: true``). ``clean``: delete temporary leftovers.
@@ -83,7 +99,8 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
         "termination": "incomplete",
         "partial": True,
         "sim_time_s": t_end,
-        "planned_duration_s": scen.get("duration"),
+        "planned_duration_s": planned_sim_time(meta),
+        "settle_s": _settle(scen),
         "max_position_error_m": float(err.max()) if len(err) else math.nan,
         "max_tilt_deg": float(np.degrees(np.arccos(cos_tilt)).max()) if len(cos_tilt) else math.nan,
         "log_rows": {"truth": int(len(tr["t"]))},

@@ -88,7 +88,8 @@ HealthOutput health_update(const HealthParams& p, HealthState& s, const HealthIn
     s.have_imu = false;
   }
   // the small margin keeps a float sum of dt from missing the threshold by a rounding
-  if (s.imu_same_time >= real(p.imu_stuck_samples) * in.imu_period * real(0.999)) now |= kHealthImuStuck;
+  if (monitored(in.imu_period) && s.imu_same_time >= real(p.imu_stuck_samples) * in.imu_period * real(0.999))
+    now |= kHealthImuStuck;
   if (link_lost(p, in.mocap_period, in.mocap_fixes, dt, s.mocap_seen, s.mocap_stale_time)) now |= kHealthMocapLost;
   if (link_lost(p, in.radio_period, in.radio_packets, dt, s.radio_seen, s.radio_stale_time)) now |= kHealthRadioLost;
   // hold while any of them lasts; a long hold lands

@@ -192,24 +192,27 @@ TEST(Health, StuckImuIsDetectedAfterItsSampleCountAndHolds) {
   // fresh samples again: the hold ends with a rejoin, the position setpoint and the arm
   // back to the live ones at the rejoin speed and rate; then released
   in.arm_sp = Vec3(real(0.6), real(0.5), real(0.4));
-  imu.sample(in);
-  o = health_update(p, s, in);
+  in.arm_cmd = in.arm_angle;  // the servos follow (a command far from them would be a stuck servo)
+  int tick = 0;
+  auto live = [&]() {  // one period with every input alive
+    imu.sample(in);
+    in.mocap_fixes += tick % 5 == 0;
+    in.radio_packets += tick % 5 == 0;
+    ++tick;
+    return health_update(p, s, in);
+  };
+  o = live();
   ASSERT_TRUE(o.hold && o.arm_frozen && (o.flags & kHealthHold));
   EXPECT_NEAR((o.hold_W - held).norm(), p.rejoin_speed * in.dt, real(1e-5));
   EXPECT_NEAR(o.frozen_cmd[0] - real(0.5), p.rejoin_rate * in.dt, real(1e-5));
   EXPECT_NEAR(o.frozen_cmd[2] - real(0.5), -p.rejoin_rate * in.dt, real(1e-5));
   const int n_back = int(std::ceil(std::sqrt(real(3)) / (p.rejoin_speed * in.dt)));
-  for (int k = 0; k < n_back - 3; ++k) {
-    imu.sample(in);
-    o = health_update(p, s, in);
-  }
-  EXPECT_TRUE(o.hold);  // still on its way
-  for (int k = 0; k < 6; ++k) {
-    imu.sample(in);
-    o = health_update(p, s, in);
-  }
-  EXPECT_FALSE(o.hold || o.arm_frozen || (o.flags & kHealthHold));
-  EXPECT_TRUE(o.flags & kHealthImuStuck);
+  for (int k = 0; k < n_back - 3; ++k) o = live();
+  EXPECT_TRUE(o.hold && !o.landing);  // still on its way back
+  for (int k = 0; k < 6; ++k) o = live();
+  EXPECT_FALSE(o.hold || o.arm_frozen || o.landing || (o.flags & kHealthHold))
+      << o.hold << o.arm_frozen << o.landing << " " << o.flags;
+  EXPECT_TRUE(o.hold_W.isZero() && (o.flags & kHealthImuStuck));
 }
 
 TEST(Health, LostMocapAndRadioAreDetectedAfterTheirPeriodsAndALongHoldLands) {

@@ -31,8 +31,6 @@ def test_hover_with_every_sensor_model_raises_nothing(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("path", CH6, ids=lambda p: p.stem)
 def test_ch6_scenarios_raise_nothing(tmp_path, path):
-    s = load_scenario(path)
-    end = max(seg["t"] + seg["duration"] for seg in s.trajectory.spec["arm"]["segments"])
-    m = run_scenario(s, None, max_time=s.settle + end + 0.5)  # the settle, the move and half a second after it
+    m = run_scenario(load_scenario(path), None)  # the whole scenario: the settle and the moves
     assert m["termination"] == "completed", path.stem
     assert m["health"] == [], (path.stem, m["health_first_s"])

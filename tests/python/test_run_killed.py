@@ -86,7 +86,7 @@ def test_partial_summary_plans_the_settle_and_the_experiment(tmp_path):
     (tmp_path / "r" / "metrics.json").unlink()
     m = summarise(tmp_path / "r")
     assert m["partial"] is True and m["planned_duration_s"] == 0.5 and m["settle_s"] == 0.3
-    assert abs(m["sim_time_s"] - m["planned_duration_s"]) < 0.01  # the whole plan was logged
+    assert 0.48 < m["sim_time_s"] <= m["planned_duration_s"]  # the whole plan was logged (to its last row)
     # a log written without planned_sim_time_s: settle + duration from its scenario
     meta = json.loads((tmp_path / "r" / "log" / "meta.json").read_text())
     assert meta.pop("planned_sim_time_s") == 0.5

@@ -7,7 +7,7 @@ namespace dq {
 inline namespace DQ_PRECISION_NS {
 
 HealthParams reference_health_params() {
-  return HealthParams{3, real(3.55), real(0.3), real(0.5), real(0.1), real(0.2), 20, 10, real(2.0), real(0.5), real(0.5)};
+  return HealthParams{3, real(3.55), real(0.3), real(0.5), real(0.1), real(0.2), 20, 10, real(2.0), real(0.5), real(1.0)};
 }
 
 Status validate(const HealthParams& p) {

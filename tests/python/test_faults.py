@@ -79,8 +79,8 @@ HOLD, ARM_FROZEN, LANDING = 1 << 22, 1 << 27, 1 << 29
 @pytest.mark.parametrize("name", sorted(LINK_DETECTIONS))
 def test_lost_inputs_are_detected_and_held_through(faults, name):
     """A stuck IMU, lost motion capture, a radio blackout: detected by the health monitor
-    in the time its test needs, the hold flown (arm frozen) while it lasts, released after;
-    the detection in metrics.json's health_first_s."""
+    in the time its test needs, the hold flown (arm frozen) while it lasts, rejoining the
+    plan after; the detection in metrics.json's health_first_s."""
     out, res = faults
     from deltaquad.sim.logio import read_stream_numpy
     from deltaquad.sim.scenario import load_scenario
@@ -97,8 +97,11 @@ def test_lost_inputs_are_detected_and_held_through(faults, name):
     end = s.settle + s.faults[0].t + s.faults[0].duration
     during = (tel["t"] >= r["detected_at_s"]) & (tel["t"] < end)
     assert hold[during].all() and (flags[during] & ARM_FROZEN).all()
-    after = tel["t"] > end + 0.2
-    assert not hold[after].any() and not (flags[after] & (ARM_FROZEN | LANDING)).any()  # released: back to the plan
+    # released after the rejoin (the arm back at 1 rad/s: the thesis move turns it 0.67 rad), never to return
+    after = tel["t"] > end + 1.0
+    assert after.sum() > 100 and not hold[after].any() and not (flags[after] & (ARM_FROZEN | LANDING)).any()
+    on = np.nonzero(hold)[0]
+    assert hold[on[0]:on[-1] + 1].all()  # one hold, then the rejoin, then the plan
     m = json.loads((out / name / "metrics.json").read_text())
     key = {"imu_stuck": "imu_stuck", "mocap_loss": "mocap_lost", "radio_blackout": "radio_lost"}[name]
     assert m["health_first_s"][key] == r["detected_at_s"] and "hold" in m["health"]

@@ -59,7 +59,8 @@ struct HealthParams {
 // (0.1 s at 100 Hz); land after a 2 s hold (long enough to ride out a
 // short blackout, short enough that dead reckoning on the IMU alone has not
 // drifted far: a 0.05 m/s^2 accelerometer bias gives 0.1 m in 2 s); back
-// at 0.5 m/s and 0.5 rad/s (about the thesis move's joint rate, 80 mm in 1 s).
+// at 0.5 m/s and 1 rad/s (faster than the thesis move, whose 80 mm in 1 s
+// turn arm 0 by 0.67 rad, so the arm catches a moving setpoint up).
 HealthParams reference_health_params();
 
 // invalid_input unless cells >= 1, imu_stuck_samples >= 2,

@@ -110,6 +110,12 @@ def _check(data: dict, source: str) -> None:
 
 def _masses(table: dict) -> dq.DeltaInertia:
     """DeltaInertia(**table); its own checks name a bad value."""
+    import dataclasses
+
+    known = [f.name for f in dataclasses.fields(dq.DeltaInertia)]
+    extra = sorted(set(table) - set(known))
+    if extra:
+        raise ValueError(f"[arm.masses].{extra[0]} is not a field of DeltaInertia (known: {', '.join(known)})")
     return dq.DeltaInertia(**{k: float(v) for k, v in table.items()})
 
 

@@ -95,17 +95,22 @@ def run_faults(out: str | Path, scenario_dir: str | Path | None = None, *, overw
     files = sorted(f for f in src.glob("*.toml") if not f.name.startswith("_"))  # _*: base files
     if not files:
         raise ScenarioError(f"no fault scenarios (*.toml) in {str(src)!r}")
+    scenarios = [load_scenario(f) for f in files]
+    unknown = sorted(set(only or ()) - {s.name for s in scenarios})
+    if unknown:
+        raise ScenarioError(f"--only {', '.join(unknown)} is invalid: no such fault scenario in {str(src)!r} "
+                            f"(known: {', '.join(s.name for s in scenarios)})")
+    for f, s in zip(files, scenarios):
+        if not s.faults:
+            raise ScenarioError(f"{str(f)!r} declares no [[faults]]")
     root = Path(out)
     if root.is_dir() and any(root.iterdir()) and not overwrite:
         raise ScenarioError(f"--out {str(root)!r} is not empty: give --overwrite to replace it")
     root.mkdir(parents=True, exist_ok=True)
     results = {}
-    for f in files:
-        s = load_scenario(f)
+    for f, s in zip(files, scenarios):
         if only and s.name not in only:
             continue
-        if not s.faults:
-            raise ScenarioError(f"{str(f)!r} declares no [[faults]]")
         run_dir = prepare_out(root / s.name, overwrite=True)
         m = run_scenario(s, run_dir, overwrite=True)
         results[s.name] = classify(m, run_dir, s.settle + min(x.t for x in s.faults))  # sim time

@@ -121,7 +121,16 @@ def read_stream(run_dir: str | Path, stream: str) -> pa.Table:
     parts = sorted(stream_path(run_dir, stream).glob("part-*.parquet"))  # temporary .part-*.tmp never match
     if not parts:
         raise FileNotFoundError(f"no log for stream {stream!r} under {Path(run_dir) / 'log'}")
-    return pa.concat_tables(pq.read_table(p) for p in parts)
+    tables = []
+    for p in parts:
+        try:
+            tables.append(pq.read_table(p))
+        except pa.ArrowException as e:  # a part damaged after it was written (the writer renames only whole parts)
+            raise ValueError(f"log part {str(p)!r} cannot be read: {e}") from None
+    try:
+        return pa.concat_tables(tables)
+    except pa.ArrowException as e:
+        raise ValueError(f"the parts of stream {stream!r} under {str(Path(run_dir) / 'log')!r} do not match: {e}") from None
 
 
 def read_stream_numpy(run_dir: str | Path, stream: str) -> dict[str, np.ndarray]:

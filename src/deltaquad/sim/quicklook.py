@@ -57,6 +57,10 @@ def plot_run(run_dir: str | Path, out: str | Path | None = None) -> Path:
     run_dir = Path(run_dir)
     if not (run_dir / "log").is_dir():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no log/ in it)")
+    path = Path(out) if out is not None else run_dir / FIGURE
+    if path.is_dir() or not path.suffix:
+        raise ValueError(f"--out {str(path)!r} is invalid: must be a figure file with its format's extension "
+                         "(.png, .svg, .pdf, ...)")
     t0 = settle_of(run_dir)
     arm, tel, ctl, tru, srv, mot, bat = (_stream(run_dir, n, t0) for n in (
         "arm", "telemetry", "control", "truth", "servo", "motors", "battery"))
@@ -133,7 +137,6 @@ def plot_run(run_dir: str | Path, out: str | Path | None = None) -> Path:
                                                 else ""))
     fig.suptitle(f"{run_dir.name}: quick look", fontsize=11)
     fig.tight_layout()
-    path = Path(out) if out is not None else run_dir / FIGURE
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path

@@ -70,23 +70,36 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
             m = json.loads(done.read_text())
         except (OSError, ValueError) as e:
             raise RunDirError(f"{str(done)!r} cannot be read: {e}") from None
+        if not isinstance(m, dict):
+            raise RunDirError(f"{str(done)!r} is not a run's metrics (a JSON object)")
         m.setdefault("partial", False)
         return m
     try:
         meta = json.loads((root / "log" / "meta.json").read_text())
     except (OSError, ValueError) as e:
         raise RunDirError(f"{str(root / 'log' / 'meta.json')!r} cannot be read: {e}") from None
+    if not (isinstance(meta, dict) and isinstance(meta.get("scenario"), dict)
+            and isinstance(meta.get("reference"), list)):
+        raise RunDirError(f"{str(root / 'log' / 'meta.json')!r} is not a run's metadata "
+                          "(a table with 'scenario' and 'reference')")
     scen = meta["scenario"]
     try:
         truth = read_stream_numpy(root, "truth")
+        streams = {"truth": truth}
+        for name in ("battery", "radio"):
+            if any(stream_path(root, name).glob("part-*.parquet")):
+                streams[name] = read_stream_numpy(root, name)
     except FileNotFoundError:
         raise RunDirError(f"{str(root)!r}: the run wrote no complete log part yet (nothing to summarise)") from None
-    ends = {"truth": float(truth["t"][-1]) if len(truth["t"]) else 0.0}
-    streams = {"truth": truth}
-    for name in ("battery", "radio"):
-        if any(stream_path(root, name).glob("part-*.parquet")):
-            streams[name] = read_stream_numpy(root, name)
-            ends[name] = float(streams[name]["t"][-1]) if len(streams[name]["t"]) else 0.0
+    except (ValueError, KeyError) as e:  # a damaged part, or one without the stream's columns
+        raise RunDirError(f"{str(root)!r}: the log cannot be read: {e}") from None
+    missing = [f"{k}.{c}" for k, cols in (("truth", ("t", "px", "py", "pz", "qx", "qy")),
+                                          ("battery", ("t", "voltage", "soc", "energy_J", "charge_C")),
+                                          ("radio", ("t", "lost"))) if k in streams
+               for c in cols if c not in streams[k]]
+    if missing:
+        raise RunDirError(f"{str(root)!r}: the log lacks the columns {', '.join(missing)}")
+    ends = {k: float(v["t"][-1]) if len(v["t"]) else 0.0 for k, v in streams.items()}
     t_end = min(ends.values())
     tr = {k: v[truth["t"] <= t_end] for k, v in truth.items()}
     pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)

@@ -1,6 +1,7 @@
 // Health monitor (see dq/health.hpp).
 #include "dq/health.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dq {
@@ -64,7 +65,8 @@ HealthOutput health_update(const HealthParams& p, HealthState& s, const HealthIn
     s.arm_stuck_time = stuck ? s.arm_stuck_time + dt : real(0);
     if (s.arm_silent_time >= p.arm_timeout) s.flags |= kHealthArmSilent;
     if (s.arm_stuck_time >= p.arm_timeout) s.flags |= kHealthArmStuck;
-    if (!s.arm_frozen && (s.arm_silent_time >= p.arm_timeout || s.arm_stuck_time >= p.arm_timeout)) {
+    if (!s.arm_fault && (s.arm_silent_time >= p.arm_timeout || s.arm_stuck_time >= p.arm_timeout)) {
+      s.arm_fault = true;
       s.arm_frozen = true;
       s.frozen_cmd = in.arm_cmd.allFinite() ? in.arm_cmd : Vec3::Zero();
     }
@@ -149,6 +151,16 @@ HealthOutput health_update(const HealthParams& p, HealthState& s, const HealthIn
     o.hold = true;
     o.hold_W = s.hold_W;
     o.hold_yaw = s.hold_yaw;
+  }
+  if (s.landing && s.arm_frozen && in.centre_arm && !s.arm_fault) {
+    // a healthy Delta goes to equal joint angles (its platform centred below the base,
+    // by the arms' symmetry) at the rejoin rate, so it does not touch down off to one side
+    if (!s.centring) {  // the target: the mean of the joints when the landing froze them
+      s.centring = true;
+      s.centre_cmd = s.frozen_cmd.mean();
+    }
+    const real c = s.centre_cmd, step = p.rejoin_rate * dt;
+    for (int i = 0; i < 3; ++i) s.frozen_cmd[i] += std::max(-step, std::min(step, c - s.frozen_cmd[i]));
   }
   if (s.landing) {
     now |= kHealthLanding;

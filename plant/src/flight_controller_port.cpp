@@ -87,6 +87,7 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   hi.sp_pos_W = sp.pos_W;
   hi.sp_yaw = sp.yaw;
   hi.arm_sp = sp.theta;
+  hi.centre_arm = cfg_.arm == FcArm::delta;
   hi.imu_period = in.imu_period;
   hi.mocap_period = in.mocap_period;
   hi.radio_period = in.radio_period;

@@ -258,6 +258,27 @@ TEST(Health, LostMocapAndRadioAreDetectedAfterTheirPeriodsAndALongHoldLands) {
   }
 }
 
+TEST(Health, ALandingCentresAHealthyDeltaAndLeavesAFaultyOneFrozen) {
+  const HealthParams p = reference_health_params();
+  for (int faulty = 0; faulty < 2; ++faulty) {
+    HealthState s;
+    health_reset(s);
+    HealthInput in = nominal_input();
+    in.centre_arm = true;
+    in.arm_angle = in.arm_cmd = Vec3(real(1.0), real(0.2), real(0.3));
+    if (faulty) in.arm_angle[2] = std::numeric_limits<real>::quiet_NaN();  // servo 2 silent
+    in.battery_V = p.cells * p.v_land_cell - real(0.1);
+    HealthOutput o;
+    for (int k = 0; k < 1000; ++k) o = health_update(p, s, in);  // 2 s: landing, the arm 0.5 rad from its mean
+    ASSERT_TRUE(o.landing && o.arm_frozen) << faulty;
+    if (faulty) {
+      EXPECT_TRUE(o.frozen_cmd.isApprox(in.arm_cmd)) << "a faulty arm is not moved";
+    } else {
+      EXPECT_NEAR((o.frozen_cmd - Vec3::Constant(real(0.5))).norm(), 0, real(1e-5));  // equal joints: centred
+    }
+  }
+}
+
 TEST(Health, UnmonitoredInputsAndNewParamsAreChecked) {
   const HealthParams p = reference_health_params();
   HealthState s;

@@ -136,3 +136,23 @@ def test_fault_defaults():
     assert Fault(kind="motor_loss").magnitude == 0.3
     assert math.isnan(Fault(kind="mocap_loss").magnitude)
     assert str(default_dir()).endswith("scenarios/faults")
+
+
+def test_a_long_radio_blackout_lands(tmp_path):
+    """Past the 2 s hold the health monitor lands: a 5 s blackout (the shipped one
+    lasts 2 s and is ridden out) ends with the vehicle at rest on the floor."""
+    from deltaquad.scenarios import read
+    from deltaquad.sim.fault_runs import classify
+    from deltaquad.sim.runner import run_scenario
+
+    raw = read(default_dir() / "radio_blackout.toml")
+    raw["faults"][0]["duration"] = 5.0
+    raw["duration"] = 7.0
+    s = scenario_from_dict(raw, base_dir=default_dir(), name="radio_blackout_long")
+    m = run_scenario(s, tmp_path / "r")
+    r = classify(m, tmp_path / "r", s.settle)
+    assert r["outcome"] == "landed" and m["termination"] in ("landed", "completed")
+    first = m["health_first_s"]
+    assert s.settle < first["radio_lost"] <= s.settle + 0.125
+    assert first["landing"] - first["radio_lost"] == pytest.approx(2.0, abs=0.01)  # the hold's 2 s, then land
+    assert r["max_tilt_deg"] < 5  # the Delta centred for the touch-down (frozen 80 mm aside it tips over 27 deg)

@@ -4,7 +4,10 @@
 // (the simulator's FlightControllerPort) around FlightController::step:
 //   - battery: loaded pack voltage below cells * v_land_cell for v_time
 //     -> land (the setpoint descends at land_rate from where the vehicle
-//     was, arm frozen; on the floor the position loop's integrator unwinds)
+//     was, arm frozen; a healthy Delta's joints go to their mean at
+//     rejoin_rate, which centres the platform below the base, so it does not
+//     touch down off to one side; on the floor the position loop's
+//     integrator unwinds)
 //   - arm feedback: a servo that does not answer (non-finite angle) for
 //     arm_timeout, or whose angle stays further than arm_error from its
 //     command for arm_timeout (a stalled servo) -> freeze the arm (hold the
@@ -92,6 +95,7 @@ struct HealthInput {
   Vec3 sp_pos_W = Vec3::Zero();       // position setpoint as received [m] (held on a hold)
   real sp_yaw = 0;                    // yaw setpoint as received [rad]
   Vec3 arm_sp = Vec3::Zero();         // the arm's joint setpoint this period [rad] (non-finite: none)
+  bool centre_arm = false;            // a Delta: centre its platform for a landing (equal joint angles)
   // Nominal periods of the IMU, the motion capture and the radio [s]; <= 0
   // or non-finite: that input is not monitored.
   real imu_period = 0, mocap_period = 0, radio_period = 0;
@@ -103,6 +107,9 @@ struct HealthState {
   real low_v_time = 0, arm_silent_time = 0, arm_stuck_time = 0;
   real land_time = 0;          // time since the landing started [s]
   bool landing = false, arm_frozen = false;
+  bool arm_fault = false;      // a servo was found silent or stuck (its arm is never moved again)
+  bool centring = false;       // a landing centres the Delta: every joint to centre_cmd
+  real centre_cmd = 0;
   Vec3 land_W = Vec3::Zero();  // where the landing is flown to (x, y; z descends)
   Vec3 frozen_cmd = Vec3::Zero();
   std::uint32_t flags = 0;     // every flag raised so far

@@ -15,7 +15,7 @@ export DQ_FUZZ_EXAMPLES=${DQ_FUZZ_EXAMPLES:-100000}
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(test_fuzz_fk test_fuzz_ik test_fuzz_serial_arm test_fuzz_scenario_loader test_fuzz_base_reaction
-           test_fuzz_controller_step test_fuzz_jacobian test_fuzz_planner_step)
+           test_fuzz_controller_step test_fuzz_jacobian test_fuzz_planner_step test_fuzz_controller_port)
 fi
 for t in "${targets[@]}"; do
   echo "fuzz: $t with $DQ_FUZZ_EXAMPLES examples -> $OUT/$t.txt"

@@ -226,3 +226,48 @@ def test_fuzz_scenario_loader(raw, overrides):
     table = setpoint_table(s.trajectory, s.arm, 1.0 / s.radio.rate_hz, s.duration)
     assert np.isfinite(table).all()
     assert math.isfinite(s.initial.yaw)
+
+
+def _port():
+    from deltaquad.sim.controller import load_controller
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.scenario import load_scenario
+
+    s = load_scenario("hover.toml", ["duration=0.1"])
+    plant = build_plant(s)
+    return load_controller("ctf_l1", "", plant.context, spec=s.controller).port()
+
+
+_PORT = None
+_PORT_FIELDS = None
+
+
+@FUZZ
+@given(st.lists(st.tuples(st.sampled_from(["dt", "pos_W", "quat_WB", "omega_B", "sp_pos_W", "sp_arm", "battery_V",
+                                           "arm_angle", "gyro_B", "accel_B", "imu_period", "mocap_period",
+                                           "mocap_fixes", "radio_period", "radio_packets", "sp_yaw"]),
+                          st.lists(anyfloat, min_size=4, max_size=4)),
+                min_size=1, max_size=8), st.integers(1, 30))
+def test_fuzz_controller_port(edits, repeat):
+    """The C++ port with its health monitor (stuck-IMU, link and battery tests, holds,
+    landings): whatever the plant hands it, ESC commands within [0, 1], servo goals finite."""
+    global _PORT, _PORT_FIELDS
+    from deltaquad import _plant
+    from deltaquad.sim.port import INPUT_FIELDS
+
+    if _PORT is None:
+        _PORT = _port()
+        _PORT_FIELDS = {k: slice(o, o + n) for k, (o, n) in INPUT_FIELDS.items()}
+    _PORT.reset()
+    inp = np.zeros(_plant.CONTROLLER_INPUT_SIZE)
+    f = _PORT_FIELDS
+    inp[f["dt"]], inp[f["quat_WB"]], inp[f["pos_W"]], inp[f["sp_pos_W"]] = 0.002, [1, 0, 0, 0], [0, 0, 1], [0, 0, 1]
+    inp[f["sp_arm"]], inp[f["battery_V"]] = [0, 0, -0.18], 12.0
+    inp[f["imu_period"]], inp[f["mocap_period"]], inp[f["radio_period"]] = 0.001, 0.01, 0.01
+    out = np.zeros(_plant.CONTROLLER_OUTPUT_SIZE)
+    for field, vals in edits:
+        sl = f[field]
+        inp[sl] = vals[: sl.stop - sl.start]
+        for _ in range(repeat):  # repeated identical input: the stuck and stale tests fire
+            _PORT.step(inp, out)
+            assert np.isfinite(out).all() and (out[:4] >= 0).all() and (out[:4] <= 1).all()

@@ -126,3 +126,18 @@ def test_cli_faults_only_an_unknown_fault_and_plot_into_a_directory(tmp_path):
     (tmp_path / "run" / "log").mkdir(parents=True)
     with pytest.raises(ValueError, match="must be a figure file with its format's extension"):
         plot_run(tmp_path / "run", tmp_path)
+
+
+@pytest.mark.parametrize("raw,msg", [
+    ({"trajectory": {"settle": 1.7e308}}, r"trajectory\.settle = 1\.7e\+308 is invalid: must be <= 100000"),
+    ({"duration": 1e300}, r"Scenario\.duration = 1e\+300 is invalid: must be <= 100000 s"),
+    ({"trajectory": {"vehicle": {"segments": [{"t": -1e300, "duration": 1.0, "position": [0.0, 0.0, 1.0]}]}}},
+     r"trajectory\.vehicle\.segments\[0\]\.t = -1e\+300 is invalid: must be >= -100000"),
+])
+def test_scenario_times_are_bounded(raw, msg):
+    """Found by the long fuzz run: a settle of 1.7e308 s overflowed the setpoint sampling
+    (times rounded to the microsecond) instead of being refused."""
+    from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
+
+    with pytest.raises(ScenarioError, match=msg):
+        scenario_from_dict(raw)

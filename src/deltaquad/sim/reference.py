@@ -49,12 +49,27 @@ class TrajectoryError(ValueError):
     """A ``trajectory`` field is unknown, of the wrong type or out of its limits."""
 
 
-def _num(v: Any, where: str, lo: float | None = None, strict_lo: bool = False) -> float:
+#: Bound of every time in a trajectory [s] (a day: no pack flies an hour); beyond it the
+#: sampling arithmetic (times rounded to the microsecond) would overflow.
+TIME_MAX = 1e5
+
+
+def _num(v: Any, where: str, lo: float | None = None, strict_lo: bool = False, hi: float | None = None) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise TrajectoryError(f"{where} = {v!r} is invalid: must be a finite number")
     if lo is not None and (v <= lo if strict_lo else v < lo):
         raise TrajectoryError(f"{where} = {v!r} is invalid: must be {'>' if strict_lo else '>='} {lo:g}")
+    if hi is not None and v > hi:
+        raise TrajectoryError(f"{where} = {v!r} is invalid: must be <= {hi:g}")
     return float(v)
+
+
+def _time(v: Any, where: str, lo: float | None = None, strict_lo: bool = False) -> float:
+    """A time of the trajectory [s]: finite, within [-TIME_MAX, TIME_MAX] and above ``lo``."""
+    t = _num(v, where, lo, strict_lo, TIME_MAX)
+    if t < -TIME_MAX:
+        raise TrajectoryError(f"{where} = {v!r} is invalid: must be >= {-TIME_MAX:g}")
+    return t
 
 
 def _vec(v: Any, where: str, n: int = 3) -> np.ndarray:
@@ -111,7 +126,7 @@ def _segments(raw: Any, where: str, keys: tuple[str, ...], plans: _Plans, planne
     for i, seg in enumerate(raw):
         w = f"{where}[{i}]"
         seg = _table(seg, w, _SEG | set(keys))
-        t0 = _num(seg["t"], f"{w}.t") if "t" in seg else t_prev
+        t0 = _time(seg["t"], f"{w}.t") if "t" in seg else t_prev
         if t0 < t_prev - 1e-9:
             raise TrajectoryError(f"{w}.t = {t0:g} is invalid: segments overlap (the previous one ends at "
                                   f"{t_prev:g} s)")
@@ -130,7 +145,7 @@ def _segments(raw: Any, where: str, keys: tuple[str, ...], plans: _Plans, planne
             continue
         if "duration" not in seg:
             raise TrajectoryError(f"{w}.duration is missing (s, > 0)")
-        T = _num(seg["duration"], f"{w}.duration", 0.0, strict_lo=True)
+        T = _time(seg["duration"], f"{w}.duration", 0.0, strict_lo=True)
         prof = seg.get("profile", "min_jerk")
         if prof not in PROFILES:
             raise TrajectoryError(f"{w}.profile = {prof!r} is invalid: must be one of {', '.join(PROFILES)}")
@@ -168,7 +183,7 @@ def parse_trajectory(raw: Any, arm: str, base_dir: Path | None = None, plans: di
     """The ``trajectory`` table of a flight (``arm``: the scenario's arm type; ``base_dir``:
     where plans are found; ``plans``: mission file -> (reference, mission) already planned)."""
     raw = _table({} if raw is None else raw, "trajectory", _TOP)
-    settle = _num(raw.get("settle", 0.0), "trajectory.settle", 0.0)
+    settle = _time(raw.get("settle", 0.0), "trajectory.settle", 0.0)
     metrics = raw.get("metrics", "experiment")
     if metrics not in ("experiment", "whole_run"):
         raise TrajectoryError(f"trajectory.metrics = {metrics!r} is invalid: must be 'experiment' or 'whole_run'")
@@ -231,7 +246,7 @@ def parse_trajectory(raw: Any, arm: str, base_dir: Path | None = None, plans: di
             raise TrajectoryError("trajectory.feedforward needs t and torque_B (force_B: optional, default 0)")
         if not isinstance(fr["t"], list) or not fr["t"]:
             raise TrajectoryError(f"trajectory.feedforward.t = {fr['t']!r} is invalid: must be a list of times")
-        t_ff = [_num(x, "trajectory.feedforward.t") for x in fr["t"]]
+        t_ff = [_time(x, "trajectory.feedforward.t") for x in fr["t"]]
         rows = {k: [_vec(r, f"trajectory.feedforward.{k}[{i}]") for i, r in enumerate(fr[k])]
                 if isinstance(fr[k], list) else _vec(fr[k], f"trajectory.feedforward.{k}")
                 for k in ("torque_B", "force_B") if k in fr}

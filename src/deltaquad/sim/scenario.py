@@ -27,7 +27,7 @@ from .battery import BatteryParams
 from .faults import Fault
 from .propulsion import PropulsionParams
 from .radio import RadioParams
-from .reference import TrajectoryError, parse_trajectory, setpoint_table
+from .reference import TIME_MAX, TrajectoryError, parse_trajectory, setpoint_table
 from .sensors import EstimatorParams, ImuParams, MocapParams, SensorSwitch
 from .servo import ServoParams
 
@@ -246,6 +246,8 @@ class Scenario:
 
     def __post_init__(self) -> None:
         check_finite_positive(self, "duration")
+        if self.duration > TIME_MAX:
+            raise fail(self, "duration", self.duration, f"<= {TIME_MAX:g} s")
         fs = tuple(self.faults)
         if not all(isinstance(f, Fault) for f in fs):
             raise fail(self, "faults", self.faults, "a list of [[faults]] tables")

@@ -72,10 +72,19 @@ def _time(v: Any, where: str, lo: float | None = None, strict_lo: bool = False) 
     return t
 
 
+#: Bound of every position [m], angle [rad], force [N] and torque [N m] of a trajectory:
+#: far beyond any flight arena, joint or actuator; beyond it the interpolation between
+#: two values (end - start) could overflow.
+VALUE_MAX = 1e6
+
+
 def _vec(v: Any, where: str, n: int = 3) -> np.ndarray:
     if not isinstance(v, list) or len(v) != n:
         raise TrajectoryError(f"{where} = {v!r} is invalid: must be a list of {n} numbers")
-    return np.array([_num(x, where) for x in v], float)
+    out = np.array([_num(x, where) for x in v], float)
+    if np.abs(out).max() > VALUE_MAX:
+        raise TrajectoryError(f"{where} = {v!r} is invalid: each value must be within [-{VALUE_MAX:g}, {VALUE_MAX:g}]")
+    return out
 
 
 def _table(v: Any, where: str, keys: set) -> dict:
@@ -197,7 +206,7 @@ def parse_trajectory(raw: Any, arm: str, base_dir: Path | None = None, plans: di
                                                   np.zeros((len(ref.t), 1)))})
     p_start = (_vec(veh["position"], "trajectory.vehicle.position") if "position" in veh
                else v0.get("position", np.array(HOVER_W)))
-    y_start = (np.array([_num(veh["yaw"], "trajectory.vehicle.yaw")]) if "yaw" in veh
+    y_start = (np.array([_num(veh["yaw"], "trajectory.vehicle.yaw", -VALUE_MAX, hi=VALUE_MAX)]) if "yaw" in veh
                else v0.get("yaw", np.zeros(1)))
     _check_start(p_start, v0.get("position"), "trajectory.vehicle.position")
     _check_start(y_start, v0.get("yaw"), "trajectory.vehicle.yaw")

@@ -148,10 +148,14 @@ def test_scenario_times_are_bounded(raw, msg):
         {"t": 0.0, "duration": 0.25, "profile": "linear", "position": [0.0, 0.0, 0.0]}]}}},
      r"trajectory\.vehicle\.position = \[0\.0, 0\.0, 1\.7e\+308\] is invalid: each value must be within \[-1e\+06, 1e\+06\]"),
     ({"trajectory": {"vehicle": {"yaw": 1e300}}}, r"trajectory\.vehicle\.yaw = 1e\+300 is invalid: must be <= 1e\+06"),
+    ({"trajectory": {"vehicle": {"segments": [{"t": 0.0, "duration": 1e-224, "profile": "min_jerk",
+                                               "position": [0.0, 0.0, 0.0]}]}}},
+     r"trajectory\.vehicle\.segments\[0\]\.duration = 1e-224 is invalid: must be >= 1e-06"),
 ])
 def test_trajectory_values_are_bounded(raw, msg):
     """Found by the long fuzz run: a start position of 1.7e308 m overflowed the linear
-    interpolation to the segment's end instead of being refused."""
+    interpolation to the segment's end, a 1e-224 s minimum-jerk segment its 1/T^5,
+    instead of being refused."""
     from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
 
     with pytest.raises(ScenarioError, match=msg):

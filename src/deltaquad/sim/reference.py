@@ -49,6 +49,9 @@ class TrajectoryError(ValueError):
     """A ``trajectory`` field is unknown, of the wrong type or out of its limits."""
 
 
+#: Shortest segment [s]: the sample times are rounded to the microsecond, and the
+#: minimum-jerk polynomial's 1/T^5 overflows for far shorter ones.
+DURATION_MIN = 1e-6
 #: Bound of every time in a trajectory [s] (a day: no pack flies an hour); beyond it the
 #: sampling arithmetic (times rounded to the microsecond) would overflow.
 TIME_MAX = 1e5
@@ -154,7 +157,7 @@ def _segments(raw: Any, where: str, keys: tuple[str, ...], plans: _Plans, planne
             continue
         if "duration" not in seg:
             raise TrajectoryError(f"{w}.duration is missing (s, > 0)")
-        T = _time(seg["duration"], f"{w}.duration", 0.0, strict_lo=True)
+        T = _time(seg["duration"], f"{w}.duration", DURATION_MIN)
         prof = seg.get("profile", "min_jerk")
         if prof not in PROFILES:
             raise TrajectoryError(f"{w}.profile = {prof!r} is invalid: must be one of {', '.join(PROFILES)}")

@@ -21,9 +21,9 @@ EXPECTED = {
     "servo_stall": ("survived", True, 5, 0.15),
     "servo_silent": ("survived", True, 5, 0.15),
     "imu_dropout": ("survived", True, 5, 0.15),
-    "imu_stuck": ("survived", False, 5, 0.15),
-    "mocap_loss": ("survived", False, 5, 0.15),
-    "radio_blackout": ("survived", False, 10, 0.15),
+    "imu_stuck": ("survived", True, 5, 0.15),
+    "mocap_loss": ("survived", True, 5, 0.15),
+    "radio_blackout": ("survived", True, 10, 0.15),
     "battery_sag": ("landed", True, 5, 0.85),
     "motor_loss": ("survived", False, 10, 0.4),
     "payload_release": ("survived", False, 5, 0.15),
@@ -70,6 +70,43 @@ def test_battery_sag_lands_before_the_cut_off(faults):
     assert r["detected_at_s"] > r["fault_t_s"]  # the voltage takes seconds to sag
 
 
+# fault -> (its health flag, detection delay bound after the onset [s]: the test's
+# length (20 IMU samples; 10 fix or packet periods) plus the last arrival's latency)
+LINK_DETECTIONS = {"imu_stuck": (1 << 30, 0.025), "mocap_loss": (1 << 31, 0.125), "radio_blackout": (1 << 23, 0.125)}
+HOLD, ARM_FROZEN, LANDING = 1 << 22, 1 << 27, 1 << 29
+
+
+@pytest.mark.parametrize("name", sorted(LINK_DETECTIONS))
+def test_lost_inputs_are_detected_and_held_through(faults, name):
+    """A stuck IMU, lost motion capture, a radio blackout: detected by the health monitor
+    in the time its test needs, the hold flown (arm frozen) while it lasts, rejoining the
+    plan after; the detection in metrics.json's health_first_s."""
+    out, res = faults
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.scenario import load_scenario
+
+    bit, delay = LINK_DETECTIONS[name]
+    r = res[name]
+    assert r["fault_t_s"] < r["detected_at_s"] <= r["fault_t_s"] + delay
+    tel = read_stream_numpy(out / name, "telemetry")
+    flags = np.nan_to_num(tel["flags"]).astype(np.int64)
+    first = np.argmax((flags & bit) != 0)
+    assert tel["t"][first] == r["detected_at_s"]
+    hold = (flags & HOLD) != 0
+    s = load_scenario(default_dir() / f"{name}.toml")
+    end = s.settle + s.faults[0].t + s.faults[0].duration
+    during = (tel["t"] >= r["detected_at_s"]) & (tel["t"] < end)
+    assert hold[during].all() and (flags[during] & ARM_FROZEN).all()
+    # released after the rejoin (the arm back at 1 rad/s: the thesis move turns it 0.67 rad), never to return
+    after = tel["t"] > end + 1.0
+    assert after.sum() > 100 and not hold[after].any() and not (flags[after] & (ARM_FROZEN | LANDING)).any()
+    on = np.nonzero(hold)[0]
+    assert hold[on[0]:on[-1] + 1].all()  # one hold, then the rejoin, then the plan
+    m = json.loads((out / name / "metrics.json").read_text())
+    key = {"imu_stuck": "imu_stuck", "mocap_loss": "mocap_lost", "radio_blackout": "radio_lost"}[name]
+    assert m["health_first_s"][key] == r["detected_at_s"] and "hold" in m["health"]
+
+
 def test_stalled_servo_freezes_the_arm(faults):
     out, _ = faults
     from deltaquad.sim.logio import read_stream_numpy
@@ -99,3 +136,23 @@ def test_fault_defaults():
     assert Fault(kind="motor_loss").magnitude == 0.3
     assert math.isnan(Fault(kind="mocap_loss").magnitude)
     assert str(default_dir()).endswith("scenarios/faults")
+
+
+def test_a_long_radio_blackout_lands(tmp_path):
+    """Past the 2 s hold the health monitor lands: a 5 s blackout (the shipped one
+    lasts 2 s and is ridden out) ends with the vehicle at rest on the floor."""
+    from deltaquad.scenarios import read
+    from deltaquad.sim.fault_runs import classify
+    from deltaquad.sim.runner import run_scenario
+
+    raw = read(default_dir() / "radio_blackout.toml")
+    raw["faults"][0]["duration"] = 5.0
+    raw["duration"] = 7.0
+    s = scenario_from_dict(raw, base_dir=default_dir(), name="radio_blackout_long")
+    m = run_scenario(s, tmp_path / "r")
+    r = classify(m, tmp_path / "r", s.settle)
+    assert r["outcome"] == "landed" and m["termination"] in ("landed", "completed")
+    first = m["health_first_s"]
+    assert s.settle < first["radio_lost"] <= s.settle + 0.125
+    assert first["landing"] - first["radio_lost"] == pytest.approx(2.0, abs=0.01)  # the hold's 2 s, then land
+    assert r["max_tilt_deg"] < 5  # the Delta centred for the touch-down (frozen 80 mm aside it tips over 27 deg)

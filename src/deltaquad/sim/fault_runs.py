@@ -13,7 +13,7 @@ Outcome, from the truth and telemetry logs:
 - ``survived``: the scenario flown to its end, none of the above.
 
 ``detected_at_s``: the first control period at or after the fault's onset whose
-telemetry flags carry a detection (the health monitor's bits 24..28, the controller's
+telemetry flags carry a detection (the health monitor's bits 23..26, 28, 30, 31, the controller's
 sensor hold / failsafe), or None when the flight code did not notice.
 ``max_position_error_m``: truth against the ground's reference over the whole run (a
 landing counts its descent; the start's settling sag too), ``max_position_error_after_fault_m``
@@ -38,7 +38,8 @@ LANDED_SPEED_MS = 0.2
 
 #: Telemetry flag bits that mean "the flight code noticed": sensor hold, failsafe
 #: (core FcFlag) and the health monitor's detections (dq/health.hpp).
-DETECTION_BITS = (1 << 0) | (1 << 1) | (1 << 24) | (1 << 25) | (1 << 26) | (1 << 28)
+DETECTION_BITS = ((1 << 0) | (1 << 1) | (1 << 23) | (1 << 24) | (1 << 25) | (1 << 26) | (1 << 28) | (1 << 30)
+                  | (1 << 31))
 LANDING_BIT = 1 << 29
 
 
@@ -94,17 +95,22 @@ def run_faults(out: str | Path, scenario_dir: str | Path | None = None, *, overw
     files = sorted(f for f in src.glob("*.toml") if not f.name.startswith("_"))  # _*: base files
     if not files:
         raise ScenarioError(f"no fault scenarios (*.toml) in {str(src)!r}")
+    scenarios = [load_scenario(f) for f in files]
+    unknown = sorted(set(only or ()) - {s.name for s in scenarios})
+    if unknown:
+        raise ScenarioError(f"--only {', '.join(unknown)} is invalid: no such fault scenario in {str(src)!r} "
+                            f"(known: {', '.join(s.name for s in scenarios)})")
+    for f, s in zip(files, scenarios):
+        if not s.faults:
+            raise ScenarioError(f"{str(f)!r} declares no [[faults]]")
     root = Path(out)
     if root.is_dir() and any(root.iterdir()) and not overwrite:
         raise ScenarioError(f"--out {str(root)!r} is not empty: give --overwrite to replace it")
     root.mkdir(parents=True, exist_ok=True)
     results = {}
-    for f in files:
-        s = load_scenario(f)
+    for f, s in zip(files, scenarios):
         if only and s.name not in only:
             continue
-        if not s.faults:
-            raise ScenarioError(f"{str(f)!r} declares no [[faults]]")
         run_dir = prepare_out(root / s.name, overwrite=True)
         m = run_scenario(s, run_dir, overwrite=True)
         results[s.name] = classify(m, run_dir, s.settle + min(x.t for x in s.faults))  # sim time

@@ -38,6 +38,22 @@ def reference_position(meta: dict, t: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(t, ref[:, 0], ref[:, 1 + i]) for i in range(3)], axis=1)
 
 
+def _settle(scen: dict) -> float:
+    traj = scen.get("trajectory")
+    return float(traj.get("settle", 0.0)) if isinstance(traj, dict) else 0.0
+
+
+def planned_sim_time(meta: dict) -> float | None:
+    """The sim time the run was to fly [s]: the settle hover and the experiment (the
+    ``planned_sim_time_s`` the runner records in meta.json; a log without it: the
+    scenario's ``trajectory.settle`` + ``duration``). Comparable with ``sim_time_s``."""
+    if isinstance(meta.get("planned_sim_time_s"), (int, float)):
+        return float(meta["planned_sim_time_s"])
+    scen = meta.get("scenario", {})
+    dur = scen.get("duration")
+    return _settle(scen) + float(dur) if isinstance(dur, (int, float)) else None
+
+
 def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) -> dict:
     """Metrics of the run in ``run_dir``: its metrics.json when the run finished, else
     computed from the log (``partial: true``). ``clean``: delete temporary leftovers.
@@ -54,23 +70,36 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
             m = json.loads(done.read_text())
         except (OSError, ValueError) as e:
             raise RunDirError(f"{str(done)!r} cannot be read: {e}") from None
+        if not isinstance(m, dict):
+            raise RunDirError(f"{str(done)!r} is not a run's metrics (a JSON object)")
         m.setdefault("partial", False)
         return m
     try:
         meta = json.loads((root / "log" / "meta.json").read_text())
     except (OSError, ValueError) as e:
         raise RunDirError(f"{str(root / 'log' / 'meta.json')!r} cannot be read: {e}") from None
+    if not (isinstance(meta, dict) and isinstance(meta.get("scenario"), dict)
+            and isinstance(meta.get("reference"), list)):
+        raise RunDirError(f"{str(root / 'log' / 'meta.json')!r} is not a run's metadata "
+                          "(a table with 'scenario' and 'reference')")
     scen = meta["scenario"]
     try:
         truth = read_stream_numpy(root, "truth")
+        streams = {"truth": truth}
+        for name in ("battery", "radio"):
+            if any(stream_path(root, name).glob("part-*.parquet")):
+                streams[name] = read_stream_numpy(root, name)
     except FileNotFoundError:
         raise RunDirError(f"{str(root)!r}: the run wrote no complete log part yet (nothing to summarise)") from None
-    ends = {"truth": float(truth["t"][-1]) if len(truth["t"]) else 0.0}
-    streams = {"truth": truth}
-    for name in ("battery", "radio"):
-        if any(stream_path(root, name).glob("part-*.parquet")):
-            streams[name] = read_stream_numpy(root, name)
-            ends[name] = float(streams[name]["t"][-1]) if len(streams[name]["t"]) else 0.0
+    except (ValueError, KeyError) as e:  # a damaged part, or one without the stream's columns
+        raise RunDirError(f"{str(root)!r}: the log cannot be read: {e}") from None
+    missing = [f"{k}.{c}" for k, cols in (("truth", ("t", "px", "py", "pz", "qx", "qy")),
+                                          ("battery", ("t", "voltage", "soc", "energy_J", "charge_C")),
+                                          ("radio", ("t", "lost"))) if k in streams
+               for c in cols if c not in streams[k]]
+    if missing:
+        raise RunDirError(f"{str(root)!r}: the log lacks the columns {', '.join(missing)}")
+    ends = {k: float(v["t"][-1]) if len(v["t"]) else 0.0 for k, v in streams.items()}
     t_end = min(ends.values())
     tr = {k: v[truth["t"] <= t_end] for k, v in truth.items()}
     pos = np.stack([tr["px"], tr["py"], tr["pz"]], axis=1)
@@ -83,7 +112,8 @@ def summarise(run_dir: str | Path, *, clean: bool = False, write: bool = False) 
         "termination": "incomplete",
         "partial": True,
         "sim_time_s": t_end,
-        "planned_duration_s": scen.get("duration"),
+        "planned_duration_s": planned_sim_time(meta),
+        "settle_s": _settle(scen),
         "max_position_error_m": float(err.max()) if len(err) else math.nan,
         "max_tilt_deg": float(np.degrees(np.arccos(cos_tilt)).max()) if len(cos_tilt) else math.nan,
         "log_rows": {"truth": int(len(tr["t"]))},

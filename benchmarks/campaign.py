@@ -4,6 +4,11 @@ processes against a plain serial loop over the same runs in this process, as a r
 (``deltaquad.campaign.worker.run_one``: build the model, fly, make the row) in both
 cases; nothing is written to disk, so the figure is the engine's, not the disk's.
 
+The machine's own ceiling is measured in the same run: the same runs over N plain
+processes (``multiprocessing``, no Dask, no scheduler), so that the ratio the engine reaches
+can be read against what N CPUs of this machine give at all (on a virtual machine two vCPUs
+need not give twice the work of one: a run's CPU time grows when both are busy).
+
 The cluster is started and every worker warmed (deltaquad imported) before the clock
 starts; the start-up time is reported apart, and so is the ratio with it included.
 The load average before and after is printed: on a shared machine it explains a low
@@ -65,6 +70,16 @@ def main(argv: list[str] | None = None) -> int:
     t_serial = time.perf_counter() - t0
     assert all(r["status"] == "ok" for r in serial), [r["error"] for r in serial if r["status"] != "ok"]
 
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")  # the workers' way: a fresh interpreter, the model built inside
+    with ctx.Pool(args.workers) as pool:
+        pool.map(run_one, [jobs[0]] * args.workers)  # warm every process like the others
+        t0 = time.perf_counter()
+        plain = pool.map(run_one, jobs, chunksize=1)
+        t_plain = time.perf_counter() - t0
+    assert all(r["status"] == "ok" for r in plain)
+
     from dask.distributed import Client, as_completed
 
     t0 = time.perf_counter()
@@ -90,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     res = {
         "median_run_wall_s_serial": med(serial), "median_run_wall_s_dask": med(rows),
         "median_run_cpu_s_serial": medc(serial), "median_run_cpu_s_dask": medc(rows),
+        "median_run_cpu_s_plain": medc(plain), "plain_processes_ratio": t_serial / t_plain,
+        "ratio_of_plain": t_plain / t_dask,
         "runs": n, "sim_seconds_per_run": args.duration, "workers": args.workers, "cpus": os.cpu_count(),
         "serial_runs_per_min": 60 * n / t_serial, "dask_runs_per_min": 60 * n / t_dask,
         "ratio": t_serial / t_dask, "ratio_with_startup": t_serial / (t_dask + t_start),
@@ -107,8 +124,11 @@ def main(argv: list[str] | None = None) -> int:
           f"{res['median_run_wall_s_dask']:.3f} s; its CPU time: serial {res['median_run_cpu_s_serial']:.3f} s, "
           f"on a worker {res['median_run_cpu_s_dask']:.3f} s: a run got {share_s:.0%} of a CPU in the serial loop, "
           f"{share_d:.0%} on a worker")
+    print(f"  {args.workers} plain processes (no Dask): {60 * n / t_plain:7.1f} runs/min ({t_plain:.1f} s), "
+          f"a run's CPU time {res['median_run_cpu_s_plain']:.3f} s: the machine's ceiling "
+          f"{res['plain_processes_ratio']:.2f}x")
     print(f"  ratio {res['ratio']:.2f}x (goal >= 1.8x on 2 cores); with start-up {res['ratio_with_startup']:.2f}x; "
-          f"same results as the serial loop: {same}")
+          f"{res['ratio_of_plain']:.0%} of the plain processes' throughput; same results as the serial loop: {same}")
     autogroup = Path("/proc/sys/kernel/sched_autogroup_enabled")
     if autogroup.is_file() and autogroup.read_text().strip() == "1":
         res["autogroup"] = True

@@ -71,8 +71,9 @@ def test_battery_sag_lands_before_the_cut_off(faults):
 
 
 # fault -> (its health flag, detection delay bound after the onset [s]: the test's
-# length (20 IMU samples; 10 fix or packet periods) plus the last arrival's latency)
-LINK_DETECTIONS = {"imu_stuck": (1 << 30, 0.025), "mocap_loss": (1 << 31, 0.125), "radio_blackout": (1 << 23, 0.125)}
+# length (20 IMU samples; 10 fix or packet periods) plus the last arrival's latency; None:
+# from the fault scenario's IMU rate, 20 samples + 5 ms)
+LINK_DETECTIONS = {"imu_stuck": (1 << 30, None), "mocap_loss": (1 << 31, 0.125), "radio_blackout": (1 << 23, 0.125)}
 HOLD, ARM_FROZEN, LANDING = 1 << 22, 1 << 27, 1 << 29
 
 
@@ -86,6 +87,11 @@ def test_lost_inputs_are_detected_and_held_through(faults, name):
     from deltaquad.sim.scenario import load_scenario
 
     bit, delay = LINK_DETECTIONS[name]
+    if delay is None:
+        from deltaquad import scenarios
+
+        imu_hz = load_scenario(scenarios.find(f"faults/{name}")).imu.rate_hz
+        delay = 20 / imu_hz + 0.005
     r = res[name]
     assert r["fault_t_s"] < r["detected_at_s"] <= r["fault_t_s"] + delay
     tel = read_stream_numpy(out / name, "telemetry")

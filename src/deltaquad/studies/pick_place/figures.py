@@ -8,13 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ...plan.pick_place import MissionPlan  # noqa: E402
+from ...plan.pick_place import MissionPlan
 
 
 def _box3d(ax, lo, hi, color, alpha=0.25) -> None:

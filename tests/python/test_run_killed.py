@@ -41,7 +41,10 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     tmp.write_bytes(b"PAR1 half written")
     truth = read_stream_numpy(out, "truth")
     n = len(truth["t"])
-    assert n >= 3 * 250 and n % 250 == 0  # whole chunks only
+    from deltaquad.sim.scenario import load_scenario
+
+    rows = round(0.25 * load_scenario(ROOT / "scenarios" / "hover.toml").logging.truth_hz)  # one chunk's
+    assert n >= 3 * rows and n % rows == 0  # whole chunks only
     assert np.all(np.diff(truth["t"]) > 0) and truth["t"][0] == 0.0
     assert pq.read_table(out / "log" / "truth").num_rows == n  # pyarrow skips dot-files too
     m = summarise(out)

@@ -43,7 +43,7 @@ def check(out: Path, quick: bool = False) -> list[dict]:
         d = out / name
         r = run_scenario(oracle.oracle_scenario(run, src, quick=quick, **kw), d, overwrite=True)
         m = ch6_metrics.run_metrics(run, d)
-        rows.append({"variant": name, "termination": r["termination"], **{k: kw.get(k) for k in ("lead",)},
+        rows.append({"variant": name, "termination": r["termination"], "lead_s": kw["lead"],
                      "peak_excited_axis_error_deg": m["peak_excited_axis_error_deg"],
                      "rms_excited_axis_error_deg": m["rms_excited_axis_error_deg"]})
         return d

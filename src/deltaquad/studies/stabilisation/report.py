@@ -249,7 +249,7 @@ def reproduce_ch6(out: Path, quick: bool, progress: bool = False) -> tuple[Secti
               markdown_table(ptg),
               "**Targets** (on the excited axis):\n\n" + markdown_table(tg),
               "**Diagnostic: the same runs without the servos' reflected rotor inertia** (`servo.armature = 0`, "
-              "the plant as it was):\n\n" + markdown_table(drows),
+              "the servo joints with no rotor inertia):\n\n" + markdown_table(drows),
               "**Parallel vs serial, sensitivity** (a subset; all 84 rows in metrics.json `6.7/sensitivity`):\n\n" +
               markdown_table(srows, ["design", "move_duration_s", "torque_definition", "parallel_change_mNm",
                                      "serial_change_mNm", "ratio_peak_torque_change", "ratio_peak_total_torque",

@@ -216,13 +216,82 @@ void bind_firmware(nb::module_& m) {
   sb.def("speed_to_ticks", [](float rate) { return int(dq_sb_speed_to_ticks(rate)); }, "rate"_a);
   sb.def(
       "budget",
-      [](uint32_t baud, unsigned n, unsigned wl, unsigned rl, float delay_us, float rate_hz) {
+      [](uint32_t baud, unsigned n, unsigned wl, unsigned rl, float delay_us, float turnaround_us, float rate_hz) {
         if (baud == 0) throw nb::value_error("baud must be > 0");
-        const dq_sb_budget_t b = dq_sb_budget(baud, n, wl, rl, delay_us, rate_hz);
-        return std::make_tuple(b.write_us, b.read_us, b.total_us, b.share);
+        const dq_sb_budget_t b = dq_sb_budget(baud, n, wl, rl, delay_us, turnaround_us, rate_hz);
+        return std::make_tuple(b.write_us, b.read_us, b.total_us, b.share, b.worst_us, b.worst_share);
       },
-      "baud"_a, "n_servos"_a, "write_length"_a, "read_length"_a, "return_delay_us"_a, "rate_hz"_a,
-      "(write_us, read_us, total_us, share of the period).");
+      "baud"_a, "n_servos"_a, "write_length"_a, "read_length"_a, "return_delay_us"_a, "turnaround_us"_a,
+      "rate_hz"_a, "(write_us, read_us, total_us, share, worst_us, worst_share).");
+  sb.def(
+      "receive",
+      [](int id, int address, int length, const std::vector<nb::bytes>& chunks, uint32_t timeout_us) {
+        if (id < 0 || id > 253) throw nb::value_error(("servo id " + std::to_string(id) + " not in 0..253").c_str());
+        if (address < 0 || address > 255) throw nb::value_error("address must be in 0..255");
+        if (length < 1 || length > 137) throw nb::value_error("length must be 1..137 bytes");
+        dq_sb_txn_t t;
+        sb_check(dq_sb_txn_begin(&t, uint8_t(id), uint8_t(address), uint8_t(length)), "receive");
+        dq_sb_txn_sent(&t, 0, timeout_us);
+        dq_sb_status_t st = DQ_SB_PENDING;
+        std::size_t used_total = 0;
+        for (const nb::bytes& c : chunks) {
+          std::size_t used = 0;
+          st = dq_sb_txn_feed(&t, reinterpret_cast<const uint8_t*>(c.c_str()), c.size(), &used);
+          used_total += used;
+          if (st != DQ_SB_PENDING) break;
+        }
+        if (st == DQ_SB_PENDING) st = dq_sb_txn_poll(&t, timeout_us);
+        const bool data = st == DQ_SB_OK || st == DQ_SB_SERVO_ERROR;
+        return std::make_tuple(std::string(dq_sb_status_name(st)), int(t.error),
+                               data ? to_bytes(dq_sb_txn_params(&t), t.n_params) : nb::bytes("", 0),
+                               int(t.noise), int(t.echoes), int(t.other_ids), int(used_total));
+      },
+      "id"_a, "address"_a, "length"_a, "chunks"_a, "timeout_us"_a,
+      "One READ transaction fed the chunks: (status name, error byte, params, noise bytes, echoes, "
+      "other ids' packets, bytes taken).");
+  sb.def(
+      "read_cycle",
+      [](const std::vector<std::tuple<int, float, int>>& servos, const std::vector<nb::bytes>& replies,
+         uint32_t baud, float return_delay_us) {
+        if (servos.size() != 3 || replies.size() != 3)
+          throw nb::value_error("read_cycle takes 3 servos (id, zero_tick, direction) and 3 replies");
+        dq_sb_servo_t s[3];
+        for (int i = 0; i < 3; ++i) {
+          const auto& [id, zero, dir] = servos[i];
+          if (id < 0 || id > 253 || (dir != 1 && dir != -1))
+            throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
+          s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
+        }
+        static dq_sb_reader_t r;
+        sb_check(dq_sb_reader_init(&r, s, baud, return_delay_us), "read_cycle");
+        dq_sb_reader_start(&r);
+        uint32_t now = 0;
+        std::vector<std::string> results;
+        for (int i = 0; i < 3; ++i) {
+          dq_sb_reader_sent(&r, now);
+          dq_sb_status_t st = dq_sb_reader_feed(&r, reinterpret_cast<const uint8_t*>(replies[i].c_str()),
+                                                replies[i].size(), now);
+          if (st == DQ_SB_PENDING) st = dq_sb_reader_poll(&r, now + dq_sb_reader_timeout_us(&r));
+          results.emplace_back(dq_sb_status_name(st));
+          now += 1000;
+        }
+        std::vector<std::tuple<bool, float, float, float, int, int, int>> rd;
+        for (const dq_sb_reading_t& x : r.reading)
+          rd.emplace_back(bool(x.valid), x.theta, x.load, x.torque, int(x.position_raw), int(x.load_raw),
+                          int(x.error));
+        const dq_sb_stats_t& t = r.stats;
+        std::vector<uint32_t> bits(t.error_bit, t.error_bit + 7);
+        return std::make_tuple(results, rd,
+                               std::vector<uint32_t>{t.reads, t.ok, t.timeouts, t.short_packets, t.bad_checksums,
+                                                     t.bad_lengths, t.wrong_ids, t.echoes, t.noise_bytes,
+                                                     t.servo_errors},
+                               bits);
+      },
+      "servos"_a, "replies"_a, "baud"_a, "return_delay_us"_a,
+      "One reader cycle (present position, speed, load of 3 servos) fed one reply stream per servo: "
+      "(results, readings (valid, theta, load, torque, position_raw, load_raw, error), counters, error bits).");
+  sb.attr("STALL_TORQUE_NM") = DQ_SB_RX24F_STALL_TORQUE_NM;
+  sb.attr("PRESENT_LENGTH") = int(DQ_SB_PRESENT_LENGTH);
   sb.def("status_timeout_us", &dq_sb_status_timeout_us, "baud"_a, "n_params"_a, "return_delay_us"_a);
   sb.attr("TICKS_PER_RAD") = DQ_SB_TICKS_PER_RAD;
   sb.attr("MAX_PACKET") = int(DQ_SB_MAX_PACKET);

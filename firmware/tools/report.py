@@ -130,9 +130,11 @@ def main() -> int:
           f"step stack high-water {stack} B")
     from deltaquad import servo_bus as sb
 
-    bud = sb.budget(1_000_000, 3, 4, 6, 20.0, 100.0)
+    bud = sb.budget(1_000_000, 3, 4, 6, return_delay_us=20.0, turnaround_us=20.0, rate_hz=100.0)
     print(f"  servo bus at 1 Mbaud, 100 Hz: goal sync write {bud['write_us']:.0f} us + 3 reads of position, speed, "
-          f"load {bud['read_us']:.0f} us = {bud['total_us']:.0f} us per cycle ({100 * bud['share']:.1f} % of the bus)")
+          f"load {bud['read_us']:.0f} us = {bud['total_us']:.0f} us per cycle ({100 * bud['share']:.1f} % of the bus); "
+          f"every reply missing {bud['worst_us']:.0f} us at the {sb.status_timeout_us()} us reply timeout "
+          f"({100 * bud['worst_share']:.1f} %)")
     print(f"  feedforward on: insn_per_step={worst_arm['insns']} est_us_168MHz={us_arm:.1f} stack_bytes={stack_arm}")
     goals = [("<= 25 us per full step", us <= 25.0), ("flight core <= 32 KB flash", sz["core"] <= 32 * 1024),
              ("zero heap", sz["heap"] == 0), ("no double precision executed", all(s["double"] == 0 for s in traced))]

@@ -16,6 +16,8 @@ from ._core import servo_bus as _sb
 
 TICKS_PER_RAD: float = _sb.TICKS_PER_RAD
 MAX_PACKET: int = _sb.MAX_PACKET
+STALL_TORQUE_NM: float = _sb.STALL_TORQUE_NM  # RX-24F at 12 V: the present load's 100 %
+PRESENT_LENGTH: int = _sb.PRESENT_LENGTH  # present position, speed, load: 6 bytes at 36
 
 # RX-24F control table and instructions
 ADDR_GOAL_POSITION = 30
@@ -78,8 +80,42 @@ def load_fraction(raw: int, direction: int = 1) -> float:
 
 
 def budget(baud: int = 1_000_000, n_servos: int = 3, write_length: int = 4, read_length: int = 6,
-           return_delay_us: float = 20.0, rate_hz: float = 100.0) -> dict:
-    """Bus time of one servo cycle: the goal SYNC WRITE and one READ + status per servo (8N1)."""
-    w, r, t, s = _sb.budget(int(baud), int(n_servos), int(write_length), int(read_length), float(return_delay_us),
-                            float(rate_hz))
-    return {"baud": baud, "write_us": w, "read_us": r, "total_us": t, "share": s, "rate_hz": rate_hz}
+           return_delay_us: float = 20.0, turnaround_us: float = 20.0, rate_hz: float = 100.0) -> dict:
+    """Bus time of one servo cycle (8N1): the goal SYNC WRITE, then one READ + status per servo,
+    each packet followed by the master's turnaround; ``worst_us`` with every reply missing (each
+    READ waits out its timeout, ``status_timeout_us``)."""
+    w, r, t, s, worst, worst_s = _sb.budget(int(baud), int(n_servos), int(write_length), int(read_length),
+                                            float(return_delay_us), float(turnaround_us), float(rate_hz))
+    return {"baud": baud, "write_us": w, "read_us": r, "total_us": t, "share": s, "worst_us": worst,
+            "worst_share": worst_s, "rate_hz": rate_hz}
+
+
+def status_timeout_us(baud: int = 1_000_000, n_params: int = PRESENT_LENGTH, return_delay_us: float = 20.0) -> int:
+    """A status reply's timeout from the READ's last stop bit: return delay + the status' bytes
+    + 2 characters + 100 us."""
+    return int(_sb.status_timeout_us(int(baud), int(n_params), float(return_delay_us)))
+
+
+def receive(id: int, address: int, length: int, chunks, timeout_us: int = 260) -> dict:  # noqa: A002
+    """The driver's byte-wise reception of one READ's status, fed ``chunks`` (bytes as the UART
+    delivers them) and then, if still waiting, its deadline: the result (``ok``, ``timeout``,
+    ``bad checksum``, ...), the error byte, the params, and what it skipped."""
+    name, err, params, noise, echoes, others, used = _sb.receive(int(id), int(address), int(length),
+                                                                 [bytes(c) for c in chunks], int(timeout_us))
+    return {"status": name, "error": err, "params": params, "noise": noise, "echoes": echoes,
+            "other_ids": others, "used": used}
+
+
+def read_cycle(servos, replies, baud: int = 1_000_000, return_delay_us: float = 20.0) -> dict:
+    """One cycle of the driver's reader: the READ of present position, speed and load (6 bytes at
+    36) of three servos ``(id, zero_tick, direction)``, each fed its reply stream (``b""``: no
+    reply). Per servo: result, and the reading (joint angle [rad], load fraction, torque [N m])."""
+    results, readings, counters, bits = _sb.read_cycle(
+        [(int(i), float(z), int(d)) for i, z, d in servos], [bytes(r) for r in replies], int(baud),
+        float(return_delay_us))
+    names = ("reads", "ok", "timeouts", "short_packets", "bad_checksums", "bad_lengths", "wrong_ids", "echoes",
+             "noise_bytes", "servo_errors")
+    rd = [{"valid": v, "theta": th, "load": ld, "torque": tq, "position_raw": pr, "load_raw": lr, "error": e}
+          for v, th, ld, tq, pr, lr, e in readings]
+    return {"results": list(results), "readings": rd, "stats": dict(zip(names, counters)),
+            "error_bits": {ERROR_BITS[b]: int(n) for b, n in enumerate(bits)}}

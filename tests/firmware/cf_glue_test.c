@@ -15,13 +15,19 @@ static int n_steps, n_init;
 static float last_dt;
 static dq_sensors_t last_s;
 static int bus_bytes;
+static dq_arm_inputs_t last_arm;
+static int have_arm;
+static float bus_theta[3] = {NAN, NAN, NAN}, bus_torque[3] = {NAN, NAN, NAN};
 
 dq_error_t dq_fc_init(const dq_params_t* p) {
   ++n_init;
   return p->att_rate_hz == 500.0f ? DQ_OK : DQ_ERR_RATES;
 }
-dq_error_t dq_fc_step(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, dq_commands_t* out) {
+dq_error_t dq_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t* sp, const dq_arm_inputs_t* arm,
+                          dq_commands_t* out) {
   (void)sp;
+  have_arm = arm != NULL;
+  if (arm) last_arm = *arm;
   ++n_steps;
   last_dt = dt;
   last_s = *s;
@@ -34,6 +40,13 @@ const char* dq_fc_error_name(dq_error_t e) { return e == DQ_OK ? "ok" : "error";
 void dqCfServoBusSend(const uint8_t* data, uint32_t n) {
   (void)data;
   bus_bytes += (int)n;
+}
+/* the bus' readings as the test sets them (dq_cf_servo_uart.c's on the vehicle) */
+void dqCfServoBusLatest(float theta[3], float torque[3]) {
+  for (int i = 0; i < 3; ++i) {
+    theta[i] = bus_theta[i];
+    torque[i] = bus_torque[i];
+  }
 }
 
 static void put(const char* k, float v) { printf("%s=%.9g\n", k, (double)v); }
@@ -99,10 +112,25 @@ int main(void) {
   put("force0", c.normalizedForces[0]);
   put("force3", c.normalizedForces[3]);
   printf("bus_bytes=%d\n", bus_bytes);
+  /* no reading yet: theta_meas NaN, no preview, no feedforward */
+  printf("arm_passed=%d\n", have_arm);
+  printf("arm_nan_before=%d\n", isnan(last_arm.theta_meas[0]) && isnan(last_arm.theta_meas[1]) &&
+                                   isnan(last_arm.theta_meas[2]));
+  printf("arm_ahead_nan=%d\n", isnan(last_arm.theta_ahead[0]) && isnan(last_arm.theta_ahead[2]));
+  put("arm_ff", fabsf(last_arm.torque_ff_B[0]) + fabsf(last_arm.force_ff_B[2]));
+  /* readings from the bus: passed on the next step as they are; a stale servo stays NaN */
+  bus_theta[0] = 0.25f;
+  bus_theta[1] = -0.125f;
+  bus_theta[2] = NAN;
+  bus_torque[0] = 1.5f;
+  controllerOutOfTree(&c, &sp, &sn, &st, 10);
+  put("arm_theta0", last_arm.theta_meas[0]);
+  put("arm_theta1", last_arm.theta_meas[1]);
+  printf("arm_theta2_nan=%d\n", isnan(last_arm.theta_meas[2]));
   /* no setpoint (commander idle): rotors off, no step */
   sp.mode.z = modeDisable;
   const int before = n_steps;
-  controllerOutOfTree(&c, &sp, &sn, &st, 10);
+  controllerOutOfTree(&c, &sp, &sn, &st, 12);
   printf("idle_steps=%d\n", n_steps - before);
   put("idle_force", c.normalizedForces[2]);
   return 0;

@@ -2,7 +2,7 @@
 against minimal stand-ins of the firmware's stabilizer_types.h and controller.h
 (tests/firmware/cf_standin, types only), the controller behind it replaced by a recorder:
 each unit conversion (gyro deg/s, accelerometer g, legacy pitch sign, yaw deg), the 1 kHz
-call against our 500 Hz step, the output mode; and the generated parameter file is current."""
+call against our 500 Hz step, the output mode, the servos' readings passed as theta_meas; and the generated parameter file is current."""
 
 import math
 import shutil
@@ -60,6 +60,17 @@ def test_1khz_calls_run_our_500hz_step_and_hold_between(glue):
     assert glue["force3"] == pytest.approx(0.4 + 0.05, rel=1e-6)
     assert glue["bus_bytes"] == 23  # one goal packet on the one servo tick of the 5 steps
     assert glue["idle_steps"] == 0 and glue["idle_force"] == 0.0
+
+
+def test_servo_readings_reach_the_step_as_theta_meas(glue):
+    # the step runs through dq_fc_step_arm; without a reading every theta_meas is NaN
+    assert glue["arm_passed"] == 1
+    assert glue["arm_nan_before"] == 1
+    assert glue["arm_ahead_nan"] == 1 and glue["arm_ff"] == 0.0
+    # the bus' readings as they are, a servo without a fresh one stays NaN
+    assert glue["arm_theta0"] == 0.25
+    assert glue["arm_theta1"] == -0.125
+    assert glue["arm_theta2_nan"] == 1
 
 
 def test_generated_parameters_are_current():

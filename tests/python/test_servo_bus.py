@@ -161,8 +161,13 @@ def test_tick_angle_conversions_with_zero_and_direction():
 
 
 def test_bus_budget_at_1_mbaud():
-    b = sb.budget(1_000_000, 3, 4, 6, return_delay_us=20.0, rate_hz=100.0)
+    b = sb.budget(1_000_000, 3, 4, 6, return_delay_us=20.0, turnaround_us=0.0, rate_hz=100.0)
     assert b["write_us"] == pytest.approx(230.0)              # 23 bytes x 10 us
     assert b["read_us"] == pytest.approx(3 * (8 + 12) * 10 + 3 * 20.0)
     assert b["total_us"] == pytest.approx(890.0)
     assert b["share"] == pytest.approx(0.089)
+    # with the master's turnaround (20 us after each of the 4 packets)
+    b = sb.budget(1_000_000, 3, 4, 6, return_delay_us=20.0, turnaround_us=20.0, rate_hz=100.0)
+    assert b["total_us"] == pytest.approx(970.0)
+    # every reply missing: each READ waits its timeout (12 + 2 characters, 20 + 100 us)
+    assert b["worst_us"] == pytest.approx(250.0 + 3 * (80.0 + 260.0 + 20.0))

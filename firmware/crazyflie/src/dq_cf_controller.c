@@ -15,9 +15,13 @@
  *
  * The Delta: the platform target in D comes from dqCfSetArmTarget (default: the rest
  * pose); the servo goal packet (dq_servo_bus.h) goes to dqCfServoBusSend on the servo
- * ticks. dqCfServoBusInit and dqCfServoBusSend are weak no-ops here: the RS-485 bus of
- * dq_cf_servo_uart.c (the firmware's UART2 with the transceiver's direction enable)
- * replaces them in the firmware build; the suite compiles this file alone. */
+ * ticks, and each step passes the servos' latest present positions (dqCfServoBusLatest,
+ * NaN: none or too old) to dq_fc_step_arm as theta_meas. dqCfServoBusInit,
+ * dqCfServoBusSend and dqCfServoBusLatest are weak here (no bus: no readings): the RS-485
+ * bus of dq_cf_servo_uart.c (the firmware's UART2 with the transceiver's direction enable,
+ * the servos read back after each goal write) replaces them in the firmware build; the
+ * suite compiles this file alone. The present loads go to dq_arm_inputs_t.tau_load when
+ * dq_flight.h has it (DQ_ARM_INPUTS_TAU_LOAD defined). */
 #include <math.h>
 #include <string.h>
 
@@ -45,12 +49,37 @@ __attribute__((weak)) void dqCfServoBusSend(const uint8_t* data, uint32_t n) {
   (void)n;
 }
 
+/* The servos' present positions [rad] and loads (their torque along +theta) [N m]; NaN: no
+ * reading. */
+__attribute__((weak)) void dqCfServoBusLatest(float theta[3], float torque[3]) {
+  for (int i = 0; i < 3; ++i) theta[i] = torque[i] = NAN;
+}
+
 void dqCfSetArmTarget(const float p_D[3]) {
   for (int i = 0; i < 3; ++i)
     if (isfinite(p_D[i])) g_arm_D[i] = p_D[i];
 }
 
+/* Servo ids, zero ticks and directions; set before controllerOutOfTreeInit (the bus' reader
+ * takes its copy when it starts). */
 void dqCfSetServoCalibration(const dq_sb_servo_t servos[3]) { memcpy(g_servos, servos, sizeof g_servos); }
+
+const dq_sb_servo_t* dqCfServoCalibration(void) { return g_servos; }
+
+/* The arm inputs of one step: the bus' readings, no preview, no external feedforward. */
+void dqCfArmInputs(dq_arm_inputs_t* arm) {
+  float torque[3];
+  memset(arm, 0, sizeof *arm);
+  dqCfServoBusLatest(arm->theta_meas, torque);
+  for (int i = 0; i < 3; ++i) {
+    arm->theta_ahead[i] = NAN;
+    arm->torque_ff_B[i] = 0.0f;
+    arm->force_ff_B[i] = 0.0f;
+#ifdef DQ_ARM_INPUTS_TAU_LOAD
+    arm->tau_load[i] = torque[i];
+#endif
+  }
+}
 
 dq_error_t dqCfInitError(void) { return g_init; }
 
@@ -126,8 +155,10 @@ void controllerOutOfTree(control_t* control, const setpoint_t* setpoint, const s
   if (dq_cf_step_due(stabilizerStep) || !g_have_cmd) {
     dq_sensors_t s;
     dq_setpoints_t sp;
+    dq_arm_inputs_t arm;
     dqCfConvert(setpoint, sensors, state, &s, &sp);
-    dq_fc_step(dq_cf_step_dt(), &s, &sp, &g_cmd);
+    dqCfArmInputs(&arm);
+    dq_fc_step_arm(dq_cf_step_dt(), &s, &sp, &arm, &g_cmd);
     g_have_cmd = 1;
     if (g_cmd.servo_tick) {
       const float rate[3] = {g_servo_rate, g_servo_rate, g_servo_rate};

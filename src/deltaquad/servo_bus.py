@@ -1,6 +1,7 @@
 """The Delta's servo bus: Dynamixel Protocol 1.0 packets of the RX-24F driver in
 firmware/ (``firmware/include/dq_servo_bus.h``, plain C, no heap), bound here so
-the packets the microcontroller sends can be checked on the host.
+the packets the microcontroller sends, and its byte-wise reception of the servos' replies
+(``receive``, ``read_cycle``), can be checked on the host.
 
 Packet ``0xFF 0xFF id length instruction params... checksum`` with
 ``length = len(params) + 2`` and ``checksum = ~(id + length + instruction + sum(params)) & 0xFF``;

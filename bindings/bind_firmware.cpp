@@ -262,6 +262,11 @@ void bind_firmware(nb::module_& m) {
             throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
           s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
         }
+        if (baud == 0) throw nb::value_error("baud must be > 0");
+        if (!(return_delay_us >= 0.0f && return_delay_us <= 508.0f))
+          throw nb::value_error(("return_delay_us " + std::to_string(return_delay_us) +
+                                 " not in 0..508 (the control table's 0..254, 2 us a unit)")
+                                    .c_str());
         static dq_sb_reader_t r;
         sb_check(dq_sb_reader_init(&r, s, baud, return_delay_us), "read_cycle");
         dq_sb_reader_start(&r);

@@ -250,3 +250,12 @@ def test_the_cycle_fits_the_servo_period():
     b = sb.budget()
     assert b["total_us"] == pytest.approx(970.0) and b["share"] == pytest.approx(0.097)
     assert b["worst_us"] < 1e6 / b["rate_hz"]
+
+
+def test_bad_arguments_of_the_read_path_are_named():
+    with pytest.raises(ValueError, match="return_delay_us 600.* not in 0..508"):
+        sb.read_cycle(SERVOS, [b""] * 3, return_delay_us=600.0)
+    with pytest.raises(ValueError, match="direction"):
+        sb.read_cycle([(1, 512.0, 0), *SERVOS[1:]], [b""] * 3)
+    with pytest.raises(ValueError, match="servo id 254"):
+        sb.receive(254, 36, 6, [])

@@ -14,6 +14,7 @@ import pytest
 from dynamixel_sdk import COMM_RX_CORRUPT, COMM_RX_TIMEOUT, COMM_SUCCESS, DXL_MAKEWORD, Protocol1PacketHandler
 
 from deltaquad import servo_bus as sb
+from test_servo_bus import FakePort, status_packet  # the SDK's port without a serial port, a status
 
 ROOT = Path(__file__).resolve().parents[2]
 PH = Protocol1PacketHandler()
@@ -37,26 +38,6 @@ def _value(v):
         return float(v)
     except ValueError:
         return v  # a status name
-
-
-class FakePort:
-    """The SDK's port handler without a serial port: serves the queued bytes, then times out."""
-
-    def __init__(self, rx=b""):
-        self.rx = bytearray(rx)
-        self.is_using = False
-
-    def readPort(self, n):
-        out, self.rx = self.rx[:n], self.rx[n:]
-        return list(out)
-
-    def isPacketTimeout(self):
-        return not self.rx
-
-
-def status_packet(sid, error, params):
-    body = bytes([sid, len(params) + 2, error, *params])
-    return b"\xff\xff" + body + bytes([~sum(body) & 0xFF])
 
 
 def present_reply(sid, error, pos, speed, load):

@@ -91,7 +91,7 @@ STATIC_MEM_TASK_ALLOC(dqServoTask, DQ_CF_SERVO_STACK);
 
 static QueueHandle_t g_mailbox;
 static bool g_started;
-static volatile uint32_t g_sent, g_late, g_replaced, g_late_replies;
+static volatile uint32_t g_sent, g_late, g_replaced, g_late_replies, g_overruns;
 static volatile uint16_t g_cycle_us;
 static uint8_t g_read_enable = 1;
 static uint32_t g_max_age_us = 25000u;
@@ -186,6 +186,8 @@ static void read_cycle(void) {
     }
   }
   dq_sb_exchange_publish(&g_exchange, g_reader.reading);
+  /* a byte the RXNE interrupt did not take within its 10 us (USART overrun or line error) */
+  if (uart2DidOverrun()) ++g_overruns;
 }
 
 static void dq_cf_servo_task(void* arg) {
@@ -262,6 +264,7 @@ LOG_ADD(LOG_UINT32, reads, &g_reader.stats.reads)
 LOG_ADD(LOG_UINT32, ok, &g_reader.stats.ok)
 LOG_ADD(LOG_UINT32, timeouts, &g_reader.stats.timeouts)
 LOG_ADD(LOG_UINT32, lateReply, &g_late_replies)
+LOG_ADD(LOG_UINT32, overrun, &g_overruns)
 LOG_ADD(LOG_UINT32, shortPkt, &g_reader.stats.short_packets)
 LOG_ADD(LOG_UINT32, badCsum, &g_reader.stats.bad_checksums)
 LOG_ADD(LOG_UINT32, badLen, &g_reader.stats.bad_lengths)

@@ -289,7 +289,7 @@ void bind_firmware(nb::module_& m) {
         return std::make_tuple(results, rd,
                                std::vector<uint32_t>{t.reads, t.ok, t.timeouts, t.short_packets, t.bad_checksums,
                                                      t.bad_lengths, t.wrong_ids, t.echoes, t.noise_bytes,
-                                                     t.servo_errors},
+                                                     t.servo_errors, t.rejected},
                                bits);
       },
       "servos"_a, "replies"_a, "baud"_a, "return_delay_us"_a,

@@ -154,7 +154,10 @@ uint32_t dq_sb_status_timeout_us(uint32_t baud, size_t n_params, float return_de
  *     byte is kept: an instruction or checksum error may come without data);
  *   - the deadline passed with part of a packet in: DQ_SB_SHORT_PACKET, with nothing (or
  *     noise only): DQ_SB_TIMEOUT;
- *   - DQ_SB_OK or DQ_SB_SERVO_ERROR (error byte not 0) with the params. */
+ *   - DQ_SB_OK or DQ_SB_SERVO_ERROR (error byte not 0) with the params. The reader takes a
+ *     status with error bits as a reading (the position is measured whatever the servo
+ *     complains of), except with the checksum or instruction bit: the servo did not take
+ *     the READ as sent. */
 typedef struct {
   uint8_t id;                    /* the servo asked */
   uint8_t n_params;              /* params asked for */
@@ -213,6 +216,7 @@ typedef struct {
   uint32_t ok;            /* readings taken (with or without error bits) */
   uint32_t timeouts, short_packets, bad_checksums, bad_lengths, wrong_ids, echoes, noise_bytes;
   uint32_t servo_errors;  /* statuses with an error byte */
+  uint32_t rejected;      /* statuses with the checksum or instruction bit: not a reading */
   uint32_t error_bit[7];  /* how often each error bit was seen (voltage .. instruction) */
   uint8_t last_error;     /* the error bits of the last status seen, per servo OR'd: bits 0..6 */
 } dq_sb_stats_t;

@@ -333,6 +333,12 @@ static void finish(dq_sb_reader_t* r, uint32_t now_us) {
   switch (t->result) {
     case DQ_SB_OK:
     case DQ_SB_SERVO_ERROR: {
+      if (t->error & (DQ_SB_ERR_CHECKSUM | DQ_SB_ERR_INSTRUCTION)) {
+        /* the servo did not take our READ as sent: its data is not the present state */
+        ++s->rejected;
+        count_error(s, t->error);
+        break;
+      }
       const uint8_t* p = dq_sb_txn_params(t);
       dq_sb_reading_t* rd = &r->reading[r->current];
       const dq_sb_servo_t* sv = &r->servo[r->current];

@@ -115,7 +115,7 @@ def read_cycle(servos, replies, baud: int = 1_000_000, return_delay_us: float = 
         [(int(i), float(z), int(d)) for i, z, d in servos], [bytes(r) for r in replies], int(baud),
         float(return_delay_us))
     names = ("reads", "ok", "timeouts", "short_packets", "bad_checksums", "bad_lengths", "wrong_ids", "echoes",
-             "noise_bytes", "servo_errors")
+             "noise_bytes", "servo_errors", "rejected")
     rd = [{"valid": v, "theta": th, "load": ld, "torque": tq, "position_raw": pr, "load_raw": lr, "error": e}
           for v, th, ld, tq, pr, lr, e in readings]
     return {"results": list(results), "readings": rd, "stats": dict(zip(names, counters)),

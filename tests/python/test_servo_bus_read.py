@@ -225,6 +225,12 @@ def test_read_cycle_converts_with_each_servo_zero_and_direction():
     assert not out["readings"][1]["valid"] and math.isnan(out["readings"][1]["theta"])
     assert out["error_bits"]["overload"] == 1 and out["error_bits"]["overheating"] == 1
     assert out["stats"]["timeouts"] == 1 and out["stats"]["servo_errors"] == 1
+    # the checksum or instruction bit: the servo did not take the READ, its data is no reading
+    for err in (0x10, 0x40):
+        out = sb.read_cycle(SERVOS, [present_reply(1, err, 600, 0, 0), *replies[1:]])
+        assert out["results"][0] == "servo reported an error"
+        assert not out["readings"][0]["valid"] and out["stats"]["rejected"] == 1
+        assert out["readings"][2]["valid"]
 
 
 def test_the_cycle_fits_the_servo_period():

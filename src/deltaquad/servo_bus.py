@@ -97,10 +97,13 @@ def status_timeout_us(baud: int = 1_000_000, n_params: int = PRESENT_LENGTH, ret
     return int(_sb.status_timeout_us(int(baud), int(n_params), float(return_delay_us)))
 
 
-def receive(id: int, address: int, length: int, chunks, timeout_us: int = 260) -> dict:  # noqa: A002
+def receive(id: int, address: int, length: int, chunks, timeout_us: int | None = None) -> dict:  # noqa: A002
     """The driver's byte-wise reception of one READ's status, fed ``chunks`` (bytes as the UART
-    delivers them) and then, if still waiting, its deadline: the result (``ok``, ``timeout``,
+    delivers them) and then, if still waiting, its deadline (default: ``status_timeout_us`` of
+    ``length`` params at 1 Mbaud, 20 us return delay): the result (``ok``, ``timeout``,
     ``bad checksum``, ...), the error byte, the params, and what it skipped."""
+    if timeout_us is None:
+        timeout_us = status_timeout_us(n_params=int(length))
     name, err, params, noise, echoes, others, used = _sb.receive(int(id), int(address), int(length),
                                                                  [bytes(c) for c in chunks], int(timeout_us))
     return {"status": name, "error": err, "params": params, "noise": noise, "echoes": echoes,

@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from deltaquad import _plant  # noqa: E402
 from deltaquad.sim.params import PhysicsOptions  # noqa: E402
-from deltaquad.sim.plant import build_model  # noqa: E402
+from deltaquad.sim.plant import bare_hover_data, build_model  # noqa: E402
 from deltaquad.sim.runner import run_scenario  # noqa: E402
 from deltaquad.sim.scenario import load_scenario  # noqa: E402
 from deltaquad.studies.dynamics import representation as R  # noqa: E402
@@ -89,15 +89,14 @@ def solver_iterations(s, opts: PhysicsOptions, seconds: float = 1.5, skip_s: flo
 
 
 def cost(s, opts: PhysicsOptions) -> dict:
-    """One closed-loop run and one bare stepping run (the hover keyframe, from C++)."""
+    """One closed-loop run and one bare stepping run (the hover keyframe held by gravity's generalized
+    forces, deltaquad.sim.plant.bare_hover_data; from C++)."""
     ticks = int(round(s.sim_duration / opts.timestep))
     t0 = time.process_time()
     m = run_scenario(s, None, profile=True, model=model_for(s, opts))
     cpu = time.process_time() - t0
     bare = model_for(s, opts)
-    d = mujoco.MjData(bare)
-    mujoco.mj_resetDataKeyframe(bare, d, mujoco.mj_name2id(bare, mujoco.mjtObj.mjOBJ_KEY, "hover"))
-    d.qpos[0:3] = s.initial.position
+    d = bare_hover_data(s, bare)
     t0 = time.thread_time()
     _plant.bare_step(bare, d, ticks)
     t_bare = time.thread_time() - t0

@@ -32,39 +32,25 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 
 from deltaquad import _plant  # noqa: E402
-from deltaquad.sim.plant import build_model  # noqa: E402
+from deltaquad.sim.plant import bare_hover_data, build_model  # noqa: E402
 from deltaquad.sim.runner import run_scenario  # noqa: E402
 from deltaquad.sim.scenario import load_scenario  # noqa: E402
 
 import hover_controller  # noqa: E402,F401  (the scenario's controller.entry)
 
 
-def bare_mujoco(s, seconds: float) -> tuple[float, float]:
-    """(C++ loop, Python loop) wall time and the C++ loop's CPU time of mj_step on the same model, held in hover
-    without contacts: the builder's hover keyframe (rotor thrusts and servo position
-    loops as MuJoCo actuators) for the Delta, a constant wrench for the airframe alone."""
+def bare_mujoco(s, seconds: float) -> tuple[float, float, float]:
+    """(C++ loop wall time, Python loop wall time, the C++ loop's CPU time) of mj_step on the
+    same model, held at rest in the hover pose without contacts
+    (deltaquad.sim.plant.bare_hover_data: gravity's generalized forces as constant applied forces)."""
     m = build_model(s)
-    d = mujoco.MjData(m)
-    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "hover")
-
-    def reset():
-        if key >= 0:
-            mujoco.mj_resetDataKeyframe(m, d, key)
-            d.qpos[0:3] = s.initial.position
-        else:
-            mujoco.mj_resetData(m, d)
-            for name in ("airframe", "payload"):
-                b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
-                if b >= 0:
-                    d.xfrc_applied[b, 2] = m.body_subtreemass[b] * -m.opt.gravity[2]
-
     n = int(round(seconds / m.opt.timestep))
-    reset()
+    d = bare_hover_data(s, m)
     t0, c0 = time.perf_counter(), time.thread_time()
     _plant.bare_step(m, d, n)
     t_c, cpu_c = time.perf_counter() - t0, time.thread_time() - c0
     assert abs(d.qpos[2] - s.initial.position[2]) < 0.5 and d.qpos[2] > 0.3, "bare model left hover"
-    reset()
+    d = bare_hover_data(s, m)
     t0 = time.perf_counter()
     for _ in range(n):
         mujoco.mj_step(m, d)
@@ -81,8 +67,14 @@ def main(argv=None) -> int:
                          "Python hover controller (the cost of a Python controller per step)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a scenario override (e.g. physics.timestep=0.001: the 1 kHz fine plant)")
+    ap.add_argument("--pin", type=int, metavar="CPU", help="run the whole benchmark (loop, log writer and bare "
+                    "MuJoCo) on this one CPU (os.sched_setaffinity)")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
+    if a.pin is not None:
+        if a.pin not in os.sched_getaffinity(0):
+            ap.error(f"--pin {a.pin} is invalid: must be one of the CPUs {sorted(os.sched_getaffinity(0))}")
+        os.sched_setaffinity(0, {a.pin})
     ctrl = {"cpp": ["controller.kind=ctf_l1"],
             "stand-in": ["controller.kind=python", "controller.entry=hover_controller:factory"]}[a.controller]
     s = load_scenario(ROOT / "scenarios" / "hover.toml", [*ctrl, f"duration={a.duration}", "trajectory.settle=0.0",
@@ -91,24 +83,26 @@ def main(argv=None) -> int:
     ticks = int(round(T / s.physics.timestep))
     load0 = os.getloadavg()
     runs = []
-    for _ in range(a.repeat):
+    for _ in range(a.repeat):  # loop and bare interleaved: both see the same load
         with tempfile.TemporaryDirectory() as tmp:
             t0, c0, th0 = time.perf_counter(), time.process_time(), time.thread_time()
-            m = run_scenario(s, tmp, profile=True)
+            m = run_scenario(s, tmp)  # timed without the profile's clock reads
             wall, cpu_all, cpu = time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - th0
-            assert m["termination"] == "completed"
+            assert m["termination"] == "completed", m["termination"]
         t_c, t_py, cpu_c = bare_mujoco(s, T)
-        runs.append((wall, m["profile"], t_c, t_py, m["max_position_error_m"], cpu, cpu_c, cpu_all - cpu))
-    wall, prof, t_c, t_py, err, _, _, _ = min(runs, key=lambda r: r[0])  # the least disturbed run (shared machine)
-    t_c = min(r[2] for r in runs)
-    t_py = min(r[3] for r in runs)
-    cpu = min(r[5] for r in runs)
-    cpu_c = min(r[6] for r in runs)
-    cpu_writer = min(r[7] for r in runs)
+        runs.append((wall, t_c, t_py, m["max_position_error_m"], cpu, cpu_c, cpu_all - cpu))
+    wall, t_c, _, err, _, _, _ = min(runs, key=lambda r: r[0] / r[1])  # the round least disturbed (shared machine)
+    t_py = min(r[2] for r in runs)
+    cpu, cpu_c = min(((r[4], r[5]) for r in runs), key=lambda c: c[0] / c[1])
+    cpu_writer = min(r[6] for r in runs)
+    with tempfile.TemporaryDirectory() as tmp:  # the time split, from a run with the loop's own clocks on
+        t0 = time.perf_counter()
+        prof = run_scenario(s, tmp, profile=True)["profile"]
+        wall_prof = time.perf_counter() - t0
     load1 = os.getloadavg()
     mj, ctl, loop = prof["seconds_mujoco"], prof["seconds_controller"], prof["seconds_cpp_loop"]
     models = loop - mj - ctl
-    io = wall - loop
+    io = wall_prof - loop
     us = lambda x: 1e6 * x / ticks  # noqa: E731
     out = {
         "sim_time_s": T, "physics_hz": 1 / s.physics.timestep, "control_hz": s.rates.control_hz,
@@ -117,33 +111,36 @@ def main(argv=None) -> int:
         "rtf_bare_mujoco_python_loop": T / t_py,
         "ratio_full_to_bare": t_c / wall,
         "controller": a.controller,
-        "rtf_plant_without_controller": T / (wall - ctl),
-        "ratio_plant_without_controller_to_bare": t_c / (wall - ctl),
-        "ratio_cpp_plant_loop_to_its_own_mujoco": mj / (loop - ctl),
+        "profiled_run": {"rtf_full_loop": T / wall_prof,
+                         "rtf_plant_without_controller": T / (wall_prof - ctl),
+                         "ratio_cpp_plant_loop_to_its_own_mujoco": mj / (loop - ctl)},
         "us_per_tick": {"mujoco": us(mj), "environment_models_and_scheduler": us(models),
                         "controller": us(ctl), "python_log_io": us(io), "bare_mujoco": us(t_c)},
         "max_position_error_m": err,
         "delta_model": s.physics.delta_model,
+        "model": {"nv": build_model(s).nv},
         "cpu_rtf_full_loop": T / cpu, "cpu_rtf_bare_mujoco_c": T / cpu_c, "cpu_ratio_full_to_bare": cpu_c / cpu,
         "cpu_s_log_writer_thread": cpu_writer, "cpu_rtf_full_loop_with_writer_on_the_same_core": T / (cpu + cpu_writer),
+        "pinned_cpu": a.pin,
         "load_average": [load0[0], load1[0]],
     }
-    print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz ({s.physics.delta_model}), control "
-          f"{s.rates.control_hz:.0f} Hz, every model on, controller {a.controller}, log to Parquet; best of {a.repeat} "
-          f"(shared machine: noisy); load average {load0[0]:.2f} -> {load1[0]:.2f} on {os.cpu_count()} cores")
-    print(f"  full closed loop                     {out['rtf_full_loop']:7.1f}x real time  "
-          f"{out['ratio_full_to_bare']:6.1%} of bare MuJoCo")
-    print(f"  same, minus the controller ({a.controller:>8}) "
-          f"{out['rtf_plant_without_controller']:5.1f}x real time  "
-          f"{out['ratio_plant_without_controller_to_bare']:6.1%} of bare MuJoCo")
-    print(f"  C++ loop: MuJoCo's share of (loop - controller)      {out['ratio_cpp_plant_loop_to_its_own_mujoco']:6.1%}")
-    print(f"  bare MuJoCo mj_step, C++ loop        {out['rtf_bare_mujoco_c']:7.1f}x real time  (the limit)")
+    print(f"simulator benchmark: hover {T:g} s, physics {out['physics_hz']:.0f} Hz ({s.physics.delta_model}, "
+          f"nv {out['model']['nv']}), control {s.rates.control_hz:.0f} Hz, every model on, controller {a.controller}, "
+          f"log to Parquet; best of {a.repeat}; {'pinned to CPU %d' % a.pin if a.pin is not None else 'not pinned'}")
+    print(f"  load average {load0[0]:.2f} -> {load1[0]:.2f} on {os.cpu_count()} cores (shared machine: wall figures "
+          "move with the load; the ratios are measured in the same rounds)")
+    print(f"  REAL-TIME FACTOR (wall)   full closed loop {out['rtf_full_loop']:7.1f}x   bare MuJoCo "
+          f"{out['rtf_bare_mujoco_c']:7.1f}x   RATIO {out['ratio_full_to_bare']:6.1%}")
+    print(f"  REAL-TIME FACTOR (CPU)    full closed loop {out['cpu_rtf_full_loop']:7.1f}x   bare MuJoCo "
+          f"{out['cpu_rtf_bare_mujoco_c']:7.1f}x   RATIO {out['cpu_ratio_full_to_bare']:6.1%}   (the loop's thread)")
     print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")
-    print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
-    print(f"  CPU time of the loop's thread:       {out['cpu_rtf_full_loop']:7.1f}x real time  "
-          f"{out['cpu_ratio_full_to_bare']:6.1%} of bare MuJoCo ({out['cpu_rtf_bare_mujoco_c']:.1f}x, CPU time)")
     print(f"  the log writer's thread: {cpu_writer:.3f} s CPU; loop and writer on one core: "
-          f"{out['cpu_rtf_full_loop_with_writer_on_the_same_core']:.1f}x real time")
+          f"{out['cpu_rtf_full_loop_with_writer_on_the_same_core']:.1f}x real time (CPU)")
+    pr = out["profiled_run"]
+    print(f"  profiled run (the loop's clocks on): {pr['rtf_full_loop']:.1f}x real time, minus the controller "
+          f"{pr['rtf_plant_without_controller']:.1f}x; MuJoCo's share of (loop - controller) "
+          f"{pr['ratio_cpp_plant_loop_to_its_own_mujoco']:.1%}")
+    print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
     print("  goal: >= 100x real time with every model on at low load")
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2))

@@ -114,6 +114,7 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("imu_site", &SimConfig::imu_site)
         .def_rw("n_servos", &SimConfig::n_servos)
         .def_rw("payload_eq", &SimConfig::payload_eq)
+        .def_rw("payload_body", &SimConfig::payload_body)
         .def_rw("gripper_actuator", &SimConfig::gripper_actuator)
         .def_rw("imu_every", &SimConfig::imu_every)
         .def_rw("ctrl_every", &SimConfig::ctrl_every)

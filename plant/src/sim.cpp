@@ -76,6 +76,8 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
   if (m->opt.integrator == mjINT_RK4)
     throw std::invalid_argument("integrator RK4 cannot be split into mj_step1/mj_step2; use Euler or implicitfast");
   if (traj_.empty()) throw std::invalid_argument("the setpoint trajectory needs at least one waypoint");
+  for (std::size_t i = 1; i < traj_.size(); ++i)
+    if (!(traj_[i].t >= traj_[i - 1].t)) throw std::invalid_argument("the setpoint trajectory's times must not decrease");
   std::sort(events_.begin(), events_.end(), [](const PlantEvent& a, const PlantEvent& b) { return a.tick < b.tick; });
   for (int i = 0; i < kNumStreams; ++i) logs_[i].columns = stream_columns(i);
   for (int i = 0; i < kNumStreams; ++i) logs_[i].name = kStreamNames[i];
@@ -103,8 +105,11 @@ Setpoint Sim::interpolate(double t) const {
     for (double& v : s.acc_W) v = 0;
     return s;
   }
-  std::size_t k = 1;
+  // the first waypoint at or after t (k >= 1; the times never decrease), walked to from the hint
+  std::size_t k = std::min(std::max<std::size_t>(seg_hint_, 1), traj_.size() - 1);
+  while (k > 1 && traj_[k - 1].t >= t) --k;
   while (traj_[k].t < t) ++k;
+  seg_hint_ = k;
   const Waypoint& a = traj_[k - 1];
   const Waypoint& b = traj_[k];
   const double T = b.t - a.t, f = (t - a.t) / T;
@@ -511,8 +516,8 @@ void Sim::step_once() {
       store(dq::euler_from_rotation(R), r + 10);  // roll, pitch, yaw (ZYX, eq. 3.1)
       for (int i = 0; i < 3; ++i) r[13 + i] = dist_on ? cfg_.dist_torque_B[i] : 0.0;
       // the payload body's pose (held or free), NaN without a payload body
-      if (cfg_.payload_eq >= 0) {
-        const int bp = m->eq_obj2id[cfg_.payload_eq];
+      if (cfg_.payload_body >= 0) {
+        const int bp = cfg_.payload_body;
         for (int i = 0; i < 3; ++i) r[16 + i] = d->xpos[3 * bp + i];
         for (int i = 0; i < 4; ++i) r[19 + i] = d->xquat[4 * bp + i];
       } else {

@@ -52,6 +52,9 @@ struct SimConfig {
   int n_servos = 0;
   int servo_qpos[3] = {-1, -1, -1}, servo_dof[3] = {-1, -1, -1};
   int payload_eq = -1;
+  // The payload body whose pose the arm stream logs (-1: none): the weld's second body when
+  // the payload is free, the platform's / last link's rigid child otherwise.
+  int payload_body = -1;
   // The gripper's actuator (-1: none): with one, grasp and release events set its control
   // to 1 and 0 (the gripper holds what it touches) and leave the weld payload_eq alone.
   int gripper_actuator = -1;
@@ -199,6 +202,9 @@ class Sim {
   double fb_now_[3] = {0, 0, 0}, fb_pending_[3] = {0, 0, 0};  // present-position readings
   long fb_deliver_ = -1;
   Setpoint interpolate(double t) const;
+  // Where the last interpolation found its segment: the next search walks from there (ticks
+  // move forward), so a long setpoint table costs no scan per tick; any t gives the same result.
+  mutable std::size_t seg_hint_ = 1;
   double servo_tau_[3] = {0, 0, 0}, servo_current_ = 0;
   double rho_ = 1.225;
   double low_s_ = 0, sat_s_ = 0;  // time below the reference by more than the bound / with saturated ESCs [s]

@@ -95,6 +95,8 @@ def _add_gripper(spec, carrier, site_pos, gr: Gripper, serial: bool) -> None:
 
 _VISUAL = dict(contype=0, conaffinity=0, group=2, density=0.0, rgba=(0.6, 0.6, 0.65, 1.0))
 _COLLISION = dict(contype=1, conaffinity=1, group=3, density=0.0, rgba=(0.8, 0.3, 0.3, 0.3))
+#: The rigid payload's sphere touches what the free payload's touches (contype 2, conaffinity 1).
+_RIGID_PAYLOAD = dict(_VISUAL, contype=2, conaffinity=1)
 _SITE = dict(rgba=(0.2, 0.8, 0.2, 1.0), group=4)
 _T = mujoco.mjtObj
 
@@ -332,7 +334,7 @@ def _platform(base, g, m, home: DeltaHome, *, rotates: bool, extra_mass: float =
     if m.payload_mass > 0:  # rigid with the platform
         pay = plat.add_body(name="payload", pos=list(off))
         _inertial(pay, m.payload_mass, diag=(0.0, 0.0, 0.0))
-        _geom(pay, _VISUAL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
+        _geom(pay, _RIGID_PAYLOAD, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
     return plat
 
 
@@ -425,7 +427,7 @@ def _add_serial(base, s) -> None:
     if s.payload_mass > 0:  # rigid with the last link
         pay = l2.add_body(name="payload", pos=[s.fore_link, 0.0, 0.0])
         _inertial(pay, s.payload_mass, diag=(0.0, 0.0, 0.0))
-        _geom(pay, _VISUAL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
+        _geom(pay, _RIGID_PAYLOAD, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0])
 
 
 def _add_housings(mount, arm, g) -> None:
@@ -459,7 +461,7 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
                options: PhysicsOptions | None = None, fixed_base: bool = False, home_D=HOME_D,
                tilt_gravity_D=None, serial_home_q=None, free_payload: bool = False, envelope_B=None,
                scene: bool | None = None, boxes=(), payload_size=None, gripper: Gripper | None = None,
-               gear_height: float | None = None) -> mujoco.MjSpec:
+               gear_height: float | None = None, actuators: bool = True) -> mujoco.MjSpec:
     """The robot as an ``mujoco.MjSpec``.
 
     arm: ``"delta"`` (needs ``g`` DeltaGeometry and ``m`` DeltaInertia) or a
@@ -478,6 +480,10 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
     the end effector (:class:`Gripper`). ``gear_height`` [m]: four landing legs reaching this
     far below the airframe's centre of mass (collision capsules at the rotor hubs), so that
     the vehicle stands on the floor with the arm and what it holds above it.
+    ``actuators``: the rotor thrust and servo position-loop actuators (for stands, viewers
+    and keyframe checks); the flight plant, which applies the rotor wrench and the servo
+    torques itself, builds without them (their transmissions are ~5 % of a step; the
+    gripper, when asked for, is then the only actuator).
     """
     pay_mass, pay_off, carrier = 0.0, np.zeros(3), ""
     if free_payload and not fixed_base:
@@ -560,16 +566,16 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
                                  name1=carrier, name2="payload", solref=[0.004, 1.0])
         weld.data[0:10] = [0.0, 0.0, 0.0, *pay_off, 1.0, 0.0, 0.0, 0.0]  # anchor 0; relpose: at the end effector
 
-    if not fixed_base:  # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
+    if not fixed_base and actuators:  # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
         for k, spin in enumerate(q.rotor_spins()):
             a = spec.add_actuator(name=f"rotor_{k}", target=f"rotor_{k}", trntype=mujoco.mjtTrn.mjTRN_SITE,
                                   gear=[0.0, 0.0, 1.0, 0.0, 0.0, -spin * q.k_Q / q.k_F])
             a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             a.ctrlrange = [0.0, q.max_thrust / 4]
-    if delta_arm:
+    if delta_arm and actuators:
         for i in range(3):
             _servo_actuator(spec, f"servo_{i}", f"theta_{i}", servo, g.theta_min, g.theta_max)
-    else:
+    elif actuators:
         for k in range(3):
             _servo_actuator(spec, f"servo_{k}", f"q_{k}", servo, -math.pi, math.pi)
     if gripper is not None:  # the last actuator: rotors 0..3 and servos keep their indices
@@ -587,17 +593,17 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
                         objname="imu")
         spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=_T.mjOBJ_SITE, objname="imu")
         _add_hover_key(spec, arm, m, q, home if delta_arm else None, serial_home_q, pay_mass, pay_off, qarm,
-                       gripper is not None)
+                       gripper is not None, actuators)
     if scene if scene is not None else not fixed_base:
         _add_scene(spec, boxes)
     return spec
 
 
 def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: float, pay_off, qarm_delta,
-                   gripper: bool = False) -> None:
+                   gripper: bool = False, actuators: bool = True) -> None:
     """Keyframe ``hover``: airframe level at HOME_HEIGHT, the arm at home, the payload (free
     body) held at the end effector, rotor thrusts carrying the take-off weight, servo targets
-    at the home joints."""
+    at the home joints (without ``actuators``: the gripper's control only)."""
     if home is not None:
         qarm = list(qarm_delta)
         home_ctrl = list(home.theta)
@@ -614,7 +620,8 @@ def _add_hover_key(spec, arm, m, q: QuadParams, home, serial_home_q, pay_mass: f
         p_pay = np.array([0.0, 0.0, HOME_HEIGHT]) + np.asarray(q.delta_mount_B, float) + c_pos + R_c @ pay_off
         qarm += [*p_pay, *_quat(R_c)]
     hover = (total_mass(arm, m, q) + pay_mass) * GRAVITY / 4
-    spec.add_key(name="hover", qpos=[0.0, 0.0, HOME_HEIGHT, 1.0, 0.0, 0.0, 0.0, *qarm], ctrl=[hover] * 4 + home_ctrl + [0.0] * gripper)
+    ctrl = [hover] * 4 + home_ctrl if actuators else []
+    spec.add_key(name="hover", qpos=[0.0, 0.0, HOME_HEIGHT, 1.0, 0.0, 0.0, 0.0, *qarm], ctrl=ctrl + [0.0] * gripper)
 
 
 def robot_model(arm, g=None, m=None, **kw) -> mujoco.MjModel:

@@ -76,8 +76,9 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gr
 
     opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator,
                           delta_model=s.physics.delta_model)
-    free = s.payload.mass > 0
-    extra = dict(payload_size=payload_size, gripper=gripper, gear_height=gear_height)
+    free = s.payload.mass > 0 and payload_moves(s, gripper, payload_size)
+    # no rotor / servo actuators: the loop applies the rotor wrench and the servo torques itself
+    extra = dict(payload_size=payload_size, gripper=gripper, gear_height=gear_height, actuators=False)
     if s.arm == "delta":
         from .. import DeltaGeometry, DeltaInertia
 
@@ -91,6 +92,53 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gr
         return robot_model(SerialArm(payload_mass=s.payload.mass), vehicle=s.vehicle, options=opts,
                            free_payload=free, envelope_B=envelope_B, boxes=boxes, **extra)
     raise ScenarioError(f"arm = {s.arm!r} is invalid: must be 'none', 'delta' or 'serial'")
+
+
+def bare_hover_data(s: Scenario, model: mujoco.MjModel) -> mujoco.MjData:
+    """Data for stepping ``model`` bare (no plant around it; the benchmarks' baseline): the
+    hover keyframe at ``s.initial.position``, at rest, held in static equilibrium by constant
+    generalized forces on the driven joints only (the airframe's and the payload's free joints,
+    the servo hinges), the closed chains' constraints carrying the rest: the loop-closure forces
+    f solve J_p' f = g_p on the passive joints (g: gravity's generalized force, ``qfrc_bias`` at
+    rest; least squares), the driven joints get g - J' f. The arm is then loaded as in flight
+    and the constraint solver works as it does there."""
+    data = mujoco.MjData(model)
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "hover")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(model, data, key)
+    data.qpos[0:3] = s.initial.position
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(model, data)
+    g = data.qfrc_bias.copy()
+    driven = np.zeros(model.nv, bool)
+    for j in range(model.njnt):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE or name.startswith(("theta_", "q_")):
+            a = int(model.jnt_dofadr[j])
+            driven[a:a + (6 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1)] = True
+    tau = g
+    if data.nefc and not driven.all():
+        J = np.zeros((data.nefc, model.nv))
+        if mujoco.mj_isSparse(model):
+            mujoco.mju_sparse2dense(J, data.efc_J, data.efc_J_rownnz, data.efc_J_rowadr, data.efc_J_colind)
+        else:
+            J[:] = data.efc_J.reshape(data.nefc, model.nv)
+        f = np.linalg.lstsq(J[:, ~driven].T, g[~driven], rcond=None)[0]
+        tau = g - J.T @ f
+        tau[~driven] = 0.0
+    data.qfrc_applied[:] = tau
+    return data
+
+
+def payload_moves(s: Scenario, gripper=None, payload_size=None) -> bool:
+    """Whether the payload can leave the end effector in this run: it starts detached, the
+    scenario grasps or releases it, a fault releases it, or a gripper or a payload shape is
+    asked for. Only then is it its own free body held by the weld ``payload_grasp``
+    (6 dof and 6 constraint rows); otherwise it is a rigid child of the platform / last link
+    (the validation stand's payload), which moves the same without the weld's compliance and
+    costs about a sixth of the physics step less (docs/simulator.md, "Representation and step")."""
+    return (not s.payload.attached or bool(s.payload.events) or gripper is not None or payload_size is not None
+            or any(f.kind == "payload_release" for f in s.faults))
 
 
 def _place_payload(s: Scenario, model: mujoco.MjModel, data: mujoco.MjData, cfg) -> None:
@@ -206,6 +254,8 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     if s.arm in ("delta", "serial"):
         _prepare_arm(s, model, data, cfg)
         _place_payload(s, model, data, cfg)
+    pay = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "payload")
+    cfg.payload_body = int(model.eq_obj2id[cfg.payload_eq]) if cfg.payload_eq >= 0 else pay
     dist = s.disturbance
     settle = s.settle  # file times are experiment time; the plant runs in sim time = t + settle
     if any(v != 0.0 for v in dist.torque_B):
@@ -244,11 +294,12 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
     if s.faults:
         sim.set_faults(fault_rows(s.faults, dt, settle))
     af = cfg.airframe_body
-    # the payload is a separate body (welded while held): outside the airframe's subtree
-    known_mass = float(model.body_subtreemass[af])
-    total_mass = known_mass
-    if cfg.payload_eq >= 0 and (s.arm == "none" or s.payload.attached):
-        total_mass += float(s.payload.mass)
+    if cfg.payload_eq >= 0:  # a free payload (welded while held): outside the airframe's subtree
+        known_mass = float(model.body_subtreemass[af])
+        total_mass = known_mass + (float(s.payload.mass) if s.arm == "none" or s.payload.attached else 0.0)
+    else:  # a rigid payload (payload_moves): in the airframe's subtree, unknown to the controller
+        total_mass = float(model.body_subtreemass[af])
+        known_mass = total_mass - (float(model.body_mass[pay]) if pay >= 0 else 0.0)
     rho = s.atmosphere.density(s.initial.position[2])
     hover_omega = math.sqrt(total_mass * GRAVITY / (4 * q.k_F * rho / s.propulsion.rho_ref))
     serial = None

@@ -161,3 +161,47 @@ def test_ctf_model_reaction_against_the_truth_and_the_unknown_payload():
             assert rms(filt[mv] - model[mv]) < 0.3 * rms(model[mv])
     assert abs(gap[0.0]) < 0.003
     assert gap[0.025] == pytest.approx(0.025 * 9.81 * 0.08, rel=0.25)
+
+
+def test_rigid_payload_loads_the_airframe_as_the_welded_one():
+    """A payload that never leaves the end effector is a rigid child of the platform in the
+    flight model (deltaquad.sim.plant.payload_moves: 6 dof and the weld's 6 rows fewer), as on
+    the validation stand (test_dynamics_mujoco: within 0.35 / 0.73 % of the fine truth). The
+    welded free payload, needed only when it can leave, adds the weld's compliance (time
+    constant 4 ms): in hover both load the airframe alike (0.5 %), and during a fast platform
+    move (60 mm in 0.3 s, ideal servos) the welded one's reaction torque is 2.7 % RMS off the
+    rigid one's. The logged payload pose follows the end effector either way."""
+    from deltaquad.sim.controller import attach, load_controller
+    from deltaquad.sim.mjcf import total_mass
+    from deltaquad.sim.plant import build_model, build_plant
+    from deltaquad.sim.port import STREAMS
+
+    s = load_scenario(HOVER, ["duration=1.2", *CALM, "servo.ideal=true",
+                              _arm("platform", (0.0, 0.0, -0.18), (0.06, 0.03, -0.15), t=0.5, duration=0.3)])
+    out = {}
+    for free in (False, True):
+        model = build_model(s, free_payload=free)
+        assert (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, "payload_grasp") >= 0) == free
+        p = build_plant(s, model)
+        attach(p.sim, load_controller(s.controller.kind, s.controller.entry, p.context, spec=s.controller))
+        n = int(round(s.sim_duration / float(model.opt.timestep)))
+        p.sim.reserve_logs(n)
+        p.sim.reset(p.hover_omega)
+        assert p.sim.run(n) == 0
+        assert p.context.mass == pytest.approx(total_mass("delta", dq.DeltaInertia(payload_mass=0.0), dq.QuadParams()),
+                                               rel=1e-12)  # the payload is unknown to the controller either way
+        assert p.total_mass == pytest.approx(total_mass("delta", dq.DeltaInertia(payload_mass=0.025), dq.QuadParams()))
+        out[free] = {name: (p.sim.columns(i), p.sim.take(i)) for i, name in enumerate(STREAMS)}
+    rms = lambda x: float(np.sqrt(np.mean(np.square(x))))  # noqa: E731
+    hover, move = during(out[True]["arm"], 0.2, 0.5), during(out[True]["arm"], 0.4, 1.2)
+    rigid_fz, welded_fz = col(out[False]["arm"], "f_m_z")[hover].mean(), col(out[True]["arm"], "f_m_z")[hover].mean()
+    assert rigid_fz == pytest.approx(welded_fz, rel=0.005)
+    for c in ("tau_m_x", "tau_m_y"):
+        rigid, welded = col(out[False]["arm"], c)[move], col(out[True]["arm"], c)[move]
+        assert rms(welded) > 0.01  # the move loads the airframe (N m)
+        assert rms(rigid - welded) < 0.04 * rms(rigid), c
+    for free in (False, True):
+        arm = out[free]["arm"]
+        pay = np.column_stack([col(arm, f"payload_p{a}") for a in "xyz"])
+        ee = np.column_stack([col(arm, f"ee_{a}") for a in "xyz"])
+        assert np.abs(pay - ee).max() < 2e-3, free

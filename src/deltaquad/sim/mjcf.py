@@ -18,10 +18,13 @@ Names: bodies ``airframe``, ``arm_mount``, ``delta_base`` / ``serial_base``, ``p
 sites ``imu``, ``rotor_0..3`` (numbered and placed as core/include/dq/quadrotor.hpp),
 ``delta_base`` / ``serial_base`` (frame D, with the force/torque sensors ``arm_force`` /
 ``arm_torque``: the wrench the airframe exerts on the arm), ``platform``,
-``end_effector``; joints ``airframe`` (free), ``theta_i`` / ``q_i`` (servos); the weld
-``payload_grasp`` (payload held at the end effector; the plant switches it off to release
-and on to grasp); the keyframe ``hover``; with a :class:`Gripper`, the geom ``gripper_pad``
-and the last actuator ``gripper`` (adhesion); with landing legs, the geoms ``gear_0..3``.
+``end_effector``; joints ``airframe`` (free), ``theta_i`` / ``q_i`` (servos); with
+``free_payload``, the weld ``payload_grasp`` (payload held at the end effector; the plant
+switches it off to release and on to grasp), else the payload body is rigid with the
+platform / last link; the keyframe ``hover``; the actuators ``rotor_0..3`` and ``servo_i``
+(unless ``actuators=False``: the flight plant applies both itself); with a :class:`Gripper`,
+the geom ``gripper_pad`` and the last actuator ``gripper`` (adhesion); with landing legs, the
+geoms ``gear_0..3``.
 
 :func:`robot_spec` / :func:`airframe_spec` return the editable spec (``.to_xml()`` gives the
 MJCF text, for viewers), :func:`robot_model` / :func:`airframe_model` the compiled model.

@@ -50,7 +50,7 @@ class Plant:
 
 
 def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gripper=None,
-                gear_height=None) -> mujoco.MjModel:
+                gear_height=None, free_payload: bool | None = None) -> mujoco.MjModel:
     """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
     payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
     arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
@@ -59,7 +59,9 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gr
     A trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
     shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given.
     ``payload_size``, ``gripper``, ``gear_height``: the free payload as a box, the adhesion
-    gripper at the end effector and the landing legs (deltaquad.sim.mjcf.robot_spec; with an arm)."""
+    gripper at the end effector and the landing legs (deltaquad.sim.mjcf.robot_spec; with an arm).
+    ``free_payload``: the payload as its own welded free body (True) or rigid with the carrier
+    (False); default: free exactly when it can leave the end effector (:func:`payload_moves`)."""
     if s.trajectory.planned and not boxes and envelope_B is None:
         for i, (_, pick) in enumerate(s.trajectory.planned.values()):
             sh = pick.shelf
@@ -76,7 +78,12 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gr
 
     opts = PhysicsOptions(timestep=s.physics.timestep, integrator=s.physics.integrator,
                           delta_model=s.physics.delta_model)
-    free = s.payload.mass > 0 and payload_moves(s, gripper, payload_size)
+    if free_payload is None:
+        free_payload = payload_moves(s, gripper, payload_size)
+    elif not free_payload and payload_moves(s, gripper, payload_size):
+        raise ScenarioError("free_payload = False is invalid here: the scenario's payload leaves the end effector "
+                            "(payload.attached = false, payload.events, a payload_release fault, a gripper or a shape)")
+    free = s.payload.mass > 0 and free_payload
     # no rotor / servo actuators: the loop applies the rotor wrench and the servo torques itself
     extra = dict(payload_size=payload_size, gripper=gripper, gear_height=gear_height, actuators=False)
     if s.arm == "delta":

@@ -240,3 +240,23 @@ def test_delta_hover_servos_hold_and_draw_current(tmp_path):
     b = read_stream_numpy(tmp_path, "battery")
     mot = read_stream_numpy(tmp_path, "motors")
     np.testing.assert_allclose(b["current"], mot["current"] + sv["current"] + s.battery.avionics_current, rtol=1e-12)
+
+
+def test_reference_is_the_setpoint_table_interpolated_at_any_time_order():
+    """Sim::reference walks from the segment it found last (no scan of the table per tick):
+    queried forwards, backwards and at random times it gives the setpoint table's linear
+    interpolation (position, yaw, arm), held at the ends."""
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.scenario import load_scenario
+
+    s = load_scenario(ROOT / "scenarios" / "ch6" / "6.5-ctf_l1.toml", ["duration=6.0"])
+    p = build_plant(s)
+    tab = p.setpoints
+    assert len(tab) > 40  # many segments: the walk matters
+    rng = np.random.default_rng(3)
+    ts = np.concatenate([np.linspace(-1.0, tab[-1, 0] + 1.0, 400), np.linspace(tab[-1, 0] + 1.0, -1.0, 400),
+                         rng.uniform(-1.0, tab[-1, 0] + 1.0, 400), tab[:, 0]])
+    for t in ts:
+        pos, yaw, arm = p.sim.reference(float(t))
+        want = [np.interp(t, tab[:, 0], tab[:, c]) for c in (1, 2, 3, 7, 8, 9, 10)]
+        np.testing.assert_allclose([*pos, yaw, *arm], want, rtol=0, atol=1e-12, err_msg=f"t = {t}")

@@ -1,11 +1,15 @@
 """Simulator benchmark: real-time factor of the full closed loop (every model on,
 500 Hz control, the plant's default physics step (2 ms; ``--set physics.timestep=0.001``
 for the 1 kHz fine plant), hover 20 s, log written to Parquet) against bare MuJoCo
-stepping of the same model in the same run, printed as ratios, with the load average.
-Wall-clock figures and CPU-time figures are both given: the CPU time of the loop's thread
-(what the run takes with a core of its own and the Parquet writer, a background thread, on
-the other: the "low load" figure on a shared machine), the writer's CPU time, and both on
-one core.
+stepping of the same model in the same run, printed as real-time factors and their ratio,
+with the load average. Each round runs the loop (timed without the profile's clock reads)
+and then bare ``mj_step`` from C++ on the same model, held at rest in the hover pose with
+the arm loaded as in flight (deltaquad.sim.plant.bare_hover_data); the round with the best
+ratio is kept. Wall-clock and CPU-time figures are both given: the CPU time of the loop's
+thread (what the run takes with a core of its own and the Parquet writer, a background
+thread, on the other: the "low load" figure on a shared machine), the writer's CPU time,
+and both on one core; a last, profiled run splits the tick. ``--pin CPU`` runs it all on
+one CPU.
 
 The controller in the loop is the core FlightController with every part on
 (``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
@@ -13,7 +17,7 @@ L1), run by the C++ port (plant/include/dqp/flight_controller_port.hpp) inside t
 loop; ``--controller stand-in`` runs the test-only Python hover controller instead. The controller's own
 time is measured and reported apart.
 
-    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--set KEY=VALUE] [--json out.json]
+    .venv/bin/python benchmarks/sim.py [--duration 20] [--repeat 3] [--controller cpp] [--pin CPU] [--set KEY=VALUE] [--json out.json]
 """
 
 from __future__ import annotations

@@ -54,7 +54,8 @@ def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gr
     """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
     payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
     arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
-    / tool point (``payload_grasp``). With an arm, ``boxes`` (name, lo, hi) are static
+    / tool point (``payload_grasp``) when it can leave it (:func:`payload_moves`), else rigid
+    with it; the rotor and servo actuators are left out (the loop applies both itself). With an arm, ``boxes`` (name, lo, hi) are static
     obstacle boxes in the scene and ``envelope_B`` (lo, hi) a collision box on the airframe.
     A trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
     shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given.
@@ -143,7 +144,7 @@ def payload_moves(s: Scenario, gripper=None, payload_size=None) -> bool:
     asked for. Only then is it its own free body held by the weld ``payload_grasp``
     (6 dof and 6 constraint rows); otherwise it is a rigid child of the platform / last link
     (the validation stand's payload), which moves the same without the weld's compliance and
-    costs about a sixth of the physics step less (docs/simulator.md, "Representation and step")."""
+    costs 19 % less per physics tick (docs/simulator.md, "Measured figures")."""
     return (not s.payload.attached or bool(s.payload.events) or gripper is not None or payload_size is not None
             or any(f.kind == "payload_release" for f in s.faults))
 

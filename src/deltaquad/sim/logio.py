@@ -9,8 +9,10 @@ rewrite at the end). Any Parquet reader opens a stream directory as one table
 by name in time order. :func:`read_stream` does that here.
 
 Cost (benchmarks/sim.py): Parquet's dictionary encoding is most of the writing time
-(float columns rarely repeat), so it is off; snappy compression stays (1.2 MB per 2 s
-chunk of every stream, 2.4 us per physics tick; 7 us with the dictionary). The parts are written by a background thread
+(float columns rarely repeat), so it is off; so are the column statistics (min/max per
+column chunk, for readers that skip row groups: nothing here reads a part partially), which
+cost 40 % of a part's writing time (1.8 -> 1.05 ms for a 1000 x 17 part); snappy
+compression stays. The parts are written by a background thread
 (``background=True``, as the runner writes) while the C++ loop runs the next chunk (both release
 the GIL); at most ``queue_parts`` chunks wait, so memory stays bounded, and a killed
 run keeps every part already renamed into place.
@@ -30,13 +32,15 @@ import pyarrow.parquet as pq
 
 COMPRESSION = "snappy"  # cheap enough for the loop's chunk rate; zstd costs ~50 % more time
 USE_DICTIONARY = False  # dictionary encoding of float columns costs ~70 % of the writing time
+WRITE_STATISTICS = False  # min/max per column chunk: 40 % of a part's writing time, read by nothing here
 
 
 def _write_part(path: Path, columns: list[str], rows: np.ndarray) -> None:
     cols = np.ascontiguousarray(rows.T)  # one transpose; each column then converts without a copy
     table = pa.table({c: cols[i] for i, c in enumerate(columns)})
     tmp = path.with_name("." + path.name + ".tmp")
-    pq.write_table(table, tmp, compression=COMPRESSION, use_dictionary=USE_DICTIONARY)
+    pq.write_table(table, tmp, compression=COMPRESSION, use_dictionary=USE_DICTIONARY,
+                   write_statistics=WRITE_STATISTICS)
     os.replace(tmp, path)  # a part appears whole or not at all
 
 

@@ -569,7 +569,8 @@ def robot_spec(arm, g=None, m=None, *, vehicle: QuadParams | None = None, servo:
                                  name1=carrier, name2="payload", solref=[0.004, 1.0])
         weld.data[0:10] = [0.0, 0.0, 0.0, *pay_off, 1.0, 0.0, 0.0, 0.0]  # anchor 0; relpose: at the end effector
 
-    if not fixed_base and actuators:  # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
+    # ctrl = rotor thrust k_F w^2 [N]; drag torque -spin k_Q w^2 about z_B (quadrotor.hpp)
+    if not fixed_base and actuators:
         for k, spin in enumerate(q.rotor_spins()):
             a = spec.add_actuator(name=f"rotor_{k}", target=f"rotor_{k}", trntype=mujoco.mjtTrn.mjTRN_SITE,
                                   gear=[0.0, 0.0, 1.0, 0.0, 0.0, -spin * q.k_Q / q.k_F])

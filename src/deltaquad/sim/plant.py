@@ -52,13 +52,14 @@ class Plant:
 def build_model(s: Scenario, *, boxes=(), envelope_B=None, payload_size=None, gripper=None,
                 gear_height=None, free_payload: bool | None = None) -> mujoco.MjModel:
     """The scene (deltaquad.sim.mjcf): airframe only (``arm = 'none'``, with a graspable
-    payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial
-    arm (``arm = 'serial'``); with an arm the payload is a free body welded to the platform
-    / tool point (``payload_grasp``) when it can leave it (:func:`payload_moves`), else rigid
-    with it; the rotor and servo actuators are left out (the loop applies both itself). With an arm, ``boxes`` (name, lo, hi) are static
-    obstacle boxes in the scene and ``envelope_B`` (lo, hi) a collision box on the airframe.
-    A trajectory that flies a planned mission (deltaquad.sim.reference) brings the mission's
-    shelf (geom ``shelf``) and the planner's quad box unless ``boxes``/``envelope_B`` are given.
+    payload) or the airframe with the closed-chain Delta (``arm = 'delta'``) or the serial arm
+    (``arm = 'serial'``); with an arm the payload is a free body welded to the platform / tool
+    point (``payload_grasp``) when it can leave it (:func:`payload_moves`), else rigid with it;
+    the rotor and servo actuators are left out (the loop applies both itself). With an arm,
+    ``boxes`` (name, lo, hi) are static obstacle boxes in the scene and ``envelope_B`` (lo, hi)
+    a collision box on the airframe. A trajectory that flies a planned mission
+    (deltaquad.sim.reference) brings the mission's shelf (geom ``shelf``) and the planner's quad
+    box unless ``boxes``/``envelope_B`` are given.
     ``payload_size``, ``gripper``, ``gear_height``: the free payload as a box, the adhesion
     gripper at the end effector and the landing legs (deltaquad.sim.mjcf.robot_spec; with an arm).
     ``free_payload``: the payload as its own welded free body (True) or rigid with the carrier

@@ -205,3 +205,24 @@ def test_rigid_payload_loads_the_airframe_as_the_welded_one():
         pay = np.column_stack([col(arm, f"payload_p{a}") for a in "xyz"])
         ee = np.column_stack([col(arm, f"ee_{a}") for a in "xyz"])
         assert np.abs(pay - ee).max() < 2e-3, free
+
+
+def test_flight_model_without_actuators_flies_bit_for_bit_as_with_them():
+    """The flight model leaves out the rotor and servo actuators (the plant applies the rotor
+    wrench and the servo torques itself and zeroes those actuators' gains): the same run on
+    the model with them gives the same figures, bit for bit."""
+    from deltaquad.sim.mjcf import robot_model
+    from deltaquad.sim.params import PhysicsOptions
+    from deltaquad.sim.plant import build_model
+    from deltaquad.sim.runner import run_scenario
+
+    s = load_scenario(HOVER, ["duration=1.5"])
+    with_act = robot_model("delta", dq.DeltaGeometry(), dq.DeltaInertia(payload_mass=s.payload.mass),
+                           vehicle=s.vehicle, options=PhysicsOptions(timestep=s.physics.timestep), free_payload=False)
+    without = build_model(s)
+    assert with_act.nu == 7 and without.nu == 0
+    a, b = run_scenario(s, model=with_act), run_scenario(s, model=without)
+    assert a["termination"] == b["termination"] == "completed"
+    for k in a:
+        if k not in ("wall_time_s", "real_time_factor"):
+            assert a[k] == b[k], k

@@ -128,6 +128,30 @@ void bind_delta_dynamics(nb::module_& m) {
       nb::arg("force_D"), nb::arg("torque_D"), nb::arg("mount_offset_B"));
 
   m.def(
+      "delta_static_load",
+      [](const dq::DeltaGeometry& g, const dq::DeltaInertia& mi, InArray theta, InArray gravity_D,
+         dq::DeltaModel model) {
+        const std::size_t n = batch_of_vec3(theta, "theta");
+        std::size_t gs;
+        const double* gp = per_row(gravity_D, n, "gravity_D", gs);
+        const auto shape = shape_with_tail(theta, {3});
+        double *tau, *sr;
+        OutArray a_tau = new_array(shape, tau), a_s = new_array(shape, sr);
+        StatusTally c;
+        for (std::size_t k = 0; k < n; ++k) {
+          Vec3 t, sv;
+          const Status st = dq::delta_static_load(g, mi, load3(theta.data() + 3 * k), load3(gp + gs * k), model, t, sv);
+          store3(tau + 3 * k, t);
+          store3(sr + 3 * k, sv);
+          c.add(k, st);
+        }
+        return std::make_tuple(a_tau, a_s, c.first, c.code, c.n);
+      },
+      nb::arg("g"), nb::arg("m"), nb::arg("theta"), nb::arg("gravity_D"), nb::arg("model"),
+      "The servos' static load at joint angles theta: tau_arm (the arm without payload) and s = -J^T g_D, "
+      "tau = tau_arm + m_payload s.");
+
+  m.def(
       "delta_inertia_cancellation",
       [](const dq::DeltaGeometry& g, const dq::DeltaInertia& mi, InArray p, InArray a_W, InArray R_WB,
          bool check_limits) {

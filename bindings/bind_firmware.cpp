@@ -73,7 +73,7 @@ std::pair<F32Out, U32Out> replay_with(const CInterface& fc, const nb::bytes& b, 
       setpoints.shape(0) != n || setpoints.shape(1) != nsp)
     throw nb::value_error("replay: dt (N,), sensors (N, 15), setpoints (N, 20) float32");
   if (arm && (arm->ndim() != 2 || arm->shape(0) != n || arm->shape(1) != kArmFloats))
-    throw nb::value_error("replay_arm: arm (N, 12) float32 (theta_meas, theta_ahead, torque_ff_B, force_ff_B)");
+    throw nb::value_error("replay_arm: arm (N, 15) float32 (theta_meas, theta_ahead, torque_ff_B, force_ff_B, tau_load)");
   const std::size_t w = arm ? kOutArm : kOut;
   float* out = new float[n * w];
   uint32_t* flags = new uint32_t[n];
@@ -286,8 +286,8 @@ void bind_firmware(nb::module_& m) {
                            &arm);
       },
       "params"_a, "dt"_a, "sensors"_a, "setpoints"_a, "arm"_a,
-      "As replay through dq_fc_step_arm with the arm inputs (N, 12: theta_meas, theta_ahead, torque_ff_B, "
-      "force_ff_B): outputs (N, 31), replay's 24 then force_ff_B 3, payload mass 1, theta_offset 3.");
+      "As replay through dq_fc_step_arm with the arm inputs (N, 15: theta_meas, theta_ahead, torque_ff_B, "
+      "force_ff_B, tau_load): outputs (N, 31), replay's 24 then force_ff_B 3, payload mass 1, theta_offset 3.");
   fw.attr("COMMAND_WORDS") = int(DQ_LINK_COMMAND_WORDS);
   fw.attr("LINK_MAX_PAYLOAD") = int(DQ_LINK_MAX_PAYLOAD);
   fw.def(

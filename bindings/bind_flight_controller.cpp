@@ -68,6 +68,24 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("payload_offset_max", &A::payload_offset_max)
       .def_rw("static_rate", &A::static_rate);
   m.def("arm_feedforward_validate", [](const A& p) { return dq::validate(p); });
+  m.def(
+      "payload_load_run",
+      [](const A& p, InArray tau_load, InArray tau_arm, InArray s_reg, nb::ndarray<const bool, nb::c_contig, nb::device::cpu> slow,
+         double dt) {
+        const std::size_t n = batch_of_vec3(tau_load, "tau_load");
+        if (batch_of_vec3(tau_arm, "tau_arm") != n || batch_of_vec3(s_reg, "s") != n || slow.ndim() != 1 ||
+            slow.shape(0) != n)
+          throw nb::value_error("payload_load_run: tau_load, tau_arm, s (N, 3) and slow (N,) with the same N");
+        double* out;
+        OutArray a = new_array({n}, out);
+        dq::PayloadLoadState st;
+        for (std::size_t k = 0; k < n; ++k)
+          out[k] = double(dq::payload_load_update(p, st, load3(tau_load.data() + 3 * k), load3(tau_arm.data() + 3 * k),
+                                                  load3(s_reg.data() + 3 * k), slow.data()[k], dq::real(dt)));
+        return a;
+      },
+      nb::arg("p"), nb::arg("tau_load"), nb::arg("tau_arm"), nb::arg("s"), nb::arg("slow"), nb::arg("dt"),
+      "payload_load_update over a sequence of bus readings from a fresh state: the estimate after each [kg].");
   nb::class_<dq::PayloadEstimate>(m, "PayloadEstimate")
       .def_ro("mass", &dq::PayloadEstimate::mass)
       .def_ro("offset_D", &dq::PayloadEstimate::offset_D);
@@ -105,6 +123,7 @@ void bind_flight_controller(nb::module_& m) {
   vec3_field(sensors, "Sensors", "rate_B", &dq::Sensors::rate_B);
   vec3_field(sensors, "Sensors", "accel_B", &dq::Sensors::accel_B);
   vec3_field(sensors, "Sensors", "theta_meas", &dq::Sensors::theta_meas);
+  vec3_field(sensors, "Sensors", "tau_load", &dq::Sensors::tau_load);
   auto setpoints = nb::class_<dq::Setpoints>(m, "Setpoints").def(nb::init<>());
   vec3_field(setpoints, "Setpoints", "pos_W", &dq::Setpoints::pos_W);
   vec3_field(setpoints, "Setpoints", "vel_W", &dq::Setpoints::vel_W);

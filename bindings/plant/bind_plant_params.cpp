@@ -105,7 +105,9 @@ void bind_plant_params(nb::module_& m) {
       .def_rw("compliance_slope", &ServoParams::compliance_slope)
       .def_rw("punch", &ServoParams::punch)
       .def_rw("torque_limit", &ServoParams::torque_limit)
-      .def_rw("bus_rate_hz", &ServoParams::bus_rate_hz);
+      .def_rw("bus_rate_hz", &ServoParams::bus_rate_hz)
+      .def_rw("load_full_scale", &ServoParams::load_full_scale)
+      .def_rw("load_noise", &ServoParams::load_noise);
   {
     nb::class_<SimConfig> c(m, "SimConfig");
     c.def(nb::init<>())

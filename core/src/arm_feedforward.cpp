@@ -95,5 +95,25 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
   return e;
 }
 
+real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,
+                         const Vec3& tau_arm, const Vec3& s_reg, bool slow, real dt) {
+  const bool finite = tau_load.allFinite() && tau_arm.allFinite() && s_reg.allFinite() && std::isfinite(dt) && dt > 0;
+  if (finite && slow) {
+    const real y = s_reg.dot(tau_load - tau_arm), h = s_reg.squaredNorm();
+    if (s.samples == 0) {
+      s.num = y;
+      s.den = h;
+    } else {
+      const real a = real(1) - std::exp(-dt / p.payload_tau);
+      s.num += a * (y - s.num);
+      s.den += a * (h - s.den);
+    }
+    s.samples += 1;
+    if (s.den > 0 && std::isfinite(s.num / s.den)) s.mass = std::fmin(std::fmax(s.num / s.den, real(0)), p.payload_max);
+  }
+  if (!std::isfinite(s.mass)) s = PayloadLoadState{};
+  return s.mass;
+}
+
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

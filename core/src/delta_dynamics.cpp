@@ -265,6 +265,28 @@ inline Vec3 inertia_torques(const DeltaInertia& m, const Mat3& J, const Vec3& a_
 }
 }  // namespace
 
+Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, const Vec3& gravity_D,
+                         DeltaModel model, Vec3& tau_arm, Vec3& s) {
+  tau_arm.setConstant(kNaN);
+  s.setConstant(kNaN);
+  if (!theta.allFinite() || !gravity_D.allFinite()) return Status::invalid_input;
+  DeltaPose pose;
+  Status st = delta_pose(g, theta, pose);
+  if (st != Status::ok) return st;
+  Mat3 J;
+  st = delta_jacobian(pose, J);
+  if (st != Status::ok) return st;
+  DeltaInertia arm = m;
+  arm.payload_mass = 0;
+  arm.payload_offset.setZero();
+  DeltaDynamics d;
+  st = delta_dynamics(g, arm, pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), gravity_D, model, d);
+  if (st != Status::ok) return st;
+  tau_arm = d.tau;
+  s = -(J.transpose() * gravity_D);
+  return Status::ok;
+}
+
 Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,
                                   const Vec3& a_W, const Mat3& R_WB, Vec3& tau_I, bool check_limits) {
   if (!a_W.allFinite() || !R_WB.allFinite() || validate(m) != Status::ok) {

@@ -484,17 +484,31 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
       if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
     }
-    // payload: residual torque beyond the model at a quasi-static hover -> RLS
-    if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok) {
+    // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
+    // built-in Delta model's static load at the present positions, in the gravity the arm feels
+    const bool slow = tm.ctf.status == Status::ok &&
+                      tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate &&
+                      sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
+    if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick &&
+        sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {
+      Vec3 tau_arm, s_reg;
+      if (delta_static_load(p_.ctf.geom, p_.ctf.inertia, sensors.theta_meas, g_B - sn.accel_B, p_.ctf.model,
+                            tau_arm, s_reg) == Status::ok) {
+        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, slow,
+                                                  real(1) / p_.servo_rate_hz);
+        s_.payload_est.offset_D.setZero();  // not observable from the loads
+      }
+    }
+    // payload: residual torque beyond the model at a quasi-static hover -> RLS (without load readings)
+    if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok && s_.payload_load.samples == 0 &&
+        !sensors.tau_load.allFinite()) {
       Vec3 pD = tm.ctf.platform_D;  // the built-in model's FK of its joint angles
       if (!tm.ctf.external_model || delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
         const Vec3 r_B = p_.ctf.mount_B + pD;
         const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
         const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
-        const bool still = tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate &&
-                           sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
         s_.payload_est = payload_estimate_update(p_.arm_ff, s_.payload, Vec3(resid.x(), resid.y(), 0),
-                                                 model_payload, r_B, g_B, still, dt);
+                                                 model_payload, r_B, g_B, slow, dt);
       }
     }
   }

@@ -203,6 +203,7 @@ typedef struct {
   float theta_ahead[3];  /* joint reference servo_lead + preview_lead ahead [rad]; NaN: no preview */
   float torque_ff_B[3];  /* external feedforward torque added to the command (a ground station) [N m] */
   float force_ff_B[3];   /* external feedforward force on the airframe, into the position loop [N] */
+  float tau_load[3];     /* servo present loads as read over the bus, +theta [N m]; NaN: none (payload estimate) */
 } dq_arm_inputs_t;
 
 typedef struct {

@@ -470,6 +470,7 @@ dq_error_t dq_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t*
   }
   if (arm) {  // (without: theta_meas and theta_ahead NaN, the feedforward zero, Sensors' and Setpoints' defaults)
     sn.theta_meas = v3(arm->theta_meas);
+    sn.tau_load = v3(arm->tau_load);
     st.theta_ahead = v3(arm->theta_ahead);
     st.torque_ff_B = v3(arm->torque_ff_B);
     st.force_ff_B = v3(arm->force_ff_B);

@@ -64,7 +64,7 @@ typedef struct {
   float dt;
   float sensors[15];   /* dq_sensors_t */
   float setpoints[20]; /* dq_setpoints_t */
-  float arm[12];       /* dq_arm_inputs_t */
+  float arm[15];       /* dq_arm_inputs_t */
   float want[DQ_FLIGHT_ARM_OUT_FLOATS]; /* as dq_vec_flight_t, then force_ff_B 3, payload mass 1, theta_offset 3 */
   uint32_t want_flags;
 } dq_vec_flight_arm_t;

@@ -32,7 +32,7 @@ SERVO_GOAL, SERVO_READ, SERVO_PARSE, SERVO_SYNC = 1, 2, 3, 4
 SERVO_RECORD = struct.Struct("<I8I9f3i5II64sIIII64s")
 FLIGHT_FLOATS_IN = 1 + 15 + 20
 FLIGHT_OUT = 24
-ARM_FLOATS = 12       # dq_arm_inputs_t: theta_meas, theta_ahead, torque_ff_B, force_ff_B
+ARM_FLOATS = 15       # dq_arm_inputs_t: theta_meas, theta_ahead, torque_ff_B, force_ff_B, tau_load
 FLIGHT_ARM_OUT = 31   # FLIGHT_OUT, force_ff_B 3, payload mass 1, theta_offset 3
 
 # Tolerances |got - want| <= atol + rtol |want| (float32 on the chip against double on the
@@ -82,7 +82,7 @@ class Flight:
     sensors: np.ndarray    # (N, 15) float32, dq_sensors_t
     setpoints: np.ndarray  # (N, 20) float32, dq_setpoints_t
     params: object         # the controller's deltaquad.control.params.FlightControllerParams
-    arm: np.ndarray | None = None  # (N, 12) float32, dq_arm_inputs_t (the arm feedforward's flight)
+    arm: np.ndarray | None = None  # (N, 15) float32, dq_arm_inputs_t (the arm feedforward's flight)
 
     def head(self, n: int) -> "Flight":
         return Flight(self.dt[:n], self.sensors[:n], self.setpoints[:n], self.params,
@@ -157,7 +157,7 @@ def record_flight(duration: float = 0.6, arm_ff: bool = False) -> Flight:
             th_ahead = (delta.inverse_kinematics(geom, ahead, strict=False) if np.all(np.isfinite(ahead))
                         else np.full(3, np.nan))
             rows_arm.append(np.concatenate([inp[f["arm_angle"]], th_ahead, inp[f["sp_torque_ff_B"]],
-                                            inp[f["sp_force_ff_B"]]]))
+                                            inp[f["sp_force_ff_B"]], inp[f["arm_load"]]]))
 
     attach(plant.sim, Recorder())
     n = int(round(duration / plant.model.opt.timestep))

@@ -162,7 +162,10 @@ void Sim::reset(double rotor_omega) {
     bus_goal_[i] = cfg_.n_servos ? d_->qpos[cfg_.servo_qpos[i]] : 0.0;
     cout_.servo_goal[i] = bus_goal_[i];
     fb_now_[i] = fb_pending_[i] = cfg_.n_servos ? servo_quantize(servo_, bus_goal_[i]) : 0.0;
+    load_now_[i] = load_pending_[i] = cfg_.n_servos ? 0.0 : NAN;
+    servo_tau_[i] = 0;
   }
+  load_rng_.seed(cfg_.seed, kStreamServoLoad);
   fb_deliver_ = -1;
   const double hover_u = dq::esc_command(rotor_omega, prop_.omega_max, bat_s_.voltage, prop_.v_nominal);
   for (double& u : cout_.motor_cmd) u = hover_u;
@@ -275,15 +278,19 @@ void Sim::step_once() {
   // ---- servo present positions: read at the bus ticks, arrive feedback_latency_ticks later ----
   if (cfg_.n_servos) {
     if (fb_deliver_ >= 0 && k >= fb_deliver_) {
-      for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i];
+      for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i], load_now_[i] = load_pending_[i];
       fb_deliver_ = -1;
     }
     if (k % cfg_.bus_every == 0) {
-      for (int i = 0; i < cfg_.n_servos; ++i)
+      // the load: the torque each servo delivers (last tick's), as its present-load register reports it
+      for (int i = 0; i < cfg_.n_servos; ++i) {
         fb_pending_[i] = cfg_.ideal_servo_omega > 0 ? arm[i] : servo_quantize(servo_, arm[i]);
+        const double noise = cfg_.perfect_sensors ? 0.0 : servo_.load_noise * load_rng_.normal();
+        load_pending_[i] = cfg_.ideal_servo_omega > 0 ? servo_tau_[i] : servo_load_reading(servo_, servo_tau_[i], noise);
+      }
       fb_deliver_ = k + std::max(0L, cfg_.feedback_latency_ticks);
       if (cfg_.feedback_latency_ticks <= 0)
-        for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i];
+        for (int i = 0; i < 3; ++i) fb_now_[i] = fb_pending_[i], load_now_[i] = load_pending_[i];
     }
   }
 
@@ -305,6 +312,7 @@ void Sim::step_once() {
       c.sp_acc_W[i] = sp.acc_W[i];
       c.sp_arm[i] = sp.arm[i];
       c.arm_angle[i] = fb_now_[i];
+      c.arm_load[i] = cfg_.n_servos ? load_now_[i] : NAN;
       c.sp_arm_ahead[i] = sp.arm_ahead[i];
       c.sp_torque_ff_B[i] = sp.torque_ff_B[i];
       c.sp_force_ff_B[i] = sp.force_ff_B[i];
@@ -322,7 +330,7 @@ void Sim::step_once() {
       for (int i = 0; i < 3; ++i) c.gyro_B[i] = c.accel_B[i] = c.omega_B[i] = NAN;
     }
     for (int i = 0; i < 3; ++i)
-      if (fx.servo_silent[i]) c.arm_angle[i] = NAN;  // no reply on the bus
+      if (fx.servo_silent[i]) c.arm_angle[i] = c.arm_load[i] = NAN;  // no reply on the bus
     if (cfg_.profile) c0 = clock::now();
     if (ctrl_) ctrl_->step(c, cout_);
     if (cfg_.profile) met_.seconds_controller += std::chrono::duration<double>(clock::now() - c0).count();

@@ -25,6 +25,7 @@ from .geometry import DeltaGeometry
 
 __all__ = [
     "inverse_kinematics",
+    "static_load",
     "forward_kinematics",
     "jacobian",
     "inverse_jacobian",
@@ -286,6 +287,23 @@ def base_reaction(g: DeltaGeometry, m, p, v, a, *, gravity_D=GRAVITY_D, model: s
     """
     tau, fD, tD, fB, tB, T, K = _dynamics(g, m, p, v, a, gravity_D, model, mount_offset_B, strict, check_limits)
     return BaseReaction(force_D=fD, torque_D=tD, force_B=fB, torque_B=tB, tau=tau, rod_tension=T, couple=K)
+
+
+def static_load(g: DeltaGeometry, m, theta, *, gravity_D=GRAVITY_D, model: str = "full",
+                strict: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The servos' static load at joint angles ``theta`` [rad] (..., 3): (tau_arm, s) [N m],
+    [N m / kg], tau = tau_arm + m_payload s (delta_static_load in delta_dynamics.hpp): tau_arm
+    the torques holding the arm without its payload, s = -J^T gravity_D. The payload's offset
+    does not enter (the parallelograms carry the platform's moment)."""
+    ta = _arr(theta)
+    ga = _arr(gravity_D)
+    if strict and not np.all(np.isfinite(ga)):
+        raise ValueError(f"gravity_D = {np.array2string(ga, threshold=12)} is invalid: must be finite")
+    tau, sr, bad, code, nbad = _core.delta_static_load(g.native, m.native, ta, ga, _model(model))
+    if bad >= 0 and strict:
+        raise ValueError(f"static load at theta = {_fmt(_row(ta, bad))} rad failed: {_STATUS.get(code, code)} "
+                         f"({nbad} of the inputs)")
+    return tau, sr
 
 
 def inertia_cancellation(g: DeltaGeometry, m, p, a_W, *, R_WB=None, strict: bool = True,

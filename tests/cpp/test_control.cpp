@@ -419,6 +419,95 @@ TEST(ArmFeedforward, PreviewDelaysTheGoalAndLeadsTheModel) {
   }
 }
 
+// The present-load register as the plant reads it (dqp::servo_load_reading): the torque plus
+// noise, its magnitude quantised to 10 bits of 2.6 N m.
+Vec3 load_register(const Vec3& tau, std::mt19937& rng, real sigma) {
+  std::normal_distribution<double> n01(0, 1);
+  const real lsb = real(2.6 / 1023);
+  Vec3 r;
+  for (int i = 0; i < 3; ++i) {
+    const real x = tau[i] + sigma * real(n01(rng));
+    r[i] = std::copysign(std::fmin(real(1023), std::nearbyint(std::fabs(x) / lsb)) * lsb, x);
+  }
+  return r;
+}
+
+// The mass from the servos' load: readings of the dynamics' static torques with a 50 g
+// payload (quantised, with one step of noise) give the mass within what the register
+// resolves: a bias of half a step on every joint moves m by |s|_1 lsb / 2 / |s|^2; readings
+// while moving, non-finite ones and one asking for more than payload_max leave it bounded.
+TEST(ArmFeedforward, PayloadFromTheServoLoadMatchesTheDynamics) {
+  const FlightControllerParams fp = reference_flight_controller_params();
+  const ArmFeedforwardParams& p = fp.arm_ff;
+  const DeltaGeometry& g = fp.ctf.geom;
+  const real m_true = real(0.05), dt = real(0.01), lsb = real(2.6 / 1023);
+  std::mt19937 rng(3);
+  for (const Vec3& pD : {Vec3(0, 0, real(-0.18)), Vec3(real(0.03), real(-0.02), real(-0.21))}) {
+    const Vec3 gv(real(0.3), real(-0.2), real(-9.8));
+    Vec3 th;
+    ASSERT_EQ(delta_ik(g, pD, th), Status::ok);
+    DeltaInertia mi = fp.ctf.inertia;
+    mi.payload_mass = m_true;
+    DeltaDynamics d;
+    ASSERT_EQ(delta_dynamics(g, mi, pD, Vec3::Zero(), Vec3::Zero(), gv, fp.ctf.model, d), Status::ok);
+    Vec3 tau_arm, s;
+    ASSERT_EQ(delta_static_load(g, fp.ctf.inertia, th, gv, fp.ctf.model, tau_arm, s), Status::ok);
+    const real tol = s.cwiseAbs().sum() * lsb / 2 / s.squaredNorm();
+    EXPECT_LT(tol, real(0.005));  // the register resolves the mass to a few grams
+    PayloadLoadState st;
+    real m = 0;
+    for (int k = 0; k < 300; ++k) m = payload_load_update(p, st, load_register(d.tau, rng, lsb), tau_arm, s, true, dt);
+    EXPECT_NEAR(m, m_true, tol) << pD.transpose();
+    // moving (not slow), or non-finite: unchanged
+    const real before = m;
+    for (int k = 0; k < 50; ++k) {
+      m = payload_load_update(p, st, Vec3::Constant(real(2)), tau_arm, s, false, dt);
+      m = payload_load_update(p, st, Vec3::Constant(kNaN), tau_arm, s, true, dt);
+    }
+    EXPECT_EQ(m, before);
+    // a load far beyond the rated payload: clamped
+    for (int k = 0; k < 300; ++k) m = payload_load_update(p, st, tau_arm + real(2) * s, tau_arm, s, true, dt);
+    EXPECT_EQ(m, p.payload_max);
+    for (int k = 0; k < 300; ++k) m = payload_load_update(p, st, tau_arm - real(0.1) * s, tau_arm, s, true, dt);
+    EXPECT_EQ(m, real(0));
+  }
+}
+
+// Through the FlightController: the servos report the static load of the rest pose with a
+// 50 g payload; the estimate in the telemetry reaches it, and the CTF model's reaction force
+// carries it into the position loop (force_ff_B: the payload's weight, upward).
+TEST(FlightController, PayloadEstimateFromTheServoLoad) {
+  FlightControllerParams p = reference_flight_controller_params();
+  p.enable_payload_estimate = true;
+  p.enable_force_ff = true;
+  FlightController fc;
+  ASSERT_EQ(fc.init(p), Status::ok);
+  const Vec3 pD(0, 0, real(-0.18)), gv(0, 0, -p.position.gravity);
+  Vec3 th;
+  ASSERT_EQ(delta_ik(p.ctf.geom, pD, th), Status::ok);
+  DeltaInertia mi = p.ctf.inertia;
+  mi.payload_mass = real(0.05);
+  DeltaDynamics d;
+  ASSERT_EQ(delta_dynamics(p.ctf.geom, mi, pD, Vec3::Zero(), Vec3::Zero(), gv, p.ctf.model, d), Status::ok);
+  std::mt19937 rng(5);
+  Sensors sn;
+  sn.theta_meas = th;
+  Setpoints sp;
+  sp.theta = th;
+  FlightControllerOutput o;
+  for (int k = 0; k < 2500; ++k) {  // 5 s
+    if (k % 5 == 0) sn.tau_load = load_register(d.tau, rng, real(2.6 / 1023));
+    o = fc.step(real(0.002), sn, sp);
+  }
+  EXPECT_NEAR(o.telemetry.payload.mass, real(0.05), real(0.003));
+  EXPECT_EQ(o.telemetry.payload.offset_D, Vec3(Vec3::Zero()));
+  EXPECT_NEAR(o.telemetry.force_ff_B.z(), o.telemetry.payload.mass * p.position.gravity, real(0.01));
+  // no readings: the residual-torque estimator (the old path) is not mixed in
+  sn.tau_load.setConstant(kNaN);
+  for (int k = 0; k < 500; ++k) o = fc.step(real(0.002), sn, sp);
+  EXPECT_NEAR(o.telemetry.payload.mass, real(0.05), real(0.003));
+}
+
 TEST(ArmFeedforward, PayloadEstimateConvergesAndStaysBounded) {
   ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
   p.payload_sigma_mc = real(1e-3);  // the offset estimated: two poses make it observable

@@ -146,6 +146,57 @@ TEST(DeltaDynamics, StaticTorquesAreJacobianTransposeOfWeights) {
   }
 }
 
+// The servos' static load: tau_arm is the dynamics' torque at rest without the payload, and
+// the dynamics' torque with a payload m (any offset, any variant) is tau_arm + m s; s is the
+// virtual work of the payload's weight, -g.dp/dtheta_i, checked by a central difference of
+// the forward kinematics.
+TEST(DeltaDynamics, StaticLoadIsArmPlusPayloadTimesJacobianTransposeOfGravity) {
+  const DeltaGeometry g = geometry();
+  const Vec3 gv(real(0.8), real(-1.3), real(-9.7));  // a tilted airframe
+  const Vec3 pts[3] = {Vec3(0, real(0.08), real(-0.18)), Vec3(0, 0, real(-0.18)), Vec3(real(0.03), real(-0.04), real(-0.24))};
+  for (const Vec3& p : pts) {
+    Vec3 th;
+    ASSERT_EQ(delta_ik(g, p, th), Status::ok);
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      Vec3 tau_arm, s;
+      ASSERT_EQ(delta_static_load(g, inertia(), th, gv, model, tau_arm, s), Status::ok);
+      DeltaInertia none = inertia();
+      none.payload_mass = 0;
+      DeltaDynamics d0;
+      ASSERT_EQ(delta_dynamics(g, none, p, Vec3::Zero(), Vec3::Zero(), gv, model, d0), Status::ok);
+      EXPECT_LT((tau_arm - d0.tau).cwiseAbs().maxCoeff(), kDouble ? real(1e-12) : real(2e-6));
+      for (real m : {real(0.02), real(0.05), real(0.2)}) {
+        for (const Vec3& off : {Vec3(Vec3::Zero()), Vec3(real(0.01), real(-0.02), real(-0.04))}) {
+          DeltaInertia mi = inertia(off);
+          mi.payload_mass = m;
+          DeltaDynamics d;
+          ASSERT_EQ(delta_dynamics(g, mi, p, Vec3::Zero(), Vec3::Zero(), gv, model, d), Status::ok);
+          EXPECT_LT((tau_arm + m * s - d.tau).cwiseAbs().maxCoeff(), kDouble ? real(1e-12) : real(3e-6))
+              << "model " << int(model) << " m " << m << " offset " << off.transpose();
+        }
+      }
+    }
+    if (kDouble) {
+      Vec3 tau_arm, s;
+      ASSERT_EQ(delta_static_load(g, inertia(), th, gv, DeltaModel::full, tau_arm, s), Status::ok);
+      const real h = real(1e-6);
+      for (int i = 0; i < 3; ++i) {
+        Vec3 tp = th, tm = th, pp, pm;
+        tp[i] += h;
+        tm[i] -= h;
+        ASSERT_EQ(delta_fk(g, tp, pp, false), Status::ok);
+        ASSERT_EQ(delta_fk(g, tm, pm, false), Status::ok);
+        EXPECT_NEAR(s[i], -gv.dot((pp - pm) / (2 * h)), real(1e-7) * std::max(real(1), std::abs(s[i]))) << i;
+      }
+    }
+  }
+  Vec3 tau_arm, s;
+  EXPECT_EQ(delta_static_load(g, inertia(), Vec3::Constant(std::numeric_limits<real>::quiet_NaN()), gv,
+                              DeltaModel::full, tau_arm, s),
+            Status::invalid_input);
+  EXPECT_TRUE(std::isnan(tau_arm[0]) && std::isnan(s[0]));
+}
+
 // The base wrench from the joint forces equals weight minus momentum rate.
 TEST(DeltaDynamics, BaseWrenchEqualsMomentumBalance) {
   const DeltaGeometry g = geometry();

@@ -38,6 +38,20 @@
 // Updates only while quasi-static; m is clamped to [0, payload_max], the offset
 // to |c| <= offset_max. The estimate is fed into the CTF model (payload_mass,
 // payload_offset).
+//
+// Payload from the servos' load. Where the servos report their present load
+// (Sensors::tau_load, the RX-24F's present-load register in N m) the mass comes
+// from the arm's static model instead (delta_static_load):
+//   tau_load = tau_arm(theta) + m s(theta),   s = -J(theta)^T g_D,
+// g_D the gravity the arm feels, g_B - a_B (the airframe's kinematic acceleration
+// taken out, so the estimate holds in a steady climb or turn as in a hover), at
+// the present positions theta. Each bus reading gives the least-squares m of its
+// three joints, s.(tau_load - tau_arm) / s.s; numerator and denominator are
+// low-passed (time constant payload_tau) while the joints and the airframe turn
+// slower than static_rate (the model is static: the arm's inertia, the servo's
+// back-EMF and the compliance controller's chatter are not in it) and the ratio,
+// clamped to [0, payload_max], is the estimate. The offset is not observable from
+// the loads (delta_static_load): it stays 0.
 #pragma once
 
 #include "dq/servo_model.hpp"
@@ -104,6 +118,19 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
                                         const Vec3& residual_B, const Vec3& model_payload_B, const Vec3& r_B,
                                         const Vec3& g_B, bool quasi_static, real dt);
 void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstimatorState& s);
+
+struct PayloadLoadState {
+  real num = 0, den = 0;  // low-passed s.(tau_load - tau_arm) [N^2 m^2 / kg] and s.s [N^2 m^2 / kg^2]
+  real mass = 0;          // the estimate [kg]
+  real samples = 0;       // readings taken
+};
+
+// tau_load: the servos' present load [N m]; tau_arm, s: delta_static_load at the present
+// positions; slow: the joints and the airframe turn slower than static_rate; dt: time since
+// the last reading [s]. A reading with a non-finite value, or taken while not slow, leaves the
+// estimate as it is. Returns the estimate (finite, in [0, payload_max]).
+real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,
+                         const Vec3& tau_arm, const Vec3& s_reg, bool slow, real dt);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

@@ -107,6 +107,20 @@ void delta_wrench_to_body(const Vec3& force_D, const Vec3& torque_D, const Vec3&
 // kinematics; NaN when it fails.
 Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, Vec3& moment_D);
 
+// The servos' static load at a pose, split into the arm's own part and the part per
+// kilogram of payload (docs/dynamics.md, "Static load"): with no joint motion the
+// actuator torques are linear in the payload mass,
+//   tau(theta; m) = tau_arm(theta) + m s(theta),   s = -J(theta)^T g_D,
+// tau_arm = delta_dynamics' torques at rest with the payload taken out of m (virtual work:
+// the payload's weight m g_D on the platform, pdot = J thetadot). g_D is the gravity the
+// arm feels in D (the airframe's tilt and, in an accelerating airframe, minus its
+// acceleration). The payload's offset from the platform centre is absent: the platform
+// only translates, its moment goes to the parallelograms as couples about u_i x s^_i,
+// perpendicular to every hinge axis u_i, so no servo feels it. Status of delta_pose /
+// delta_jacobian / delta_dynamics; outputs NaN unless ok.
+Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, const Vec3& gravity_D,
+                         DeltaModel model, Vec3& tau_arm, Vec3& s);
+
 // Inertia cancellation, eq. 3.10: tau_I = J^T F_I, F_I = (mp + m_payload) a_D,
 // a_D = R_WB^T a_W the platform's acceleration in the world frame expressed in D.
 Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_D,

@@ -78,6 +78,10 @@ struct Sensors {
   Vec3 accel_B = Vec3::Zero();  // kinematic acceleration of the airframe in B [m/s^2]
   // servo present positions as read over the bus [rad]; NaN: no reading
   Vec3 theta_meas = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
+  // servo present load as read over the bus (the RX-24F's present-load register), the
+  // torque each servo delivers on its joint, positive along +theta [N m]; NaN: no reading.
+  // With readings, enable_payload_estimate takes the mass from them (payload_load_update)
+  Vec3 tau_load = Vec3::Constant(std::numeric_limits<real>::quiet_NaN());
 };
 
 struct Setpoints {
@@ -162,6 +166,7 @@ struct FlightControllerState {
   Vec3 theta_offset = Vec3::Zero();
   PayloadEstimatorState payload;
   PayloadEstimate payload_est;
+  PayloadLoadState payload_load;        // the estimate from the servos' load (Sensors::tau_load)
   Vec3 force_ff_B = Vec3::Zero();       // the CTF's reaction-force feedforward, last step [N]
   Vec3 com_lp_B = Vec3::Zero();         // the arm's centre-of-mass share, low-passed [m]
   Vec3 com_dev_W = Vec3::Zero();        // its fast part in W at the last position step [m]

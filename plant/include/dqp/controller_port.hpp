@@ -38,6 +38,7 @@ struct ControllerInput {
   double mocap_fixes;       // motion-capture fixes received so far [-]
   double radio_period;      // nominal setpoint packet period [s]
   double radio_packets;     // setpoint packets received so far [-]
+  double arm_load[3];       // servo present loads as read over the bus with arm_angle (servo_load_reading) [N m]
 };
 constexpr int kControllerInputSize = sizeof(ControllerInput) / sizeof(double);
 
@@ -57,7 +58,8 @@ constexpr FieldLayout kControllerInputFields[] = {
     DQP_FIELD(ControllerInput, sp_arm_ahead), DQP_FIELD(ControllerInput, sp_torque_ff_B),
     DQP_FIELD(ControllerInput, sp_force_ff_B), DQP_FIELD(ControllerInput, imu_period),
     DQP_FIELD(ControllerInput, mocap_period), DQP_FIELD(ControllerInput, mocap_fixes),
-    DQP_FIELD(ControllerInput, radio_period), DQP_FIELD(ControllerInput, radio_packets)};
+    DQP_FIELD(ControllerInput, radio_period), DQP_FIELD(ControllerInput, radio_packets),
+    DQP_FIELD(ControllerInput, arm_load)};
 
 struct ControllerOutput {
   double motor_cmd[4];   // ESC commands [0, 1]

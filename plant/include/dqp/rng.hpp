@@ -61,6 +61,7 @@ enum Stream : std::uint64_t {
   kStreamMocap = 4,
   kStreamRadio = 5,
   kStreamInit = 6,
+  kStreamServoLoad = 7,
 };
 
 }  // namespace dqp

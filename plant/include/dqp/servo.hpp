@@ -27,6 +27,11 @@ struct ServoParams {
   double punch = 0.03128;         // 32/1023 of full duty [-]
   double torque_limit = 1.0;      // fraction of stall torque [-]
   double bus_rate_hz = 100.0;
+  // Present load (control table 40-41): 10 bits of magnitude, 1023 = load_full_scale, and a
+  // direction bit; read over the bus with the present position. Gaussian noise of std
+  // load_noise [N m] on the torque before the quantisation (not with perfect sensors).
+  double load_full_scale = 2.6;  // [N m]
+  double load_noise = 0.00254;   // [N m]
 };
 
 struct ServoOutput {
@@ -57,6 +62,17 @@ inline ServoOutput servo_torque(const ServoParams& p, double goal, double theta,
   out.duty = d;
   out.current = p.idle_current + (tau_s > 0 ? p.stall_current * scale * std::fabs(tau) / tau_s : 0.0);
   return out;
+}
+
+// The present-load register as the controller reads it back [N m]: the torque the servo
+// delivers on its joint (ServoOutput::torque, positive along +theta) plus noise, its
+// magnitude quantised to 10 bits of load_full_scale and clipped at 1023, its sign kept.
+inline double servo_load_reading(const ServoParams& p, double torque, double noise) {
+  const double x = torque + noise;
+  if (!(p.load_full_scale > 0)) return x;
+  const double lsb = p.load_full_scale / 1023.0;
+  const double n = std::min(1023.0, std::nearbyint(std::fabs(x) / lsb));
+  return x < 0 ? -n * lsb : n * lsb;
 }
 
 }  // namespace dqp

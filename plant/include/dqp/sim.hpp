@@ -197,6 +197,8 @@ class Sim {
   ControllerOutput cout_{};
   double bus_goal_[3] = {0, 0, 0};
   double fb_now_[3] = {0, 0, 0}, fb_pending_[3] = {0, 0, 0};  // present-position readings
+  double load_now_[3] = {0, 0, 0}, load_pending_[3] = {0, 0, 0};  // present-load readings, with them
+  Rng load_rng_;
   long fb_deliver_ = -1;
   Setpoint interpolate(double t) const;
   double servo_tau_[3] = {0, 0, 0}, servo_current_ = 0;

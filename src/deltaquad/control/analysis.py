@@ -1,5 +1,6 @@
 """Linear analysis of the roll/pitch loop: the baseline's gain and phase
-margins and the L1 loop's time-delay margin (docs/control.md).
+margins and the L1 loop's time-delay margin (docs/control.md); and of the position
+loops around it (``position_margins``, docs/missions.md).
 
 The loop is broken at the plant input (the torque command into the motors).
 Two models:
@@ -197,6 +198,122 @@ def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *
         A[:, i], C[0, i] = f(e, 0.0)
     b, dd = f(np.zeros(n), 1.0)
     return DiscreteLoop(A, b[:, None], C, np.array([[dd]]), T)
+
+
+def _attitude_closed(params: FlightControllerParams, axis: int, l1: bool, g: float):
+    """The sampled attitude loop of ``axis`` closed, with the airframe's translation along the
+    axis it tilts: x+ = A x + B r at Ts, r the angle command [rad]; x[0] the angle, x[-2:]
+    (v, p), v' = g angle. The same blocks as :func:`loop_discrete` (baseline PID/PI and the
+    L1 with the core's matrices), each given the command r: the angle error r - angle, the
+    L1's reference model driven by PhiBr r."""
+    d = _axis_design(params, axis)
+    T = d.Ts
+    ax = (params.attitude.roll, params.attitude.pitch)[axis]
+    kP2, kI2, kD, td = ax.angle.kp, ax.angle.ki, ax.angle.kd, ax.angle.tau_d
+    kP1, kI1 = ax.rate.kp, ax.rate.ki
+    J, tm = params.inertia_total[axis], params.quad.motor_tau
+    # plant [angle, w, tau, v, p], ZOH on the torque command
+    Ac = np.zeros((5, 5))
+    Ac[0, 1], Ac[1, 2], Ac[2, 2], Ac[3, 0], Ac[4, 3] = 1, 1 / J, -1 / tm, g, 1
+    Bc = np.zeros((5, 1))
+    Bc[2, 0] = 1 / tm
+    E = sla.expm(np.block([[Ac, Bc], [np.zeros((1, 6))]]) * T)
+    Ap, Bp = E[:5, :5], E[:5, 5:]
+    ad = 1 - np.exp(-T / td)
+    eAT, K = np.asarray(d.eAT), np.asarray(d.K)
+    Fc, Gc, Hc = np.asarray(d.Fc), np.asarray(d.Gc), np.asarray(d.Hc)
+    Fu, Gu, Hu, Du = np.asarray(d.Fu), np.asarray(d.Gu), np.asarray(d.Hu), np.asarray(d.Du)
+    PhiBm, PhiBum, PhiBr = np.asarray(d.PhiBm), np.asarray(d.PhiBum), np.asarray(d.PhiBr)
+    n = 5 + 3 + (14 if l1 else 0)
+
+    def f(x, r):
+        phi, w = x[0], x[1]
+        xI2, xD, xI1 = x[5:8]
+        xD_new = xD + ad * (w - xD)
+        wc = kP2 * (r - phi) + kI2 * xI2 - kD * xD_new
+        ub = kP1 * (wc - w) + kI1 * xI1
+        ua = 0.0
+        out = np.zeros(n)
+        if l1:
+            xh, zc, zu, tmod = x[8:14], x[14:16], x[16:21], x[21]
+            xm = np.array([phi, w, tmod, xI1, xI2, xD_new])
+            sig = K @ (xh - xm)
+            zc = Fc @ zc + Gc * sig[0]
+            zu = Fu @ zu + Gu @ sig[1:]
+            ua = -(Hc @ zc) - (Hu @ zu + Du @ sig[1:])
+            out[8:14] = eAT @ xh + PhiBr.ravel() * r + PhiBm * (ua + sig[0]) + PhiBum @ sig[1:]
+            out[14:16], out[16:21] = zc, zu
+            out[21] = tmod + d.motor_alpha * (ub + ua - tmod)
+        out[0:5] = Ap @ x[0:5] + Bp[:, 0] * (ub + ua)
+        out[5:8] = [xI2 + T * (r - phi), xD_new, xI1 + T * (wc - w)]
+        return out
+
+    A = np.column_stack([f(np.eye(n)[i], 0.0) for i in range(n)])
+    B = f(np.zeros(n), 1.0)[:, None]
+    return A, B, T
+
+
+def position_loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *,
+                           l1: bool = False) -> DiscreteLoop:
+    """The sampled position loop of W axis 0 (x), 1 (y) or 2 (z), broken at its output, the
+    acceleration command a (position_control.cpp), at the position loop's period.
+
+    The controller: a = kp (-p) + ki x_I - kd x_D (D on the measured velocity through its
+    filter, updated before use; x_I+ = x_I - p Ts), the position and velocity read at its
+    step. The plant from a, held for one position period, to (p, v) at the next: x and y
+    through the attitude loop, closed at its own rate (:func:`_attitude_closed`, pitch for x,
+    roll for y, the angle command a / g from the small-angle thrust direction), the
+    translation v' = g angle; z through the motors' first-order lag (thrust tracks m a with
+    motor_tau), v' = thrust / m - g. Lifted exactly: the attitude rate's steps in one
+    position period composed. The state estimate is taken as the truth (its latency is
+    outside; the delay margin tells how much it may be)."""
+    params = params or FlightControllerParams()
+    pid = (params.position.x, params.position.y, params.position.z)[axis]
+    Tp = 1.0 / params.pos_rate_hz
+    g = params.position.gravity
+    if axis == 2:
+        tm = params.quad.motor_tau
+        Ac = np.array([[0, 1, 0], [0, 0, 1], [0, 0, -1 / tm]])
+        Bc = np.array([[0], [0], [1 / tm]])
+        E = sla.expm(np.block([[Ac, Bc], [np.zeros((1, 4))]]) * Tp)
+        As, Bs = E[:3, :3], E[:3, 3:]
+        ip, iv = 0, 1
+    else:
+        Af, Bf, Ta = _attitude_closed(params, 1 if axis == 0 else 0, l1, g)
+        m = int(round(Tp / Ta))
+        if abs(m * Ta - Tp) > 1e-9 * Tp:
+            raise ValueError(f"pos_rate_hz = {params.pos_rate_hz} must divide att_rate_hz = {params.att_rate_hz}")
+        As = np.linalg.matrix_power(Af, m)
+        Bs = sum(np.linalg.matrix_power(Af, i) for i in range(m)) @ Bf / g  # r = a / g
+        ip, iv = 4, 3
+    ns = As.shape[0]
+    ad = 1 - np.exp(-Tp / pid.tau_d)
+    n = ns + 2
+
+    def f(x, up):
+        p, v = x[ip], x[iv]
+        xI, xD = x[ns], x[ns + 1]
+        xD_new = xD + ad * (v - xD)
+        a = pid.kp * (-p) + pid.ki * xI - pid.kd * xD_new
+        out = np.zeros(n)
+        out[:ns] = As @ x[:ns] + Bs[:, 0] * up
+        out[ns], out[ns + 1] = xI + Tp * (-p), xD_new
+        return out, a
+
+    A = np.zeros((n, n))
+    C = np.zeros((1, n))
+    for i in range(n):
+        A[:, i], C[0, i] = f(np.eye(n)[i], 0.0)
+    b, dd = f(np.zeros(n), 1.0)
+    return DiscreteLoop(A, b[:, None], C, np.array([[dd]]), Tp)
+
+
+def position_margins(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = False) -> Margins:
+    """Gain/phase margins (and PM / w_gc) of the sampled position loop of W axis ``axis``
+    (:func:`position_loop_discrete`), as :func:`margins` for the attitude loop."""
+    loop = position_loop_discrete(params, axis, l1=l1)
+    w = np.logspace(-2, np.log10(0.999 * np.pi / loop.Ts), 8000)
+    return _margins(w, loop.response(w))
 
 
 def margins(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = False,

@@ -17,7 +17,9 @@ platform, the pad and, while carried, the object), so the potentials keep the ro
 the arm clear. The other legs are straight vertical minimum-jerk moves of the vehicle with
 the arm still (``takeoff``/``land`` from and to the floor, ``descend``/``lift`` and
 ``lower``/``retreat`` the last ``legs.clearance`` to and from the shelves), or holds
-(``grasp``, ``place``: the gripper on, off).
+(``grasp``, ``place``: the gripper on, off). With ``legs.lift_s`` the lift takes exactly that
+long, outside the smoothing (:func:`_timed_lift`): a short one pulls the held object off the
+pad harder than its weight.
 
 The legs' joint-space samples q = (s, θ) are concatenated every ``settings.dt`` and smoothed
 as one by :func:`deltaquad.plan.retime.retime` (two moving averages T1, T2): the reference is
@@ -57,7 +59,7 @@ _KEYS = {
     "object": {"center_xy", "size", "mass", "displacement"},
     "place": {"center_xy", "tolerance"},
     "gripper": {"force", "reach", "build_up", "radius", "friction"},
-    "legs": {"clearance", "speed", "grasp_s", "place_s", "release_after_s", "land_s", "gap", "drop"},
+    "legs": {"clearance", "speed", "grasp_s", "place_s", "release_after_s", "land_s", "gap", "drop", "lift_s"},
     "position": {"gain", "speed_limit", "weight", "tolerance"},
     "configuration": {"gain", "rate_limit_deg", "weight", "tolerance_deg"},
     "joint_limits": {"buffer_deg", "weight"},
@@ -68,7 +70,7 @@ _KEYS = {
     "flight": None,  # the flight's own tables (deltaquad.sim.scenario), checked there
 }
 _REQUIRED = sorted(set(_KEYS) - {"flight"})
-_OPTIONAL = {"displacement"}
+_OPTIONAL = {"displacement", "lift_s"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -233,7 +235,10 @@ def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
     cruise = _pos(mi, "cruise_height", "mission")
     if cruise <= gear:
         raise ValueError(f"mission.cruise_height = {cruise} m must exceed vehicle.gear_height = {gear} m")
-    legs = {k: _pos(data["legs"], k, "legs") for k in _KEYS["legs"]}
+    legs = {k: _pos(data["legs"], k, "legs") for k in _KEYS["legs"] if k in data["legs"]}
+    if "lift_s" in legs and legs["lift_s"] < 2 * float(data["settings"]["dt"]):
+        raise ValueError(f"legs.lift_s = {legs['lift_s']} s is invalid: must be at least two reference samples "
+                         f"(2 settings.dt = {2 * float(data['settings']['dt']):g} s)")
     if legs["gap"] >= float(data["gripper"]["reach"]):
         raise ValueError(f"legs.gap = {legs['gap']} m is invalid: must be below gripper.reach = "
                          f"{data['gripper']['reach']} m (the pad attracts only within its reach)")
@@ -311,6 +316,24 @@ def _vertical(s0: np.ndarray, th: np.ndarray, dz: float, speed: float, dt: float
     return np.hstack([s, np.repeat(th[None, :], n, axis=0)])
 
 
+def _timed_lift(ref: FlightReference, t0: float, T: float, dz: float) -> FlightReference:
+    """The reference with a minimum-jerk rise of the vehicle by dz over [t0, t0 + T] added
+    to it, held after: the lift of ``legs.lift_s``, unsmoothed (peak acceleration 5.77 dz / T²).
+    The stitched samples hold still over that window and carry the later legs dz lower, and
+    the causal smoothing keeps the window at rest (the grasp's hold before it is longer than
+    the smoothing), so the sum is the plan's path, smooth in position, velocity and acceleration."""
+    import dataclasses
+
+    tau = np.clip((ref.t - t0) / T, 0.0, 1.0)
+    inside = (ref.t > t0) & (ref.t < t0 + T)
+    z = dz * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    zd = np.where(inside, dz / T * (30 * tau**2 - 60 * tau**3 + 30 * tau**4), 0.0)
+    zdd = np.where(inside, dz / T**2 * (60 * tau - 180 * tau**2 + 120 * tau**3), 0.0)
+    up = lambda a, v: a + np.outer(v, [0.0, 0.0, 1.0])  # noqa: E731
+    return dataclasses.replace(ref, s_W=up(ref.s_W, z), s_dot_W=up(ref.s_dot_W, zd), s_ddot_W=up(ref.s_ddot_W, zdd),
+                               x_W=up(ref.x_W, z))
+
+
 def _hold(q: np.ndarray, seconds: float, dt: float) -> np.ndarray:
     return np.repeat(q[None, :], max(1, int(round(seconds / dt))), axis=0)
 
@@ -345,7 +368,12 @@ def plan_pick_place(mp: PickPlace) -> MissionPlan:
     planned("approach", mp.grasp_point + up, empty_below)
     add("descend", _vertical(q[:3], q[3:], mp.grasp_point[2] - ee(q)[2], v, dt))
     add("grasp", _hold(q, lg["grasp_s"], dt))
-    add("lift", _vertical(q[:3], q[3:], lg["clearance"], v, dt))
+    lift_s = lg.get("lift_s")
+    if lift_s is None:
+        add("lift", _vertical(q[:3], q[3:], lg["clearance"], v, dt))
+    else:  # a rest in the stitched samples; its rise is added after the smoothing (_timed_lift)
+        add("lift", _hold(q, lift_s, dt))
+        q = q + np.r_[up, 0.0, 0.0, 0.0]
     planned("carry", mp.place_point + up, mp.reach_below)
     add("lower", _vertical(q[:3], q[3:], mp.place_point[2] - ee(q)[2], v, dt))
     add("place", _hold(q, lg["place_s"], dt))
@@ -355,11 +383,18 @@ def plan_pick_place(mp: PickPlace) -> MissionPlan:
     land = _vertical(q[:3], q[3:], mp.land[2] - q[2], v, dt)
     add("land", np.vstack([land, _hold(land[-1], lg["land_s"], dt)]))
 
+    if lift_s is not None:  # the legs after the timed lift, stitched without its rise
+        k = [n for n, _ in pieces].index("lift")
+        pieces = pieces[:k + 1] + [(n, b - np.r_[up, 0.0, 0.0, 0.0]) for n, b in pieces[k + 1:]]
     qs = np.vstack([np.concatenate([mp.start, mp.theta_rest])[None, :]] + [b for _, b in pieces])
     t1, t2 = mp.smoothing_s
     rate_max = np.asarray(mp.planner["settings"]["rate_max"], float)
     lead = 0.1
     ref = retime(qs, dt, mp.arm, rate_max, (t1, t2), hold_s=0.0, lead_s=lead)
+    if lift_s is not None:
+        i0 = 1 + sum(len(b) for n, b in pieces[:[n for n, _ in pieces].index("lift")])
+        ref = _timed_lift(ref, lead + i0 * dt, len(pieces[[n for n, _ in pieces].index("lift")][1]) * dt,
+                          lg["clearance"])
     n1, n2 = int(round(t1 / dt)), int(round(t2 / dt))
     delay = (n1 + n2 - 2) * dt
     legs, i = [], 1

@@ -43,6 +43,7 @@ SERIAL_TOOL_OFFSET_D = (0.06, 0.0, 0.0)
 HELD_TOLERANCE = 0.015    # m: the centre of the object's top face this close to the pad's = held
 REST_SPEED = 0.01         # m/s: the object at rest on the shelf
 REST_TILT_DEG = 5.0       # deg: the object upright
+LIFTED_OFF = 0.003        # m: the object this far above where it stood = lifted off the shelf
 
 
 def _category(model: mujoco.MjModel, g: int) -> str:
@@ -168,7 +169,15 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
         risen = float(w["obj"][k, 2] - mi.object_actual[2])
         lifted = float(x_ref[k, 2] - pad_below - mi.grasp_point[2])  # the planned end effector's rise so far
         grasped = bool(held[k] and lifted > 0 and risen > 0.5 * lifted)
-        if not grasped:
+        lw = window(lift.t0, lift.t1)
+        peak = float(np.max(w["obj"][lw, 2]) - mi.object_actual[2]) if lw.any() else 0.0
+        if not grasped and lw.any() and held[np.argmax(lw)] and peak > LIFTED_OFF and (lw & ~held).any():
+            # held at the lift's start and lifted off the shelf, then lost: pulled off the pad
+            kd = int(np.argmax(lw & ~held))
+            failures.append((float(t[kd]), "lift", f"object dropped: pulled off the pad in the lift (it rose "
+                             f"{1000 * peak:.0f} mm with the pad, then fell back); the lift was faster than the "
+                             "pad's attraction can hold the object"))
+        elif not grasped:
             gap = float(np.linalg.norm(top[k] - (w["ee"][k] - [0, 0, pad_below])))
             failures.append((float(t[k]), "lift", f"grasp missed: the object rose {1000 * risen:.0f} mm while the "
                              f"end effector's reference rose {1000 * lifted:.0f} mm, and is {1000 * gap:.0f} mm from "

@@ -32,6 +32,10 @@ class ServoParams:
     punch: float = param(32 / 1023, "-", "RX-24F control table default: punch 32 of 1023")
     torque_limit: float = param(1.0, "-", "RX-24F control table default: torque limit 1023 of 1023")
     bus_rate_hz: float = param(100.0, "Hz", "assumed: goal positions synced over RS-485 at 100 Hz (thesis 2.1)")
+    load_full_scale: float = param(2.6, "N m", "RX-24F control table: present load (40-41) is 10 bits of magnitude, "
+                                   "1023 = the maximum torque (the stall torque, 2.6 N m), and a direction bit")
+    load_noise: float = param(2.6 / 1023, "N m", "assumed: the present load is inferred from the drive's output, "
+                              "not measured; its noise one register step (std) before the quantisation")
     armature: float = param(3e-3, "kg m^2",
                             "assumed: the gearbox's reflected rotor inertia J_rotor N^2 at the output, ~8e-8 kg m^2 "
                             "(a 17 mm coreless motor) x 193^2 (RX-24F 1/193 reduction); MuJoCo dof armature of "
@@ -49,9 +53,10 @@ class ServoParams:
         check_nonneg(self, "feedback_latency")
         for name in ("stall_torque", "no_load_speed", "stall_current", "v_ref"):
             check_finite_positive(self, name)
-        for name in ("idle_current", "resolution", "compliance_margin", "armature"):
+        for name in ("idle_current", "resolution", "compliance_margin", "armature", "load_noise"):
             check_nonneg(self, name)
         check_finite_positive(self, "compliance_slope")
+        check_finite_positive(self, "load_full_scale")
         check_range(self, "punch", 0.0, 1.0)
         check_range(self, "torque_limit", 0.0, 1.0)
         check_rate(self, "bus_rate_hz")

@@ -66,7 +66,8 @@ void bind_flight_controller(nb::module_& m) {
       .def_rw("payload_sigma_m", &A::payload_sigma_m)
       .def_rw("payload_sigma_mc", &A::payload_sigma_mc)
       .def_rw("payload_offset_max", &A::payload_offset_max)
-      .def_rw("static_rate", &A::static_rate);
+      .def_rw("static_rate", &A::static_rate)
+      .def_rw("load_rate", &A::load_rate);
   m.def("arm_feedforward_validate", [](const A& p) { return dq::validate(p); });
   m.def(
       "payload_load_run",

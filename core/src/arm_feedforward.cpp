@@ -13,7 +13,7 @@ Status validate(const ArmFeedforwardParams& p) {
   for (real v : nonneg)
     if (!std::isfinite(v) || !(v >= 0)) return Status::invalid_input;
   const real pos[] = {p.feedback_rate, p.payload_max, p.payload_tau, p.payload_forget, p.payload_sigma_m,
-                      p.static_rate};
+                      p.static_rate, p.load_rate};
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   return Status::ok;
@@ -109,7 +109,11 @@ real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, con
       s.den += a * (h - s.den);
     }
     s.samples += 1;
-    if (s.den > 0 && std::isfinite(s.num / s.den)) s.mass = std::fmin(std::fmax(s.num / s.den, real(0)), p.payload_max);
+    if (!std::isfinite(s.num) || !std::isfinite(s.den)) {
+      s = PayloadLoadState{};  // readings beyond any torque overflowed the sums: start again
+    } else if (s.den > 0) {
+      s.mass = std::fmin(std::fmax(s.num / s.den, real(0)), p.payload_max);
+    }
   }
   if (!std::isfinite(s.mass)) s = PayloadLoadState{};
   return s.mass;

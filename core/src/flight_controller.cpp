@@ -73,7 +73,8 @@ FlightControllerParams reference_flight_controller_params() {
   // (omega_n 57 rad/s, zeta 0.49, acc_max = stall torque at 11.7 V / 3.22e-3 kg m^2)
   p.arm_ff = ArmFeedforwardParams{ServoParams{real(57), real(0.49), real(13.2), real(780)},
                                   real(0.030), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
-                                  real(0.3),   real(5.0),   real(0.05),  real(0),    real(0.03),  real(0.05)};
+                                  real(0.3),   real(5.0),   real(0.05),  real(0),    real(0.03),  real(0.05),
+                                  real(0.5)};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;
@@ -484,17 +485,27 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
       if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
     }
-    // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
-    // built-in Delta model's static load at the present positions, in the gravity the arm feels
     const bool slow = tm.ctf.status == Status::ok &&
                       tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate &&
                       sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
+    // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
+    // built-in Delta model's static load at the present positions, in the gravity the arm feels.
+    // Slow: the joints' and the airframe's rates averaged over the estimator's own time
+    // constant below load_rate (a planned move is excluded; the end-effector hold's and the
+    // attitude loop's small oscillations average out in the estimate as in the gate)
+    if (p_.enable_payload_estimate && tm.ctf.status == Status::ok) {
+      const real a = real(1) - std::exp(-dt / p_.arm_ff.payload_tau);
+      if (tm.ctf.theta_dot.allFinite()) s_.load_joint_rate += a * (tm.ctf.theta_dot - s_.load_joint_rate);
+      s_.load_body_rate += a * (sn.rate_B - s_.load_body_rate);
+    }
+    const bool load_slow = s_.load_joint_rate.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate &&
+                           s_.load_body_rate.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate;
     if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick &&
         sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {
       Vec3 tau_arm, s_reg;
       if (delta_static_load(p_.ctf.geom, p_.ctf.inertia, sensors.theta_meas, g_B - sn.accel_B, p_.ctf.model,
                             tau_arm, s_reg) == Status::ok) {
-        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, slow,
+        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, load_slow,
                                                   real(1) / p_.servo_rate_hz);
         s_.payload_est.offset_D.setZero();  // not observable from the loads
       }

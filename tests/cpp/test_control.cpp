@@ -478,6 +478,7 @@ TEST(ArmFeedforward, PayloadFromTheServoLoadMatchesTheDynamics) {
 // carries it into the position loop (force_ff_B: the payload's weight, upward).
 TEST(FlightController, PayloadEstimateFromTheServoLoad) {
   FlightControllerParams p = reference_flight_controller_params();
+  p.enable_ctf = true;
   p.enable_payload_estimate = true;
   p.enable_force_ff = true;
   FlightController fc;

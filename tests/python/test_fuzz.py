@@ -244,7 +244,7 @@ _PORT_FIELDS = None
 
 @FUZZ
 @given(st.lists(st.tuples(st.sampled_from(["dt", "pos_W", "quat_WB", "omega_B", "sp_pos_W", "sp_arm", "battery_V",
-                                           "arm_angle", "gyro_B", "accel_B", "imu_period", "mocap_period",
+                                           "arm_angle", "arm_load", "gyro_B", "accel_B", "imu_period", "mocap_period",
                                            "mocap_fixes", "radio_period", "radio_packets", "sp_yaw"]),
                           st.lists(anyfloat, min_size=4, max_size=4)),
                 min_size=1, max_size=8), st.integers(1, 30))

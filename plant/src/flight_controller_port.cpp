@@ -56,7 +56,8 @@ void FlightControllerPort::step(const ControllerInput& in, ControllerOutput& out
   s.accel_B = dq::Vec3(in.accel_B[0] - g * R(2, 0), in.accel_B[1] - g * R(2, 1), in.accel_B[2] - g * R(2, 2));
   if (cfg_.arm != FcArm::none) {
     s.theta_meas = dq::Vec3(in.arm_angle[0], in.arm_angle[1], in.arm_angle[2]);
-    s.tau_load = dq::Vec3(in.arm_load[0], in.arm_load[1], in.arm_load[2]);
+    // the present loads: the payload estimate's static model is the Delta's
+    if (cfg_.arm == FcArm::delta) s.tau_load = dq::Vec3(in.arm_load[0], in.arm_load[1], in.arm_load[2]);
   }
   dq::Setpoints sp;
   sp.pos_W = dq::Vec3(in.sp_pos_W[0], in.sp_pos_W[1], in.sp_pos_W[2]);

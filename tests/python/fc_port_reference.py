@@ -97,7 +97,8 @@ class ReferenceFlightController:
         arm = self.ctx.arm
         if arm != "none":
             s.theta_meas = inp[f["arm_angle"]]
-            s.tau_load = inp[f["arm_load"]]
+            if arm == "delta":
+                s.tau_load = inp[f["arm_load"]]
         ahead = inp[f["sp_arm_ahead"]]
         if arm == "delta":
             sp.theta = _delta.inverse_kinematics(self.params.ctf.geom, inp[f["sp_arm"]], strict=False)

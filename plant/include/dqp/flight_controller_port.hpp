@@ -4,7 +4,7 @@
 // Python reference of it to 1e-12):
 //   quat_WB (w, x, y, z) -> R_WB -> roll, pitch, yaw (ZYX, eq. 3.1;
 //   dq::rotation_from_quat, dq::euler_from_rotation)
-//   arm_angle (present positions over the bus) -> theta_meas; arm_load (present loads) -> tau_load; sp_arm_ahead (the
+//   arm_angle (present positions over the bus) -> theta_meas; arm_load (present loads) -> tau_load (Delta only); sp_arm_ahead (the
 //   preview; NaN: none) -> theta_ahead by the same IK; sp_torque_ff_B, sp_force_ff_B
 //   -> the external feedforwards
 //   omega_B -> rate_B;  pos_W, vel_W as given; sp_acc_W -> sp.acc_W (reference

@@ -12,7 +12,7 @@ from .params import FlightControllerParams
 # The tunable parts of FlightControllerParams a scenario's ``controller.gains`` may set;
 # the rest (airframe, mass, gravity, rates, the Delta's geometry and inertia) follows the
 # simulated vehicle (deltaquad.sim.controller.sim_params).
-GAIN_ROOTS = ("attitude", "position", "l1", "ctf", "com_hold_tau")
+GAIN_ROOTS = ("attitude", "position", "l1", "ctf", "arm_ff", "com_hold_tau")
 _NOT_GAINS = {("position", "mass"), ("position", "gravity"), ("l1", "Ts"), ("ctf", "geom"), ("ctf", "inertia"),
               ("ctf", "model")}
 

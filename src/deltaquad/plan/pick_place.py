@@ -408,6 +408,10 @@ def plan_pick_place(mp: PickPlace) -> MissionPlan:
                 raise ValueError(f"legs.{name}_s = {lg[name + '_s']} s is invalid: must exceed the smoothing "
                                  f"{t1 + t2:g} s (retime.smoothing_s) to leave the {name} at rest")
         legs.append(Leg(name, a + 0.5 * delay, b + 0.5 * delay, still))
+        if name == "lift" and lift_s is not None:
+            # the timed lift moves over exactly [a, b] (_timed_lift); the carry's smoothed start follows
+            legs[-2] = Leg(legs[-2].name, legs[-2].t0, a, legs[-2].still)
+            legs[-1] = Leg(name, a, b + 0.5 * delay)
         i = i1
     legs[0] = Leg(legs[0].name, 0.0, legs[0].t1)
     legs[-1] = Leg(legs[-1].name, legs[-1].t0, float(ref.t[-1]))

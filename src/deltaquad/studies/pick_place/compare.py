@@ -47,6 +47,18 @@ def pick_place_section(out: Path, quick: bool) -> tuple[Section, dict]:
             shutil.copyfile(src, dst)
             figs.append(dst.name)
     d = res["delta"]
+    from ...control import analysis
+    from ...control.gains import with_gains
+    from ...scenarios import find, read
+
+    raw = read(find(MISSION))
+    box_g = 1000 * float(raw["object"]["mass"])
+    p = with_gains(None, raw["flight"]["controller"]["gains"])
+    xy, z = (analysis.position_margins(p, ax, l1=True) for ax in (0, 2))
+    est = d.get("payload_mass_estimate_g")
+    est_text = ("no payload estimate." if est is None else
+                f"the payload estimate from the servos' present load, {est:.1f} g over the carry against the box's "
+                f"{box_g:.0f} g ({est - box_g:+.1f} g).")
     text = ("The job the vehicle exists for, planned and flown end to end (docs/missions.md): take-off from the "
             "floor, approach shelf A, grasp a box with an adhesion pad, lift it, carry it over a wall to shelf B, "
             "place it, release, retreat and land. The approach, the carry and the transit are planned by the "
@@ -57,9 +69,12 @@ def pick_place_section(out: Path, quick: bool) -> tuple[Section, dict]:
             f"within its tolerance. Delta: {d['termination']}, box {d['place_error_mm']:.1f} mm from its target, "
             f"end effector within {max(d['ee_world_error_grasp_mm'] or 0, d['ee_world_error_place_mm'] or 0):.1f} mm "
             f"of its plan over the grasp and place windows, vehicle tracking error up to "
-            f"{d['max_vehicle_tracking_error_mm']:.0f} mm (goal 20 mm: "
+            f"{d['max_vehicle_tracking_error_mm']:.1f} mm (goal 20 mm: "
             + ("met)." if d["max_vehicle_tracking_error_mm"] <= 20 else
                "not met; docs/missions.md, \"Tracking\", says where it comes from).")
+            + f" Position loops designed for tracking: x and y {xy.gain_margin_db:.1f} dB / {xy.phase_margin_deg:.0f} deg "
+            f"at {xy.w_gc:.1f} rad/s, z {z.gain_margin_db:.1f} dB / {z.phase_margin_deg:.0f} deg at {z.w_gc:.1f} rad/s "
+            f"(sampled loops, deltaquad.control.analysis.position_margins); " + est_text
             + ("" if "serial" in res else " **Quick mode**: the serial arm is not flown."))
     return Section("pick_place", "Beyond the thesis: pick and place", text, figs, [table(res)]), {"pick_place": res}
 

@@ -3,8 +3,12 @@ planned leg by leg, flown with every sensor model on, and judged from the scene.
 
 - the shipped mission completes: grasped, placed within its tolerance, the end effector
   within 5 mm of its plan over the grasp and place windows, no unplanned contact;
+- the payload estimate from the servos' present load is within the load register's
+  resolution of the box's mass;
 - the box moved off the planned spot: the pad finds nothing, the mission is
   ``mission_failed`` in the lift with ``grasp missed`` (never ``completed``);
+- a lift faster than the pad's attraction can hold the box: ``object dropped`` in the lift;
+  the same pad with a gentle lift holds it;
 - seeds 1-5 with every sensor model on all complete (slow);
 - a bad field is an error naming it, and the take-off from the floor is not a crash.
 """
@@ -56,6 +60,27 @@ def test_the_mission_completes(flown):
     assert m["flight"]["sim_time_s"] >= m["mission_time_s"]
 
 
+def test_the_payload_estimate_is_within_the_load_registers_resolution(flown, raw):
+    """The estimate from the servos' present load (median over the carry) against the box's
+    mass. Tolerance: one present-load step (2.6 N m / 1023) on each of the three servos at the
+    rest pose, mapped to mass by the static load model, |s|_1 lsb / |s|^2 = 6.1 g: the
+    quantisation's half step plus as much again for the noise, the chatter of the servos'
+    compliance control and the dynamics the static model leaves out."""
+    import deltaquad as dq
+    from deltaquad.sim.servo import ServoParams
+
+    _, m = flown
+    g = dq.DeltaGeometry()
+    th = dq.delta.inverse_kinematics(g, raw["mission"]["rest_platform_D"])
+    _, s = dq.delta.static_load(g, dq.DeltaInertia(), th)
+    lsb = ServoParams().load_full_scale / 1023
+    tol_g = 1000 * np.abs(s).sum() * lsb / (s @ s)
+    assert 5.0 < tol_g < 7.0
+    est, true_g = m["payload_mass_estimate_g"], 1000 * raw["object"]["mass"]
+    print(f"\npayload estimate {est:.1f} g, box {true_g:.0f} g, tolerance {tol_g:.1f} g")
+    assert abs(est - true_g) <= tol_g
+
+
 def test_the_object_rests_on_shelf_b(flown, raw):
     out, m = flown
     w = np.load(out / "run" / "flight" / "mission_watch.npz")
@@ -74,6 +99,44 @@ def test_a_displaced_object_is_not_grasped(tmp_path):
     assert not m["grasped"] and not m["placed"]
     assert m["failed_leg"] == "lift"
     assert m["failure_reason"].startswith("grasp missed")
+
+
+def test_a_lift_too_fast_for_the_pad_drops_the_box(tmp_path):
+    """A weak pad (1.5 N: it holds the 50 g box up to 20 m/s^2 of lift) and a 0.15 s lift
+    (the reference's peak 38 m/s^2): the box is pulled off in the lift. The same pad with a
+    1 s lift holds it into the carry (both flights stop in the carry)."""
+    weak = ["gripper.force=1.5"]
+    m = run_file(MISSION, tmp_path / "violent", overrides=weak + ["legs.lift_s=0.15"], max_time=19.0)
+    assert m["termination"] == "mission_failed" and not m["grasped"]
+    assert m["failed_leg"] == "lift"
+    assert m["failure_reason"].startswith("object dropped: pulled off the pad in the lift")
+    m = run_file(MISSION, tmp_path / "gentle", overrides=weak + ["legs.lift_s=1.0"], max_time=19.0)
+    assert m["grasped"]
+    assert m["failed_leg"] == "carry" and m["failure_reason"].startswith("timeout")
+
+
+def test_the_timed_lift_is_smooth_and_lifts_by_the_clearance(raw):
+    r = copy.deepcopy(raw)
+    r["legs"]["lift_s"] = 0.3
+    mp = plan_pick_place(pick_place_from_dict(r))
+    ref, lift = mp.reference, mp.leg("lift")
+    sel = (ref.t >= lift.t0) & (ref.t <= lift.t0 + 0.3)
+    dz = ref.s_W[sel, 2].max() - ref.s_W[sel, 2].min()
+    assert dz == pytest.approx(r["legs"]["clearance"], abs=2e-3)
+    peak = np.abs(ref.s_ddot_W[sel, 2]).max()
+    assert peak == pytest.approx(5.7735 * r["legs"]["clearance"] / 0.3**2, rel=0.02)
+    # velocity and position continuous across the lift's ends; the grasp still rests
+    assert np.abs(np.diff(ref.s_W[:, 2])).max() < 2 * 1.875 * r["legs"]["clearance"] / 0.3 * ref.dt
+    a, b = mp.leg("grasp").still
+    g = (ref.t >= a) & (ref.t <= b)
+    assert np.abs(ref.s_dot_W[g]).max() < 1e-9
+    # the legs after it are where the plan without the timed lift puts them
+    base = plan_pick_place(pick_place_from_dict(copy.deepcopy(raw)))
+    np.testing.assert_allclose(ref.s_W[-1], base.reference.s_W[-1], atol=1e-9)
+    bad = copy.deepcopy(raw)
+    bad["legs"]["lift_s"] = 0.001
+    with pytest.raises(ValueError, match="legs.lift_s"):
+        pick_place_from_dict(bad)
 
 
 def test_a_capped_flight_is_a_timeout(tmp_path):

@@ -107,7 +107,8 @@ void bind_plant_params(nb::module_& m) {
       .def_rw("torque_limit", &ServoParams::torque_limit)
       .def_rw("bus_rate_hz", &ServoParams::bus_rate_hz)
       .def_rw("load_full_scale", &ServoParams::load_full_scale)
-      .def_rw("load_noise", &ServoParams::load_noise);
+      .def_rw("load_noise", &ServoParams::load_noise)
+      .def_rw("read_load", &ServoParams::read_load);
   {
     nb::class_<SimConfig> c(m, "SimConfig");
     c.def(nb::init<>())

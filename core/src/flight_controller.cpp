@@ -490,16 +490,11 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                       sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
     // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
     // built-in Delta model's static load at the present positions, in the gravity the arm feels.
-    // Slow: the joints' and the airframe's rates averaged over the estimator's own time
-    // constant below load_rate (a planned move is excluded; the end-effector hold's and the
-    // attitude loop's small oscillations average out in the estimate as in the gate)
-    if (p_.enable_payload_estimate && tm.ctf.status == Status::ok) {
-      const real a = real(1) - std::exp(-dt / p_.arm_ff.payload_tau);
-      if (tm.ctf.theta_dot.allFinite()) s_.load_joint_rate += a * (tm.ctf.theta_dot - s_.load_joint_rate);
-      s_.load_body_rate += a * (sn.rate_B - s_.load_body_rate);
-    }
-    const bool load_slow = s_.load_joint_rate.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate &&
-                           s_.load_body_rate.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate;
+    // Slow: the CTF model's joint rates and the body rates below load_rate (a planned move and
+    // a fast swing are left out; the end-effector hold's small corrections average out)
+    const bool load_slow = tm.ctf.status == Status::ok &&
+                           tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate &&
+                           sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate;
     if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick &&
         sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {
       Vec3 tau_arm, s_reg;

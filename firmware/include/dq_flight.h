@@ -113,7 +113,7 @@ typedef struct {
   uint8_t enable_force_ff;         /* the arm's reaction force into the position loop */
   uint8_t enable_com_hold;         /* hold the vehicle's centre of mass through the arm's moves */
   float com_hold_tau;              /* low-pass of the arm's centre-of-mass share [s] (> 0 when on) */
-  float load_rate;                 /* arm_ff: the load estimate's gate, averaged joint and body rates [rad/s] */
+  float load_rate;                 /* arm_ff: the load estimate's gate on the joint and body rates [rad/s] */
 } dq_params_t;
 
 /* What dq_fc_init found wrong: one code per parameter (group). */

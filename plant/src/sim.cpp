@@ -312,7 +312,7 @@ void Sim::step_once() {
       c.sp_acc_W[i] = sp.acc_W[i];
       c.sp_arm[i] = sp.arm[i];
       c.arm_angle[i] = fb_now_[i];
-      c.arm_load[i] = cfg_.n_servos ? load_now_[i] : NAN;
+      c.arm_load[i] = cfg_.n_servos && servo_.read_load ? load_now_[i] : NAN;
       c.sp_arm_ahead[i] = sp.arm_ahead[i];
       c.sp_torque_ff_B[i] = sp.torque_ff_B[i];
       c.sp_force_ff_B[i] = sp.force_ff_B[i];

@@ -47,11 +47,11 @@
 // taken out, so the estimate holds in a steady climb or turn as in a hover), at
 // the present positions theta. Each bus reading gives the least-squares m of its
 // three joints, s.(tau_load - tau_arm) / s.s; numerator and denominator are
-// low-passed (time constant payload_tau) while the joints and the airframe turn
-// slower than load_rate, their rates averaged over payload_tau (the model is
-// static: the arm's and the servo rotors' inertia are not in it; a planned move is
-// left out, small oscillations and the compliance controller's chatter average out
-// in the low-pass) and the ratio,
+// low-passed (time constant payload_tau) while the joints (the CTF's servo model)
+// and the airframe turn slower than load_rate (the model is static: the arm's and
+// the servo rotors' inertia are not in it; a planned move and a fast swing are
+// left out, the end-effector hold's small corrections and the compliance
+// controller's chatter average out in the low-pass) and the ratio,
 // clamped to [0, payload_max], is the estimate. The offset is not observable from
 // the loads (delta_static_load): it stays 0.
 #pragma once
@@ -75,7 +75,7 @@ struct ArmFeedforwardParams {
   real payload_sigma_mc;  // prior std of m c_x, m c_y [kg m]
   real payload_offset_max;  // |c| bound [m]
   real static_rate;       // quasi-static: |model joint rate| and |body rate| below this [rad/s]
-  real load_rate;         // the load estimate's gate: the same rates averaged over payload_tau below this [rad/s]
+  real load_rate;         // the load estimate's gate: the same rates below this [rad/s]
 };
 
 Status validate(const ArmFeedforwardParams& p);

@@ -167,8 +167,6 @@ struct FlightControllerState {
   PayloadEstimatorState payload;
   PayloadEstimate payload_est;
   PayloadLoadState payload_load;        // the estimate from the servos' load (Sensors::tau_load)
-  Vec3 load_joint_rate = Vec3::Zero();  // the CTF model's joint rates, low-passed (payload_tau) [rad/s]
-  Vec3 load_body_rate = Vec3::Zero();   // the body rates, low-passed (payload_tau) [rad/s]
   Vec3 force_ff_B = Vec3::Zero();       // the CTF's reaction-force feedforward, last step [N]
   Vec3 com_lp_B = Vec3::Zero();         // the arm's centre-of-mass share, low-passed [m]
   Vec3 com_dev_W = Vec3::Zero();        // its fast part in W at the last position step [m]

@@ -32,6 +32,7 @@ struct ServoParams {
   // load_noise [N m] on the torque before the quantisation (not with perfect sensors).
   double load_full_scale = 2.6;  // [N m]
   double load_noise = 0.00254;   // [N m]
+  bool read_load = false;        // the controller reads the present load (else NaN: none)
 };
 
 struct ServoOutput {

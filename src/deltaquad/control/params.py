@@ -234,10 +234,10 @@ class ArmFeedforwardParams:
     payload_sigma_mc: float = param(0.0, "kg m", "prior std of m c; 0: the offset is not estimated (at one pose m and m c are not separable: the estimate drifted along that direction and fed the CTF a wrong inertia); 1e-3 for a 25 g payload 40 mm off-centre when the arm moves enough")
     payload_offset_max: float = param(0.03, "m", "assumed: the platform's size")
     static_rate: float = param(0.05, "rad/s", "assumed: quasi-static below this joint and body rate")
-    load_rate: float = param(0.5, "rad/s", "the load estimate's gate on the joint and body rates averaged over "
-                             "payload_tau: below it the static model's estimate over the pick-and-place legs is "
-                             "within 2 g of the box's 50 g (docs/missions.md); the velocity terms it omits are "
-                             "below one load-register step up to 1 rad/s")
+    load_rate: float = param(0.5, "rad/s", "the load estimate's gate on the model's joint rates and the body rates: "
+                             "below it the static model's estimate over the pick-and-place legs is within 1 g of "
+                             "the box's 50 g (docs/missions.md); the velocity terms it omits are below one "
+                             "load-register step up to 1 rad/s")
 
     @property
     def native(self) -> _core.ArmFeedforwardParams:

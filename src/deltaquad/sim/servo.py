@@ -36,6 +36,9 @@ class ServoParams:
                                    "1023 = the maximum torque (the stall torque, 2.6 N m), and a direction bit")
     load_noise: float = param(2.6 / 1023, "N m", "assumed: the present load is inferred from the drive's output, "
                               "not measured; its noise one register step (std) before the quantisation")
+    read_load: bool = param(False, "-", "the controller reads the present load with the present position (the "
+                            "payload estimate then takes the mass from it, docs/missions.md); off: present positions "
+                            "only, as the thesis' runs")
     armature: float = param(3e-3, "kg m^2",
                             "assumed: the gearbox's reflected rotor inertia J_rotor N^2 at the output, ~8e-8 kg m^2 "
                             "(a 17 mm coreless motor) x 193^2 (RX-24F 1/193 reduction); MuJoCo dof armature of "
@@ -48,8 +51,9 @@ class ServoParams:
                         "IDEAL_OMEGA on the joint's inertia; the controller is told (its servo model and rate)")
 
     def __post_init__(self) -> None:
-        if not isinstance(self.ideal, bool):
-            raise fail(self, "ideal", self.ideal, "true or false")
+        for name in ("ideal", "read_load"):
+            if not isinstance(getattr(self, name), bool):
+                raise fail(self, name, getattr(self, name), "true or false")
         check_nonneg(self, "feedback_latency")
         for name in ("stall_torque", "no_load_speed", "stall_current", "v_ref"):
             check_finite_positive(self, name)

@@ -80,7 +80,22 @@ def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path) -> P
                  label="EE z - half box")
     axes[2].set_ylabel("height [m]")
     axes[2].set_xlabel("reference time [s]")
-    axes[2].legend(fontsize=7)
+    axes[2].legend(fontsize=7, loc="upper left")
+    try:  # the controller's payload estimate (telemetry), against the object's mass
+        from ...sim.logio import read_stream_numpy
+
+        tel = read_stream_numpy(flight_dir, "telemetry")
+        settle = float(mi.flight.get("trajectory", {}).get("settle", 1.0))
+        tt, pm = tel["t"] - settle, 1000 * tel["payload_mass"]
+        ok = (tt >= 0) & np.isfinite(pm)
+        if ok.any():
+            tw = axes[2].twinx()
+            tw.plot(tt[ok], pm[ok], color="tab:purple", lw=0.7, label="payload estimate")
+            tw.axhline(1000 * mi.object_mass, color="tab:purple", ls=":", lw=0.8, label="object mass")
+            tw.set_ylabel("payload estimate [g]", color="tab:purple")
+            tw.legend(fontsize=7, loc="upper right")
+    except (FileNotFoundError, OSError, KeyError):
+        pass
     for k, a in enumerate(axes):
         _legs(a, mp, top=k == 0)
         a.set_xlim(0, t[-1])

@@ -70,7 +70,7 @@ def test_one_perturbed_arm_flight_value_fails_the_image(fw):
     b, vec, _ = fw
     data = bytearray(vec.read_bytes())
     off, size = fwtools.flight_record_offset(vec, fwtools.SEC_FLIGHT_ARM)
-    k = off + 150 * size + 4 * (1 + 15 + 20 + 12 + 1)  # record 150, want[1] = omega of rotor 2
+    k = off + 150 * size + 4 * (1 + 15 + 20 + fwtools.ARM_FLOATS + 1)  # record 150, want[1] = omega of rotor 2
     (v,) = struct.unpack_from("<f", data, k)
     struct.pack_into("<f", data, k, v * 1.001)
     bad = vec.with_name("perturbed_arm.bin")

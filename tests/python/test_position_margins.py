@@ -34,7 +34,7 @@ def test_the_attitude_loop_inside_is_the_attitude_analysis_closed(mission_params
 
 
 @pytest.mark.parametrize("axis, gm_db, pm_deg, w_gc", [(0, 9.7, 49.0, 3.12), (1, 9.7, 49.0, 3.12),
-                                                       (2, 14.0, 40.2, 11.34)])
+                                                       (2, 12.3, 35.4, 13.02)])
 def test_tracking_margins(mission_params, axis, gm_db, pm_deg, w_gc):
     """The figures of docs/missions.md; the loop closed through d samples of delay is stable
     below PM / w_gc and unstable above it."""

@@ -113,7 +113,6 @@ typedef struct {
   uint8_t enable_force_ff;         /* the arm's reaction force into the position loop */
   uint8_t enable_com_hold;         /* hold the vehicle's centre of mass through the arm's moves */
   float com_hold_tau;              /* low-pass of the arm's centre-of-mass share [s] (> 0 when on) */
-  float load_rate;                 /* arm_ff: the load estimate's gate on the joint and body rates [rad/s] */
 } dq_params_t;
 
 /* What dq_fc_init found wrong: one code per parameter (group). */
@@ -175,7 +174,6 @@ typedef enum {
   DQ_ERR_FF_STATIC_RATE,       /* > 0 */
   DQ_ERR_FF_HORIZON,           /* (preview_lead + feedback_latency) att_rate_hz < 62 steps (the history kept) */
   DQ_ERR_COM_HOLD_TAU,         /* com_hold_tau > 0 (enable_com_hold) */
-  DQ_ERR_FF_LOAD_RATE,         /* load_rate > 0 (with the arm feedforward) */
   DQ_ERR_COUNT
 } dq_error_t;
 

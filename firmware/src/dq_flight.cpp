@@ -129,7 +129,6 @@ DQ_COLD dq_error_t check(const dq_params_t& p) {
     if (!nonneg(f.payload_sigma_mc)) return DQ_ERR_FF_PAYLOAD_SIGMA_MC;
     if (!nonneg(f.payload_offset_max)) return DQ_ERR_FF_PAYLOAD_OFFSET_MAX;
     if (!pos(f.static_rate)) return DQ_ERR_FF_STATIC_RATE;
-    if (!pos(p.load_rate)) return DQ_ERR_FF_LOAD_RATE;
     // the controller keeps kRing attitude steps of history (arm_feedforward.hpp)
     if (!((f.preview_lead + f.feedback_latency) * p.att_rate_hz < float(dq::kRing - 2))) return DQ_ERR_FF_HORIZON;
   }
@@ -188,7 +187,7 @@ DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
   p.enable_force_ff = c.enable_force_ff != 0;
   p.enable_com_hold = c.enable_com_hold != 0;
   p.com_hold_tau = real(c.com_hold_tau);
-  p.arm_ff.load_rate = real(c.load_rate);
+  p.arm_ff.load_rate = dq::reference_flight_controller_params().arm_ff.load_rate;  // (not in dq_params_t)
   return p;
 }
 
@@ -290,7 +289,6 @@ DQ_COLD const char* dq_fc_error_name(dq_error_t e) {
     case DQ_ERR_FF_HORIZON:
       return "arm_ff.preview_lead + arm_ff.feedback_latency: under 62 attitude steps (the history kept)";
     case DQ_ERR_COM_HOLD_TAU: return "com_hold_tau: finite and > 0 (enable_com_hold)";
-    case DQ_ERR_FF_LOAD_RATE: return "load_rate: finite and > 0";
     case DQ_ERR_COUNT: break;
   }
   return "unknown error code";
@@ -386,7 +384,6 @@ DQ_COLD void dq_fc_params_from_core(const dq::FlightControllerParams& p, dq_para
   o->enable_force_ff = p.enable_force_ff;
   o->enable_com_hold = p.enable_com_hold;
   o->com_hold_tau = float(p.com_hold_tau);
-  o->load_rate = float(p.arm_ff.load_rate);
 }
 
 DQ_COLD void dq_fc_design_from_core(const dq::L1Design& d, dq_l1_design_t* o) {

@@ -87,3 +87,58 @@ def test_register_parameters_are_checked():
         ServoParams(load_noise=-1e-3)
     n = ServoParams().native()
     assert n.load_full_scale == pytest.approx(2.6) and n.load_noise == pytest.approx(2.6 / 1023)
+
+
+def _fly_recording_loads(overrides, duration=0.4):
+    """Hover with the C++ port in the loop; the present loads the controller was handed each
+    control step, and the plant's servo log (torque the servos delivered)."""
+    from deltaquad import scenarios
+    from deltaquad.sim.controller import attach, load_controller
+    from deltaquad.sim.plant import build_plant
+    from deltaquad.sim.port import INPUT_FIELDS
+    from deltaquad.sim.scenario import load_scenario
+
+    s = load_scenario(scenarios.find("hover"), [f"duration={duration}", "controller.kind=ctf_l1",
+                                                "trajectory.settle=0.0", *overrides])
+    plant = build_plant(s)
+    port = load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller).port()
+    o, n = INPUT_FIELDS["arm_load"]
+    rows = []
+
+    class Recorder:
+        def reset(self):
+            port.reset()
+
+        def step(self, inp, out):
+            port.step(inp, out)
+            rows.append(np.array(inp[o:o + n]))
+
+    attach(plant.sim, Recorder())
+    k = int(round(duration / plant.model.opt.timestep))
+    plant.sim.reserve_logs(k)
+    plant.sim.reset(plant.hover_omega)
+    assert plant.sim.run(k) == 0
+    return np.array(rows), s
+
+
+def test_the_plant_reports_the_servo_torque_as_the_register_does():
+    lsb = ServoParams().load_full_scale / 1023
+    off, _ = _fly_recording_loads([])
+    assert np.isnan(off).all()  # not read unless asked (the thesis' runs)
+    a, s = _fly_recording_loads(["servo.read_load=true", "seed=3"])
+    b, _ = _fly_recording_loads(["servo.read_load=true", "seed=3"])
+    c, _ = _fly_recording_loads(["servo.read_load=true", "seed=4"])
+    assert np.isfinite(a).all()
+    np.testing.assert_allclose(a / lsb, np.rint(a / lsb), atol=1e-9)  # whole register steps
+    np.testing.assert_array_equal(a, b)                                # seeded
+    assert np.any(a != c)
+    # held between the bus readings: one new value per bus period at most (5 control steps)
+    changes = np.count_nonzero(np.any(np.diff(a, axis=0) != 0, axis=1))
+    assert changes <= len(a) // 5 + 1
+    # the arm holds itself (and the 25 g payload): the mean reading is the static load's sign
+    # and size, within a few register steps of the model at the rest pose
+    g = dq.DeltaGeometry()
+    th = dq.delta.inverse_kinematics(g, [0.0, 0.0, -0.18])
+    mi = dataclasses.replace(dq.DeltaInertia(), payload_mass=s.payload.mass)
+    tau = dq.delta.actuator_torques(g, mi, [0.0, 0.0, -0.18], np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(a[len(a) // 2:].mean(axis=0), tau, atol=6 * lsb)

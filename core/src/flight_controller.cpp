@@ -495,12 +495,13 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     const bool load_slow = tm.ctf.status == Status::ok &&
                            tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate &&
                            sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate;
-    if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick &&
+    // (the static model is evaluated only on the readings the gate lets through)
+    if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick && load_slow &&
         sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {
       Vec3 tau_arm, s_reg;
       if (delta_static_load(p_.ctf.geom, p_.ctf.inertia, sensors.theta_meas, g_B - sn.accel_B, p_.ctf.model,
                             tau_arm, s_reg) == Status::ok) {
-        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, load_slow,
+        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, true,
                                                   real(1) / p_.servo_rate_hz);
         s_.payload_est.offset_D.setZero();  // not observable from the loads
       }

@@ -13,7 +13,7 @@ Status validate(const ArmFeedforwardParams& p) {
   for (real v : nonneg)
     if (!std::isfinite(v) || !(v >= 0)) return Status::invalid_input;
   const real pos[] = {p.feedback_rate, p.payload_max, p.payload_tau, p.payload_forget, p.payload_sigma_m,
-                      p.static_rate};
+                      p.static_rate, p.load_rate};
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   return Status::ok;
@@ -93,6 +93,30 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
     if (c.allFinite()) e.offset_D = c;
   }
   return e;
+}
+
+real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,
+                         const Vec3& tau_arm, const Vec3& s_reg, bool slow, real dt) {
+  const bool finite = tau_load.allFinite() && tau_arm.allFinite() && s_reg.allFinite() && std::isfinite(dt) && dt > 0;
+  if (finite && slow) {
+    const real y = s_reg.dot(tau_load - tau_arm), h = s_reg.squaredNorm();
+    if (s.samples == 0) {
+      s.num = y;
+      s.den = h;
+    } else {
+      const real a = real(1) - std::exp(-dt / p.payload_tau);
+      s.num += a * (y - s.num);
+      s.den += a * (h - s.den);
+    }
+    s.samples += 1;
+    if (!std::isfinite(s.num) || !std::isfinite(s.den)) {
+      s = PayloadLoadState{};  // readings beyond any torque overflowed the sums: start again
+    } else if (s.den > 0) {
+      s.mass = std::fmin(std::fmax(s.num / s.den, real(0)), p.payload_max);
+    }
+  }
+  if (!std::isfinite(s.mass)) s = PayloadLoadState{};
+  return s.mass;
 }
 
 }  // namespace DQ_PRECISION_NS

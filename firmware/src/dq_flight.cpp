@@ -187,6 +187,7 @@ DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
   p.enable_force_ff = c.enable_force_ff != 0;
   p.enable_com_hold = c.enable_com_hold != 0;
   p.com_hold_tau = real(c.com_hold_tau);
+  p.arm_ff.load_rate = dq::reference_flight_controller_params().arm_ff.load_rate;  // (not in dq_params_t)
   return p;
 }
 
@@ -470,6 +471,7 @@ dq_error_t dq_fc_step_arm(float dt, const dq_sensors_t* s, const dq_setpoints_t*
   }
   if (arm) {  // (without: theta_meas and theta_ahead NaN, the feedforward zero, Sensors' and Setpoints' defaults)
     sn.theta_meas = v3(arm->theta_meas);
+    sn.tau_load = v3(arm->tau_load);
     st.theta_ahead = v3(arm->theta_ahead);
     st.torque_ff_B = v3(arm->torque_ff_B);
     st.force_ff_B = v3(arm->force_ff_B);

@@ -1,50 +1,85 @@
 """Campaign benchmark: runs per minute on a Dask LocalCluster of N single-threaded worker
 processes against a plain serial loop over the same runs in this process, as a ratio
-(goal >= 1.8x with 2 workers on 2 cores). Each run is the worker's own function
-(``deltaquad.campaign.worker.run_one``: build the model, fly, make the row) in both
-cases; nothing is written to disk, so the figure is the engine's, not the disk's.
+(goal >= 1.8x with 2 workers on 2 cores), and against N plain processes
+(``multiprocessing``, no Dask: the machine's own ceiling; on a virtual machine two vCPUs
+need not give twice the work of one).
 
-The machine's own ceiling is measured in the same run: the same runs over N plain
-processes (``multiprocessing``, no Dask, no scheduler), so that the ratio the engine reaches
-can be read against what N CPUs of this machine give at all (on a virtual machine two vCPUs
-need not give twice the work of one: a run's CPU time grows when both are busy).
+The runs are a campaign's: by default 40 runs spread evenly over the shipped
+``campaigns/payload-robustness.toml`` (21 s flights: the thesis arm move after a 15 s
+hover, three controllers, payloads, wind, turbulence and sensor noise). Each run is the
+campaign worker's own function (``deltaquad.campaign.worker.run_one``: rebuild the
+scenario, build the model, fly, make the row) in all three modes, so every mode does the
+same work; the Dask mode goes through the campaign engine (``engine.execute``: its
+cluster settings, its tasks of one to four runs, its window of tasks in flight); nothing
+is written to disk, so the figure is the engine's, not the disk's.
 
-The cluster is started and every worker warmed (deltaquad imported) before the clock
-starts; the start-up time is reported apart, and so is the ratio with it included.
-The load average before and after is printed: on a shared machine it explains a low
-ratio. So does Linux's autogroup scheduling (printed when on): the CPU is shared fairly
-between sessions first, so on a loaded machine the workers, which are in the campaign's
-session, split that one session's share instead of adding a core each.
+The modes take turns in ``--rounds`` rounds (each round: its share of the runs serially,
+over the plain processes, on a fresh cluster), so a drift of the machine's speed (a
+virtual machine's host; other users) falls on all three alike. The cluster start-up is
+timed apart. Every mode also accounts its CPU time per run, which the machine's load
+affects much less than the wall time: the run itself (its thread), the rest of the worker
+processes (Dask's own threads), and this process (the client, the scheduler and the
+nannies of the local cluster). The load average before and after is printed, and Linux's
+autogroup scheduling when on: the CPU is shared fairly between sessions first, so on a
+loaded machine the workers, which are in the campaign's session, split that session's
+share instead of adding a core each.
 
-    .venv/bin/python benchmarks/campaign.py [--runs 24] [--duration 4] [--workers 2] [--json out.json]
+    .venv/bin/python benchmarks/campaign.py [--runs 40] [--rounds 2] [--duration S] [--workers 2]
+        [--spec campaigns/payload-robustness.toml] [--dask-defaults] [--json out.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing as mp
 import os
+import statistics
 import sys
-import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from deltaquad.campaign.engine import local_cluster  # noqa: E402
-from deltaquad.campaign.spec import load_spec  # noqa: E402
+import psutil  # noqa: E402 - a dependency of dask.distributed
+
+from deltaquad.campaign import engine  # noqa: E402
+from deltaquad.campaign.spec import spec_from_dict  # noqa: E402
 from deltaquad.campaign.worker import code_version, job, run_one  # noqa: E402
 
 
-def _jobs(n: int, duration: float) -> list[dict]:
-    with tempfile.TemporaryDirectory() as d:
-        p = Path(d) / "bench.toml"
-        p.write_text(f'name = "bench"\nscenario = "{(ROOT / "scenarios" / "hover.toml").as_posix()}"\n'
-                     f'set = ["duration = {duration!r}", "logging.chunk_s = 1.0"]\n'
-                     f'[grid]\nseed = {{range = [1, {n + 1}]}}\n')
-        spec = load_spec(p)
-        code = code_version()
-        return [job(r, spec.name, code) for r in spec.runs(code)]
+def _jobs(spec: Path, n: int, duration: float | None) -> list[dict]:
+    """``n`` runs spread evenly over ``spec``'s runs (every k-th), with ``duration`` [s]
+    set on each when given."""
+    data = tomllib.loads(spec.read_text())
+    if duration is not None:
+        data["set"] = [*data.get("set", []), f"duration = {duration!r}"]
+    s = spec_from_dict(data, spec)
+    code = code_version()
+    runs = s.runs(code)
+    if n > len(runs):
+        raise SystemExit(f"--runs = {n} is invalid: {spec.name} has {len(runs)} runs")
+    step = len(runs) / n
+    return [job(runs[int(i * step)], s.name, code) for i in range(n)]
+
+
+class _Rows:
+    """The engine's store, in memory: the rows as they arrive."""
+
+    def __init__(self):
+        self.rows: list[dict] = []
+
+    def write(self, row: dict) -> None:
+        self.rows.append(row)
+
+
+def _cpu(pids) -> float:
+    total = 0.0
+    for p in pids:
+        t = psutil.Process(p).cpu_times()
+        total += t.user + t.system
+    return total
 
 
 def _warm() -> int:
@@ -54,81 +89,131 @@ def _warm() -> int:
     return os.getpid()
 
 
+def _dask(jobs: list[dict], workers: int, config: dict | None) -> dict:
+    from dask.distributed import Client
+
+    env = dict(os.environ)
+    t0 = time.perf_counter()
+    cluster = engine.local_cluster(workers, config)
+    client = Client(cluster)
+    try:
+        pids = list(client.run(_warm).values())
+        client.run(run_one, jobs[0])  # the same warm-up as the serial loop had, on every worker
+        startup = time.perf_counter() - t0
+        me = [os.getpid()]
+        w0, c0, t0 = _cpu(pids), _cpu(me), time.perf_counter()
+        rows = _Rows()
+        engine.execute(jobs, rows, client=client)
+        wall = time.perf_counter() - t0
+        w1, c1 = _cpu(pids), _cpu(me)
+    finally:
+        client.close()
+        cluster.close()
+        os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
+        os.environ.update(env)
+    return {"wall": wall, "rows": rows.rows, "startup": startup, "workers_cpu": w1 - w0, "client_cpu": c1 - c0}
+
+
+def _summary(rows: list[dict], wall: float, extra: dict[str, float]) -> dict:
+    n = len(rows)
+    run_cpu = sum(r["cpu_time_s"] for r in rows)
+    out = {"runs": n, "wall_s": wall, "runs_per_min": 60 * n / wall,
+           "run_cpu_s": run_cpu / n, "median_run_cpu_s": statistics.median(r["cpu_time_s"] for r in rows),
+           "median_run_wall_s": statistics.median(r["wall_time_s"] for r in rows)}
+    for k, v in extra.items():
+        out[k] = v / n
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=24)
-    ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds per run")
+    ap.add_argument("--spec", type=Path, default=ROOT / "campaigns" / "payload-robustness.toml")
+    ap.add_argument("--runs", type=int, default=40)
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--duration", type=float, help="simulated seconds per run after the settle (default: the spec's)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dask-defaults", action="store_true",
+                    help="also fly the runs on a cluster with Dask's default settings (engine.CLUSTER_CONFIG off)")
     ap.add_argument("--json", help="write the figures here")
     args = ap.parse_args(argv)
-    jobs = _jobs(args.runs, args.duration)
+    if not 1 <= args.rounds <= args.runs:
+        raise SystemExit(f"--rounds = {args.rounds} is invalid: must be within [1, --runs]")
+    jobs = _jobs(args.spec, args.runs, args.duration)
     load0 = os.getloadavg()
+    chunks = [jobs[i::args.rounds] for i in range(args.rounds)]
+    modes = ["serial", "plain", "dask"] + (["dask_defaults"] if args.dask_defaults else [])
+    got = {m: {"wall": 0.0, "rows": [], "workers_cpu": 0.0, "client_cpu": 0.0, "startup": 0.0} for m in modes}
 
     run_one(jobs[0])  # warm this process (imports, first model build) like the workers below
-    t0 = time.perf_counter()
-    serial = [run_one(j) for j in jobs]
-    t_serial = time.perf_counter() - t0
-    assert all(r["status"] == "ok" for r in serial), [r["error"] for r in serial if r["status"] != "ok"]
-
-    import multiprocessing as mp
-
     ctx = mp.get_context("spawn")  # the workers' way: a fresh interpreter, the model built inside
     with ctx.Pool(args.workers) as pool:
         pool.map(run_one, [jobs[0]] * args.workers)  # warm every process like the others
-        t0 = time.perf_counter()
-        plain = pool.map(run_one, jobs, chunksize=1)
-        t_plain = time.perf_counter() - t0
-    assert all(r["status"] == "ok" for r in plain)
-
-    from dask.distributed import Client, as_completed
-
-    t0 = time.perf_counter()
-    cluster = local_cluster(args.workers)  # the campaign's own
-    client = Client(cluster)
-    client.run(_warm)
-    client.run(run_one, jobs[0])  # the same warm-up as the serial loop had, on every worker
-    t_start = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    futs = client.map(run_one, jobs, key=[f"bench-{j['run_id']}" for j in jobs])
-    rows = [f.result() for f in as_completed(futs)]
-    t_dask = time.perf_counter() - t0
-    client.close()
-    cluster.close()
+        pool_pids = [p.pid for p in mp.active_children()]
+        for chunk in chunks:
+            t0 = time.perf_counter()
+            rows = [run_one(j) for j in chunk]
+            got["serial"]["wall"] += time.perf_counter() - t0
+            got["serial"]["rows"] += rows
+            c0, t0 = _cpu(pool_pids), time.perf_counter()
+            rows = pool.map(run_one, chunk, chunksize=1)
+            got["plain"]["wall"] += time.perf_counter() - t0
+            got["plain"]["workers_cpu"] += _cpu(pool_pids) - c0
+            got["plain"]["rows"] += rows
+            for m, cfg in (("dask", None), ("dask_defaults", {})):
+                if m in got:
+                    r = _dask(chunk, args.workers, cfg)
+                    for k in ("wall", "workers_cpu", "client_cpu", "startup"):
+                        got[m][k] += r[k]
+                    got[m]["rows"] += r["rows"]
     load1 = os.getloadavg()
-    assert len(rows) == len(jobs) and all(r["status"] == "ok" for r in rows)
-    same = {r["run_id"]: r["max_attitude_error_deg"] for r in rows} == \
-        {r["run_id"]: r["max_attitude_error_deg"] for r in serial}
 
-    n = len(jobs)
-    med = lambda rs: sorted(r["wall_time_s"] for r in rs)[len(rs) // 2]  # noqa: E731
-    medc = lambda rs: sorted(r["cpu_time_s"] for r in rs)[len(rs) // 2]  # noqa: E731
-    res = {
-        "median_run_wall_s_serial": med(serial), "median_run_wall_s_dask": med(rows),
-        "median_run_cpu_s_serial": medc(serial), "median_run_cpu_s_dask": medc(rows),
-        "median_run_cpu_s_plain": medc(plain), "plain_processes_ratio": t_serial / t_plain,
-        "ratio_of_plain": t_plain / t_dask,
-        "runs": n, "sim_seconds_per_run": args.duration, "workers": args.workers, "cpus": os.cpu_count(),
-        "serial_runs_per_min": 60 * n / t_serial, "dask_runs_per_min": 60 * n / t_dask,
-        "ratio": t_serial / t_dask, "ratio_with_startup": t_serial / (t_dask + t_start),
-        "cluster_startup_s": t_start, "serial_s": t_serial, "dask_s": t_dask,
-        "same_results": same, "load_before": list(load0), "load_after": list(load1),
-    }
-    print(f"campaign benchmark: {n} runs of {args.duration:g} s sim (hover, every model on), "
-          f"{os.cpu_count()} CPUs, load average before {load0[0]:.2f} / after {load1[0]:.2f} (1 min)")
-    print(f"  serial loop in this process : {res['serial_runs_per_min']:7.1f} runs/min ({t_serial:.1f} s)")
-    print(f"  Dask LocalCluster {args.workers} workers  : {res['dask_runs_per_min']:7.1f} runs/min ({t_dask:.1f} s), "
-          f"cluster start-up {t_start:.1f} s apart")
-    share_s = res["median_run_cpu_s_serial"] / res["median_run_wall_s_serial"]
-    share_d = res["median_run_cpu_s_dask"] / res["median_run_wall_s_dask"]
-    print(f"  median wall time of one run: serial {res['median_run_wall_s_serial']:.3f} s, on a worker "
-          f"{res['median_run_wall_s_dask']:.3f} s; its CPU time: serial {res['median_run_cpu_s_serial']:.3f} s, "
-          f"on a worker {res['median_run_cpu_s_dask']:.3f} s: a run got {share_s:.0%} of a CPU in the serial loop, "
-          f"{share_d:.0%} on a worker")
-    print(f"  {args.workers} plain processes (no Dask): {60 * n / t_plain:7.1f} runs/min ({t_plain:.1f} s), "
-          f"a run's CPU time {res['median_run_cpu_s_plain']:.3f} s: the machine's ceiling "
-          f"{res['plain_processes_ratio']:.2f}x")
-    print(f"  ratio {res['ratio']:.2f}x (goal >= 1.8x on 2 cores); with start-up {res['ratio_with_startup']:.2f}x; "
-          f"{res['ratio_of_plain']:.0%} of the plain processes' throughput; same results as the serial loop: {same}")
+    by_id = {r["run_id"]: r["max_attitude_error_deg"] for r in got["serial"]["rows"]}
+    for m in modes:
+        rows = got[m]["rows"]
+        assert len(rows) == len(jobs) and all(r["status"] == "ok" for r in rows), \
+            [r.get("error") for r in rows if r["status"] != "ok"]
+    same = all({r["run_id"]: r["max_attitude_error_deg"] for r in got[m]["rows"]} == by_id for m in modes)
+    res = {"spec": args.spec.name, "runs": len(jobs), "rounds": args.rounds, "workers": args.workers,
+           "cpus": os.cpu_count(), "load_before": list(load0), "load_after": list(load1), "same_results": same,
+           "runs_per_task_first": engine.runs_per_task(len(chunks[0]), args.workers)}
+    res["serial"] = _summary(got["serial"]["rows"], got["serial"]["wall"], {})
+    pl = got["plain"]
+    res["plain"] = _summary(pl["rows"], pl["wall"], {"other_cpu_s": pl["workers_cpu"] - sum(r["cpu_time_s"] for r in pl["rows"])})
+    for m in modes[2:]:
+        g = got[m]
+        res[m] = _summary(g["rows"], g["wall"], {"worker_other_cpu_s": g["workers_cpu"] - sum(r["cpu_time_s"] for r in g["rows"]),
+                                                 "client_cpu_s": g["client_cpu"]})
+        res[m]["startup_s"] = g["startup"]
+        res[m]["cpu_per_run_s"] = res[m]["run_cpu_s"] + res[m]["worker_other_cpu_s"] + res[m]["client_cpu_s"]
+    s = res["serial"]
+    res["plain"]["cpu_per_run_s"] = res["plain"]["run_cpu_s"] + res["plain"]["other_cpu_s"]
+    for m in modes[1:]:
+        res[m]["ratio"] = s["wall_s"] / res[m]["wall_s"]
+        # what the ratio would be were the N CPUs the benchmark's alone and kept busy:
+        # N x the serial run's CPU time over this mode's CPU time per run (every process)
+        res[m]["cpu_bound_ratio"] = args.workers * s["run_cpu_s"] / res[m]["cpu_per_run_s"]
+    for m in modes[2:]:
+        res[m]["of_plain"] = res["plain"]["wall_s"] / res[m]["wall_s"]
+
+    dur = f"{args.duration:g} s + settle" if args.duration is not None else "the spec's"
+    print(f"campaign benchmark: {len(jobs)} runs of {args.spec.name} ({dur} flights) in {args.rounds} rounds, "
+          f"{args.workers} workers, {os.cpu_count()} CPUs, load average before {load0[0]:.2f} / after {load1[0]:.2f} "
+          f"(1 min)")
+    print(f"  {'mode':34s} {'runs/min':>9s} {'ratio':>6s} {'run CPU':>8s} {'+ other CPU per run':>22s} "
+          f"{'CPU-bound ratio':>15s}")
+    print(f"  {'serial loop in this process':34s} {s['runs_per_min']:9.1f} {1.0:6.2f} {s['run_cpu_s']:8.3f}")
+    p = res["plain"]
+    print(f"  {f'{args.workers} plain processes (ceiling)':34s} {p['runs_per_min']:9.1f} {p['ratio']:6.2f} "
+          f"{p['run_cpu_s']:8.3f} {p['other_cpu_s']:+10.4f} {'':11s} {p['cpu_bound_ratio']:15.2f}")
+    for m in modes[2:]:
+        d = res[m]
+        name = f"Dask, {args.workers} workers" + (" (Dask defaults)" if m == "dask_defaults" else "")
+        print(f"  {name:34s} {d['runs_per_min']:9.1f} {d['ratio']:6.2f} {d['run_cpu_s']:8.3f} "
+              f"{d['worker_other_cpu_s']:+.4f} wk {d['client_cpu_s']:+.4f} cl {d['cpu_bound_ratio']:11.2f}"
+              f"   {d['of_plain']:.0%} of the ceiling; start-up {d['startup_s']:.1f} s apart")
+    print("  (run CPU: the run's thread [s]; other: the rest of the worker processes (wk) and of this process, "
+          "the client, scheduler and nannies (cl), per run; CPU-bound ratio: N x serial run CPU / CPU per run)")
+    print(f"  goal >= 1.8x on 2 cores: Dask {res['dask']['ratio']:.2f}x; same results in every mode: {same}")
     autogroup = Path("/proc/sys/kernel/sched_autogroup_enabled")
     if autogroup.is_file() and autogroup.read_text().strip() == "1":
         res["autogroup"] = True

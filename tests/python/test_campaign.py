@@ -418,3 +418,70 @@ def test_planned_mission_flies_on_workers_that_cannot_read_its_plan(tmp_path):
     (work / "plans" / "pick.toml").write_text(text.replace("margin = 0.05", "margin = 0.06"))
     edited = load_spec(_spec(tmp_path, "planned", PLANNED, work / "flight.toml")).runs(code_version())
     assert {x.run_id for x in edited}.isdisjoint({x.run_id for x in runs})
+
+
+def test_runs_per_task_is_guided_by_the_runs_left():
+    from deltaquad.campaign.engine import MAX_RUNS_PER_TASK, runs_per_task
+
+    assert MAX_RUNS_PER_TASK == 4
+    assert [runs_per_task(n, 2) for n in (1, 15, 16, 31, 32, 47, 48, 64, 300, 10_000)] == [1, 1, 1, 1, 2, 2, 3, 4, 4, 4]
+    assert runs_per_task(300, 2, cap=1) == 1 and runs_per_task(100, 0) == 4  # no thread yet: as for one
+    # a campaign's tasks: every run exactly once, large tasks first, single runs at the end
+    left, sizes = 300, []
+    while left:
+        sizes.append(min(runs_per_task(left, 2), left))
+        left -= sizes[-1]
+    assert sum(sizes) == 300 and sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-16:] == [1] * 16
+
+
+def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
+    """Tasks of several runs (a campaign of 34 runs goes out two runs per task at first): a
+    task whose worker dies is sent again run by run, so only the run that kills its worker
+    is a failed row and its task-mate flies."""
+    import dask
+    from dask.distributed import Client
+
+    from deltaquad.campaign import engine
+    from deltaquad.campaign.worker import job
+
+    code = code_version()
+    ok = load_spec(_spec(tmp_path, "ok", 'set = ["duration = 0.1", "trajectory.settle = 0.0", "logging.chunk_s = 0.1"]\n'
+                         '[grid]\nseed = {range = [1, 34]}\n')).runs(code)
+    die = load_spec(_spec(tmp_path, "die", 'set = ["duration = 0.1", "trajectory.settle = 0.0", "logging.chunk_s = 0.1", '
+                          '\'controller.entry = "campaign_helpers:die"\', \'controller.kind = "python"\']\n'
+                          '[grid]\nseed = [1]\n')).runs(code)
+    jobs = [job(r, "batch", code) for r in die + ok]
+    rows = []
+
+    class Rows:
+        def write(self, row):
+            rows.append(row)
+
+    class Spy:  # the engine's view of the client, recording the runs of each task
+        def __init__(self, c):
+            self.c, self.sizes = c, []
+
+        def nthreads(self):
+            return self.c.nthreads()
+
+        def map(self, fn, batches, **kw):
+            self.sizes += [len(b) for b in batches]
+            return self.c.map(fn, batches, **kw)
+
+    # no retry of a task whose worker died, and one task per worker at a time (the others
+    # wait on the scheduler), so no task but the killer's is on a dying worker
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}):
+        cluster = engine.local_cluster(2)
+    client = Client(cluster)
+    try:
+        spy = Spy(client)
+        failed = engine.execute(jobs, Rows(), client=spy)
+    finally:
+        client.close()
+        cluster.close()
+    assert failed == 1 and len(rows) == 34 and {r["run_id"] for r in rows} == {j["run_id"] for j in jobs}
+    by_id = {r["run_id"]: r for r in rows}
+    assert by_id[die[0].run_id]["status"] == "failed" and "KilledWorker" in by_id[die[0].run_id]["error"]
+    assert all(by_id[r.run_id]["status"] == "ok" for r in ok)
+    # the first task held the killer and one more run; after it died, both went again alone
+    assert spy.sizes[0] == 2 and spy.sizes.count(2) >= 2 and sum(spy.sizes) == 34 + 2, spy.sizes

@@ -3,11 +3,12 @@ core asked for) by default, the scheduler at ``tcp://host:port`` when given.
 
 Only the runs without a row on disk are submitted (resumable: a finished run is never
 re-run, a killed campaign restarts where it was, a changed spec runs only the runs whose
-resolved scenario changed). They go out with ``client.map`` in batches that keep a
-window of about four runs per worker thread in flight, refilled from ``as_completed``,
-so tens of thousands of runs never flood the scheduler; each finished run's row is
-written by the client as it arrives. A future that errors (a worker that died under a
-run, say) is recorded as a failed row with the error text.
+resolved scenario changed). They go out with ``client.map`` as tasks of one to four runs
+(:func:`runs_per_task`), keeping a window of about four tasks per worker thread in
+flight, refilled from ``as_completed``, so tens of thousands of runs never flood the
+scheduler; each run's row is written by the client as its task returns. A task that
+errors (a worker that died under it, say) is split into its runs, each sent again
+alone; a single run that errors is recorded as a failed row with the error text.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import pyarrow as pa
 from .progress import Progress
 from .spec import CampaignSpec
 from .store import Store
-from .worker import code_version, failed_row, job, run_one
+from .worker import code_version, failed_row, job, run_batch
 
 
 @dataclass
@@ -48,63 +49,133 @@ def _client(scheduler: str | None, workers: int):
     return Client(cluster := local_cluster(workers)), cluster
 
 
-def local_cluster(workers: int):
-    """A LocalCluster of ``workers`` single-threaded worker processes: the dashboard (and
-    the HTTP health routes) on a free port (8787 may belong to another cluster), the
-    workers' statistical profiler off (it samples every 10 ms; a run is C++ anyway)."""
+# The local cluster's Dask settings. A run is single-threaded C++ that releases the GIL,
+# so every CPU-second a worker process, its nanny or the scheduler spends on itself is
+# taken from the runs on a 2-core machine (docs/campaigns.md, "Speed", has the figures):
+# - the statistical profiler samples every thread's stack every 10 ms: off;
+# - the event-loop health tick runs every 20 ms in each of the scheduler, the nannies
+#   and the workers: every 1 s (a loop blocked for `tick.limit`, 3 s, is still reported);
+# - the system monitor (the dashboard's CPU and memory plots) samples psutil every
+#   500 ms, host-wide disk counters included: every 5 s, no disk counters, and no GIL
+#   contention poll (1 ms when `gilknocker` is installed);
+# - the memory monitors poll psutil every 100 ms: every 1 s; a worker holds no data
+#   (each row goes back to the client at once), so spilling and pausing are off; the
+#   nanny still restarts a worker past 95 % of its memory limit;
+# - the nanny sets MALLOC_TRIM_THRESHOLD_ = 65536 in the workers, which makes glibc
+#   return freed memory at once and disables its adaptive mmap threshold, so a run's
+#   large arrays are page-faulted in afresh every time (15x the page faults of a plain
+#   process): unset, so a worker allocates like the serial loop. The BLAS/OpenMP
+#   thread counts stay pinned to 1 (the nanny's own default).
+CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.system-monitor.disk": False,
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.memory.target": False,
+    "distributed.worker.memory.spill": False,
+    "distributed.worker.memory.pause": False,
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
+
+
+def local_cluster(workers: int, config: dict | None = None):
+    """A LocalCluster of ``workers`` single-threaded worker processes with the settings of
+    :data:`CLUSTER_CONFIG` (``config``: others instead, e.g. ``{}`` for Dask's defaults),
+    the dashboard (and the HTTP health routes) on a free port (8787 may belong to another
+    cluster)."""
     import dask
     from dask.distributed import LocalCluster
 
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set(CLUSTER_CONFIG if config is None else config):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                             silence_logs=logging.ERROR)
 
 
-def execute(jobs: list[dict], store: Store, *, scheduler: str | None = None, workers: int = 2,
-            progress: Progress | None = None, window_per_thread: int = 4) -> int:
-    """Run ``jobs`` on Dask, writing each row as it arrives; the number of failed rows."""
+# At most this many runs in one task: a task's cost to Dask (about 10 ms of CPU over the
+# client, the scheduler and the worker, 1-2 % of a run) is shared by its runs, while a
+# killed campaign repeats at most the runs of the tasks in flight.
+MAX_RUNS_PER_TASK = 4
+
+
+def runs_per_task(remaining: int, nthreads: int, cap: int = MAX_RUNS_PER_TASK) -> int:
+    """Runs in the next task (guided scheduling): an eighth of each thread's share of the
+    runs not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
+    ``cap`` runs; the last ``8 * nthreads`` runs go out one per task, so the workers finish
+    together; a campaign of fewer runs than ``16 * nthreads`` is one run per task."""
+    return max(1, min(cap, remaining // (8 * max(1, nthreads))))
+
+
+def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: int = 2,
+            progress: Progress | None = None, window_per_thread: int = 4, max_runs_per_task: int | None = None,
+            client=None) -> int:
+    """Run ``jobs`` on Dask, writing each row (``store.write``) as it arrives; the number of
+    failed rows. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
+    default :data:`MAX_RUNS_PER_TASK`); a window of about ``window_per_thread`` tasks per
+    worker thread in flight. ``client``: a Dask client to use (and leave open) instead of
+    one made from ``scheduler``/``workers``."""
     from dask.distributed import as_completed
 
-    client, cluster = _client(scheduler, workers)
+    cap = MAX_RUNS_PER_TASK if max_runs_per_task is None else max_runs_per_task
+    own = client is None
+    cluster = None
+    if own:
+        client, cluster = _client(scheduler, workers)
     failed = 0
     try:
         nthreads = max(1, sum(client.nthreads().values()))
         window = max(2, window_per_thread * nthreads)
-        pending = iter(jobs)
-        by_key: dict[str, dict] = {}
+        pending = list(reversed(jobs))  # popped from the end: in the given order
+        by_key: dict[str, list[dict]] = {}
 
         def submit(n: int) -> list:
-            batch = list(itertools.islice(pending, n))
-            if not batch:
+            batches = []
+            while pending and len(batches) < n:
+                k = runs_per_task(len(pending), nthreads, cap)
+                batches.append([pending.pop() for _ in range(min(k, len(pending)))])
+            return _map(batches)
+
+        def _map(batches: list[list[dict]]) -> list:
+            if not batches:
                 return []
-            keys = [f"deltaquad-run-{j['run_id']}" for j in batch]
-            by_key.update(zip(keys, batch))
-            return client.map(run_one, batch, key=keys, retries=0)
+            keys = [f"deltaquad-run-{b[0]['run_id']}" + (f"+{len(b) - 1}" if len(b) > 1 else "") for b in batches]
+            by_key.update(zip(keys, batches))
+            return client.map(run_batch, batches, key=keys, retries=0)
 
         if progress is not None:
             progress.start()
-        ac = as_completed(submit(window))
-        in_flight = min(window, len(jobs))
+        first = submit(window)
+        ac = as_completed(first)
+        in_flight = len(first)
         for fut in ac:
-            j = by_key.pop(fut.key)
-            try:
-                row = fut.result()
-            except Exception as e:  # noqa: BLE001 - the worker died or Dask gave up on the task
-                row = failed_row(j, f"{type(e).__name__}: {e}")
-            fut.release()
-            store.write(row)
+            batch = by_key.pop(fut.key)
             in_flight -= 1
-            failed += row["status"] != "ok"
-            if progress is not None:
-                progress.update(row["status"] != "ok")
+            try:
+                rows = fut.result()
+            except Exception as e:  # noqa: BLE001 - the worker died or Dask gave up on the task
+                if len(batch) > 1:  # which run killed it is unknown: each run again, alone
+                    fut.release()
+                    again = _map([[j] for j in batch])
+                    in_flight += len(again)
+                    ac.update(again)
+                    continue
+                rows = [failed_row(batch[0], f"{type(e).__name__}: {e}")]
+            fut.release()
+            for row in rows:
+                store.write(row)
+                failed += row["status"] != "ok"
+                if progress is not None:
+                    progress.update(row["status"] != "ok")
             if in_flight <= window // 2:
                 more = submit(window - in_flight)
                 in_flight += len(more)
                 ac.update(more)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
     return failed
 
 

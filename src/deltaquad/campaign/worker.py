@@ -64,13 +64,14 @@ def failed_row(j: dict, error: str, wall: float = math.nan) -> dict:
 def run_one(j: dict) -> dict:
     """Fly one job; its row: parameters, every scalar metric of the runner, ``status``
     (``ok``: the flight ran, ``termination`` says how it ended; ``failed``: it raised),
-    the error text, the wall and CPU time [s] (model build, flight and row)."""
-    t0, c0 = time.perf_counter(), time.process_time()
+    the error text, the wall time and the CPU time [s] of the thread that flew it (model
+    build, flight and row; a Dask worker's own threads are not counted)."""
+    t0, c0 = time.perf_counter(), time.thread_time()
     try:
         m = sa.fly(j["scenario"], j.get("plans"))
     except Exception:  # noqa: BLE001 - a failing run is a recorded row, never a crashed campaign
         row = failed_row(j, traceback.format_exc(limit=8), time.perf_counter() - t0)
-        row["cpu_time_s"] = time.process_time() - c0
+        row["cpu_time_s"] = time.thread_time() - c0
         return row
     row = base_row(j)
     row.update(status="ok", error="")
@@ -79,5 +80,10 @@ def run_one(j: dict) -> dict:
             continue
         row[k] = v
     row["wall_time_s"] = time.perf_counter() - t0
-    row["cpu_time_s"] = time.process_time() - c0  # this process's CPU time over the run
+    row["cpu_time_s"] = time.thread_time() - c0  # the CPU time of this thread, which flew the run
     return row
+
+
+def run_batch(jobs: list[dict]) -> list[dict]:
+    """Fly ``jobs`` one after the other (one Dask task for several runs); their rows."""
+    return [run_one(j) for j in jobs]

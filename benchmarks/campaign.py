@@ -25,7 +25,13 @@ loaded machine the workers, which are in the campaign's session, split that sess
 share instead of adding a core each.
 
     .venv/bin/python benchmarks/campaign.py [--runs 40] [--rounds 2] [--duration S] [--workers 2]
-        [--spec campaigns/payload-robustness.toml] [--dask-defaults] [--json out.json]
+        [--spec campaigns/payload-robustness.toml] [--single-run-tasks] [--dask-defaults] [--json out.json]
+
+``--machinery S`` measures only Dask's own CPU time (an idle cluster for S seconds, then
+400 runs' worth of empty tasks carrying real jobs, in tasks of 1 and of 4 runs), with
+Dask's default settings and with the engine's. ``--single-run-tasks`` adds the campaign's cluster with one run per task (what the tasks
+of several runs save), ``--dask-defaults`` a cluster with Dask's default settings, one
+run per task (what the engine's settings save).
 """
 
 from __future__ import annotations
@@ -89,7 +95,7 @@ def _warm() -> int:
     return os.getpid()
 
 
-def _dask(jobs: list[dict], workers: int, config: dict | None) -> dict:
+def _dask(jobs: list[dict], workers: int, config: dict | None, cap: int | None) -> dict:
     from dask.distributed import Client
 
     env = dict(os.environ)
@@ -103,7 +109,7 @@ def _dask(jobs: list[dict], workers: int, config: dict | None) -> dict:
         me = [os.getpid()]
         w0, c0, t0 = _cpu(pids), _cpu(me), time.perf_counter()
         rows = _Rows()
-        engine.execute(jobs, rows, client=client)
+        engine.execute(jobs, rows, client=client, max_runs_per_task=cap)
         wall = time.perf_counter() - t0
         w1, c1 = _cpu(pids), _cpu(me)
     finally:
@@ -112,6 +118,58 @@ def _dask(jobs: list[dict], workers: int, config: dict | None) -> dict:
         os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
         os.environ.update(env)
     return {"wall": wall, "rows": rows.rows, "startup": startup, "workers_cpu": w1 - w0, "client_cpu": c1 - c0}
+
+
+def _row_of(j: dict) -> dict:
+    """A run's row without the flight (the identity and parameters, 40 metrics)."""
+    from deltaquad.campaign.worker import base_row
+
+    row = base_row(j)
+    row.update({f"metric_{i}": 1.0 for i in range(40)}, status="ok")
+    return row
+
+
+def _rows_of(jobs: list[dict]) -> list[dict]:
+    return [_row_of(j) for j in jobs]
+
+
+def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) -> None:
+    """Dask's own CPU time, without flights: an idle cluster for ``seconds`` (% of a CPU
+    per worker process and in this process), then ``tasks`` runs' worth of tasks that
+    carry real jobs and return row-sized results, one and four runs per task (CPU time
+    per run); with Dask's default settings and with the engine's."""
+    from dask.distributed import Client
+
+    jobs = (jobs * (tasks // len(jobs) + 1))[:tasks]
+    for name, cfg in (("Dask defaults", {}), ("the engine's settings", None)):
+        env = dict(os.environ)
+        cluster = engine.local_cluster(workers, cfg)
+        client = Client(cluster)
+        try:
+            pids, me = list(client.run(_warm).values()), [os.getpid()]
+            time.sleep(1.0)
+            c0 = {p: _cpu([p]) for p in pids + me}
+            t0 = time.perf_counter()
+            time.sleep(seconds)
+            dt = time.perf_counter() - t0
+            idle = {p: 100 * (_cpu([p]) - c0[p]) / dt for p in pids + me}
+            per_run = []
+            for k in (1, 4):
+                batches = [jobs[i:i + k] for i in range(0, len(jobs), k)]
+                w0, m0 = _cpu(pids), _cpu(me)
+                futs = client.map(_rows_of, batches, key=[f"machinery-{k}-{i}" for i in range(len(batches))])
+                client.gather(futs)
+                per_run.append((1e3 * (_cpu(pids) - w0) / len(jobs), 1e3 * (_cpu(me) - m0) / len(jobs)))
+                del futs
+        finally:
+            client.close()
+            cluster.close()
+            os.environ.clear()
+            os.environ.update(env)
+        print(f"  Dask machinery, {name}: idle {', '.join(f'{idle[p]:.1f}' for p in pids)} % of a CPU per worker, "
+              f"{idle[me[0]]:.1f} % in this process; per run, tasks of 1: {per_run[0][0]:.2f} ms workers + "
+              f"{per_run[0][1]:.2f} ms this process, tasks of 4: {per_run[1][0]:.2f} + {per_run[1][1]:.2f} ms "
+              f"(load {os.getloadavg()[0]:.2f})")
 
 
 def _summary(rows: list[dict], wall: float, extra: dict[str, float]) -> dict:
@@ -134,14 +192,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask-defaults", action="store_true",
                     help="also fly the runs on a cluster with Dask's default settings (engine.CLUSTER_CONFIG off)")
+    ap.add_argument("--single-run-tasks", action="store_true",
+                    help="also fly the runs on the campaign's cluster one run per task (no batching)")
+    ap.add_argument("--machinery", type=float, metavar="S",
+                    help="only measure Dask's own CPU time: an idle cluster for S seconds, then empty tasks")
     ap.add_argument("--json", help="write the figures here")
     args = ap.parse_args(argv)
     if not 1 <= args.rounds <= args.runs:
         raise SystemExit(f"--rounds = {args.rounds} is invalid: must be within [1, --runs]")
     jobs = _jobs(args.spec, args.runs, args.duration)
+    if args.machinery is not None:
+        print(f"Dask's own CPU time, {args.workers} workers, {os.cpu_count()} CPUs, load average "
+              f"{os.getloadavg()[0]:.2f} (1 min)")
+        _dask_machinery(jobs, args.workers, args.machinery, 400)
+        return 0
     load0 = os.getloadavg()
     chunks = [jobs[i::args.rounds] for i in range(args.rounds)]
-    modes = ["serial", "plain", "dask"] + (["dask_defaults"] if args.dask_defaults else [])
+    dask_modes = {"dask": (None, None), "dask_single": (None, 1), "dask_defaults": ({}, 1)}
+    modes = ["serial", "plain", "dask"] + (["dask_single"] if args.single_run_tasks else []) + \
+        (["dask_defaults"] if args.dask_defaults else [])
     got = {m: {"wall": 0.0, "rows": [], "workers_cpu": 0.0, "client_cpu": 0.0, "startup": 0.0} for m in modes}
 
     run_one(jobs[0])  # warm this process (imports, first model build) like the workers below
@@ -159,12 +228,11 @@ def main(argv: list[str] | None = None) -> int:
             got["plain"]["wall"] += time.perf_counter() - t0
             got["plain"]["workers_cpu"] += _cpu(pool_pids) - c0
             got["plain"]["rows"] += rows
-            for m, cfg in (("dask", None), ("dask_defaults", {})):
-                if m in got:
-                    r = _dask(chunk, args.workers, cfg)
-                    for k in ("wall", "workers_cpu", "client_cpu", "startup"):
-                        got[m][k] += r[k]
-                    got[m]["rows"] += r["rows"]
+            for m in modes[2:]:
+                r = _dask(chunk, args.workers, *dask_modes[m])
+                for k in ("wall", "workers_cpu", "client_cpu", "startup"):
+                    got[m][k] += r[k]
+                got[m]["rows"] += r["rows"]
     load1 = os.getloadavg()
 
     by_id = {r["run_id"]: r["max_attitude_error_deg"] for r in got["serial"]["rows"]}
@@ -197,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
 
     dur = f"{args.duration:g} s + settle" if args.duration is not None else "the spec's"
     print(f"campaign benchmark: {len(jobs)} runs of {args.spec.name} ({dur} flights) in {args.rounds} rounds, "
-          f"{args.workers} workers, {os.cpu_count()} CPUs, load average before {load0[0]:.2f} / after {load1[0]:.2f} "
+          f"{args.workers} workers, {res['runs_per_task_first']} runs per task at first, {os.cpu_count()} CPUs, load average before {load0[0]:.2f} / after {load1[0]:.2f} "
           f"(1 min)")
     print(f"  {'mode':34s} {'runs/min':>9s} {'ratio':>6s} {'run CPU':>8s} {'+ other CPU per run':>22s} "
           f"{'CPU-bound ratio':>15s}")
@@ -207,7 +275,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{p['run_cpu_s']:8.3f} {p['other_cpu_s']:+10.4f} {'':11s} {p['cpu_bound_ratio']:15.2f}")
     for m in modes[2:]:
         d = res[m]
-        name = f"Dask, {args.workers} workers" + (" (Dask defaults)" if m == "dask_defaults" else "")
+        name = f"Dask, {args.workers} workers" + {"dask": "", "dask_single": ", 1 run per task",
+                                                  "dask_defaults": " (Dask defaults)"}[m]
         print(f"  {name:34s} {d['runs_per_min']:9.1f} {d['ratio']:6.2f} {d['run_cpu_s']:8.3f} "
               f"{d['worker_other_cpu_s']:+.4f} wk {d['client_cpu_s']:+.4f} cl {d['cpu_bound_ratio']:11.2f}"
               f"   {d['of_plain']:.0%} of the ceiling; start-up {d['startup_s']:.1f} s apart")

@@ -27,9 +27,9 @@ share instead of adding a core each.
     .venv/bin/python benchmarks/campaign.py [--runs 40] [--rounds 2] [--duration S] [--workers 2]
         [--spec campaigns/payload-robustness.toml] [--single-run-tasks] [--dask-defaults] [--json out.json]
 
-``--machinery S`` measures only Dask's own CPU time (an idle cluster for S seconds, then
-400 runs' worth of empty tasks carrying real jobs, in tasks of 1 and of 4 runs), with
-Dask's default settings and with the engine's. ``--single-run-tasks`` adds the campaign's cluster with one run per task (what the tasks
+``--machinery S`` measures only Dask's own CPU time: an idle cluster for S seconds with
+Dask's default settings, with each group of the engine's settings alone and with all of
+them, and 400 runs' worth of empty tasks carrying real jobs, in tasks of 1 and of 4 runs. ``--single-run-tasks`` adds the campaign's cluster with one run per task (what the tasks
 of several runs save), ``--dask-defaults`` a cluster with Dask's default settings, one
 run per task (what the engine's settings save).
 """
@@ -133,15 +133,25 @@ def _rows_of(jobs: list[dict]) -> list[dict]:
     return [_row_of(j) for j in jobs]
 
 
+# engine.CLUSTER_CONFIG in groups, each measured alone over Dask's defaults
+_GROUPS = {"profiler": "distributed.worker.profile.", "event-loop tick": "distributed.admin.tick.",
+           "system monitor": "distributed.admin.system-monitor.", "memory monitors": "distributed.worker.memory."}
+
+
 def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) -> None:
     """Dask's own CPU time, without flights: an idle cluster for ``seconds`` (% of a CPU
-    per worker process and in this process), then ``tasks`` runs' worth of tasks that
-    carry real jobs and return row-sized results, one and four runs per task (CPU time
-    per run); with Dask's default settings and with the engine's."""
+    per worker process and in this process) with Dask's default settings, with each group
+    of the engine's settings alone, and with all of them; then, for the defaults and the
+    engine's settings, ``tasks`` runs' worth of tasks that carry real jobs and return
+    row-sized results, one and four runs per task (CPU time per run)."""
     from dask.distributed import Client
 
     jobs = (jobs * (tasks // len(jobs) + 1))[:tasks]
-    for name, cfg in (("Dask defaults", {}), ("the engine's settings", None)):
+    configs = [("Dask defaults", {}, True)]
+    configs += [(f"{g} setting alone", {k: v for k, v in engine.CLUSTER_CONFIG.items() if k.startswith(prefix)}, False)
+                for g, prefix in _GROUPS.items()]
+    configs += [("the engine's settings", None, True)]
+    for name, cfg, with_tasks in configs:
         env = dict(os.environ)
         cluster = engine.local_cluster(workers, cfg)
         client = Client(cluster)
@@ -154,7 +164,7 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
             dt = time.perf_counter() - t0
             idle = {p: 100 * (_cpu([p]) - c0[p]) / dt for p in pids + me}
             per_run = []
-            for k in (1, 4):
+            for k in ((1, 4) if with_tasks else ()):
                 batches = [jobs[i:i + k] for i in range(0, len(jobs), k)]
                 w0, m0 = _cpu(pids), _cpu(me)
                 futs = client.map(_rows_of, batches, key=[f"machinery-{k}-{i}" for i in range(len(batches))])
@@ -166,10 +176,12 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
             cluster.close()
             os.environ.clear()
             os.environ.update(env)
-        print(f"  Dask machinery, {name}: idle {', '.join(f'{idle[p]:.1f}' for p in pids)} % of a CPU per worker, "
-              f"{idle[me[0]]:.1f} % in this process; per run, tasks of 1: {per_run[0][0]:.2f} ms workers + "
-              f"{per_run[0][1]:.2f} ms this process, tasks of 4: {per_run[1][0]:.2f} + {per_run[1][1]:.2f} ms "
-              f"(load {os.getloadavg()[0]:.2f})")
+        line = (f"  {name:28s} idle: {', '.join(f'{idle[p]:.1f}' for p in pids)} % of a CPU per worker, "
+                f"{idle[me[0]]:.1f} % in this process")
+        if per_run:
+            line += (f"; per run, tasks of 1: {per_run[0][0]:.2f} ms workers + {per_run[0][1]:.2f} ms this process, "
+                     f"tasks of 4: {per_run[1][0]:.2f} + {per_run[1][1]:.2f} ms")
+        print(line + f" (load {os.getloadavg()[0]:.2f})", flush=True)
 
 
 def _summary(rows: list[dict], wall: float, extra: dict[str, float]) -> dict:
@@ -257,9 +269,9 @@ def main(argv: list[str] | None = None) -> int:
     res["plain"]["cpu_per_run_s"] = res["plain"]["run_cpu_s"] + res["plain"]["other_cpu_s"]
     for m in modes[1:]:
         res[m]["ratio"] = s["wall_s"] / res[m]["wall_s"]
-        # what the ratio would be were the N CPUs the benchmark's alone and kept busy:
-        # N x the serial run's CPU time over this mode's CPU time per run (every process)
-        res[m]["cpu_bound_ratio"] = args.workers * s["run_cpu_s"] / res[m]["cpu_per_run_s"]
+        # this mode's CPU time per run (every process) over the plain processes': Dask's
+        # overhead as CPU time, which the load moves less than the wall time
+        res[m]["cpu_vs_plain"] = res[m]["cpu_per_run_s"] / res["plain"]["cpu_per_run_s"]
     for m in modes[2:]:
         res[m]["of_plain"] = res["plain"]["wall_s"] / res[m]["wall_s"]
 
@@ -268,20 +280,20 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.workers} workers, {res['runs_per_task_first']} runs per task at first, {os.cpu_count()} CPUs, load average before {load0[0]:.2f} / after {load1[0]:.2f} "
           f"(1 min)")
     print(f"  {'mode':34s} {'runs/min':>9s} {'ratio':>6s} {'run CPU':>8s} {'+ other CPU per run':>22s} "
-          f"{'CPU-bound ratio':>15s}")
+          f"{'CPU/run vs plain':>16s}")
     print(f"  {'serial loop in this process':34s} {s['runs_per_min']:9.1f} {1.0:6.2f} {s['run_cpu_s']:8.3f}")
     p = res["plain"]
     print(f"  {f'{args.workers} plain processes (ceiling)':34s} {p['runs_per_min']:9.1f} {p['ratio']:6.2f} "
-          f"{p['run_cpu_s']:8.3f} {p['other_cpu_s']:+10.4f} {'':11s} {p['cpu_bound_ratio']:15.2f}")
+          f"{p['run_cpu_s']:8.3f} {p['other_cpu_s']:+10.4f} {'':11s} {p['cpu_vs_plain']:16.2f}")
     for m in modes[2:]:
         d = res[m]
         name = f"Dask, {args.workers} workers" + {"dask": "", "dask_single": ", 1 run per task",
                                                   "dask_defaults": " (Dask defaults)"}[m]
         print(f"  {name:34s} {d['runs_per_min']:9.1f} {d['ratio']:6.2f} {d['run_cpu_s']:8.3f} "
-              f"{d['worker_other_cpu_s']:+.4f} wk {d['client_cpu_s']:+.4f} cl {d['cpu_bound_ratio']:11.2f}"
+              f"{d['worker_other_cpu_s']:+.4f} wk {d['client_cpu_s']:+.4f} cl {d['cpu_vs_plain']:12.2f}"
               f"   {d['of_plain']:.0%} of the ceiling; start-up {d['startup_s']:.1f} s apart")
     print("  (run CPU: the run's thread [s]; other: the rest of the worker processes (wk) and of this process, "
-          "the client, scheduler and nannies (cl), per run; CPU-bound ratio: N x serial run CPU / CPU per run)")
+          "the client, scheduler and nannies (cl), per run; CPU/run vs plain: run + other CPU over the plain processes')")
     print(f"  goal >= 1.8x on 2 cores: Dask {res['dask']['ratio']:.2f}x; same results in every mode: {same}")
     autogroup = Path("/proc/sys/kernel/sched_autogroup_enabled")
     if autogroup.is_file() and autogroup.read_text().strip() == "1":

@@ -17,7 +17,7 @@ The modes take turns in ``--rounds`` rounds (each round: its share of the runs s
 over the plain processes, on a fresh cluster), so a drift of the machine's speed (a
 virtual machine's host; other users) falls on all three alike. The cluster start-up is
 timed apart. Every mode also accounts its CPU time per run, which the machine's load
-affects much less than the wall time: the run itself (its thread), the rest of the worker
+affects much less than the wall time (printed over the plain processes' as Dask's overhead): the run itself (its thread), the rest of the worker
 processes (Dask's own threads), and this process (the client, the scheduler and the
 nannies of the local cluster). The load average before and after is printed, and Linux's
 autogroup scheduling when on: the CPU is shared fairly between sessions first, so on a
@@ -25,12 +25,14 @@ loaded machine the workers, which are in the campaign's session, split that sess
 share instead of adding a core each.
 
     .venv/bin/python benchmarks/campaign.py [--runs 40] [--rounds 2] [--duration S] [--workers 2]
-        [--spec campaigns/payload-robustness.toml] [--single-run-tasks] [--dask-defaults] [--json out.json]
+        [--spec campaigns/payload-robustness.toml] [--single-run-tasks] [--dask-defaults] [--machinery S]
+        [--json out.json]
 
 ``--machinery S`` measures only Dask's own CPU time: an idle cluster for S seconds with
 Dask's default settings, with each group of the engine's settings alone and with all of
-them, and 400 runs' worth of empty tasks carrying real jobs, in tasks of 1 and of 4 runs. ``--single-run-tasks`` adds the campaign's cluster with one run per task (what the tasks
-of several runs save), ``--dask-defaults`` a cluster with Dask's default settings, one
+them, and 400 runs' worth of empty tasks carrying real jobs, in tasks of 1 and of 4 runs.
+``--single-run-tasks`` adds the campaign's cluster with one run per task (what the tasks
+of several runs save; the default 20 runs a round go out one per task anyway), ``--dask-defaults`` a cluster with Dask's default settings, one
 run per task (what the engine's settings save).
 """
 

@@ -431,7 +431,7 @@ def test_runs_per_task_is_guided_by_the_runs_left():
     while left:
         sizes.append(min(runs_per_task(left, 2), left))
         left -= sizes[-1]
-    assert sum(sizes) == 300 and sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-16:] == [1] * 16
+    assert sum(sizes) == 300 and sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-31:] == [1] * 31 and sizes[-32] == 2
 
 
 def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):

@@ -13,7 +13,6 @@ alone; a single run that errors is recorded as a failed row with the error text.
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
 import sys
@@ -63,7 +62,7 @@ def _client(scheduler: str | None, workers: int):
 #   nanny still restarts a worker past 95 % of its memory limit;
 # - the nanny sets MALLOC_TRIM_THRESHOLD_ = 65536 in the workers, which makes glibc
 #   return freed memory at once and disables its adaptive mmap threshold, so a run's
-#   large arrays are page-faulted in afresh every time (15x the page faults of a plain
+#   large arrays are page-faulted in afresh every time (6-15x the page faults of a plain
 #   process): unset, so a worker allocates like the serial loop. The BLAS/OpenMP
 #   thread counts stay pinned to 1 (the nanny's own default).
 CLUSTER_CONFIG = {
@@ -93,7 +92,7 @@ def local_cluster(workers: int, config: dict | None = None):
                             silence_logs=logging.ERROR)
 
 
-# At most this many runs in one task: a task's cost to Dask (about 10 ms of CPU over the
+# At most this many runs in one task: a task's cost to Dask (5-9 ms of CPU time over the
 # client, the scheduler and the worker, 1-2 % of a run) is shared by its runs, while a
 # killed campaign repeats at most the runs of the tasks in flight.
 MAX_RUNS_PER_TASK = 4
@@ -102,8 +101,8 @@ MAX_RUNS_PER_TASK = 4
 def runs_per_task(remaining: int, nthreads: int, cap: int = MAX_RUNS_PER_TASK) -> int:
     """Runs in the next task (guided scheduling): an eighth of each thread's share of the
     runs not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
-    ``cap`` runs; the last ``8 * nthreads`` runs go out one per task, so the workers finish
-    together; a campaign of fewer runs than ``16 * nthreads`` is one run per task."""
+    ``cap`` runs; once fewer than ``16 * nthreads`` runs are left they go out one per task,
+    so the workers finish together (a smaller campaign is one run per task)."""
     return max(1, min(cap, remaining // (8 * max(1, nthreads))))
 
 

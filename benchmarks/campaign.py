@@ -54,7 +54,7 @@ import psutil  # noqa: E402 - a dependency of dask.distributed
 
 from deltaquad.campaign import engine  # noqa: E402
 from deltaquad.campaign.spec import spec_from_dict  # noqa: E402
-from deltaquad.campaign.worker import code_version, job, run_one  # noqa: E402
+from deltaquad.campaign.worker import code_version, job, pack, run_one  # noqa: E402
 
 
 def _jobs(spec: Path, n: int, duration: float | None) -> list[dict]:
@@ -131,8 +131,11 @@ def _row_of(j: dict) -> dict:
     return row
 
 
-def _rows_of(jobs: list[dict]) -> list[dict]:
-    return [_row_of(j) for j in jobs]
+def _rows_of(jobs: bytes) -> list[dict]:
+    """``run_batch`` without the flights."""
+    import pickle
+
+    return [_row_of(j) for j in pickle.loads(jobs)]
 
 
 # engine.CLUSTER_CONFIG in groups, each measured alone over Dask's defaults
@@ -167,8 +170,8 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
             idle = {p: 100 * (_cpu([p]) - c0[p]) / dt for p in pids + me}
             per_run = []
             for k in ((1, 4) if with_tasks else ()):
-                batches = [jobs[i:i + k] for i in range(0, len(jobs), k)]
                 w0, m0 = _cpu(pids), _cpu(me)
+                batches = [pack(jobs[i:i + k]) for i in range(0, len(jobs), k)]  # as the engine sends them
                 futs = client.map(_rows_of, batches, key=[f"machinery-{k}-{i}" for i in range(len(batches))])
                 client.gather(futs)
                 per_run.append((1e3 * (_cpu(pids) - w0) / len(jobs), 1e3 * (_cpu(me) - m0) / len(jobs)))

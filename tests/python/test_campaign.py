@@ -438,6 +438,8 @@ def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
     """Tasks of several runs (a campaign of 34 runs goes out two runs per task at first): a
     task whose worker dies is sent again run by run, so only the run that kills its worker
     is a failed row and its task-mate flies."""
+    import pickle
+
     import dask
     from dask.distributed import Client
 
@@ -465,7 +467,7 @@ def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
             return self.c.nthreads()
 
         def map(self, fn, batches, **kw):
-            self.sizes += [len(b) for b in batches]
+            self.sizes += [len(pickle.loads(b)) for b in batches]  # each task's jobs, packed
             return self.c.map(fn, batches, **kw)
 
     # no retry of a task whose worker died, and one task per worker at a time (the others

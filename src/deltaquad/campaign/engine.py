@@ -25,7 +25,7 @@ import pyarrow as pa
 from .progress import Progress
 from .spec import CampaignSpec
 from .store import Store
-from .worker import code_version, failed_row, job, run_batch
+from .worker import code_version, failed_row, job, pack, run_batch
 
 
 @dataclass
@@ -140,7 +140,7 @@ def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: i
                 return []
             keys = [f"deltaquad-run-{b[0]['run_id']}" + (f"+{len(b) - 1}" if len(b) > 1 else "") for b in batches]
             by_key.update(zip(keys, batches))
-            return client.map(run_batch, batches, key=keys, retries=0)
+            return client.map(run_batch, [pack(b) for b in batches], key=keys, retries=0)
 
         if progress is not None:
             progress.start()

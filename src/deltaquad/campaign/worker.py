@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import pickle
 import time
 import traceback
 from importlib import resources
@@ -84,6 +85,13 @@ def run_one(j: dict) -> dict:
     return row
 
 
-def run_batch(jobs: list[dict]) -> list[dict]:
-    """Fly ``jobs`` one after the other (one Dask task for several runs); their rows."""
-    return [run_one(j) for j in jobs]
+def pack(jobs: list[dict]) -> bytes:
+    """The jobs of one task as one pickle: Dask ships a bytes object as it is, where it
+    would walk every value of the nested jobs looking for futures (1.4 ms of the client's
+    CPU time per job)."""
+    return pickle.dumps(jobs, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def run_batch(jobs: bytes) -> list[dict]:
+    """Fly the jobs of one task (:func:`pack`) one after the other; their rows."""
+    return [run_one(j) for j in pickle.loads(jobs)]

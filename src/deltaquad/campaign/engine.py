@@ -92,8 +92,8 @@ def local_cluster(workers: int, config: dict | None = None):
                             silence_logs=logging.ERROR)
 
 
-# At most this many runs in one task: a task's cost to Dask (5-9 ms of CPU time over the
-# client, the scheduler and the worker, 1-2 % of a run) is shared by its runs, while a
+# At most this many runs in one task: a task's cost to Dask (3.5-6 ms of CPU time over the
+# client, the scheduler and the worker, about 1 % of a run) is shared by its runs, while a
 # killed campaign repeats at most the runs of the tasks in flight.
 MAX_RUNS_PER_TASK = 4
 

@@ -51,6 +51,12 @@ target_compile_definitions(dq_defs INTERFACE
 target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion -ffp-contract=off)
 
 add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c src/dq_link.c)
+# Sources no step of the Delta's flight runs (status names, the airframe's checks, health
+# monitoring, the serial arm the C interface does not fly): optimised for size. The step's
+# own init-time functions are marked DQ_COLD (core/include/dq/types.hpp), likewise -Os.
+set_source_files_properties(${DQ_ROOT}/core/src/types.cpp ${DQ_ROOT}/core/src/quadrotor.cpp
+                            ${DQ_ROOT}/core/src/health.cpp ${DQ_ROOT}/core/src/serial_arm.cpp
+                            PROPERTIES COMPILE_OPTIONS "-Os")
 target_include_directories(dq_flight PUBLIC include PRIVATE ${DQ_ROOT}/core/include)
 target_link_libraries(dq_flight PRIVATE Eigen3::Eigen PUBLIC dq_defs)
 

@@ -6,7 +6,7 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Status validate(const ArmFeedforwardParams& p) {
+DQ_COLD Status validate(const ArmFeedforwardParams& p) {
   if (validate(p.servo) != Status::ok) return Status::invalid_input;
   const real nonneg[] = {p.preview_lead, p.servo_lead, p.feedback_latency, p.offset_max, p.payload_sigma_mc,
                          p.payload_offset_max};
@@ -19,7 +19,7 @@ Status validate(const ArmFeedforwardParams& p) {
   return Status::ok;
 }
 
-void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstimatorState& s) {
+DQ_COLD void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstimatorState& s) {
   s = PayloadEstimatorState{};
   s.P.setZero();
   s.P(0, 0) = p.payload_sigma_m * p.payload_sigma_m;

@@ -15,7 +15,7 @@ real wrap_pi(real a) {
   return a - kPi;
 }
 
-Status validate(const AttitudeParams& p) {
+DQ_COLD Status validate(const AttitudeParams& p) {
   for (const auto& ax : p.axis) {
     if (validate(ax.angle) != Status::ok || validate(ax.rate) != Status::ok) return Status::invalid_input;
   }
@@ -24,6 +24,12 @@ Status validate(const AttitudeParams& p) {
 
 AttitudeOutput attitude_update(const AttitudeParams& p, AttitudeState& s, const AttitudeInput& in, real dt) {
   AttitudeOutput o;
+  attitude_update_into(p, s, in, dt, o);
+  return o;
+}
+
+void attitude_update_into(const AttitudeParams& p, AttitudeState& s, const AttitudeInput& in, real dt,
+                          AttitudeOutput& o) {
   for (int i = 0; i < 3; ++i) {
     real e = in.att_cmd[i] - in.att[i];
     if (i == 2) e = wrap_pi(e);
@@ -34,7 +40,6 @@ AttitudeOutput attitude_update(const AttitudeParams& p, AttitudeState& s, const 
     o.rate[i] = pid_update(p.axis[i].rate, s.rate[i], o.rate_cmd[i] - in.rate_B[i], 0, 0, dt);
     o.torque_B[i] = o.rate[i].out;
   }
-  return o;
 }
 
 }  // namespace DQ_PRECISION_NS

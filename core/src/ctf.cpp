@@ -81,7 +81,7 @@ Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& t
   return Status::ok;
 }
 
-Status validate(const CtfParams& p) {
+DQ_COLD Status validate(const CtfParams& p) {
   if (validate(p.servo) != Status::ok || validate(p.geom) != Status::ok || validate(p.inertia) != Status::ok)
     return Status::invalid_input;
   if (!p.mount_B.allFinite()) return Status::invalid_input;
@@ -92,6 +92,13 @@ Status validate(const CtfParams& p) {
 CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in,
                      real dt) {
   CtfOutput o;
+  ctf_update_into(p, s, external, in, dt, o);
+  return o;
+}
+
+void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in, real dt,
+                     CtfOutput& o) {
+  o = CtfOutput{};
   if (!s.primed) {
     s.servo.theta = in.theta_cmd;
     s.primed = true;
@@ -124,7 +131,7 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
     o.torque_arm_B.setZero();
     o.force_arm_B.setZero();
     o.platform_D.setZero();
-    return o;
+    return;
   }
   // eq. 3.10: tau_I = (m_p + m_payload) J^T a_D (the platform kept with the airframe),
   // reacting on the base as -sum_i tau_I,i u_i (eq. 3.9)
@@ -147,7 +154,6 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
     }
   }
   o.torque_ff_B = u;
-  return o;
 }
 
 }  // namespace DQ_PRECISION_NS

@@ -142,6 +142,8 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
   const real l = g.lower_arm;
   const Bodies b = bodies_of(m, L, model);
   const Vec3& gv = gravity_D;
+  // the divisions of every arm made once
+  const real inv_l = 1 / l, inv_l2 = 1 / (l * l), k1 = b.l1c / L;
   const Vec3 c_p = p_D + b.c_off;
 
   Vec3 E[3], Edd[3], P[3], f_perp[3];
@@ -163,13 +165,13 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     // rod centre acceleration (midpoint of the ends) and angular acceleration
     // wdot = s x sddot / l^2 (no spin about the rod: w . s = 0 at all times)
     const Vec3 a_c = (Edd[i] + a_D) / 2;
-    const Vec3 wdot = si.cross(sdd) / (l * l);
+    const Vec3 wdot = si.cross(sdd) * inv_l2;
     // moment of the rod about E: s x f_P = I2 wdot + s/2 x m2 (a_c - g)
     const Vec3 mom_E = b.I2 * wdot + (si / 2).cross(b.m2 * (a_c - gv));
     // its transverse solution (mom_E . s = 0): f_perp = (mom_E x s) / l^2
-    f_perp[i] = mom_E.cross(si) / (l * l);
+    f_perp[i] = mom_E.cross(si) * inv_l2;
     fperp_sum += f_perp[i];
-    S.col(i) = si / l;
+    S.col(i) = si * inv_l;
     W.col(i) = hinge_axis(i).cross(S.col(i));
   }
   // S = J_p^T / l (the pose's rows s_i are the same link vectors): det S = det J_p / l^3,
@@ -202,8 +204,8 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     const real tdd = out.joints.theta_ddot[i];
     const Vec3 f_E = b.m2 * ((Edd[i] + a_D) / 2 - gv) - f_P[i];  // elbow -> rod
     const Vec3 arm = E[i] - B;
-    const Vec3 c1 = B + (b.l1c / L) * arm;
-    const Vec3 a1 = (b.l1c / L) * Edd[i];
+    const Vec3 c1 = B + k1 * arm;
+    const Vec3 a1 = k1 * Edd[i];
     // eq. 3.7 (re-derived): tau + u.[(E-B) x (-f_E)] + u.[(c1-B) x m1 g] = I1 thetaddot
     out.tau[i] = b.I1 * tdd + u.dot(arm.cross(f_E)) - u.dot((c1 - B).cross(b.m1 * gv));
     // hinge i passes to the base -F_B (force) and -(M_B + tau u) (moment about B):

@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -27,7 +29,7 @@ inline real singular_rcond() { return std::sqrt(kEps); }
 
 }  // namespace
 
-Status validate(const DeltaGeometry& g) {
+DQ_COLD Status validate(const DeltaGeometry& g) {
   const real lengths[4] = {g.base_radius, g.platform_radius, g.upper_arm, g.lower_arm};
   for (real v : lengths) {
     if (!std::isfinite(v) || !(v >= kDeltaLengthMin && v <= kDeltaLengthMax)) return Status::invalid_input;
@@ -81,7 +83,7 @@ inline bool closure_half_angle(const DeltaGeometry& g, int i, const Vec3& p_D, r
 inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
   real t;
   if (!closure_half_angle(g, i, p_D, t, y_local)) return false;
-  theta_i = 2 * std::atan(t);
+  theta_i = 2 * atan_r(t);
   return true;
 }
 
@@ -96,7 +98,11 @@ inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec
 }
 
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
-inline real passive_bound(const DeltaGeometry& g) { return g.lower_arm * std::sin(g.passive_max); }
+inline real passive_bound(const DeltaGeometry& g) {
+  real s, c;
+  sin_cos(g.passive_max, s, c);
+  return g.lower_arm * s;
+}
 
 // Sphere centre i: the elbow moved inward by the platform joint's offset,
 // C_i = Rz(phi_i) [R - r + L cos(theta_i), 0, -L sin(theta_i)].
@@ -129,7 +135,7 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
       theta.setConstant(kNaN);
       return p_D.allFinite() ? Status::unreachable : Status::invalid_input;
     }
-    theta[i] = 2 * std::atan(t);
+    theta[i] = 2 * atan_r(t);
     // cos, sin of theta = 2 atan(t) from t itself: (1 - t^2) / (1 + t^2), 2 t / (1 + t^2)
     // (the arm straight up, |t| huge or infinite, through the functions)
     if (std::fabs(t) < real(1e6)) {
@@ -221,10 +227,7 @@ inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkW
     p_D.setConstant(kNaN);
     return Status::invalid_input;
   }
-  for (int i = 0; i < 3; ++i) {
-    w.c[i] = std::cos(theta[i]);
-    w.s[i] = std::sin(theta[i]);
-  }
+  for (int i = 0; i < 3; ++i) sin_cos(theta[i], w.s[i], w.c[i]);
   return fk_from_trig(g, p_D, w);
 }
 
@@ -325,8 +328,7 @@ Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check
 DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {
   FkWork w;
   for (int i = 0; i < 3; ++i) {
-    w.c[i] = std::cos(theta[i]);
-    w.s[i] = std::sin(theta[i]);
+    sin_cos(theta[i], w.s[i], w.c[i]);
     w.C[i] = sphere_centre(g, i, w.c[i], w.s[i]);
   }
   DeltaJacobianParts out;

@@ -2,12 +2,15 @@
 
 #include <cmath>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
 Vec3 ee_target_from_setpoint(const Vec3& sp_pos_W, real sp_yaw, const Vec3& mount_B, const Vec3& sp_arm) {
   const Vec3 v = mount_B + sp_arm;
-  const real c = std::cos(sp_yaw), sn = std::sin(sp_yaw);
+  real sn, c;
+  sin_cos(sp_yaw, sn, c);
   return sp_pos_W + Vec3(c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]);
 }
 

@@ -33,7 +33,7 @@ bool take_s(real v, real& held) {
 }
 }  // namespace
 
-FlightControllerParams reference_flight_controller_params() {
+DQ_COLD FlightControllerParams reference_flight_controller_params() {
   FlightControllerParams p;
   const real deg = kPi / 180;
   p.quad = QuadParams{real(1.00), Vec3(real(3.5e-3), real(3.5e-3), real(6.0e-3)), real(0.15), real(3.0e-6),
@@ -91,7 +91,7 @@ FlightControllerParams reference_flight_controller_params() {
   return p;
 }
 
-Status validate(const FlightControllerParams& p) {
+DQ_COLD Status validate(const FlightControllerParams& p) {
   if (validate(p.quad) != Status::ok || validate(p.attitude) != Status::ok || validate(p.position) != Status::ok ||
       validate(p.ctf) != Status::ok || validate(p.ee_hold.geom) != Status::ok)
     return Status::invalid_input;
@@ -113,8 +113,8 @@ Status validate(const FlightControllerParams& p) {
 }
 
 namespace {
-bool pos_finite(real v) { return std::isfinite(v) && v > 0; }
-const char* pid_field(const PidParams& p, const char* const names[7]) {
+DQ_COLD bool pos_finite(real v) { return std::isfinite(v) && v > 0; }
+DQ_COLD const char* pid_field(const PidParams& p, const char* const names[7]) {
   if (!(std::isfinite(p.kp) && p.kp >= 0)) return names[1];
   if (!(std::isfinite(p.ki) && p.ki >= 0)) return names[2];
   if (!(std::isfinite(p.kd) && p.kd >= 0)) return names[3];
@@ -136,7 +136,7 @@ const char* const kPosNames[3][7] = {DQ_PID_NAMES("position.axis[0]"), DQ_PID_NA
 #undef DQ_PID_NAMES
 }  // namespace
 
-const char* invalid_parameter(const FlightControllerParams& p) {
+DQ_COLD const char* invalid_parameter(const FlightControllerParams& p) {
   const QuadParams& q = p.quad;
   if (!pos_finite(q.mass)) return "quad.mass";
   if (!q.inertia.allFinite() || !(q.inertia.minCoeff() > 0)) return "quad.inertia";
@@ -183,7 +183,7 @@ const char* invalid_parameter(const FlightControllerParams& p) {
 }
 
 #if !defined(DQ_NO_DOUBLE)
-Status FlightController::init(const FlightControllerParams& p) {
+DQ_COLD Status FlightController::init(const FlightControllerParams& p) {
   ok_ = false;
   Status st = validate(p);
   if (st != Status::ok) return st;
@@ -196,7 +196,7 @@ Status FlightController::init(const FlightControllerParams& p) {
 }
 #endif
 
-Status FlightController::init(const FlightControllerParams& p, const L1Design (&l1)[2]) {
+DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1Design (&l1)[2]) {
   ok_ = false;
   Status st = validate(p);
   if (st != Status::ok) return st;
@@ -243,7 +243,7 @@ void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real 
   s_.com_dev_W = dev_W;
 }
 
-void FlightController::reset() {
+DQ_COLD void FlightController::reset() {
   s_ = FlightControllerState{};
   payload_estimate_reset(p_.arm_ff, s_.payload);
 }
@@ -265,11 +265,10 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     tm.flags |= ok_ ? kFlagInvalidDt : kFlagNotInitialised;
     return;
   }
-  // the telemetry of the parts that run only on some steps (the rest is written below)
+  // the telemetry of the parts that run only on some steps (the rest is written below, in
+  // place: the L1, the CTF and the mixer write theirs directly, or reset it when they do not run)
   tm.flags = 0;
   tm.pos_tick = tm.servo_tick = false;
-  tm.l1[0] = tm.l1[1] = L1Output{};
-  tm.ctf = CtfOutput{};
   tm.ee = EeHoldOutput{};
   // --- inputs: a non-finite value is replaced by the last finite one
   Sensors& sn = s_.last_sensors;  // updated in place: the held values
@@ -369,7 +368,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     xI2[i] = s_.attitude.angle[i].integral;
   }
   AttitudeInput ain{att_cmd, sn.att, sn.rate_B};
-  tm.attitude = attitude_update(p_.attitude, s_.attitude, ain, dt);
+  attitude_update_into(p_.attitude, s_.attitude, ain, dt, tm.attitude);
   if (!tm.attitude.torque_B.allFinite()) {
     attitude_reset(s_.attitude);
     tm.attitude.torque_B.setZero();
@@ -380,24 +379,27 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
 
   // --- L1 on roll and pitch
   Vec3 ua = Vec3::Zero();
+  bool l1_ran = false;
   if (p_.enable_l1 && !failsafe) {
     if (std::abs(dt - p_.l1.Ts) > real(0.01) * p_.l1.Ts) {
       tm.flags |= kFlagL1Skipped;
     } else {
+      l1_ran = true;
       for (int i = 0; i < 2; ++i) {
         L1Input lin{att_cmd[i], sn.att[i], sn.rate_B[i], xI1[i], xI2[i], s_.attitude.angle[i].d_filt};
-        L1Output lo = l1_update(l1d_[i], s_.l1[i], lin);
+        L1Output& lo = tm.l1[i];
+        l1_update_into(l1d_[i], s_.l1[i], lin, lo);
         if (!std::isfinite(lo.u_a) || !s_.l1[i].x_hat.allFinite()) {
           l1_reset(s_.l1[i]);
           lo = L1Output{};
           tm.flags |= kFlagL1Reset;
         }
         if (lo.limited) tm.flags |= kFlagL1Limited;
-        tm.l1[i] = lo;
         ua[i] = lo.u_a;
       }
     }
   }
+  if (!l1_ran) tm.l1[0] = tm.l1[1] = L1Output{};
   tm.torque_l1_B = ua;
 
   // --- servo commands at the bus rate (end-effector hold or direct)
@@ -466,7 +468,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     }
     CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
                  p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
-    tm.ctf = ctf_update(*cp, s_.ctf, arm_model_, cin, dt);
+    ctf_update_into(*cp, s_.ctf, arm_model_, cin, dt, tm.ctf);
     if (p_.enable_servo_feedback) s_.model_hist.push(tm.ctf.theta - cin.theta_offset);  // (read only there)
     if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
       tm.flags |= kFlagCtfFailed;
@@ -497,6 +499,8 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                                                  model_payload, r_B, g_B, still, dt);
       }
     }
+  } else {
+    tm.ctf = CtfOutput{};
   }
   tm.torque_ff_B = ff;
   tm.force_ff_B = s_.force_ff_B;
@@ -520,7 +524,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   tm.thrust_cmd = thrust;
   tm.att_cmd = att_cmd;
   const Vec4 wrench(thrust, torque[0], torque[1], torque[2]);
-  tm.mixer = mixer_update(mix_p_, mix_A_, mix_Ai_, wrench);
+  mixer_update_into(mix_p_, mix_A_, mix_Ai_, wrench, tm.mixer);
   if (tm.mixer.saturated) tm.flags |= kFlagMixerSaturated;
   if (tm.mixer.thrust_limited) tm.flags |= kFlagThrustLimited;
   // the L1 motor model sees the torque command of its loop (u_b + u_a)

@@ -11,7 +11,7 @@ HealthParams reference_health_params() {
   return HealthParams{3, real(3.55), real(0.3), real(0.5), real(0.1), real(0.2), 20, 10, real(2.0), real(0.5), real(1.0)};
 }
 
-Status validate(const HealthParams& p) {
+DQ_COLD Status validate(const HealthParams& p) {
   if (p.cells < 1 || p.imu_stuck_samples < 2 || p.link_lost_periods < 1) return Status::invalid_input;
   const real pos[] = {p.v_land_cell, p.v_time, p.land_rate, p.arm_timeout, p.arm_error, p.hold_land_time,
                     p.rejoin_speed, p.rejoin_rate};

@@ -179,7 +179,7 @@ bool all_finite(const M& m) {
 }
 }  // namespace
 
-Status validate(const L1Design& d, const L1Params& p) {
+DQ_COLD Status validate(const L1Design& d, const L1Params& p) {
   const bool finite = all_finite(d.K) && all_finite(d.eAT) && all_finite(d.PhiBr) && all_finite(d.PhiBm) &&
                       all_finite(d.PhiBum) && all_finite(d.Fc) && all_finite(d.Gc) && all_finite(d.Hc) &&
                       all_finite(d.Fu) && all_finite(d.Gu) && all_finite(d.Hu) && all_finite(d.Du);
@@ -198,6 +198,12 @@ Vec6 l1_measured_state(const L1State& s, const L1Input& in) {
 
 L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
   L1Output o;
+  l1_update_into(d, s, in, o);
+  return o;
+}
+
+void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o) {
+  o.limited = false;
   const Vec6 x = l1_measured_state(s, in);
   if (!s.primed) {
     s.x_hat = x;  // xh(0) = x0
@@ -223,7 +229,6 @@ L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
   //   xh(k+1) = e^{A Ts} x + Phi B_r r + Phi B_m u_a
   // (the adaptation resets the prediction onto the measured state; tests/cpp check the two forms)
   s.x_hat = d.eAT * x + d.PhiBr * in.r + d.PhiBm * ua;
-  return o;
 }
 
 void l1_commit(const L1Design& d, L1State& s, real u_total) {

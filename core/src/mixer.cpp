@@ -6,7 +6,7 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Mat4 mixer_matrix(const QuadParams& q) {
+DQ_COLD Mat4 mixer_matrix(const QuadParams& q) {
   Mat4 A;
   for (int i = 0; i < 4; ++i) {
     const Vec3 r = rotor_position(q, i);
@@ -18,7 +18,7 @@ Mat4 mixer_matrix(const QuadParams& q) {
   return A;
 }
 
-Mat4 mixer_inverse(const QuadParams& q) {
+DQ_COLD Mat4 mixer_inverse(const QuadParams& q) {
   // Closed form (thesis 3.1.4): columns scale as 1/(4kF), 1/(4 kF s), 1/(4 kQ), s = L/sqrt2.
   const real s = q.arm_length / std::sqrt(real(2));
   Mat4 Ai;
@@ -41,8 +41,14 @@ MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench) {
 }
 
 MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench) {
-  const QuadParams& q = p.quad;
   MixerOutput o;
+  mixer_update_into(p, A, Ai, wrench, o);
+  return o;
+}
+
+void mixer_update_into(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench, MixerOutput& o) {
+  const QuadParams& q = p.quad;
+  o = MixerOutput{};
   const real nmin = q.omega_min * q.omega_min, nmax = q.omega_max * q.omega_max;
   if (!wrench.allFinite()) {
     o.omega.setConstant(q.omega_min);
@@ -52,7 +58,7 @@ MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, co
     o.thrust_limited = true;
     o.rp_scale = 0;
     o.yaw_scale = 0;
-    return o;
+    return;
   }
   // n = A^-1 u, split into collective, roll/pitch and yaw parts
   const real c0 = Ai(0, 0) * wrench[0];
@@ -74,21 +80,33 @@ MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, co
     c = std::min(std::max(c0, c_lo), c_hi);
     o.thrust_limited = c != c0;
     // 3. yaw scaled last: largest k in [0,1] with nmin <= c + n_rp + k n_y <= nmax
-    real k = 1;
+    // (the smallest ratio num / den, den > 0, chosen by cross-multiplying: one division)
+    real num = 1, den = 1;
     for (int i = 0; i < 4; ++i) {
       const real base = c + n_rp[i];
-      if (n_y[i] > 0) k = std::min(k, (nmax - base) / n_y[i]);
-      if (n_y[i] < 0) k = std::min(k, (nmin - base) / n_y[i]);
+      real a, b;
+      if (n_y[i] > 0) {
+        a = nmax - base;
+        b = n_y[i];
+      } else if (n_y[i] < 0) {
+        a = base - nmin;  // (nmin - base) / n_y
+        b = -n_y[i];
+      } else {
+        continue;
+      }
+      if (a * den < num * b) {
+        num = a;
+        den = b;
+      }
     }
-    o.yaw_scale = std::max(real(0), k);
+    o.yaw_scale = std::max(real(0), num / den);
   }
   Vec4 n = Vec4::Constant(c) + n_rp + o.yaw_scale * n_y;
   n = n.cwiseMax(nmin).cwiseMin(nmax);  // rounding only
   o.omega = n.cwiseSqrt();
-  o.omega_norm = o.omega / q.omega_max;
+  o.omega_norm = o.omega * (1 / q.omega_max);
   o.wrench_achieved = A * n;
   o.saturated = o.thrust_limited || o.rp_scale < 1 || o.yaw_scale < 1;
-  return o;
 }
 
 real esc_command(real omega, real omega_max, real voltage, real v_nominal) {

@@ -5,7 +5,7 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Status validate(const PidParams& p) {
+DQ_COLD Status validate(const PidParams& p) {
   const real nonneg[] = {p.kp, p.ki, p.kd};
   for (real v : nonneg)
     if (!std::isfinite(v) || v < 0) return Status::invalid_input;
@@ -48,8 +48,12 @@ PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas
   } else if (p.ki > 0) {
     // x_I(k+1) = x_I(k) + e dt, with |ki x_I| <= i_limit
     const real next = s.integral + error * dt;
-    const real bound = p.i_limit / p.ki;
-    s.integral = clampr(next, bound);
+    if (!(p.ki == s.bound_ki && p.i_limit == s.bound_limit)) {
+      s.bound = p.i_limit / p.ki;
+      s.bound_ki = p.ki;
+      s.bound_limit = p.i_limit;
+    }
+    s.integral = clampr(next, s.bound);
     o.i_clamped = s.integral != next;
   }
   return o;

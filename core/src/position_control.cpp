@@ -2,10 +2,12 @@
 
 #include <cmath>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Status validate(const PositionParams& p) {
+DQ_COLD Status validate(const PositionParams& p) {
   for (const auto& a : p.axis)
     if (validate(a) != Status::ok) return Status::invalid_input;
   const real pos[] = {p.mass, p.gravity, p.tilt_max, p.thrust_max};
@@ -28,8 +30,11 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   real fz = a.z() + p.gravity;
   if (fz < real(0.1) * p.gravity) fz = real(0.1) * p.gravity;
   // tilt limit: |f_xy| <= fz tan(tilt_max)
-  const real fxy = std::hypot(a.x(), a.y());
-  const real fxy_max = fz * std::tan(p.tilt_max);
+  // (accelerations: no overflow to guard against, so no hypot)
+  const real fxy = std::sqrt(a.x() * a.x() + a.y() * a.y());
+  real st, ct;
+  sin_cos(p.tilt_max, st, ct);
+  const real fxy_max = fz * (st / ct);
   if (fxy > fxy_max) {
     const real k = fxy_max / fxy;
     a.x() *= k;
@@ -44,17 +49,18 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   o.acc_des_W = a;
   // F_W = m (a_des + g z_W)
   const Vec3 F = p.mass * Vec3(a.x(), a.y(), fz);
-  real T = F.norm();
+  const real Fn = F.norm();
+  real T = Fn;
   if (T > p.thrust_max) {
     T = p.thrust_max;
     o.thrust_limited = true;
   }
   o.thrust = T;
   // f' = Rz(-psi) F
-  const real c = std::cos(in.yaw_ref), sn = std::sin(in.yaw_ref);
+  real sn, c;
+  sin_cos(in.yaw_ref, sn, c);
   const real fx = c * F.x() + sn * F.y(), fy = -sn * F.x() + c * F.y();
-  const real Fn = F.norm();
-  o.att_cmd = Vec3(std::asin(-fy / Fn), std::atan2(fx, F.z()), in.yaw_ref);
+  o.att_cmd = Vec3(asin_r(-fy / Fn), atan2_r(fx, F.z()), in.yaw_ref);
   return o;
 }
 

@@ -18,7 +18,7 @@ Vec3 rotor_position(const QuadParams& q, int i) {
 
 real rotor_spin(int i) { return kSpin[i]; }
 
-Status validate(const QuadParams& q) {
+DQ_COLD Status validate(const QuadParams& q) {
   const real pos[] = {q.mass, q.inertia[0], q.inertia[1], q.inertia[2], q.arm_length, q.k_F, q.k_Q, q.omega_max,
                       q.motor_tau};
   for (real v : pos)

@@ -48,7 +48,7 @@ inline real singular_tol(const SerialArmParams& s) { return std::sqrt(kEps) * s.
 
 }  // namespace
 
-Status validate(const SerialArmParams& s) {
+DQ_COLD Status validate(const SerialArmParams& s) {
   const real len[3] = {s.shoulder_drop, s.upper_link, s.fore_link};
   for (real v : len) {
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;

@@ -5,7 +5,7 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
-Status validate(const ServoParams& p) {
+DQ_COLD Status validate(const ServoParams& p) {
   const real v[] = {p.omega_n, p.zeta, p.rate_max, p.acc_max};
   for (real x : v)
     if (!std::isfinite(x) || !(x > 0)) return Status::invalid_input;
@@ -14,6 +14,7 @@ Status validate(const ServoParams& p) {
 
 ServoOutput servo_update(const ServoParams& p, ServoState& s, const Vec3& theta_cmd, real dt) {
   ServoOutput o;
+  const real inv_dt = 1 / dt;
   for (int i = 0; i < 3; ++i) {
     // theta_ddot = wn^2 (cmd - theta) - 2 zeta wn theta_dot
     real a = p.omega_n * p.omega_n * (theta_cmd[i] - s.theta[i]) - 2 * p.zeta * p.omega_n * s.theta_dot[i];
@@ -26,7 +27,7 @@ ServoOutput servo_update(const ServoParams& p, ServoState& s, const Vec3& theta_
       w = std::copysign(p.rate_max, w);
       o.rate_limited = true;
     }
-    s.theta_ddot[i] = (w - s.theta_dot[i]) / dt;  // the acceleration actually applied
+    s.theta_ddot[i] = (w - s.theta_dot[i]) * inv_dt;  // the acceleration actually applied
     s.theta_dot[i] = w;
     s.theta[i] += w * dt;
   }

@@ -110,7 +110,10 @@ def main() -> int:
           f"{last['cycles']} cycles = {last['cycles'] / F_CPU * 1e6:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
           f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
-    print("  where a full step goes (instructions, cycles of the model, by function; callees apart):")
+    print("  where the full step goes, by stage (instructions, cycles of the model, share of the cycles):")
+    for name, n, c in tr.stage_split(worst):
+        print(f"    {n:7d} {c:7d} {100 * c / worst['cycles']:5.1f} %  {name}")
+    print("  by function (instructions, cycles; callees apart):")
     cyc = dict(tr.function_split([worst], "func_cycles"))
     for name, n in tr.function_split([worst])[:16]:
         print(f"    {n:7.0f} {cyc.get(name, 0):7.0f}  {_short(name)}")

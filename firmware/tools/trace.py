@@ -122,6 +122,47 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
     return steps
 
 
+# The stages of a step, by the (mangled) names of the functions that run them: callees
+# apart, so code the compiler inlined counts in its caller's stage. First match wins.
+STAGES = [
+    ("libm (newlib)", re.compile(r"^(__ieee754_|__kernel_|__math_|sinf$|cosf$|sincosf$|tanf$|atanf$|atan2f$|asinf$|"
+                                 r"acosf$|expf$|hypotf$|fmodf$|floorf$|sqrtf$|__aeabi_|__adddf|__muldf|__divdf)")),
+    ("float kernels (sincos, atan, asin)", re.compile(r"2fm\d")),
+    ("PIDs (9 per full step)", re.compile(r"pid_update")),
+    ("attitude cascade (besides the PIDs)", re.compile(r"attitude_update|wrap_pi")),
+    ("position loop (besides the PIDs)", re.compile(r"position_update|com_hold")),
+    ("L1, two axes", re.compile(r"l1_")),
+    ("Delta dynamics (Newton-Euler)", re.compile(r"dynamics_at|delta_dynamics|DeltaInertia|delta_wrench_to_body|"
+                                                 r"bodies_of")),
+    ("inertia cancellation", re.compile(r"inertia_cancellation")),
+    ("CTF: servo model, pose, platform motion", re.compile(r"ctf_update|servo_update|delta_pose|fk_point|fk_from|"
+                                                            r"delta_platform_motion|delta_arm_wrench|delta_jacobian|"
+                                                            r"jacobian")),
+    ("hold IK (servo ticks)", re.compile(r"ee_hold|hold_target|delta_ik|ik_point|delta_fk|closure")),
+    ("mixer", re.compile(r"mixer_")),
+    ("rotation R_WB", re.compile(r"rotation_from_euler")),
+    ("controller glue: inputs, holds, telemetry, C interface", re.compile(r"FlightController|dq_fc_|memcpy|memset|"
+                                                                         r"take|steps_in")),
+]
+
+
+def stage_of(sym: str) -> str:
+    for name, rx in STAGES:
+        if rx.search(sym):
+            return name
+    return "other"
+
+
+def stage_split(step: dict) -> list[tuple[str, int, int]]:
+    """(stage, instructions, cycles) of one traced step, largest first (STAGES)."""
+    ins, cyc = Counter(), Counter()
+    for sym, n in step["func"].items():
+        ins[stage_of(sym)] += n
+    for sym, n in step["func_cycles"].items():
+        cyc[stage_of(sym)] += n
+    return sorted(((k, ins[k], cyc[k]) for k in ins), key=lambda r: -r[2])
+
+
 def function_split(steps, key: str = "func") -> list[tuple[str, float]]:
     """Mean per step by function (key "func": instructions, "func_cycles": cycles), largest first."""
     tot = defaultdict(int)

@@ -44,6 +44,9 @@ struct AttitudeOutput {
 
 Status validate(const AttitudeParams& p);
 AttitudeOutput attitude_update(const AttitudeParams& p, AttitudeState& s, const AttitudeInput& in, real dt);
+// The same written into o (every field), for a caller that keeps it (no copy per step).
+void attitude_update_into(const AttitudeParams& p, AttitudeState& s, const AttitudeInput& in, real dt,
+                          AttitudeOutput& o);
 inline void attitude_reset(AttitudeState& s) { s = AttitudeState{}; }
 
 // Wrap an angle to (-pi, pi].

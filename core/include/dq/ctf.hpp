@@ -93,6 +93,9 @@ Status validate(const CtfParams& p);
 // On a model failure u_ff is zero and status says why.
 CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in,
                      real dt);
+// The same written into o (every field), for a caller that keeps it (no copy per step).
+void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in, real dt,
+                     CtfOutput& o);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

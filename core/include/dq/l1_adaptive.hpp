@@ -125,6 +125,8 @@ Vec6 l1_measured_state(const L1State& s, const L1Input& in);
 
 // One period: adaptation from x_tilde(k), u_a(k), predictor to k+1.
 L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in);
+// The same written into o (every field), for a caller that keeps it (no copy per step).
+void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o);
 
 // After the torque command of this period is known (u_b + u_a, as sent to
 // the mixer), advance the motor model.

@@ -47,6 +47,8 @@ MixerOutput mixer_update(const MixerParams& p, const Vec4& wrench);
 // The same with A = mixer_matrix(p.quad) and Ai = mixer_inverse(p.quad) made once by the
 // caller (a loop at a fixed airframe).
 MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench);
+// The same written into o (every field), for a caller that keeps it (no copy per step).
+void mixer_update_into(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench, MixerOutput& o);
 
 // Forward map: wrench produced by rotor speeds omega.
 Vec4 mixer_wrench(const QuadParams& q, const Vec4& omega);

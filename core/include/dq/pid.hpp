@@ -30,6 +30,8 @@ struct PidState {
   // the filter's 1 - exp(-dt / tau_d) for the (dt, tau_d) it was last computed for: the
   // loops run at a fixed period, so the exponential is evaluated once, not every step
   real alpha_dt = 0, alpha_tau = 0, alpha = 0;
+  // the integrator's bound i_limit / ki for the (ki, i_limit) it was last computed for
+  real bound_ki = 0, bound_limit = 0, bound = 0;
 };
 
 struct PidOutput {

@@ -15,6 +15,14 @@
 #define DQ_PRECISION_NS f64
 #endif
 
+// Init-time code (parameter checks, construction, resets): marked cold, which GCC and
+// Clang optimise for size and keep apart from the step's code.
+#if defined(__GNUC__)
+#define DQ_COLD __attribute__((cold))
+#else
+#define DQ_COLD
+#endif
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 

@@ -207,6 +207,8 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   mix_p_ = MixerParams{p_.quad};
   mix_A_ = mixer_matrix(p_.quad);
   mix_Ai_ = mixer_inverse(p_.quad);
+  pos_period_ = real(1) / p_.pos_rate_hz;
+  servo_period_ = real(1) / p_.servo_rate_hz;
   reset();
   ok_ = true;
   return Status::ok;
@@ -312,7 +314,6 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
   const bool preview = p_.enable_preview && setpoints.theta_ahead.allFinite();
-  const int n_lead = steps_in(p_.arm_ff.preview_lead, dt);
   Vec3 th_ahead = sp.theta;
   if (preview) {
     th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
@@ -325,7 +326,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   Vec3 att_cmd = sp.att;
   s_.pos_accum += dt;
   if (p_.enable_position) {
-    if (s_.first || s_.pos_accum >= real(1) / p_.pos_rate_hz - real(0.25) * dt) {
+    if (s_.first || s_.pos_accum >= pos_period_ - real(0.25) * dt) {
       PositionInput pin;
       pin.pos_ref_W = sp.pos_W;
       pin.vel_ref_W = sp.vel_W;
@@ -404,7 +405,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
 
   // --- servo commands at the bus rate (end-effector hold or direct)
   s_.servo_accum += dt;
-  if (s_.first || s_.servo_accum >= real(1) / p_.servo_rate_hz - real(0.25) * dt) {
+  if (s_.first || s_.servo_accum >= servo_period_ - real(0.25) * dt) {
     s_.servo_accum = 0;
     tm.servo_tick = true;
     if (p_.enable_ee_hold) {
@@ -427,7 +428,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                                    : s_.theta_cmd;
     } else if (preview) {
       // goal = the preview preview_lead ago = the reference servo_lead ahead
-      s_.theta_cmd = s_.ahead.ago(n_lead);
+      s_.theta_cmd = s_.ahead.ago(steps_in(p_.arm_ff.preview_lead, dt));
       s_.theta_ahead_cmd = th_ahead;
     } else {
       s_.theta_cmd = sp.theta.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);

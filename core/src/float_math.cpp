@@ -15,16 +15,23 @@ constexpr float kP1 = 1.5703125f;
 constexpr float kP2 = 4.837512969970703e-04f;
 constexpr float kP3 = 7.549790126404332e-08f;
 // sin r = r + r^3 (S1 + S2 r^2 + S3 r^4), cos r = 1 - r^2/2 + r^4 (C1 + C2 r^2 + C3 r^4)
-// on |r| <= pi/4 (minimax: relative 3.8e-9 and absolute 9.5e-11 before float rounding)
+// on |r| <= pi/4 (minimax; with the coefficients in float: relative 7.9e-9, absolute 5.1e-10)
 constexpr float kS1 = -1.666665524e-01f, kS2 = 8.332161233e-03f, kS3 = -1.951528684e-04f;
 constexpr float kC1 = 4.166664556e-02f, kC2 = -1.388736768e-03f, kC3 = 2.443845187e-05f;
-// atan t = t + t^3 P(t^2) on [0, 1], P of degree 8 (minimax: relative 2.6e-9)
+// atan t = t + t^3 P(t^2) on [0, 1], P of degree 8 (minimax; in float: relative 2.1e-8)
 constexpr float kA[9] = {-3.333329856e-01f, 1.999854892e-01f,  -1.426424086e-01f,
                          1.095218360e-01f,  -8.403442800e-02f, 5.795744807e-02f,
                          -3.117769025e-02f, 1.091451570e-02f,  -1.793600153e-03f};
 // pi/2 and pi as float plus their remainders
 constexpr float kPiO2 = 1.5707963705062866f, kPiO2Lo = -4.371139006309477e-08f;
 constexpr float kPi_ = 3.1415927410125732f, kPiLo = -8.742278012618954e-08f;
+
+// the library's for large, infinite or NaN arguments (out of line: the fast path saves
+// no registers for it)
+__attribute__((noinline)) void sincos_libm(float x, float& s, float& c) {
+  s = std::sin(x);
+  c = std::cos(x);
+}
 
 // atan of t in [0, 1]
 inline float atan01(float t) {
@@ -36,11 +43,7 @@ inline float atan01(float t) {
 }  // namespace
 
 void sincos(float x, float& s, float& c) {
-  if (!(std::fabs(x) <= kReduceMax)) {  // large, infinite or NaN
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
+  if (!(std::fabs(x) <= kReduceMax)) return sincos_libm(x, s, c);  // large, infinite or NaN
   const float q = x * kTwoOverPi;
   const int k = static_cast<int>(q + (q >= 0 ? 0.5f : -0.5f));  // nearest quadrant
   const float fk = static_cast<float>(k);

@@ -221,6 +221,7 @@ class FlightController {
   const SerialArmParams* ee_serial_ = nullptr;
   MixerParams mix_p_{};
   Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
+  real pos_period_ = 0, servo_period_ = 0;  // 1 / pos_rate_hz, 1 / servo_rate_hz of p_
   bool ok_ = false;
 };
 

@@ -17,28 +17,15 @@ DQ_COLD Status validate(const PidParams& p) {
 
 namespace {
 inline real clampr(real v, real lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
-// The filter factor for a new (dt, tau_d) and the integrator bound for a new (ki, i_limit):
-// out of line, so the step's own path saves no registers for the library calls.
-__attribute__((noinline)) void new_alpha(const PidParams& p, PidState& s, real dt) {
-  s.alpha = real(1) - std::exp(-dt / p.tau_d);
-  s.alpha_dt = dt;
-  s.alpha_tau = p.tau_d;
-}
-__attribute__((noinline)) void new_bound(const PidParams& p, PidState& s) {
-  s.bound = p.i_limit / p.ki;
-  s.bound_ki = p.ki;
-  s.bound_limit = p.i_limit;
-}
-}  // namespace
 
-PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
+// The step with the filter factor and the integrator bound cached in s.
+inline PidOutput pid_step(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
   PidOutput o;
   // x_D' = (rate_meas - x_D)/tau_d, exact for a rate held over dt
   if (!s.primed) {
     s.d_filt = rate_meas;
     s.primed = true;
   } else {
-    if (!(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) new_alpha(p, s, dt);
     s.d_filt += s.alpha * (rate_meas - s.d_filt);
   }
   o.p = p.kp * error;
@@ -56,11 +43,33 @@ PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas
   } else if (p.ki > 0) {
     // x_I(k+1) = x_I(k) + e dt, with |ki x_I| <= i_limit
     const real next = s.integral + error * dt;
-    if (!(p.ki == s.bound_ki && p.i_limit == s.bound_limit)) new_bound(p, s);
     s.integral = clampr(next, s.bound);
     o.i_clamped = s.integral != next;
   }
   return o;
+}
+
+// A new (dt, tau_d) or (ki, i_limit): the filter factor 1 - exp(-dt / tau_d) and the bound
+// i_limit / ki made again, then the step. Out of line (and reached by a tail call), so the
+// step's own path saves no registers for the library calls.
+__attribute__((noinline)) PidOutput pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
+                                                real ff, real dt) {
+  if (s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) {  // (the first step needs none)
+    s.alpha = real(1) - std::exp(-dt / p.tau_d);
+    s.alpha_dt = dt;
+    s.alpha_tau = p.tau_d;
+  }
+  if (p.ki > 0) s.bound = p.i_limit / p.ki;
+  s.bound_ki = p.ki;
+  s.bound_limit = p.i_limit;
+  return pid_step(p, s, error, rate_meas, ff, dt);
+}
+}  // namespace
+
+PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
+  if ((s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) || !(p.ki == s.bound_ki && p.i_limit == s.bound_limit))
+    return pid_refresh(p, s, error, rate_meas, ff, dt);
+  return pid_step(p, s, error, rate_meas, ff, dt);
 }
 
 }  // namespace DQ_PRECISION_NS

@@ -32,9 +32,13 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   // tilt limit: |f_xy| <= fz tan(tilt_max)
   // (accelerations: no overflow to guard against, so no hypot)
   const real fxy = std::sqrt(a.x() * a.x() + a.y() * a.y());
-  real st, ct;
-  sin_cos(p.tilt_max, st, ct);
-  const real fxy_max = fz * (st / ct);
+  if (!(s.tilt_for == p.tilt_max)) {
+    real st, ct;
+    sin_cos(p.tilt_max, st, ct);
+    s.tan_tilt = st / ct;
+    s.tilt_for = p.tilt_max;
+  }
+  const real fxy_max = fz * s.tan_tilt;
   if (fxy > fxy_max) {
     const real k = fxy_max / fxy;
     a.x() *= k;

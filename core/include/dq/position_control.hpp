@@ -26,6 +26,7 @@ struct PositionParams {
 
 struct PositionState {
   PidState axis[3];
+  real tilt_for = 0, tan_tilt = 0;  // tan(tilt_max) for the tilt_max it was made for
 };
 
 struct PositionInput {

@@ -98,7 +98,13 @@ CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
 
 void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in, real dt,
                      CtfOutput& o) {
-  o = CtfOutput{};
+  // the fields not always written below (theta, its rates, status and external_model are)
+  o.torque_ff_B.setZero();
+  o.torque_arm_B.setZero();
+  o.torque_inertia_B.setZero();
+  o.force_arm_B.setZero();
+  o.platform_D.setZero();
+  o.limited = false;
   if (!s.primed) {
     s.servo.theta = in.theta_cmd;
     s.primed = true;

@@ -191,11 +191,16 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     // platform moments about its CoM: sum (P_i - c_p) x (-f_Pi) + sum kappa_i w^_i = 0
     moment += (P[i] - c_p).cross(f_P[i]);
   }
-  if (!(std::fabs(W.determinant()) > coplanar_tol())) {
+  // W kappa = moment by cofactors: the rows of W^-1 are w_j x w_k / det W
+  const Vec3 w0 = W.col(0), w1 = W.col(1), w2 = W.col(2);
+  const Vec3 c12 = w1.cross(w2), c20 = w2.cross(w0), c01 = w0.cross(w1);
+  const real detW = w0.dot(c12);
+  if (!(std::fabs(detW) > coplanar_tol())) {
     fill_nan(out);
     return Status::singular;
   }
-  out.couple = W.inverse() * moment;
+  const real inv_detW = 1 / detW;
+  out.couple = Vec3(c12.dot(moment), c20.dot(moment), c01.dot(moment)) * inv_detW;
   out.force_D.setZero();
   out.torque_D.setZero();
   for (int i = 0; i < 3; ++i) {

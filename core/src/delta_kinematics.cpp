@@ -356,7 +356,10 @@ Status delta_pose(const DeltaGeometry& g, const Vec3& theta, DeltaPose& out) {
   out.Jp_inv.col(0) = c0 * inv;
   out.Jp_inv.col(1) = s2.cross(s0) * inv;
   out.Jp_inv.col(2) = s0.cross(s1) * inv;
-  out.jacobian = jacobian_conditioned(out.parts) ? Status::ok : Status::singular;
+  // jacobian_conditioned with the determinant above, squared: det^2 > eps prod |s_i|^2 is
+  // |det| / prod |s_i| > sqrt(eps) without the roots and the division
+  const real q = s0.squaredNorm() * s1.squaredNorm() * s2.squaredNorm();
+  out.jacobian = out.det_Jp * out.det_Jp > kEps * q ? Status::ok : Status::singular;
   return st;
 }
 

@@ -52,8 +52,8 @@ inline PidOutput pid_step(const PidParams& p, PidState& s, real error, real rate
 // A new (dt, tau_d) or (ki, i_limit): the filter factor 1 - exp(-dt / tau_d) and the bound
 // i_limit / ki made again, then the step. Out of line (and reached by a tail call), so the
 // step's own path saves no registers for the library calls.
-__attribute__((noinline)) PidOutput pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
-                                                real ff, real dt) {
+DQ_COLD __attribute__((noinline)) PidOutput pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
+                                                        real ff, real dt) {
   if (s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) {  // (the first step needs none)
     s.alpha = real(1) - std::exp(-dt / p.tau_d);
     s.alpha_dt = dt;

@@ -1,6 +1,7 @@
 """Cost report of the flight code on the STM32F405 (firmware/report): flash and RAM,
 exact instructions per full controller step counted under emulation, cycles from the
-Cortex-M4 cost model of trace.py, share of the 500 Hz loop, worst case, stack high-water
+Cortex-M4 cost model of trace.py, where they go (by stage, trace.STAGES, and by function),
+share of the 500 Hz loop, worst case, stack high-water
 mark, the servo bus' time budget. The last line is machine-readable:
 insn_per_step=<n> est_us_168MHz=<x> flash_bytes=<n> ram_bytes=<n> stack_bytes=<n>
 (insn_per_step and est_us: the worst full step traced; flash_bytes: the flight core,

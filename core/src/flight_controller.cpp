@@ -245,7 +245,7 @@ void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real 
   s_.com_dev_W = dev_W;
 }
 
-DQ_COLD void FlightController::reset() {
+void FlightController::reset() {
   s_ = FlightControllerState{};
   payload_estimate_reset(p_.arm_ff, s_.payload);
 }

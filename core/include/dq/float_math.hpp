@@ -1,15 +1,17 @@
 // Single-precision sine/cosine, arctangent and arcsine for the flight step on the
 // Cortex-M4F: range reduction and minimax polynomials (coefficients derived by
-// firmware/tools/minimax.py), a few tens of cycles each against several hundred for
-// newlib's sinf/cosf/atanf/atan2f/asinf, and no tables.
+// firmware/tools/minimax.py), no tables: on the M4 about 70 cycles for a sine and cosine
+// pair and 57 for an arctangent, where newlib's sinf and cosf take about 120 together at the
+// step's arguments (more for large ones) and its atanf 120 (docs/firmware.md).
 //
 // Accuracy, against the host's double-precision libm (tests/cpp/test_float_math.cpp
 // asserts these bounds):
 //   fm::sincos  |x| <= 8192: absolute error <= 1.2e-7, within 2 float ulps for
 //               |x| <= pi; beyond 8192, infinities and NaN: std::sin / std::cos
-//   fm::atan    every float: within 2 ulps (absolute <= 1.2e-7)
-//   fm::atan2   finite (y, x) not both zero: absolute <= 2.4e-7; other cases std::atan2
-//   fm::asin    [-1, 1]: absolute <= 2.4e-7; outside: std::asin (NaN)
+//   fm::atan    every float: within 2 ulps
+//   fm::atan2   finite (y, x) not both zero: within 2 ulps (tested for |x|, |y| in
+//               [2^-20, 2^21)); other cases std::atan2
+//   fm::asin    [-1, 1]: within 2.5 ulps, absolute <= 2.4e-7; outside: std::asin (NaN)
 //
 // dq::sin_cos, dq::atan_r, dq::atan2_r, dq::asin_r are what the core calls: these kernels
 // in the float build, the standard library's functions in the double build.

@@ -111,9 +111,11 @@ def main() -> int:
           f"{last['cycles']} cycles = {last['cycles'] / F_CPU * 1e6:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
           f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
-    print("  where the full step goes, by stage (instructions, cycles of the model, share of the cycles):")
+    print("  where the full step goes, by stage (instructions, cycles of the model, share of the cycles; "
+          f"then the cycles of the last full step, step {5 * (len(full) - 1)}, past the one-time work):")
+    last_cyc = {name: c for name, _, c in tr.stage_split(full[-1])}
     for name, n, c in tr.stage_split(worst):
-        print(f"    {n:7d} {c:7d} {100 * c / worst['cycles']:5.1f} %  {name}")
+        print(f"    {n:7d} {c:7d} {100 * c / worst['cycles']:5.1f} %  {last_cyc.get(name, 0):7d}  {name}")
     print("  by function (instructions, cycles; callees apart):")
     cyc = dict(tr.function_split([worst], "func_cycles"))
     for name, n in tr.function_split([worst])[:16]:

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -97,8 +99,7 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
   }
   real c[3], s[3];
   for (int i = 0; i < 3; ++i) {
-    c[i] = std::cos(out.joints.theta[i]);
-    s[i] = std::sin(out.joints.theta[i]);
+    sin_cos(out.joints.theta[i], s[i], c[i]);
   }
   const Status sd = dynamics_at(g, m, p_D, a_D, gravity_D, model, c, s, nullptr, out);
   return sd == Status::ok ? st : sd;

@@ -43,7 +43,9 @@ DQ_COLD Status validate(const DeltaGeometry& g) {
 }
 
 Vec3 delta_elbow(const DeltaGeometry& g, int i, real theta_i) {
-  return from_arm_plane(i, g.base_radius + g.upper_arm * std::cos(theta_i), -g.upper_arm * std::sin(theta_i));
+  real s, c;
+  sin_cos(theta_i, s, c);
+  return from_arm_plane(i, g.base_radius + g.upper_arm * c, -g.upper_arm * s);
 }
 
 namespace {
@@ -143,8 +145,7 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
       c[i] = (1 - t * t) * k;
       s[i] = 2 * t * k;
     } else {
-      c[i] = std::cos(theta[i]);
-      s[i] = std::sin(theta[i]);
+      sin_cos(theta[i], s[i], c[i]);
     }
   }
   if (!lower_assembly(g, p_D, c, s)) {
@@ -559,8 +560,8 @@ Status delta_joint_motion(const DeltaGeometry& g, const Vec3& p_D, const Vec3& v
   const real L = g.upper_arm;
   const real tol = singular_rcond() * L * g.lower_arm;
   for (int i = 0; i < 3; ++i) {
-    const real c = std::cos(out.theta[i]);
-    const real s = std::sin(out.theta[i]);
+    real s, c;
+    sin_cos(out.theta[i], s, c);
     const Vec3 si = p_D + from_arm_plane(i, g.platform_radius - g.base_radius - L * c, L * s);
     const Vec3 ei = from_arm_plane(i, -L * s, -L * c);
     const Vec3 e2i = from_arm_plane(i, -L * c, L * s);

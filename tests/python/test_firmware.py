@@ -131,3 +131,46 @@ def test_no_double_precision_or_soft_float_in_the_image(fw, image):
     assert not f64, f64[:5]
     soft = [ln for ln in lines if any(s in ln for s in SOFT_FLOAT)]
     assert not soft, soft[:5]
+
+
+def test_the_step_calls_the_float_kernels_not_newlib(fw):
+    """The step's trigonometry (R_WB, the CTF's pose, the position loop, the hold's IK) goes
+    through the float kernels (core/include/dq/float_math.hpp): none of these functions calls
+    newlib's sinf, cosf, tanf, atanf, atan2f, asinf or hypotf; the kernels themselves hand only
+    out-of-range arguments to sinf/cosf."""
+    b, _, _ = fw
+    dis = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(b / "dq_flight.elf")],
+                         capture_output=True, text=True, check=True).stdout
+    calls, func = {}, None
+    for ln in dis.splitlines():
+        if ln.endswith(">:"):
+            func = ln.split("<", 1)[1][:-2]
+            calls[func] = set()
+        elif func and "\tbl\t" in ln and "<" in ln:
+            calls[func].add(ln.rsplit("<", 1)[1].rstrip(">"))
+    libm = {"sinf", "cosf", "tanf", "atanf", "atan2f", "asinf", "hypotf"}
+    hot = ["rotation_from_euler", "delta_pose", "fk_point", "position_update", "delta_ik"]
+    seen = {h: [f for f in calls if h in f] for h in hot}
+    assert all(seen.values()), seen  # each is a function of the image
+    for h, fs in seen.items():
+        for f in fs:
+            assert not calls[f] & libm, (f, calls[f] & libm)
+    kernels = [f for f in calls if "2fm" in f]
+    assert any("sincos" in f for f in kernels) and any("atan" in f for f in kernels)
+    assert set().union(*(calls[f] for f in kernels)) & libm <= {"sinf", "cosf"}
+
+
+def test_the_cost_report_puts_each_function_in_its_stage():
+    import trace as tr
+
+    assert tr.stage_of("_ZN2dq3f3210pid_updateERKNS0_9PidParamsERNS0_8PidStateEffff").startswith("PIDs")
+    assert tr.stage_of("_ZN2dq3f322fm6sincosEfRfS2_").startswith("float kernels")
+    assert tr.stage_of("__kernel_cosf").startswith("libm")
+    assert tr.stage_of("_ZN2dq3f3214l1_update_intoERKNS0_8L1DesignERNS0_7L1StateERKNS0_7L1InputERNS0_8L1OutputE") \
+        == "L1, two axes"
+    assert tr.stage_of("_ZN2dq3f3216FlightController4stepEfRKNS0_7SensorsERKNS0_9SetpointsERNS0_22"
+                       "FlightControllerOutputE").startswith("controller glue")
+    assert tr.stage_of("no_such_function") == "other"
+    step = {"func": {"_ZN2dq3f322fm6sincosEfRfS2_": 10, "memcpy": 4}, "func_cycles": {"_ZN2dq3f322fm6sincosEfRfS2_": 15,
+                                                                                     "memcpy": 8}}
+    assert tr.stage_split(step)[0] == ("float kernels (sincos, atan, asin)", 10, 15)

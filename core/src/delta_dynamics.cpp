@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -97,8 +99,7 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Vec3&
   }
   real c[3], s[3];
   for (int i = 0; i < 3; ++i) {
-    c[i] = std::cos(out.joints.theta[i]);
-    s[i] = std::sin(out.joints.theta[i]);
+    sin_cos(out.joints.theta[i], s[i], c[i]);
   }
   const Status sd = dynamics_at(g, m, p_D, a_D, gravity_D, model, c, s, nullptr, out);
   return sd == Status::ok ? st : sd;
@@ -142,6 +143,8 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
   const real l = g.lower_arm;
   const Bodies b = bodies_of(m, L, model);
   const Vec3& gv = gravity_D;
+  // the divisions of every arm made once
+  const real inv_l = 1 / l, inv_l2 = 1 / (l * l), k1 = b.l1c / L;
   const Vec3 c_p = p_D + b.c_off;
 
   Vec3 E[3], Edd[3], P[3], f_perp[3];
@@ -163,13 +166,13 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     // rod centre acceleration (midpoint of the ends) and angular acceleration
     // wdot = s x sddot / l^2 (no spin about the rod: w . s = 0 at all times)
     const Vec3 a_c = (Edd[i] + a_D) / 2;
-    const Vec3 wdot = si.cross(sdd) / (l * l);
+    const Vec3 wdot = si.cross(sdd) * inv_l2;
     // moment of the rod about E: s x f_P = I2 wdot + s/2 x m2 (a_c - g)
     const Vec3 mom_E = b.I2 * wdot + (si / 2).cross(b.m2 * (a_c - gv));
     // its transverse solution (mom_E . s = 0): f_perp = (mom_E x s) / l^2
-    f_perp[i] = mom_E.cross(si) / (l * l);
+    f_perp[i] = mom_E.cross(si) * inv_l2;
     fperp_sum += f_perp[i];
-    S.col(i) = si / l;
+    S.col(i) = si * inv_l;
     W.col(i) = hinge_axis(i).cross(S.col(i));
   }
   // S = J_p^T / l (the pose's rows s_i are the same link vectors): det S = det J_p / l^3,
@@ -189,11 +192,16 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     // platform moments about its CoM: sum (P_i - c_p) x (-f_Pi) + sum kappa_i w^_i = 0
     moment += (P[i] - c_p).cross(f_P[i]);
   }
-  if (!(std::fabs(W.determinant()) > coplanar_tol())) {
+  // W kappa = moment by cofactors: the rows of W^-1 are w_j x w_k / det W
+  const Vec3 w0 = W.col(0), w1 = W.col(1), w2 = W.col(2);
+  const Vec3 c12 = w1.cross(w2), c20 = w2.cross(w0), c01 = w0.cross(w1);
+  const real detW = w0.dot(c12);
+  if (!(std::fabs(detW) > coplanar_tol())) {
     fill_nan(out);
     return Status::singular;
   }
-  out.couple = W.inverse() * moment;
+  const real inv_detW = 1 / detW;
+  out.couple = Vec3(c12.dot(moment), c20.dot(moment), c01.dot(moment)) * inv_detW;
   out.force_D.setZero();
   out.torque_D.setZero();
   for (int i = 0; i < 3; ++i) {
@@ -202,8 +210,8 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
     const real tdd = out.joints.theta_ddot[i];
     const Vec3 f_E = b.m2 * ((Edd[i] + a_D) / 2 - gv) - f_P[i];  // elbow -> rod
     const Vec3 arm = E[i] - B;
-    const Vec3 c1 = B + (b.l1c / L) * arm;
-    const Vec3 a1 = (b.l1c / L) * Edd[i];
+    const Vec3 c1 = B + k1 * arm;
+    const Vec3 a1 = k1 * Edd[i];
     // eq. 3.7 (re-derived): tau + u.[(E-B) x (-f_E)] + u.[(c1-B) x m1 g] = I1 thetaddot
     out.tau[i] = b.I1 * tdd + u.dot(arm.cross(f_E)) - u.dot((c1 - B).cross(b.m1 * gv));
     // hinge i passes to the base -F_B (force) and -(M_B + tau u) (moment about B):

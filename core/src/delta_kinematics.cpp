@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "dq/float_math.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -27,7 +29,7 @@ inline real singular_rcond() { return std::sqrt(kEps); }
 
 }  // namespace
 
-Status validate(const DeltaGeometry& g) {
+DQ_COLD Status validate(const DeltaGeometry& g) {
   const real lengths[4] = {g.base_radius, g.platform_radius, g.upper_arm, g.lower_arm};
   for (real v : lengths) {
     if (!std::isfinite(v) || !(v >= kDeltaLengthMin && v <= kDeltaLengthMax)) return Status::invalid_input;
@@ -41,7 +43,9 @@ Status validate(const DeltaGeometry& g) {
 }
 
 Vec3 delta_elbow(const DeltaGeometry& g, int i, real theta_i) {
-  return from_arm_plane(i, g.base_radius + g.upper_arm * std::cos(theta_i), -g.upper_arm * std::sin(theta_i));
+  real s, c;
+  sin_cos(theta_i, s, c);
+  return from_arm_plane(i, g.base_radius + g.upper_arm * c, -g.upper_arm * s);
 }
 
 namespace {
@@ -81,7 +85,7 @@ inline bool closure_half_angle(const DeltaGeometry& g, int i, const Vec3& p_D, r
 inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i, real& y_local) {
   real t;
   if (!closure_half_angle(g, i, p_D, t, y_local)) return false;
-  theta_i = 2 * std::atan(t);
+  theta_i = 2 * atan_r(t);
   return true;
 }
 
@@ -96,7 +100,11 @@ inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec
 }
 
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
-inline real passive_bound(const DeltaGeometry& g) { return g.lower_arm * std::sin(g.passive_max); }
+inline real passive_bound(const DeltaGeometry& g) {
+  real s, c;
+  sin_cos(g.passive_max, s, c);
+  return g.lower_arm * s;
+}
 
 // Sphere centre i: the elbow moved inward by the platform joint's offset,
 // C_i = Rz(phi_i) [R - r + L cos(theta_i), 0, -L sin(theta_i)].
@@ -129,7 +137,7 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
       theta.setConstant(kNaN);
       return p_D.allFinite() ? Status::unreachable : Status::invalid_input;
     }
-    theta[i] = 2 * std::atan(t);
+    theta[i] = 2 * atan_r(t);
     // cos, sin of theta = 2 atan(t) from t itself: (1 - t^2) / (1 + t^2), 2 t / (1 + t^2)
     // (the arm straight up, |t| huge or infinite, through the functions)
     if (std::fabs(t) < real(1e6)) {
@@ -137,8 +145,7 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
       c[i] = (1 - t * t) * k;
       s[i] = 2 * t * k;
     } else {
-      c[i] = std::cos(theta[i]);
-      s[i] = std::sin(theta[i]);
+      sin_cos(theta[i], s[i], c[i]);
     }
   }
   if (!lower_assembly(g, p_D, c, s)) {
@@ -221,10 +228,7 @@ inline Status fk_point(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, FkW
     p_D.setConstant(kNaN);
     return Status::invalid_input;
   }
-  for (int i = 0; i < 3; ++i) {
-    w.c[i] = std::cos(theta[i]);
-    w.s[i] = std::sin(theta[i]);
-  }
+  for (int i = 0; i < 3; ++i) sin_cos(theta[i], w.s[i], w.c[i]);
   return fk_from_trig(g, p_D, w);
 }
 
@@ -325,8 +329,7 @@ Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check
 DeltaJacobianParts delta_jacobian_parts(const DeltaGeometry& g, const Vec3& theta, const Vec3& p_D) {
   FkWork w;
   for (int i = 0; i < 3; ++i) {
-    w.c[i] = std::cos(theta[i]);
-    w.s[i] = std::sin(theta[i]);
+    sin_cos(theta[i], w.s[i], w.c[i]);
     w.C[i] = sphere_centre(g, i, w.c[i], w.s[i]);
   }
   DeltaJacobianParts out;
@@ -354,7 +357,10 @@ Status delta_pose(const DeltaGeometry& g, const Vec3& theta, DeltaPose& out) {
   out.Jp_inv.col(0) = c0 * inv;
   out.Jp_inv.col(1) = s2.cross(s0) * inv;
   out.Jp_inv.col(2) = s0.cross(s1) * inv;
-  out.jacobian = jacobian_conditioned(out.parts) ? Status::ok : Status::singular;
+  // jacobian_conditioned with the determinant above, squared: det^2 > eps prod |s_i|^2 is
+  // |det| / prod |s_i| > sqrt(eps) without the roots and the division
+  const real q = s0.squaredNorm() * s1.squaredNorm() * s2.squaredNorm();
+  out.jacobian = out.det_Jp * out.det_Jp > kEps * q ? Status::ok : Status::singular;
   return st;
 }
 
@@ -554,8 +560,8 @@ Status delta_joint_motion(const DeltaGeometry& g, const Vec3& p_D, const Vec3& v
   const real L = g.upper_arm;
   const real tol = singular_rcond() * L * g.lower_arm;
   for (int i = 0; i < 3; ++i) {
-    const real c = std::cos(out.theta[i]);
-    const real s = std::sin(out.theta[i]);
+    real s, c;
+    sin_cos(out.theta[i], s, c);
     const Vec3 si = p_D + from_arm_plane(i, g.platform_radius - g.base_radius - L * c, L * s);
     const Vec3 ei = from_arm_plane(i, -L * s, -L * c);
     const Vec3 e2i = from_arm_plane(i, -L * c, L * s);

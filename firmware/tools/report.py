@@ -1,6 +1,7 @@
 """Cost report of the flight code on the STM32F405 (firmware/report): flash and RAM,
 exact instructions per full controller step counted under emulation, cycles from the
-Cortex-M4 cost model of trace.py, share of the 500 Hz loop, worst case, stack high-water
+Cortex-M4 cost model of trace.py, where they go (by stage, trace.STAGES, and by function),
+share of the 500 Hz loop, worst case, stack high-water
 mark, the servo bus' time budget. The last line is machine-readable:
 insn_per_step=<n> est_us_168MHz=<x> flash_bytes=<n> ram_bytes=<n> stack_bytes=<n>
 (insn_per_step and est_us: the worst full step traced; flash_bytes: the flight core,
@@ -110,7 +111,12 @@ def main() -> int:
           f"{last['cycles']} cycles = {last['cycles'] / F_CPU * 1e6:.1f} us")
     print(f"  worst traced step: {worst_any['insns']} insn, {worst_any['cycles']} cycles; "
           f"double-precision instructions executed: {sum(s['double'] for s in traced)}")
-    print("  where a full step goes (instructions, cycles of the model, by function; callees apart):")
+    print("  where the full step goes, by stage (instructions, cycles of the model, share of the cycles; "
+          f"then the cycles of the last full step, step {5 * (len(full) - 1)}, past the one-time work):")
+    last_cyc = {name: c for name, _, c in tr.stage_split(full[-1])}
+    for name, n, c in tr.stage_split(worst):
+        print(f"    {n:7d} {c:7d} {100 * c / worst['cycles']:5.1f} %  {last_cyc.get(name, 0):7d}  {name}")
+    print("  by function (instructions, cycles; callees apart):")
     cyc = dict(tr.function_split([worst], "func_cycles"))
     for name, n in tr.function_split([worst])[:16]:
         print(f"    {n:7.0f} {cyc.get(name, 0):7.0f}  {_short(name)}")

@@ -113,10 +113,13 @@ CH6_FIGURES = ("peak_excited_axis_error_deg", "rms_excited_axis_error_deg", "pea
 
 
 def ch6_check(keys: list[str]) -> dict:
-    """Thesis 6.1 runs (deltaquad.studies.stabilisation) flown on the default plant and on
-    the 1 kHz fine plant (``physics.timestep = 0.001``): their peak figures side by side."""
+    """Thesis 6.1 runs (deltaquad.studies.stabilisation) flown on the default plant
+    (``physics.timestep = PLANT_TIMESTEP``: the runs' own files pin the 1 kHz plant, so the
+    default is set explicitly) and on the 1 kHz fine plant (``physics.timestep = 0.001``):
+    their peak figures side by side."""
     import tempfile
 
+    from deltaquad.sim.params import PLANT_TIMESTEP
     from deltaquad.studies.stabilisation import metrics as M
     from deltaquad.studies.stabilisation import runs as SR
 
@@ -124,7 +127,8 @@ def ch6_check(keys: list[str]) -> dict:
     out = {}
     for k in keys:
         res = {}
-        for label, ov in (("default", ()), ("fine 1 ms", ("physics.timestep=0.001",))):
+        for label, ov in (("default", (f"physics.timestep={PLANT_TIMESTEP!r}",)),
+                          ("fine 1 ms", ("physics.timestep=0.001",))):
             with tempfile.TemporaryDirectory() as d:
                 m = run_scenario(SR.scenario(by_key[k], overrides=ov), Path(d) / "run")
                 res[label] = {"termination": m["termination"], **{f: M.run_metrics(by_key[k], Path(d) / "run")[f]

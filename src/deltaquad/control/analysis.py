@@ -23,6 +23,7 @@ by closing it with whole-sample delays.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.linalg as sla
@@ -132,6 +133,48 @@ class DiscreteLoop:
         return float(max(abs(np.linalg.eigvals(M))))
 
 
+#: The L1's states in the sampled loops: predictor x_hat (6), the filters' z_c (2) and z_u (5),
+#: the motor model's torque (1).
+_L1_STATES = 6 + 2 + 5 + 1
+
+
+def _cascade_blocks(params: FlightControllerParams, axis: int) -> SimpleNamespace:
+    """The attitude controller's gains and the L1's matrices of ``axis`` (the core's design),
+    as :func:`_cascade_step` uses them."""
+    d = _axis_design(params, axis)
+    ax = (params.attitude.roll, params.attitude.pitch)[axis]
+    return SimpleNamespace(
+        T=d.Ts, kP2=ax.angle.kp, kI2=ax.angle.ki, kD=ax.angle.kd, ad=1 - np.exp(-d.Ts / ax.angle.tau_d),
+        kP1=ax.rate.kp, kI1=ax.rate.ki, motor_alpha=d.motor_alpha,
+        **{k: np.asarray(getattr(d, k)) for k in ("eAT", "K", "Fc", "Gc", "Hc", "Fu", "Gu", "Hu", "Du", "PhiBm",
+                                                  "PhiBum", "PhiBr")})
+
+
+def _cascade_step(b: SimpleNamespace, c: np.ndarray, phi: float, w: float, r: float, l1: bool):
+    """One sample of the baseline cascade (pid.hpp: the D filter first, the integrators after
+    use) and, with ``l1``, the L1 (its reference model driven by PhiBr r), on the angle
+    command r, the angle phi and the rate w. c = [x_I2, x_D, x_I1] (+ the L1's states, see
+    _L1_STATES). Returns the torque command u_b + u_a and the next c."""
+    xI2, xD, xI1 = c[0:3]
+    xD_new = xD + b.ad * (w - xD)
+    wc = b.kP2 * (r - phi) + b.kI2 * xI2 - b.kD * xD_new
+    ub = b.kP1 * (wc - w) + b.kI1 * xI1
+    ua = 0.0
+    out = np.zeros(len(c))
+    if l1:
+        xh, zc, zu, tmod = c[3:9], c[9:11], c[11:16], c[16]
+        xm = np.array([phi, w, tmod, xI1, xI2, xD_new])
+        sig = b.K @ (xh - xm)
+        zc = b.Fc @ zc + b.Gc * sig[0]
+        zu = b.Fu @ zu + b.Gu @ sig[1:]
+        ua = -(b.Hc @ zc) - (b.Hu @ zu + b.Du @ sig[1:])
+        out[3:9] = b.eAT @ xh + b.PhiBr.ravel() * r + b.PhiBm * (ua + sig[0]) + b.PhiBum @ sig[1:]
+        out[9:11], out[11:16] = zc, zu
+        out[16] = tmod + b.motor_alpha * (ub + ua - tmod)
+    out[0:3] = [xI2 + b.T * (r - phi), xD_new, xI1 + b.T * (wc - w)]
+    return ub + ua, out
+
+
 def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *, l1: bool = True,
                   payload: bool = False) -> DiscreteLoop:
     """The sampled roll (axis 0) or pitch (1) loop at Ts, baseline (+ L1), broken at the plant input.
@@ -143,52 +186,28 @@ def loop_discrete(params: FlightControllerParams | None = None, axis: int = 0, *
     feedback and the reaction torque itself are feedforward (outside this loop); the
     estimator's quasi-static gate only ever opens this loop further."""
     params = params or FlightControllerParams()
-    d = _axis_design(params, axis)
-    T = d.Ts
-    ax = (params.attitude.roll, params.attitude.pitch)[axis]
-    kP2, kI2, kD, td = ax.angle.kp, ax.angle.ki, ax.angle.kd, ax.angle.tau_d
-    kP1, kI1 = ax.rate.kp, ax.rate.ki
+    b = _cascade_blocks(params, axis)
+    T = b.T
     J, tm = params.inertia_total[axis], params.quad.motor_tau
     # plant [phi, w, tau], ZOH
     Ac = np.array([[0, 1, 0], [0, 0, 1 / J], [0, 0, -1 / tm]])
     Bc = np.array([[0], [0], [1 / tm]])
     E = sla.expm(np.block([[Ac, Bc], [np.zeros((1, 4))]]) * T)
     Ap, Bp = E[:3, :3], E[:3, 3:]
-    ad = 1 - np.exp(-T / td)
-    eAT, K = np.asarray(d.eAT), np.asarray(d.K)
-    Fc, Gc, Hc = np.asarray(d.Fc), np.asarray(d.Gc), np.asarray(d.Hc)
-    Fu, Gu, Hu, Du = np.asarray(d.Fu), np.asarray(d.Gu), np.asarray(d.Hu), np.asarray(d.Du)
-    PhiBm, PhiBum = np.asarray(d.PhiBm), np.asarray(d.PhiBum)
-    n_l1 = 6 + 2 + 5 + 1 if l1 else 0
-    n = 3 + 3 + n_l1 + (1 if payload else 0)
+    n_c = 3 + (_L1_STATES if l1 else 0)
+    n = 3 + n_c + (1 if payload else 0)
     a_p = 1 - np.exp(-T / params.arm_ff.payload_tau)
 
     def f(x, up):
-        phi, w, tau = x[0:3]
-        xI2, xD, xI1 = x[3:6]
-        # baseline, pid.hpp: D filter first, integrators after use (r = 0)
-        xD_new = xD + ad * (w - xD)
-        wc = kP2 * (-phi) + kI2 * xI2 - kD * xD_new
-        ub = kP1 * (wc - w) + kI1 * xI1
-        ua = 0.0
+        u, c = _cascade_step(b, x[3:3 + n_c], x[0], x[1], 0.0, l1)
         out = np.zeros(n)
-        if l1:
-            xh, zc, zu, tmod = x[6:12], x[12:14], x[14:19], x[19]
-            xm = np.array([phi, w, tmod, xI1, xI2, xD_new])
-            sig = K @ (xh - xm)
-            zc = Fc @ zc + Gc * sig[0]
-            zu = Fu @ zu + Gu @ sig[1:]
-            ua = -(Hc @ zc) - (Hu @ zu + Du @ sig[1:])
-            out[6:12] = eAT @ xh + PhiBm * (ua + sig[0]) + PhiBum @ sig[1:]
-            out[12:14], out[14:19] = zc, zu
-            out[19] = tmod + d.motor_alpha * (ub + ua - tmod)
         out[0:3] = Ap @ x[0:3] + Bp[:, 0] * up
-        out[3:6] = [xI2 + T * (-phi), xD_new, xI1 + T * (wc - w)]
+        out[3:3 + n_c] = c
         if payload:
             tp = x[n - 1]
-            out[n - 1] = tp - a_p * (ub + ua)
-            return out, ub + ua - tp
-        return out, ub + ua
+            out[n - 1] = tp - a_p * u
+            return out, u - tp
+        return out, u
 
     A = np.zeros((n, n))
     C = np.zeros((1, n))
@@ -206,11 +225,8 @@ def _attitude_closed(params: FlightControllerParams, axis: int, l1: bool, g: flo
     (v, p), v' = g angle. The same blocks as :func:`loop_discrete` (baseline PID/PI and the
     L1 with the core's matrices), each given the command r: the angle error r - angle, the
     L1's reference model driven by PhiBr r."""
-    d = _axis_design(params, axis)
-    T = d.Ts
-    ax = (params.attitude.roll, params.attitude.pitch)[axis]
-    kP2, kI2, kD, td = ax.angle.kp, ax.angle.ki, ax.angle.kd, ax.angle.tau_d
-    kP1, kI1 = ax.rate.kp, ax.rate.ki
+    b = _cascade_blocks(params, axis)
+    T = b.T
     J, tm = params.inertia_total[axis], params.quad.motor_tau
     # plant [angle, w, tau, v, p], ZOH on the torque command
     Ac = np.zeros((5, 5))
@@ -219,33 +235,14 @@ def _attitude_closed(params: FlightControllerParams, axis: int, l1: bool, g: flo
     Bc[2, 0] = 1 / tm
     E = sla.expm(np.block([[Ac, Bc], [np.zeros((1, 6))]]) * T)
     Ap, Bp = E[:5, :5], E[:5, 5:]
-    ad = 1 - np.exp(-T / td)
-    eAT, K = np.asarray(d.eAT), np.asarray(d.K)
-    Fc, Gc, Hc = np.asarray(d.Fc), np.asarray(d.Gc), np.asarray(d.Hc)
-    Fu, Gu, Hu, Du = np.asarray(d.Fu), np.asarray(d.Gu), np.asarray(d.Hu), np.asarray(d.Du)
-    PhiBm, PhiBum, PhiBr = np.asarray(d.PhiBm), np.asarray(d.PhiBum), np.asarray(d.PhiBr)
-    n = 5 + 3 + (14 if l1 else 0)
+    n_c = 3 + (_L1_STATES if l1 else 0)
+    n = 5 + n_c
 
     def f(x, r):
-        phi, w = x[0], x[1]
-        xI2, xD, xI1 = x[5:8]
-        xD_new = xD + ad * (w - xD)
-        wc = kP2 * (r - phi) + kI2 * xI2 - kD * xD_new
-        ub = kP1 * (wc - w) + kI1 * xI1
-        ua = 0.0
+        u, c = _cascade_step(b, x[5:5 + n_c], x[0], x[1], r, l1)
         out = np.zeros(n)
-        if l1:
-            xh, zc, zu, tmod = x[8:14], x[14:16], x[16:21], x[21]
-            xm = np.array([phi, w, tmod, xI1, xI2, xD_new])
-            sig = K @ (xh - xm)
-            zc = Fc @ zc + Gc * sig[0]
-            zu = Fu @ zu + Gu @ sig[1:]
-            ua = -(Hc @ zc) - (Hu @ zu + Du @ sig[1:])
-            out[8:14] = eAT @ xh + PhiBr.ravel() * r + PhiBm * (ua + sig[0]) + PhiBum @ sig[1:]
-            out[14:16], out[16:21] = zc, zu
-            out[21] = tmod + d.motor_alpha * (ub + ua - tmod)
-        out[0:5] = Ap @ x[0:5] + Bp[:, 0] * (ub + ua)
-        out[5:8] = [xI2 + T * (r - phi), xD_new, xI1 + T * (wc - w)]
+        out[0:5] = Ap @ x[0:5] + Bp[:, 0] * u
+        out[5:5 + n_c] = c
         return out
 
     A = np.column_stack([f(np.eye(n)[i], 0.0) for i in range(n)])

@@ -32,6 +32,16 @@ void sb_check(dq_sb_status_t st, const char* what) {
   if (st != DQ_SB_OK) throw nb::value_error((std::string(what) + ": " + dq_sb_status_name(st)).c_str());
 }
 
+// Three servos given as (id, zero_tick, direction) into the driver's calibration.
+void servos_from(const std::vector<std::tuple<int, float, int>>& servos, dq_sb_servo_t s[3]) {
+  for (int i = 0; i < 3; ++i) {
+    const auto& [id, zero, dir] = servos[i];
+    if (id < 0 || id > 253 || (dir != 1 && dir != -1))
+      throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
+    s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
+  }
+}
+
 dq_params_t params_from_bytes(const nb::bytes& b) {
   if (b.size() != sizeof(dq_params_t))
     throw nb::value_error(("parameter blob is " + std::to_string(b.size()) + " bytes, dq_params_t is " +
@@ -177,12 +187,7 @@ void bind_firmware(nb::module_& m) {
         if (servos.size() != 3 || theta.size() != 3 || rate.size() != 3)
           throw nb::value_error("goal_packet takes 3 servos (id, zero_tick, direction), 3 angles, 3 rate limits");
         dq_sb_servo_t s[3];
-        for (int i = 0; i < 3; ++i) {
-          const auto& [id, zero, dir] = servos[i];
-          if (id < 0 || id > 253 || (dir != 1 && dir != -1))
-            throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
-          s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
-        }
+        servos_from(servos, s);
         uint8_t out[DQ_SB_MAX_PACKET];
         size_t n = 0;
         int clamped = 0;
@@ -256,12 +261,7 @@ void bind_firmware(nb::module_& m) {
         if (servos.size() != 3 || replies.size() != 3)
           throw nb::value_error("read_cycle takes 3 servos (id, zero_tick, direction) and 3 replies");
         dq_sb_servo_t s[3];
-        for (int i = 0; i < 3; ++i) {
-          const auto& [id, zero, dir] = servos[i];
-          if (id < 0 || id > 253 || (dir != 1 && dir != -1))
-            throw nb::value_error("servo id must be 0..253 and direction +1 or -1");
-          s[i] = dq_sb_servo_t{uint8_t(id), zero, int8_t(dir)};
-        }
+        servos_from(servos, s);
         if (baud == 0) throw nb::value_error("baud must be > 0");
         if (!(return_delay_us >= 0.0f && return_delay_us <= 508.0f))
           throw nb::value_error(("return_delay_us " + std::to_string(return_delay_us) +

@@ -503,7 +503,7 @@ TEST(FlightController, PayloadEstimateFromTheServoLoad) {
   EXPECT_NEAR(o.telemetry.payload.mass, real(0.05), real(0.003));
   EXPECT_EQ(o.telemetry.payload.offset_D, Vec3(Vec3::Zero()));
   EXPECT_NEAR(o.telemetry.force_ff_B.z(), o.telemetry.payload.mass * p.position.gravity, real(0.01));
-  // no readings: the residual-torque estimator (the old path) is not mixed in
+  // no readings: the residual-torque estimator (the path without loads) is not mixed in
   sn.tau_load.setConstant(kNaN);
   for (int k = 0; k < 500; ++k) o = fc.step(real(0.002), sn, sp);
   EXPECT_NEAR(o.telemetry.payload.mass, real(0.05), real(0.003));

@@ -488,16 +488,17 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
       if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
     }
-    const bool slow = tm.ctf.status == Status::ok &&
-                      tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate &&
-                      sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.static_rate;
+    // the CTF model's joint rates and the body rates below `rate`
+    const auto turning_slower_than = [&](real rate) {
+      return tm.ctf.status == Status::ok && tm.ctf.theta_dot.cwiseAbs().maxCoeff() < rate &&
+             sn.rate_B.cwiseAbs().maxCoeff() < rate;
+    };
+    const bool slow = turning_slower_than(p_.arm_ff.static_rate);
     // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
     // built-in Delta model's static load at the present positions, in the gravity the arm feels.
     // Slow: the CTF model's joint rates and the body rates below load_rate (a planned move and
     // a fast swing are left out; the end-effector hold's small corrections average out)
-    const bool load_slow = tm.ctf.status == Status::ok &&
-                           tm.ctf.theta_dot.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate &&
-                           sn.rate_B.cwiseAbs().maxCoeff() < p_.arm_ff.load_rate;
+    const bool load_slow = turning_slower_than(p_.arm_ff.load_rate);
     // (the static model is evaluated only on the readings the gate lets through)
     if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick && load_slow &&
         sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {

@@ -205,7 +205,6 @@ typedef struct {
   float force_ff_B[3];   /* external feedforward force on the airframe, into the position loop [N] */
   float tau_load[3];     /* servo present loads as read over the bus, +theta [N m]; NaN: none (payload estimate) */
 } dq_arm_inputs_t;
-#define DQ_ARM_INPUTS_TAU_LOAD 1 /* dq_arm_inputs_t has tau_load */
 
 typedef struct {
   float omega[4];       /* rotor speeds, rotors 1..4 (front-right, back-right, back-left, front-left) [rad/s] */

@@ -137,6 +137,19 @@ struct NoisyImu {
   }
 };
 
+// n periods with every input alive (a noisy IMU, a fix and a packet every 5 periods);
+// returns the last output.
+HealthOutput healthy_periods(const HealthParams& p, HealthState& s, HealthInput& in, NoisyImu& imu, int n) {
+  HealthOutput o;
+  for (int k = 0; k < n; ++k) {
+    imu.sample(in);
+    in.mocap_fixes += k % 5 == 0;
+    in.radio_packets += k % 5 == 0;
+    o = health_update(p, s, in);
+  }
+  return o;
+}
+
 }  // namespace
 
 TEST(Health, NoisyImuAndLiveLinksRaiseNothing) {
@@ -162,12 +175,7 @@ TEST(Health, StuckImuIsDetectedAfterItsSampleCountAndHolds) {
   HealthInput in = monitored_input();
   NoisyImu imu;
   HealthOutput o;
-  for (int k = 0; k < 100; ++k) {
-    imu.sample(in);
-    in.mocap_fixes += k % 5 == 0;
-    in.radio_packets += k % 5 == 0;
-    o = health_update(p, s, in);
-  }
+  o = healthy_periods(p, s, in, imu, 100);
   ASSERT_EQ(o.flags, 0u);
   // stuck from here: the same sample every period; detected after imu_stuck_samples IMU periods
   int k = 0;
@@ -223,12 +231,7 @@ TEST(Health, LostMocapAndRadioAreDetectedAfterTheirPeriodsAndALongHoldLands) {
     HealthInput in = monitored_input();
     NoisyImu imu;
     HealthOutput o;
-    for (int k = 0; k < 100; ++k) {
-      imu.sample(in);
-      in.mocap_fixes += k % 5 == 0;
-      in.radio_packets += k % 5 == 0;
-      o = health_update(p, s, in);
-    }
+    o = healthy_periods(p, s, in, imu, 100);
     ASSERT_EQ(o.flags, 0u);
     const std::uint32_t bit = which == 0 ? kHealthMocapLost : kHealthRadioLost;
     const real period = which == 0 ? in.mocap_period : in.radio_period;

@@ -127,6 +127,8 @@ int main(void) {
   put("arm_theta0", last_arm.theta_meas[0]);
   put("arm_theta1", last_arm.theta_meas[1]);
   printf("arm_theta2_nan=%d\n", isnan(last_arm.theta_meas[2]));
+  put("arm_tau0", last_arm.tau_load[0]);
+  printf("arm_tau1_nan=%d\n", isnan(last_arm.tau_load[1]));
   /* no setpoint (commander idle): rotors off, no step */
   sp.mode.z = modeDisable;
   const int before = n_steps;

@@ -421,9 +421,8 @@ def test_planned_mission_flies_on_workers_that_cannot_read_its_plan(tmp_path):
 
 
 def test_runs_per_task_is_guided_by_the_runs_left():
-    from deltaquad.campaign.engine import MAX_RUNS_PER_TASK, runs_per_task
+    from deltaquad.campaign.engine import runs_per_task
 
-    assert MAX_RUNS_PER_TASK == 4
     assert [runs_per_task(n, 2) for n in (1, 15, 16, 31, 32, 47, 48, 64, 300, 10_000)] == [1, 1, 1, 1, 2, 2, 3, 4, 4, 4]
     assert runs_per_task(300, 2, cap=1) == 1 and runs_per_task(100, 0) == 4  # no thread yet: as for one
     # a campaign's tasks: every run exactly once, large tasks first, single runs at the end

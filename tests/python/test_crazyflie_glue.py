@@ -71,6 +71,9 @@ def test_servo_readings_reach_the_step_as_theta_meas(glue):
     assert glue["arm_theta0"] == 0.25
     assert glue["arm_theta1"] == -0.125
     assert glue["arm_theta2_nan"] == 1
+    # the present loads the same way, into tau_load
+    assert glue["arm_tau0"] == 1.5
+    assert glue["arm_tau1_nan"] == 1
 
 
 def test_generated_parameters_are_current():

@@ -135,8 +135,8 @@ def test_cli_faults_only_an_unknown_fault_and_plot_into_a_directory(tmp_path):
      r"trajectory\.vehicle\.segments\[0\]\.t = -1e\+300 is invalid: must be >= -100000"),
 ])
 def test_scenario_times_are_bounded(raw, msg):
-    """Found by the long fuzz run: a settle of 1.7e308 s overflowed the setpoint sampling
-    (times rounded to the microsecond) instead of being refused."""
+    """A settle of 1.7e308 s would overflow the setpoint sampling (times rounded to the
+    microsecond): it is refused with the field named."""
     from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
 
     with pytest.raises(ScenarioError, match=msg):
@@ -153,9 +153,8 @@ def test_scenario_times_are_bounded(raw, msg):
      r"trajectory\.vehicle\.segments\[0\]\.duration = 1e-224 is invalid: must be >= 1e-06"),
 ])
 def test_trajectory_values_are_bounded(raw, msg):
-    """Found by the long fuzz run: a start position of 1.7e308 m overflowed the linear
-    interpolation to the segment's end, a 1e-224 s minimum-jerk segment its 1/T^5,
-    instead of being refused."""
+    """A start position of 1.7e308 m would overflow the linear interpolation to the segment's
+    end, a 1e-224 s minimum-jerk segment its 1/T^5: both are refused with the field named."""
     from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
 
     with pytest.raises(ScenarioError, match=msg):

@@ -109,6 +109,7 @@ def test_reader_cycle_conversions_counters_and_age(host):
         assert host[f"cycle_packet{i}_id"] == i + 1 and host[f"cycle_packet{i}_addr"] == 36
         assert host[f"cycle_reply{i}"] == "ok"
     assert host["cycle_done"] == 1
+    assert host["reader_init"] == "ok"
     assert host["reader_init_bad_direction"] == "bad argument"
     assert host["before_any_theta0_isnan"] == 1
     # ticks 612, 400, 530 at zeros 512, 480, 530 and directions +1, -1, +1

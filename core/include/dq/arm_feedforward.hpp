@@ -129,7 +129,7 @@ struct PayloadLoadState {
 };
 
 // tau_load: the servos' present load [N m]; tau_arm, s: delta_static_load at the present
-// positions; slow: the joints and the airframe turn slower than static_rate; dt: time since
+// positions; slow: the joints and the airframe turn slower than load_rate; dt: time since
 // the last reading [s]. A reading with a non-finite value, or taken while not slow, leaves the
 // estimate as it is. Returns the estimate (finite, in [0, payload_max]).
 real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,

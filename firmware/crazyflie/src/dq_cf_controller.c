@@ -20,8 +20,7 @@
  * dqCfServoBusSend and dqCfServoBusLatest are weak here (no bus: no readings): the RS-485
  * bus of dq_cf_servo_uart.c (the firmware's UART2 with the transceiver's direction enable,
  * the servos read back after each goal write) replaces them in the firmware build; the
- * suite compiles this file alone. The present loads go to dq_arm_inputs_t.tau_load when
- * dq_flight.h has it (DQ_ARM_INPUTS_TAU_LOAD defined). */
+ * suite compiles this file alone. The present loads go to dq_arm_inputs_t.tau_load. */
 #include <math.h>
 #include <string.h>
 
@@ -72,12 +71,8 @@ void dqCfArmInputs(dq_arm_inputs_t* arm) {
   memset(arm, 0, sizeof *arm);
   dqCfServoBusLatest(arm->theta_meas, torque);
   for (int i = 0; i < 3; ++i) {
-    arm->theta_ahead[i] = NAN;
-    arm->torque_ff_B[i] = 0.0f;
-    arm->force_ff_B[i] = 0.0f;
-#ifdef DQ_ARM_INPUTS_TAU_LOAD
+    arm->theta_ahead[i] = NAN; /* no preview; the external feedforward stays 0 (memset) */
     arm->tau_load[i] = torque[i];
-#endif
   }
 }
 

@@ -59,6 +59,13 @@ def pick_place_section(out: Path, quick: bool) -> tuple[Section, dict]:
     est_text = ("no payload estimate." if est is None else
                 f"the payload estimate from the servos' present load, {est:.1f} g over the carry against the box's "
                 f"{box_g:.0f} g ({est - box_g:+.1f} g).")
+    def mm(v):  # a figure the judge leaves None when the flight gave no samples for it
+        return "n/a" if v is None else f"{v:.1f}"
+
+    ee = [v for v in (d.get("ee_world_error_grasp_mm"), d.get("ee_world_error_place_mm")) if v is not None]
+    vt = d.get("max_vehicle_tracking_error_mm")
+    vt_goal = ("not measured)." if vt is None else "met)." if vt <= 20 else
+               "not met; docs/missions.md, \"Tracking\", says where it comes from).")
     text = ("The job the vehicle exists for, planned and flown end to end (docs/missions.md): take-off from the "
             "floor, approach shelf A, grasp a box with an adhesion pad, lift it, carry it over a wall to shelf B, "
             "place it, release, retreat and land. The approach, the carry and the transit are planned by the "
@@ -66,12 +73,10 @@ def pick_place_section(out: Path, quick: bool) -> tuple[Section, dict]:
             "box grown down to the arm and the box), the other legs are vertical minimum-jerk moves; the legs are "
             "stitched into one smooth reference. The box is a free body resting on the shelf by contact, its mass "
             "unknown to the controller; the mission counts as completed only when the box ends at rest on shelf B "
-            f"within its tolerance. Delta: {d['termination']}, box {d['place_error_mm']:.1f} mm from its target, "
-            f"end effector within {max(d['ee_world_error_grasp_mm'] or 0, d['ee_world_error_place_mm'] or 0):.1f} mm "
+            f"within its tolerance. Delta: {d['termination']}, box {mm(d.get('place_error_mm'))} mm from its target, "
+            f"end effector within {mm(max(ee) if ee else None)} mm "
             f"of its plan over the grasp and place windows, vehicle tracking error up to "
-            f"{d['max_vehicle_tracking_error_mm']:.1f} mm (goal 20 mm: "
-            + ("met)." if d["max_vehicle_tracking_error_mm"] <= 20 else
-               "not met; docs/missions.md, \"Tracking\", says where it comes from).")
+            f"{mm(vt)} mm (goal 20 mm: " + vt_goal
             + f" Position loops designed for tracking: x and y {xy.gain_margin_db:.1f} dB / {xy.phase_margin_deg:.0f} deg "
             f"at {xy.w_gc:.1f} rad/s, z {z.gain_margin_db:.1f} dB / {z.phase_margin_deg:.0f} deg at {z.w_gc:.1f} rad/s "
             f"(sampled loops, deltaquad.control.analysis.position_margins); " + est_text

@@ -20,9 +20,12 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     out = tmp_path / "run"
-    # 0.25 s chunks so that several parts land before the kill; perfect sensors for speed
+    # parts of 1 s made of four 0.25 s chunks (by simulated time only), so that several parts
+    # land before the kill; perfect sensors for speed; 120 s, so that the run (at 100x real
+    # time or more) is still flying when the kill comes
     args = [sys.executable, "-m", "deltaquad.cli", "run", str(ROOT / "scenarios" / "hover.toml"), "--out", str(out),
-            "--duration", "30", "--no-progress", "--set", "logging.chunk_s=0.25", "--set", "sensors.perfect=true"]
+            "--set", "duration=120", "--no-progress", "--set", "logging.chunk_s=0.25", "--set", "logging.part_s=1.0",
+            "--set", "logging.part_wall_s=inf", "--set", "sensors.perfect=true"]
     proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     rng = np.random.default_rng(17)
     try:
@@ -43,14 +46,14 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     n = len(truth["t"])
     from deltaquad.sim.scenario import load_scenario
 
-    rows = round(0.25 * load_scenario(ROOT / "scenarios" / "hover.toml").logging.truth_hz)  # one chunk's
-    assert n >= 3 * rows and n % rows == 0  # whole chunks only
+    rows = round(1.0 * load_scenario(ROOT / "scenarios" / "hover.toml").logging.truth_hz)  # one part's
+    assert n >= 3 * rows and n % rows == 0  # whole parts only: the chunks after the last part are lost
     assert np.all(np.diff(truth["t"]) > 0) and truth["t"][0] == 0.0
     assert pq.read_table(out / "log" / "truth").num_rows == n  # pyarrow skips dot-files too
     m = summarise(out)
     assert m["partial"] is True and m["termination"] == "incomplete"
-    # planned: the 5 s settle hover and the 30 s experiment, in sim time like sim_time_s
-    assert 0.7 <= m["sim_time_s"] < 35.0 and m["planned_duration_s"] == 35.0 and m["settle_s"] == 5.0
+    # planned: the 5 s settle hover and the 120 s experiment, in sim time like sim_time_s
+    assert 2.9 <= m["sim_time_s"] < 125.0 and m["planned_duration_s"] == 125.0 and m["settle_s"] == 5.0
     assert m["max_position_error_m"] < 0.2  # a hover in light wind, not a drift away
     left = temp_leftovers(out)  # ours, and the part the kill interrupted if it struck mid-write
     assert tmp in left and all(p.name.startswith(".part-") and p.name.endswith(".parquet.tmp") for p in left)

@@ -1,10 +1,17 @@
-"""The Parquet log writer: background and in-line writing give the same parts; a
-failure in the background thread surfaces in the caller."""
+"""The Parquet log writer: background and in-line writing give the same parts; the rows
+between two cuts make one part per stream; a failure in the background thread surfaces
+in the caller; the runner cuts a part every ``logging.part_s`` of simulated time (whole
+chunks), sooner after ``logging.part_wall_s`` of wall time, and at the end."""
+
+from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 from deltaquad.sim.logio import LogWriter, read_stream_numpy
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_background_writer_matches_inline_and_keeps_part_order(tmp_path):
@@ -14,13 +21,38 @@ def test_background_writer_matches_inline_and_keeps_part_order(tmp_path):
         w = LogWriter(tmp_path / str(bg), background=bg, queue_parts=1)
         for c in chunks:
             w.append("s", ["t", "a", "b"], c)
+            w.cut()
         w.close()
-        assert w.rows["s"] == 14 and w.parts["s"] == 3
+        assert w.rows["s"] == 14 and w.parts["s"] == 3  # the empty chunk makes no part
     a = read_stream_numpy(tmp_path / "True", "s")
     b = read_stream_numpy(tmp_path / "False", "s")
     for k in ("t", "a", "b"):
         np.testing.assert_array_equal(a[k], b[k])
     np.testing.assert_array_equal(a["a"], np.concatenate(chunks)[:, 1])
+
+
+def test_rows_between_cuts_make_one_part_per_stream(tmp_path):
+    rng = np.random.default_rng(5)
+    a = [rng.normal(size=(n, 2)) for n in (4, 3, 6)]
+    b = [rng.normal(size=(n, 4)) for n in (2, 2, 1)]
+    w = LogWriter(tmp_path, background=True)
+    for i in range(3):
+        w.append("a", ["t", "x"], a[i])
+        w.append("b", ["t", "x", "y", "z"], b[i])
+        if i == 1:
+            assert w.pending_rows("a") == 7 and w.pending_rows("b") == 4
+            w.cut()
+            assert w.pending_rows("a") == 0
+    w.append("c", ["t", "q"], np.zeros((0, 2)))  # a stream that never gets a row
+    w.close()  # the last part of each stream: the writer thread and the caller together
+    assert w.parts == {"a": 2, "b": 2}  # "c": only its empty part (close)
+    for s, chunks, first in (("a", a, 7), ("b", b, 4)):
+        parts = sorted((tmp_path / "log" / s).glob("part-*.parquet"))
+        assert [p.name for p in parts] == ["part-00000.parquet", "part-00001.parquet"]
+        assert pq.read_table(parts[0]).num_rows == first  # the first two appends, one part
+        got = read_stream_numpy(tmp_path, s)
+        np.testing.assert_array_equal(np.column_stack([got[c] for c in got]), np.concatenate(chunks))
+    assert read_stream_numpy(tmp_path, "c")["q"].size == 0  # an empty part: it still reads as a table
 
 
 def test_background_write_error_is_raised_in_the_caller(tmp_path, monkeypatch):
@@ -32,5 +64,70 @@ def test_background_write_error_is_raised_in_the_caller(tmp_path, monkeypatch):
     monkeypatch.setattr(logio, "_write_part", disk_full)
     w = LogWriter(tmp_path, background=True)
     w.append("s", ["t", "a"], np.zeros((3, 2)))
+    w.cut()
     with pytest.raises(OSError, match="disk full"):
         w.close()
+
+
+def _part_rows(out, stream="truth"):
+    return [pq.read_table(p).num_rows for p in sorted((out / "log" / stream).glob("part-*.parquet"))]
+
+
+def test_runner_cuts_parts_every_part_s_of_whole_chunks(tmp_path):
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+
+    base = ["duration=1.1", "trajectory.settle=0.0", "sensors.perfect=true", "logging.chunk_s=0.1"]
+    s = load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=0.4", "logging.part_wall_s=inf"])
+    per_s = s.logging.truth_hz
+    m = run_scenario(s, tmp_path / "a")
+    assert m["termination"] == "completed"
+    # 0.4 s = 4 chunks per part; the end's 0.3 s in the last part
+    assert _part_rows(tmp_path / "a") == [round(0.4 * per_s), round(0.4 * per_s), round(0.3 * per_s)]
+    assert _part_rows(tmp_path / "a", "air") == [40, 40, 30]  # every stream cut at the same times (100 Hz)
+    # part_s below a chunk: a part per chunk
+    run_scenario(load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=0.01"]), tmp_path / "b")
+    assert _part_rows(tmp_path / "b") == [round(0.1 * per_s)] * 11
+    # a wall time already past at every chunk: a part per chunk, whatever part_s says
+    run_scenario(load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=100",
+                                                                    "logging.part_wall_s=1e-9"]), tmp_path / "c")
+    assert _part_rows(tmp_path / "c") == [round(0.1 * per_s)] * 11
+    for d in "abc":  # the same log, cut differently
+        got = read_stream_numpy(tmp_path / d, "truth")
+        ref = read_stream_numpy(tmp_path / "a", "truth")
+        for k in ref:
+            np.testing.assert_array_equal(got[k], ref[k])
+
+
+def test_part_settings_are_validated():
+    from deltaquad.sim.scenario import ScenarioError, load_scenario
+
+    for bad, msg in (("logging.part_s=0", "part_s = 0"), ("logging.part_wall_s=-1", "part_wall_s = -1"),
+                     ("logging.part_s=inf", "part_s = inf")):
+        with pytest.raises((ScenarioError, ValueError), match=msg):
+            load_scenario(ROOT / "scenarios" / "hover.toml", [bad])
+
+
+def test_an_interrupted_run_writes_the_rows_taken(tmp_path):
+    """A Python controller that raises mid-run: the error is raised and the log keeps every
+    chunk taken before it (not only the parts already cut)."""
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+
+    class Fails:
+        def __init__(self):
+            self.n = 0
+
+        def step(self, inp, out):
+            self.n += 1
+            if self.n > 260:  # in the third 0.25 s chunk (125 control steps each)
+                raise RuntimeError("controller failed")
+            out[:4] = 0.6
+
+    s = load_scenario(ROOT / "scenarios" / "hover.toml",
+                      ["duration=2", "trajectory.settle=0.0", "sensors.perfect=true", "logging.chunk_s=0.25",
+                       "logging.part_s=10", "logging.part_wall_s=inf"])
+    with pytest.raises(RuntimeError, match="controller failed"):
+        run_scenario(s, tmp_path / "r", controller=Fails())
+    assert _part_rows(tmp_path / "r") == [round(0.5 * s.logging.truth_hz)]  # the two whole chunks
+    assert not (tmp_path / "r" / "metrics.json").exists()

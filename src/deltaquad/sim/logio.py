@@ -1,21 +1,30 @@
 """Columnar run logs in Parquet, written incrementally.
 
 Each stream (truth, motors, battery, ...) is a Parquet dataset: a directory
-``log/<stream>/`` of parts ``part-NNNNN.parquet``, one per chunk of simulated time,
-each written under a temporary name and renamed when complete. A run that crashes or is
-killed leaves every finished part readable; a finished run is the same layout (no
-rewrite at the end). Any Parquet reader opens a stream directory as one table
-(``pyarrow.parquet.read_table("out/log/truth")``, ``pandas.read_parquet``); parts sort
-by name in time order. :func:`read_stream` does that here.
+``log/<stream>/`` of parts ``part-NNNNN.parquet``, each written under a temporary name
+and renamed when complete. A run that crashes or is killed leaves every finished part
+readable; a finished run is the same layout (no rewrite at the end). Any Parquet reader
+opens a stream directory as one table (``pyarrow.parquet.read_table("out/log/truth")``,
+``pandas.read_parquet``); parts sort by name in time order. :func:`read_stream` does
+that here.
 
-Cost (benchmarks/sim.py): Parquet's dictionary encoding is most of the writing time
-(float columns rarely repeat), so it is off; so are the column statistics (min/max per
-column chunk, for readers that skip row groups: nothing here reads a part partially), which
-cost 40 % of a part's writing time (1.8 -> 1.05 ms for a 1000 x 17 part); snappy
-compression stays. The parts are written by a background thread
-(``background=True``, as the runner writes) while the C++ loop runs the next chunk (both release
-the GIL); at most ``queue_parts`` chunks wait, so memory stays bounded, and a killed
-run keeps every part already renamed into place.
+Rows come in with :meth:`LogWriter.append` (the runner appends every chunk of the loop)
+and stay in memory until :meth:`LogWriter.cut`, which makes the rows of each stream
+since the last cut one part; the caller decides when (the runner: every
+``logging.part_s`` of simulated time, sooner when ``logging.part_wall_s`` of wall time
+has passed, and at the end). A part has a fixed cost (about 0.7 ms of CPU whatever its
+size, pyarrow's) on top of its rows' (benchmarks/sim.py), so fewer, larger parts cost
+less; what a kill loses is the rows since the last cut.
+
+Cost: Parquet's dictionary encoding is most of the writing time (float columns rarely
+repeat), so it is off; so are the column statistics (min/max per column chunk, for
+readers that skip row groups: nothing here reads a part partially), which cost 40 % of
+a part's writing time (1.8 -> 1.05 ms for a 1000 x 17 part); snappy compression stays.
+The parts are written by a background thread (``background=True``, as the runner writes)
+while the C++ loop runs on (both release the GIL); at most ``queue_parts`` parts wait, so
+memory stays bounded, and a killed run keeps every part already renamed into place. The
+last cut's parts (:meth:`LogWriter.close`, once every earlier part is on disk) are
+written by the background thread and the caller together, one part per stream each.
 """
 
 from __future__ import annotations
@@ -35,8 +44,9 @@ USE_DICTIONARY = False  # dictionary encoding of float columns costs ~70 % of th
 WRITE_STATISTICS = False  # min/max per column chunk: 40 % of a part's writing time, read by nothing here
 
 
-def _write_part(path: Path, columns: list[str], rows: np.ndarray) -> None:
-    cols = np.ascontiguousarray(rows.T)  # one transpose; each column then converts without a copy
+def _write_part(path: Path, columns: list[str], chunks: list[np.ndarray]) -> None:
+    # one copy into column order (the chunks joined); each column then converts without a copy
+    cols = np.concatenate([c.T for c in chunks], axis=1)
     table = pa.table({c: cols[i] for i, c in enumerate(columns)})
     tmp = path.with_name("." + path.name + ".tmp")
     pq.write_table(table, tmp, compression=COMPRESSION, use_dictionary=USE_DICTIONARY,
@@ -52,6 +62,7 @@ class LogWriter:
         self.parts: dict[str, int] = {}
         self.rows: dict[str, int] = {}
         self.columns: dict[str, list[str]] = {}
+        self._pending: dict[str, list[np.ndarray]] = {}  # stream -> rows appended since the last cut
         self._error: BaseException | None = None
         self._queue: queue.Queue | None = None
         self._thread: threading.Thread | None = None
@@ -67,13 +78,16 @@ class LogWriter:
     def _drain(self) -> None:
         while True:
             job = self._queue.get()
-            if job is None:
-                return
-            if self._error is None:
-                try:
-                    _write_part(*job)
-                except BaseException as e:  # noqa: BLE001  re-raised in the caller's thread
-                    self._error = e
+            try:
+                if job is None:
+                    return
+                if self._error is None:
+                    try:
+                        _write_part(*job)
+                    except BaseException as e:  # noqa: BLE001  re-raised in the caller's thread
+                        self._error = e
+            finally:
+                self._queue.task_done()
 
     def _check(self) -> None:
         if self._error is not None:
@@ -81,24 +95,42 @@ class LogWriter:
             raise e
 
     def append(self, stream: str, columns: list[str], rows: np.ndarray) -> None:
-        """Queue (or write) ``rows`` as the stream's next part; ``rows`` must not change afterwards."""
+        """Add ``rows`` to the stream's next part (written at the next :meth:`cut`);
+        ``rows`` must not change afterwards."""
         self._check()
         if stream not in self.columns:
             self.columns[stream] = list(columns)
             (self.root / stream).mkdir(exist_ok=True)
         self.rows[stream] = self.rows.get(stream, 0) + len(rows)
-        if len(rows) == 0:
-            return
-        k = self.parts.get(stream, 0)
-        job = (self.root / stream / f"part-{k:05d}.parquet", self.columns[stream], rows)
-        if self._queue is not None:
-            self._queue.put(job)
-        else:
-            _write_part(*job)
-        self.parts[stream] = k + 1
+        if len(rows):
+            self._pending.setdefault(stream, []).append(rows)
+
+    def pending_rows(self, stream: str) -> int:
+        """Rows of ``stream`` appended since the last cut (not on disk yet)."""
+        return sum(len(c) for c in self._pending.get(stream, ()))
+
+    def _jobs(self) -> list[tuple]:
+        """One part per stream with rows since the last cut (numbered), the pending rows cleared."""
+        jobs = []
+        for stream, chunks in self._pending.items():
+            k = self.parts.get(stream, 0)
+            jobs.append((self.root / stream / f"part-{k:05d}.parquet", self.columns[stream], chunks))
+            self.parts[stream] = k + 1
+        self._pending = {}
+        return jobs
+
+    def cut(self) -> None:
+        """End the current part of every stream: the rows appended since the last cut become
+        each stream's next part, queued (or written)."""
+        self._check()
+        for job in self._jobs():
+            if self._queue is not None:
+                self._queue.put(job)
+            else:
+                _write_part(*job)
 
     def flush(self) -> None:
-        """Wait until every queued part is on disk."""
+        """Wait until every queued part is on disk (rows not cut yet stay pending)."""
         if self._thread is not None:
             self._queue.put(None)
             self._thread.join()
@@ -107,9 +139,31 @@ class LogWriter:
         self._check()
 
     def close(self) -> None:
-        """Write what is queued; streams that got no rows get an empty part, so every stream
-        reads as a table."""
-        self.flush()
+        """Cut and write everything; streams that got no rows get an empty part, so every
+        stream reads as a table."""
+        self._check()
+        jobs = self._jobs()
+        if self._queue is not None and len(jobs) > 1:
+            # every earlier part is on disk first (a stream's parts are renamed in order, so a
+            # kill never leaves a gap); then the last parts, one per stream, go in any order:
+            # the writer thread takes every other one (by size) while the caller writes the rest
+            self._queue.join()
+            jobs.sort(key=lambda j: -sum(c.size for c in j[2]))
+            for job in jobs[1::2]:
+                self._queue.put(job)
+            jobs = jobs[0::2]
+            try:
+                for job in jobs:
+                    _write_part(*job)
+            finally:
+                self.flush()
+        else:
+            for job in jobs:
+                if self._queue is not None:
+                    self._queue.put(job)
+                else:
+                    _write_part(*job)
+            self.flush()
         for stream, cols in self.columns.items():
             if self.parts.get(stream, 0) == 0:
                 pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}),

@@ -3,7 +3,9 @@
 
 Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of simulated
 time), appending each chunk's log rows to the Parquet writer and updating the progress
-bar; the flight ends at the duration (the settle hover and the experiment) or cleanly on
+bar. The rows become Parquet parts (one per stream, logio) every ``logging.part_s`` of
+simulated time (whole chunks), sooner when ``logging.part_wall_s`` of wall time has passed
+since the last part (a slow run), and at the end; the flight ends at the duration (the settle hover and the experiment) or cleanly on
 an empty battery, a crash, an overload, a landing or a MuJoCo warning (``termination`` in
 metrics.json, docs/robustness.md). An arm setpoint outside the workspace is an error when
 the scenario is loaded (deltaquad.trajectory), before anything flies.
@@ -21,6 +23,7 @@ fails ends the flight with the fault's reason (``mcu_timeout``, ``mcu_exited``, 
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -112,6 +115,7 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
     sim_time = s.sim_duration if max_time is None else min(s.sim_duration, max_time)
     n_total = int(round(sim_time / dt))
     chunk = max(1, int(round(s.logging.chunk_s / dt)))
+    part = chunk * max(1, int(round(s.logging.part_s / s.logging.chunk_s)))  # ticks per Parquet part
     sim.reserve_logs(chunk)
     sim.reset(plant.hover_omega)
     obs_every = max(1, int(round(observer.every_s / dt))) if observer is not None else None
@@ -140,37 +144,49 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
     status = 0
     fault = None
     wall0 = time.perf_counter()
+    wall_cut = wall0  # wall time of the last Parquet part
     state0 = sim.state()
     done = 0
-    while done < n_total and status == 0 and fault is None:
-        n = min(chunk - done % chunk, n_total - done)
-        if obs_every is not None:
-            n = min(n, obs_every - done % obs_every)
-        try:
-            status = sim.run(n)
-        except McuLinkError as e:
-            fault = e  # the rows logged before the failed step are written below
-        done = sim.tick
-        if fault is None and obs_every is not None and done % obs_every == 0:
-            observer(plant)
-        if fault is None and done % chunk and done < n_total and status == 0:
-            continue  # logs are taken on whole chunks (one Parquet part each)
-        for i, name in enumerate(STREAMS):
-            rows = sim.take(i)
-            if i == tel and len(rows):
-                fl = np.nan_to_num(rows[:, flag_col]).astype(np.int64)
-                health |= int(np.bitwise_or.reduce(fl))
-                for flag, bit in HEALTH_FLAGS.items():
-                    if flag not in health_first and health & bit:
-                        health_first[flag] = float(rows[np.argmax((fl & bit) != 0), 0])
-            if i in kept and len(rows):
-                kept[i].append(np.array(rows[:, :11] if i == i_truth else rows[:, :5]))
-            if writer is not None:
-                writer.append(name, columns[i], rows)
-        if bar is not None:
-            el = time.perf_counter() - wall0
-            bar.set_postfix_str(f"{sim.time / max(el, 1e-9):.0f}x real time")
-            bar.update(round(sim.time - bar.n, 3))
+    try:
+        while done < n_total and status == 0 and fault is None:
+            n = min(chunk - done % chunk, n_total - done)
+            if obs_every is not None:
+                n = min(n, obs_every - done % obs_every)
+            try:
+                status = sim.run(n)
+            except McuLinkError as e:
+                fault = e  # the rows logged before the failed step are written below
+            done = sim.tick
+            if fault is None and obs_every is not None and done % obs_every == 0:
+                observer(plant)
+            if fault is None and done % chunk and done < n_total and status == 0:
+                continue  # logs are taken on whole chunks (parts are made of whole chunks)
+            for i, name in enumerate(STREAMS):
+                rows = sim.take(i)
+                if i == tel and len(rows):
+                    fl = np.nan_to_num(rows[:, flag_col]).astype(np.int64)
+                    health |= int(np.bitwise_or.reduce(fl))
+                    for flag, bit in HEALTH_FLAGS.items():
+                        if flag not in health_first and health & bit:
+                            health_first[flag] = float(rows[np.argmax((fl & bit) != 0), 0])
+                if i in kept and len(rows):
+                    kept[i].append(np.array(rows[:, :11] if i == i_truth else rows[:, :5]))
+                if writer is not None:
+                    writer.append(name, columns[i], rows)
+            if writer is not None and done < n_total and status == 0 and fault is None:
+                now = time.perf_counter()
+                if done % part == 0 or now - wall_cut >= s.logging.part_wall_s:
+                    writer.cut()  # the rows since the last part: one part per stream (the end's: at close)
+                    wall_cut = now
+            if bar is not None:
+                el = time.perf_counter() - wall0
+                bar.set_postfix_str(f"{sim.time / max(el, 1e-9):.0f}x real time")
+                bar.update(round(sim.time - bar.n, 3))
+    except BaseException:
+        if writer is not None:  # interrupted (a Python controller's error, Ctrl-C): the rows taken so far
+            with contextlib.suppress(Exception):  # go to disk; the interruption is what is raised
+                writer.close()
+        raise
     wall = time.perf_counter() - wall0
     if bar is not None:
         bar.close()

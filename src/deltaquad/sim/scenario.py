@@ -70,12 +70,21 @@ class Logging:
     motors_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz)")
     battery_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz; energy balance checks use it)")
     air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
-    chunk_s: float = param(2.0, "s", "simulated time between Parquet parts (at most what a crash loses)")
+    chunk_s: float = param(2.0, "s", "simulated time the C++ loop runs between hand-offs of its log rows "
+                           "(progress bar, the wall-time check of part_wall_s)")
+    part_s: float = param(10.0, "s", "simulated time per Parquet part, in whole chunks (at most what a crash "
+                          "loses): fewer, larger parts cost less to write (logio)")
+    part_wall_s: float = param(2.0, "s", "wall time after which the rows so far become a part even before part_s "
+                               "(what a crash of a slow run loses); inf: by simulated time only")
 
     def __post_init__(self) -> None:
         for name in ("truth_hz", "motors_hz", "battery_hz", "air_hz"):
             check_rate(self, name)
         check_finite_positive(self, "chunk_s")
+        check_finite_positive(self, "part_s")
+        if not (isinstance(self.part_wall_s, (int, float)) and not isinstance(self.part_wall_s, bool)
+                and self.part_wall_s > 0):
+            raise fail(self, "part_wall_s", self.part_wall_s, "> 0 s (inf: by simulated time only)")
 
 
 @dataclass(frozen=True)

@@ -126,6 +126,7 @@ void bind_plant_params(nb::module_& m) {
         .def_rw("bus_every", &SimConfig::bus_every)
         .def_rw("mocap_latency_ticks", &SimConfig::mocap_latency_ticks)
         .def_rw("perfect_sensors", &SimConfig::perfect_sensors)
+        .def_rw("contact_gate", &SimConfig::contact_gate)
         .def_rw("crash_height", &SimConfig::crash_height)
         .def_rw("max_tilt", &SimConfig::max_tilt)
         .def_rw("overload_altitude_loss", &SimConfig::overload_altitude_loss)

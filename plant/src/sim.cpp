@@ -95,6 +95,69 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
       cfg_.arm_site >= m->nsite || cfg_.ee_site >= m->nsite)
     throw std::invalid_argument("arm sensor / site ids");
   if (cfg_.gripper_actuator >= m->nu) throw std::invalid_argument("gripper actuator id");
+  // the contact gate: every geom that can collide; off when MuJoCo's contacts are off already
+  // or a geom has no bounding sphere the test can use (height fields, SDFs, flexes)
+  bool gate = cfg_.contact_gate && !(m->opt.disableflags & (mjDSBL_CONTACT | mjDSBL_CONSTRAINT)) && m->nflex == 0;
+  std::vector<char> in_pair(std::size_t(m->ngeom), 0);
+  for (int p = 0; p < m->npair; ++p) in_pair[m->pair_geom1[p]] = in_pair[m->pair_geom2[p]] = 1;
+  for (int g = 0; gate && g < m->ngeom; ++g) {
+    if (!(m->geom_contype[g] || m->geom_conaffinity[g] || in_pair[g])) continue;
+    const int type = m->geom_type[g];
+    if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)))
+      gate = false;
+    gate_geoms_.push_back(g);
+  }
+  if (!gate) gate_geoms_.clear();
+}
+
+bool Sim::contacts_possible() const {
+  const mjModel* m = m_;
+  const mjData* d = d_;
+  const int n = int(gate_geoms_.size());
+  // per geom: centre, bounding radius + margin + travel (planes: radius 0, their normal below)
+  double c[64][3], r[64];
+  if (n > 64) return true;
+  for (int i = 0; i < n; ++i) {
+    const int g = gate_geoms_[i], b = m->geom_bodyid[g];
+    const mjtNum* p = d->geom_xpos + 3 * g;
+    // the speed of the geom's centre: body velocity at the tree's centre of mass (cvel: angular,
+    // linear) moved to the centre, bounded by |v| + |w| |p - com|
+    const mjtNum* v = d->cvel + 6 * b;
+    const mjtNum* com = d->subtree_com + 3 * m->body_rootid[b];
+    const double w = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double lin = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
+    const double arm = std::sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]) +
+                                 (p[2] - com[2]) * (p[2] - com[2]));
+    const double travel = 2.0 * dt_ * (lin + w * arm) + 0.01;
+    for (int k = 0; k < 3; ++k) c[i][k] = p[k];
+    r[i] = (m->geom_type[g] == mjGEOM_PLANE ? 0.0 : m->geom_rbound[g]) + m->geom_margin[g] + travel;
+  }
+  for (int i = 0; i < n; ++i) {
+    const int gi = gate_geoms_[i];
+    const bool plane_i = m->geom_type[gi] == mjGEOM_PLANE;
+    for (int j = i + 1; j < n; ++j) {
+      const int gj = gate_geoms_[j];
+      const int bi = m->geom_bodyid[gi], bj = m->geom_bodyid[gj];
+      if (bi == bj) continue;  // one body's geoms never collide
+      if (m->body_weldid[bi] == 0 && m->body_weldid[bj] == 0 && m->npair == 0) continue;  // nor two static ones
+      const bool plane_j = m->geom_type[gj] == mjGEOM_PLANE;
+      if (plane_i && plane_j) continue;
+      if (plane_i || plane_j) {
+        // the sphere's height above the plane (the plane's z axis; unbounded in x, y)
+        const int gp = plane_i ? gi : gj;
+        const double* o = plane_i ? c[j] : c[i];
+        const mjtNum* mat = d->geom_xmat + 9 * gp;
+        const mjtNum* pp = d->geom_xpos + 3 * gp;
+        const double h = mat[2] * (o[0] - pp[0]) + mat[5] * (o[1] - pp[1]) + mat[8] * (o[2] - pp[2]);
+        if (h <= r[i] + r[j]) return true;
+        continue;
+      }
+      const double dx = c[i][0] - c[j][0], dy = c[i][1] - c[j][1], dz = c[i][2] - c[j][2];
+      const double rr = r[i] + r[j];
+      if (dx * dx + dy * dy + dz * dz <= rr * rr) return true;
+    }
+  }
+  return false;
 }
 
 Setpoint Sim::interpolate(double t) const {
@@ -194,7 +257,11 @@ void Sim::step_once() {
   using clock = std::chrono::steady_clock;
   clock::time_point c0;
   if (cfg_.profile) c0 = clock::now();
+  // no geom near another: the collision pass would find nothing (contacts_possible), skip it
+  const bool gated = !gate_geoms_.empty() && !contacts_possible();
+  if (gated) m->opt.disableflags |= mjDSBL_CONTACT;
   mj_step1(m, d);
+  if (gated) m->opt.disableflags &= ~mjDSBL_CONTACT;
   if (cfg_.profile) met_.seconds_mujoco += std::chrono::duration<double>(clock::now() - c0).count();
 
   // ---- truth ----

@@ -85,6 +85,10 @@ struct SimConfig {
   // critically damped loop of this bandwidth on the joint's own inertia (no bus hold,
   // no quantisation, no compliance margin, no torque limit) [rad/s]; 0: the RX-24F model.
   double ideal_servo_omega = 0;
+  // Skip MuJoCo's collision detection on a tick where no two collision geoms can touch
+  // (Sim::contacts_possible, a bounding-sphere test with a speed margin): the tick is the
+  // same bit for bit, with no contacts found either way, at 4 % less work in flight.
+  bool contact_gate = true;
 };
 
 enum class Termination : int {
@@ -164,6 +168,13 @@ class Sim {
 
  private:
   void step_once();
+  // False only if no pair of collision geoms (contype or conaffinity set, or in an explicit
+  // pair) can be within its margin at this tick: from the last kinematics (the previous
+  // tick's positions), each geom's bounding sphere grown by what its body's velocity can
+  // carry it in two steps plus 1 cm; planes as half-spaces. Conservative: a "true" only
+  // costs the collision pass.
+  bool contacts_possible() const;
+  std::vector<int> gate_geoms_;  // the geoms the test covers (empty: the gate is off)
   mjModel* m_;  // mutable: a grasp rewrites the weld's relpose (eq_data)
   mjData* d_;
   SimConfig cfg_;

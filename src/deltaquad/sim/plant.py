@@ -224,8 +224,11 @@ def _arm_to_first_waypoint(s: Scenario, model: mujoco.MjModel, data: mujoco.MjDa
             data.qpos[int(model.jnt_qposadr[j])] = arm0[i]
 
 
-def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False) -> Plant:
-    """``profile``: the loop times MuJoCo, the controller and itself (Sim.state())."""
+def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bool = False,
+                contact_gate: bool = True) -> Plant:
+    """``profile``: the loop times MuJoCo, the controller and itself (Sim.state()).
+    ``contact_gate``: skip MuJoCo's collision pass on ticks where no collision geoms can touch
+    (SimConfig.contact_gate; the same run bit for bit); False runs the pass on every tick."""
     model = model if model is not None else build_model(s)
     data = mujoco.MjData(model)
     dt = float(model.opt.timestep)
@@ -254,6 +257,7 @@ def build_plant(s: Scenario, model: mujoco.MjModel | None = None, *, profile: bo
                      ticks_per(hz, lg.battery_hz, "logging.battery_hz"), ticks_per(hz, lg.air_hz, "logging.air_hz")]
     cfg.perfect_sensors = s.sensors.perfect
     cfg.profile = profile
+    cfg.contact_gate = bool(contact_gate)
     cfg.crash_height = s.termination.crash_height
     cfg.max_tilt = s.termination.max_tilt
     cfg.overload_altitude_loss = s.termination.overload_altitude_loss

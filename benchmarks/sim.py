@@ -8,8 +8,11 @@ the arm loaded as in flight (deltaquad.sim.plant.bare_hover_data); the round wit
 ratio is kept. Wall-clock and CPU-time figures are both given: the CPU time of the loop's
 thread (what the run takes with a core of its own and the Parquet writer, a background
 thread, on the other: the "low load" figure on a shared machine), the writer's CPU time,
-and both on one core; a last, profiled run splits the tick. ``--pin CPU`` runs it all on
-one CPU.
+and both on one core; a last, profiled run splits the tick. The full loop's wall time is the
+whole ``run_scenario`` call (model build, loop, the last Parquet parts); "the loop alone" is
+the run's own ``real_time_factor`` (first tick to last). ``--pin CPU`` runs it all on one CPU;
+``--set logging.part_s=2`` writes a part per 2 s chunk (the log's cost against its default
+10 s parts).
 
 The controller in the loop is the core FlightController with every part on
 (``controller.kind = "ctf_l1"``: PID cascade, position loop, CTF on the Delta model,
@@ -94,8 +97,8 @@ def main(argv=None) -> int:
             wall, cpu_all, cpu = time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - th0
             assert m["termination"] == "completed", m["termination"]
         t_c, t_py, cpu_c = bare_mujoco(s, T)
-        runs.append((wall, t_c, t_py, m["max_position_error_m"], cpu, cpu_c, cpu_all - cpu))
-    wall, t_c, _, err, _, _, _ = min(runs, key=lambda r: r[0] / r[1])  # the round least disturbed (shared machine)
+        runs.append((wall, t_c, t_py, m["max_position_error_m"], cpu, cpu_c, cpu_all - cpu, m["wall_time_s"]))
+    wall, t_c, _, err, _, _, _, wall_loop = min(runs, key=lambda r: r[0] / r[1])  # the round least disturbed
     t_py = min(r[2] for r in runs)
     cpu, cpu_c = min(((r[4], r[5]) for r in runs), key=lambda c: c[0] / c[1])
     cpu_writer = min(r[6] for r in runs)
@@ -114,6 +117,7 @@ def main(argv=None) -> int:
         "rtf_bare_mujoco_c": T / t_c,
         "rtf_bare_mujoco_python_loop": T / t_py,
         "ratio_full_to_bare": t_c / wall,
+        "rtf_loop_alone": T / wall_loop, "ratio_loop_alone_to_bare": t_c / wall_loop,
         "controller": a.controller,
         "profiled_run": {"rtf_full_loop": T / wall_prof,
                          "rtf_plant_without_controller": T / (wall_prof - ctl),
@@ -135,6 +139,8 @@ def main(argv=None) -> int:
           "move with the load; the ratios are measured in the same rounds)")
     print(f"  REAL-TIME FACTOR (wall)   full closed loop {out['rtf_full_loop']:7.1f}x   bare MuJoCo "
           f"{out['rtf_bare_mujoco_c']:7.1f}x   RATIO {out['ratio_full_to_bare']:6.1%}")
+    print(f"  the loop alone (wall, first tick to last: without the model build and the last parts' write) "
+          f"{out['rtf_loop_alone']:.1f}x, {out['ratio_loop_alone_to_bare']:.1%} of bare")
     print(f"  REAL-TIME FACTOR (CPU)    full closed loop {out['cpu_rtf_full_loop']:7.1f}x   bare MuJoCo "
           f"{out['cpu_rtf_bare_mujoco_c']:7.1f}x   RATIO {out['cpu_ratio_full_to_bare']:6.1%}   (the loop's thread)")
     print(f"  bare MuJoCo mj_step, Python loop     {out['rtf_bare_mujoco_python_loop']:7.1f}x real time")

@@ -110,6 +110,7 @@ def main(argv=None) -> int:
     mj, ctl, loop = prof["seconds_mujoco"], prof["seconds_controller"], prof["seconds_cpp_loop"]
     models = loop - mj - ctl
     io = wall_prof - loop
+    between = prof["seconds_wall"] - loop  # first tick to last, outside the C++ loop: Python, GIL waits
     us = lambda x: 1e6 * x / ticks  # noqa: E731
     out = {
         "sim_time_s": T, "physics_hz": 1 / s.physics.timestep, "control_hz": s.rates.control_hz,
@@ -119,7 +120,7 @@ def main(argv=None) -> int:
         "ratio_full_to_bare": t_c / wall,
         "rtf_loop_alone": T / wall_loop, "ratio_loop_alone_to_bare": t_c / wall_loop,
         "controller": a.controller,
-        "profiled_run": {"rtf_full_loop": T / wall_prof,
+        "profiled_run": {"rtf_full_loop": T / wall_prof, "s_between_chunks": between,
                          "rtf_plant_without_controller": T / (wall_prof - ctl),
                          "ratio_cpp_plant_loop_to_its_own_mujoco": mj / (loop - ctl)},
         "us_per_tick": {"mujoco": us(mj), "environment_models_and_scheduler": us(models),
@@ -150,6 +151,8 @@ def main(argv=None) -> int:
     print(f"  profiled run (the loop's clocks on): {pr['rtf_full_loop']:.1f}x real time, minus the controller "
           f"{pr['rtf_plant_without_controller']:.1f}x; MuJoCo's share of (loop - controller) "
           f"{pr['ratio_cpp_plant_loop_to_its_own_mujoco']:.1%}")
+    print(f"  between the chunks (the loop's wall minus its C++ time: takes, hand-off to the log writer, waits "
+          f"for the GIL): {1e3 * between:.1f} ms per run")
     print("  per physics tick [us]: " + ", ".join(f"{k} {v:.2f}" for k, v in out["us_per_tick"].items()))
     print("  goal: >= 100x real time with every model on at low load")
     if a.json:

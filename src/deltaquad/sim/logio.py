@@ -21,8 +21,11 @@ repeat), so it is off; so are the column statistics (min/max per column chunk, f
 readers that skip row groups: nothing here reads a part partially), which cost 40 % of
 a part's writing time (1.8 -> 1.05 ms for a 1000 x 17 part); snappy compression stays.
 The parts are written by a background thread (``background=True``, as the runner writes)
-while the C++ loop runs on (both release the GIL); at most ``queue_parts`` parts wait, so
-memory stays bounded, and a killed run keeps every part already renamed into place. The
+while the C++ loop runs on with the GIL released; the writer holds the GIL for much of a
+part (pyarrow's Python around the Parquet writer), and a loop that ends its chunk then
+waits for it: another reason for few parts. Memory stays bounded: the rows since the last
+cut, and at most ``queue_parts`` parts waiting; a killed run keeps every part already
+renamed into place. The
 last cut's parts (:meth:`LogWriter.close`, once every earlier part is on disk) are
 written by the background thread and the caller together, one part per stream each.
 """

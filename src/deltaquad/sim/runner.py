@@ -5,9 +5,9 @@ Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of sim
 time), appending each chunk's log rows to the Parquet writer and updating the progress
 bar. The rows become Parquet parts (one per stream, logio) every ``logging.part_s`` of
 simulated time (whole chunks), sooner when ``logging.part_wall_s`` of wall time has passed
-since the last part (a slow run), and at the end; the flight ends at the duration (the settle hover and the experiment) or cleanly on
-an empty battery, a crash, an overload, a landing or a MuJoCo warning (``termination`` in
-metrics.json, docs/robustness.md). An arm setpoint outside the workspace is an error when
+since the last part (a slow run), and at the end. The flight ends at the duration (the
+settle hover and the experiment) or cleanly on an empty battery, a crash, an overload, a
+landing or a MuJoCo warning (``termination`` in metrics.json, docs/robustness.md). An arm setpoint outside the workspace is an error when
 the scenario is loaded (deltaquad.trajectory), before anything flies.
 
 Metrics cover the experiment window (sim time from ``trajectory.settle`` to the end:

@@ -25,9 +25,12 @@ Method:
   the mode's time).
 - What is timed: from handing the round's runs over to the last row back (the serial
   loop: its loop; Dask: ``engine.execute`` on a running cluster; plain: ``Pool.map``).
-  Outside the timed part, reported apart: the cluster's start-up (``LocalCluster`` and
-  ``Client``, once, kept for every round) and one warm-up run on every worker process and
-  in this process (imports, MuJoCo's first model), which a campaign pays once.
+  Outside the timed part, reported apart: every Dask turn has a fresh cluster (so no idle
+  cluster shares the CPUs with the other modes), whose start-up (``LocalCluster`` and
+  ``Client``) and one warm-up run on every worker (imports, MuJoCo's first model) come
+  before the clock starts; the serial loop and the plain processes have the same warm-up
+  run once. A campaign pays the start-up and the warm-up once: the figure for all the
+  runs as one campaign with them counted is printed too.
 - Where Dask's wall time goes, per run: the workers' busy time from Dask's task stream
   (the compute of each task) split into the runs themselves and the rest of each task,
   and the workers' idle time before their first task, between tasks and at the end of the
@@ -38,11 +41,10 @@ Method:
 - CPU time per run in every process of every mode: the run's own thread (its row's
   ``cpu_time_s``), the rest of the worker processes (Dask's threads, the task's
   unpickling), and this process (the client, the scheduler and the nannies of the local
-  cluster; in the serial turns, the idle cluster); minor page faults and involuntary
-  context switches per run. The load average before and after is printed, and Linux's
-  autogroup scheduling when on.
+  cluster); minor page faults and involuntary context switches (every thread) per run.
+  The load average before and after is printed, and Linux's autogroup scheduling when on.
 
-    .venv/bin/python benchmarks/campaign.py [--rounds 6] [--runs-per-round 20] [--duration S]
+    .venv/bin/python benchmarks/campaign.py [--rounds 6] [--runs-per-round 30] [--duration S]
         [--workers 2] [--spec campaigns/payload-robustness.toml] [--no-plain] [--json out.json]
     .venv/bin/python benchmarks/campaign.py --machinery S
 
@@ -153,13 +155,13 @@ def _timeline(stream: list[dict], workers: list[str], t0: float, t1: float) -> d
     return out
 
 
-def _serial(chunk: list[dict], cluster_pids: list[int]) -> dict:
+def _serial(chunk: list[dict]) -> dict:
     me = [os.getpid()]
-    s0, c0, t0 = _stat(me), _stat(cluster_pids), time.perf_counter()
+    s0, t0 = _stat(me), time.perf_counter()
     rows = [run_one(j) for j in chunk]
     wall = time.perf_counter() - t0
-    s1, c1 = _stat(me), _stat(cluster_pids)
-    return {"wall": wall, "rows": rows, "run_procs": _delta(s0, s1), "main": _delta(s0, s1), "idle_workers": _delta(c0, c1)}
+    s1 = _stat(me)
+    return {"wall": wall, "rows": rows, "run_procs": _delta(s0, s1), "main": _delta(s0, s1), "serial": True}
 
 
 def _plain(chunk: list[dict], pool, pool_pids: list[int]) -> dict:
@@ -281,9 +283,8 @@ def _mode_figures(turns: list[dict], workers: int) -> dict:
     out = {"runs": n, "wall_s": wall, "runs_per_min": 60 * n / wall, "run_wall_s": run_wall / n,
            "run_cpu_s": run_cpu / n, "minflt_per_run": procs["minflt"] / n, "nivcsw_per_run": procs["nivcsw"] / n,
            "walls": [t["wall"] for t in turns]}
-    if "idle_workers" in turns[0]:  # the serial loop: this process is the run's
+    if "serial" in turns[0]:  # the serial loop: this process is the run's
         out["main_other_cpu_s"] = (main["cpu"] - run_cpu) / n
-        out["idle_workers_cpu_s"] = sum(t["idle_workers"]["cpu"] for t in turns) / n
         out["busy_share"] = run_wall / wall
     else:
         out["worker_other_cpu_s"] = (procs["cpu"] - run_cpu) / n
@@ -302,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", type=Path, default=ROOT / "campaigns" / "payload-robustness.toml")
     ap.add_argument("--rounds", type=int, default=6, help="paired rounds (default 6)")
-    ap.add_argument("--runs-per-round", type=int, default=20, help="runs each mode flies in a round (default 20)")
+    ap.add_argument("--runs-per-round", type=int, default=30, help="runs each mode flies in a round (default 30)")
     ap.add_argument("--duration", type=float, help="simulated seconds per run after the settle (default: the spec's)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-plain", action="store_true", help="leave out the plain processes (the ceiling)")
@@ -330,8 +331,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     run_one(jobs[0])  # warm this process (imports, first model build) like the workers below
     warm_serial = time.perf_counter() - t0
-    env = dict(os.environ)
-    cluster, client, dask_pids, startup, warm_dask = _start_cluster(args.workers, jobs[0])
+    starts: list[tuple[float, float]] = []  # each Dask turn's cluster start-up and warm-up [s]
     ctx = mp.get_context("spawn")  # the workers' way: a fresh interpreter, the model built inside
     pool = ctx.Pool(args.workers) if "plain" in modes else None
     try:
@@ -343,9 +343,18 @@ def main(argv: list[str] | None = None) -> int:
             order = modes if i % 2 == 0 else modes[::-1]
             for m in order:
                 if m == "serial":
-                    turns[m].append(_serial(chunk, dask_pids))
+                    turns[m].append(_serial(chunk))
                 elif m == "dask":
-                    turns[m].append(_dask(chunk, client, dask_pids))
+                    env = dict(os.environ)
+                    cluster, client, dask_pids, startup, warm = _start_cluster(args.workers, jobs[0])
+                    try:
+                        turns[m].append(_dask(chunk, client, dask_pids))
+                    finally:
+                        client.close()
+                        cluster.close()
+                        os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
+                        os.environ.update(env)
+                    starts.append((startup, warm))
                 else:
                     turns[m].append(_plain(chunk, pool, pool_pids))
             r = turns["serial"][-1]["wall"] / turns["dask"][-1]["wall"]
@@ -356,10 +365,6 @@ def main(argv: list[str] | None = None) -> int:
         if pool is not None:
             pool.close()
             pool.join()
-        client.close()
-        cluster.close()
-        os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
-        os.environ.update(env)
     load1 = os.getloadavg()
 
     by_id = {r["run_id"]: r["max_attitude_error_deg"] for r in (x for t in turns["serial"] for x in t["rows"])}
@@ -370,7 +375,8 @@ def main(argv: list[str] | None = None) -> int:
     same = all({r["run_id"]: r["max_attitude_error_deg"] for t in turns[m] for r in t["rows"]} == by_id for m in modes)
     res = {"spec": args.spec.name, "runs": len(jobs), "rounds": args.rounds, "runs_per_round": args.runs_per_round,
            "workers": args.workers, "cpus": os.cpu_count(), "load_before": list(load0), "load_after": list(load1),
-           "same_results": same, "startup_s": startup, "warmup_dask_s": warm_dask, "warmup_serial_s": warm_serial}
+           "same_results": same, "startup_s": statistics.median(a for a, _ in starts),
+           "warmup_dask_s": statistics.median(b for _, b in starts), "warmup_serial_s": warm_serial}
     for m in modes:
         res[m] = _mode_figures(turns[m], args.workers)
     s = res["serial"]
@@ -384,7 +390,9 @@ def main(argv: list[str] | None = None) -> int:
         d["run_time_factor"] = s["run_wall_s"] / d["run_wall_s"]
         d["run_cpu_factor"] = s["run_cpu_s"] / d["run_cpu_s"]
         d["run_wait_factor"] = d["run_time_factor"] / d["run_cpu_factor"]
-    res["dask"]["ratio_with_startup"] = s["wall_s"] / (res["dask"]["wall_s"] + startup + warm_dask - warm_serial)
+    # one campaign of all the runs: the serial loop with its warm-up run against one cluster start-up and warm-up
+    res["dask"]["ratio_with_startup"] = (s["wall_s"] + warm_serial) / (res["dask"]["wall_s"] + res["startup_s"] +
+                                                                       res["warmup_dask_s"])
     job_bytes = len(pickle.dumps(jobs[0], protocol=pickle.HIGHEST_PROTOCOL))
     row0 = turns["dask"][0]["rows"][0]
     t0 = time.perf_counter()
@@ -407,9 +415,9 @@ def _print(res: dict, args, modes: list[str]) -> None:
     print(f"campaign benchmark: {res['runs']} runs of {res['spec']} ({dur} flights), {args.rounds} paired rounds of "
           f"{args.runs_per_round} runs (order serial, Dask, plain / plain, Dask, serial), {w} workers, "
           f"{res['cpus']} CPUs, load average {res['load_before'][0]:.2f} before / {res['load_after'][0]:.2f} after (1 min)")
-    print(f"  not timed: cluster start-up {res['startup_s']:.2f} s (once, kept for every round), warm-up run "
-          f"{res['warmup_dask_s']:.2f} s on the workers, {res['warmup_serial_s']:.2f} s in this process; Dask pooled "
-          f"with them counted: {d['ratio_with_startup']:.2f}x over these {res['runs']} runs")
+    print(f"  not timed: a fresh cluster for every Dask turn, its start-up {res['startup_s']:.2f} s and one warm-up run "
+          f"on every worker {res['warmup_dask_s']:.2f} s (medians), the serial loop's warm-up run {res['warmup_serial_s']:.2f} s; "
+          f"all {res['runs']} runs as one campaign with one start-up and warm-up counted: Dask {d['ratio_with_startup']:.2f}x")
     names = {"serial": "serial loop in this process", "dask": f"Dask, {w} workers (the engine)",
              "plain": f"{w} plain processes (ceiling)"}
     print(f"  {'mode':32s} {'runs/min':>8s} {'paired ratio: median [range]':>30s} {'pooled':>7s}")
@@ -421,8 +429,7 @@ def _print(res: dict, args, modes: list[str]) -> None:
     print("  per run                      run wall  run CPU  wait/CPU  busy share  minor faults  invol. switches  other CPU")
     for m in modes:
         x = res[m]
-        other = (f"this process {1e3 * x['main_other_cpu_s']:.1f} ms, idle cluster {1e3 * x['idle_workers_cpu_s']:.1f} ms"
-                 if m == "serial" else f"workers {1e3 * x['worker_other_cpu_s']:.1f} ms, this process {1e3 * x['main_cpu_s']:.1f} ms")
+        other = (f"this process {1e3 * x['main_other_cpu_s']:.1f} ms" if m == "serial" else f"workers {1e3 * x['worker_other_cpu_s']:.1f} ms, this process {1e3 * x['main_cpu_s']:.1f} ms")
         print(f"  {m:28s} {x['run_wall_s']:8.3f} {x['run_cpu_s']:8.3f} {x['run_wall_s'] / x['run_cpu_s']:9.3f} "
               f"{x['busy_share']:11.3f} {x['minflt_per_run']:13.0f} {x['nivcsw_per_run']:16.0f}  {other}")
     tl = d["timeline_s"]

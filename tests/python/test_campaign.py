@@ -486,3 +486,56 @@ def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
     assert all(by_id[r.run_id]["status"] == "ok" for r in ok)
     # the first task held the killer and one more run; after it died, both went again alone
     assert spy.sizes[0] == 2 and spy.sizes.count(2) >= 2 and sum(spy.sizes) == 34 + 2, spy.sizes
+
+
+def test_runs_go_out_longest_first(tmp_path):
+    """The engine sends the runs with the most physics steps first (a job's ``ticks``: its
+    simulated time over the physics step), equal ones in the spec's order, so the short
+    runs fill the workers' ends."""
+    import pickle
+
+    from dask.distributed import Client
+
+    from deltaquad.campaign import engine
+    from deltaquad.campaign.worker import job
+
+    code = code_version()
+    runs = load_spec(_spec(tmp_path, "lengths", 'set = ["trajectory.settle = 0.0", "logging.chunk_s = 0.1"]\n'
+                           '[grid]\nduration = [0.1, 0.3, 0.2]\nseed = [1, 2]\n')).runs(code)
+    jobs = [job(r, "lengths", code) for r in runs]
+    dt = runs[0].scenario.physics.timestep
+    assert [j["ticks"] for j in jobs] == [round(r.scenario.duration / dt) for r in runs]
+    assert sorted({j["ticks"] for j in jobs}) == [round(0.1 / dt), round(0.2 / dt), round(0.3 / dt)]
+    order = engine.longest_first(jobs)
+    ticks = [j["ticks"] for j in order]
+    assert ticks == sorted(ticks, reverse=True) and sorted(j["run_id"] for j in order) == sorted(j["run_id"] for j in jobs)
+    for t in set(ticks):  # equal lengths keep the given order
+        assert [j["run_id"] for j in order if j["ticks"] == t] == [j["run_id"] for j in jobs if j["ticks"] == t]
+
+    sent = []
+
+    class Spy:
+        def __init__(self, c):
+            self.c = c
+
+        def nthreads(self):
+            return self.c.nthreads()
+
+        def map(self, fn, batches, **kw):
+            sent.extend(j["run_id"] for b in batches for j in pickle.loads(b))
+            return self.c.map(fn, batches, **kw)
+
+    rows = []
+
+    class Rows:
+        def write(self, row):
+            rows.append(row)
+
+    cluster = engine.local_cluster(2)
+    client = Client(cluster)
+    try:
+        assert engine.execute(jobs, Rows(), client=Spy(client)) == 0
+    finally:
+        client.close()
+        cluster.close()
+    assert sent == [j["run_id"] for j in order] and len(rows) == 6

@@ -3,7 +3,7 @@ core asked for) by default, the scheduler at ``tcp://host:port`` when given.
 
 Only the runs without a row on disk are submitted (resumable: a finished run is never
 re-run, a killed campaign restarts where it was, a changed spec runs only the runs whose
-resolved scenario changed). They go out with ``client.map`` as tasks of one to four runs
+resolved scenario changed). They go out longest first with ``client.map`` as tasks of one to four runs
 (:func:`runs_per_task`), keeping a window of about four tasks per worker thread in
 flight, refilled from ``as_completed``, so tens of thousands of runs never flood the
 scheduler; each run's row is written by the client as its task returns. A task that
@@ -106,11 +106,21 @@ def runs_per_task(remaining: int, nthreads: int, cap: int = MAX_RUNS_PER_TASK) -
     return max(1, min(cap, remaining // (8 * max(1, nthreads))))
 
 
+def longest_first(jobs: list[dict]) -> list[dict]:
+    """``jobs`` in the order they go out: the most physics steps first (a job's ``ticks``),
+    equal ones in the given order. The short runs go last, so they even out the workers'
+    ends: a worker that finishes early takes a short run instead of idling while the other
+    flies a long one."""
+    return sorted(jobs, key=lambda j: -j.get("ticks", 0))
+
+
 def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: int = 2,
             progress: Progress | None = None, window_per_thread: int = 4, max_runs_per_task: int | None = None,
             client=None) -> int:
     """Run ``jobs`` on Dask, writing each row (``store.write``) as it arrives; the number of
-    failed rows. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
+    failed rows. The runs go out longest first (a job's ``ticks``, its physics steps; equal
+    ones in the given order), so the last tasks are the shortest and the workers finish
+    close together. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
     default :data:`MAX_RUNS_PER_TASK`); a window of about ``window_per_thread`` tasks per
     worker thread in flight. ``client``: a Dask client to use (and leave open) instead of
     one made from ``scheduler``/``workers``."""
@@ -125,7 +135,7 @@ def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: i
     try:
         nthreads = max(1, sum(client.nthreads().values()))
         window = max(2, window_per_thread * nthreads)
-        pending = list(reversed(jobs))  # popped from the end: in the given order
+        pending = longest_first(jobs)[::-1]  # popped from the end
         by_key: dict[str, list[dict]] = {}
 
         def submit(n: int) -> list:

@@ -39,10 +39,14 @@ def code_version() -> str:
 
 
 def job(run, campaign: str, code: str) -> dict:
-    """The job of a :class:`~deltaquad.campaign.spec.Run` (what crosses to the worker)."""
+    """The job of a :class:`~deltaquad.campaign.spec.Run` (what crosses to the worker);
+    ``ticks``, the physics steps it flies (its simulated time over the physics step), is
+    the engine's estimate of its cost."""
+    s = run.scenario
     return {"run_id": run.run_id, "campaign": campaign, "draw": run.draw, "params": dict(run.params),
-            "seed": run.scenario.seed, "scenario": sa.portable(run.scenario), "plans": run.plans,
-            "scenario_json": json.dumps(run.plain, sort_keys=True), "code": code}
+            "seed": s.seed, "scenario": sa.portable(s), "plans": run.plans,
+            "scenario_json": json.dumps(run.plain, sort_keys=True), "code": code,
+            "ticks": int(round(s.sim_duration / s.physics.timestep))}
 
 
 def base_row(j: dict) -> dict:

@@ -423,18 +423,18 @@ def test_planned_mission_flies_on_workers_that_cannot_read_its_plan(tmp_path):
 def test_runs_per_task_is_guided_by_the_runs_left():
     from deltaquad.campaign.engine import runs_per_task
 
-    assert [runs_per_task(n, 2) for n in (1, 15, 16, 31, 32, 47, 48, 64, 300, 10_000)] == [1, 1, 1, 1, 2, 2, 3, 4, 4, 4]
+    assert [runs_per_task(n, 2) for n in (1, 3, 4, 7, 8, 11, 12, 15, 16, 300, 10_000)] == [1, 1, 1, 1, 2, 2, 3, 3, 4, 4, 4]
     assert runs_per_task(300, 2, cap=1) == 1 and runs_per_task(100, 0) == 4  # no thread yet: as for one
     # a campaign's tasks: every run exactly once, large tasks first, single runs at the end
     left, sizes = 300, []
     while left:
         sizes.append(min(runs_per_task(left, 2), left))
         left -= sizes[-1]
-    assert sum(sizes) == 300 and sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-31:] == [1] * 31 and sizes[-32] == 2
+    assert sum(sizes) == 300 and sizes == sorted(sizes, reverse=True) and sizes[0] == 4 and sizes[-7:] == [1] * 7 and sizes[-8] == 2
 
 
 def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
-    """Tasks of several runs (a campaign of 34 runs goes out two runs per task at first): a
+    """Tasks of several runs (a campaign of 34 runs goes out four runs per task at first): a
     task whose worker dies is sent again run by run, so only the run that kills its worker
     is a failed row and its task-mate flies."""
     import pickle
@@ -484,8 +484,8 @@ def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
     by_id = {r["run_id"]: r for r in rows}
     assert by_id[die[0].run_id]["status"] == "failed" and "KilledWorker" in by_id[die[0].run_id]["error"]
     assert all(by_id[r.run_id]["status"] == "ok" for r in ok)
-    # the first task held the killer and one more run; after it died, both went again alone
-    assert spy.sizes[0] == 2 and spy.sizes.count(2) >= 2 and sum(spy.sizes) == 34 + 2, spy.sizes
+    # the first task held the killer and three more runs; after it died, each went again alone
+    assert spy.sizes[:5] == [4, 4, 4, 4, 4] and sum(spy.sizes) == 34 + 4, spy.sizes
 
 
 def test_runs_go_out_longest_first(tmp_path):

@@ -92,18 +92,22 @@ def local_cluster(workers: int, config: dict | None = None):
                             silence_logs=logging.ERROR)
 
 
-# At most this many runs in one task: a task's cost to Dask (3.5-6 ms of CPU time over the
-# client, the scheduler and the worker, about 1 % of a run) is shared by its runs, while a
+# At most this many runs in one task: a task's cost to Dask (8-11 ms of CPU time over the
+# client, the scheduler and the worker on the engine's path on a loaded 2-core machine,
+# 2 % of a 21 s flight; 3.3-3.7 ms a run in tasks of four) is shared by its runs, while a
 # killed campaign repeats at most the runs of the tasks in flight.
 MAX_RUNS_PER_TASK = 4
 
 
 def runs_per_task(remaining: int, nthreads: int, cap: int = MAX_RUNS_PER_TASK) -> int:
-    """Runs in the next task (guided scheduling): an eighth of each thread's share of the
-    runs not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
-    ``cap`` runs; once fewer than ``16 * nthreads`` runs are left they go out one per task,
-    so the workers finish together (a smaller campaign is one run per task)."""
-    return max(1, min(cap, remaining // (8 * max(1, nthreads))))
+    """Runs in the next task (guided scheduling): half of each thread's share of the runs
+    not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
+    ``cap`` runs; once fewer than ``4 * nthreads`` runs are left they go out one per task,
+    so the workers finish together. With each worker holding its running task and one
+    queued, finishing times that vary by 5-15 % leave the workers as idle at the end as
+    with single runs throughout (a simulation of 20-300 runs on 2 workers), while a
+    campaign of 30 runs on 2 workers needs 14 tasks instead of 30."""
+    return max(1, min(cap, remaining // (2 * max(1, nthreads))))
 
 
 def longest_first(jobs: list[dict]) -> list[dict]:

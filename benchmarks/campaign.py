@@ -429,7 +429,10 @@ def _print(res: dict, args, modes: list[str]) -> None:
     print("  per run                      run wall  run CPU  wait/CPU  busy share  minor faults  invol. switches  other CPU")
     for m in modes:
         x = res[m]
-        other = (f"this process {1e3 * x['main_other_cpu_s']:.1f} ms" if m == "serial" else f"workers {1e3 * x['worker_other_cpu_s']:.1f} ms, this process {1e3 * x['main_cpu_s']:.1f} ms")
+        if m == "serial":
+            other = f"this process {1e3 * x['main_other_cpu_s']:.1f} ms"
+        else:
+            other = f"workers {1e3 * x['worker_other_cpu_s']:.1f} ms, this process {1e3 * x['main_cpu_s']:.1f} ms"
         print(f"  {m:28s} {x['run_wall_s']:8.3f} {x['run_cpu_s']:8.3f} {x['run_wall_s'] / x['run_cpu_s']:9.3f} "
               f"{x['busy_share']:11.3f} {x['minflt_per_run']:13.0f} {x['nivcsw_per_run']:16.0f}  {other}")
     tl = d["timeline_s"]

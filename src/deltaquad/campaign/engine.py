@@ -3,12 +3,13 @@ core asked for) by default, the scheduler at ``tcp://host:port`` when given.
 
 Only the runs without a row on disk are submitted (resumable: a finished run is never
 re-run, a killed campaign restarts where it was, a changed spec runs only the runs whose
-resolved scenario changed). They go out longest first with ``client.map`` as tasks of one to four runs
-(:func:`runs_per_task`), keeping a window of about four tasks per worker thread in
-flight, refilled from ``as_completed``, so tens of thousands of runs never flood the
-scheduler; each run's row is written by the client as its task returns. A task that
-errors (a worker that died under it, say) is split into its runs, each sent again
-alone; a single run that errors is recorded as a failed row with the error text.
+resolved scenario changed). They go out longest first (:func:`longest_first`) with
+``client.map`` as tasks of one to four runs (:func:`runs_per_task`), keeping a window of
+about four tasks per worker thread in flight, refilled from ``as_completed``, so tens of
+thousands of runs never flood the scheduler; each run's row is written by the client as
+its task returns. A task that errors (a worker that died under it, say) is split into
+its runs, each sent again alone; a single run that errors is recorded as a failed row
+with the error text.
 """
 
 from __future__ import annotations

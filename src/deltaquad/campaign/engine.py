@@ -3,12 +3,13 @@ core asked for) by default, the scheduler at ``tcp://host:port`` when given.
 
 Only the runs without a row on disk are submitted (resumable: a finished run is never
 re-run, a killed campaign restarts where it was, a changed spec runs only the runs whose
-resolved scenario changed). They go out with ``client.map`` as tasks of one to four runs
-(:func:`runs_per_task`), keeping a window of about four tasks per worker thread in
-flight, refilled from ``as_completed``, so tens of thousands of runs never flood the
-scheduler; each run's row is written by the client as its task returns. A task that
-errors (a worker that died under it, say) is split into its runs, each sent again
-alone; a single run that errors is recorded as a failed row with the error text.
+resolved scenario changed). They go out longest first (:func:`longest_first`) with
+``client.map`` as tasks of one to four runs (:func:`runs_per_task`), keeping a window of
+about four tasks per worker thread in flight, refilled from ``as_completed``, so tens of
+thousands of runs never flood the scheduler; each run's row is written by the client as
+its task returns. A task that errors (a worker that died under it, say) is split into
+its runs, each sent again alone; a single run that errors is recorded as a failed row
+with the error text.
 """
 
 from __future__ import annotations
@@ -92,25 +93,39 @@ def local_cluster(workers: int, config: dict | None = None):
                             silence_logs=logging.ERROR)
 
 
-# At most this many runs in one task: a task's cost to Dask (3.5-6 ms of CPU time over the
-# client, the scheduler and the worker, about 1 % of a run) is shared by its runs, while a
+# At most this many runs in one task: a task's cost to Dask (8-11 ms of CPU time over the
+# client, the scheduler and the worker on the engine's path on a loaded 2-core machine,
+# 2 % of a 21 s flight; 3.3-3.7 ms a run in tasks of four) is shared by its runs, while a
 # killed campaign repeats at most the runs of the tasks in flight.
 MAX_RUNS_PER_TASK = 4
 
 
 def runs_per_task(remaining: int, nthreads: int, cap: int = MAX_RUNS_PER_TASK) -> int:
-    """Runs in the next task (guided scheduling): an eighth of each thread's share of the
-    runs not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
-    ``cap`` runs; once fewer than ``16 * nthreads`` runs are left they go out one per task,
-    so the workers finish together (a smaller campaign is one run per task)."""
-    return max(1, min(cap, remaining // (8 * max(1, nthreads))))
+    """Runs in the next task (guided scheduling): half of each thread's share of the runs
+    not yet submitted, between 1 and ``cap``. A large campaign goes out in tasks of
+    ``cap`` runs; once fewer than ``4 * nthreads`` runs are left they go out one per task,
+    so the workers finish together. With each worker holding its running task and one
+    queued, finishing times that vary by 5-15 % leave the workers as idle at the end as
+    with single runs throughout (a simulation of 20-300 runs on 2 workers), while a
+    campaign of 30 runs on 2 workers needs 14 tasks instead of 30."""
+    return max(1, min(cap, remaining // (2 * max(1, nthreads))))
+
+
+def longest_first(jobs: list[dict]) -> list[dict]:
+    """``jobs`` in the order they go out: the most physics steps first (a job's ``ticks``),
+    equal ones in the given order. The short runs go last, so they even out the workers'
+    ends: a worker that finishes early takes a short run instead of idling while the other
+    flies a long one."""
+    return sorted(jobs, key=lambda j: -j.get("ticks", 0))
 
 
 def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: int = 2,
             progress: Progress | None = None, window_per_thread: int = 4, max_runs_per_task: int | None = None,
             client=None) -> int:
     """Run ``jobs`` on Dask, writing each row (``store.write``) as it arrives; the number of
-    failed rows. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
+    failed rows. The runs go out longest first (a job's ``ticks``, its physics steps; equal
+    ones in the given order), so the last tasks are the shortest and the workers finish
+    close together. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
     default :data:`MAX_RUNS_PER_TASK`); a window of about ``window_per_thread`` tasks per
     worker thread in flight. ``client``: a Dask client to use (and leave open) instead of
     one made from ``scheduler``/``workers``."""
@@ -125,7 +140,7 @@ def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: i
     try:
         nthreads = max(1, sum(client.nthreads().values()))
         window = max(2, window_per_thread * nthreads)
-        pending = list(reversed(jobs))  # popped from the end: in the given order
+        pending = longest_first(jobs)[::-1]  # popped from the end
         by_key: dict[str, list[dict]] = {}
 
         def submit(n: int) -> list:

@@ -81,6 +81,49 @@ def test_pick_mission_values_are_checked(path, value, msg):
         pick_from_dict(_with(PICK, path, value), "pick.toml")
 
 
+PICK_PLACE = read(ROOT / "scenarios" / "missions" / "pick_place.toml")
+
+
+def test_every_pick_place_field_has_a_kind_and_range():
+    """The schema covers exactly the keys the loader takes, so no field of the mission's own
+    sections reaches the loader unchecked."""
+    from deltaquad.plan.pick_place import _KEYS
+    from deltaquad.plan.validate import PICK_PLACE as SCHEMA
+
+    assert {s: set(k) for s, k in SCHEMA.items()} == {s: k for s, k in _KEYS.items() if k is not None}
+
+
+@pytest.mark.parametrize("path,value,msg", [
+    ("settings.dt", "x", r"\[settings\]\.dt = 'x' is invalid: must be a number within \[1e-06, 1\]"),
+    ("settings.rate_max", [0.5, 0.5, 0.5], r"\[settings\]\.rate_max = \[0\.5, 0\.5, 0\.5\] is invalid: must be a "
+                                           r"list of 6 numbers"),
+    ("mission.cruise_height", "high", r"\[mission\]\.cruise_height = 'high' is invalid: must be a number within "
+                                      r"\(0, 100\]"),
+    ("mission.start_xy", [0.0, 0.0, 0.0], r"\[mission\]\.start_xy = .* is invalid: must be a list of 2 numbers"),
+    ("vehicle.gear_height", -0.1, r"\[vehicle\]\.gear_height = -0\.1 is invalid: must be a number within \(0, 10\]"),
+    ("shelf_a.min", [0.9, "a", 0.0], r"\[shelf_a\]\.min = \[0\.9, 'a', 0\.0\] is invalid: must be a list of 3"),
+    ("object.size", [0.05, 0.05], r"\[object\]\.size = \[0\.05, 0\.05\] is invalid: must be a list of 3 numbers"),
+    ("object.displacement", "left", r"\[object\]\.displacement = 'left' is invalid: must be a list of 2 numbers"),
+    ("gripper.force", "strong", r"\[gripper\]\.force = 'strong' is invalid: must be a number within \(0, 10000\]"),
+    ("legs.speed", float("inf"), r"\[legs\]\.speed = inf is invalid: must be a number within \(0, 1000\]"),
+    ("legs.lift_s", True, r"\[legs\]\.lift_s = True is invalid: must be a number"),
+    ("legs.grasp_s", _DROP, r"\[legs\] needs grasp_s \(missing\)"),
+    ("position.weight", "heavy", r"\[position\]\.weight = 'heavy' is invalid: must be a number or a list"),
+    ("avoidance.margin", 0.0, r"\[avoidance\]\.margin = 0\.0 is invalid: must be a number within \(0, 10\]"),
+    ("retime.smoothing_s", [1.5], r"\[retime\]\.smoothing_s = \[1\.5\] is invalid: must be a list of 2 numbers"),
+    ("mission.title", 3, r"\[mission\]\.title = 3 is invalid: must be a string"),
+    ("arm.masses.platform_mass", "x", r"\[arm\.masses\]\.platform_mass = 'x' is invalid: must be a finite number"),
+    ("shelf_b.max", _DROP, r"\[shelf_b\] needs max \(missing\)"),
+    ("place.tolerance", "1 cm", r"\[place\]\.tolerance = '1 cm' is invalid: must be a number within \(0, 10\]"),
+])
+def test_pick_place_values_are_checked(path, value, msg):
+    from deltaquad.plan.pick_place import pick_place_from_dict
+
+    with pytest.raises(MissionError, match=msg) as e:
+        pick_place_from_dict(_with(PICK_PLACE, path, value), "pick_place.toml")
+    assert str(e.value).startswith("pick_place.toml: ")
+
+
 def _cli(*args, cwd=ROOT):
     return subprocess.run([sys.executable, "-m", "deltaquad.cli", *args], cwd=cwd, capture_output=True, text=True,
                           timeout=240)
@@ -159,3 +202,21 @@ def test_trajectory_values_are_bounded(raw, msg):
 
     with pytest.raises(ScenarioError, match=msg):
         scenario_from_dict(raw)
+
+
+@pytest.mark.parametrize("override,msg", [
+    ('settings.dt="x"', "[settings].dt = 'x' is invalid: must be a number within [1e-06, 1]"),
+    ("object.mass=-0.05", "[object].mass = -0.05 is invalid: must be a number within (0, 10]"),
+    ('gripper.reach="far"', "[gripper].reach = 'far' is invalid: must be a number within (0, 1]"),
+    ("retime.smoothing_s=[1.5, 0.8, 0.1]", "[retime].smoothing_s = [1.5, 0.8, 0.1] is invalid: must be a list of 2 "
+                                           "numbers"),
+    ('arm.masses.platform_mass="heavy"', "[arm.masses].platform_mass = 'heavy' is invalid: must be a finite number"),
+])
+def test_cli_bad_pick_place_override(tmp_path, override, msg):
+    """``deltaquad run missions/pick_place --set ...`` with a bad value of the mission's own
+    sections: exit code 2, one line naming the file, the field, the value and the limit."""
+    r = _cli("run", "missions/pick_place", "--out", str(tmp_path / "o"), "--set", override)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    line, = r.stderr.strip().splitlines()
+    assert line.startswith("deltaquad run: ") and "pick_place.toml: " in line and msg in line, line
+    assert not (tmp_path / "o").exists()  # refused before anything is written

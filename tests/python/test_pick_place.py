@@ -156,7 +156,7 @@ def test_seeds_with_every_sensor_model_complete(tmp_path, seed):
 def test_a_bad_field_is_named(raw):
     bad = copy.deepcopy(raw)
     bad["object"]["size"] = [0.05, 0.05]
-    with pytest.raises(ValueError, match="object.size"):
+    with pytest.raises(ValueError, match=r"\[object\]\.size = \[0\.05, 0\.05\] is invalid"):
         pick_place_from_dict(bad)
     bad = copy.deepcopy(raw)
     bad["legs"]["gap"] = 0.01
@@ -164,7 +164,7 @@ def test_a_bad_field_is_named(raw):
         pick_place_from_dict(bad)
     bad = copy.deepcopy(raw)
     del bad["shelf_b"]["max"]
-    with pytest.raises(ValueError, match=r"\[shelf_b\] is missing max"):
+    with pytest.raises(ValueError, match=r"\[shelf_b\] needs max \(missing\)"):
         pick_place_from_dict(bad)
 
 

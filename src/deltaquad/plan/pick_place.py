@@ -43,7 +43,8 @@ from .mission import ConfigurationTask, JointLimitPotential, Mission, ObstacleAv
 from .obstacle import Box
 from .planner import PlanResult, plan
 from .retime import FlightReference, retime
-from .scenario import check_sections
+from .scenario import built, check_sections
+from .validate import PICK_PLACE, MissionError, check_values
 from .weights import MovingMassWeights
 
 LEGS = ("takeoff", "approach", "descend", "grasp", "lift", "carry", "lower", "place", "retreat", "transit", "land")
@@ -70,7 +71,6 @@ _KEYS = {
     "flight": None,  # the flight's own tables (deltaquad.sim.scenario), checked there
 }
 _REQUIRED = sorted(set(_KEYS) - {"flight"})
-_OPTIONAL = {"displacement", "lift_s"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,16 +186,21 @@ def _on_top(box: Box, cxy, size, where: str) -> np.ndarray:
 
 
 def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
-    """Read a pick-and-place mission from parsed TOML; ValueError naming the field on bad input."""
-    check_sections({k: v for k, v in data.items() if k != "flight"}, source,
-                   {k: v for k, v in _KEYS.items() if v is not None}, _REQUIRED)
-    for section, keys in _KEYS.items():
-        missing = sorted(keys - set(data[section]) - _OPTIONAL) if keys is not None else []
-        if missing:
-            raise ValueError(f"{source}: [{section}] is missing {', '.join(missing)}")
+    """Read a pick-and-place mission from parsed TOML. Bad input raises
+    :class:`~deltaquad.plan.validate.MissionError` (a ValueError) naming the file and the
+    field: unknown sections and keys first, then every value of the mission's own sections
+    against :data:`~deltaquad.plan.validate.PICK_PLACE` (its kind and range), then the checks
+    across fields (a box's min below its max, the object on its shelf, ...)."""
+    mission = {k: v for k, v in data.items() if k != "flight"}
+    check_sections(mission, source, {k: v for k, v in _KEYS.items() if v is not None}, _REQUIRED)
+    check_values(mission, source, PICK_PLACE)
     flight = data.get("flight", {})
     if not isinstance(flight, dict):
-        raise ValueError(f"{source}: flight = {flight!r} is invalid: must be a table of flight fields")
+        raise MissionError(f"{source}: flight = {flight!r} is invalid: must be a table of flight fields")
+    return built(source, _pick_place, data, flight)
+
+
+def _pick_place(data: dict, flight: dict) -> PickPlace:
     from .pick_scenario import _masses
 
     quad = dq.QuadParams()

@@ -109,13 +109,17 @@ def _check(data: dict, source: str) -> None:
 
 
 def _masses(table: dict) -> dq.DeltaInertia:
-    """DeltaInertia(**table); its own checks name a bad value."""
+    """DeltaInertia(**table): each value a finite number (MissionError naming
+    ``[arm.masses].key`` otherwise), then DeltaInertia's own checks name a bad value."""
     import dataclasses
 
     known = [f.name for f in dataclasses.fields(dq.DeltaInertia)]
     extra = sorted(set(table) - set(known))
     if extra:
         raise ValueError(f"[arm.masses].{extra[0]} is not a field of DeltaInertia (known: {', '.join(known)})")
+    for k, v in table.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            raise ValueError(f"[arm.masses].{k} = {v!r} is invalid: must be a finite number")
     return dq.DeltaInertia(**{k: float(v) for k, v in table.items()})
 
 

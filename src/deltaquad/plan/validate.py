@@ -12,6 +12,7 @@ a value inside them can still give a poor plan, never a hang or a NaN.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -138,6 +139,36 @@ PICK = {
                "hold_s": Spec("number", 0.0, 1e3, required=True)},
 }
 
+#: The pick-and-place mission (deltaquad.plan.pick_place); its [flight] tables are the
+#: flight scenario's own (deltaquad.sim.scenario checks them).
+PICK_PLACE = {
+    "mission": {"kind": Spec("text", **_R), "name": Spec("text", **_R), "title": Spec("text", **_R),
+                "start_xy": _vec(2, -100.0, 100.0, req=True), "land_xy": _vec(2, -100.0, 100.0, req=True),
+                "cruise_height": _pos(100.0, True), "rest_platform_D": _vec(3, -10.0, 10.0, req=True)},
+    "vehicle": {"rotor_disc_radius": _pos(1.0, True), "extent_above": _pos(10.0, True),
+                "extent_below": _pos(10.0, True), "reach_below": _pos(10.0, True), "gear_height": _pos(10.0, True)},
+    "arm": {"masses": Spec("table", **_R)},
+    **{box: {"min": _vec(3, -100.0, 100.0, req=True), "max": _vec(3, -100.0, 100.0, req=True)}
+       for box in ("shelf_a", "shelf_b", "obstacle")},
+    "object": {"center_xy": _vec(2, -100.0, 100.0, req=True), "size": _vec(3, 0.0, 10.0, open_lo=True, req=True),
+               "mass": _pos(10.0, True), "displacement": _vec(2, -100.0, 100.0)},
+    "place": {"center_xy": _vec(2, -100.0, 100.0, req=True), "tolerance": _pos(10.0, True)},
+    "gripper": {"force": _pos(1e4, True), "reach": _pos(1.0, True), "build_up": _pos(1e3, True),
+                "radius": _pos(1.0, True), "friction": _pos(1e3, True)},
+    "legs": {**{k: _pos(10.0, True) for k in ("clearance", "gap", "drop")}, "speed": _pos(_GAIN, True),
+             **{k: _pos(1e4, True) for k in ("grasp_s", "place_s", "release_after_s", "land_s")},
+             "lift_s": _pos(1e4)},
+    "position": {k: dataclasses.replace(sp, required=True) for k, sp in PICK["position"].items()},
+    "configuration": PICK["configuration"],
+    "joint_limits": PICK["joint_limits"],
+    "passive_limits": PICK["passive_limits"],
+    "avoidance": {"margin": _pos(10.0, True), "influence": _pos(_BIG, True), "weight": _pos(_WEIGHT, True),
+                  "repel_gain": _pos(_GAIN, True), "rate_limit": _pos(_GAIN, True)},
+    "settings": {"dt": Spec("number", 1e-6, 1.0, required=True), "t_max": _pos(1e5, True),
+                 "damping": _pos(1e6, True), "rate_max": _vec(6, 0.0, 1e6, open_lo=True, req=True)},
+    "retime": {"smoothing_s": _vec(2, 0.0, 100.0, open_lo=True, req=True)},
+}
+
 
 def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -204,4 +235,5 @@ def check_values(data: dict, source: str, schema: dict[str, dict[str, Spec]],
                            f"invalid: must be at most {MAX_STEPS:.0e} steps")
 
 
-__all__ = ["MissionError", "Spec", "check_value", "check_values", "MAX_STEPS", "PLANAR", "PLANAR_BY_TYPE", "PICK"]
+__all__ = ["MissionError", "Spec", "check_value", "check_values", "MAX_STEPS", "PLANAR", "PLANAR_BY_TYPE", "PICK",
+           "PICK_PLACE"]

@@ -241,3 +241,33 @@ def test_the_pad_holds_a_box_within_its_reach_and_nothing_beyond():
     assert 0.0 < held < 0.006          # hangs inside the reach
     assert _pad_and_box(0.005, on=False) > 0.05   # off: the box falls away
     assert _pad_and_box(0.015, on=True) > 0.05    # well beyond the reach: nothing to attract
+
+
+def test_the_judges_tilt_and_up_axis_are_the_rotation_helpers():
+    """The judge's object tilt and z axis come from deltaquad.rotation.rotation_from_quat:
+    on seeded random quaternions they equal the closed form of R_WB's third column,
+    (2(xz + wy), 2(yz - wx), 1 - 2(x² + y²)), to round-off, and a rotation by a about a
+    horizontal axis is a tilt of a."""
+    import math
+
+    from deltaquad.rotation import rotation_from_quat
+    from deltaquad.sim.mission import _tilt_deg
+
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal((200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    up = np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    # round-off: the core normalises q again and sums its products in another order; over
+    # 200 000 quaternions of this stream the largest difference is 7 ulp of 1 (1.6e-15)
+    eps = 2e-15
+    np.testing.assert_allclose(rotation_from_quat(q)[:, :, 2], up, rtol=0, atol=eps)
+    closed = np.degrees(np.arccos(np.clip(up[:, 2], -1, 1)))
+    got = np.array([_tilt_deg(qk) for qk in q])
+    # d(acos c)/dc = -1/sin: the tilt's round-off is eps / sin(tilt) rad
+    assert np.all(np.abs(got - closed) <= np.degrees(eps / np.sin(np.radians(closed))) + 1e-12)
+    for a_deg in (1.0, 5.0, 30.0, 90.0, 179.0):
+        axis = np.array([math.cos(0.7), math.sin(0.7), 0.0])
+        h = math.radians(a_deg) / 2
+        qa = np.r_[math.cos(h), math.sin(h) * axis]
+        assert _tilt_deg(qa) == pytest.approx(a_deg, abs=1e-9)

@@ -32,6 +32,7 @@ import mujoco
 import numpy as np
 
 from ..plan.pick_place import LEGS, MissionPlan
+from ..rotation import rotation_from_quat
 from .mjcf import Gripper
 
 WATCH_S = 0.01            # s between the observer's samples
@@ -126,9 +127,8 @@ def planned_contact(pair: tuple[str, str], t: float, mp: MissionPlan) -> bool:
 
 
 def _tilt_deg(q: np.ndarray) -> float:
-    """Angle between the object's z axis and the world's, deg."""
-    w, x, y, z = q
-    return math.degrees(math.acos(float(np.clip(1 - 2 * (x * x + y * y), -1.0, 1.0))))
+    """Angle between the object's z axis and the world's [deg], of its quaternion q_WB (w, x, y, z)."""
+    return math.degrees(math.acos(float(np.clip(rotation_from_quat(q)[2, 2], -1.0, 1.0))))
 
 
 def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: float = 0.0) -> dict:
@@ -142,8 +142,7 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
     s_ref = np.column_stack([np.interp(t, ref.t, ref.s_W[:, i]) for i in range(3)])
     # held: the centre of the object's top face (its own axes: a swinging object turns about it)
     # at the pad's face
-    qw, qx, qy, qz = w["obj_quat"].T
-    up = np.column_stack([2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)])
+    up = rotation_from_quat(w["obj_quat"].reshape(-1, 4))[:, :, 2]  # the object's z axis in W
     top = w["obj"] + (mi.object_size[2] / 2) * up
     held = np.linalg.norm(top - (w["ee"] - [0.0, 0.0, pad_below]), axis=1) < HELD_TOLERANCE
     end_t = float(t[-1]) if len(t) else -math.inf

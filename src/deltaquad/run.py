@@ -124,11 +124,9 @@ def fly_pick_place(raw: dict, path: Path, out: Path, *, max_time=None, progress=
     from .studies.pick_place.figures import plot_mission
 
     mp = plan_pick_place(pick_place_from_dict(raw, str(path)))
-    arm = str(raw.get("flight", {}).get("arm", "delta"))
     out = prepare_out(out, overwrite)
-    fm, jm = fly_mission(mp, str(path), path.parent, out / "flight", max_time=max_time, progress=progress,
-                         arm=arm)
-    m = {"scenario": mp.mission.name, "kind": "pick-and-place mission: planned, flown and judged", "arm": arm,
+    fm, jm = fly_mission(mp, str(path), path.parent, out / "flight", max_time=max_time, progress=progress)
+    m = {"scenario": mp.mission.name, "kind": "pick-and-place mission: planned, flown and judged", "arm": jm["arm"],
          **jm, "legs": [{"name": g.name, "t0": g.t0, "t1": g.t1} for g in mp.legs],
          "plans": {k: {"status": r.status, "time_s": float(r.t[-1])} for k, r in mp.plans.items()},
          "flight": {k: fm.get(k) for k in ("termination", "sim_time_s", "wall_time_s", "max_position_error_m",

@@ -145,6 +145,29 @@ def test_a_capped_flight_is_a_timeout(tmp_path):
     assert m["failure_reason"].startswith("timeout") and m["failed_leg"] == "takeoff"
 
 
+def test_the_arm_is_the_flights_arm(tmp_path):
+    """``flight.arm`` is the one choice of the arm: the serial arm flies (the flight's
+    scenario), and the plan is moved for it (the vehicle starts SERIAL_TOOL_OFFSET_D behind
+    the take-off spot); without it the Delta, on the spot."""
+    import inspect
+
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.mission import SERIAL_TOOL_OFFSET_D, fly_mission, flight_dict
+
+    assert "arm" not in inspect.signature(fly_mission).parameters
+    assert "arm" not in inspect.signature(flight_dict).parameters
+    start = read(find(MISSION))["mission"]["start_xy"]
+    for arm, over in (("serial", ["flight.arm=serial"]), ("delta", [])):
+        m = run_file(MISSION, tmp_path / arm, overrides=over, max_time=1.5)
+        assert m["arm"] == arm and m["failure_reason"].startswith("timeout")
+        meta = json.loads((tmp_path / arm / "flight" / "log" / "meta.json").read_text())
+        assert meta["scenario"]["arm"] == arm
+        tr = read_stream_numpy(tmp_path / arm / "flight", "truth")
+        dx = SERIAL_TOOL_OFFSET_D[0] if arm == "serial" else 0.0
+        assert tr["px"][0] == pytest.approx(start[0] - dx, abs=1e-12)
+        assert tr["py"][0] == pytest.approx(start[1], abs=1e-12)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [2, 3, 4, 5])
 def test_seeds_with_every_sensor_model_complete(tmp_path, seed):

@@ -244,13 +244,14 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
     return m
 
 
-def flight_dict(mp: MissionPlan, key: str, arm: str = "delta") -> dict:
+def flight_dict(mp: MissionPlan, key: str) -> dict:
     """The flight scenario (tables of deltaquad.sim.scenario) that flies the mission: the
-    file's ``[flight]`` tables with the reference, the object and the gripper's events."""
+    file's ``[flight]`` tables (its ``arm``, the Delta by default) with the reference, the
+    object and the gripper's events."""
     from ..scenarios import merge
 
     mi = mp.mission
-    base = {"arm": arm, "seed": 1,
+    base = {"arm": "delta", "seed": 1,
             "controller": {"kind": "ctf_l1", "ee_hold": True, "ee_max_correction": 0.04},
             "trajectory": {"settle": 1.0}}
     fl = merge(base, mi.flight)
@@ -265,16 +266,19 @@ def flight_dict(mp: MissionPlan, key: str, arm: str = "delta") -> dict:
 
 
 def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrides=(), max_time=None,
-                progress=False, overwrite=False, arm: str = "delta") -> tuple[dict, dict]:
-    """Fly ``mp`` into ``out``; (the flight's metrics, the mission's judgement)."""
+                progress=False, overwrite=False) -> tuple[dict, dict]:
+    """Fly ``mp`` into ``out``; (the flight's metrics, the mission's judgement with the arm
+    flown, ``arm``). The arm is the flight's ``arm``: the mission file's ``flight.arm`` (the
+    Delta by default), or ``arm=...`` in ``overrides`` (the flight's ``--set``)."""
     from .plant import build_model
     from .quicklook import plot_run
     from .runner import run_scenario
-    from .scenario import scenario_from_dict
+    from .scenario import apply_overrides, scenario_from_dict
 
     mi = mp.mission
+    fl = apply_overrides(flight_dict(mp, key), list(overrides))
     pad_below = 0.0
-    if arm == "serial":
+    if fl.get("arm") == "serial":
         import dataclasses
 
         # D is parallel to W at the plan's yaw 0; the ball pad's lowest point is its radius below
@@ -285,9 +289,7 @@ def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrid
         ref = dataclasses.replace(mp.reference, s_W=mp.reference.s_W - off, p_D=mp.reference.p_D + off + up,
                                   x_W=mp.reference.x_W + up)
         mp = dataclasses.replace(mp, reference=ref)
-    fl = flight_dict(mp, key, arm)
-    s = scenario_from_dict(fl, list(overrides), base_dir=base_dir, name=f"{mi.name}-flight",
-                           plans={key: (mp.reference, mi)})
+    s = scenario_from_dict(fl, base_dir=base_dir, name=f"{mi.name}-flight", plans={key: (mp.reference, mi)})
     gripper = Gripper(**{k: float(v) for k, v in mi.gripper.items()})
     model = build_model(s, boxes=mi.boxes, envelope_B=(-mi.extent_below, mi.extent_above),
                         payload_size=tuple(mi.object_size), gripper=gripper, gear_height=mi.gear_height)
@@ -296,7 +298,7 @@ def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrid
                       overwrite=overwrite)
     fm["figure"] = plot_run(out).name
     w = watch.arrays()
-    jm = judge(mp, w, watch.contacts, fm, pad_below)
+    jm = {"arm": s.arm, **judge(mp, w, watch.contacts, fm, pad_below)}
     est = _payload_estimate(out, mp, s.settle)
     jm["payload_mass_estimate_g"] = est
     np.savez_compressed(out / "mission_watch.npz", **w)

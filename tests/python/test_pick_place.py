@@ -143,6 +143,10 @@ def test_a_capped_flight_is_a_timeout(tmp_path):
     m = run_file(MISSION, tmp_path / "short", max_time=4.0)
     assert m["termination"] == "mission_failed"
     assert m["failure_reason"].startswith("timeout") and m["failed_leg"] == "takeoff"
+    # stopped at the end of the settle (1 s on the floor): judged and drawn all the same
+    m = run_file(MISSION, tmp_path / "settle", max_time=1.0)  # its last sample at t = 0
+    assert m["termination"] == "mission_failed" and m["failure_reason"].startswith("timeout")
+    assert (tmp_path / "settle" / "mission.png").stat().st_size > 0
 
 
 def test_the_arm_is_the_flights_arm(tmp_path):

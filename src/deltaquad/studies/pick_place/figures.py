@@ -96,9 +96,12 @@ def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path) -> P
             tw.legend(fontsize=7, loc="upper right")
     except (FileNotFoundError, OSError, KeyError):
         pass
+    # the time axes span at least the first leg: a flight stopped in the settle, or at its
+    # end (t[-1] = 0 to round-off, an empty span), is drawn all the same
+    t_end = max(float(t[-1]) if len(t) else 0.0, mp.legs[0].t1)
     for k, a in enumerate(axes):
         _legs(a, mp, top=k == 0)
-        a.set_xlim(0, t[-1])
+        a.set_xlim(0, t_end)
     fig.subplots_adjust(left=0.02, right=0.98, top=0.88, bottom=0.07, wspace=0.12, hspace=0.3)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

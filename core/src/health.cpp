@@ -46,12 +46,15 @@ bool link_lost(const HealthParams& p, real period, real count, real dt, real& se
 HealthOutput health_update(const HealthParams& p, HealthState& s, const HealthInput& in) {
   HealthOutput o;
   const real dt = (std::isfinite(in.dt) && in.dt > 0) ? in.dt : real(0);
+  // the last finite position estimate: where a hold or a landing goes when neither this
+  // period's setpoint nor its estimate is finite (the origin, the estimator's start, before any)
+  if (in.pos_W.allFinite()) s.last_pos_W = in.pos_W;
   // battery: the loaded voltage, sustained (a thrust spike sags it briefly)
   if (std::isfinite(in.battery_V) && in.battery_V < p.cells * p.v_land_cell) s.low_v_time += dt;
   else s.low_v_time = 0;
   if (s.low_v_time >= p.v_time && !s.landing) {
     s.landing = true;
-    s.land_W = in.pos_W.allFinite() ? in.pos_W : Vec3::Zero();
+    s.land_W = s.last_pos_W;
     s.flags |= kHealthBatteryLow;
   }
   // arm: silent (no reply) or stuck (not following)
@@ -100,7 +103,7 @@ HealthOutput health_update(const HealthParams& p, HealthState& s, const HealthIn
     s.holding = true;
     s.hold_time = 0;
     if (!s.rejoining) {  // a new hold: where the vehicle was told to be; during a rejoin: where it got to
-      s.hold_W = in.sp_pos_W.allFinite() ? in.sp_pos_W : (in.pos_W.allFinite() ? in.pos_W : Vec3::Zero());
+      s.hold_W = in.sp_pos_W.allFinite() ? in.sp_pos_W : s.last_pos_W;
       s.hold_cmd = s.arm_frozen ? s.frozen_cmd : (in.arm_cmd.allFinite() ? in.arm_cmd : Vec3::Zero());
     }
     s.hold_yaw = std::isfinite(in.sp_yaw) ? in.sp_yaw : real(0);

@@ -335,3 +335,51 @@ TEST(DeltaKinematics, LengthsOutsidePhysicalBoundsAreInvalid) {
   g.base_radius = kDeltaLengthMax * 2;
   EXPECT_EQ(validate(g), Status::invalid_input);
 }
+
+TEST(Health, WithoutAFiniteSetpointOrPositionAHoldAndALandingKeepTheLastFinitePosition) {
+  const HealthParams p = reference_health_params();
+  const real nan = std::numeric_limits<real>::quiet_NaN();
+  const Vec3 last(real(0.3), real(-0.2), real(1.1));
+  {  // radio lost while the setpoint and the estimate are non-finite: hold the last estimate
+    HealthState s;
+    health_reset(s);
+    HealthInput in = monitored_input();
+    in.pos_W = last;
+    NoisyImu imu;
+    HealthOutput o = healthy_periods(p, s, in, imu, 100);
+    ASSERT_EQ(o.flags, 0u);
+    in.sp_pos_W = Vec3::Constant(nan);
+    in.pos_W = Vec3(real(0.5), nan, real(1.0));  // one axis non-finite: the whole estimate is
+    int k = 0;
+    for (; k < 10000 && !(o.flags & kHealthRadioLost); ++k) {
+      imu.sample(in);
+      in.mocap_fixes += k % 5 == 0;
+      o = health_update(p, s, in);
+    }
+    ASSERT_TRUE(o.hold && (o.flags & kHealthRadioLost));
+    EXPECT_EQ(o.hold_W, last);  // not the origin
+    // the hold lasts hold_land_time: the landing starts from the last estimate too
+    for (int n = 0; n < 10000 && !o.landing; ++n) {
+      imu.sample(in);
+      in.mocap_fixes += n % 5 == 0;
+      o = health_update(p, s, in);
+    }
+    ASSERT_TRUE(o.landing);
+    EXPECT_EQ(o.land_sp_W.head<2>(), last.head<2>());
+  }
+  {  // a low battery with a non-finite estimate: the landing from the last finite one
+    HealthState s;
+    health_reset(s);
+    HealthInput in = nominal_input();
+    in.pos_W = last;
+    health_update(p, s, in);
+    in.pos_W = Vec3::Constant(nan);
+    in.battery_V = p.cells * p.v_land_cell - real(0.1);
+    HealthOutput o;
+    for (int k = 0; k < 1000 && !o.landing; ++k) o = health_update(p, s, in);
+    ASSERT_TRUE(o.landing && (o.flags & kHealthBatteryLow));
+    EXPECT_EQ(o.land_sp_W.head<2>(), last.head<2>());
+    EXPECT_LE(o.land_sp_W.z(), last.z());
+    EXPECT_GT(o.land_sp_W.z(), last.z() - p.land_rate * real(0.01));  // the ramp's first period
+  }
+}

@@ -24,7 +24,8 @@
 //     (10 at 100 Hz: 0.1 s; with 2 % independent loss, ten in a row happen
 //     with probability 1e-17)
 //   Each of the last three -> hold: the position and yaw setpoint of the
-//   moment of detection, no velocity or acceleration feedforward, the arm
+//   moment of detection (a non-finite setpoint: the last finite position
+//   estimate), no velocity or acceleration feedforward, the arm
 //   command frozen, released when the input is back; a hold that lasts
 //   hold_land_time -> land (as on a low battery). After a hold the setpoint
 //   rejoins the live one at no more than rejoin_speed (position) and
@@ -111,6 +112,7 @@ struct HealthState {
   bool centring = false;       // a landing centres the Delta: every joint to centre_cmd
   real centre_cmd = 0;
   Vec3 land_W = Vec3::Zero();  // where the landing is flown to (x, y; z descends)
+  Vec3 last_pos_W = Vec3::Zero();  // the last finite pos_W (the origin before any)
   Vec3 frozen_cmd = Vec3::Zero();
   std::uint32_t flags = 0;     // every flag raised so far
   // IMU repeat test

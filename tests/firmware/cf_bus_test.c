@@ -31,6 +31,8 @@ typedef struct {
   int alive;
   uint8_t table[50];      /* control table: 5 return delay, 36.. present position, speed, load */
   float actual_delay_us;  /* when it answers (its table's delay unless set) */
+  uint8_t error;          /* the error byte of its first error_replies statuses (then 0) */
+  int error_replies;
 } servo_sim_t;
 static servo_sim_t servo_sim[3];
 static const dq_sb_servo_t CAL[3] = {{1, 512.0f, 1}, {2, 480.0f, -1}, {3, 530.0f, 1}};
@@ -59,13 +61,14 @@ static void servos_hear(void) {
   if (tx_n != 8 || tx[0] != 0xFF || tx[1] != 0xFF || tx[4] != DQ_SB_INST_READ) return;
   for (int i = 0; i < 3; ++i) {
     if (CAL[i].id != tx[2] || !servo_sim[i].alive) continue;
-    const servo_sim_t* s = &servo_sim[i];
+    servo_sim_t* s = &servo_sim[i];
     uint8_t pkt[64];
     const uint8_t addr = tx[5], len = tx[6];
     pkt[0] = pkt[1] = 0xFF;
     pkt[2] = tx[2];
     pkt[3] = (uint8_t)(len + 2);
-    pkt[4] = 0;
+    pkt[4] = s->error_replies > 0 ? s->error : 0;
+    if (s->error_replies > 0) --s->error_replies;
     memcpy(pkt + 5, s->table + addr, len);
     pkt[5 + len] = dq_sb_checksum(pkt + 2, (size_t)len + 3u);
     const float delay = s->actual_delay_us > 0.0f ? s->actual_delay_us : 2.0f * (float)s->table[5];
@@ -194,6 +197,7 @@ static void run(const char* name, int cycles) {
   memset(g_taken, 0, sizeof g_taken);
   g_started = false;
   g_late_replies = g_sent = g_late = 0;
+  g_rdt_rejected = g_rdt_clamped = 0;
   now_us = 0;
   rx_n = rx_at = 0;
   collisions = suspended = max_suspend_depth = 0;
@@ -212,6 +216,8 @@ static void run(const char* name, int cycles) {
          name, de_high, name, max_suspend_depth, name, suspended);
   printf("%s.cycle_max_us=%u\n%s.cycle_us=%u\n", name, (unsigned)cycle_len_max, name, (unsigned)g_cycle_us);
   for (int i = 0; i < 3; ++i) printf("%s.rdt%d=%g\n", name, i + 1, (double)g_reader.return_delay_us[i]);
+  printf("%s.rdt_rejected=%u\n%s.rdt_clamped=%u\n", name, (unsigned)g_rdt_rejected, name, (unsigned)g_rdt_clamped);
+  printf("%s.rejected=%u\n%s.servo_errors=%u\n", name, (unsigned)s->rejected, name, (unsigned)s->servo_errors);
   float th[3], tq[3];
   dqCfServoBusLatest(th, tq);
   for (int i = 0; i < 3; ++i) printf("%s.theta%d=%.9g\n%s.torque%d=%.9g\n", name, i + 1, (double)th[i], name, i + 1,
@@ -240,5 +246,24 @@ int main(void) {
   set_servo(0, 1, 10, 612, 512);
   servo_sim[0].actual_delay_us = 400.0f;
   run("late1", 2);
+  servo_sim[0].actual_delay_us = 0.0f;
+  /* the return delay reads' statuses: servo 1's with the instruction bit (it did not take the
+   * READ: refused, the factory default), servo 2's with the overheating bit (the register is
+   * read all the same), servo 3's register at 255, above the RX-24F's 0..254 (clamped) */
+  set_servo(0, 1, 10, 612, 512);
+  servo_sim[0].error = DQ_SB_ERR_INSTRUCTION;
+  servo_sim[0].error_replies = 1;
+  set_servo(1, 1, 100, 400, 1024 + 256);
+  servo_sim[1].error = DQ_SB_ERR_OVERHEATING;
+  servo_sim[1].error_replies = 1;
+  set_servo(2, 1, 255, 530, 1023);
+  run("rdterr", 2);
+  /* the checksum bit is refused as the instruction bit is */
+  set_servo(0, 1, 10, 612, 512);
+  servo_sim[0].error = DQ_SB_ERR_CHECKSUM;
+  servo_sim[0].error_replies = 1;
+  set_servo(1, 1, 10, 400, 1024 + 256);
+  set_servo(2, 1, 254, 530, 1023);
+  run("rdtcsum", 2);
   return 0;
 }

@@ -72,3 +72,26 @@ def test_a_reply_after_its_timeout_but_before_the_tick_is_taken_and_counted(bus)
     assert bus["late1.ok"] == 6 and bus["late1.timeouts"] == 0
     assert bus["late1.late_replies"] == 2
     assert bus["late1.theta1"] == bus["all.theta1"]
+
+
+def test_a_return_delay_status_with_the_checksum_or_instruction_bit_is_refused(bus):
+    """The start's return delay READ: a status with the instruction or checksum error bit
+    (the servo did not take the READ as sent: its param is not the register) gives the
+    factory 500 us, counted; one with the overheating bit carries the register (200 us)."""
+    assert bus["rdterr.rdt1"] == 500 and bus["rdtcsum.rdt1"] == 500
+    assert bus["rdterr.rdt_rejected"] == 1 and bus["rdtcsum.rdt_rejected"] == 1
+    assert bus["rdterr.rdt2"] == 200
+    assert bus["all.rdt_rejected"] == 0 and bus["all.rdt_clamped"] == 0
+    # the error came with the first status only: every present-state reading is taken
+    assert bus["rdterr.ok"] == 6 and bus["rdterr.rejected"] == 0 and bus["rdterr.theta1"] == bus["all.theta1"]
+
+
+def test_a_return_delay_register_above_254_is_clamped_to_508_us(bus):
+    """The RX-24F's register holds 0..254 (2 us a unit): 255 is clamped to 508 us and
+    counted; 254 is 508 us as read. Servo 3 then answers 510 us after each READ, inside
+    the timeout of a 508 us delay, so the cycle is the goal, the three READs with their
+    statuses and the three delays (20, 200, 510 us)."""
+    assert bus["rdterr.rdt3"] == 508 and bus["rdterr.rdt_clamped"] == 1
+    assert bus["rdtcsum.rdt3"] == 508 and bus["rdtcsum.rdt_clamped"] == 0
+    assert sb.status_timeout_us(return_delay_us=508.0) > 510 + 120
+    assert bus["rdterr.timeouts"] == 0 and bus["rdterr.cycle_max_us"] == 230 + 3 * (80 + 120) + 20 + 200 + 510

@@ -36,7 +36,9 @@
  *      them with dqCfServoBusLatest, NaN for a servo whose reading is older than
  *      dqbus.maxAgeUs (25 ms: one missed cycle is bridged, two are not).
  * At its start the task reads each servo's return delay time (control table 5) for its
- * timeout; a servo that does not answer is given the factory default (250: 500 us).
+ * timeout; a servo that does not answer, or whose status has the checksum or instruction
+ * error bit, is given the factory default (250: 500 us); a register above the RX-24F's 254
+ * is clamped to 508 us (read_return_delay).
  *
  * Bus budget (dq_sb_budget, docs/firmware.md) at DQ_CF_SERVO_BAUD = 1 Mbaud, 8N1 (10 us a
  * character), 20 us return delay and 20 us turnaround per packet: the goal SYNC WRITE of
@@ -70,6 +72,10 @@
 #define DQ_CF_SERVO_DE_PIN DECK_GPIO_IO1
 #define DQ_CF_SERVO_RETURN_DELAY_US 20.0f /* control table 5 = 10 (2 us a unit) */
 #define DQ_CF_SERVO_FACTORY_DELAY_US 500.0f
+/* RX-24F return delay register (control table 5): 2 us a unit, 0..254 */
+#define DQ_CF_SERVO_US_PER_DELAY_UNIT 2.0f
+#define DQ_CF_SERVO_MAX_DELAY_UNITS 254u
+#define DQ_CF_SERVO_MAX_DELAY_US (DQ_CF_SERVO_US_PER_DELAY_UNIT * (float)DQ_CF_SERVO_MAX_DELAY_UNITS) /* 508 us */
 /* below the stabilizer (STABILIZER_TASK_PRI): the bus waits for the control loop, never
  * the other way round */
 #define DQ_CF_SERVO_TASK_PRI 3
@@ -92,6 +98,7 @@ STATIC_MEM_TASK_ALLOC(dqServoTask, DQ_CF_SERVO_STACK);
 static QueueHandle_t g_mailbox;
 static bool g_started;
 static volatile uint32_t g_sent, g_late, g_replaced, g_late_replies, g_overruns;
+static volatile uint32_t g_rdt_rejected, g_rdt_clamped; /* return delay reads refused, clamped */
 static volatile uint16_t g_cycle_us;
 static uint8_t g_read_enable = 1;
 static uint32_t g_max_age_us = 25000u;
@@ -148,7 +155,14 @@ static size_t receive_some(size_t want) {
   return got > 0 ? (size_t)got : 0u;
 }
 
-/* One servo's return delay time (control table 5, 2 us a unit) [us], or the factory default. */
+/* One servo's return delay time (control table 5, 2 us a unit) [us]:
+ *   - the factory default when the servo does not answer, or answers a status with the
+ *     checksum or the instruction error bit (it did not take the READ as sent, so its param
+ *     is not the register; counted in rdtRejected), as the reader rejects such a reading;
+ *   - a status with another error bit (voltage, angle limit, overheating, range, overload)
+ *     still carries the register: taken;
+ *   - the RX-24F's register holds 0..254 (0..508 us): a value above it is clamped to
+ *     DQ_CF_SERVO_MAX_DELAY_US (counted in rdtClamped). */
 static float read_return_delay(uint8_t id) {
   static dq_sb_txn_t t;
   if (dq_sb_txn_begin(&t, id, DQ_SB_ADDR_RETURN_DELAY, 1) != DQ_SB_OK) return DQ_CF_SERVO_FACTORY_DELAY_US;
@@ -163,7 +177,16 @@ static float read_return_delay(uint8_t id) {
     if (st == DQ_SB_PENDING) st = dq_sb_txn_poll(&t, (uint32_t)usecTimestamp());
   }
   if (st != DQ_SB_OK && st != DQ_SB_SERVO_ERROR) return DQ_CF_SERVO_FACTORY_DELAY_US;
-  return 2.0f * (float)dq_sb_txn_params(&t)[0];
+  if (t.error & (DQ_SB_ERR_CHECKSUM | DQ_SB_ERR_INSTRUCTION)) {
+    ++g_rdt_rejected;
+    return DQ_CF_SERVO_FACTORY_DELAY_US;
+  }
+  const uint8_t raw = dq_sb_txn_params(&t)[0];
+  if (raw > DQ_CF_SERVO_MAX_DELAY_UNITS) {
+    ++g_rdt_clamped;
+    return DQ_CF_SERVO_MAX_DELAY_US;
+  }
+  return DQ_CF_SERVO_US_PER_DELAY_UNIT * (float)raw;
 }
 
 /* The present state of the three servos, each READ in turn, then published. */
@@ -290,6 +313,8 @@ LOG_ADD(LOG_FLOAT, load3, &g_reader.reading[2].torque)
 LOG_ADD(LOG_FLOAT, rdt1, &g_reader.return_delay_us[0])
 LOG_ADD(LOG_FLOAT, rdt2, &g_reader.return_delay_us[1])
 LOG_ADD(LOG_FLOAT, rdt3, &g_reader.return_delay_us[2])
+LOG_ADD(LOG_UINT32, rdtRejected, &g_rdt_rejected)
+LOG_ADD(LOG_UINT32, rdtClamped, &g_rdt_clamped)
 LOG_GROUP_STOP(dqbus)
 
 /* read: 1 reads the servos' present state after each goal write (0: goals only);

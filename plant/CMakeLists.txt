@@ -20,7 +20,8 @@ set(DQ_MUJOCO_DIR "${DQ_MUJOCO_DIR}" CACHE INTERNAL "")
 
 file(GLOB DQ_PLANT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dq_plant STATIC ${DQ_PLANT_SOURCES})
-target_include_directories(dq_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# firmware/include: dq_servo_bus.h's RX-24F figures (servo.hpp)
+target_include_directories(dq_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/firmware/include)
 # The FlightController port (flight_controller_port.hpp) links the double core.
 target_link_libraries(dq_plant PUBLIC dq_mujoco dq_core)
 target_compile_options(dq_plant PRIVATE -Wall -Wextra -Wshadow)

@@ -195,8 +195,12 @@ const uint8_t* dq_sb_txn_params(const dq_sb_txn_t* t);
  * 6 bytes at 36 (present position 36-37, present speed 38-39, present load 40-41). */
 #define DQ_SB_PRESENT_LENGTH 6u
 /* RX-24F stall torque: 2.6 N m at 12 V (ROBOTIS datasheet). The present load is the
- * servo's estimate from its motor current, as a fraction of this maximum (1023 = 100 %). */
-#define DQ_SB_RX24F_STALL_TORQUE_NM 2.6f
+ * servo's estimate from its motor current, as a fraction of this maximum (1023 = 100 %).
+ * The one definition of the figure: _D the double the simulator's servo model takes
+ * (plant/include/dqp/servo.hpp: its stall torque and present-load full scale), the float
+ * the firmware computes with (== 2.6f). */
+#define DQ_SB_RX24F_STALL_TORQUE_NM_D 2.6
+#define DQ_SB_RX24F_STALL_TORQUE_NM ((float)DQ_SB_RX24F_STALL_TORQUE_NM_D)
 
 typedef struct {
   float theta;           /* joint angle [rad], our convention (dq_sb_tick_to_angle) */

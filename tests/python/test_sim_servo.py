@@ -50,3 +50,29 @@ def test_goal_held_between_bus_updates():
 
 def test_resolution_is_0_29_deg():
     assert math.degrees(ServoParams().resolution) == pytest.approx(0.2933, abs=1e-3)
+
+
+def test_the_stall_torque_is_the_firmware_headers():
+    """2.6 N m is written once, as DQ_SB_RX24F_STALL_TORQUE_NM_D in firmware/include/
+    dq_servo_bus.h: the plant's servo model (dqp::ServoParams' stall torque and present-load
+    full scale), its Python mirror and the stand's servo loop take that double, the firmware's
+    bus driver (the present load in N m) the float of it."""
+    import re
+    from pathlib import Path
+
+    from deltaquad import servo_bus
+    from deltaquad.sim.params import ServoLoop
+    from deltaquad.sim.servo import STALL_TORQUE
+
+    root = Path(__file__).resolve().parents[2]
+    header = (root / "firmware/include/dq_servo_bus.h").read_text()
+    assert re.search(r"^#define DQ_SB_RX24F_STALL_TORQUE_NM_D 2\.6$", header, re.M)
+    n, s = _plant.ServoParams(), ServoParams()
+    assert STALL_TORQUE == 2.6
+    assert n.stall_torque == n.load_full_scale == s.stall_torque == s.load_full_scale == ServoLoop().stall_torque == 2.6
+    assert s.load_noise == 2.6 / 1023
+    assert servo_bus.STALL_TORQUE_NM == float(np.float32(2.6))
+    # no other definition of the figure in the servo model's sources
+    for f in ("plant/include/dqp/servo.hpp", "src/deltaquad/sim/servo.py", "src/deltaquad/sim/params.py"):
+        code = "\n".join(ln.split("//")[0] for ln in (root / f).read_text().splitlines())
+        assert not re.search(r"[=(]\s*2\.6\b", code), f

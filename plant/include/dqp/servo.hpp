@@ -13,10 +13,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dq_servo_bus.h"  // DQ_SB_RX24F_STALL_TORQUE_NM_D: the firmware's servo bus driver's figure
+
 namespace dqp {
 
 struct ServoParams {
-  double stall_torque = 2.6;      // at v_ref [N m]
+  double stall_torque = DQ_SB_RX24F_STALL_TORQUE_NM_D;  // at v_ref [N m] (2.6)
   double no_load_speed = 13.195;  // at v_ref [rad/s] (126 rpm)
   double stall_current = 2.4;     // at v_ref [A]
   double idle_current = 0.05;     // [A]
@@ -30,7 +32,7 @@ struct ServoParams {
   // Present load (control table 40-41): 10 bits of magnitude, 1023 = load_full_scale, and a
   // direction bit; read over the bus with the present position. Gaussian noise of std
   // load_noise [N m] on the torque before the quantisation (not with perfect sensors).
-  double load_full_scale = 2.6;  // [N m]
+  double load_full_scale = DQ_SB_RX24F_STALL_TORQUE_NM_D;  // [N m]: the stall torque
   double load_noise = 0.00254;   // [N m]
   bool read_load = false;        // the controller reads the present load (else NaN: none)
 };

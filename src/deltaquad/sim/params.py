@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..params import check_finite, check_finite_positive, fail, param
+from .servo import STALL_TORQUE
 
 
 
@@ -30,7 +31,7 @@ class ServoLoop:
 
     kp: float = param(10.0, "N m/rad", "assumed: ~25 Hz loop on the arm's ~4e-4 kg m^2 reflected inertia")
     kv: float = param(0.09, "N m s/rad", "assumed: damping ratio ~0.7 at kp")
-    stall_torque: float = param(2.6, "N m", "RX-24F datasheet: 2.6 N m at 12 V")
+    stall_torque: float = param(STALL_TORQUE, "N m", "RX-24F datasheet: 2.6 N m at 12 V")
 
     def __post_init__(self) -> None:
         for name in ("kp", "kv", "stall_torque"):

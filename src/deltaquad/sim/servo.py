@@ -16,12 +16,15 @@ from ..params import param
 from ._mirror import check_finite_positive, check_nonneg, check_range, check_rate, fail, to_native
 
 STEP = math.radians(300.0 / 1023.0)  # one position step, 0.293 deg
+#: RX-24F stall torque at 12 V [N m], 2.6: the firmware's figure (dq_servo_bus.h,
+#: DQ_SB_RX24F_STALL_TORQUE_NM_D) through the plant's default (dqp::ServoParams).
+STALL_TORQUE = float(_plant.ServoParams().stall_torque)
 IDEAL_OMEGA = 100.0  # rad/s: the ideal servo's loop bandwidth (its lag 2/omega = 20 ms)
 
 
 @dataclass(frozen=True)
 class ServoParams:
-    stall_torque: float = param(2.6, "N m", "RX-24F datasheet: 2.6 N m at 12 V")
+    stall_torque: float = param(STALL_TORQUE, "N m", "RX-24F datasheet: 2.6 N m at 12 V")
     no_load_speed: float = param(126 * 2 * math.pi / 60, "rad/s", "RX-24F datasheet: 126 rpm at 12 V")
     stall_current: float = param(2.4, "A", "RX-24F datasheet: 2.4 A at 12 V, stall")
     idle_current: float = param(0.05, "A", "RX-24F datasheet: 50 mA standby")
@@ -32,10 +35,11 @@ class ServoParams:
     punch: float = param(32 / 1023, "-", "RX-24F control table default: punch 32 of 1023")
     torque_limit: float = param(1.0, "-", "RX-24F control table default: torque limit 1023 of 1023")
     bus_rate_hz: float = param(100.0, "Hz", "assumed: goal positions synced over RS-485 at 100 Hz (thesis 2.1)")
-    load_full_scale: float = param(2.6, "N m", "RX-24F control table: present load (40-41) is 10 bits of magnitude, "
-                                   "1023 = the maximum torque (the stall torque, 2.6 N m), and a direction bit")
-    load_noise: float = param(2.6 / 1023, "N m", "assumed: the present load is inferred from the drive's output, "
-                              "not measured; its noise one register step (std) before the quantisation")
+    load_full_scale: float = param(STALL_TORQUE, "N m", "RX-24F control table: present load (40-41) is 10 bits of "
+                                   "magnitude, 1023 = the maximum torque (the stall torque, 2.6 N m), and a direction "
+                                   "bit")
+    load_noise: float = param(STALL_TORQUE / 1023, "N m", "assumed: the present load is inferred from the drive's "
+                              "output, not measured; its noise one register step (std) before the quantisation")
     read_load: bool = param(False, "-", "the controller reads the present load with the present position (the "
                             "payload estimate then takes the mass from it, docs/missions.md); off: present positions "
                             "only, as the thesis' runs")

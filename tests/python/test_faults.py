@@ -12,6 +12,7 @@ import pytest
 
 from deltaquad.sim.fault_runs import default_dir
 from deltaquad.sim.faults import KINDS, Fault
+from deltaquad.sim.runner import HEALTH_FLAGS
 from deltaquad.sim.scenario import ScenarioError, scenario_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -73,8 +74,9 @@ def test_battery_sag_lands_before_the_cut_off(faults):
 # fault -> (its health flag, detection delay bound after the onset [s]: the test's
 # length (20 IMU samples; 10 fix or packet periods) plus the last arrival's latency; None:
 # from the fault scenario's IMU rate, 20 samples + 5 ms)
-LINK_DETECTIONS = {"imu_stuck": (1 << 30, None), "mocap_loss": (1 << 31, 0.125), "radio_blackout": (1 << 23, 0.125)}
-HOLD, ARM_FROZEN, LANDING = 1 << 22, 1 << 27, 1 << 29
+LINK_DETECTIONS = {"imu_stuck": (HEALTH_FLAGS["imu_stuck"], None), "mocap_loss": (HEALTH_FLAGS["mocap_lost"], 0.125),
+                   "radio_blackout": (HEALTH_FLAGS["radio_lost"], 0.125)}
+HOLD, ARM_FROZEN, LANDING = HEALTH_FLAGS["hold"], HEALTH_FLAGS["arm_frozen"], HEALTH_FLAGS["landing"]
 
 
 @pytest.mark.parametrize("name", sorted(LINK_DETECTIONS))
@@ -119,7 +121,7 @@ def test_stalled_servo_freezes_the_arm(faults):
 
     tel = read_stream_numpy(out / "servo_stall", "telemetry")
     flags = np.nan_to_num(tel["flags"]).astype(np.int64)
-    frozen = (flags & (1 << 27)) != 0
+    frozen = (flags & ARM_FROZEN) != 0
     assert frozen.any() and frozen[np.argmax(frozen):].all()  # once frozen, it stays frozen
 
 
@@ -146,7 +148,15 @@ def test_fault_defaults():
 
 def test_a_long_radio_blackout_lands(tmp_path):
     """Past the 2 s hold the health monitor lands: a 5 s blackout (the shipped one
-    lasts 2 s and is ridden out) ends with the vehicle at rest on the floor."""
+    lasts 2 s and is ridden out) ends with the vehicle at rest on the floor.
+
+    The termination is ``landed``, never ``completed``: the reference stays at the hover
+    height while the landing descends at land_rate (0.5 m/s, dq::reference_health_params)
+    from 1 m, so the vehicle is termination.overload_altitude_loss (0.5 m) below it 1 s into
+    the landing and the plant ends the run termination.overload_time (1 s) later, at
+    landing + 2 s plus the position loop's lag behind the ramp (0.11 s measured), about
+    4.2 s into the 7 s experiment; the runner names an overload during a landing of the
+    flight code ``landed``."""
     from deltaquad.scenarios import read
     from deltaquad.sim.fault_runs import classify
     from deltaquad.sim.runner import run_scenario
@@ -157,8 +167,11 @@ def test_a_long_radio_blackout_lands(tmp_path):
     s = scenario_from_dict(raw, base_dir=default_dir(), name="radio_blackout_long")
     m = run_scenario(s, tmp_path / "r")
     r = classify(m, tmp_path / "r", s.settle)
-    assert r["outcome"] == "landed" and m["termination"] in ("landed", "completed")
+    assert r["outcome"] == "landed" and m["termination"] == "landed"
     first = m["health_first_s"]
     assert s.settle < first["radio_lost"] <= s.settle + 0.125
     assert first["landing"] - first["radio_lost"] == pytest.approx(2.0, abs=0.01)  # the hold's 2 s, then land
+    to_overload = s.termination.overload_altitude_loss / 0.5 + s.termination.overload_time
+    assert to_overload < m["sim_time_s"] - first["landing"] < to_overload + 0.2
+    assert m["sim_time_s"] < s.sim_duration - 2.0
     assert r["max_tilt_deg"] < 5  # the Delta centred for the touch-down (frozen 80 mm aside it tips over 27 deg)

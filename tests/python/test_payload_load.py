@@ -91,11 +91,12 @@ def test_register_parameters_are_checked():
 
 def _fly_recording_loads(overrides, duration=0.4):
     """Hover with the C++ port in the loop; the present loads the controller was handed each
-    control step, and the plant's servo log (torque the servos delivered)."""
+    control step, the scenario, and the torques the servos delivered (the plant's servo log,
+    one row per physics step)."""
     from deltaquad import scenarios
     from deltaquad.sim.controller import attach, load_controller
     from deltaquad.sim.plant import build_plant
-    from deltaquad.sim.port import INPUT_FIELDS
+    from deltaquad.sim.port import INPUT_FIELDS, STREAMS
     from deltaquad.sim.scenario import load_scenario
 
     s = load_scenario(scenarios.find("hover"), [f"duration={duration}", "controller.kind=ctf_l1",
@@ -118,16 +119,18 @@ def _fly_recording_loads(overrides, duration=0.4):
     plant.sim.reserve_logs(k)
     plant.sim.reset(plant.hover_omega)
     assert plant.sim.run(k) == 0
-    return np.array(rows), s
+    i = STREAMS.index("servo")
+    cols, log = list(plant.sim.columns(i)), plant.sim.take(i)
+    return np.array(rows), s, log[:, [cols.index(f"torque{j}") for j in range(3)]]
 
 
 def test_the_plant_reports_the_servo_torque_as_the_register_does():
     lsb = ServoParams().load_full_scale / 1023
-    off, _ = _fly_recording_loads([])
+    off, _, _ = _fly_recording_loads([])
     assert np.isnan(off).all()  # not read unless asked (the thesis' runs)
-    a, s = _fly_recording_loads(["servo.read_load=true", "seed=3"])
-    b, _ = _fly_recording_loads(["servo.read_load=true", "seed=3"])
-    c, _ = _fly_recording_loads(["servo.read_load=true", "seed=4"])
+    a, s, tau_true = _fly_recording_loads(["servo.read_load=true", "seed=3"])
+    b, _, _ = _fly_recording_loads(["servo.read_load=true", "seed=3"])
+    c, _, _ = _fly_recording_loads(["servo.read_load=true", "seed=4"])
     assert np.isfinite(a).all()
     np.testing.assert_allclose(a / lsb, np.rint(a / lsb), atol=1e-9)  # whole register steps
     np.testing.assert_array_equal(a, b)                                # seeded
@@ -135,10 +138,29 @@ def test_the_plant_reports_the_servo_torque_as_the_register_does():
     # held between the bus readings: one new value per bus period at most (5 control steps)
     changes = np.count_nonzero(np.any(np.diff(a, axis=0) != 0, axis=1))
     assert changes <= len(a) // 5 + 1
-    # the arm holds itself (and the 25 g payload): the mean reading is the static load's sign
-    # and size, within a few register steps of the model at the rest pose
+    # each reading is the register of the torque its servo delivered: the physics step j - 2
+    # for the control step j = 1 (mod 5) that first sees it (read at the bus tick j - 1 from
+    # the last step's torque, delivered feedback_latency = one 2 ms step later). Its error is
+    # the noise (std 1 lsb, ServoParams.load_noise) and the rounding (uniform, lsb^2 / 12),
+    # which that noise dithers, so: mean 0, std sqrt(1 + 1/12) lsb = 1.04 lsb.
+    assert s.physics.timestep == 0.002 and s.rates.control_hz == 500.0 and ServoParams().bus_rate_hz == 100.0
+    j = np.arange(2, len(a))
+    j = j[j % 5 == 1]
+    e = (a[j] - tau_true[j - 2]) / lsb
+    n = e.size  # 117 readings (39 bus ticks, 3 servos)
+    assert abs(e.mean()) < 4 * 1.04 / np.sqrt(n)  # 4 sigma of the mean: 0.39 lsb (seed 3: -0.05)
+    assert 0.8 < e.std() < 1.3   # sqrt(1 + 1/12) = 1.04 (seed 3: 1.02); chi-square of 117 values: +-0.14 at 2 sigma
+    assert np.abs(e).max() < 0.5 + 4.5  # half a step and 4.5 sigma of the noise (p = 8e-4 over the 117)
+    # the arm holds itself (and the 25 g payload): the delivered torque's mean over the last
+    # 0.2 s is the static model at the rest pose: over seeds 1-10, 0.18 lsb off on average,
+    # 0.25 lsb std and at most 0.63 lsb (the vehicle's small hover motion), so 1.2 lsb is
+    # that mean + 4 std
     g = dq.DeltaGeometry()
-    th = dq.delta.inverse_kinematics(g, [0.0, 0.0, -0.18])
     mi = dataclasses.replace(dq.DeltaInertia(), payload_mass=s.payload.mass)
     tau = dq.delta.actuator_torques(g, mi, [0.0, 0.0, -0.18], np.zeros(3), np.zeros(3))
-    np.testing.assert_allclose(a[len(a) // 2:].mean(axis=0), tau, atol=6 * lsb)
+    np.testing.assert_allclose(tau_true[len(tau_true) // 2:].mean(axis=0), tau, rtol=0, atol=1.2 * lsb)
+    # the readings' mean over the same 0.2 s (20 bus ticks) samples the compliance control's
+    # chatter, about 17 lsb std from one bus tick to the next: over seeds 1-30 it is 2.9 lsb
+    # (std, the three joints pooled) from the static model, at most 8.6 lsb (2 of the 90 joint
+    # means beyond 6 lsb); seed 3's worst joint is 4.2 lsb, inside the 6 lsb (2.1 std) asserted
+    np.testing.assert_allclose(a[len(a) // 2:].mean(axis=0), tau, rtol=0, atol=6 * lsb)

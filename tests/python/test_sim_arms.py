@@ -196,10 +196,14 @@ def test_rigid_payload_loads_the_airframe_as_the_welded_one():
     hover, move = during(out[True]["arm"], 0.2, 0.5), during(out[True]["arm"], 0.4, 1.2)
     rigid_fz, welded_fz = col(out[False]["arm"], "f_m_z")[hover].mean(), col(out[True]["arm"], "f_m_z")[hover].mean()
     assert rigid_fz == pytest.approx(welded_fz, rel=0.005)
+    # the welded payload's lag (the weld's compliance) makes the difference, not noise: the run
+    # is calm (perfect sensors, no wind), and over the default seed and seeds 2-7 the RMS
+    # difference is 2.728-2.745 % of the rigid payload's torque about x and 2.692-2.708 % about
+    # y (std 0.006 points); 3 % is 0.26 points (40 std) above the largest
     for c in ("tau_m_x", "tau_m_y"):
         rigid, welded = col(out[False]["arm"], c)[move], col(out[True]["arm"], c)[move]
         assert rms(welded) > 0.01  # the move loads the airframe (N m)
-        assert rms(rigid - welded) < 0.04 * rms(rigid), c
+        assert 0.025 * rms(rigid) < rms(rigid - welded) < 0.03 * rms(rigid), c
     for free in (False, True):
         arm = out[free]["arm"]
         pay = np.column_stack([col(arm, f"payload_p{a}") for a in "xyz"])

@@ -62,10 +62,17 @@ def test_the_mission_completes(flown):
 
 def test_the_payload_estimate_is_within_the_load_registers_resolution(flown, raw):
     """The estimate from the servos' present load (median over the carry) against the box's
-    mass. Tolerance: one present-load step (2.6 N m / 1023) on each of the three servos at the
-    rest pose, mapped to mass by the static load model, |s|_1 lsb / |s|^2 = 6.1 g: the
-    quantisation's half step plus as much again for the noise, the chatter of the servos'
-    compliance control and the dynamics the static model leaves out."""
+    mass, within one present-load step (2.6 N m / 1023) on each of the three servos at the
+    rest pose mapped to mass by the static load model, |s|_1 lsb / |s|^2 = 6.1 g.
+
+    What spreads the estimate: not the rounding (the register's 1 lsb of noise dithers it: no
+    bias of half a step) nor the noise itself (1.04 lsb a joint, 3.7 g a reading, averaged
+    away), but the compliance control's chatter, about 17 lsb a joint from one bus reading to
+    the next (60 g a reading), through the estimator's 0.3 s low-pass and the median over the
+    carry, and the static model's own bias over the carry (-0.6 g against the true torques,
+    seed 1, docs/missions.md). Measured over seeds 1-17: error mean -0.5 g, std 1.6 g, from
+    -2.6 to +2.5 g (seed 1: -2.5 g); 6.1 g is the mean and 3.4 std, and no bound derived from
+    that spread is tighter (mean + 4 std: 7.1 g)."""
     import deltaquad as dq
     from deltaquad.sim.servo import ServoParams
 

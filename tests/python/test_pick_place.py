@@ -62,10 +62,17 @@ def test_the_mission_completes(flown):
 
 def test_the_payload_estimate_is_within_the_load_registers_resolution(flown, raw):
     """The estimate from the servos' present load (median over the carry) against the box's
-    mass. Tolerance: one present-load step (2.6 N m / 1023) on each of the three servos at the
-    rest pose, mapped to mass by the static load model, |s|_1 lsb / |s|^2 = 6.1 g: the
-    quantisation's half step plus as much again for the noise, the chatter of the servos'
-    compliance control and the dynamics the static model leaves out."""
+    mass, within one present-load step (2.6 N m / 1023) on each of the three servos at the
+    rest pose mapped to mass by the static load model, |s|_1 lsb / |s|^2 = 6.1 g.
+
+    What spreads the estimate: not the rounding (the register's 1 lsb of noise dithers it: no
+    bias of half a step) nor the noise itself (1.04 lsb a joint, 3.7 g a reading, averaged
+    away), but the compliance control's chatter, about 17 lsb a joint from one bus reading to
+    the next (60 g a reading), through the estimator's 0.3 s low-pass and the median over the
+    carry, and the static model's own bias over the carry (-0.6 g against the true torques,
+    seed 1, docs/missions.md). Measured over seeds 1-17: error mean -0.5 g, std 1.6 g, from
+    -2.6 to +2.5 g (seed 1: -2.5 g); 6.1 g is the mean and 3.4 std, and no bound derived from
+    that spread is tighter (mean + 4 std: 7.1 g)."""
     import deltaquad as dq
     from deltaquad.sim.servo import ServoParams
 
@@ -143,6 +150,33 @@ def test_a_capped_flight_is_a_timeout(tmp_path):
     m = run_file(MISSION, tmp_path / "short", max_time=4.0)
     assert m["termination"] == "mission_failed"
     assert m["failure_reason"].startswith("timeout") and m["failed_leg"] == "takeoff"
+    # stopped at the end of the settle (1 s on the floor): judged and drawn all the same
+    m = run_file(MISSION, tmp_path / "settle", max_time=1.0)  # its last sample at t = 0
+    assert m["termination"] == "mission_failed" and m["failure_reason"].startswith("timeout")
+    assert (tmp_path / "settle" / "mission.png").stat().st_size > 0
+
+
+def test_the_arm_is_the_flights_arm(tmp_path):
+    """``flight.arm`` is the one choice of the arm: the serial arm flies (the flight's
+    scenario), and the plan is moved for it (the vehicle starts SERIAL_TOOL_OFFSET_D behind
+    the take-off spot); without it the Delta, on the spot."""
+    import inspect
+
+    from deltaquad.sim.logio import read_stream_numpy
+    from deltaquad.sim.mission import SERIAL_TOOL_OFFSET_D, fly_mission, flight_dict
+
+    assert "arm" not in inspect.signature(fly_mission).parameters
+    assert "arm" not in inspect.signature(flight_dict).parameters
+    start = read(find(MISSION))["mission"]["start_xy"]
+    for arm, over in (("serial", ["flight.arm=serial"]), ("delta", [])):
+        m = run_file(MISSION, tmp_path / arm, overrides=over, max_time=1.5)
+        assert m["arm"] == arm and m["failure_reason"].startswith("timeout")
+        meta = json.loads((tmp_path / arm / "flight" / "log" / "meta.json").read_text())
+        assert meta["scenario"]["arm"] == arm
+        tr = read_stream_numpy(tmp_path / arm / "flight", "truth")
+        dx = SERIAL_TOOL_OFFSET_D[0] if arm == "serial" else 0.0
+        assert tr["px"][0] == pytest.approx(start[0] - dx, abs=1e-12)
+        assert tr["py"][0] == pytest.approx(start[1], abs=1e-12)
 
 
 @pytest.mark.slow
@@ -156,7 +190,7 @@ def test_seeds_with_every_sensor_model_complete(tmp_path, seed):
 def test_a_bad_field_is_named(raw):
     bad = copy.deepcopy(raw)
     bad["object"]["size"] = [0.05, 0.05]
-    with pytest.raises(ValueError, match="object.size"):
+    with pytest.raises(ValueError, match=r"\[object\]\.size = \[0\.05, 0\.05\] is invalid"):
         pick_place_from_dict(bad)
     bad = copy.deepcopy(raw)
     bad["legs"]["gap"] = 0.01
@@ -164,7 +198,7 @@ def test_a_bad_field_is_named(raw):
         pick_place_from_dict(bad)
     bad = copy.deepcopy(raw)
     del bad["shelf_b"]["max"]
-    with pytest.raises(ValueError, match=r"\[shelf_b\] is missing max"):
+    with pytest.raises(ValueError, match=r"\[shelf_b\] needs max \(missing\)"):
         pick_place_from_dict(bad)
 
 
@@ -241,3 +275,33 @@ def test_the_pad_holds_a_box_within_its_reach_and_nothing_beyond():
     assert 0.0 < held < 0.006          # hangs inside the reach
     assert _pad_and_box(0.005, on=False) > 0.05   # off: the box falls away
     assert _pad_and_box(0.015, on=True) > 0.05    # well beyond the reach: nothing to attract
+
+
+def test_the_judges_tilt_and_up_axis_are_the_rotation_helpers():
+    """The judge's object tilt and z axis come from deltaquad.rotation.rotation_from_quat:
+    on seeded random quaternions they equal the closed form of R_WB's third column,
+    (2(xz + wy), 2(yz - wx), 1 - 2(x² + y²)), to round-off, and a rotation by a about a
+    horizontal axis is a tilt of a."""
+    import math
+
+    from deltaquad.rotation import rotation_from_quat
+    from deltaquad.sim.mission import _tilt_deg
+
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal((200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    up = np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    # round-off: the core normalises q again and sums its products in another order; over
+    # 200 000 quaternions of this stream the largest difference is 7 ulp of 1 (1.6e-15)
+    eps = 2e-15
+    np.testing.assert_allclose(rotation_from_quat(q)[:, :, 2], up, rtol=0, atol=eps)
+    closed = np.degrees(np.arccos(np.clip(up[:, 2], -1, 1)))
+    got = np.array([_tilt_deg(qk) for qk in q])
+    # d(acos c)/dc = -1/sin: the tilt's round-off is eps / sin(tilt) rad
+    assert np.all(np.abs(got - closed) <= np.degrees(eps / np.sin(np.radians(closed))) + 1e-12)
+    for a_deg in (1.0, 5.0, 30.0, 90.0, 179.0):
+        axis = np.array([math.cos(0.7), math.sin(0.7), 0.0])
+        h = math.radians(a_deg) / 2
+        qa = np.r_[math.cos(h), math.sin(h) * axis]
+        assert _tilt_deg(qa) == pytest.approx(a_deg, abs=1e-9)

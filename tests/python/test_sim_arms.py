@@ -168,7 +168,8 @@ def test_rigid_payload_loads_the_airframe_as_the_welded_one():
     flight model (deltaquad.sim.plant.payload_moves: 6 dof and the weld's 6 rows fewer), as on
     the validation stand (test_dynamics_mujoco: within 0.35 / 0.73 % of the fine truth). The
     welded free payload, needed only when it can leave, adds the weld's compliance (time
-    constant 4 ms): in hover both load the airframe alike (0.5 %), and during a fast platform
+    constant 4 ms): in hover both load the airframe alike (2.3e-7 of the vertical force; the
+    bound is 1e-5), and during a fast platform
     move (60 mm in 0.3 s, ideal servos) the welded one's reaction torque is 2.7 % RMS off the
     rigid one's. The logged payload pose follows the end effector either way."""
     from deltaquad.sim.controller import attach, load_controller
@@ -195,7 +196,8 @@ def test_rigid_payload_loads_the_airframe_as_the_welded_one():
     rms = lambda x: float(np.sqrt(np.mean(np.square(x))))  # noqa: E731
     hover, move = during(out[True]["arm"], 0.2, 0.5), during(out[True]["arm"], 0.4, 1.2)
     rigid_fz, welded_fz = col(out[False]["arm"], "f_m_z")[hover].mean(), col(out[True]["arm"], "f_m_z")[hover].mean()
-    assert rigid_fz == pytest.approx(welded_fz, rel=0.005)
+    # in a steady hover the weld carries the payload's weight statically: measured 2.3e-7 relative
+    assert rigid_fz == pytest.approx(welded_fz, rel=1e-5)
     # the welded payload's lag (the weld's compliance) makes the difference, not noise: the run
     # is calm (perfect sensors, no wind), and over the default seed and seeds 2-7 the RMS
     # difference is 2.728-2.745 % of the rigid payload's torque about x and 2.692-2.708 % about

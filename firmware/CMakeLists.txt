@@ -36,6 +36,14 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 
 set(DQ_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
 file(GLOB DQ_CORE_SOURCES CONFIGURE_DEPENDS ${DQ_ROOT}/core/src/*.cpp)
+# The C interface flies the built-in Delta only: it can give the controller neither an
+# external arm model nor the serial arm. ON leaves both out (DQ_DELTA_ONLY: no
+# FlightController::set_arm_model / set_ee_serial, no serial_arm.cpp, no
+# serial_ee_hold_update; ctf_update_into refuses an external model with invalid_input).
+option(DQ_FW_DELTA_ONLY "Firmware: the built-in Delta arm only (no serial arm, no external arm model)" ON)
+if(DQ_FW_DELTA_ONLY)
+  list(FILTER DQ_CORE_SOURCES EXCLUDE REGEX "/serial_arm\\.cpp$")
+endif()
 
 # One set of definitions for every target here: structs that cross objects
 # must agree on Eigen's alignment (EIGEN_MAX_STATIC_ALIGN_BYTES).
@@ -47,12 +55,13 @@ target_compile_definitions(dq_defs INTERFACE
   EIGEN_NO_MALLOC         # Eigen never allocates (fixed sizes only)
   EIGEN_MPL2_ONLY
   EIGEN_MAX_STATIC_ALIGN_BYTES=0
-  EIGEN_DONT_VECTORIZE)
+  EIGEN_DONT_VECTORIZE
+  $<$<BOOL:${DQ_FW_DELTA_ONLY}>:DQ_DELTA_ONLY>)
 target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion -ffp-contract=off)
 
 add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c src/dq_link.c)
 # Sources no step of the Delta's flight runs (status names, the airframe's checks, health
-# monitoring, the serial arm the C interface does not fly): optimised for size. The step's
+# monitoring, the serial arm when it is built): optimised for size. The step's
 # own init-time functions are marked DQ_COLD (core/include/dq/types.hpp), likewise -Os.
 set_source_files_properties(${DQ_ROOT}/core/src/types.cpp ${DQ_ROOT}/core/src/quadrotor.cpp
                             ${DQ_ROOT}/core/src/health.cpp ${DQ_ROOT}/core/src/serial_arm.cpp

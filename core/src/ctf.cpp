@@ -115,17 +115,23 @@ void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
   o.theta_dot = sv.theta_dot;
   o.theta_ddot = sv.theta_ddot;
   // 4.4 step 3: the arm's reaction torque, gravity in the current body frame
-  ArmReactionModel model = external;
-  o.external_model = model.fn != nullptr;
-  if (!o.external_model) {
-    model.fn = &delta_arm_reaction;
-    model.ctx = &p;
+#if defined(DQ_DELTA_ONLY)
+  // the built-in Delta only: an external model is refused (status invalid_input, no feedforward)
+  constexpr bool ext = false;
+  if (external.fn != nullptr) {
+    o.external_model = false;
+    o.status = Status::invalid_input;
+    return;
   }
+#else
+  const bool ext = external.fn != nullptr;
+#endif
+  o.external_model = ext;
   // the built-in model: the joint angles' pose (FK, J_p^-1, one sine and cosine each) made
   // once for the platform motion, the dynamics and the inertia cancellation below
   DeltaPose pose;
-  if (o.external_model) {
-    o.status = model.fn(model.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B);
+  if (ext) {
+    o.status = external.fn(external.ctx, o.theta, o.theta_dot, o.theta_ddot, in.gravity_B, o.torque_arm_B);
   } else {
     o.status = delta_pose(p.geom, o.theta, pose);
     if (o.status == Status::ok)
@@ -143,7 +149,7 @@ void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
   // reacting on the base as -sum_i tau_I,i u_i (eq. 3.9)
   if (p.inertia_cancellation && in.accel_B.allFinite()) {
     Vec3 pD, tauI;
-    const bool ok = o.external_model
+    const bool ok = ext
                         ? delta_fk(p.geom, o.theta, pD, false) == Status::ok &&
                               delta_inertia_cancellation(p.geom, p.inertia, pD, in.accel_B, Mat3::Identity(), tauI,
                                                          false) == Status::ok

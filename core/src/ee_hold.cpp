@@ -34,6 +34,7 @@ bool hold_target(const EeHoldParams& p, const EeHoldInput& in, EeHoldOutput& o) 
 }
 }  // namespace
 
+#if !defined(DQ_DELTA_ONLY)
 EeHoldOutput serial_ee_hold_update(const SerialArmParams& arm, const EeHoldParams& p, EeHoldState& s,
                                    const EeHoldInput& in) {
   EeHoldOutput o;
@@ -54,6 +55,7 @@ EeHoldOutput serial_ee_hold_update(const SerialArmParams& arm, const EeHoldParam
   o.theta_cmd = s.theta_last;
   return o;
 }
+#endif
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in) {
   EeHoldOutput o;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <new>
 
 namespace dq {
 inline namespace DQ_PRECISION_NS {
@@ -24,6 +25,17 @@ inline bool take(const Vec3& v, Vec3& held) {
 // 1e-3 step margin: a lead of exactly n + 1/2 steps (0.037 s at 2 ms) gives the same count
 // in float and double and from parameters rounded to float.
 int steps_in(real t, real dt) { return int(std::floor(t / dt + real(0.5) + real(1e-3))); }
+// step()'s output when it does not run (not initialised, an invalid dt): idle rotors, the
+// last servo command held, every other field at its default; out of the step's line
+DQ_COLD __attribute__((noinline)) void idle_output(bool ok, const QuadParams& q, const Vec3& theta_cmd,
+                                                   FlightControllerOutput& out) {
+  out.~FlightControllerOutput();
+  ::new (&out) FlightControllerOutput();
+  out.omega.setConstant(ok ? q.omega_min : real(0));
+  out.omega_norm = ok ? Vec4(out.omega / q.omega_max) : Vec4(Vec4::Zero());
+  out.theta_cmd = theta_cmd;
+  out.telemetry.flags |= ok ? kFlagInvalidDt : kFlagNotInitialised;
+}
 bool take_s(real v, real& held) {
   if (std::isfinite(v)) {
     held = v;
@@ -74,7 +86,7 @@ DQ_COLD FlightControllerParams reference_flight_controller_params() {
   p.arm_ff = ArmFeedforwardParams{ServoParams{real(57), real(0.49), real(13.2), real(780)},
                                   real(0.030), real(0.025), real(0.007), real(2.0),  real(0.035), real(0.2),
                                   real(0.3),   real(5.0),   real(0.05),  real(0),    real(0.03),  real(0.05),
-                                  real(0.5)};
+                                  kReferenceLoadRate};
   p.att_rate_hz = 500;
   p.pos_rate_hz = 100;
   p.servo_rate_hz = 100;
@@ -203,8 +215,14 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   if (st != Status::ok) return st;
   for (int i = 0; i < 2; ++i)
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
-  p_ = p;
-  for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
+  // copy-constructed in place: Eigen's copy constructor copies a matrix's storage whole,
+  // its assignment coefficient by coefficient (more code)
+  p_.~FlightControllerParams();
+  ::new (&p_) FlightControllerParams(p);
+  for (int i = 0; i < 2; ++i) {
+    l1d_[i].~L1Design();
+    ::new (&l1d_[i]) L1Design(l1[i]);
+  }
   mix_p_ = MixerParams{p_.quad};
   mix_A_ = mixer_matrix(p_.quad);
   mix_Ai_ = mixer_inverse(p_.quad);
@@ -246,8 +264,10 @@ void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real 
   s_.com_dev_W = dev_W;
 }
 
-void FlightController::reset() {
-  s_ = FlightControllerState{};
+DQ_COLD void FlightController::reset() {
+  // constructed in place (no temporary to copy from: smaller code)
+  s_.~FlightControllerState();
+  ::new (&s_) FlightControllerState();
   payload_estimate_reset(p_.arm_ff, s_.payload);
 }
 
@@ -261,11 +281,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                             FlightControllerOutput& out) {
   Telemetry& tm = out.telemetry;
   if (!ok_ || !std::isfinite(dt) || !(dt > 0)) {
-    out = FlightControllerOutput{};
-    out.omega.setConstant(ok_ ? p_.quad.omega_min : real(0));
-    out.omega_norm = ok_ ? Vec4(out.omega / p_.quad.omega_max) : Vec4(Vec4::Zero());
-    out.theta_cmd = s_.theta_cmd;
-    tm.flags |= ok_ ? kFlagInvalidDt : kFlagNotInitialised;
+    idle_output(ok_, p_.quad, s_.theta_cmd, out);
     return;
   }
   // the telemetry of the parts that run only on some steps (the rest is written below, in
@@ -413,11 +429,14 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       EeHoldInput ein{sp.ee_target_W, sn.pos_W, rot()};
       // nominal platform (tool point) = FK of the direct joint setpoint (the plan's arm pose)
       Vec3 n_D;
+#if !defined(DQ_DELTA_ONLY)
       if (ee_serial_) {
         n_D = serial_fk(*ee_serial_, sp.theta);
         if (p_.ee_hold.max_correction > 0 && n_D.allFinite()) ein.nominal_D = n_D;
         tm.ee = serial_ee_hold_update(*ee_serial_, p_.ee_hold, s_.ee, ein);
-      } else {
+      } else
+#endif
+      {
         if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
           ein.nominal_D = n_D;
         tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);

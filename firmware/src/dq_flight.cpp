@@ -180,14 +180,14 @@ DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
       dq::ServoParams{real(f.omega_n), real(f.zeta), real(f.rate_max), real(f.acc_max)},
       real(f.preview_lead),   real(f.servo_lead),         real(f.feedback_latency), real(f.feedback_rate),
       real(f.offset_max),     real(f.payload_max),        real(f.payload_tau),      real(f.payload_forget),
-      real(f.payload_sigma_m), real(f.payload_sigma_mc), real(f.payload_offset_max), real(f.static_rate)};
+      real(f.payload_sigma_m), real(f.payload_sigma_mc), real(f.payload_offset_max), real(f.static_rate),
+      dq::kReferenceLoadRate};  // (load_rate: not in dq_params_t)
   p.enable_preview = c.enable_preview != 0;
   p.enable_servo_feedback = c.enable_servo_feedback != 0;
   p.enable_payload_estimate = c.enable_payload_estimate != 0;
   p.enable_force_ff = c.enable_force_ff != 0;
   p.enable_com_hold = c.enable_com_hold != 0;
   p.com_hold_tau = real(c.com_hold_tau);
-  p.arm_ff.load_rate = dq::reference_flight_controller_params().arm_ff.load_rate;  // (not in dq_params_t)
   return p;
 }
 

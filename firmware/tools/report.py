@@ -35,10 +35,14 @@ def _short(sym: str) -> str:
 def _sizes(elf: Path) -> dict:
     out = subprocess.run(["arm-none-eabi-nm", "-S", "-C", str(elf)], capture_output=True, text=True, check=True).stdout
     groups = {"core": 0, "c_interface": 0, "libm_libc": 0}
+    seen = set()
     for line in out.splitlines():
         p = line.split(None, 3)
         if len(p) < 4 or p[2] not in "TtWwRr":
             continue
+        if p[0] in seen:  # an alias of a symbol counted (a constructor's complete and base-object names)
+            continue
+        seen.add(p[0])
         s, n = int(p[1], 16), p[3]
         if n.startswith("dq::") or "Eigen" in n:
             groups["core"] += s

@@ -78,6 +78,10 @@ struct ArmFeedforwardParams {
   real load_rate;         // the load estimate's gate: the same rates below this [rad/s]
 };
 
+// The reference vehicle's load_rate (reference_flight_controller_params; the C interface's
+// dq_params_t does not carry it) [rad/s].
+constexpr real kReferenceLoadRate = real(0.5);
+
 Status validate(const ArmFeedforwardParams& p);
 
 // Fixed ring buffer of the last kRing samples of a Vec3 (no heap).

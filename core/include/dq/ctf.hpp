@@ -89,7 +89,9 @@ struct CtfOutput {
 };
 
 Status validate(const CtfParams& p);
-// external may be empty (fn == nullptr): the built-in Delta model is used.
+// external may be empty (fn == nullptr): the built-in Delta model is used. A build with
+// DQ_DELTA_ONLY (the firmware) has the built-in model only: a non-empty external gives
+// status invalid_input and no feedforward.
 // On a model failure u_ff is zero and status says why.
 CtfOutput ctf_update(const CtfParams& p, CtfState& s, const ArmReactionModel& external, const CtfInput& in,
                      real dt);

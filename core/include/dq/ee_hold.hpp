@@ -9,7 +9,8 @@
 // (a plan flown in the simulator: docs/control.md, "Flying a plan").
 // A target outside the workspace (reach, joint or passive limits) keeps the
 // last reachable command and says so (held = true, status = the reason).
-// serial_ee_hold_update is the hold for the serial arm (the tool point, serial_ik).
+// serial_ee_hold_update is the hold for the serial arm (the tool point, serial_ik; not in a
+// DQ_DELTA_ONLY build).
 #pragma once
 
 #include <limits>
@@ -49,12 +50,14 @@ struct EeHoldOutput {
 
 EeHoldOutput ee_hold_update(const EeHoldParams& p, EeHoldState& s, const EeHoldInput& in);
 
+#if !defined(DQ_DELTA_ONLY)
 // The same hold for the serial arm (its tool point in place of the platform): the
 // target in D and the correction authority as above (p.geom is not used), the joint
 // command by serial_ik with the last command as its yaw hint (elbow-up branch). A
 // target out of the links' reach keeps the last reachable command (held = true).
 EeHoldOutput serial_ee_hold_update(const SerialArmParams& arm, const EeHoldParams& p, EeHoldState& s,
                                    const EeHoldInput& in);
+#endif
 
 // The hold's world target for a setpoint: the platform setpoint sp_arm (in D)
 // seen from the position setpoint, level at the yaw setpoint,

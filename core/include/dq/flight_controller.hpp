@@ -12,6 +12,10 @@
 // Ts = 1/att_rate_hz: a step whose dt differs by more than 1 % skips the L1
 // (l1_skipped flag).
 //
+// DQ_DELTA_ONLY (the firmware build, firmware/CMakeLists.txt): the built-in Delta only;
+// set_arm_model and set_ee_serial do not exist, so no external arm model or serial arm
+// can be given (the C interface has neither).
+//
 // Parts (switchable): baseline attitude cascade (always), position loop (or
 // direct attitude + thrust setpoints), CTF, L1 on roll and pitch, end-effector
 // position hold (or direct joint commands); around the CTF (arm_feedforward.hpp):
@@ -202,12 +206,14 @@ class FlightController {
   // The same into out, which the caller keeps (a loop that holds its output in static
   // storage: no copy of the telemetry). Every field of out is written.
   void step(real dt, const Sensors& sensors, const Setpoints& setpoints, FlightControllerOutput& out);
+#if !defined(DQ_DELTA_ONLY)
   // Replaces the CTF's built-in Delta model (a serial arm's own model, say).
   void set_arm_model(const ArmReactionModel& m) { arm_model_ = m; }
   // The end-effector hold for the serial arm: with a model set (nullptr: none, the
   // default) enable_ee_hold holds its tool point (serial_ee_hold_update; the joint
   // setpoint is the arm's joint angles, its FK the nominal) instead of the Delta's platform.
   void set_ee_serial(const SerialArmParams* arm) { ee_serial_ = arm; }
+#endif
 
   const FlightControllerParams& params() const { return p_; }
   const FlightControllerState& state() const { return s_; }
@@ -222,8 +228,13 @@ class FlightController {
   FlightControllerParams p_{};
   FlightControllerState s_{};
   L1Design l1d_[2]{};
+#if defined(DQ_DELTA_ONLY)
+  // the built-in Delta only (the firmware build): no external arm model, no serial arm
+  static constexpr ArmReactionModel arm_model_{};
+#else
   ArmReactionModel arm_model_{};
   const SerialArmParams* ee_serial_ = nullptr;
+#endif
   MixerParams mix_p_{};
   Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
   real pos_period_ = 0, servo_period_ = 0;  // 1 / pos_rate_hz, 1 / servo_rate_hz of p_

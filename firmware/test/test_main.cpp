@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "dq/ctf.hpp"
 #include "dq/delta_dynamics.hpp"
 #include "dq/delta_kinematics.hpp"
 #include "dq_flight.h"
@@ -193,6 +194,50 @@ uint32_t test_params(const dq_params_t& base) {
   return fails;
 }
 
+// The firmware build (DQ_DELTA_ONLY) has the built-in Delta model only: the CTF refuses an
+// external arm model (status invalid_input, no feedforward) rather than ignoring it.
+dq::Status unit_torque(const void*, const dq::Vec3&, const dq::Vec3&, const dq::Vec3&, const dq::Vec3&,
+                       dq::Vec3& torque_B) {
+  torque_B = dq::Vec3::Ones();
+  return dq::Status::ok;
+}
+
+uint32_t test_delta_only(const dq_params_t& p) {
+  dq::CtfParams cp{};
+  cp.servo = dq::ServoParams{p.servo.omega_n, p.servo.zeta, p.servo.rate_max, p.servo.acc_max};
+  cp.geom = geometry(p);
+  cp.inertia = inertia(p);
+  cp.mount_B = v3(p.quad.delta_mount_B);
+  cp.model = dq::DeltaModel::full;
+  cp.inertia_cancellation = true;
+  cp.torque_limit = p.ctf_torque_limit;
+  const dq::CtfInput in{dq::Vec3(0.2f, 0.5f, 0.8f), dq::Vec3(0.0f, 0.0f, -9.81f), dq::Vec3::Zero()};
+  uint32_t fails = 0;
+  dq::CtfState s;
+  dq::CtfOutput o;
+  // the built-in model: a reaction (an asymmetric pose: the arm's weight has a moment)
+  dq::ctf_update_into(cp, s, dq::ArmReactionModel{}, in, 0.002f, o);
+  auto expect = [&](const char* what, bool ok) {
+    if (!ok) {
+      sh_puts("  delta_only check ");
+      sh_puts(what);
+      sh_puts(": status ");
+      sh_put_u32(uint32_t(o.status));
+      sh_puts("\n");
+      ++fails;
+    }
+  };
+  expect("built-in model", o.status == dq::Status::ok && !o.external_model && o.torque_arm_B.norm() > 0);
+  dq::CtfState s_ext;
+  dq::ctf_update_into(cp, s_ext, dq::ArmReactionModel{&unit_torque, nullptr}, in, 0.002f, o);
+  expect("external model refused", o.status == dq::Status::invalid_input && !o.external_model &&
+                                       o.torque_arm_B.norm() == 0 && o.torque_ff_B.norm() == 0);
+  sh_puts("SECTION delta_only checks=2 fails=");
+  sh_put_u32(fails);
+  sh_puts("\n");
+  return fails;
+}
+
 constexpr uint32_t kInitFailed = 0xFFFFFFFFu;
 
 // Replays a recorded flight through the C interface (with the arm inputs when Arm), compares
@@ -307,6 +352,7 @@ int main() {
   static dq_params_t params;
   std::memcpy(&params, kBlob + sp->offset, sizeof params);
   uint32_t fails = test_params(params);
+  fails += test_delta_only(params);
   const dq::DeltaGeometry g = geometry(params);
   const dq::DeltaInertia m = inertia(params);
 

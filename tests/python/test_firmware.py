@@ -5,6 +5,7 @@ recorded closed-loop flight); semihosting exit code as the verdict. Also: one pe
 vector fails it, the link has no heap or stdio, the image has no double-precision or
 soft-float code. Toolchain and QEMU: scripts/setup.sh (Debian packages)."""
 
+import shlex
 import struct
 import subprocess
 import sys
@@ -40,6 +41,7 @@ def test_emulated_image_passes_every_vector(fw):
         f = fwtools.parse_fields(f"SECTION {name} ", r.output)
         assert int(f["records"]) == n and int(f["fails"]) == 0
     assert int(fwtools.parse_fields("SECTION params", r.output)["fails"]) == 0
+    assert int(fwtools.parse_fields("SECTION delta_only", r.output)["fails"]) == 0
     # the comparison is on a flight that moved: commands and the CTF torque vary
     out = info["host_out"]
     assert np.ptp(out[:, 0]) > 1.0 and np.ptp(out[:, 18:21]) > 1e-3
@@ -102,6 +104,47 @@ def _link(b, tmp_path, body):
     assert len(objs) == 2, objs  # startup and semihosting
     return subprocess.run(["arm-none-eabi-gcc", *flags, str(src), *map(str, objs), str(b / "libdq_flight.a"), "-lm",
                            "-o", str(elf)], capture_output=True, text=True)
+
+
+def _core_compile(b, tmp_path, body):
+    """Compiles body (in a function of a FlightController fc) against the core's headers with
+    the firmware library's own definitions and flags (its command for flight_controller.cpp)."""
+    cmds = subprocess.run(["ninja", "-C", str(b), "-t", "commands", "dq_flight"], capture_output=True, text=True)
+    if cmds.returncode != 0:
+        pytest.skip("the firmware build is not a Ninja build")
+    args = shlex.split(next(c for c in cmds.stdout.splitlines() if c.endswith("core/src/flight_controller.cpp")))
+    keep, i = [], 1
+    while i < len(args):
+        if args[i] == "-isystem":
+            keep += args[i:i + 2]
+            i += 2
+            continue
+        if args[i].startswith(("-D", "-I", "-m", "-f", "-std")):
+            keep.append(args[i])
+        i += 1
+    src = tmp_path / "use.cpp"
+    src.write_text('#include "dq/flight_controller.hpp"\nvoid use(dq::FlightController& fc) { ' + body + " }\n")
+    return subprocess.run([args[0], *keep, "-fsyntax-only", str(src)], capture_output=True, text=True)
+
+
+def test_the_firmware_build_has_the_built_in_delta_only(fw, tmp_path):
+    """DQ_FW_DELTA_ONLY (firmware/CMakeLists.txt, on): the library has no serial arm code and
+    FlightController has no set_arm_model or set_ee_serial, so neither can be given to the
+    firmware's controller; the image's delta_only section checks that the CTF refuses an
+    external arm model (invalid_input, no feedforward) rather than ignoring it."""
+    b, _, _ = fw
+    nm = subprocess.run(["arm-none-eabi-nm", "-C", "--defined-only", str(b / "libdq_flight.a")], capture_output=True,
+                        text=True, check=True).stdout
+    defined = [p[2] for p in (ln.split(None, 2) for ln in nm.splitlines()) if len(p) == 3 and p[1] in "TtWw"]
+    assert any("FlightController::step" in n for n in defined) and any("delta_ik" in n for n in defined)
+    serial = [n for n in defined if "serial_" in n or "SerialArm" in n]
+    assert not serial, serial[:5]
+    ok = _core_compile(b, tmp_path, "fc.reset();")
+    assert ok.returncode == 0, ok.stderr
+    for name, call in (("set_arm_model", "fc.set_arm_model(dq::ArmReactionModel{});"),
+                       ("set_ee_serial", "fc.set_ee_serial(nullptr);")):
+        r = _core_compile(b, tmp_path, call)
+        assert r.returncode != 0 and name in r.stderr, r.stderr
 
 
 def test_heap_and_stdio_fail_to_link(fw, tmp_path):

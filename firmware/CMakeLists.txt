@@ -44,6 +44,12 @@ option(DQ_FW_DELTA_ONLY "Firmware: the built-in Delta arm only (no serial arm, n
 if(DQ_FW_DELTA_ONLY)
   list(FILTER DQ_CORE_SOURCES EXCLUDE REGEX "/serial_arm\\.cpp$")
 endif()
+# Parts the C interface can switch on, which a build may leave out for flash (ON keeps
+# them): the payload estimators (enable_payload_estimate) and the centre-of-mass hold
+# (enable_com_hold). Left out, dq_fc_init refuses the switch with
+# DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT / DQ_ERR_COM_HOLD_LEFT_OUT.
+option(DQ_FW_PAYLOAD_ESTIMATE "Firmware: the payload estimators (enable_payload_estimate)" ON)
+option(DQ_FW_COM_HOLD "Firmware: the centre-of-mass hold (enable_com_hold)" ON)
 
 # One set of definitions for every target here: structs that cross objects
 # must agree on Eigen's alignment (EIGEN_MAX_STATIC_ALIGN_BYTES).
@@ -56,7 +62,9 @@ target_compile_definitions(dq_defs INTERFACE
   EIGEN_MPL2_ONLY
   EIGEN_MAX_STATIC_ALIGN_BYTES=0
   EIGEN_DONT_VECTORIZE
-  $<$<BOOL:${DQ_FW_DELTA_ONLY}>:DQ_DELTA_ONLY>)
+  $<$<BOOL:${DQ_FW_DELTA_ONLY}>:DQ_DELTA_ONLY>
+  $<$<NOT:$<BOOL:${DQ_FW_PAYLOAD_ESTIMATE}>>:DQ_NO_PAYLOAD_ESTIMATE>
+  $<$<NOT:$<BOOL:${DQ_FW_COM_HOLD}>>:DQ_NO_COM_HOLD>)
 target_compile_options(dq_defs INTERFACE -Wall -Wextra -Wdouble-promotion -Werror=double-promotion -ffp-contract=off)
 
 add_library(dq_flight STATIC ${DQ_CORE_SOURCES} src/dq_flight.cpp src/dq_servo_bus.c src/dq_link.c)

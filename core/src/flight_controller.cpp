@@ -114,6 +114,12 @@ DQ_COLD Status validate(const FlightControllerParams& p) {
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   if (!p.ee_hold.delta_mount_B.allFinite() || !(p.ee_hold.max_correction >= 0)) return Status::invalid_input;
   if (p.enable_com_hold && !(std::isfinite(p.com_hold_tau) && p.com_hold_tau > 0)) return Status::invalid_input;
+#if defined(DQ_NO_PAYLOAD_ESTIMATE)
+  if (p.enable_payload_estimate) return Status::invalid_input;  // left out of this build
+#endif
+#if defined(DQ_NO_COM_HOLD)
+  if (p.enable_com_hold) return Status::invalid_input;  // left out of this build
+#endif
   // the parts past the thesis need their parameters only when one of them is on (a caller
   // that fills the struct field by field and leaves them off may leave arm_ff zero)
   if (p.enable_preview || p.enable_servo_feedback || p.enable_payload_estimate || p.enable_force_ff) {
@@ -191,6 +197,12 @@ DQ_COLD const char* invalid_parameter(const FlightControllerParams& p) {
   if (!pos_finite(p.servo_rate_hz)) return "servo_rate_hz";
   if (!pos_finite(p.sensor_timeout)) return "sensor_timeout";
   if (p.enable_com_hold && !pos_finite(p.com_hold_tau)) return "com_hold_tau";
+#if defined(DQ_NO_PAYLOAD_ESTIMATE)
+  if (p.enable_payload_estimate) return "enable_payload_estimate";
+#endif
+#if defined(DQ_NO_COM_HOLD)
+  if (p.enable_com_hold) return "enable_com_hold";
+#endif
   if (validate(p) != Status::ok) return "params";
   return nullptr;
 }
@@ -360,7 +372,9 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       pin.pos_W = sn.pos_W;
       pin.vel_W = sn.vel_W;
       const real dt_pos = s_.first ? dt : s_.pos_accum;
+#if !defined(DQ_NO_COM_HOLD)
       if (p_.enable_com_hold) com_hold(sn, sensors.theta_meas, dt_pos, pin);
+#endif
       const PositionOutput po = position_update(p_.position, s_.position, pin, dt_pos);
       if (std::isfinite(po.thrust) && po.att_cmd.allFinite()) {
         s_.last_pos = po;
@@ -507,6 +521,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
       if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
     }
+#if !defined(DQ_NO_PAYLOAD_ESTIMATE)
     // the CTF model's joint rates and the body rates below `rate`
     const auto turning_slower_than = [&](real rate) {
       return tm.ctf.status == Status::ok && tm.ctf.theta_dot.cwiseAbs().maxCoeff() < rate &&
@@ -541,6 +556,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                                                  model_payload, r_B, g_B, slow, dt);
       }
     }
+#endif
   } else {
     tm.ctf = CtfOutput{};
   }

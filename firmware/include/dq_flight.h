@@ -174,6 +174,9 @@ typedef enum {
   DQ_ERR_FF_STATIC_RATE,       /* > 0 */
   DQ_ERR_FF_HORIZON,           /* (preview_lead + feedback_latency) att_rate_hz < 62 steps (the history kept) */
   DQ_ERR_COM_HOLD_TAU,         /* com_hold_tau > 0 (enable_com_hold) */
+  /* a switch for a part this firmware build leaves out (firmware/CMakeLists.txt) */
+  DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT, /* enable_payload_estimate on, built with DQ_FW_PAYLOAD_ESTIMATE=OFF */
+  DQ_ERR_COM_HOLD_LEFT_OUT,    /* enable_com_hold on, built with DQ_FW_COM_HOLD=OFF */
   DQ_ERR_COUNT
 } dq_error_t;
 

@@ -60,6 +60,13 @@ DQ_COLD bool design_ok(const dq_l1_design_t& d, const dq_params_t& p) {
 }
 
 DQ_COLD dq_error_t check(const dq_params_t& p) {
+  // a part this build leaves out is refused first, whatever its parameters
+#if defined(DQ_NO_PAYLOAD_ESTIMATE)
+  if (p.enable_payload_estimate) return DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT;
+#endif
+#if defined(DQ_NO_COM_HOLD)
+  if (p.enable_com_hold) return DQ_ERR_COM_HOLD_LEFT_OUT;
+#endif
   const auto& q = p.quad;
   if (!pos(q.mass)) return DQ_ERR_QUAD_MASS;
   const float* I = q.inertia;
@@ -289,6 +296,9 @@ DQ_COLD const char* dq_fc_error_name(dq_error_t e) {
     case DQ_ERR_FF_HORIZON:
       return "arm_ff.preview_lead + arm_ff.feedback_latency: under 62 attitude steps (the history kept)";
     case DQ_ERR_COM_HOLD_TAU: return "com_hold_tau: finite and > 0 (enable_com_hold)";
+    case DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT:
+      return "enable_payload_estimate: not in this firmware build (built with DQ_FW_PAYLOAD_ESTIMATE=OFF)";
+    case DQ_ERR_COM_HOLD_LEFT_OUT: return "enable_com_hold: not in this firmware build (built with DQ_FW_COM_HOLD=OFF)";
     case DQ_ERR_COUNT: break;
   }
   return "unknown error code";

@@ -59,15 +59,16 @@ def which_tools() -> dict:
                                          "arm-none-eabi-size", "qemu-system-arm", "cmake")}
 
 
-def build(build_dir: Path, python: str | None = None, jobs: int = 2) -> Path:
-    """Configure (once) and build firmware/ into build_dir; returns build_dir."""
+def build(build_dir: Path, python: str | None = None, jobs: int = 2, options: tuple = ()) -> Path:
+    """Configure (once, with the CMake options given: "-DDQ_FW_COM_HOLD=OFF", ...) and build
+    firmware/ into build_dir; returns build_dir."""
     import sys
 
     build_dir = Path(build_dir)
     gen = ["-G", "Ninja"] if shutil.which("ninja") else []
     if not (build_dir / "CMakeCache.txt").exists():
         subprocess.run(["cmake", "-S", str(FIRMWARE), "-B", str(build_dir), *gen,
-                        f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}", f"-DDQ_PYTHON={python or sys.executable}"],
+                        f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}", f"-DDQ_PYTHON={python or sys.executable}", *options],
                        check=True, capture_output=True, text=True)
     r = subprocess.run(["cmake", "--build", str(build_dir), "-j", str(jobs)], capture_output=True, text=True)
     if r.returncode != 0:

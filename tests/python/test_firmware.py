@@ -147,6 +147,63 @@ def test_the_firmware_build_has_the_built_in_delta_only(fw, tmp_path):
         assert r.returncode != 0 and name in r.stderr, r.stderr
 
 
+LEFT_OUT_PROBE = r"""
+#include "dq_flight.h"
+/* exit 0: each switch of a left-out part refused with its code, then the checks go on as
+ * before (the reference parameters carry no L1 design); 1, 2, 3: the first check that failed */
+int main(void) {
+  static dq_params_t p;
+  dq_fc_reference_params(&p);
+  p.enable_payload_estimate = 1;
+  if (dq_fc_init(&p) != DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT) return 1;
+  p.enable_payload_estimate = 0;
+  p.enable_com_hold = 1;
+  if (dq_fc_init(&p) != DQ_ERR_COM_HOLD_LEFT_OUT) return 2;
+  p.enable_com_hold = 0;
+  if (dq_fc_init(&p) != DQ_ERR_L1_DESIGN_ROLL) return 3;
+  return 0;
+}
+"""
+
+
+def _run_probe(b, tmp_path, name):
+    src = tmp_path / f"{name}.c"
+    src.write_text(LEFT_OUT_PROBE)
+    elf = tmp_path / f"{name}.elf"
+    flags = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-nostartfiles",
+             "-Wl,--gc-sections", f"-T{ROOT / 'firmware/startup/stm32f405.ld'}", f"-I{ROOT / 'firmware/include'}"]
+    d = b / "CMakeFiles" / "dq_startup.dir" / "startup"
+    objs = sorted([*d.glob("*.obj"), *d.glob("*.o")])
+    r = subprocess.run(["arm-none-eabi-gcc", *flags, str(src), *map(str, objs), str(b / "libdq_flight.a"), "-lm",
+                        "-o", str(elf)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    none = tmp_path / "none.bin"
+    none.write_bytes(b"\0" * 64)
+    return fwtools.run_qemu(elf, none)
+
+
+def test_a_lean_build_leaves_out_the_payload_estimate_and_com_hold(fw, tmp_path):
+    """DQ_FW_PAYLOAD_ESTIMATE=OFF DQ_FW_COM_HOLD=OFF: the flight core fits the 32 KB goal
+    (firmware/report's count) without the payload estimators and the centre-of-mass hold, and
+    dq_fc_init refuses either switch with its own code instead of ignoring it; the default
+    build keeps both (the same probe fails its first check there)."""
+    import report
+
+    b, _, _ = fw
+    lean = fwtools.build(ROOT / "build" / "firmware-lean", options=("-DDQ_FW_PAYLOAD_ESTIMATE=OFF",
+                                                                     "-DDQ_FW_COM_HOLD=OFF"))
+    assert report._sizes(lean / "dq_flight.elf")["core"] <= 32 * 1024
+    nm = subprocess.run(["arm-none-eabi-nm", "-C", str(lean / "dq_flight.elf")], capture_output=True, text=True,
+                        check=True).stdout
+    assert "payload_estimate_update" not in nm and "FlightController::com_hold" not in nm
+    assert "payload_estimate_update" in subprocess.run(["arm-none-eabi-nm", "-C", str(b / "dq_flight.elf")],
+                                                       capture_output=True, text=True, check=True).stdout
+    r = _run_probe(lean, tmp_path, "lean")
+    assert not r.timed_out and r.returncode == 0, r.output
+    r = _run_probe(b, tmp_path, "default")
+    assert not r.timed_out and r.returncode == 1, r.output
+
+
 def test_heap_and_stdio_fail_to_link(fw, tmp_path):
     b, _, _ = fw
     ok = _link(b, tmp_path, "")

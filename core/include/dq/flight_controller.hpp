@@ -15,6 +15,9 @@
 // DQ_DELTA_ONLY (the firmware build, firmware/CMakeLists.txt): the built-in Delta only;
 // set_arm_model and set_ee_serial do not exist, so no external arm model or serial arm
 // can be given (the C interface has neither).
+// DQ_NO_PAYLOAD_ESTIMATE, DQ_NO_COM_HOLD (firmware build options, off by default): the
+// payload estimators and the centre-of-mass hold are left out; validate() rejects
+// enable_payload_estimate or enable_com_hold on (invalid_parameter names the switch).
 //
 // Parts (switchable): baseline attitude cascade (always), position loop (or
 // direct attitude + thrust setpoints), CTF, L1 on roll and pitch, end-effector

@@ -228,13 +228,16 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   for (int i = 0; i < 2; ++i)
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
   // copy-constructed in place: Eigen's copy constructor copies a matrix's storage whole,
-  // its assignment coefficient by coefficient (more code)
-  p_.~FlightControllerParams();
-  ::new (&p_) FlightControllerParams(p);
-  for (int i = 0; i < 2; ++i) {
-    l1d_[i].~L1Design();
-    ::new (&l1d_[i]) L1Design(l1[i]);
+  // its assignment coefficient by coefficient (more code); (a caller may pass our own)
+  if (&p != &p_) {
+    p_.~FlightControllerParams();
+    ::new (&p_) FlightControllerParams(p);
   }
+  if (&l1 != &l1d_)
+    for (int i = 0; i < 2; ++i) {
+      l1d_[i].~L1Design();
+      ::new (&l1d_[i]) L1Design(l1[i]);
+    }
   mix_p_ = MixerParams{p_.quad};
   mix_A_ = mixer_matrix(p_.quad);
   mix_Ai_ = mixer_inverse(p_.quad);

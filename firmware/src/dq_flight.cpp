@@ -60,6 +60,13 @@ DQ_COLD bool design_ok(const dq_l1_design_t& d, const dq_params_t& p) {
 }
 
 DQ_COLD dq_error_t check(const dq_params_t& p) {
+  // a part this build leaves out is refused first, whatever its parameters
+#if defined(DQ_NO_PAYLOAD_ESTIMATE)
+  if (p.enable_payload_estimate) return DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT;
+#endif
+#if defined(DQ_NO_COM_HOLD)
+  if (p.enable_com_hold) return DQ_ERR_COM_HOLD_LEFT_OUT;
+#endif
   const auto& q = p.quad;
   if (!pos(q.mass)) return DQ_ERR_QUAD_MASS;
   const float* I = q.inertia;
@@ -180,14 +187,14 @@ DQ_COLD dq::FlightControllerParams to_core(const dq_params_t& c) {
       dq::ServoParams{real(f.omega_n), real(f.zeta), real(f.rate_max), real(f.acc_max)},
       real(f.preview_lead),   real(f.servo_lead),         real(f.feedback_latency), real(f.feedback_rate),
       real(f.offset_max),     real(f.payload_max),        real(f.payload_tau),      real(f.payload_forget),
-      real(f.payload_sigma_m), real(f.payload_sigma_mc), real(f.payload_offset_max), real(f.static_rate)};
+      real(f.payload_sigma_m), real(f.payload_sigma_mc), real(f.payload_offset_max), real(f.static_rate),
+      dq::kReferenceLoadRate};  // (load_rate: not in dq_params_t)
   p.enable_preview = c.enable_preview != 0;
   p.enable_servo_feedback = c.enable_servo_feedback != 0;
   p.enable_payload_estimate = c.enable_payload_estimate != 0;
   p.enable_force_ff = c.enable_force_ff != 0;
   p.enable_com_hold = c.enable_com_hold != 0;
   p.com_hold_tau = real(c.com_hold_tau);
-  p.arm_ff.load_rate = dq::reference_flight_controller_params().arm_ff.load_rate;  // (not in dq_params_t)
   return p;
 }
 
@@ -289,6 +296,9 @@ DQ_COLD const char* dq_fc_error_name(dq_error_t e) {
     case DQ_ERR_FF_HORIZON:
       return "arm_ff.preview_lead + arm_ff.feedback_latency: under 62 attitude steps (the history kept)";
     case DQ_ERR_COM_HOLD_TAU: return "com_hold_tau: finite and > 0 (enable_com_hold)";
+    case DQ_ERR_PAYLOAD_ESTIMATE_LEFT_OUT:
+      return "enable_payload_estimate: not in this firmware build (built with DQ_FW_PAYLOAD_ESTIMATE=OFF)";
+    case DQ_ERR_COM_HOLD_LEFT_OUT: return "enable_com_hold: not in this firmware build (built with DQ_FW_COM_HOLD=OFF)";
     case DQ_ERR_COUNT: break;
   }
   return "unknown error code";

@@ -249,6 +249,19 @@ void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real 
 void FlightController::reset() {
   s_ = FlightControllerState{};
   payload_estimate_reset(p_.arm_ff, s_.payload);
+  // the factors the loops' first steps would make (the filters' exponentials, the bounds,
+  // tan(tilt_max)) made here for steps of 1/att_rate_hz, so that the first full steps cost
+  // what every other does; a step of another length makes its own (pid_update)
+  if (!(std::isfinite(p_.att_rate_hz) && p_.att_rate_hz > 0)) return;
+  const real dt = real(1) / p_.att_rate_hz;
+  for (int i = 0; i < 3; ++i) {
+    pid_prepare(p_.attitude.axis[i].angle, s_.attitude.angle[i], dt);
+    pid_prepare(p_.attitude.axis[i].rate, s_.attitude.rate[i], dt);
+  }
+  // the position loop's step: the accumulated dt at which step() runs it (the same sums)
+  real acc = 0;
+  for (int k = 0; k < 100000 && !(acc >= pos_period_ - real(0.25) * dt); ++k) acc += dt;
+  if (acc >= pos_period_ - real(0.25) * dt) position_prepare(p_.position, s_.position, acc);
 }
 
 FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {

@@ -49,22 +49,34 @@ inline PidOutput pid_step(const PidParams& p, PidState& s, real error, real rate
   return o;
 }
 
+// The cached factors for (dt, tau_d) and (ki, i_limit).
+inline void make_alpha(const PidParams& p, PidState& s, real dt) {
+  s.alpha = real(1) - std::exp(-dt / p.tau_d);
+  s.alpha_dt = dt;
+  s.alpha_tau = p.tau_d;
+}
+inline void make_bound(const PidParams& p, PidState& s) {
+  if (p.ki > 0) s.bound = p.i_limit / p.ki;
+  s.bound_ki = p.ki;
+  s.bound_limit = p.i_limit;
+}
+
 // A new (dt, tau_d) or (ki, i_limit): the filter factor 1 - exp(-dt / tau_d) and the bound
 // i_limit / ki made again, then the step. Out of line (and reached by a tail call), so the
 // step's own path saves no registers for the library calls.
 DQ_COLD __attribute__((noinline)) PidOutput pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
                                                         real ff, real dt) {
-  if (s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) {  // (the first step needs none)
-    s.alpha = real(1) - std::exp(-dt / p.tau_d);
-    s.alpha_dt = dt;
-    s.alpha_tau = p.tau_d;
-  }
-  if (p.ki > 0) s.bound = p.i_limit / p.ki;
-  s.bound_ki = p.ki;
-  s.bound_limit = p.i_limit;
+  if (s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) make_alpha(p, s, dt);  // (the first step needs none)
+  make_bound(p, s);
   return pid_step(p, s, error, rate_meas, ff, dt);
 }
 }  // namespace
+
+DQ_COLD void pid_prepare(const PidParams& p, PidState& s, real dt) {
+  if (!(std::isfinite(dt) && dt > 0)) return;
+  make_alpha(p, s, dt);
+  make_bound(p, s);
+}
 
 PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
   if ((s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) || !(p.ki == s.bound_ki && p.i_limit == s.bound_limit))

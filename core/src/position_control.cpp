@@ -17,6 +17,20 @@ DQ_COLD Status validate(const PositionParams& p) {
   return Status::ok;
 }
 
+namespace {
+inline void make_tan_tilt(const PositionParams& p, PositionState& s) {
+  real st, ct;
+  sin_cos(p.tilt_max, st, ct);
+  s.tan_tilt = st / ct;
+  s.tilt_for = p.tilt_max;
+}
+}  // namespace
+
+DQ_COLD void position_prepare(const PositionParams& p, PositionState& s, real dt) {
+  for (int j = 0; j < 3; ++j) pid_prepare(p.axis[j], s.axis[j], dt);
+  make_tan_tilt(p, s);
+}
+
 PositionOutput position_update(const PositionParams& p, PositionState& s, const PositionInput& in, real dt) {
   PositionOutput o;
   Vec3 a;
@@ -32,12 +46,7 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   // tilt limit: |f_xy| <= fz tan(tilt_max)
   // (accelerations: no overflow to guard against, so no hypot)
   const real fxy = std::sqrt(a.x() * a.x() + a.y() * a.y());
-  if (!(s.tilt_for == p.tilt_max)) {
-    real st, ct;
-    sin_cos(p.tilt_max, st, ct);
-    s.tan_tilt = st / ct;
-    s.tilt_for = p.tilt_max;
-  }
+  if (!(s.tilt_for == p.tilt_max)) make_tan_tilt(p, s);
   const real fxy_max = fz * s.tan_tilt;
   if (fxy > fxy_max) {
     const real k = fxy_max / fxy;

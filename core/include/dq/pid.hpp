@@ -49,6 +49,12 @@ Status validate(const PidParams& p);
 // first (no extra delay), then integrates.
 PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt);
 
+// Init-time: the filter factor for steps of length dt and the integrator bound made now, as
+// pid_update makes them on its first steps (the same expressions, so the same values), so
+// that no step of a loop that runs at period dt evaluates the exponential. A step with
+// another dt (or other gains) makes its own, as without this call.
+void pid_prepare(const PidParams& p, PidState& s, real dt);
+
 inline void pid_reset(PidState& s) { s = PidState{}; }
 
 }  // namespace DQ_PRECISION_NS

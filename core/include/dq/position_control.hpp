@@ -47,6 +47,9 @@ struct PositionOutput {
 Status validate(const PositionParams& p);
 PositionOutput position_update(const PositionParams& p, PositionState& s, const PositionInput& in, real dt);
 inline void position_reset(PositionState& s) { s = PositionState{}; }
+// Init-time: what the first steps of a loop at period dt would make once (the PIDs'
+// factors, pid_prepare, and tan(tilt_max)), made now with the same expressions.
+void position_prepare(const PositionParams& p, PositionState& s, real dt);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

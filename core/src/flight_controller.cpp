@@ -204,7 +204,10 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   for (int i = 0; i < 2; ++i)
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
   p_ = p;
-  for (int i = 0; i < 2; ++i) l1d_[i] = l1[i];
+  for (int i = 0; i < 2; ++i) {
+    l1d_[i] = l1[i];
+    l1_detect_form(l1d_[i]);  // (a design loaded from parameters: its form from its matrices)
+  }
   mix_p_ = MixerParams{p_.quad};
   mix_A_ = mixer_matrix(p_.quad);
   mix_Ai_ = mixer_inverse(p_.quad);

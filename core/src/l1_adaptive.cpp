@@ -41,9 +41,39 @@ Poly shift_down(const Poly& n, int k) {  // n / s^k (low coefficients ~0)
   for (std::size_t i = k; i < n.size(); ++i) out[i - k] = n[i];
   return out;
 }
+// A filter (F, G, H) in cascade form, given the eigenvalues z of F with their
+// multiplicities: rows t_{N-1} = H, t_{k-1} = t_k (F - z_k I) of T give t_k F = z_k t_k +
+// t_{k-1} with t_{-1} = H prod_k (F - z_k I) = 0 (Cayley-Hamilton), so T F = Fw T for Fw
+// lower bidiagonal (z on the diagonal, ones below) and w = T x runs w+ = Fw w + T G u with
+// y = H x = w_{N-1}: the same output for any input from rest. false when t_{-1} is not
+// negligible (eigenvalues not those of F).
+template <int N, int M>
+bool to_cascade(const Eigen::Matrix<double, N, N>& F, const Eigen::Matrix<double, N, M>& G,
+                const Eigen::Matrix<double, N, 1>& H, const double (&z)[N], Eigen::Matrix<double, N, N>& Fw,
+                Eigen::Matrix<double, N, M>& Gw) {
+  using MN = Eigen::Matrix<double, N, N>;
+  MN T;
+  Eigen::Matrix<double, 1, N> t = H.transpose();
+  double scale = H.norm();
+  for (int k = N - 1; k >= 0; --k) {
+    T.row(k) = t;
+    const MN Fz = F - z[k] * MN::Identity();
+    t = t * Fz;
+    scale *= Fz.norm();
+  }
+  if (!(t.norm() <= 1e-9 * scale)) return false;
+  Fw.setZero();
+  for (int k = 0; k < N; ++k) {
+    Fw(k, k) = z[k];
+    if (k > 0) Fw(k, k - 1) = 1;
+  }
+  Gw = T * G;
+  return Gw.allFinite();
+}
 }  // namespace
 
-Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& g, L1Design& d) {
+Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& g, L1Design& d,
+                 bool want_cascade) {
   const double vals[] = {p.omega_c, p.leak, p.u_limit, p.Ts, plant.inertia, plant.motor_tau};
   for (double v : vals)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
@@ -145,6 +175,23 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
   Eigen::Matrix<double, 2, 2> Fc;
   cm::zoh<2, 1>(Ac, Bc, T, Fc, Fcb);
 
+  // both filters in cascade form: C(s) has the double pole -wc, C H1^-1 H2 the poles of
+  // (s + wc)^2 (s + leak)^2 M(s) (M's root: -M[0] / M[1]); kept dense if that fails
+  const double zc = std::exp(-wc * T), ze = std::exp(-eps * T), zm = std::exp(-M[0] / M[1] * T);
+  const double zs_c[2] = {zc, zc};
+  const double zs_u[5] = {zm, ze, ze, zc, zc};
+  Eigen::Matrix<double, 2, 2> Fc_w;
+  Eigen::Matrix<double, 2, 1> Gc_w;
+  Eigen::Matrix<double, 5, 5> Fu_w, Gu_w;
+  const bool cascade = want_cascade && to_cascade<2, 1>(Fc, Fcb, Eigen::Vector2d(1, 0), zs_c, Fc_w, Gc_w) &&
+                       to_cascade<5, 5>(Fu, Gu, Co, zs_u, Fu_w, Gu_w);
+  if (cascade) {
+    Fc = Fc_w;
+    Fcb = Gc_w;
+    Fu = Fu_w;
+    Gu = Gu_w;
+  }
+
   d.Am = A.cast<real>();
   d.Bm = Bm.cast<real>();
   d.Br = Br.cast<real>();
@@ -157,11 +204,12 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
   d.PhiBum = (Phi * Bum).cast<real>();
   d.Fc = Fc.cast<real>();
   d.Gc = Fcb.cast<real>();
-  d.Hc = Vec2(1, 0);
+  d.Hc = cascade ? Vec2(0, 1) : Vec2(1, 0);
   d.Fu = Fu.cast<real>();
   d.Gu = Gu.cast<real>();
-  d.Hu = Co.cast<real>();
+  d.Hu = cascade ? Vec5(Vec5::Unit(4)) : Vec5(Co.cast<real>());
   d.Du = Do.cast<real>();
+  l1_detect_form(d);
   d.motor_alpha = real(1 - std::exp(-T / tm));
   d.Ts = p.Ts;
   d.u_limit = p.u_limit;
@@ -190,6 +238,15 @@ DQ_COLD Status validate(const L1Design& d, const L1Params& p) {
   return Status::ok;
 }
 
+DQ_COLD void l1_detect_form(L1Design& d) {
+  bool c = d.Hc == Vec2(0, 1) && d.Hu == Vec5(Vec5::Unit(4));
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      if (j != i) c = c && d.Fu(i, j) == (j == i - 1 ? real(1) : real(0));
+  c = c && d.Fc(0, 1) == 0 && d.Fc(1, 0) == 1;
+  d.cascade = c;
+}
+
 Vec6 l1_measured_state(const L1State& s, const L1Input& in) {
   Vec6 x;
   x << in.phi, in.w, s.tau_model, in.x_I1, in.x_I2, in.x_D;
@@ -201,6 +258,29 @@ L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
   l1_update_into(d, s, in, o);
   return o;
 }
+
+namespace {
+// The filters of a design in another form (not the flight path of l1_design's: kept small).
+DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State& s, L1Output& o) {
+  // (loops, not unrolled: z+ = F z + G u, y = H . z+ + D . u)
+  real zc[2], zu[5];
+  real ym = 0, yu = 0;
+  for (int i = 0; i < 2; ++i) {
+    real a = d.Gc[i] * o.sigma_m;
+    for (int j = 0; j < 2; ++j) a += d.Fc(i, j) * s.zc[j];
+    zc[i] = a;
+  }
+  for (int i = 0; i < 5; ++i) {
+    real a = 0;
+    for (int j = 0; j < 5; ++j) a += d.Fu(i, j) * s.zu[j] + d.Gu(i, j) * o.sigma_um[j];
+    zu[i] = a;
+  }
+  for (int i = 0; i < 2; ++i) s.zc[i] = zc[i], ym += d.Hc[i] * zc[i];
+  for (int i = 0; i < 5; ++i) s.zu[i] = zu[i], yu += d.Hu[i] * zu[i] + d.Du[i] * o.sigma_um[i];
+  o.u_matched = -ym;
+  o.u_unmatched = -yu;
+}
+}  // namespace
 
 void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o) {
   o.limited = false;
@@ -216,10 +296,23 @@ void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& 
   o.sigma_m = sig(0);
   o.sigma_um = sig.tail<5>();
   // u_a = -C(s) s1 - C(s) H1^-1 H2 s2   (eq. 4.3)
-  s.zc = d.Fc * s.zc + d.Gc * o.sigma_m;
-  s.zu = d.Fu * s.zu + d.Gu * o.sigma_um;
-  o.u_matched = -d.Hc.dot(s.zc);
-  o.u_unmatched = -(d.Hu.dot(s.zu) + d.Du.dot(o.sigma_um));
+  if (d.cascade) {
+    // chains of first-order sections: z_k+ = F_kk z_k + z_{k-1} + G_k . u, y = z_{n-1}+
+    const real c0 = s.zc[0];
+    s.zc[0] = d.Fc(0, 0) * c0 + d.Gc[0] * o.sigma_m;
+    s.zc[1] = d.Fc(1, 1) * s.zc[1] + c0 + d.Gc[1] * o.sigma_m;
+    o.u_matched = -s.zc[1];
+    real prev = s.zu[0];
+    s.zu[0] = d.Fu(0, 0) * prev + d.Gu.row(0).dot(o.sigma_um);
+    for (int k = 1; k < 5; ++k) {
+      const real zk = s.zu[k];
+      s.zu[k] = d.Fu(k, k) * zk + prev + d.Gu.row(k).dot(o.sigma_um);
+      prev = zk;
+    }
+    o.u_unmatched = -(s.zu[4] + d.Du.dot(o.sigma_um));
+  } else {
+    dense_filters(d, s, o);
+  }
   real ua = o.u_matched + o.u_unmatched;
   if (ua > d.u_limit) ua = d.u_limit, o.limited = true;
   if (ua < -d.u_limit) ua = -d.u_limit, o.limited = true;

@@ -184,6 +184,71 @@ TEST(L1, AugmentedLoopRecoversTheReferenceResponse) {
   EXPECT_GT(err_base, 5 * err_l1);
 }
 
+L1Design reference_l1_dense(int axis) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  L1Design d;
+  EXPECT_EQ(l1_design(p.l1, L1Plant{p.inertia_total[axis], p.quad.motor_tau}, p.attitude.axis[axis], d, false),
+            Status::ok);
+  return d;
+}
+
+// The filters in cascade form (the step's) against their dense observable-form ZOH
+// realisation, the same transfer functions: the same outputs over a long random input.
+// Tolerances relative to the largest output: the dense F's matrix exponential is exact to
+// ~1e-12 in double (its trace against the cascade's exact poles), a difference the slow
+// double pole e^{-leak Ts} (1 / (1 - z)^2 = 6e4 steps of gain) carries to ~3e-9 of the
+// output; in float, rounding (6e-8) through the same slow pole, measured ~1e-6 (1e-5 allowed).
+TEST(L1, CascadeFiltersGiveTheDenseFormsOutputs) {
+  for (int axis = 0; axis < 2; ++axis) {
+    const L1Design dc = reference_l1(axis), dd = reference_l1_dense(axis);
+    ASSERT_TRUE(dc.cascade);
+    ASSERT_FALSE(dd.cascade);
+    // the cascade's poles are the dense F's eigenvalues (the double ones exactly double)
+    EXPECT_EQ(dc.Fu(3, 3), dc.Fu(4, 4));
+    EXPECT_EQ(dc.Fu(1, 1), dc.Fu(2, 2));
+    EXPECT_NEAR(dc.Fu.trace(), dd.Fu.trace(), kDouble ? 1e-10 : 1e-5);
+    EXPECT_NEAR(dc.Fc.trace(), dd.Fc.trace(), kDouble ? 1e-10 : 1e-6);
+    EXPECT_NEAR(l1_filter_dc_gain(dc), 1, kDouble ? 1e-9 : 1e-4);
+    L1State sc, sd;
+    std::mt19937 rng(17 + axis);
+    std::uniform_real_distribution<double> u(-1, 1);
+    real worst_m = 0, worst_u = 0, scale_m = 0, scale_u = 0;
+    for (int k = 0; k < 20000; ++k) {  // 40 s
+      const L1Input in{real(0.1 * u(rng)), real(0.02 * u(rng)), real(0.2 * u(rng)), real(0.01 * u(rng)),
+                       real(0.01 * u(rng)), real(0.2 * u(rng))};
+      sc.tau_model = sd.tau_model = real(0.005 * u(rng));
+      const L1Output oc = l1_update(dc, sc, in), od = l1_update(dd, sd, in);
+      worst_m = std::max(worst_m, std::abs(oc.u_matched - od.u_matched));
+      worst_u = std::max(worst_u, std::abs(oc.u_unmatched - od.u_unmatched));
+      scale_m = std::max(scale_m, std::abs(od.u_matched));
+      scale_u = std::max(scale_u, std::abs(od.u_unmatched));
+    }
+    EXPECT_GT(scale_m, real(1e-3));
+    EXPECT_GT(scale_u, real(1e-3));
+    EXPECT_LT(worst_m, (kDouble ? real(1e-8) : real(1e-5)) * scale_m) << worst_m / scale_m;
+    EXPECT_LT(worst_u, (kDouble ? real(1e-8) : real(1e-5)) * scale_u) << worst_u / scale_u;
+  }
+}
+
+// The same step response of the augmented loop (a reference step and a matched
+// disturbance) with either realisation (measured: 2e-8 of u_a in double, 3e-6 in float).
+TEST(L1, CascadeFiltersGiveTheDenseFormsStepResponse) {
+  L1Run rc, rd;
+  rd.d = reference_l1_dense(0);
+  real worst_ua = 0, worst_x = 0, scale_ua = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const real r = k >= 500 ? real(0.1) : 0;
+    const real sg = k >= 100 ? real(0.03) : 0;
+    const L1Output oc = rc.step(r, sg), od = rd.step(r, sg);
+    worst_ua = std::max(worst_ua, std::abs(oc.u_a - od.u_a));
+    scale_ua = std::max(scale_ua, std::abs(od.u_a));
+    worst_x = std::max(worst_x, std::abs(rc.plant.x(0) - rd.plant.x(0)));
+  }
+  EXPECT_GT(scale_ua, real(0.02));
+  EXPECT_LT(worst_ua, (kDouble ? real(1e-7) : real(1e-5)) * scale_ua) << worst_ua / scale_ua;
+  EXPECT_LT(worst_x, kDouble ? real(1e-8) : real(1e-6)) << worst_x;  // rad, of the 0.1 rad step
+}
+
 TEST(Mixer, InverseReproducesItsInputAndSaturationKeepsAttitude) {
   const QuadParams q = reference_flight_controller_params().quad;
   const MixerParams mp{q};

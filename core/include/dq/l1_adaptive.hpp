@@ -31,6 +31,12 @@
 // integrators): H1^-1 H2_j keeps the origin zeros H2_j shares with H1 exact
 // and replaces the remaining ones by (s + leak) (H1 is not minimum phase at
 // s = 0, against the theory's assumption; the baseline integrators cover DC).
+// The two filters run in cascade form (l1_design): each is a chain of first-order
+// sections with its discrete poles on the diagonal of F, ones below it and the output the
+// last state, y = z[n-1] (+ Du . u), F T = T F_dense for the observable-form ZOH
+// realisation (T: rows H, H (F_dense - z_k I), ...), so the transfer function is the
+// same; the step then costs n multiplies for F instead of n^2, and a double pole stays a
+// double pole in float. A design in any other form (cascade false) runs the dense update.
 // All matrices are computed once by l1_design (in double). A build without
 // double precision (the microcontroller's, DQ_NO_DOUBLE) has no l1_design: it
 // takes the design computed on the ground and checks it (validate).
@@ -74,6 +80,7 @@ struct L1Design {
   Mat65 PhiBum;
   Mat2 Fc;  Vec2 Gc;  Vec2 Hc;     // C(s), ZOH: z+ = Fc z + Gc u, y = Hc . z+
   Mat5 Fu;  Mat5 Gu;  Vec5 Hu;  Vec5 Du;  // C H1^-1 H2 (5 inputs): y = Hu . z+ + Du . s2
+  bool cascade = false;  // Fc, Fu lower bidiagonal with unit subdiagonal, Hc, Hu the last unit vector
   int origin_zeros[5];   // zeros at s = 0 of H2_j shared with H1 (0..2)
   real motor_alpha;      // 1 - exp(-Ts / motor_tau)
   real Ts;
@@ -112,13 +119,20 @@ struct L1Output {
 // non-physical inputs, singular if A_m is not Hurwitz or H1 lacks the
 // expected structure.
 #if !defined(DQ_NO_DOUBLE)
-Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& gains, L1Design& d);
+// cascade false: the filters in the observable-form ZOH realisation they are derived in
+// (dense F; the same transfer functions, for comparison).
+Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisParams& gains, L1Design& d,
+                 bool cascade = true);
 #endif
 
 // A design made elsewhere, checked before use: invalid_input unless every
 // matrix the update uses is finite, 0 < motor_alpha < 1, and Ts and u_limit
 // equal p's (relative 1e-6: a design made in double and stored in float).
 Status validate(const L1Design& d, const L1Params& p);
+
+// Sets d.cascade from the matrices (exact zeros and ones of the cascade form): a design
+// loaded from elsewhere runs the cascade update when it has that form.
+void l1_detect_form(L1Design& d);
 
 // x = [phi, w, tau_model, x_I1, x_I2, x_D] from the input and the state.
 Vec6 l1_measured_state(const L1State& s, const L1Input& in);

@@ -34,10 +34,10 @@ void attitude_update_into(const AttitudeParams& p, AttitudeState& s, const Attit
     real e = in.att_cmd[i] - in.att[i];
     if (i == 2) e = wrap_pi(e);
     // rate_cmd = kP2 e + kI2 int e - kD w_f
-    o.angle[i] = pid_update(p.axis[i].angle, s.angle[i], e, in.rate_B[i], 0, dt);
+    pid_update_into(p.axis[i].angle, s.angle[i], e, in.rate_B[i], 0, dt, o.angle[i]);
     o.rate_cmd[i] = o.angle[i].out;
     // torque = kP1 (rate_cmd - w) + kI1 int (rate_cmd - w)
-    o.rate[i] = pid_update(p.axis[i].rate, s.rate[i], o.rate_cmd[i] - in.rate_B[i], 0, 0, dt);
+    pid_update_into(p.axis[i].rate, s.rate[i], o.rate_cmd[i] - in.rate_B[i], 0, 0, dt, o.rate[i]);
     o.torque_B[i] = o.rate[i].out;
   }
 }

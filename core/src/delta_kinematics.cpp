@@ -89,18 +89,31 @@ inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i
   return true;
 }
 
-inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real passive_bound) {
+real passive_bound(const DeltaGeometry& g);
+
+// pbound < 0: not made yet; it is then made only for a joint that the bounds
+// 2x/pi <= sin(x) <= x on [0, pi/2] leave undecided (|y| between 0.63 l x and 1.001 l x, x =
+// passive_max: margins far beyond float rounding, so every verdict is the one against
+// l sin(passive_max) itself)
+inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real pbound) {
   for (int i = 0; i < 3; ++i) {
     if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
   }
   for (int i = 0; i < 3; ++i) {
-    if (!(std::fabs(y_local[i]) <= passive_bound)) return Status::passive_limit;
+    const real y = std::fabs(y_local[i]);
+    if (pbound < 0) {
+      const real lx = g.lower_arm * g.passive_max;
+      if (y <= real(0.63) * lx) continue;
+      if (!(y <= real(1.001) * lx)) return Status::passive_limit;  // (NaN too)
+      pbound = passive_bound(g);
+    }
+    if (!(y <= pbound)) return Status::passive_limit;
   }
   return Status::ok;
 }
 
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
-inline real passive_bound(const DeltaGeometry& g) {
+real passive_bound(const DeltaGeometry& g) {
   real s, c;
   sin_cos(g.passive_max, s, c);
   return g.lower_arm * s;
@@ -316,7 +329,7 @@ Status delta_check_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& t
 }
 
 Status delta_ik(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits) {
-  return ik_point(g, p_D, theta, check_limits, passive_bound(g));
+  return ik_point(g, p_D, theta, check_limits, real(-1));  // (the bound made when a joint needs it)
 }
 
 Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check_limits) {

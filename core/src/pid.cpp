@@ -19,8 +19,8 @@ namespace {
 inline real clampr(real v, real lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
 
 // The step with the filter factor and the integrator bound cached in s.
-inline PidOutput pid_step(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
-  PidOutput o;
+inline void pid_step(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt, PidOutput& o) {
+  o.i_clamped = false;
   // x_D' = (rate_meas - x_D)/tau_d, exact for a rate held over dt
   if (!s.primed) {
     s.d_filt = rate_meas;
@@ -46,7 +46,6 @@ inline PidOutput pid_step(const PidParams& p, PidState& s, real error, real rate
     s.integral = clampr(next, s.bound);
     o.i_clamped = s.integral != next;
   }
-  return o;
 }
 
 // The cached factors for (dt, tau_d) and (ki, i_limit).
@@ -64,11 +63,11 @@ inline void make_bound(const PidParams& p, PidState& s) {
 // A new (dt, tau_d) or (ki, i_limit): the filter factor 1 - exp(-dt / tau_d) and the bound
 // i_limit / ki made again, then the step. Out of line (and reached by a tail call), so the
 // step's own path saves no registers for the library calls.
-DQ_COLD __attribute__((noinline)) PidOutput pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
-                                                        real ff, real dt) {
+DQ_COLD __attribute__((noinline)) void pid_refresh(const PidParams& p, PidState& s, real error, real rate_meas,
+                                                   real ff, real dt, PidOutput& o) {
   if (s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) make_alpha(p, s, dt);  // (the first step needs none)
   make_bound(p, s);
-  return pid_step(p, s, error, rate_meas, ff, dt);
+  pid_step(p, s, error, rate_meas, ff, dt, o);
 }
 }  // namespace
 
@@ -78,10 +77,16 @@ DQ_COLD void pid_prepare(const PidParams& p, PidState& s, real dt) {
   make_bound(p, s);
 }
 
-PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
+void pid_update_into(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt, PidOutput& o) {
   if ((s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) || !(p.ki == s.bound_ki && p.i_limit == s.bound_limit))
-    return pid_refresh(p, s, error, rate_meas, ff, dt);
-  return pid_step(p, s, error, rate_meas, ff, dt);
+    return pid_refresh(p, s, error, rate_meas, ff, dt, o);
+  pid_step(p, s, error, rate_meas, ff, dt, o);
+}
+
+PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt) {
+  PidOutput o;
+  pid_update_into(p, s, error, rate_meas, ff, dt, o);
+  return o;
 }
 
 }  // namespace DQ_PRECISION_NS

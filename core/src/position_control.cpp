@@ -36,8 +36,8 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   Vec3 a;
   for (int j = 0; j < 3; ++j) {
     // a_j = kp e_j + ki int e_j - kd (v_j - v_ref_j) + a_ref_j
-    o.axis[j] = pid_update(p.axis[j], s.axis[j], in.pos_ref_W[j] - in.pos_W[j], in.vel_W[j] - in.vel_ref_W[j],
-                           in.acc_ref_W[j], dt);
+    pid_update_into(p.axis[j], s.axis[j], in.pos_ref_W[j] - in.pos_W[j], in.vel_W[j] - in.vel_ref_W[j],
+                    in.acc_ref_W[j], dt, o.axis[j]);
     a[j] = o.axis[j].out;
   }
   // F/m = a_des + g z_W; keep at least a small upward demand

@@ -216,3 +216,30 @@ TEST(DeltaKinematics, BoundaryAndSingularConfigurationsAreFinite) {
   EXPECT_EQ(delta_fk(g, Vec3(tc, tc, tc), pf, false), Status::singular);
   EXPECT_TRUE(std::isnan(pf[0]));
 }
+
+// delta_ik decides the passive bound l sin(passive_max) without the sine where 2x/pi <=
+// sin(x) <= x settles it: its verdicts equal the batch's, which compares with the sine made
+// once, for bounds from tight to none, on points in and beyond them.
+TEST(DeltaKinematics, PassiveBoundVerdictsEqualTheDirectComparison) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int passive = 0, ok = 0;
+  for (double pmax : {0.05, 0.3, 0.8, 81 * M_PI / 180, M_PI / 2}) {
+    DeltaGeometry g = reference_geometry();
+    g.theta_min = real(-1.5);
+    g.theta_max = real(1.5);
+    g.passive_max = real(pmax);
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 p(real(0.15 * u(rng)), real(0.15 * u(rng)), real(-0.17 + 0.06 * u(rng)));
+      Vec3 th, thb;
+      Status sb;
+      const Status s = delta_ik(g, p, th, true);
+      delta_ik_batch(g, p.data(), thb.data(), &sb, 1, true, nullptr);
+      ASSERT_EQ(s, sb) << pmax << " " << p.transpose();
+      passive += s == Status::passive_limit;
+      ok += s == Status::ok;
+    }
+  }
+  EXPECT_GT(passive, 100);
+  EXPECT_GT(ok, 100);
+}

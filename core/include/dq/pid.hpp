@@ -48,6 +48,8 @@ Status validate(const PidParams& p);
 // the form the L1 reference model of l1_adaptive.hpp assumes), updates x_D
 // first (no extra delay), then integrates.
 PidOutput pid_update(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt);
+// The same written into o (every field), for a caller that keeps it (no copy per step).
+void pid_update_into(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt, PidOutput& o);
 
 // Init-time: the filter factor for steps of length dt and the integrator bound made now, as
 // pid_update makes them on its first steps (the same expressions, so the same values), so

@@ -89,31 +89,35 @@ inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i
   return true;
 }
 
-real passive_bound(const DeltaGeometry& g);
-
-// pbound < 0: not made yet; it is then made only for a joint that the bounds
-// 2x/pi <= sin(x) <= x on [0, pi/2] leave undecided (|y| between 0.63 l x and 1.001 l x, x =
-// passive_max: margins far beyond float rounding, so every verdict is the one against
-// l sin(passive_max) itself)
-inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real pbound) {
+inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real passive_bound) {
   for (int i = 0; i < 3; ++i) {
     if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
   }
   for (int i = 0; i < 3; ++i) {
+    if (!(std::fabs(y_local[i]) <= passive_bound)) return Status::passive_limit;
+  }
+  return Status::ok;
+}
+
+inline real passive_bound(const DeltaGeometry& g);
+
+// The same verdicts, the bound l sin(passive_max) made only when a joint is beyond 0.63 l x
+// (x = passive_max): below that every joint is within it, as sin(x) >= 2x/pi on [0, pi/2]
+// (2/pi = 0.6366: a margin far beyond float rounding).
+inline Status limits_status_lazy(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local) {
+  for (int i = 0; i < 3; ++i) {
+    if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
+  }
+  const real lx = g.lower_arm * g.passive_max;
+  for (int i = 0; i < 3; ++i) {
     const real y = std::fabs(y_local[i]);
-    if (pbound < 0) {
-      const real lx = g.lower_arm * g.passive_max;
-      if (y <= real(0.63) * lx) continue;
-      if (!(y <= real(1.001) * lx)) return Status::passive_limit;  // (NaN too)
-      pbound = passive_bound(g);
-    }
-    if (!(y <= pbound)) return Status::passive_limit;
+    if (!(y <= real(0.63) * lx)) return limits_status(g, theta, y_local, passive_bound(g));  // (NaN too)
   }
   return Status::ok;
 }
 
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
-real passive_bound(const DeltaGeometry& g) {
+inline real passive_bound(const DeltaGeometry& g) {
   real s, c;
   sin_cos(g.passive_max, s, c);
   return g.lower_arm * s;
@@ -141,6 +145,7 @@ inline bool lower_assembly(const DeltaGeometry& g, const Vec3& p_D, const real* 
   return n.z() > 0 ? side <= tol : side >= -tol;
 }
 
+// pbound < 0: the passive bound made only when a joint needs it (limits_status_lazy).
 inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits, real pbound) {
   Vec3 y_local;
   real c[3], s[3];
@@ -165,7 +170,8 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
     theta.setConstant(kNaN);
     return Status::unreachable;
   }
-  return check_limits ? limits_status(g, theta, y_local, pbound) : Status::ok;
+  if (!check_limits) return Status::ok;
+  return pbound < 0 ? limits_status_lazy(g, theta, y_local) : limits_status(g, theta, y_local, pbound);
 }
 
 // Sphere centres C_i = elbow_i - Rz(phi_i)[r, 0, 0] and their trilateration.

@@ -217,9 +217,9 @@ TEST(DeltaKinematics, BoundaryAndSingularConfigurationsAreFinite) {
   EXPECT_TRUE(std::isnan(pf[0]));
 }
 
-// delta_ik decides the passive bound l sin(passive_max) without the sine where 2x/pi <=
-// sin(x) <= x settles it: its verdicts equal the batch's, which compares with the sine made
-// once, for bounds from tight to none, on points in and beyond them.
+// delta_ik decides the passive bound l sin(passive_max) without the sine where sin(x) >=
+// 2x/pi settles it: its verdicts equal the batch's, which compares with the sine made once,
+// for bounds from tight to none, on points in and beyond them.
 TEST(DeltaKinematics, PassiveBoundVerdictsEqualTheDirectComparison) {
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -33,10 +33,11 @@
 // s = 0, against the theory's assumption; the baseline integrators cover DC).
 // The two filters run in cascade form (l1_design): each is a chain of first-order
 // sections with its discrete poles on the diagonal of F, ones below it and the output the
-// last state, y = z[n-1] (+ Du . u), F T = T F_dense for the observable-form ZOH
-// realisation (T: rows H, H (F_dense - z_k I), ...), so the transfer function is the
-// same; the step then costs n multiplies for F instead of n^2, and a double pole stays a
-// double pole in float. A design in any other form (cascade false) runs the dense update.
+// last state, y = z[n-1] (+ Du . u), and F T = T F_dense, G = T G_dense for the
+// observable-form ZOH realisation (T's rows: H, H (F_dense - z_k I), ...), so the transfer
+// function is the same; the step then costs n multiplies for F instead of n^2, and a
+// double pole stays a double pole in float. A design in any other form (cascade false)
+// runs the dense update.
 // All matrices are computed once by l1_design (in double). A build without
 // double precision (the microcontroller's, DQ_NO_DOUBLE) has no l1_design: it
 // takes the design computed on the ground and checks it (validate).

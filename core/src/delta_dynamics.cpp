@@ -69,12 +69,14 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
 }  // namespace
 
 Status validate(const DeltaInertia& m) {
-  const real pos[5] = {m.upper_arm_mass, m.upper_arm_com, m.upper_arm_inertia, m.lower_link_mass, m.platform_mass};
-  for (real v : pos) {
-    if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
-  }
-  if (!std::isfinite(m.payload_mass) || m.payload_mass < 0) return Status::invalid_input;
-  if (!std::isfinite(m.lower_link_inertia) || m.lower_link_inertia < 0) return Status::invalid_input;
+  // (run every step by the CTF: finite and > 0, finite and >= 0 as one range test each,
+  // false for NaN)
+  constexpr real big = std::numeric_limits<real>::max();
+  const auto pos = [](real v) { return v > 0 && v <= big; };
+  const auto nonneg = [](real v) { return v >= 0 && v <= big; };
+  if (!(pos(m.upper_arm_mass) && pos(m.upper_arm_com) && pos(m.upper_arm_inertia) && pos(m.lower_link_mass) &&
+        pos(m.platform_mass) && nonneg(m.payload_mass) && nonneg(m.lower_link_inertia)))
+    return Status::invalid_input;
   if (!m.payload_offset.allFinite()) return Status::invalid_input;
   // parallel-axis theorem: the inertia about the CoM cannot be negative
   if (m.upper_arm_inertia < m.upper_arm_mass * m.upper_arm_com * m.upper_arm_com * (1 - 16 * kEps))

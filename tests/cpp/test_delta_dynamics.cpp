@@ -108,6 +108,34 @@ TEST(DeltaDynamics, ValidateRejectsBadInertia) {
   b = inertia();
   b.payload_mass = -1;
   EXPECT_EQ(validate(b), Status::invalid_input);
+  // every scalar: infinite or NaN rejected; the masses, the arm's CoM and inertia also at 0,
+  // the payload mass and the link inertia accepted at +-0
+  const real inf = std::numeric_limits<real>::infinity(), nan = std::numeric_limits<real>::quiet_NaN();
+  real DeltaInertia::*const positive[] = {&DeltaInertia::upper_arm_mass, &DeltaInertia::upper_arm_com,
+                                          &DeltaInertia::upper_arm_inertia, &DeltaInertia::lower_link_mass,
+                                          &DeltaInertia::platform_mass};
+  real DeltaInertia::*const nonneg[] = {&DeltaInertia::payload_mass, &DeltaInertia::lower_link_inertia};
+  for (auto f : positive)
+    for (real v : {inf, -inf, nan, real(0), real(-0.0), real(-1)}) {
+      b = inertia();
+      b.*f = v;
+      EXPECT_EQ(validate(b), Status::invalid_input) << v;
+    }
+  for (auto f : nonneg) {
+    for (real v : {inf, -inf, nan, real(-1e-30)}) {
+      b = inertia();
+      b.*f = v;
+      EXPECT_EQ(validate(b), Status::invalid_input) << v;
+    }
+    for (real v : {real(0), real(-0.0)}) {
+      b = inertia();
+      b.*f = v;
+      EXPECT_EQ(validate(b), Status::ok) << v;
+    }
+  }
+  b = inertia();
+  b.payload_offset.y() = inf;
+  EXPECT_EQ(validate(b), Status::invalid_input);
   b = inertia();
   b.lower_link_mass = std::numeric_limits<real>::quiet_NaN();
   EXPECT_EQ(validate(b), Status::invalid_input);

@@ -99,6 +99,23 @@ inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec
   return Status::ok;
 }
 
+inline real passive_bound(const DeltaGeometry& g);
+
+// The same verdicts, the bound l sin(passive_max) made only when a joint is beyond 0.63 l x
+// (x = passive_max): below that every joint is within it, as sin(x) >= 2x/pi on [0, pi/2]
+// (2/pi = 0.6366: a margin far beyond float rounding).
+inline Status limits_status_lazy(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local) {
+  for (int i = 0; i < 3; ++i) {
+    if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
+  }
+  const real lx = g.lower_arm * g.passive_max;
+  for (int i = 0; i < 3; ++i) {
+    const real y = std::fabs(y_local[i]);
+    if (!(y <= real(0.63) * lx)) return limits_status(g, theta, y_local, passive_bound(g));  // (NaN too)
+  }
+  return Status::ok;
+}
+
 // |y_local| <= l sin(passive_max): the passive swing bound as a distance.
 inline real passive_bound(const DeltaGeometry& g) {
   real s, c;
@@ -128,6 +145,7 @@ inline bool lower_assembly(const DeltaGeometry& g, const Vec3& p_D, const real* 
   return n.z() > 0 ? side <= tol : side >= -tol;
 }
 
+// pbound < 0: the passive bound made only when a joint needs it (limits_status_lazy).
 inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits, real pbound) {
   Vec3 y_local;
   real c[3], s[3];
@@ -152,7 +170,8 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
     theta.setConstant(kNaN);
     return Status::unreachable;
   }
-  return check_limits ? limits_status(g, theta, y_local, pbound) : Status::ok;
+  if (!check_limits) return Status::ok;
+  return pbound < 0 ? limits_status_lazy(g, theta, y_local) : limits_status(g, theta, y_local, pbound);
 }
 
 // Sphere centres C_i = elbow_i - Rz(phi_i)[r, 0, 0] and their trilateration.
@@ -316,7 +335,7 @@ Status delta_check_limits(const DeltaGeometry& g, const Vec3& p_D, const Vec3& t
 }
 
 Status delta_ik(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits) {
-  return ik_point(g, p_D, theta, check_limits, passive_bound(g));
+  return ik_point(g, p_D, theta, check_limits, real(-1));  // (the bound made when a joint needs it)
 }
 
 Status delta_fk(const DeltaGeometry& g, const Vec3& theta, Vec3& p_D, bool check_limits) {

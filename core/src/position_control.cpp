@@ -17,13 +17,27 @@ DQ_COLD Status validate(const PositionParams& p) {
   return Status::ok;
 }
 
+namespace {
+inline void make_tan_tilt(const PositionParams& p, PositionState& s) {
+  real st, ct;
+  sin_cos(p.tilt_max, st, ct);
+  s.tan_tilt = st / ct;
+  s.tilt_for = p.tilt_max;
+}
+}  // namespace
+
+DQ_COLD void position_prepare(const PositionParams& p, PositionState& s, real dt) {
+  for (int j = 0; j < 3; ++j) pid_prepare(p.axis[j], s.axis[j], dt);
+  make_tan_tilt(p, s);
+}
+
 PositionOutput position_update(const PositionParams& p, PositionState& s, const PositionInput& in, real dt) {
   PositionOutput o;
   Vec3 a;
   for (int j = 0; j < 3; ++j) {
     // a_j = kp e_j + ki int e_j - kd (v_j - v_ref_j) + a_ref_j
-    o.axis[j] = pid_update(p.axis[j], s.axis[j], in.pos_ref_W[j] - in.pos_W[j], in.vel_W[j] - in.vel_ref_W[j],
-                           in.acc_ref_W[j], dt);
+    pid_update_into(p.axis[j], s.axis[j], in.pos_ref_W[j] - in.pos_W[j], in.vel_W[j] - in.vel_ref_W[j],
+                    in.acc_ref_W[j], dt, o.axis[j]);
     a[j] = o.axis[j].out;
   }
   // F/m = a_des + g z_W; keep at least a small upward demand
@@ -32,12 +46,7 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   // tilt limit: |f_xy| <= fz tan(tilt_max)
   // (accelerations: no overflow to guard against, so no hypot)
   const real fxy = std::sqrt(a.x() * a.x() + a.y() * a.y());
-  if (!(s.tilt_for == p.tilt_max)) {
-    real st, ct;
-    sin_cos(p.tilt_max, st, ct);
-    s.tan_tilt = st / ct;
-    s.tilt_for = p.tilt_max;
-  }
+  if (!(s.tilt_for == p.tilt_max)) make_tan_tilt(p, s);
   const real fxy_max = fz * s.tan_tilt;
   if (fxy > fxy_max) {
     const real k = fxy_max / fxy;

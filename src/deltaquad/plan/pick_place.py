@@ -38,6 +38,7 @@ import numpy as np
 
 import deltaquad as dq
 
+from ..trajectory import min_jerk
 from .delta_arm import DeltaArm
 from .mission import ConfigurationTask, JointLimitPotential, Mission, ObstacleAvoidance, PositionTask, Settings
 from .obstacle import Box
@@ -315,9 +316,7 @@ def _vertical(s0: np.ndarray, th: np.ndarray, dz: float, speed: float, dt: float
     """A minimum-jerk vertical move of the CoM by dz [m], peak speed <= speed [m/s]: q (K, 6)."""
     T = max(1.875 * abs(dz) / speed, 2 * dt)
     n = int(np.ceil(T / dt))
-    tau = np.arange(1, n + 1) / n
-    f = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-    s = s0 + np.outer(f, [0.0, 0.0, dz])
+    s, _, _ = min_jerk(s0, s0 + np.array([0.0, 0.0, dz]), float(n), np.arange(1, n + 1))  # n samples over n steps
     return np.hstack([s, np.repeat(th[None, :], n, axis=0)])
 
 
@@ -329,11 +328,7 @@ def _timed_lift(ref: FlightReference, t0: float, T: float, dz: float) -> FlightR
     the smoothing), so the sum is the plan's path, smooth in position, velocity and acceleration."""
     import dataclasses
 
-    tau = np.clip((ref.t - t0) / T, 0.0, 1.0)
-    inside = (ref.t > t0) & (ref.t < t0 + T)
-    z = dz * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
-    zd = np.where(inside, dz / T * (30 * tau**2 - 60 * tau**3 + 30 * tau**4), 0.0)
-    zdd = np.where(inside, dz / T**2 * (60 * tau - 180 * tau**2 + 120 * tau**3), 0.0)
+    z, zd, zdd = (c[:, 0] for c in min_jerk(0.0, dz, T, ref.t - t0))
     up = lambda a, v: a + np.outer(v, [0.0, 0.0, 1.0])  # noqa: E731
     return dataclasses.replace(ref, s_W=up(ref.s_W, z), s_dot_W=up(ref.s_dot_W, zd), s_ddot_W=up(ref.s_ddot_W, zdd),
                                x_W=up(ref.x_W, z))

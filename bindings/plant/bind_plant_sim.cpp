@@ -250,6 +250,9 @@ void bind_plant_sim(nb::module_& m) {
              return nb::make_tuple(std::vector<double>(s.pos_W, s.pos_W + 3), s.yaw,
                                    std::vector<double>(s.arm, s.arm + 3));
            })
+      .def("contacts_possible", [](SimHandle& h) { return h.sim->contacts_possible(); },
+           "The contact gate's test on the current kinematics (True: the next tick runs MuJoCo's "
+           "collision pass; always True with the gate off)")
       .def("state", [](SimHandle& h) {
         const Sim& s = *h.sim;
         nb::dict d;
@@ -263,6 +266,7 @@ void bind_plant_sim(nb::module_& m) {
         d["seconds_mujoco"] = mt.seconds_mujoco;
         d["seconds_controller"] = mt.seconds_controller;
         d["seconds_total"] = mt.seconds_total;
+        d["contact_gated_ticks"] = mt.gated_ticks;
         const BatteryState& b = s.battery();
         d["soc"] = b.soc;
         d["voltage"] = b.voltage;

@@ -95,28 +95,55 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
       cfg_.arm_site >= m->nsite || cfg_.ee_site >= m->nsite)
     throw std::invalid_argument("arm sensor / site ids");
   if (cfg_.gripper_actuator >= m->nu) throw std::invalid_argument("gripper actuator id");
-  // the contact gate: every geom that can collide; off when MuJoCo's contacts are off already
-  // or a geom has no bounding sphere the test can use (height fields, SDFs, flexes)
-  bool gate = cfg_.contact_gate && !(m->opt.disableflags & (mjDSBL_CONTACT | mjDSBL_CONSTRAINT)) && m->nflex == 0;
+  // the contact gate: every geom that can collide; off when MuJoCo's contacts are off already,
+  // when the contact parameters are overridden (mjENBL_OVERRIDE: o_margin for every pair), or
+  // when a geom has no bounding sphere the test can use (height fields, SDFs, flexes) or is a
+  // plane on a moving body (the test takes planes as fixed half-spaces)
+  bool gate = cfg_.contact_gate && !(m->opt.disableflags & (mjDSBL_CONTACT | mjDSBL_CONSTRAINT)) &&
+              !(m->opt.enableflags & mjENBL_OVERRIDE) && m->nflex == 0;
   std::vector<char> in_pair(std::size_t(m->ngeom), 0);
-  for (int p = 0; p < m->npair; ++p) in_pair[m->pair_geom1[p]] = in_pair[m->pair_geom2[p]] = 1;
+  std::vector<double> pair_margin(std::size_t(m->ngeom), 0.0);  // the largest margin of a geom's explicit pairs
+  for (int p = 0; p < m->npair; ++p)
+    for (const int g : {m->pair_geom1[p], m->pair_geom2[p]}) {
+      in_pair[g] = 1;
+      pair_margin[g] = std::max(pair_margin[g], double(m->pair_margin[p]));
+    }
+  std::vector<int> index(std::size_t(m->ngeom), -1);  // geom -> its place in gate_geoms_
   for (int g = 0; gate && g < m->ngeom; ++g) {
     if (!(m->geom_contype[g] || m->geom_conaffinity[g] || in_pair[g])) continue;
     const int type = m->geom_type[g];
-    if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)))
+    if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)) ||
+        (type == mjGEOM_PLANE && m->body_weldid[m->geom_bodyid[g]] != 0))
       gate = false;
+    index[g] = int(gate_geoms_.size());
     gate_geoms_.push_back(g);
+    // a dynamic pair's margin is the larger geom margin, an explicit pair's its pair_margin:
+    // each geom's sphere grows by the larger of the two it can take part in
+    gate_margin_.push_back(std::max(double(m->geom_margin[g]), pair_margin[g]));
   }
-  if (!gate) gate_geoms_.clear();
+  const std::size_t n = gate_geoms_.size();
+  gate_explicit_.assign(n * n, 0);
+  for (int p = 0; gate && p < m->npair; ++p) {
+    const int i = index[m->pair_geom1[p]], j = index[m->pair_geom2[p]];
+    gate_explicit_[std::size_t(i) * n + j] = gate_explicit_[std::size_t(j) * n + i] = 1;
+  }
+  if (!gate) {
+    gate_geoms_.clear();
+    gate_margin_.clear();
+    gate_explicit_.clear();
+  }
+  gate_c_.resize(3 * gate_geoms_.size());
+  gate_r_.resize(gate_geoms_.size());
 }
 
 bool Sim::contacts_possible() const {
   const mjModel* m = m_;
   const mjData* d = d_;
   const int n = int(gate_geoms_.size());
+  if (n == 0 || (m->opt.enableflags & mjENBL_OVERRIDE)) return true;  // the gate is off
   // per geom: centre, bounding radius + margin + travel (planes: radius 0, their normal below)
-  double c[64][3], r[64];
-  if (n > 64) return true;
+  double* c = gate_c_.data();
+  double* r = gate_r_.data();
   for (int i = 0; i < n; ++i) {
     const int g = gate_geoms_[i], b = m->geom_bodyid[g];
     const mjtNum* p = d->geom_xpos + 3 * g;
@@ -129,30 +156,33 @@ bool Sim::contacts_possible() const {
     const double arm = std::sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]) +
                                  (p[2] - com[2]) * (p[2] - com[2]));
     const double travel = 2.0 * dt_ * (lin + w * arm) + 0.01;
-    for (int k = 0; k < 3; ++k) c[i][k] = p[k];
-    r[i] = (m->geom_type[g] == mjGEOM_PLANE ? 0.0 : m->geom_rbound[g]) + m->geom_margin[g] + travel;
+    for (int k = 0; k < 3; ++k) c[3 * i + k] = p[k];
+    r[i] = (m->geom_type[g] == mjGEOM_PLANE ? 0.0 : m->geom_rbound[g]) + gate_margin_[i] + travel;
   }
   for (int i = 0; i < n; ++i) {
     const int gi = gate_geoms_[i];
     const bool plane_i = m->geom_type[gi] == mjGEOM_PLANE;
+    const char* expl = gate_explicit_.data() + std::size_t(i) * n;
     for (int j = i + 1; j < n; ++j) {
       const int gj = gate_geoms_[j];
       const int bi = m->geom_bodyid[gi], bj = m->geom_bodyid[gj];
-      if (bi == bj) continue;  // one body's geoms never collide
-      if (m->body_weldid[bi] == 0 && m->body_weldid[bj] == 0 && m->npair == 0) continue;  // nor two static ones
+      if (!expl[j]) {  // MuJoCo's own filters, for the dynamic pairs only (an explicit pair always collides)
+        if (bi == bj) continue;  // one body's geoms never collide
+        if (m->body_weldid[bi] == 0 && m->body_weldid[bj] == 0) continue;  // nor two static ones
+      }
       const bool plane_j = m->geom_type[gj] == mjGEOM_PLANE;
       if (plane_i && plane_j) continue;
       if (plane_i || plane_j) {
         // the sphere's height above the plane (the plane's z axis; unbounded in x, y)
         const int gp = plane_i ? gi : gj;
-        const double* o = plane_i ? c[j] : c[i];
+        const double* o = plane_i ? c + 3 * j : c + 3 * i;
         const mjtNum* mat = d->geom_xmat + 9 * gp;
         const mjtNum* pp = d->geom_xpos + 3 * gp;
         const double h = mat[2] * (o[0] - pp[0]) + mat[5] * (o[1] - pp[1]) + mat[8] * (o[2] - pp[2]);
         if (h <= r[i] + r[j]) return true;
         continue;
       }
-      const double dx = c[i][0] - c[j][0], dy = c[i][1] - c[j][1], dz = c[i][2] - c[j][2];
+      const double dx = c[3 * i] - c[3 * j], dy = c[3 * i + 1] - c[3 * j + 1], dz = c[3 * i + 2] - c[3 * j + 2];
       const double rr = r[i] + r[j];
       if (dx * dx + dy * dy + dz * dz <= rr * rr) return true;
     }
@@ -257,11 +287,20 @@ void Sim::step_once() {
   using clock = std::chrono::steady_clock;
   clock::time_point c0;
   if (cfg_.profile) c0 = clock::now();
-  // no geom near another: the collision pass would find nothing (contacts_possible), skip it
-  const bool gated = !gate_geoms_.empty() && !contacts_possible();
-  if (gated) m->opt.disableflags |= mjDSBL_CONTACT;
-  mj_step1(m, d);
-  if (gated) m->opt.disableflags &= ~mjDSBL_CONTACT;
+  // no geom near another: the collision pass would find nothing (contacts_possible), skip it;
+  // the model's own flags come back as they were, also when mj_step1 throws
+  if (!gate_geoms_.empty() && !contacts_possible()) {
+    struct Restore {
+      int& flags;
+      const int saved;
+      ~Restore() { flags = saved; }
+    } restore{m->opt.disableflags, m->opt.disableflags};
+    m->opt.disableflags |= mjDSBL_CONTACT;
+    ++met_.gated_ticks;
+    mj_step1(m, d);
+  } else {
+    mj_step1(m, d);
+  }
   if (cfg_.profile) met_.seconds_mujoco += std::chrono::duration<double>(clock::now() - c0).count();
 
   // ---- truth ----

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 from deltaquad.sim.controller import attach
@@ -151,7 +152,8 @@ def test_log_of_a_killed_run_is_readable(tmp_path):
             "from deltaquad.sim.runner import run_scenario\n"
             "s = load_scenario(%r, %r)\n"
             "run_scenario(s, %r)\n") % (str(Path(__file__).parent), str(HOVER),
-                                       PY_CTRL + ["duration=600", "logging.chunk_s=0.2"], str(tmp_path))
+                                       PY_CTRL + ["duration=600", "logging.chunk_s=0.2", "logging.part_s=0.2",
+                                                 "logging.part_wall_s=inf"], str(tmp_path))
     proc = subprocess.Popen([sys.executable, "-c", code])
     try:
         deadline = time.time() + 60
@@ -163,7 +165,10 @@ def test_log_of_a_killed_run_is_readable(tmp_path):
         proc.wait()
     assert not (tmp_path / "metrics.json").exists()
     truth = read_stream_numpy(tmp_path, "truth")
-    assert truth["t"][-1] >= 0.79  # four whole parts of 0.2 s
+    assert truth["t"][-1] >= 0.79  # at least four whole parts of 0.2 s (one chunk each, by simulated time only)
+    parts = sorted((tmp_path / "log" / "truth").glob("part-*.parquet"))
+    assert [p.name for p in parts] == [f"part-{k:05d}.parquet" for k in range(len(parts))]
+    assert {pq.read_table(p).num_rows for p in parts} == {round(0.2 * 500)}  # 0.2 s of 500 Hz rows each
     assert np.all(np.diff(truth["t"]) > 0)
     bat = read_stream_numpy(tmp_path, "battery")
     assert bat["t"][-1] >= 0.79

@@ -1,6 +1,6 @@
 """The Parquet log writer: background and in-line writing give the same parts; the rows
 between two cuts make one part per stream; a failure in the background thread surfaces
-in the caller; the runner cuts a part every ``logging.part_s`` of simulated time (whole
+in the caller and stops the whole log (no gap in any stream); the runner cuts a part every ``logging.part_s`` of simulated time (whole
 chunks), sooner after ``logging.part_wall_s`` of wall time, and at the end."""
 
 from pathlib import Path
@@ -69,6 +69,96 @@ def test_background_write_error_is_raised_in_the_caller(tmp_path, monkeypatch):
         w.close()
 
 
+def _part_numbers(root, stream):
+    return sorted(int(p.stem.split("-")[1]) for p in (Path(root) / "log" / stream).glob("part-*.parquet"))
+
+
+@pytest.mark.parametrize("bg", [True, False])
+def test_a_failed_part_stops_every_stream_without_a_gap(tmp_path, monkeypatch, bg):
+    """Stream a's part 1 fails; the caller goes on like the runner (its cuts raise, then
+    close on the way out): nothing is written after the failure, in any stream, however
+    often the caller calls again, and the error is raised every time."""
+    from deltaquad.sim import logio
+
+    real = logio._write_part
+
+    def fails_once(path, columns, rows):
+        if path.parent.name == "a" and path.name == "part-00001.parquet":
+            raise OSError("disk full")
+        real(path, columns, rows)
+
+    monkeypatch.setattr(logio, "_write_part", fails_once)
+    w = LogWriter(tmp_path, background=bg, queue_parts=2)
+    raised = 0
+    for k in range(6):
+        try:
+            w.append("a", ["t", "x"], np.full((3, 2), float(k)))
+            w.append("b", ["t", "y", "z"], np.full((2, 3), float(k)))
+            w.cut()
+        except OSError:
+            raised += 1
+    for _ in range(2):  # the runner's close, and a second close on the way out
+        with pytest.raises(OSError, match="disk full"):
+            w.close()
+        raised += 1
+    assert isinstance(w.failed, OSError)
+    if not bg:
+        assert raised == 5 + 2  # every cut from the failing one on, and each close
+    for stream in ("a", "b"):
+        got = _part_numbers(tmp_path, stream)
+        assert got == list(range(len(got))), f"{stream}: parts {got} have a gap"
+    assert _part_numbers(tmp_path, "a") == [0]  # part 1 failed: nothing after it
+    assert _part_numbers(tmp_path, "b") == [0]  # b's part 1 comes after a's: not written either
+    np.testing.assert_array_equal(read_stream_numpy(tmp_path, "a")["x"], np.zeros(3))
+
+
+def test_a_failed_part_fails_the_run_and_leaves_no_gap(tmp_path, monkeypatch):
+    """In the runner: truth's part 1 fails; the run raises the error (no metrics.json: the
+    run did not finish), and no stream has a part after the failure's number."""
+    from deltaquad.sim import logio
+    from deltaquad.sim.runner import run_scenario
+    from deltaquad.sim.scenario import load_scenario
+
+    real = logio._write_part
+
+    def fails_once(path, columns, rows):
+        if path.parent.name == "truth" and path.name == "part-00001.parquet":
+            raise OSError("disk full")
+        real(path, columns, rows)
+
+    monkeypatch.setattr(logio, "_write_part", fails_once)
+    s = load_scenario(ROOT / "scenarios" / "hover.toml",
+                      ["duration=1.5", "trajectory.settle=0.0", "sensors.perfect=true", "logging.chunk_s=0.1",
+                       "logging.part_s=0.1", "logging.part_wall_s=inf"])
+    with pytest.raises(OSError, match="disk full"):
+        run_scenario(s, tmp_path / "r")
+    assert not (tmp_path / "r" / "metrics.json").exists()
+    assert _part_numbers(tmp_path / "r", "truth") == [0]
+    for stream in ("motors", "battery", "air"):
+        got = _part_numbers(tmp_path / "r", stream)
+        assert got == list(range(len(got))) and len(got) <= 3, f"{stream}: parts {got}"
+
+
+def test_an_error_after_the_loop_still_writes_every_row(tmp_path, monkeypatch):
+    """The metrics code fails after the loop: the error is raised and the log holds the whole
+    run (the rows since the last part included), no metrics.json."""
+    from deltaquad.sim import runner
+    from deltaquad.sim.scenario import load_scenario
+
+    def broken(*a, **k):
+        raise ZeroDivisionError("metrics failed")
+
+    monkeypatch.setattr(runner, "_window_metrics", broken)
+    s = load_scenario(ROOT / "scenarios" / "hover.toml",
+                      ["duration=1.0", "trajectory.settle=0.0", "sensors.perfect=true", "logging.chunk_s=0.1",
+                       "logging.part_s=0.4", "logging.part_wall_s=inf"])
+    with pytest.raises(ZeroDivisionError, match="metrics failed"):
+        runner.run_scenario(s, tmp_path / "r")
+    assert not (tmp_path / "r" / "metrics.json").exists()
+    per_s = s.logging.truth_hz
+    assert _part_rows(tmp_path / "r") == [round(0.4 * per_s), round(0.4 * per_s), round(0.2 * per_s)]
+
+
 def _part_rows(out, stream="truth"):
     return [pq.read_table(p).num_rows for p in sorted((out / "log" / stream).glob("part-*.parquet"))]
 
@@ -103,7 +193,7 @@ def test_part_settings_are_validated():
     from deltaquad.sim.scenario import ScenarioError, load_scenario
 
     for bad, msg in (("logging.part_s=0", "part_s = 0"), ("logging.part_wall_s=-1", "part_wall_s = -1"),
-                     ("logging.part_s=inf", "part_s = inf")):
+                     ("logging.part_s=inf", "part_s = inf"), ("logging.part_s=61", r"part_s = 61.*<= 60 s")):
         with pytest.raises((ScenarioError, ValueError), match=msg):
             load_scenario(ROOT / "scenarios" / "hover.toml", [bad])
 

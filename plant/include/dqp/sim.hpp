@@ -87,7 +87,9 @@ struct SimConfig {
   double ideal_servo_omega = 0;
   // Skip MuJoCo's collision detection on a tick where no two collision geoms can touch
   // (Sim::contacts_possible, a bounding-sphere test with a speed margin): the tick is the
-  // same bit for bit, with no contacts found either way, at 4 % less work in flight.
+  // same bit for bit, with no contacts found either way, at 3.6 % fewer instructions per tick
+  // in hover (docs/simulator.md). Off by itself for height fields, SDFs, flexes, planes on
+  // moving bodies and mjENBL_OVERRIDE. Its test costs O(n^2) in the n collision geoms.
   bool contact_gate = true;
 };
 
@@ -133,7 +135,9 @@ struct Metrics {
   double max_attitude_error = 0;  // peak angle between the body and the reference attitude [rad]
   double min_voltage = 1e9;
   long mujoco_warnings = 0;
-  double seconds_mujoco = 0, seconds_controller = 0, seconds_total = 0;  // with SimConfig::profile
+  // with SimConfig::profile; seconds_mujoco includes the contact gate's test
+  double seconds_mujoco = 0, seconds_controller = 0, seconds_total = 0;
+  long gated_ticks = 0;  // ticks whose collision pass the contact gate skipped
 };
 
 class Sim {
@@ -166,15 +170,19 @@ class Sim {
   Setpoint reference(double t) const;
   bool needs_gil() const { return ctrl_ && ctrl_->needs_gil(); }
 
- private:
-  void step_once();
   // False only if no pair of collision geoms (contype or conaffinity set, or in an explicit
   // pair) can be within its margin at this tick: from the last kinematics (the previous
-  // tick's positions), each geom's bounding sphere grown by what its body's velocity can
-  // carry it in two steps plus 1 cm; planes as half-spaces. Conservative: a "true" only
-  // costs the collision pass.
+  // tick's positions), each geom's bounding sphere grown by its margin and by what its body's
+  // velocity can carry it in two steps plus 1 cm; planes (static only) as half-spaces.
+  // Conservative: a "true" only costs the collision pass. True when the gate is off.
   bool contacts_possible() const;
-  std::vector<int> gate_geoms_;  // the geoms the test covers (empty: the gate is off)
+
+ private:
+  void step_once();
+  std::vector<int> gate_geoms_;  // the geoms the contact gate covers (empty: the gate is off)
+  std::vector<double> gate_margin_;  // per gate geom: the larger of its geom margin and its explicit pairs' margins
+  std::vector<char> gate_explicit_;  // n x n over gate_geoms_: 1 for a pair in an explicit <pair>
+  mutable std::vector<double> gate_c_, gate_r_;  // contacts_possible's scratch (centres, radii)
   mjModel* m_;  // mutable: a grasp rewrites the weld's relpose (eq_data)
   mjData* d_;
   SimConfig cfg_;

@@ -14,7 +14,7 @@ since the last cut one part; the caller decides when (the runner: every
 ``logging.part_s`` of simulated time, sooner when ``logging.part_wall_s`` of wall time
 has passed, and at the end). A part has a fixed cost (about 0.7 ms of CPU whatever its
 size, pyarrow's) on top of its rows' (benchmarks/sim.py), so fewer, larger parts cost
-less; what a kill loses is the rows since the last cut.
+less; a kill loses the rows since the last cut and the parts still queued.
 
 Cost: Parquet's dictionary encoding is most of the writing time (float columns rarely
 repeat), so it is off; so are the column statistics (min/max per column chunk, for
@@ -23,11 +23,19 @@ a part's writing time (1.8 -> 1.05 ms for a 1000 x 17 part); snappy compression 
 The parts are written by a background thread (``background=True``, as the runner writes)
 while the C++ loop runs on with the GIL released; the writer holds the GIL for much of a
 part (pyarrow's Python around the Parquet writer), and a loop that ends its chunk then
-waits for it: another reason for few parts. Memory stays bounded: the rows since the last
-cut, and at most ``queue_parts`` parts waiting; a killed run keeps every part already
-renamed into place. The
-last cut's parts (:meth:`LogWriter.close`, once every earlier part is on disk) are
-written by the background thread and the caller together, one part per stream each.
+waits for it: another reason for few parts. Memory is bounded by the caller's part
+length: the rows since the last cut (the runner's ``logging.part_s`` of simulated time,
+at most 60 s, scenario.Logging) and at most ``queue_parts`` parts waiting. A killed run
+keeps every part already renamed into place; the rows since the last cut and the parts
+still queued are lost. The last cut's parts (:meth:`LogWriter.close`, once every earlier
+part is on disk) are written by the background thread and the caller together, one part
+per stream each.
+
+A failed write stops the whole log: once any part of any stream fails, no part of any
+stream is started after it (the queued ones are dropped, :meth:`close` writes nothing
+more), so no stream has a gap (a part k + 1 without its part k) and the streams end within
+a part of each other. The failure is sticky: :meth:`append`, :meth:`cut`, :meth:`flush`
+and :meth:`close` raise it from then on (the first error, as raised by the write).
 """
 
 from __future__ import annotations
@@ -66,7 +74,8 @@ class LogWriter:
         self.rows: dict[str, int] = {}
         self.columns: dict[str, list[str]] = {}
         self._pending: dict[str, list[np.ndarray]] = {}  # stream -> rows appended since the last cut
-        self._error: BaseException | None = None
+        self._failed: BaseException | None = None  # the first failed write; never cleared
+        self._closed = False
         self._queue: queue.Queue | None = None
         self._thread: threading.Thread | None = None
         if background:
@@ -84,18 +93,35 @@ class LogWriter:
             try:
                 if job is None:
                     return
-                if self._error is None:
-                    try:
-                        _write_part(*job)
-                    except BaseException as e:  # noqa: BLE001  re-raised in the caller's thread
-                        self._error = e
+                if self._failed is None:  # after a failure nothing more is written
+                    self._write(job)
             finally:
                 self._queue.task_done()
 
+    def _write(self, job: tuple) -> bool:
+        """Write one part unless a part has failed already; a failure is recorded (sticky)."""
+        if self._failed is not None:
+            return False
+        try:
+            _write_part(*job)
+        except BaseException as e:  # noqa: BLE001  re-raised in the caller's thread (_check)
+            if self._failed is None:
+                self._failed = e
+            return False
+        return True
+
+    @property
+    def failed(self) -> BaseException | None:
+        """The first failed write (None: none failed)."""
+        return self._failed
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
     def _check(self) -> None:
-        if self._error is not None:
-            e, self._error = self._error, None
-            raise e
+        if self._failed is not None:
+            raise self._failed
 
     def append(self, stream: str, columns: list[str], rows: np.ndarray) -> None:
         """Add ``rows`` to the stream's next part (written at the next :meth:`cut`);
@@ -129,8 +155,8 @@ class LogWriter:
         for job in self._jobs():
             if self._queue is not None:
                 self._queue.put(job)
-            else:
-                _write_part(*job)
+            elif not self._write(job):
+                self._check()
 
     def flush(self) -> None:
         """Wait until every queued part is on disk (rows not cut yet stay pending)."""
@@ -143,30 +169,34 @@ class LogWriter:
 
     def close(self) -> None:
         """Cut and write everything; streams that got no rows get an empty part, so every
-        stream reads as a table."""
-        self._check()
-        jobs = self._jobs()
-        if self._queue is not None and len(jobs) > 1:
-            # every earlier part is on disk first (a stream's parts are renamed in order, so a
-            # kill never leaves a gap); then the last parts, one per stream, go in any order:
-            # the writer thread takes every other one (by size) while the caller writes the rest
-            self._queue.join()
-            jobs.sort(key=lambda j: -sum(c.size for c in j[2]))
-            for job in jobs[1::2]:
-                self._queue.put(job)
-            jobs = jobs[0::2]
-            try:
-                for job in jobs:
-                    _write_part(*job)
-            finally:
-                self.flush()
-        else:
-            for job in jobs:
-                if self._queue is not None:
+        stream reads as a table. Once only: a second call does nothing (the runner closes on
+        every exit). A failed part (now or earlier) is raised, and nothing is written after it."""
+        if self._closed:
+            self._check()
+            return
+        self._closed = True
+        try:
+            self._check()
+            jobs = self._jobs()
+            if self._queue is not None:
+                # every earlier part is on disk first (a stream's parts are renamed in order, so a
+                # kill never leaves a gap), and none of them failed; then the last parts, one per
+                # stream, go in any order: the writer thread takes every other one (by size) while
+                # the caller writes the rest
+                self._queue.join()
+                self._check()
+                jobs.sort(key=lambda j: -sum(c.size for c in j[2]))
+                for job in jobs[1::2]:
                     self._queue.put(job)
-                else:
-                    _write_part(*job)
-            self.flush()
+                for job in jobs[0::2]:
+                    if not self._write(job):
+                        break
+            else:
+                for job in jobs:
+                    if not self._write(job):
+                        break
+        finally:
+            self.flush()  # raises the first failure
         for stream, cols in self.columns.items():
             if self.parts.get(stream, 0) == 0:
                 pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}),

@@ -5,7 +5,9 @@ Python sets up, then advances the C++ loop in chunks (``logging.chunk_s`` of sim
 time), appending each chunk's log rows to the Parquet writer and updating the progress
 bar. The rows become Parquet parts (one per stream, logio) every ``logging.part_s`` of
 simulated time (whole chunks), sooner when ``logging.part_wall_s`` of wall time has passed
-since the last part (a slow run), and at the end. The flight ends at the duration (the
+since the last part (a slow run; checked at the end of each chunk), and at the end; the
+pending rows are written on any exit (an error in the loop or after it, Ctrl-C), and a
+failed part fails the run (raised, no metrics.json). The flight ends at the duration (the
 settle hover and the experiment) or cleanly on an empty battery, a crash, an overload, a
 landing or a MuJoCo warning (``termination`` in metrics.json, docs/robustness.md). An arm setpoint outside the workspace is an error when
 the scenario is loaded (deltaquad.trajectory), before anything flies.
@@ -182,71 +184,73 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
                 el = time.perf_counter() - wall0
                 bar.set_postfix_str(f"{sim.time / max(el, 1e-9):.0f}x real time")
                 bar.update(round(sim.time - bar.n, 3))
-    except BaseException:
-        if writer is not None:  # interrupted (a Python controller's error, Ctrl-C): the rows taken so far
-            with contextlib.suppress(Exception):  # go to disk; the interruption is what is raised
-                writer.close()
-        raise
-    wall = time.perf_counter() - wall0
-    if bar is not None:
-        bar.close()
-    st = sim.state()
-    termination = TERMINATION[status]
-    if termination == "overloaded" and health & HEALTH_FLAGS["landing"]:
-        termination = "landed"  # below its reference because the flight code chose to land
-    whole = {"max_position_error_m": st["max_position_error"],
-             "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
-             "max_attitude_error_deg": math.degrees(st["max_attitude_error"]),
-             "energy_used_J": st["energy_J"], "battery_voltage_min_V": st["min_voltage"]}
-    t_win = s.settle if s.trajectory.spec.get("metrics", "experiment") == "experiment" else 0.0
-    stack = {i: np.concatenate(v) if v else np.zeros((0, 11 if i == i_truth else 5)) for i, v in kept.items()}
-    win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
-    if not win:  # stopped (or capped) before the experiment began: the whole run
-        t_win = 0.0
+        wall = time.perf_counter() - wall0
+        if bar is not None:
+            bar.close()
+        st = sim.state()
+        termination = TERMINATION[status]
+        if termination == "overloaded" and health & HEALTH_FLAGS["landing"]:
+            termination = "landed"  # below its reference because the flight code chose to land
+        whole = {"max_position_error_m": st["max_position_error"],
+                 "rms_attitude_error_deg": math.degrees(math.sqrt(st["sum_sq_attitude_error"] / max(st["ticks"], 1))),
+                 "max_attitude_error_deg": math.degrees(st["max_attitude_error"]),
+                 "energy_used_J": st["energy_J"], "battery_voltage_min_V": st["min_voltage"]}
+        t_win = s.settle if s.trajectory.spec.get("metrics", "experiment") == "experiment" else 0.0
+        stack = {i: np.concatenate(v) if v else np.zeros((0, 11 if i == i_truth else 5)) for i, v in kept.items()}
         win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
-    window = {"from_sim_s": t_win, "to_sim_s": sim.time, "settle_s": s.settle,
-              "what": "experiment (experiment time t = sim time - settle >= 0)" if t_win > 0 else "whole run"}
-    metrics = {
-        "scenario": s.name,
-        "seed": s.seed,
-        "termination": fault.reason if fault is not None else termination,
-        "sim_time_s": sim.time,
-        "wall_time_s": wall,
-        "real_time_factor": sim.time / wall if wall > 0 else math.inf,
-        "metrics_window": window,
-        **{**whole, **win},
-        "charge_used_C": st["charge_C"],
-        "battery_loss_J": st["loss_J"],
-        "battery_voltage_end_V": st["voltage"],
-        "soc_start": state0["soc"],
-        "soc_end": st["soc"],
-        "radio_packets_sent": st["radio_sent"],
-        # the ground truth: packets that never arrived (a sequence-gap count sees no loss
-        # when nothing arrives at all); the vehicle's own gap count is radio_packets_lost_seen
-        "radio_packets_lost": st["radio_dropped_in_air"],
-        "radio_packets_lost_seen": st["radio_lost"],
-        "radio_packets_late": st["radio_late"],
-        "mocap_fixes": st["mocap_delivered"],
-        "mujoco_warnings": st["mujoco_warnings"],
-        "physics_hz": 1.0 / dt,
-        "control_hz": s.rates.control_hz,
-        "log_rows": dict(writer.rows) if writer is not None else {},
-        "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
-    }
-    metrics["health"] = [name for name, bit in HEALTH_FLAGS.items() if health & bit]
-    metrics["health_first_s"] = {name: health_first[name] for name in metrics["health"]}
-    metrics["whole_run"] = whole
-    if fault is not None:
-        metrics["termination_detail"] = str(fault)
-    if profile:
-        metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
-                              "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
-    if writer is not None:
-        writer.close()
-        tmp = out / ".metrics.json.tmp"
-        tmp.write_text(dumps(metrics))
-        os.replace(tmp, out / "metrics.json")  # whole or absent: absent means the run was cut short
-    return strict_json(metrics)
+        if not win:  # stopped (or capped) before the experiment began: the whole run
+            t_win = 0.0
+            win = _window_metrics(stack[i_truth], stack[i_bat], plant.setpoints, t_win)
+        window = {"from_sim_s": t_win, "to_sim_s": sim.time, "settle_s": s.settle,
+                  "what": "experiment (experiment time t = sim time - settle >= 0)" if t_win > 0 else "whole run"}
+        metrics = {
+            "scenario": s.name,
+            "seed": s.seed,
+            "termination": fault.reason if fault is not None else termination,
+            "sim_time_s": sim.time,
+            "wall_time_s": wall,
+            "real_time_factor": sim.time / wall if wall > 0 else math.inf,
+            "metrics_window": window,
+            **{**whole, **win},
+            "charge_used_C": st["charge_C"],
+            "battery_loss_J": st["loss_J"],
+            "battery_voltage_end_V": st["voltage"],
+            "soc_start": state0["soc"],
+            "soc_end": st["soc"],
+            "radio_packets_sent": st["radio_sent"],
+            # the ground truth: packets that never arrived (a sequence-gap count sees no loss
+            # when nothing arrives at all); the vehicle's own gap count is radio_packets_lost_seen
+            "radio_packets_lost": st["radio_dropped_in_air"],
+            "radio_packets_lost_seen": st["radio_lost"],
+            "radio_packets_late": st["radio_late"],
+            "mocap_fixes": st["mocap_delivered"],
+            "mujoco_warnings": st["mujoco_warnings"],
+            "physics_hz": 1.0 / dt,
+            "control_hz": s.rates.control_hz,
+            "log_rows": dict(writer.rows) if writer is not None else {},
+            "log_rows_dropped": {name: sim.dropped(i) for i, name in enumerate(STREAMS) if sim.dropped(i)},
+        }
+        metrics["health"] = [name for name, bit in HEALTH_FLAGS.items() if health & bit]
+        metrics["health_first_s"] = {name: health_first[name] for name in metrics["health"]}
+        metrics["whole_run"] = whole
+        if fault is not None:
+            metrics["termination_detail"] = str(fault)
+        if profile:
+            metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
+                                  "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
+        if writer is not None:
+            writer.close()
+            tmp = out / ".metrics.json.tmp"
+            tmp.write_text(dumps(metrics))
+            os.replace(tmp, out / "metrics.json")  # whole or absent: absent means the run was cut short
+        return strict_json(metrics)
+    finally:
+        if writer is not None and not writer.closed:
+            # interrupted (a Python controller's error, Ctrl-C, an error in the metrics): the rows
+            # taken so far go to disk; the interruption is what is raised (a failed log part is
+            # raised by the first writer call after it, the loop's or the close above)
+            with contextlib.suppress(Exception):
+                writer.close()
 
 
 __all__ = ["run_scenario", "TERMINATION"]

@@ -63,6 +63,9 @@ class Rates:
         check_rate(self, "control_hz")
 
 
+PART_S_MAX = 60.0  # s: logging.part_s's limit; a part's rows (about 1 MB per simulated second at the default rates) wait in memory
+
+
 @dataclass(frozen=True)
 class Logging:
     truth_hz: float = param(500.0, "Hz", "physics rate (the default; scenario_from_dict sets it from "
@@ -71,17 +74,22 @@ class Logging:
     battery_hz: float = param(500.0, "Hz", "physics rate (the default, as truth_hz; energy balance checks use it)")
     air_hz: float = param(100.0, "Hz", "assumed: wind and density change slowly")
     chunk_s: float = param(2.0, "s", "simulated time the C++ loop runs between hand-offs of its log rows "
-                           "(progress bar, the wall-time check of part_wall_s)")
-    part_s: float = param(10.0, "s", "simulated time per Parquet part, in whole chunks (at most what a crash "
-                          "loses): fewer, larger parts cost less to write (logio)")
-    part_wall_s: float = param(2.0, "s", "wall time after which the rows so far become a part even before part_s "
-                               "(what a crash of a slow run loses); inf: by simulated time only")
+                           "(progress bar; the wall-time check of part_wall_s runs at each hand-off)")
+    part_s: float = param(10.0, "s", "simulated time per Parquet part, rounded to whole chunks "
+                          "(max(1, round(part_s / chunk_s)) chunks), at most 60 s (the rows of a part wait in "
+                          "memory until it is cut): fewer, larger parts cost less to write (logio). A kill "
+                          "loses the rows since the last part and the parts still queued")
+    part_wall_s: float = param(2.0, "s", "wall time after which the rows so far become a part before part_s, "
+                               "checked at the end of each chunk (a kill of a slow run loses up to "
+                               "max(part_wall_s, one chunk's wall time)); inf: by simulated time only")
 
     def __post_init__(self) -> None:
         for name in ("truth_hz", "motors_hz", "battery_hz", "air_hz"):
             check_rate(self, name)
         check_finite_positive(self, "chunk_s")
         check_finite_positive(self, "part_s")
+        if self.part_s > PART_S_MAX:
+            raise fail(self, "part_s", self.part_s, f"<= {PART_S_MAX:g} s (a part's rows wait in memory until it is cut)")
         if not (isinstance(self.part_wall_s, (int, float)) and not isinstance(self.part_wall_s, bool)
                 and self.part_wall_s > 0):
             raise fail(self, "part_wall_s", self.part_wall_s, "> 0 s (inf: by simulated time only)")

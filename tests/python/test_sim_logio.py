@@ -179,7 +179,7 @@ def test_runner_cuts_parts_every_part_s_of_whole_chunks(tmp_path):
     run_scenario(load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=0.01"]), tmp_path / "b")
     assert _part_rows(tmp_path / "b") == [round(0.1 * per_s)] * 11
     # a wall time already past at every chunk: a part per chunk, whatever part_s says
-    run_scenario(load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=100",
+    run_scenario(load_scenario(ROOT / "scenarios" / "hover.toml", [*base, "logging.part_s=60",
                                                                     "logging.part_wall_s=1e-9"]), tmp_path / "c")
     assert _part_rows(tmp_path / "c") == [round(0.1 * per_s)] * 11
     for d in "abc":  # the same log, cut differently

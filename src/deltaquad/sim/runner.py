@@ -237,7 +237,8 @@ def _run(s, plant, ctrl, out, progress, profile, observer, objects, max_time) ->
             metrics["termination_detail"] = str(fault)
         if profile:
             metrics["profile"] = {"seconds_mujoco": st["seconds_mujoco"], "seconds_controller": st["seconds_controller"],
-                                  "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall}
+                                  "seconds_cpp_loop": st["seconds_total"], "seconds_wall": wall,
+                                  "contact_gated_ticks": st["contact_gated_ticks"]}  # seconds_mujoco: with the gate's test
         if writer is not None:
             writer.close()
             tmp = out / ".metrics.json.tmp"

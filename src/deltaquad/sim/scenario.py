@@ -63,7 +63,9 @@ class Rates:
         check_rate(self, "control_hz")
 
 
-PART_S_MAX = 60.0  # s: logging.part_s's limit; a part's rows (about 1 MB per simulated second at the default rates) wait in memory
+# s: logging.part_s's limit: a part's rows wait in memory until it is cut, 0.57 MB per simulated
+# second at the default rates (hover with the Delta), 34 MB at 60 s
+PART_S_MAX = 60.0
 
 
 @dataclass(frozen=True)

@@ -83,7 +83,8 @@ class Logging:
                           "loses the rows since the last part and the parts still queued")
     part_wall_s: float = param(2.0, "s", "wall time after which the rows so far become a part before part_s, "
                                "checked at the end of each chunk (a kill of a slow run loses up to "
-                               "max(part_wall_s, one chunk's wall time)); inf: by simulated time only")
+                               "max(part_wall_s, one chunk's wall time)); the part files then depend on the machine's speed, "
+                               "their content does not; inf: by simulated time only (the same files every run)")
 
     def __post_init__(self) -> None:
         for name in ("truth_hz", "motors_hz", "battery_hz", "air_hz"):

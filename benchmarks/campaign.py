@@ -255,8 +255,7 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
                 per_run.append((1e3 * (_stat(pids)["cpu"] - w0) / len(jobs), 1e3 * (_stat(me)["cpu"] - m0) / len(jobs)))
                 del futs
         finally:
-            client.close()
-            cluster.close()
+            engine.close_cluster(client, cluster)
             os.environ.clear()
             os.environ.update(env)
         line = (f"  {name:28s} idle: {', '.join(f'{idle[p]:.1f}' for p in pids)} % of a CPU per worker, "
@@ -350,8 +349,7 @@ def main(argv: list[str] | None = None) -> int:
                     try:
                         turns[m].append(_dask(chunk, client, dask_pids))
                     finally:
-                        client.close()
-                        cluster.close()
+                        engine.close_cluster(client, cluster)
                         os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
                         os.environ.update(env)
                     starts.append((startup, warm))

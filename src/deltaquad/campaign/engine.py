@@ -93,6 +93,24 @@ def local_cluster(workers: int, config: dict | None = None):
                             silence_logs=logging.ERROR)
 
 
+def _quiet_logs() -> None:
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+
+
+def close_cluster(client, cluster=None) -> None:
+    """Close a client (and its own cluster). The workers' Dask logs are turned down to
+    CRITICAL first: while a LocalCluster shuts down, a worker's heartbeat can race the
+    scheduler's exit and log a harmless ERROR with a traceback; errors of runs are rows."""
+    if cluster is not None:
+        try:
+            client.run(_quiet_logs)
+        except Exception:  # noqa: BLE001 - a worker already gone has nothing left to log
+            pass
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
 # At most this many runs in one task: a task's cost to Dask (8-11 ms of CPU time over the
 # client, the scheduler and the worker on the engine's path on a loaded 2-core machine,
 # 2 % of a 21 s flight; 3.3-3.7 ms a run in tasks of four) is shared by its runs, while a
@@ -187,9 +205,7 @@ def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: i
                 ac.update(more)
     finally:
         if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            close_cluster(client, cluster)
     return failed
 
 

@@ -73,21 +73,26 @@ def _part_numbers(root, stream):
     return sorted(int(p.stem.split("-")[1]) for p in (Path(root) / "log" / stream).glob("part-*.parquet"))
 
 
-@pytest.mark.parametrize("bg", [True, False])
-def test_a_failed_part_stops_every_stream_without_a_gap(tmp_path, monkeypatch, bg):
-    """Stream a's part 1 fails; the caller goes on like the runner (its cuts raise, then
-    close on the way out): nothing is written after the failure, in any stream, however
-    often the caller calls again, and the error is raised every time."""
+def _fail_part(monkeypatch, stream: str) -> None:
+    """Make the writing of ``stream``'s part 1 fail (a full disk), every other part write."""
     from deltaquad.sim import logio
 
     real = logio._write_part
 
     def fails_once(path, columns, rows):
-        if path.parent.name == "a" and path.name == "part-00001.parquet":
+        if path.parent.name == stream and path.name == "part-00001.parquet":
             raise OSError("disk full")
         real(path, columns, rows)
 
     monkeypatch.setattr(logio, "_write_part", fails_once)
+
+
+@pytest.mark.parametrize("bg", [True, False])
+def test_a_failed_part_stops_every_stream_without_a_gap(tmp_path, monkeypatch, bg):
+    """Stream a's part 1 fails; the caller goes on like the runner (its cuts raise, then
+    close on the way out): nothing is written after the failure, in any stream, however
+    often the caller calls again, and the error is raised every time."""
+    _fail_part(monkeypatch, "a")
     w = LogWriter(tmp_path, background=bg, queue_parts=2)
     raised = 0
     for k in range(6):
@@ -115,18 +120,10 @@ def test_a_failed_part_stops_every_stream_without_a_gap(tmp_path, monkeypatch, b
 def test_a_failed_part_fails_the_run_and_leaves_no_gap(tmp_path, monkeypatch):
     """In the runner: truth's part 1 fails; the run raises the error (no metrics.json: the
     run did not finish), and no stream has a part after the failure's number."""
-    from deltaquad.sim import logio
     from deltaquad.sim.runner import run_scenario
     from deltaquad.sim.scenario import load_scenario
 
-    real = logio._write_part
-
-    def fails_once(path, columns, rows):
-        if path.parent.name == "truth" and path.name == "part-00001.parquet":
-            raise OSError("disk full")
-        real(path, columns, rows)
-
-    monkeypatch.setattr(logio, "_write_part", fails_once)
+    _fail_part(monkeypatch, "truth")
     s = load_scenario(ROOT / "scenarios" / "hover.toml",
                       ["duration=1.5", "trajectory.settle=0.0", "sensors.perfect=true", "logging.chunk_s=0.1",
                        "logging.part_s=0.1", "logging.part_wall_s=inf"])

@@ -21,11 +21,12 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     out = tmp_path / "run"
     # parts of 1 s made of four 0.25 s chunks (by simulated time only), so that several parts
-    # land before the kill; perfect sensors for speed; 120 s, so that the run (at 100x real
-    # time or more) is still flying when the kill comes
+    # land before the kill; perfect sensors for speed; 600 s on a 10 A h pack (the default pack
+    # lands the vehicle after about 40 s), so that the run (480 s of flight at 140x real time or
+    # less: 3.4 s or more) is still flying when the kill comes
     args = [sys.executable, "-m", "deltaquad.cli", "run", str(ROOT / "scenarios" / "hover.toml"), "--out", str(out),
-            "--set", "duration=120", "--no-progress", "--set", "logging.chunk_s=0.25", "--set", "logging.part_s=1.0",
-            "--set", "logging.part_wall_s=inf", "--set", "sensors.perfect=true"]
+            "--set", "duration=600", "--no-progress", "--set", "logging.chunk_s=0.25", "--set", "logging.part_s=1.0",
+            "--set", "logging.part_wall_s=inf", "--set", "sensors.perfect=true", "--set", "battery.capacity_Ah=10"]
     proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     rng = np.random.default_rng(17)
     try:
@@ -52,8 +53,8 @@ def test_sigkill_leaves_a_readable_partial_log(tmp_path):
     assert pq.read_table(out / "log" / "truth").num_rows == n  # pyarrow skips dot-files too
     m = summarise(out)
     assert m["partial"] is True and m["termination"] == "incomplete"
-    # planned: the 5 s settle hover and the 120 s experiment, in sim time like sim_time_s
-    assert 2.9 <= m["sim_time_s"] < 125.0 and m["planned_duration_s"] == 125.0 and m["settle_s"] == 5.0
+    # planned: the 5 s settle hover and the 600 s experiment, in sim time like sim_time_s
+    assert 2.9 <= m["sim_time_s"] < 605.0 and m["planned_duration_s"] == 605.0 and m["settle_s"] == 5.0
     assert m["max_position_error_m"] < 0.2  # a hover in light wind, not a drift away
     left = temp_leftovers(out)  # ours, and the part the kill interrupted if it struck mid-write
     assert tmp in left and all(p.name.startswith(".part-") and p.name.endswith(".parquet.tmp") for p in left)

@@ -194,6 +194,7 @@ uint32_t test_params(const dq_params_t& base) {
   return fails;
 }
 
+#if defined(DQ_DELTA_ONLY)
 // The firmware build (DQ_DELTA_ONLY) has the built-in Delta model only: the CTF refuses an
 // external arm model (status invalid_input, no feedforward) rather than ignoring it.
 dq::Status unit_torque(const void*, const dq::Vec3&, const dq::Vec3&, const dq::Vec3&, const dq::Vec3&,
@@ -237,6 +238,7 @@ uint32_t test_delta_only(const dq_params_t& p) {
   sh_puts("\n");
   return fails;
 }
+#endif
 
 constexpr uint32_t kInitFailed = 0xFFFFFFFFu;
 
@@ -352,7 +354,9 @@ int main() {
   static dq_params_t params;
   std::memcpy(&params, kBlob + sp->offset, sizeof params);
   uint32_t fails = test_params(params);
+#if defined(DQ_DELTA_ONLY)
   fails += test_delta_only(params);
+#endif
   const dq::DeltaGeometry g = geometry(params);
   const dq::DeltaInertia m = inertia(params);
 

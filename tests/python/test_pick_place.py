@@ -71,7 +71,7 @@ def test_the_payload_estimate_is_within_the_load_registers_resolution(flown, raw
     the next (60 g a reading), through the estimator's 0.3 s low-pass and the median over the
     carry, and the static model's own bias over the carry (-0.6 g against the true torques,
     seed 1, docs/missions.md). Measured over seeds 1-17: error mean -0.5 g, std 1.6 g, from
-    -2.6 to +2.5 g (seed 1: -2.5 g); 6.1 g is the mean and 3.4 std, and no bound derived from
+    -2.6 to +2.5 g (seed 1 as flown now: -1.2 g); 6.1 g is the mean and 3.4 std, and no bound derived from
     that spread is tighter (mean + 4 std: 7.1 g)."""
     import deltaquad as dq
     from deltaquad.sim.servo import ServoParams

@@ -133,7 +133,7 @@ def test_a_failed_part_fails_the_run_and_leaves_no_gap(tmp_path, monkeypatch):
     assert _part_numbers(tmp_path / "r", "truth") == [0]
     for stream in ("motors", "battery", "air"):
         got = _part_numbers(tmp_path / "r", stream)
-        assert got == list(range(len(got))) and len(got) <= 3, f"{stream}: parts {got}"
+        assert got == list(range(len(got))) and max(got, default=0) <= 1, f"{stream}: parts {got}"
 
 
 def test_an_error_after_the_loop_still_writes_every_row(tmp_path, monkeypatch):

@@ -138,18 +138,16 @@ def longest_first(jobs: list[dict]) -> list[dict]:
 
 
 def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: int = 2,
-            progress: Progress | None = None, window_per_thread: int = 4, max_runs_per_task: int | None = None,
-            client=None) -> int:
+            progress: Progress | None = None, window_per_thread: int = 4, client=None) -> int:
     """Run ``jobs`` on Dask, writing each row (``store.write``) as it arrives; the number of
     failed rows. The runs go out longest first (a job's ``ticks``, its physics steps; equal
     ones in the given order), so the last tasks are the shortest and the workers finish
-    close together. Tasks of :func:`runs_per_task` runs (at most ``max_runs_per_task``,
-    default :data:`MAX_RUNS_PER_TASK`); a window of about ``window_per_thread`` tasks per
+    close together. Tasks of :func:`runs_per_task` runs (at most
+    :data:`MAX_RUNS_PER_TASK`); a window of about ``window_per_thread`` tasks per
     worker thread in flight. ``client``: a Dask client to use (and leave open) instead of
     one made from ``scheduler``/``workers``."""
     from dask.distributed import as_completed
 
-    cap = MAX_RUNS_PER_TASK if max_runs_per_task is None else max_runs_per_task
     own = client is None
     cluster = None
     if own:
@@ -164,7 +162,7 @@ def execute(jobs: list[dict], store, *, scheduler: str | None = None, workers: i
         def submit(n: int) -> list:
             batches = []
             while pending and len(batches) < n:
-                k = runs_per_task(len(pending), nthreads, cap)
+                k = runs_per_task(len(pending), nthreads)
                 batches.append([pending.pop() for _ in range(min(k, len(pending)))])
             return _map(batches)
 

@@ -296,9 +296,15 @@ DQ_COLD void FlightController::reset() {
     pid_prepare(p_.attitude.axis[i].rate, s_.attitude.rate[i], dt);
   }
   // the position loop's step: the accumulated dt at which step() runs it (the same sums)
+  // (added, then tested, as step() does: at least one step, at most the period's steps + 1)
   real acc = 0;
-  for (int k = 0; k < 100000 && !(acc >= pos_period_ - real(0.25) * dt); ++k) acc += dt;
-  if (acc >= pos_period_ - real(0.25) * dt) position_prepare(p_.position, s_.position, acc);
+  for (int k = 0, n = steps_in(pos_period_, dt) + 1; k < n; ++k) {
+    acc += dt;
+    if (acc >= pos_period_ - real(0.25) * dt) {
+      position_prepare(p_.position, s_.position, acc);
+      break;
+    }
+  }
 }
 
 FlightControllerOutput FlightController::step(real dt, const Sensors& sensors, const Setpoints& setpoints) {

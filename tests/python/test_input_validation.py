@@ -84,15 +84,6 @@ def test_pick_mission_values_are_checked(path, value, msg):
 PICK_PLACE = read(ROOT / "scenarios" / "missions" / "pick_place.toml")
 
 
-def test_every_pick_place_field_has_a_kind_and_range():
-    """The schema covers exactly the keys the loader takes, so no field of the mission's own
-    sections reaches the loader unchecked."""
-    from deltaquad.plan.pick_place import _KEYS
-    from deltaquad.plan.validate import PICK_PLACE as SCHEMA
-
-    assert {s: set(k) for s, k in SCHEMA.items()} == {s: k for s, k in _KEYS.items() if k is not None}
-
-
 @pytest.mark.parametrize("path,value,msg", [
     ("settings.dt", "x", r"\[settings\]\.dt = 'x' is invalid: must be a number within \[1e-06, 1\]"),
     ("settings.rate_max", [0.5, 0.5, 0.5], r"\[settings\]\.rate_max = \[0\.5, 0\.5, 0\.5\] is invalid: must be a "

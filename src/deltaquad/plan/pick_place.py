@@ -51,26 +51,9 @@ from .weights import MovingMassWeights
 LEGS = ("takeoff", "approach", "descend", "grasp", "lift", "carry", "lower", "place", "retreat", "transit", "land")
 PLANNED_LEGS = ("approach", "carry", "transit")
 
-_KEYS = {
-    "mission": {"kind", "name", "title", "start_xy", "land_xy", "cruise_height", "rest_platform_D"},
-    "vehicle": {"rotor_disc_radius", "extent_above", "extent_below", "reach_below", "gear_height"},
-    "arm": {"masses"},
-    "shelf_a": {"min", "max"},
-    "shelf_b": {"min", "max"},
-    "obstacle": {"min", "max"},
-    "object": {"center_xy", "size", "mass", "displacement"},
-    "place": {"center_xy", "tolerance"},
-    "gripper": {"force", "reach", "build_up", "radius", "friction"},
-    "legs": {"clearance", "speed", "grasp_s", "place_s", "release_after_s", "land_s", "gap", "drop", "lift_s"},
-    "position": {"gain", "speed_limit", "weight", "tolerance"},
-    "configuration": {"gain", "rate_limit_deg", "weight", "tolerance_deg"},
-    "joint_limits": {"buffer_deg", "weight"},
-    "passive_limits": {"buffer_deg", "weight"},
-    "avoidance": {"margin", "influence", "weight", "repel_gain", "rate_limit"},
-    "settings": {"dt", "t_max", "damping", "rate_max"},
-    "retime": {"smoothing_s"},
-    "flight": None,  # the flight's own tables (deltaquad.sim.scenario), checked there
-}
+# the mission's own sections and their keys: the schema's (validate.PICK_PLACE, every field
+# with its kind and range), and the flight's tables, checked by deltaquad.sim.scenario
+_KEYS = {**{section: set(keys) for section, keys in PICK_PLACE.items()}, "flight": None}
 _REQUIRED = sorted(set(_KEYS) - {"flight"})
 
 

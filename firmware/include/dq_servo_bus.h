@@ -47,7 +47,11 @@ enum {
   DQ_SB_ERR_RANGE = 1 << 3,
   DQ_SB_ERR_CHECKSUM = 1 << 4,
   DQ_SB_ERR_OVERLOAD = 1 << 5,
-  DQ_SB_ERR_INSTRUCTION = 1 << 6
+  DQ_SB_ERR_INSTRUCTION = 1 << 6,
+  /* the error bits that say the servo did not take the packet as sent (a checksum it
+     computed otherwise, an instruction it does not know): the status' data is not an
+     answer to it, so a reader rejects it */
+  DQ_SB_ERR_REJECTED = DQ_SB_ERR_CHECKSUM | DQ_SB_ERR_INSTRUCTION
 };
 
 /* Outcome of the driver's calls. */

@@ -333,7 +333,7 @@ static void finish(dq_sb_reader_t* r, uint32_t now_us) {
   switch (t->result) {
     case DQ_SB_OK:
     case DQ_SB_SERVO_ERROR: {
-      if (t->error & (DQ_SB_ERR_CHECKSUM | DQ_SB_ERR_INSTRUCTION)) {
+      if (t->error & DQ_SB_ERR_REJECTED) {
         /* the servo did not take our READ as sent: its data is not the present state */
         ++s->rejected;
         count_error(s, t->error);

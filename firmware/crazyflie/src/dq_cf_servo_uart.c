@@ -177,7 +177,7 @@ static float read_return_delay(uint8_t id) {
     if (st == DQ_SB_PENDING) st = dq_sb_txn_poll(&t, (uint32_t)usecTimestamp());
   }
   if (st != DQ_SB_OK && st != DQ_SB_SERVO_ERROR) return DQ_CF_SERVO_FACTORY_DELAY_US;
-  if (t.error & (DQ_SB_ERR_CHECKSUM | DQ_SB_ERR_INSTRUCTION)) {
+  if (t.error & DQ_SB_ERR_REJECTED) {
     ++g_rdt_rejected;
     return DQ_CF_SERVO_FACTORY_DELAY_US;
   }

@@ -44,7 +44,7 @@ def test_rows_between_cuts_make_one_part_per_stream(tmp_path):
             w.cut()
             assert w.pending_rows("a") == 0
     w.append("c", ["t", "q"], np.zeros((0, 2)))  # a stream that never gets a row
-    w.close()  # the last part of each stream: the writer thread and the caller together
+    w.close()  # the last part of each stream, written by the writer thread
     assert w.parts == {"a": 2, "b": 2}  # "c": only its empty part (close)
     for s, chunks, first in (("a", a, 7), ("b", b, 4)):
         parts = sorted((tmp_path / "log" / s).glob("part-*.parquet"))
@@ -53,6 +53,57 @@ def test_rows_between_cuts_make_one_part_per_stream(tmp_path):
         got = read_stream_numpy(tmp_path, s)
         np.testing.assert_array_equal(np.column_stack([got[c] for c in got]), np.concatenate(chunks))
     assert read_stream_numpy(tmp_path, "c")["q"].size == 0  # an empty part: it still reads as a table
+
+
+def _record_writes(monkeypatch, fail: str | None = None) -> list:
+    """Record every part written: (thread name, stream, part file); ``fail``: the stream
+    whose last part (part 1) fails, a full disk."""
+    import threading
+
+    from deltaquad.sim import logio
+
+    real, seen = logio._write_part, []
+
+    def recorded(path, columns, rows):
+        seen.append((threading.current_thread().name, path.parent.name, path.name))
+        if path.parent.name == fail and path.name == "part-00001.parquet":
+            raise OSError("disk full")
+        real(path, columns, rows)
+
+    monkeypatch.setattr(logio, "_write_part", recorded)
+    return seen
+
+
+def test_close_writes_the_last_parts_in_order_in_one_place(tmp_path, monkeypatch):
+    """The last parts go where every other part goes: the background thread writes them behind
+    the parts still queued, one stream after the other (the empty part of a stream without
+    rows too); the caller writes none. A failed last part stops the streams after it."""
+    seen = _record_writes(monkeypatch)
+    w = LogWriter(tmp_path / "ok", background=True, queue_parts=1)
+    for s, n in (("a", 9), ("b", 3), ("c", 0), ("d", 40)):
+        w.append(s, ["t", "x"], np.ones((n, 2)))
+    w.cut()
+    for s, n in (("a", 2), ("b", 50), ("d", 1)):  # the last parts: sizes out of stream order
+        w.append(s, ["t", "x"], np.ones((n, 2)))
+    w.close()
+    assert {t for t, _, _ in seen} == {"deltaquad-log"}  # one writer: the log's thread
+    assert [(s, p[5:10]) for _, s, p in seen] == [("a", "00000"), ("b", "00000"), ("d", "00000"),
+                                                  ("a", "00001"), ("b", "00001"), ("c", "00000"),
+                                                  ("d", "00001")]
+    assert read_stream_numpy(tmp_path / "ok", "b")["x"].size == 53 and read_stream_numpy(tmp_path / "ok", "c")["x"].size == 0
+    seen = _record_writes(monkeypatch, fail="b")
+    w = LogWriter(tmp_path / "bad", background=True)
+    for _ in range(2):
+        for s in "abd":
+            w.append(s, ["t", "x"], np.ones((4, 2)))
+        w.append("c", ["t", "x"], np.ones((0, 2)))
+        if not _:
+            w.cut()
+    with pytest.raises(OSError, match="disk full"):
+        w.close()
+    assert [(s, p[5:10]) for _, s, p in seen][3:] == [("a", "00001"), ("b", "00001")]  # then nothing
+    for s, parts in (("a", [0, 1]), ("b", [0]), ("c", []), ("d", [0])):
+        assert _part_numbers(tmp_path / "bad", s) == parts, s
 
 
 def test_background_write_error_is_raised_in_the_caller(tmp_path, monkeypatch):

@@ -27,9 +27,10 @@ waits for it: another reason for few parts. Memory is bounded by the caller's pa
 length: the rows since the last cut (the runner's ``logging.part_s`` of simulated time,
 at most 60 s, scenario.Logging) and at most ``queue_parts`` parts waiting. A killed run
 keeps every part already renamed into place; the rows since the last cut and the parts
-still queued are lost. The last cut's parts (:meth:`LogWriter.close`, once every earlier
-part is on disk) are written by the background thread and the caller together, one part
-per stream each.
+still queued are lost. The last cut's parts (:meth:`LogWriter.close`) are written where
+every other part is, by the background thread behind the parts still queued, in stream
+order (in-line by the caller without ``background``); :meth:`close` returns once they are
+on disk.
 
 A failed write stops the whole log: once any part of any stream fails, no part of any
 stream is started after it (the queued ones are dropped, :meth:`close` writes nothing
@@ -56,8 +57,9 @@ WRITE_STATISTICS = False  # min/max per column chunk: 40 % of a part's writing t
 
 
 def _write_part(path: Path, columns: list[str], chunks: list[np.ndarray]) -> None:
-    # one copy into column order (the chunks joined); each column then converts without a copy
-    cols = np.concatenate([c.T for c in chunks], axis=1)
+    # one copy into column order (the chunks joined); each column then converts without a copy;
+    # no chunks: an empty part (every column float64, no rows)
+    cols = np.concatenate([c.T for c in chunks], axis=1) if chunks else np.zeros((len(columns), 0))
     table = pa.table({c: cols[i] for i, c in enumerate(columns)})
     tmp = path.with_name("." + path.name + ".tmp")
     pq.write_table(table, tmp, compression=COMPRESSION, use_dictionary=USE_DICTIONARY,
@@ -138,13 +140,19 @@ class LogWriter:
         """Rows of ``stream`` appended since the last cut (not on disk yet)."""
         return sum(len(c) for c in self._pending.get(stream, ()))
 
-    def _jobs(self) -> list[tuple]:
-        """One part per stream with rows since the last cut (numbered), the pending rows cleared."""
+    def _jobs(self, last: bool = False) -> list[tuple]:
+        """One part per stream with rows since the last cut (numbered), the pending rows cleared;
+        ``last``: also an empty part for every stream that has none yet (it still reads as a
+        table; ``parts`` counts the parts with rows)."""
         jobs = []
-        for stream, chunks in self._pending.items():
+        for stream in self.columns:
+            chunks = self._pending.get(stream)
             k = self.parts.get(stream, 0)
-            jobs.append((self.root / stream / f"part-{k:05d}.parquet", self.columns[stream], chunks))
-            self.parts[stream] = k + 1
+            if chunks:
+                self.parts[stream] = k + 1
+            elif not (last and k == 0):
+                continue
+            jobs.append((self.root / stream / f"part-{k:05d}.parquet", self.columns[stream], chunks or []))
         self._pending = {}
         return jobs
 
@@ -177,30 +185,16 @@ class LogWriter:
         self._closed = True
         try:
             self._check()
-            jobs = self._jobs()
-            if self._queue is not None:
-                # every earlier part is on disk first (a stream's parts are renamed in order, so a
-                # kill never leaves a gap), and none of them failed; then the last parts, one per
-                # stream, go in any order: the writer thread takes every other one (by size) while
-                # the caller writes the rest
-                self._queue.join()
-                self._check()
-                jobs.sort(key=lambda j: -sum(c.size for c in j[2]))
-                for job in jobs[1::2]:
+            for job in self._jobs(last=True):
+                # one writer, in order: the background thread takes the last parts behind every
+                # earlier one (a stream's parts are renamed in order, so a kill never leaves a
+                # gap; after a failed part it writes nothing more); in-line, the caller does
+                if self._queue is not None:
                     self._queue.put(job)
-                for job in jobs[0::2]:
-                    if not self._write(job):
-                        break
-            else:
-                for job in jobs:
-                    if not self._write(job):
-                        break
+                elif not self._write(job):
+                    break
         finally:
-            self.flush()  # raises the first failure
-        for stream, cols in self.columns.items():
-            if self.parts.get(stream, 0) == 0:
-                pq.write_table(pa.table({c: pa.array([], pa.float64()) for c in cols}),
-                               self.root / stream / "part-00000.parquet")
+            self.flush()  # waits for the writer; raises the first failure
 
 
 def stream_path(run_dir: str | Path, stream: str) -> Path:

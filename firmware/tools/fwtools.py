@@ -59,17 +59,66 @@ def which_tools() -> dict:
                                          "arm-none-eabi-size", "qemu-system-arm", "cmake")}
 
 
+def firmware_options() -> dict[str, str]:
+    """The firmware's CMake options (``option(NAME "doc" DEFAULT)`` in firmware/CMakeLists.txt)
+    and their defaults."""
+    text = (FIRMWARE / "CMakeLists.txt").read_text()
+    return {m[1]: m[2] for m in re.finditer(r'^\s*option\(\s*(\w+)\s+"[^"]*"\s+(\w+)\s*\)', text, re.M)}
+
+
+def _defines(options: tuple) -> dict[str, str]:
+    """``("-DNAME=VALUE", "-DNAME:TYPE=VALUE", ...)`` -> {NAME: VALUE}."""
+    out = {}
+    for o in options:
+        m = re.fullmatch(r"-D([A-Za-z_][A-Za-z0-9_]*)(?::[A-Za-z]+)?=(.*)", o)
+        if m is None:
+            raise ValueError(f"firmware build option {o!r} is invalid: must be -DNAME=VALUE")
+        out[m[1]] = m[2]
+    return out
+
+
+def _cmake_value(v: str) -> str:
+    """A value as CMake's if() reads it for a boolean: ON / OFF; any other text as it is."""
+    u = v.strip().upper()
+    if u in ("ON", "YES", "TRUE", "Y", "1"):
+        return "ON"
+    if u in ("OFF", "NO", "FALSE", "N", "0", "IGNORE", "NOTFOUND", "") or u.endswith("-NOTFOUND"):
+        return "OFF"
+    return v
+
+
+def configured_options(build_dir: Path) -> dict[str, str]:
+    """The cache entries of a configured build directory: {NAME: VALUE}."""
+    out = {}
+    for line in (Path(build_dir) / "CMakeCache.txt").read_text().splitlines():
+        m = re.match(r"([A-Za-z_][A-Za-z0-9_.+-]*):[A-Z]+=(.*)$", line)
+        if m:
+            out[m[1]] = m[2]
+    return out
+
+
 def build(build_dir: Path, python: str | None = None, jobs: int = 2, options: tuple = ()) -> Path:
-    """Configure (once, with the CMake options given: "-DDQ_FW_COM_HOLD=OFF", ...) and build
-    firmware/ into build_dir; returns build_dir."""
+    """Configure and build firmware/ into build_dir with the CMake options given
+    ("-DDQ_FW_COM_HOLD=OFF", ...; the firmware's options not given at their defaults, all on);
+    returns build_dir. A directory configured already is configured again (``cmake -D`` on it)
+    when its cache differs from what is asked, so a build always has the options it is asked
+    for, whatever the directory was built with before."""
     import sys
 
     build_dir = Path(build_dir)
-    gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+    want = {**firmware_options(), **_defines(options)}
     if not (build_dir / "CMakeCache.txt").exists():
-        subprocess.run(["cmake", "-S", str(FIRMWARE), "-B", str(build_dir), *gen,
-                        f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}", f"-DDQ_PYTHON={python or sys.executable}", *options],
-                       check=True, capture_output=True, text=True)
+        gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+        cmd = ["cmake", "-S", str(FIRMWARE), "-B", str(build_dir), *gen, f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}",
+               f"-DDQ_PYTHON={python or sys.executable}", *options]
+    else:
+        have = configured_options(build_dir)
+        changed = [f"-D{k}={v}" for k, v in want.items() if k not in have or _cmake_value(have[k]) != _cmake_value(v)]
+        cmd = ["cmake", "-S", str(FIRMWARE), "-B", str(build_dir), *changed] if changed else None
+    if cmd is not None:
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"firmware configure failed ({' '.join(cmd)}):\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
     r = subprocess.run(["cmake", "--build", str(build_dir), "-j", str(jobs)], capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"firmware build failed:\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")

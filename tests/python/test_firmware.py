@@ -274,3 +274,36 @@ def test_the_cost_report_puts_each_function_in_its_stage():
     step = {"func": {"_ZN2dq3f322fm6sincosEfRfS2_": 10, "memcpy": 4}, "func_cycles": {"_ZN2dq3f322fm6sincosEfRfS2_": 15,
                                                                                      "memcpy": 8}}
     assert tr.stage_split(step)[0] == ("float kernels (sincos, atan, asin)", 10, 15)
+
+
+def test_build_configures_a_directory_again_when_its_options_differ(tmp_path, monkeypatch):
+    """fwtools.build on a directory configured with other options sets them on it (cmake -D on
+    the existing directory, the firmware's options not given back at their defaults); with the
+    same options it configures nothing. CMake configures for real; the compile is skipped."""
+    real = subprocess.run
+    calls = []
+
+    def run(cmd, *a, **k):
+        if cmd[:2] == ["cmake", "--build"]:
+            calls.append("compile")
+            return subprocess.CompletedProcess(cmd, 0, "", "")
+        calls.append(cmd)
+        return real(cmd, *a, **k)
+
+    monkeypatch.setattr(fwtools.subprocess, "run", run)
+    d = tmp_path / "fw"
+    fwtools.build(d, options=("-DDQ_FW_COM_HOLD=OFF",))
+    assert len(calls) == 2 and any(c.startswith("-DCMAKE_TOOLCHAIN_FILE=") for c in calls[0])
+    opts = lambda: {k: v for k, v in fwtools.configured_options(d).items() if k.startswith("DQ_FW_")}  # noqa: E731
+    assert opts() == {"DQ_FW_COM_HOLD": "OFF", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "ON"}
+    n = len(calls)
+    fwtools.build(d, options=("-DDQ_FW_COM_HOLD:BOOL=off",))  # the same options: compiled only
+    assert calls[n:] == ["compile"]
+    n = len(calls)
+    fwtools.build(d)  # the default build: the hold back on
+    assert calls[n:] == [["cmake", "-S", str(fwtools.FIRMWARE), "-B", str(d), "-DDQ_FW_COM_HOLD=ON"], "compile"]
+    assert opts() == {"DQ_FW_COM_HOLD": "ON", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "ON"}
+    fwtools.build(d, options=("-DDQ_FW_PAYLOAD_ESTIMATE=OFF", "-DDQ_FW_COM_HOLD=OFF"))
+    assert opts() == {"DQ_FW_COM_HOLD": "OFF", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "OFF"}
+    with pytest.raises(ValueError, match="'DQ_FW_COM_HOLD' is invalid: must be -DNAME=VALUE"):
+        fwtools.build(d, options=("DQ_FW_COM_HOLD",))

@@ -106,6 +106,17 @@ PICK_PLACE = read(ROOT / "scenarios" / "missions" / "pick_place.toml")
     ("arm.masses.platform_mass", "x", r"\[arm\.masses\]\.platform_mass = 'x' is invalid: must be a finite number"),
     ("shelf_b.max", _DROP, r"\[shelf_b\] needs max \(missing\)"),
     ("place.tolerance", "1 cm", r"\[place\]\.tolerance = '1 cm' is invalid: must be a number within \(0, 10\]"),
+    # the [flight] tables, as the flight scenario checks them, at load (before any planning)
+    ("flight.seed", "x", r"\[flight\]\.seed = 'x' is invalid: must be an integer"),
+    ("flight.arm", "scara", r"\[flight\]\.arm = 'scara' is invalid: must be 'none', 'delta' or 'serial'"),
+    ("flight.controller.kind", "pid", r"\[flight\.controller\]\.kind = 'pid' is invalid: must be 'baseline', 'ctf', "
+                                      r"'ctf_l1' or 'python'"),
+    ("flight.controller.ee_max_correction", -0.01, r"\[flight\.controller\]\.ee_max_correction = -0\.01 is invalid: "
+                                                   r"must be >= 0"),
+    ("flight.trajectory.settle", -1.0, r"\[flight\.trajectory\]\.settle = -1\.0 is invalid: must be >= 0"),
+    ("flight.sensors.perfect", 1, r"\[flight\.sensors\]\.perfect = 1 is invalid: must be true or false"),
+    ("flight.physics", {"timestep": 0.01}, r"\[flight\.physics\]\.timestep = 0\.01 is invalid: must be <= 0\.002 s"),
+    ("flight.nosuch", 1, r"\[flight\]\.nosuch is not a flight field \(known: name, duration, seed"),
 ])
 def test_pick_place_values_are_checked(path, value, msg):
     from deltaquad.plan.pick_place import pick_place_from_dict
@@ -202,10 +213,15 @@ def test_trajectory_values_are_bounded(raw, msg):
     ("retime.smoothing_s=[1.5, 0.8, 0.1]", "[retime].smoothing_s = [1.5, 0.8, 0.1] is invalid: must be a list of 2 "
                                            "numbers"),
     ('arm.masses.platform_mass="heavy"', "[arm.masses].platform_mass = 'heavy' is invalid: must be a finite number"),
+    ('flight.seed="x"', "[flight].seed = 'x' is invalid: must be an integer"),
+    ('flight.controller.kind="pid"', "[flight.controller].kind = 'pid' is invalid: must be 'baseline', 'ctf', "
+                                     "'ctf_l1' or 'python'"),
+    ("flight.logging.part_s=0", "[flight.logging].part_s = 0.0 is invalid: must be > 0"),
 ])
 def test_cli_bad_pick_place_override(tmp_path, override, msg):
     """``deltaquad run missions/pick_place --set ...`` with a bad value of the mission's own
-    sections: exit code 2, one line naming the file, the field, the value and the limit."""
+    sections or of its [flight] tables: exit code 2, one line naming the file, the field, the
+    value and the limit, before anything is planned or written."""
     r = _cli("run", "missions/pick_place", "--out", str(tmp_path / "o"), "--set", override)
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     line, = r.stderr.strip().splitlines()

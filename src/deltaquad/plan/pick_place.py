@@ -174,14 +174,23 @@ def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
     :class:`~deltaquad.plan.validate.MissionError` (a ValueError) naming the file and the
     field: unknown sections and keys first, then every value of the mission's own sections
     against :data:`~deltaquad.plan.validate.PICK_PLACE` (its kind and range), then the checks
-    across fields (a box's min below its max, the object on its shelf, ...)."""
+    across fields (a box's min below its max, the object on its shelf, ...), then the
+    ``[flight]`` tables as the flight scenario reads them
+    (:func:`deltaquad.sim.mission.check_flight`: ``[flight].key``, the value, the limit)."""
     mission = {k: v for k, v in data.items() if k != "flight"}
     check_sections(mission, source, {k: v for k, v in _KEYS.items() if v is not None}, _REQUIRED)
     check_values(mission, source, PICK_PLACE)
     flight = data.get("flight", {})
     if not isinstance(flight, dict):
         raise MissionError(f"{source}: flight = {flight!r} is invalid: must be a table of flight fields")
-    return built(source, _pick_place, data, flight)
+    mp = built(source, _pick_place, data, flight)
+    from ..sim.mission import check_flight
+
+    # the [flight] tables as the flight will read them, the object as its payload (its events
+    # come with the plan)
+    check_flight(flight, source, {"mass": mp.object_mass, "attached": False,
+                                  "position": [float(v) for v in mp.object_actual]})
+    return mp
 
 
 def _pick_place(data: dict, flight: dict) -> PickPlace:

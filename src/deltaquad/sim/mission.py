@@ -244,25 +244,70 @@ def judge(mp: MissionPlan, w: dict, contacts: list, flight: dict, pad_below: flo
     return m
 
 
+#: The flight's tables under a mission file's ``[flight]`` ones (:func:`flight_tables`).
+FLIGHT_BASE = {"arm": "delta", "seed": 1,
+               "controller": {"kind": "ctf_l1", "ee_hold": True, "ee_max_correction": 0.04},
+               "trajectory": {"settle": 1.0}}
+
+
+def flight_tables(flight: dict, vehicle: dict, arm: dict, payload: dict) -> dict:
+    """:data:`FLIGHT_BASE` with a mission file's ``[flight]`` tables on top, the trajectory's
+    ``vehicle`` and ``arm`` tables and the ``payload`` table the mission's (not the file's)."""
+    from ..scenarios import merge
+
+    fl = merge(FLIGHT_BASE, flight)
+    traj = dict(fl.get("trajectory", {}))
+    traj.update({"vehicle": vehicle, "arm": arm})
+    fl["trajectory"] = traj
+    fl["payload"] = payload
+    return fl
+
+
 def flight_dict(mp: MissionPlan, key: str) -> dict:
     """The flight scenario (tables of deltaquad.sim.scenario) that flies the mission: the
     file's ``[flight]`` tables (its ``arm``, the Delta by default) with the reference, the
     object and the gripper's events."""
-    from ..scenarios import merge
-
     mi = mp.mission
-    base = {"arm": "delta", "seed": 1,
-            "controller": {"kind": "ctf_l1", "ee_hold": True, "ee_max_correction": 0.04},
-            "trajectory": {"settle": 1.0}}
-    fl = merge(base, mi.flight)
-    traj = dict(fl.get("trajectory", {}))
     # both tracks from the plan: the Delta's platform point, or the serial arm's tool point in D
-    traj.update({"vehicle": {"segments": [{"plan": key}]}, "arm": {"segments": [{"plan": key}]}})
-    fl["trajectory"] = traj
-    fl["payload"] = {"mass": mi.object_mass, "attached": False, "position": [float(v) for v in mi.object_actual],
-                     "events": [{"t": mp.grasp_on, "action": "grasp"}, {"t": mp.release, "action": "release"}]}
+    fl = flight_tables(mi.flight, {"segments": [{"plan": key}]}, {"segments": [{"plan": key}]}, {
+        "mass": mi.object_mass, "attached": False, "position": [float(v) for v in mi.object_actual],
+        "events": [{"t": mp.grasp_on, "action": "grasp"}, {"t": mp.release, "action": "release"}]})
     fl["duration"] = float(mp.reference.t[-1])
     return fl
+
+
+_FIELD = r"[A-Za-z_][\w.\[\]]*"
+
+
+def check_flight(flight: dict, source: str, payload: dict) -> None:
+    """A mission file's ``[flight]`` tables checked as the flight scenario checks them, before
+    anything is planned: the tables :func:`flight_dict` makes, with the vehicle's and the arm's
+    tracks at their defaults (the plan's come later) and the mission's ``payload``. A bad value
+    raises :class:`~deltaquad.plan.validate.MissionError` naming the file, the key as the file
+    writes it (``[flight].seed``, ``[flight.controller].kind``), the value and its limit.
+    ``duration`` is the plan's, as in :func:`flight_dict`."""
+    import re
+
+    from ..plan.validate import MissionError
+    from .scenario import ScenarioError, scenario_from_dict
+
+    p = Path(source)
+    try:
+        fl = flight_tables(flight, {}, {}, payload)
+        fl.pop("duration", None)
+        scenario_from_dict(fl, base_dir=p.parent if p.is_file() else None)
+    except (ScenarioError, ValueError) as e:
+        msg = str(e)
+        # "path: Class.key = v is invalid: ..." (a table's own check) -> "path.key = v ..."
+        m = re.match(rf"({_FIELD}): [A-Z]\w*\.(\w+)( = .*)$", msg, re.S)
+        if m:
+            msg = f"{m[1]}.{m[2]}{m[3]}" if m[1] != "scenario" else f"{m[2]}{m[3]}"
+        msg = msg.replace(" is not a field of Scenario (known:", " is not a flight field (known:", 1)
+        # the leading dotted path as the file's table and key: [flight.controller].kind
+        m = re.match(rf"({_FIELD})(.*)$", msg, re.S)
+        table, _, key = m[1].rpartition(".") if m else ("", "", "")
+        where = f"[flight.{table}].{key}" if table else f"[flight].{key}"
+        raise MissionError(f"{source}: {where}{m[2]}" if m else f"{source}: [flight]: {msg}") from None
 
 
 def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrides=(), max_time=None,
@@ -320,4 +365,5 @@ def _payload_estimate(out: Path, mp: MissionPlan, settle: float) -> float | None
     return float(np.median(tel["payload_mass"][sel]) * 1000) if sel.any() else None
 
 
-__all__ = ["MissionWatch", "judge", "flight_dict", "fly_mission", "planned_contact", "LEGS"]
+__all__ = ["MissionWatch", "judge", "flight_dict", "flight_tables", "check_flight", "FLIGHT_BASE", "fly_mission",
+           "planned_contact", "LEGS"]

@@ -95,97 +95,119 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
       cfg_.arm_site >= m->nsite || cfg_.ee_site >= m->nsite)
     throw std::invalid_argument("arm sensor / site ids");
   if (cfg_.gripper_actuator >= m->nu) throw std::invalid_argument("gripper actuator id");
-  // the contact gate: every geom that can collide; off when MuJoCo's contacts are off already,
-  // when the contact parameters are overridden (mjENBL_OVERRIDE: o_margin for every pair), or
-  // when a geom has no bounding sphere the test can use (height fields, SDFs, flexes) or is a
-  // plane on a moving body (the test takes planes as fixed half-spaces)
-  bool gate = cfg_.contact_gate && !(m->opt.disableflags & (mjDSBL_CONTACT | mjDSBL_CONSTRAINT)) &&
-              !(m->opt.enableflags & mjENBL_OVERRIDE) && m->nflex == 0;
-  std::vector<char> in_pair(std::size_t(m->ngeom), 0);
-  std::vector<double> pair_margin(std::size_t(m->ngeom), 0.0);  // the largest margin of a geom's explicit pairs
-  for (int p = 0; p < m->npair; ++p)
-    for (const int g : {m->pair_geom1[p], m->pair_geom2[p]}) {
-      in_pair[g] = 1;
-      pair_margin[g] = std::max(pair_margin[g], double(m->pair_margin[p]));
-    }
-  std::vector<int> index(std::size_t(m->ngeom), -1);  // geom -> its place in gate_geoms_
-  for (int g = 0; gate && g < m->ngeom; ++g) {
-    if (!(m->geom_contype[g] || m->geom_conaffinity[g] || in_pair[g])) continue;
-    const int type = m->geom_type[g];
-    if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)) ||
-        (type == mjGEOM_PLANE && m->body_weldid[m->geom_bodyid[g]] != 0))
-      gate = false;
-    index[g] = int(gate_geoms_.size());
-    gate_geoms_.push_back(g);
-    // a dynamic pair's margin is the larger geom margin, an explicit pair's its pair_margin:
-    // each geom's sphere grows by the larger of the two it can take part in
-    gate_margin_.push_back(std::max(double(m->geom_margin[g]), pair_margin[g]));
-  }
-  const std::size_t n = gate_geoms_.size();
-  gate_explicit_.assign(n * n, 0);
-  for (int p = 0; gate && p < m->npair; ++p) {
-    const int i = index[m->pair_geom1[p]], j = index[m->pair_geom2[p]];
-    gate_explicit_[std::size_t(i) * n + j] = gate_explicit_[std::size_t(j) * n + i] = 1;
-  }
-  if (!gate) {
-    gate_geoms_.clear();
-    gate_margin_.clear();
-    gate_explicit_.clear();
-  }
-  gate_c_.resize(3 * gate_geoms_.size());
-  gate_r_.resize(gate_geoms_.size());
+  // the contact gate: off when MuJoCo's contacts are off already or the model has flexes;
+  // its tables come from the model's geoms (configure_gate), here and again at every run()
+  gate_on_ = cfg_.contact_gate && !(m->opt.disableflags & (mjDSBL_CONTACT | mjDSBL_CONSTRAINT)) && m->nflex == 0;
+  configure_gate();
 }
 
-bool Sim::contacts_possible() const {
+void Sim::configure_gate() {
+  // every geom that can collide; none (the gate off) when the contact parameters are overridden
+  // (mjENBL_OVERRIDE: o_margin for every pair), or when a geom has no bounding sphere the test
+  // can use (height fields, SDFs) or is a plane on a moving body (the test takes planes as fixed
+  // half-spaces). What the test needs of a geom and of a pair that does not change from tick
+  // to tick is worked out here, once per run() (a caller may edit the model between runs:
+  // margins, contype, pairs), not in every tick's test.
+  const mjModel* m = m_;
+  gate_.clear();
+  gate_pairs_.clear();
+  if (!gate_on_ || (m->opt.enableflags & mjENBL_OVERRIDE)) return;
+  const std::size_t ng = std::size_t(m->ngeom);
+  gate_index_.assign(ng, -1);  // geom -> its place in gate_
+  gate_in_pair_.assign(ng, 0);
+  gate_pair_margin_.assign(ng, 0.0);  // the largest margin of a geom's explicit pairs
+  for (int p = 0; p < m->npair; ++p)
+    for (const int g : {m->pair_geom1[p], m->pair_geom2[p]}) {
+      gate_in_pair_[g] = 1;
+      gate_pair_margin_[g] = std::max(gate_pair_margin_[g], double(m->pair_margin[p]));
+    }
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!(m->geom_contype[g] || m->geom_conaffinity[g] || gate_in_pair_[g])) continue;
+    const int type = m->geom_type[g], b = m->geom_bodyid[g];
+    if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)) ||
+        (type == mjGEOM_PLANE && m->body_weldid[b] != 0)) {
+      gate_.clear();
+      return;
+    }
+    gate_index_[g] = int(gate_.size());
+    GateGeom e;
+    e.geom = g;
+    e.body = b;
+    e.root = m->body_rootid[b];
+    e.plane = type == mjGEOM_PLANE;
+    // bounding radius (planes: 0, their normal below) + margin: a dynamic pair's margin is the
+    // larger geom margin, an explicit pair's its pair_margin, so each geom's sphere grows by
+    // the larger of the two it can take part in. The sum is the tick's first one (radius +
+    // margin, then + travel): the same bits as summed in the tick.
+    e.radius = (e.plane ? 0.0 : m->geom_rbound[g]) + std::max(double(m->geom_margin[g]), gate_pair_margin_[g]);
+    gate_.push_back(e);
+  }
+  const int n = int(gate_.size());
+  gate_explicit_.assign(std::size_t(n) * std::size_t(n), 0);  // n x n over gate_: 1 for an explicit <pair>
+  for (int p = 0; p < m->npair; ++p) {
+    const int i = gate_index_[m->pair_geom1[p]], j = gate_index_[m->pair_geom2[p]];
+    gate_explicit_[std::size_t(i) * n + j] = gate_explicit_[std::size_t(j) * n + i] = 1;
+  }
+  // the pairs the test looks at, in the order (i < j) it took them: MuJoCo's own filters
+  // for the dynamic pairs (one body's geoms never collide, nor two static ones; an explicit
+  // pair always does), two planes never
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const GateGeom &a = gate_[i], &b = gate_[j];
+      if (!gate_explicit_[std::size_t(i) * n + j]) {
+        if (a.body == b.body) continue;
+        if (m->body_weldid[a.body] == 0 && m->body_weldid[b.body] == 0) continue;
+      }
+      if (a.plane && b.plane) continue;
+      gate_pairs_.push_back({i, j, a.plane ? i : b.plane ? j : -1});
+    }
+  gate_c_.resize(3 * std::size_t(n));
+  gate_r_.resize(std::size_t(n));
+}
+
+bool Sim::contacts_possible() {
+  configure_gate();  // the model as it is now (a caller may have edited it)
+  return gate_test();
+}
+
+bool Sim::gate_test() const {
   const mjModel* m = m_;
   const mjData* d = d_;
-  const int n = int(gate_geoms_.size());
+  const int n = int(gate_.size());
   if (n == 0 || (m->opt.enableflags & mjENBL_OVERRIDE)) return true;  // the gate is off
   // per geom: centre, bounding radius + margin + travel (planes: radius 0, their normal below)
   double* c = gate_c_.data();
   double* r = gate_r_.data();
   for (int i = 0; i < n; ++i) {
-    const int g = gate_geoms_[i], b = m->geom_bodyid[g];
-    const mjtNum* p = d->geom_xpos + 3 * g;
+    const GateGeom& e = gate_[i];
+    const mjtNum* p = d->geom_xpos + 3 * e.geom;
     // the speed of the geom's centre: body velocity at the tree's centre of mass (cvel: angular,
     // linear) moved to the centre, bounded by |v| + |w| |p - com|
-    const mjtNum* v = d->cvel + 6 * b;
-    const mjtNum* com = d->subtree_com + 3 * m->body_rootid[b];
+    const mjtNum* v = d->cvel + 6 * e.body;
+    const mjtNum* com = d->subtree_com + 3 * e.root;
     const double w = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     const double lin = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
     const double arm = std::sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]) +
                                  (p[2] - com[2]) * (p[2] - com[2]));
     const double travel = 2.0 * dt_ * (lin + w * arm) + 0.01;
     for (int k = 0; k < 3; ++k) c[3 * i + k] = p[k];
-    r[i] = (m->geom_type[g] == mjGEOM_PLANE ? 0.0 : m->geom_rbound[g]) + gate_margin_[i] + travel;
+    r[i] = e.radius + travel;
   }
-  for (int i = 0; i < n; ++i) {
-    const int gi = gate_geoms_[i];
-    const bool plane_i = m->geom_type[gi] == mjGEOM_PLANE;
-    const char* expl = gate_explicit_.data() + std::size_t(i) * n;
-    for (int j = i + 1; j < n; ++j) {
-      const int gj = gate_geoms_[j];
-      const int bi = m->geom_bodyid[gi], bj = m->geom_bodyid[gj];
-      if (!expl[j]) {  // MuJoCo's own filters, for the dynamic pairs only (an explicit pair always collides)
-        if (bi == bj) continue;  // one body's geoms never collide
-        if (m->body_weldid[bi] == 0 && m->body_weldid[bj] == 0) continue;  // nor two static ones
-      }
-      const bool plane_j = m->geom_type[gj] == mjGEOM_PLANE;
-      if (plane_i && plane_j) continue;
-      if (plane_i || plane_j) {
-        // the sphere's height above the plane (the plane's z axis; unbounded in x, y)
-        const int gp = plane_i ? gi : gj;
-        const double* o = plane_i ? c + 3 * j : c + 3 * i;
-        const mjtNum* mat = d->geom_xmat + 9 * gp;
-        const mjtNum* pp = d->geom_xpos + 3 * gp;
-        const double h = mat[2] * (o[0] - pp[0]) + mat[5] * (o[1] - pp[1]) + mat[8] * (o[2] - pp[2]);
-        if (h <= r[i] + r[j]) return true;
-        continue;
-      }
-      const double dx = c[3 * i] - c[3 * j], dy = c[3 * i + 1] - c[3 * j + 1], dz = c[3 * i + 2] - c[3 * j + 2];
-      const double rr = r[i] + r[j];
-      if (dx * dx + dy * dy + dz * dz <= rr * rr) return true;
+  for (const GatePair& q : gate_pairs_) {
+    const int i = q.i, j = q.j;
+    if (q.plane >= 0) {
+      // the sphere's height above the plane (the plane's z axis; unbounded in x, y)
+      const int gp = gate_[q.plane].geom;
+      const double* o = q.plane == i ? c + 3 * j : c + 3 * i;
+      const mjtNum* mat = d->geom_xmat + 9 * gp;
+      const mjtNum* pp = d->geom_xpos + 3 * gp;
+      const double h = mat[2] * (o[0] - pp[0]) + mat[5] * (o[1] - pp[1]) + mat[8] * (o[2] - pp[2]);
+      if (h <= r[i] + r[j]) return true;
+      continue;
     }
+    const double dx = c[3 * i] - c[3 * j], dy = c[3 * i + 1] - c[3 * j + 1], dz = c[3 * i + 2] - c[3 * j + 2];
+    const double rr = r[i] + r[j];
+    if (dx * dx + dy * dy + dz * dz <= rr * rr) return true;
   }
   return false;
 }
@@ -274,6 +296,7 @@ void Sim::reset(double rotor_omega) {
 Termination Sim::run(long n) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
+  configure_gate();  // the contact gate's tables from the model as it is now
   for (long k = 0; k < n && term_ == Termination::running; ++k) step_once();
   if (cfg_.profile) met_.seconds_total += std::chrono::duration<double>(clock::now() - t0).count();
   return term_;
@@ -287,9 +310,9 @@ void Sim::step_once() {
   using clock = std::chrono::steady_clock;
   clock::time_point c0;
   if (cfg_.profile) c0 = clock::now();
-  // no geom near another: the collision pass would find nothing (contacts_possible), skip it;
+  // no geom near another: the collision pass would find nothing (gate_test), skip it;
   // the model's own flags come back as they were, also when mj_step1 throws
-  if (!gate_geoms_.empty() && !contacts_possible()) {
+  if (!gate_.empty() && !gate_test()) {
     struct Restore {
       int& flags;
       const int saved;

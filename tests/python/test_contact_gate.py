@@ -221,3 +221,39 @@ def test_gate_restores_the_models_own_flags(tmp_path):
          tmp_path, False, False, SwitchOff(), (), None)
     assert seen[-1][0] > seen[10][0] > 0  # the gate skips passes before and after the switch
     assert [f for _, f in seen[11:]] == [True] * (len(seen) - 11)
+
+
+def test_gate_follows_the_model_as_edited():
+    """The gate's tables come from the model as it is at each run() (and at each call of
+    contacts_possible): a payload margin set after the plant is built, beyond the payload's
+    4 cm gap to the floor, opens the gate; set back, it closes again."""
+    s = load_scenario(HOVER, PAYLOAD_FREE)
+    plant = build_plant(s)
+    assert not _gate_above_floor(plant, 0.0)
+    g = plant.model.geom("payload").id
+    plant.model.geom_margin[g] = 0.1
+    assert plant.sim.contacts_possible()
+    plant.model.geom_margin[g] = 0.0
+    assert not plant.sim.contacts_possible()
+
+
+def test_gate_follows_the_model_edited_mid_run(tmp_path):
+    """Hover with the Delta, the gate skipping nearly every tick; after 0.1 s the floor's margin
+    becomes 5 m (the vehicle within it): from the next chunk on no tick is skipped."""
+    s = load_scenario(HOVER, QUIET + ["duration=0.3"])
+    plant = build_plant(s)
+    floor = plant.model.geom("floor").id
+    seen = []
+
+    class Widen:
+        every_s = 0.01
+
+        def __call__(self, p):
+            seen.append(p.sim.state()["contact_gated_ticks"])
+            if len(seen) == 10:
+                p.model.geom_margin[floor] = 5.0
+
+    _run(s, plant, load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller),
+         tmp_path, False, False, Widen(), (), None)
+    assert seen[9] > 0.9 * 9 * 5  # before: skipped on nearly every tick (5 ticks per 10 ms)
+    assert seen[10:] == [seen[9]] * (len(seen) - 10)  # after: none skipped

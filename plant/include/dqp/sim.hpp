@@ -174,15 +174,33 @@ class Sim {
   // pair) can be within its margin at this tick: from the last kinematics (the previous
   // tick's positions), each geom's bounding sphere grown by its margin and by what its body's
   // velocity can carry it in two steps plus 1 cm; planes (static only) as half-spaces.
-  // Conservative: a "true" only costs the collision pass. True when the gate is off.
-  bool contacts_possible() const;
+  // Conservative: a "true" only costs the collision pass. True when the gate is off. Reads
+  // the model as it is now (its tables made again first, as at every run()).
+  bool contacts_possible();
 
  private:
   void step_once();
-  std::vector<int> gate_geoms_;  // the geoms the contact gate covers (empty: the gate is off)
-  std::vector<double> gate_margin_;  // per gate geom: the larger of its geom margin and its explicit pairs' margins
-  std::vector<char> gate_explicit_;  // n x n over gate_geoms_: 1 for a pair in an explicit <pair>
-  mutable std::vector<double> gate_c_, gate_r_;  // contacts_possible's scratch (centres, radii)
+  // The contact gate: its tables from the model (the constructor and every run()), the test
+  // on them (every tick).
+  void configure_gate();
+  bool gate_test() const;
+  struct GateGeom {
+    int geom, body, root;  // the geom, its body, its body's tree root (subtree_com)
+    bool plane;
+    double radius;  // bounding radius (0 for a plane) + the largest margin it can take part with
+  };
+  struct GatePair {
+    int i, j;   // places in gate_, i < j
+    int plane;  // i or j when that one is a plane (a half-space test), else -1
+  };
+  bool gate_on_ = false;  // SimConfig::contact_gate and the model's contacts on at construction, no flexes
+  std::vector<GateGeom> gate_;  // the geoms the contact gate covers (empty: the gate is off)
+  std::vector<GatePair> gate_pairs_;  // the pairs of them that can touch (MuJoCo's filters applied)
+  std::vector<int> gate_index_;  // configure_gate's scratch: geom -> place in gate_
+  std::vector<char> gate_in_pair_;  // configure_gate's scratch: geom -> in an explicit <pair>
+  std::vector<double> gate_pair_margin_;  // configure_gate's scratch: geom -> its explicit pairs' largest margin
+  std::vector<char> gate_explicit_;  // configure_gate's scratch: n x n over gate_, 1 for an explicit <pair>
+  mutable std::vector<double> gate_c_, gate_r_;  // gate_test's scratch (centres, radii)
   mjModel* m_;  // mutable: a grasp rewrites the weld's relpose (eq_data)
   mjData* d_;
   SimConfig cfg_;

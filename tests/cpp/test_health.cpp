@@ -379,7 +379,8 @@ TEST(Health, WithoutAFiniteSetpointOrPositionAHoldAndALandingKeepTheLastFinitePo
     for (int k = 0; k < 1000 && !o.landing; ++k) o = health_update(p, s, in);
     ASSERT_TRUE(o.landing && (o.flags & kHealthBatteryLow));
     EXPECT_EQ(o.land_sp_W.head<2>(), last.head<2>());
-    EXPECT_LE(o.land_sp_W.z(), last.z());
-    EXPECT_GT(o.land_sp_W.z(), last.z() - p.land_rate * real(0.01));  // the ramp's first period
+    // the loop stops at the update that starts the landing: the ramp has run one period
+    // (land_time = in.dt), so the setpoint is land_rate * dt below the last finite estimate
+    EXPECT_NEAR(o.land_sp_W.z(), last.z() - p.land_rate * in.dt, real(1e-6));
   }
 }

@@ -235,7 +235,6 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
                 for g, prefix in _GROUPS.items()]
     configs += [("the engine's settings", None, True)]
     for name, cfg, with_tasks in configs:
-        env = dict(os.environ)
         cluster = engine.local_cluster(workers, cfg)
         client = Client(cluster)
         try:
@@ -255,9 +254,7 @@ def _dask_machinery(jobs: list[dict], workers: int, seconds: float, tasks: int) 
                 per_run.append((1e3 * (_stat(pids)["cpu"] - w0) / len(jobs), 1e3 * (_stat(me)["cpu"] - m0) / len(jobs)))
                 del futs
         finally:
-            engine.close_cluster(client, cluster)
-            os.environ.clear()
-            os.environ.update(env)
+            engine.close_cluster(client, cluster)  # the environment as it was before the cluster
         line = (f"  {name:28s} idle: {', '.join(f'{idle[p]:.1f}' for p in pids)} % of a CPU per worker, "
                 f"{idle[me[0]]:.1f} % in this process")
         if per_run:
@@ -344,14 +341,11 @@ def main(argv: list[str] | None = None) -> int:
                 if m == "serial":
                     turns[m].append(_serial(chunk))
                 elif m == "dask":
-                    env = dict(os.environ)
                     cluster, client, dask_pids, startup, warm = _start_cluster(args.workers, jobs[0])
                     try:
                         turns[m].append(_dask(chunk, client, dask_pids))
                     finally:
-                        engine.close_cluster(client, cluster)
-                        os.environ.clear()  # the nanny writes its pre-spawn environment into this process's
-                        os.environ.update(env)
+                        engine.close_cluster(client, cluster)  # and this process's environment back
                     starts.append((startup, warm))
                 else:
                     turns[m].append(_plain(chunk, pool, pool_pids))

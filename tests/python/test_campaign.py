@@ -478,8 +478,7 @@ def test_a_batch_whose_worker_dies_is_split_into_its_runs(tmp_path):
         spy = Spy(client)
         failed = engine.execute(jobs, Rows(), client=spy)
     finally:
-        client.close()
-        cluster.close()
+        engine.close_cluster(client, cluster)
     assert failed == 1 and len(rows) == 34 and {r["run_id"] for r in rows} == {j["run_id"] for j in jobs}
     by_id = {r["run_id"]: r for r in rows}
     assert by_id[die[0].run_id]["status"] == "failed" and "KilledWorker" in by_id[die[0].run_id]["error"]
@@ -536,6 +535,31 @@ def test_runs_go_out_longest_first(tmp_path):
     try:
         assert engine.execute(jobs, Rows(), client=Spy(client)) == 0
     finally:
-        client.close()
-        cluster.close()
+        engine.close_cluster(client, cluster)
     assert sent == [j["run_id"] for j in order] and len(rows) == 6
+
+
+def test_a_local_cluster_gives_the_environment_back(tmp_path, monkeypatch):
+    """A nanny writes its pre-spawn variables (OMP_NUM_THREADS=1, ...; with Dask's defaults
+    MALLOC_TRIM_THRESHOLD_ too) into this process's environment before it spawns a worker:
+    the engine's close_cluster puts back what was there (unset where nothing was), for a
+    cluster of local_cluster and for the one run_campaign makes itself."""
+    from dask.distributed import Client
+
+    from deltaquad.campaign import engine
+
+    for k in ("OMP_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_"):
+        monkeypatch.delenv(k, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")  # set before: kept (the nanny takes the process's value)
+    before = dict(os.environ)
+    cluster = engine.local_cluster(1, {})  # Dask's own settings
+    client = Client(cluster)
+    try:
+        seen = {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "MKL_NUM_THREADS")}
+    finally:
+        engine.close_cluster(client, cluster)
+    assert seen == {"OMP_NUM_THREADS": "1", "MALLOC_TRIM_THRESHOLD_": "65536", "MKL_NUM_THREADS": "3"}
+    assert dict(os.environ) == before
+    spec = load_spec(_spec(tmp_path, "env", 'set = ["duration = 0.2", "logging.chunk_s = 0.2"]\n[grid]\nseed = [1]\n'))
+    r = run_campaign(spec, tmp_path / "out", workers=1, progress=False, report=False)
+    assert (r.ran, r.failed) == (1, 0) and dict(os.environ) == before

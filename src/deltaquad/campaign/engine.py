@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -84,13 +85,45 @@ def local_cluster(workers: int, config: dict | None = None):
     """A LocalCluster of ``workers`` single-threaded worker processes with the settings of
     :data:`CLUSTER_CONFIG` (``config``: others instead, e.g. ``{}`` for Dask's defaults),
     the dashboard (and the HTTP health routes) on a free port (8787 may belong to another
-    cluster)."""
+    cluster). Close it with :func:`close_cluster`, which gives this process its environment
+    back (below)."""
     import dask
     from dask.distributed import LocalCluster
 
     with dask.config.set(CLUSTER_CONFIG if config is None else config):
-        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                            silence_logs=logging.ERROR)
+        # each nanny writes its pre-spawn environment (OMP_NUM_THREADS=1, ...; Dask's defaults
+        # also MALLOC_TRIM_THRESHOLD_) into this process's os.environ before it spawns a worker,
+        # at the start and at every restart; the values before the cluster, to put back
+        saved = _environ_of(_pre_spawn_names())
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                   silence_logs=logging.ERROR)
+        except BaseException:
+            _restore_environ(saved)
+            raise
+    cluster._deltaquad_environ = saved
+    return cluster
+
+
+def _pre_spawn_names() -> list[str]:
+    """The variables a nanny sets in the parent process before spawning (Dask's config)."""
+    import dask
+
+    return [k for k, v in (dask.config.get("distributed.nanny.pre-spawn-environ", None) or {}).items()
+            if v is not None]
+
+
+def _environ_of(names: list[str]) -> dict[str, str | None]:
+    return {k: os.environ.get(k) for k in names}
+
+
+def _restore_environ(saved: dict[str, str | None]) -> None:
+    """Each variable of ``saved`` back to its value there (None: unset)."""
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        elif os.environ.get(k) != v:
+            os.environ[k] = v
 
 
 def _quiet_logs() -> None:
@@ -100,15 +133,24 @@ def _quiet_logs() -> None:
 def close_cluster(client, cluster=None) -> None:
     """Close a client (and its own cluster). The workers' Dask logs are turned down to
     CRITICAL first: while a LocalCluster shuts down, a worker's heartbeat can race the
-    scheduler's exit and log a harmless ERROR with a traceback; errors of runs are rows."""
-    if cluster is not None:
-        try:
-            client.run(_quiet_logs)
-        except Exception:  # noqa: BLE001 - a worker already gone has nothing left to log
-            pass
-    client.close()
-    if cluster is not None:
-        cluster.close()
+    scheduler's exit and log a harmless ERROR with a traceback; errors of runs are rows.
+    A cluster of :func:`local_cluster`: the variables its nannies set in this process's
+    environment get their values from before the cluster back (unset where they were), so
+    what runs here afterwards (a serial loop, a process pool it starts) sees the environment
+    it had."""
+    try:
+        if cluster is not None:
+            try:
+                client.run(_quiet_logs)
+            except Exception:  # noqa: BLE001 - a worker already gone has nothing left to log
+                pass
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    finally:
+        saved = getattr(cluster, "_deltaquad_environ", None)
+        if saved is not None:
+            _restore_environ(saved)
 
 
 # At most this many runs in one task: a task's cost to Dask (8-11 ms of CPU time over the

@@ -87,7 +87,7 @@ struct SimConfig {
   double ideal_servo_omega = 0;
   // Skip MuJoCo's collision detection on a tick where no two collision geoms can touch
   // (Sim::contacts_possible, a bounding-sphere test with a speed margin): the tick is the
-  // same bit for bit, with no contacts found either way, at 3.6 % fewer instructions per tick
+  // same bit for bit, with no contacts found either way, at 3.8 % fewer instructions per tick
   // in hover (docs/simulator.md). Off by itself for height fields, SDFs, flexes, planes on
   // moving bodies and mjENBL_OVERRIDE. Its test costs O(n^2) in the n collision geoms.
   bool contact_gate = true;

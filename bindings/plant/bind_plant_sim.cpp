@@ -251,8 +251,9 @@ void bind_plant_sim(nb::module_& m) {
                                    std::vector<double>(s.arm, s.arm + 3));
            })
       .def("contacts_possible", [](SimHandle& h) { return h.sim->contacts_possible(); },
-           "The contact gate's test on the current kinematics (True: the next tick runs MuJoCo's "
-           "collision pass; always True with the gate off)")
+           "The contact gate's test on the current kinematics and the model as it is now (its "
+           "margins, contypes, pairs; True: the next tick runs MuJoCo's collision pass; always True "
+           "with the gate off)")
       .def("state", [](SimHandle& h) {
         const Sim& s = *h.sim;
         nb::dict d;

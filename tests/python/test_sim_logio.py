@@ -90,7 +90,8 @@ def test_close_writes_the_last_parts_in_order_in_one_place(tmp_path, monkeypatch
     assert [(s, p[5:10]) for _, s, p in seen] == [("a", "00000"), ("b", "00000"), ("d", "00000"),
                                                   ("a", "00001"), ("b", "00001"), ("c", "00000"),
                                                   ("d", "00001")]
-    assert read_stream_numpy(tmp_path / "ok", "b")["x"].size == 53 and read_stream_numpy(tmp_path / "ok", "c")["x"].size == 0
+    assert read_stream_numpy(tmp_path / "ok", "b")["x"].size == 53
+    assert read_stream_numpy(tmp_path / "ok", "c")["x"].size == 0  # the empty part reads as a table
     seen = _record_writes(monkeypatch, fail="b")
     w = LogWriter(tmp_path / "bad", background=True)
     for _ in range(2):

@@ -3,6 +3,8 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/pair.h>
 
+#include <string>
+
 #include "bindings.hpp"
 #include "dq/ctf.hpp"
 
@@ -43,9 +45,19 @@ void bind_ctf(nb::module_& m) {
   m.def(
       "ctf_update",
       [](const dq::CtfParams& p, dq::CtfState& s, const dq::CtfInput& in, dq::real dt) {
+        // the step takes validated parameters (ctf.hpp): refuse others by name
+        if (dq::validate(p) != dq::Status::ok) {
+          const char* what = dq::validate(p.servo) != dq::Status::ok     ? "servo"
+                             : dq::validate(p.geom) != dq::Status::ok    ? "geom"
+                             : dq::validate(p.inertia) != dq::Status::ok ? "inertia"
+                             : !p.mount_B.allFinite()                    ? "mount_B: finite"
+                                                                         : "torque_limit: finite and > 0";
+          throw nb::value_error((std::string("ctf_update: CtfParams.") + what + " is invalid (ctf_validate)").c_str());
+        }
         return dq::ctf_update(p, s, dq::ArmReactionModel{}, in, dt);
       },
-      "params"_a, "state"_a, "input"_a, "dt"_a, "One CTF step with the built-in Delta model.");
+      "params"_a, "state"_a, "input"_a, "dt"_a,
+      "One CTF step with the built-in Delta model; ValueError for parameters ctf_validate rejects.");
   m.def(
       "ctf_arm_reaction",
       [](const dq::CtfParams& p, const dq::Vec3& th, const dq::Vec3& thd, const dq::Vec3& thdd, const dq::Vec3& g) {

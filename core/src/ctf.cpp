@@ -65,20 +65,31 @@ Status delta_arm_wrench(const CtfParams& p, const Vec3& th, const Vec3& thd, con
   return delta_arm_wrench(p, pose, thd, thdd, g_B, force_B, torque_B);
 }
 
-Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd,
-                        const Vec3& g_B, Vec3& force_B, Vec3& torque_B) {
+namespace {
+// delta_arm_wrench at a pose; checked: the inertia and the inputs checked by delta_base_wrench
+// (else p.inertia passed validate, as the CTF's parameters have)
+Status arm_wrench_at(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd, const Vec3& g_B,
+                     Vec3& force_B, Vec3& torque_B, bool checked) {
   torque_B.setZero();
   force_B.setZero();
   Vec3 vD, aD;
   Status st = delta_platform_motion(p.geom, pose, thd, thdd, vD, aD);
   if (st != Status::ok) return st;
-  DeltaDynamics dyn;
-  // D axes parallel to B: gravity_D = gravity_B
-  st = delta_dynamics(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, dyn);
+  // the wrench by momentum (delta_dynamics' force_D and torque_D); D axes parallel to B:
+  // gravity_D = gravity_B
+  Vec3 fD, tD;
+  st = checked ? delta_base_wrench(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD)
+               : delta_base_wrench_unchecked(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD);
   if (st != Status::ok) return st;
   // torque_B = torque_D + r_BD x force_D
-  delta_wrench_to_body(dyn.force_D, dyn.torque_D, p.mount_B, force_B, torque_B);
+  delta_wrench_to_body(fD, tD, p.mount_B, force_B, torque_B);
   return Status::ok;
+}
+}  // namespace
+
+Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd,
+                        const Vec3& g_B, Vec3& force_B, Vec3& torque_B) {
+  return arm_wrench_at(p, pose, thd, thdd, g_B, force_B, torque_B, true);
 }
 
 DQ_COLD Status validate(const CtfParams& p) {
@@ -135,7 +146,8 @@ void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
   } else {
     o.status = delta_pose(p.geom, o.theta, pose);
     if (o.status == Status::ok)
-      o.status = delta_arm_wrench(p, pose, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B);
+      o.status = arm_wrench_at(p, pose, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B,
+                               false);  // p.inertia passed validate(CtfParams)
     if (o.status == Status::ok) o.platform_D = pose.p_D;
   }
   if (o.status != Status::ok || !o.torque_arm_B.allFinite()) {

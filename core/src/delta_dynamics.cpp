@@ -1,4 +1,5 @@
-// Delta dynamics (Haberfeld 2017, section 3.3), Newton-Euler of every body.
+// Delta dynamics (Haberfeld 2017, section 3.3): Newton-Euler of every body, and the base
+// wrench by momentum and the lumped torques by virtual work.
 // Equations and variants: delta_dynamics.hpp and docs/dynamics.md.
 #include "dq/delta_dynamics.hpp"
 
@@ -69,7 +70,7 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
 }  // namespace
 
 Status validate(const DeltaInertia& m) {
-  // (run every step by the CTF: finite and > 0, finite and >= 0 as one range test each,
+  // (finite and > 0, finite and >= 0 as one range test each,
   // false for NaN)
   constexpr real big = std::numeric_limits<real>::max();
   const auto pos = [](real v) { return v > 0 && v <= big; };
@@ -240,7 +241,138 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
   return Status::ok;
 }
 
+// The status delta_dynamics finds at a pose before the Newton-Euler solves: singular when
+// an arm is stretched or folded (|J_q_i| ~ 0), the rod directions are coplanar (det J_p /
+// l^3 ~ 0) or the couple axes are (det [u_i x s^_i] ~ 0; the platform's orientation is then
+// not held and the model of a translating platform fails). The determinants are taken
+// unnormalised, det [u_i x s_i] = l^3 det [u_i x s^_i], against the same bound times l^3.
+Status pose_check(const DeltaGeometry& g, const DeltaPose& pose) {
+  const real tol = coplanar_tol();
+  const real tq = tol * g.upper_arm * g.lower_arm;
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(pose.parts.Jq[i]) > tq)) return Status::singular;
+  const real l = g.lower_arm, tl3 = tol * (l * l * l);
+  if (!(std::fabs(pose.det_Jp) > tl3)) return Status::singular;
+  // w_i = u_i x s_i with u_i = (-sin phi_i, cos phi_i, 0)
+  Vec3 w[3];
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 si = pose.parts.Jp.row(i).transpose();
+    const real ux = -kDeltaSin[i], uy = kDeltaCos[i];
+    w[i] = Vec3(uy * si.z(), -ux * si.z(), ux * si.y() - uy * si.x());
+  }
+  if (!(std::fabs(w[0].dot(w[1].cross(w[2]))) > tl3)) return Status::singular;
+  return Status::ok;
+}
+
+// Actuator torque of arm i for the lumped bodies b (massless rods) by virtual work:
+//   tau_i = I1 thetaddot_i - m1 (l1c/L) (g . e_i) + (J^T M (a - g))_i,
+// (J^T F)_i = J_q_i (J_p^-T F)_i, J_p^-T's row i J_p^-1's column i; mk = m1 l1c / L, fa = M (a - g).
+inline real lumped_tau(const DeltaPose& pose, int i, real I1, real mk, const Vec3& e1, real tdd, const Vec3& gv,
+                       const Vec3& fa) {
+  return I1 * tdd - mk * gv.dot(e1) + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
+}
+
+// The base wrench by momentum (docs/dynamics.md, "Base wrench by momentum"), at a pose that
+// passed pose_check, for inertia m that passed validate:
+//   force_D  = sum_b m_b (g - a_b)
+//   torque_D = sum_b c_b x m_b g - dH_O/dt
+// per arm, upper arm about its fixed hinge: B x m1 (g - a1) + m1 (l1c/L) (E - B) x g - I1 thetaddot u;
+// rod (full only): c2 x m2 (g - a2) - I2 s x sddot / l^2; platform group: c_p x M (g - a).
+// thesis: the lumped force and -sum_i tau_i u_i (tau by virtual work, lumped_tau).
+Status wrench_at(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& thd,
+                 const Vec3& thdd, const Vec3& a_D, const Vec3& gv, DeltaModel model, Vec3& force_D,
+                 Vec3& torque_D) {
+  const real L = g.upper_arm;
+  const Bodies b = bodies_of(m, L, model);
+  const real k1 = b.l1c / L, mk = b.m1 * k1;
+  const bool full = model == DeltaModel::full, thesis = model == DeltaModel::thesis;
+  const Vec3 fM = b.M * (gv - a_D);  // the platform group's weight minus M a
+  Vec3 F = fM;
+  Vec3 T = thesis ? Vec3(Vec3::Zero()) : Vec3((pose.p_D + b.c_off).cross(fM));
+  const real I2_l2 = full ? b.I2 / (g.lower_arm * g.lower_arm) : real(0);
+  for (int i = 0; i < 3; ++i) {
+    const real c = pose.cos_theta[i], s = pose.sin_theta[i];
+    const real td = thd[i], tdd = thdd[i];
+    const Vec3 r = radial(i), u = hinge_axis(i);
+    const Vec3 e1 = L * (-s * r - c * Vec3::UnitZ());  // d E / d theta
+    const Vec3 e2 = L * (-c * r + s * Vec3::UnitZ());  // d^2 E / d theta^2 = B - E
+    const Vec3 Edd = e1 * tdd + e2 * (td * td);
+    const Vec3 f1 = b.m1 * (gv - k1 * Edd);  // upper arm: m1 (g - a1)
+    F += f1;
+    if (thesis) {
+      // eq. 3.9: the reaction of the actuator torques on the stators
+      T -= lumped_tau(pose, i, b.I1, mk, e1, tdd, gv, -fM) * u;
+      continue;
+    }
+    const Vec3 B = g.base_radius * r;
+    // c1 x m1 g - B x m1 a1 - I1 thetaddot u, c1 - B = (l1c/L)(E - B) = -(l1c/L) e2
+    T += B.cross(f1) - mk * e2.cross(gv) - (b.I1 * tdd) * u;
+    if (full) {
+      const Vec3 si = pose.parts.Jp.row(i).transpose();  // P_i - E_i
+      const Vec3 f2 = b.m2 * (gv - (Edd + a_D) / 2);
+      F += f2;
+      const Vec3 c2 = pose.p_D + g.platform_radius * r - si / 2;  // (E_i + P_i) / 2
+      T += c2.cross(f2) - I2_l2 * si.cross(a_D - Edd);
+    }
+  }
+  // Finite inputs can still overflow: out of the domain, not a finite answer.
+  if (!(F.allFinite() && T.allFinite())) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  force_D = F;
+  torque_D = T;
+  return Status::ok;
+}
+
 }  // namespace
+
+Status delta_base_wrench(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& theta_dot,
+                         const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
+                         Vec3& force_D, Vec3& torque_D) {
+  if (!gravity_D.allFinite() || !theta_dot.allFinite() || !theta_ddot.allFinite() || !a_D.allFinite() ||
+      validate(m) != Status::ok) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  return delta_base_wrench_unchecked(g, m, pose, theta_dot, theta_ddot, a_D, gravity_D, model, force_D, torque_D);
+}
+
+Status delta_base_wrench_unchecked(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                                   const Vec3& theta_dot, const Vec3& theta_ddot, const Vec3& a_D,
+                                   const Vec3& gravity_D, DeltaModel model, Vec3& force_D, Vec3& torque_D) {
+  const Status sg = pose_check(g, pose);
+  if (sg != Status::ok) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return sg;
+  }
+  return wrench_at(g, m, pose, theta_dot, theta_ddot, a_D, gravity_D, model, force_D, torque_D);
+}
+
+Status delta_lumped_torques(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                            const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, Vec3& tau) {
+  tau.setConstant(kNaN);
+  if (!gravity_D.allFinite() || !theta_ddot.allFinite() || !a_D.allFinite() || validate(m) != Status::ok)
+    return Status::invalid_input;
+  const Status sg = pose_check(g, pose);
+  if (sg != Status::ok) return sg;
+  const real L = g.upper_arm;
+  const Bodies b = bodies_of(m, L, DeltaModel::lumped);
+  const real mk = b.m1 * (b.l1c / L);
+  const Vec3 fa = b.M * (a_D - gravity_D);
+  Vec3 t;
+  for (int i = 0; i < 3; ++i) {
+    const real c = pose.cos_theta[i], s = pose.sin_theta[i];
+    const Vec3 e1 = L * (-s * radial(i) - c * Vec3::UnitZ());
+    t[i] = lumped_tau(pose, i, b.I1, mk, e1, theta_ddot[i], gravity_D, fa);
+  }
+  if (!t.allFinite()) return Status::invalid_input;
+  tau = t;
+  return Status::ok;
+}
 
 Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, Vec3& moment_D) {
   Vec3 p;
@@ -289,10 +421,13 @@ Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Ve
   DeltaInertia arm = m;
   arm.payload_mass = 0;
   arm.payload_offset.setZero();
-  DeltaDynamics d;
-  st = delta_dynamics(g, arm, pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), gravity_D, model, d);
+  // at rest the lumped bodies are exact for every variant (the weight of a uniform link acts
+  // at its middle, whose virtual displacement is the mean of its ends'): virtual work
+  (void)model;
+  Vec3 t;
+  st = delta_lumped_torques(g, arm, pose, Vec3::Zero(), Vec3::Zero(), gravity_D, t);
   if (st != Status::ok) return st;
-  tau_arm = d.tau;
+  tau_arm = t;
   s = -(J.transpose() * gravity_D);
   return Status::ok;
 }

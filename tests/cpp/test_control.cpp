@@ -364,6 +364,62 @@ TEST(Ctf, BuiltInDeltaModelStaticsAndVariants) {
   EXPECT_LT((o.torque_ff_B + T).norm(), kDouble ? 1e-9 : 1e-4);
 }
 
+// The CTF's wrench (by momentum) is the Newton-Euler's force_D and torque_D moved to the
+// CoM, every variant, at seeded random joint states; the step's own (its parameters not
+// checked again) is the checked function's.
+TEST(Ctf, ArmWrenchIsTheNewtonEulerWrenchAtTheCoM) {
+  FlightControllerParams fp = reference_flight_controller_params();
+  CtfParams& p = fp.ctf;
+  const DeltaGeometry& g = p.geom;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> th01(g.theta_min, g.theta_max);
+  std::normal_distribution<double> n01(0, 1);
+  const real tol = kDouble ? real(1e-12) : real(1e-5);
+  int n = 0;
+  for (int k = 0; k < 2000 && n < 500; ++k) {
+    const Vec3 th(real(th01(rng)), real(th01(rng)), real(th01(rng)));
+    const Vec3 thd(real(4 * n01(rng)), real(4 * n01(rng)), real(4 * n01(rng)));
+    const Vec3 thdd(real(150 * n01(rng)), real(150 * n01(rng)), real(150 * n01(rng)));
+    const Vec3 g_B(real(3 * n01(rng)), real(3 * n01(rng)), real(-9.81 + 3 * n01(rng)));
+    DeltaPose pose;
+    if (delta_pose(g, th, pose) != Status::ok || pose.jacobian != Status::ok) continue;
+    Vec3 v, a;
+    if (delta_platform_motion(g, pose, thd, thdd, v, a) != Status::ok) continue;
+    ++n;
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      p.model = model;
+      DeltaDynamics d;
+      ASSERT_EQ(delta_dynamics(g, p.inertia, pose, thd, thdd, a, g_B, model, d), Status::ok);
+      Vec3 F_ref, T_ref, F, T;
+      delta_wrench_to_body(d.force_D, d.torque_D, p.mount_B, F_ref, T_ref);
+      ASSERT_EQ(delta_arm_wrench(p, th, thd, thdd, g_B, F, T), Status::ok);
+      const real scale = F_ref.norm() + T_ref.norm() / g.lower_arm + real(0.2) * (g_B.norm() + a.norm());
+      EXPECT_LT((F - F_ref).norm(), tol * scale) << k;
+      EXPECT_LT((T - T_ref).norm(), tol * scale * g.lower_arm) << k;
+    }
+  }
+  EXPECT_EQ(n, 500);
+  // the step: its torque and force are delta_arm_wrench's at the predicted joint state
+  p.model = DeltaModel::full;
+  CtfState cs;
+  CtfOutput o;
+  for (int k = 0; k < 50; ++k) {
+    const Vec3 cmd(real(0.3 + 0.2 * std::sin(0.3 * k)), real(0.5), real(0.4 - 0.1 * k / 50.0));
+    ctf_update_into(p, cs, ArmReactionModel{}, CtfInput{cmd, Vec3(real(0.5), 0, real(-9.8)), Vec3::Zero()},
+                    real(0.002), o);
+    ASSERT_EQ(o.status, Status::ok);
+    Vec3 F, T;
+    ASSERT_EQ(delta_arm_wrench(p, o.theta, o.theta_dot, o.theta_ddot, Vec3(real(0.5), 0, real(-9.8)), F, T),
+              Status::ok);
+    EXPECT_TRUE(F == o.force_arm_B && T == o.torque_arm_B) << k;
+  }
+  // the checked function refuses an inertia validate rejects
+  p.inertia.upper_arm_mass = -1;
+  Vec3 F, T;
+  EXPECT_EQ(delta_arm_wrench(p, o.theta, o.theta_dot, o.theta_ddot, Vec3(0, 0, real(-9.8)), F, T),
+            Status::invalid_input);
+}
+
 // The in-place step writes every output: into a stale output (the last step's, or garbage)
 // it gives what the value-returning step gives, on full steps and the ones between.
 TEST(FlightController, InPlaceStepWritesEveryOutput) {

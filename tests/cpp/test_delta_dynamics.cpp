@@ -5,9 +5,11 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
+#include "dq/ctf.hpp"
 #include "dq/delta_dynamics.hpp"
 
 using namespace dq;
@@ -409,4 +411,266 @@ TEST(DeltaDynamics, PosePathAgreesWithTheTrajectoryPath) {
   EXPECT_EQ(delta_dynamics(g, inertia(), pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), gv, DeltaModel::full, d),
             Status::singular);
   EXPECT_FALSE(d.tau.allFinite());
+}
+
+namespace {
+
+// A seeded random joint state: angles within the joint limits (poses the forward kinematics
+// solves, with |J_q_i| and the rod and couple determinants away from zero), rates,
+// accelerations, gravity (a tilted and accelerating airframe) and the platform's
+// acceleration that goes with them (the loop closure differentiated twice).
+struct RandomState {
+  DeltaPose pose;
+  Vec3 thd, thdd, a, gv;
+};
+
+bool random_state(const DeltaGeometry& g, std::mt19937& rng, RandomState& s) {
+  std::uniform_real_distribution<double> th01(g.theta_min, g.theta_max);
+  std::normal_distribution<double> n01(0, 1);
+  const Vec3 th(real(th01(rng)), real(th01(rng)), real(th01(rng)));
+  if (delta_pose(g, th, s.pose) != Status::ok || s.pose.jacobian != Status::ok) return false;
+  if (delta_passive_angles(g, s.pose.p_D).cwiseAbs().maxCoeff() > g.passive_max) return false;
+  for (int i = 0; i < 3; ++i) {
+    s.thd[i] = real(4 * n01(rng));
+    s.thdd[i] = real(150 * n01(rng));
+  }
+  s.gv = Vec3(real(3 * n01(rng)), real(3 * n01(rng)), real(-9.81 + 3 * n01(rng)));
+  Vec3 v;
+  return delta_platform_motion(g, s.pose, s.thd, s.thdd, v, s.a) == Status::ok;
+}
+
+}  // namespace
+
+// The wrench by momentum is the Newton-Euler's force_D and torque_D, every variant, over
+// seeded random states, to rounding: 1e-12 of the wrench's scale in double (the float
+// tolerance of the pose path in float).
+TEST(DeltaDynamics, BaseWrenchByMomentumIsTheNewtonEulerWrench) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.006), real(-0.004), real(-0.015)));
+  const real tol = kDouble ? real(1e-12) : real(1e-5);
+  std::mt19937 rng(2027);
+  int n = 0;
+  real worst[3] = {0, 0, 0};
+  for (int k = 0; k < 3000 && n < 1000; ++k) {
+    RandomState st;
+    if (!random_state(g, rng, st)) continue;
+    ++n;
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      DeltaDynamics ref;
+      ASSERT_EQ(delta_dynamics(g, m, st.pose, st.thd, st.thdd, st.a, st.gv, model, ref), Status::ok) << k;
+      Vec3 F, T, Fu, Tu;
+      ASSERT_EQ(delta_base_wrench(g, m, st.pose, st.thd, st.thdd, st.a, st.gv, model, F, T), Status::ok);
+      ASSERT_EQ(delta_base_wrench_unchecked(g, m, st.pose, st.thd, st.thdd, st.a, st.gv, model, Fu, Tu), Status::ok);
+      EXPECT_TRUE(Fu == F && Tu == T);
+      // the scale: the wrench's terms (weights and inertial forces, their moments over l)
+      const real scale = ref.force_D.norm() + ref.torque_D.norm() / g.lower_arm +
+                         (m.platform_mass + m.payload_mass + 3 * (m.upper_arm_mass + m.lower_link_mass)) *
+                             (st.gv.norm() + st.a.norm());
+      const real e = std::max((F - ref.force_D).norm(), (T - ref.torque_D).norm() / g.lower_arm) / scale;
+      worst[int(model)] = std::max(worst[int(model)], e);
+      EXPECT_LT(e, tol) << "model " << int(model) << " state " << k;
+    }
+  }
+  EXPECT_EQ(n, 1000);
+  std::printf("momentum vs Newton-Euler, worst relative error (full, lumped, thesis): %.2g %.2g %.2g\n",
+              double(worst[0]), double(worst[1]), double(worst[2]));
+}
+
+// The lumped and thesis torques by virtual work are the Newton-Euler's (massless rods).
+TEST(DeltaDynamics, LumpedTorquesByVirtualWorkAreTheNewtonEulerTorques) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.006), real(-0.004), real(-0.015)));
+  const real tol = kDouble ? real(1e-12) : real(1e-5);
+  std::mt19937 rng(31);
+  int n = 0;
+  real worst = 0;
+  for (int k = 0; k < 3000 && n < 1000; ++k) {
+    RandomState st;
+    if (!random_state(g, rng, st)) continue;
+    ++n;
+    Vec3 tau;
+    ASSERT_EQ(delta_lumped_torques(g, m, st.pose, st.thdd, st.a, st.gv, tau), Status::ok);
+    for (DeltaModel model : {DeltaModel::lumped, DeltaModel::thesis}) {
+      DeltaDynamics ref;
+      ASSERT_EQ(delta_dynamics(g, m, st.pose, st.thd, st.thdd, st.a, st.gv, model, ref), Status::ok);
+      // the scale: the torques' terms, the arms' inertial and weight moments and J^T of
+      // the platform group's force (|J| ~ L)
+      const real scale = ref.tau.norm() + (m.upper_arm_inertia * st.thdd.norm()) +
+                         (m.platform_mass + m.payload_mass + 3 * (m.upper_arm_mass + m.lower_link_mass)) *
+                             (st.gv.norm() + st.a.norm()) * g.upper_arm;
+      const real e = (tau - ref.tau).norm() / scale;
+      worst = std::max(worst, e);
+      EXPECT_LT(e, tol) << "model " << int(model) << " state " << k;
+    }
+  }
+  EXPECT_EQ(n, 1000);
+  std::printf("virtual work vs Newton-Euler torques, worst relative error: %.2g\n", double(worst));
+}
+
+// The static load is the Newton-Euler's torque at rest without the payload, every variant,
+// at random poses and gravities.
+TEST(DeltaDynamics, StaticLoadIsTheNewtonEulerTorqueAtRest) {
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.006), real(-0.004), real(-0.015)));
+  DeltaInertia none = m;
+  none.payload_mass = 0;
+  none.payload_offset.setZero();
+  std::mt19937 rng(5);
+  int n = 0;
+  for (int k = 0; k < 1000 && n < 300; ++k) {
+    RandomState st;
+    if (!random_state(g, rng, st)) continue;
+    ++n;
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      Vec3 tau_arm, s;
+      ASSERT_EQ(delta_static_load(g, m, st.pose.theta, st.gv, model, tau_arm, s), Status::ok);
+      DeltaDynamics ref;
+      ASSERT_EQ(delta_dynamics(g, none, st.pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), st.gv, model, ref),
+                Status::ok);
+      EXPECT_LT((tau_arm - ref.tau).cwiseAbs().maxCoeff(), kDouble ? real(1e-12) : real(2e-6))
+          << "model " << int(model) << " state " << k;
+    }
+  }
+  EXPECT_EQ(n, 300);
+}
+
+// Status and outputs where the Newton-Euler fails: the same status, NaN.
+TEST(DeltaDynamics, BaseWrenchFailsWhereTheNewtonEulerDoes) {
+  const DeltaGeometry g = geometry();
+  const Vec3 gv(0, 0, real(-9.81));
+  const real nan = std::numeric_limits<real>::quiet_NaN();
+  DeltaPose pose;
+  ASSERT_EQ(delta_pose(g, Vec3(real(0.2), real(0.3), real(0.4)), pose), Status::ok);
+  const Vec3 thd(real(1), real(-2), real(0.5)), thdd(real(10), real(20), real(-5)), a(real(0.1), real(2), real(-1));
+  const auto same = [&](const DeltaInertia& m, const DeltaPose& ps, const Vec3& td, const Vec3& tdd, const Vec3& ad,
+                        const Vec3& gg, Status want) {
+    for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+      DeltaDynamics ref;
+      Vec3 F, T, tau;
+      EXPECT_EQ(delta_dynamics(g, m, ps, td, tdd, ad, gg, model, ref), want);
+      EXPECT_EQ(delta_base_wrench(g, m, ps, td, tdd, ad, gg, model, F, T), want) << int(model);
+      EXPECT_TRUE(F.array().isNaN().all() && T.array().isNaN().all());
+      EXPECT_EQ(delta_lumped_torques(g, m, ps, tdd, ad, gg, tau), want);
+      EXPECT_TRUE(tau.array().isNaN().all());
+    }
+  };
+  same(inertia(), pose, thd, thdd, a, Vec3(nan, 0, real(-9.81)), Status::invalid_input);
+  same(inertia(), pose, thd, Vec3(0, nan, 0), a, gv, Status::invalid_input);
+  same(inertia(), pose, thd, thdd, Vec3(0, 0, std::numeric_limits<real>::infinity()), gv, Status::invalid_input);
+  DeltaInertia bad = inertia();
+  bad.platform_mass = -1;
+  same(bad, pose, thd, thdd, a, gv, Status::invalid_input);
+  // an arm folded onto its link (J_q_i = 0), the rods coplanar (det J_p = 0)
+  DeltaPose folded = pose;
+  folded.parts.Jq[1] = 0;
+  same(inertia(), folded, thd, thdd, a, gv, Status::singular);
+  DeltaPose flat = pose;
+  flat.det_Jp = 0;
+  same(inertia(), flat, thd, thdd, a, gv, Status::singular);
+  // the couple axes coplanar, det [u_i x s^_i] = 0 with the rods not (beyond the joint
+  // limits: within them det [u_i x s^_i] > 0.4 here): a root of it found by bisection
+  // between two poses of opposite sign
+  const auto det_w = [&](const DeltaPose& ps) {
+    Vec3 w[3];
+    for (int i = 0; i < 3; ++i) w[i] = hinge(i).cross(ps.parts.Jp.row(i).transpose() / g.lower_arm);
+    return w[0].dot(w[1].cross(w[2]));
+  };
+  const real l3 = g.lower_arm * g.lower_arm * g.lower_arm;
+  const auto regular = [&](const Vec3& th, DeltaPose& ps) {
+    return delta_pose(g, th, ps) == Status::ok && std::fabs(ps.det_Jp / l3) > real(0.1) &&
+           ps.parts.Jq.cwiseAbs().minCoeff() > real(0.1) * g.upper_arm * g.lower_arm;
+  };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> wide(-1.5, 3.0);
+  bool found = false;
+  for (int k = 0; k < 2000 && !found; ++k) {
+    Vec3 t0(real(wide(rng)), real(wide(rng)), real(wide(rng))), t1(real(wide(rng)), real(wide(rng)), real(wide(rng)));
+    DeltaPose p0, p1;
+    if (!regular(t0, p0) || !regular(t1, p1) || !(det_w(p0) > 0 && det_w(p1) < 0)) continue;
+    bool ok = true;
+    for (int it = 0; it < 60 && ok; ++it) {
+      const Vec3 tm = (t0 + t1) / 2;
+      DeltaPose pm;
+      ok = regular(tm, pm);
+      (det_w(pm) > 0 ? t0 : t1) = tm;
+    }
+    DeltaPose ps;
+    if (!ok || !regular(t0, ps)) continue;
+    found = true;
+    EXPECT_LT(std::fabs(det_w(ps)), kDouble ? real(1e-12) : real(1e-5));
+    same(inertia(), ps, thd, thdd, a, gv, Status::singular);
+  }
+  EXPECT_TRUE(found);
+  // the unchecked form: a non-finite gravity still fails, with NaN outputs
+  for (DeltaModel model : {DeltaModel::full, DeltaModel::lumped, DeltaModel::thesis}) {
+    Vec3 F, T;
+    EXPECT_EQ(delta_base_wrench_unchecked(g, inertia(), pose, thd, thdd, a, Vec3(0, 0, nan), model, F, T),
+              Status::invalid_input);
+    EXPECT_TRUE(F.array().isNaN().all() && T.array().isNaN().all());
+  }
+}
+
+namespace {
+// Angular momentum of the moving parts about the D origin (test reference):
+//   sum_b c_b x m_b v_b + H_b, upper arm H_c = (I1 - m1 l1c^2) thetadot u, rod H_c = I2 w.
+Vec3 angular_momentum(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p, const Vec3& v) {
+  DeltaJointMotion jm;
+  EXPECT_EQ(delta_joint_motion(g, p, v, Vec3::Zero(), jm, false), Status::ok);
+  const real L = g.upper_arm, l = g.lower_arm, k1 = m.upper_arm_com / L;
+  const real M = m.platform_mass + m.payload_mass;
+  const Vec3 cp = p + m.payload_offset * (m.payload_mass / M);
+  Vec3 H = cp.cross(M * v);
+  for (int i = 0; i < 3; ++i) {
+    const real th = jm.theta[i], td = jm.theta_dot[i];
+    const Vec3 r = radial(i), B = g.base_radius * r;
+    const Vec3 E = B + L * (std::cos(th) * r - std::sin(th) * Vec3::UnitZ());
+    const Vec3 Ed = td * L * (-std::sin(th) * r - std::cos(th) * Vec3::UnitZ());
+    const real Ic = m.upper_arm_inertia - m.upper_arm_mass * m.upper_arm_com * m.upper_arm_com;
+    H += (B + k1 * (E - B)).cross(m.upper_arm_mass * k1 * Ed) + Ic * td * hinge(i);
+    const Vec3 P = p + g.platform_radius * r, s = P - E, sd = v - Ed;
+    H += ((E + P) / 2).cross(m.lower_link_mass * (Ed + v) / 2) + m.lower_link_inertia * s.cross(sd) / (l * l);
+  }
+  return H;
+}
+}  // namespace
+
+// Along a trajectory, the momentum wrench's torque is the moving parts' weight moment minus
+// the rate of change of their angular momentum, by central differences of it (full model),
+// and its force the weight minus the second difference of the first moment.
+TEST(DeltaDynamics, BaseWrenchByMomentumMatchesFiniteDifferencesOfTheMomentum) {
+  if (!kDouble) GTEST_SKIP() << "finite differences need double precision";
+  const DeltaGeometry g = geometry();
+  const DeltaInertia m = inertia(Vec3(real(0.004), real(-0.003), real(-0.012)));
+  const real Mtot = 3 * (m.upper_arm_mass + m.lower_link_mass) + m.platform_mass + m.payload_mass;
+  const Vec3 gv(real(0.7), real(-0.4), real(-9.81));
+  const double h = 1e-5, h2 = 1e-4;
+  for (int k = 0; k < 20; ++k) {
+    const double t = 0.021 * k;
+    Vec3 p, v, a, pp, vp, ap, pm, vm, am;
+    traj(t, p, v, a);
+    traj(t + h, pp, vp, ap);
+    traj(t - h, pm, vm, am);
+    const Vec3 Hdot = (angular_momentum(g, m, pp, vp) - angular_momentum(g, m, pm, vm)) / real(2 * h);
+    Vec3 th, mom, mom_p, mom_m, thp, thm;
+    ASSERT_EQ(delta_ik(g, p, th, false), Status::ok);
+    ASSERT_EQ(delta_moving_first_moment(g, m, th, mom), Status::ok);
+    Vec3 p2, v2, a2;
+    traj(t + h2, p2, v2, a2);
+    ASSERT_EQ(delta_ik(g, p2, thp, false), Status::ok);
+    ASSERT_EQ(delta_moving_first_moment(g, m, thp, mom_p), Status::ok);
+    traj(t - h2, p2, v2, a2);
+    ASSERT_EQ(delta_ik(g, p2, thm, false), Status::ok);
+    ASSERT_EQ(delta_moving_first_moment(g, m, thm, mom_m), Status::ok);
+    // sum_b c_b x m_b g = (first moment) x g
+    const Vec3 T_fd = mom.cross(gv) - Hdot;
+    const Vec3 F_fd = Mtot * gv - (mom_p - 2 * mom + mom_m) / real(h2 * h2);
+    DeltaJointMotion jm;
+    ASSERT_EQ(delta_joint_motion(g, p, v, a, jm, false), Status::ok);
+    DeltaPose pose;
+    ASSERT_EQ(delta_pose(g, th, pose), Status::ok);
+    Vec3 F, T;
+    ASSERT_EQ(delta_base_wrench(g, m, pose, jm.theta_dot, jm.theta_ddot, a, gv, DeltaModel::full, F, T), Status::ok);
+    EXPECT_LT(rel(T, T_fd), 1e-7) << k;
+    EXPECT_LT(rel(F, F_fd), 1e-5) << k;
+  }
 }

@@ -14,8 +14,9 @@
 // a context). Built in: the Delta of delta_dynamics.hpp, the full model by
 // default, its lumped or thesis (eq. 3.7-3.9) variants selectable; the joint
 // trajectory is turned into the platform's (p, v, a) by the loop closure
-// differentiated twice, and the wrench about the D origin moved to the CoM
-// (delta_wrench_to_body). A serial arm (serial_arm.hpp) or any other arm is
+// differentiated twice, the base wrench taken by momentum (delta_base_wrench:
+// delta_dynamics' force_D and torque_D without its internal forces) and moved
+// about the D origin to the CoM (delta_wrench_to_body). A serial arm (serial_arm.hpp) or any other arm is
 // plugged in through ArmReactionModel by the caller.
 #pragma once
 
@@ -56,7 +57,8 @@ struct CtfParams {
 // delta_dynamics.hpp in the variant p.model, torque about the CoM in B.
 Status delta_arm_reaction(const void* ctx, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
                           const Vec3& gravity_B, Vec3& torque_B);
-// The same with the reaction force on the airframe too (B) [N].
+// The same with the reaction force on the airframe too (B) [N]. p.inertia is checked
+// (invalid_input when validate rejects it).
 Status delta_arm_wrench(const CtfParams& p, const Vec3& theta, const Vec3& theta_dot, const Vec3& theta_ddot,
                         const Vec3& gravity_B, Vec3& force_B, Vec3& torque_B);
 // The same at a pose of the joint angles (delta_pose): platform motion and dynamics from
@@ -89,6 +91,8 @@ struct CtfOutput {
 };
 
 Status validate(const CtfParams& p);
+// p as validate(p) accepts it (FlightController checks it at init; the step does not check it
+// again: the built-in model's wrench is delta_base_wrench_unchecked).
 // external may be empty (fn == nullptr): the built-in Delta model is used. A build with
 // DQ_DELTA_ONLY (the firmware) has the built-in model only: a non-empty external gives
 // status invalid_input and no feedforward.

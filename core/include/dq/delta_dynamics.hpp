@@ -24,8 +24,20 @@
 //   force_D  = sum_i [ -m1 (a1_i - g) - f_Ei ]
 //   torque_D = sum_i [ B_i x force_i + (E_i - B_i) x (-f_Ei) - kappa_i w^_i
 //                      + (c1_i - B_i) x m1 g - I1 thetaddot_i u_i ]
-// which equals minus the rate of change of the arm's momentum plus its weight
-// (cross-checked by the tests).
+// which equals minus the rate of change of the arm's momentum plus its weight.
+//
+// By momentum (delta_base_wrench; the CTF's wrench): summed over the bodies the joint
+// forces cancel, so the same wrench is, with H_O the angular momentum about the D origin,
+//   force_D  = sum_b m_b (g - a_b)
+//   torque_D = sum_b c_b x m_b g - dH_O/dt
+// per arm: upper arm (fixed hinge axis u_i through B_i, principal there)
+//   dH_O/dt = B_i x m1 a1_i + I1 thetaddot_i u_i,  a1_i = (l1c/L) Edd_i,
+//   c1_i x m1 g - B_i x m1 a1_i = B_i x m1 (g - a1_i) + m1 (l1c/L) (E_i - B_i) x g;
+// rod: m2 at (E_i + P_i)/2, a2_i = (Edd_i + a)/2, dH_c/dt = I2 wdot_i = I2 s_i x sddot_i / l^2;
+// platform group: M at c_p = p + c_off, translating (a). No 3x3 solve: the tensions and
+// couples are not needed for the wrench. The tests check both routes agree to 1e-12 of
+// the wrench's scale (double) and the momentum route against finite differences of the
+// momentum along a trajectory.
 //
 // Variants (docs/dynamics.md, "Model variants"):
 //  full   - the above.
@@ -35,7 +47,9 @@
 //  thesis - eq. 3.7/3.8 torques (= lumped torques) and eq. 3.9's base torque, the
 //           reaction of the actuator torques alone, -sum_i tau_i u_i (no z part);
 //           force as lumped. Drops the hinge bearing moments, the forces' lever arms
-//           about the base origin and the parallelogram couples.
+//           about the base origin and the parallelogram couples. Its torques by
+//           virtual work (delta_lumped_torques: massless rods do no work),
+//           tau_i = I1 thetaddot_i - m1 (l1c/L) (g . e_i) + (J^T M (a - g))_i.
 #pragma once
 
 #include <cstdint>
@@ -93,6 +107,32 @@ Status delta_dynamics(const DeltaGeometry& g, const DeltaInertia& m, const Delta
                       const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
                       DeltaDynamics& out);
 
+// The base wrench of delta_dynamics at a pose (force_D, torque_D; the same variants) by
+// momentum, without the internal forces: weight minus the rate of change of the arm's
+// momentum (see the top of this file and docs/dynamics.md, "Base wrench by momentum").
+// Status and NaN outputs as delta_dynamics at a pose: invalid_input for non-finite inputs
+// or an inertia validate rejects, singular where its Newton-Euler is (J_q_i ~ 0, rod
+// directions or couple axes coplanar), invalid_input when the wrench overflows.
+Status delta_base_wrench(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& theta_dot,
+                         const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
+                         Vec3& force_D, Vec3& torque_D);
+// The same without the input checks, for a caller whose m passed validate and whose
+// theta_dot, theta_ddot, a_D are finite (the CTF: its parameters are checked once, by
+// validate(CtfParams)). A non-finite gravity_D still gives invalid_input (every mass is
+// > 0, so it reaches the force).
+Status delta_base_wrench_unchecked(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                                   const Vec3& theta_dot, const Vec3& theta_ddot, const Vec3& a_D,
+                                   const Vec3& gravity_D, DeltaModel model, Vec3& force_D, Vec3& torque_D);
+
+// The actuator torques of the lumped and thesis variants (delta_dynamics' tau for them) at a
+// pose by virtual work: with massless rods the rod forces do no work on the closed chains, so
+//   tau_i = I1' thetaddot_i - (m1' l1c'/L) (g_D . e_i) + (J^T M' (a_D - g_D))_i
+// with the lumped bodies (primes: m1' = m1 + m2/2 with its CoM and I1' moved accordingly,
+// M' = mp + m_payload + 3 m2/2), e_i = d elbow_i / d theta_i, J = J_p^-1 J_q. Status and NaN
+// outputs as delta_base_wrench.
+Status delta_lumped_torques(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                            const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, Vec3& tau);
+
 // Wrench about the D origin transferred to the vehicle's centre of mass, body
 // frame: D axes are parallel to B (docs/conventions.md), r_BD is D's origin in B.
 //   force_B = force_D,  torque_B = torque_D + r_BD x force_D
@@ -112,12 +152,13 @@ Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, 
 // actuator torques are linear in the payload mass,
 //   tau(theta; m) = tau_arm(theta) + m s(theta),   s = -J(theta)^T g_D,
 // tau_arm = delta_dynamics' torques at rest with the payload taken out of m (virtual work:
-// the payload's weight m g_D on the platform, pdot = J thetadot). g_D is the gravity the
+// the payload's weight m g_D on the platform, pdot = J thetadot). At rest the lumped bodies
+// are exact for every variant, so tau_arm is delta_lumped_torques' at rest, whatever model. g_D is the gravity the
 // arm feels in D (the airframe's tilt and, in an accelerating airframe, minus its
 // acceleration). The payload's offset from the platform centre is absent: the platform
 // only translates, its moment goes to the parallelograms as couples about u_i x s^_i,
 // perpendicular to every hinge axis u_i, so no servo feels it. Status of delta_pose /
-// delta_jacobian / delta_dynamics; outputs NaN unless ok.
+// delta_jacobian / delta_lumped_torques (delta_dynamics' at rest); outputs NaN unless ok.
 Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, const Vec3& gravity_D,
                          DeltaModel model, Vec3& tau_arm, Vec3& s);
 

@@ -68,8 +68,9 @@ Status delta_arm_wrench(const CtfParams& p, const Vec3& th, const Vec3& thd, con
 namespace {
 // delta_arm_wrench at a pose; checked: the inertia and the inputs checked by delta_base_wrench
 // (else p.inertia passed validate, as the CTF's parameters have)
+template <bool checked>
 Status arm_wrench_at(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd, const Vec3& g_B,
-                     Vec3& force_B, Vec3& torque_B, bool checked) {
+                     Vec3& force_B, Vec3& torque_B) {
   torque_B.setZero();
   force_B.setZero();
   Vec3 vD, aD;
@@ -78,8 +79,10 @@ Status arm_wrench_at(const CtfParams& p, const DeltaPose& pose, const Vec3& thd,
   // the wrench by momentum (delta_dynamics' force_D and torque_D); D axes parallel to B:
   // gravity_D = gravity_B
   Vec3 fD, tD;
-  st = checked ? delta_base_wrench(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD)
-               : delta_base_wrench_unchecked(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD);
+  if constexpr (checked)
+    st = delta_base_wrench(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD);
+  else
+    st = delta_base_wrench_unchecked(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD);
   if (st != Status::ok) return st;
   // torque_B = torque_D + r_BD x force_D
   delta_wrench_to_body(fD, tD, p.mount_B, force_B, torque_B);
@@ -89,7 +92,7 @@ Status arm_wrench_at(const CtfParams& p, const DeltaPose& pose, const Vec3& thd,
 
 Status delta_arm_wrench(const CtfParams& p, const DeltaPose& pose, const Vec3& thd, const Vec3& thdd,
                         const Vec3& g_B, Vec3& force_B, Vec3& torque_B) {
-  return arm_wrench_at(p, pose, thd, thdd, g_B, force_B, torque_B, true);
+  return arm_wrench_at<true>(p, pose, thd, thdd, g_B, force_B, torque_B);
 }
 
 DQ_COLD Status validate(const CtfParams& p) {
@@ -146,8 +149,8 @@ void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
   } else {
     o.status = delta_pose(p.geom, o.theta, pose);
     if (o.status == Status::ok)
-      o.status = arm_wrench_at(p, pose, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B,
-                               false);  // p.inertia passed validate(CtfParams)
+      // p.inertia passed validate(CtfParams): not checked again
+      o.status = arm_wrench_at<false>(p, pose, o.theta_dot, o.theta_ddot, in.gravity_B, o.force_arm_B, o.torque_arm_B);
     if (o.status == Status::ok) o.platform_D = pose.p_D;
   }
   if (o.status != Status::ok || !o.torque_arm_B.allFinite()) {
@@ -165,7 +168,7 @@ void ctf_update_into(const CtfParams& p, CtfState& s, const ArmReactionModel& ex
                         ? delta_fk(p.geom, o.theta, pD, false) == Status::ok &&
                               delta_inertia_cancellation(p.geom, p.inertia, pD, in.accel_B, Mat3::Identity(), tauI,
                                                          false) == Status::ok
-                        : delta_inertia_cancellation(p.inertia, pose, in.accel_B, tauI) == Status::ok;
+                        : delta_inertia_cancellation_unchecked(p.inertia, pose, in.accel_B, tauI) == Status::ok;
     if (ok)
       for (int i = 0; i < 3; ++i) o.torque_inertia_B -= tauI[i] * hinge_axis(i);
   }

@@ -36,7 +36,7 @@ struct Bodies {
 };
 
 Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
-  Bodies b{};
+  Bodies b;  // (every field set below)
   if (model == DeltaModel::full) {
     b.m1 = m.upper_arm_mass;
     b.l1c = m.upper_arm_com;
@@ -264,57 +264,108 @@ Status pose_check(const DeltaGeometry& g, const DeltaPose& pose) {
   return Status::ok;
 }
 
-// Actuator torque of arm i for the lumped bodies b (massless rods) by virtual work:
+// Actuator torque of arm i for the lumped bodies (massless rods) by virtual work:
 //   tau_i = I1 thetaddot_i - m1 (l1c/L) (g . e_i) + (J^T M (a - g))_i,
-// (J^T F)_i = J_q_i (J_p^-T F)_i, J_p^-T's row i J_p^-1's column i; mk = m1 l1c / L, fa = M (a - g).
-inline real lumped_tau(const DeltaPose& pose, int i, real I1, real mk, const Vec3& e1, real tdd, const Vec3& gv,
-                       const Vec3& fa) {
-  return I1 * tdd - mk * gv.dot(e1) + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
+// m1 (l1c/L) e_i = n1 (-s r_i - c z) with n1 = m1 l1c; (J^T F)_i = J_q_i (J_p^-T F)_i, J_p^-T's
+// row i J_p^-1's column i; fa = M (a - g).
+inline real lumped_tau(const DeltaPose& pose, int i, real I1, real n1, real tdd, const Vec3& gv, const Vec3& fa) {
+  const real c = pose.cos_theta[i], s = pose.sin_theta[i];
+  const real ge = -s * (kDeltaCos[i] * gv.x() + kDeltaSin[i] * gv.y()) - c * gv.z();
+  return I1 * tdd - n1 * ge + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
+}
+
+// The bodies of bodies_of without its divisions: the upper arm's first moment about its
+// hinge m1 l1c for its CoM, the platform group's first moment for its CoM.
+struct Moments {
+  real m1, m1l1c, I1, m2, I2, M;
+  Vec3 Mc_off;  // M (c_p - p) = m_payload offset
+};
+inline Moments moments_of(const DeltaInertia& m, real L, DeltaModel model) {
+  Moments b;
+  b.Mc_off = m.payload_mass * m.payload_offset;
+  if (model == DeltaModel::full) {
+    b.m1 = m.upper_arm_mass;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com;
+    b.I1 = m.upper_arm_inertia;
+    b.m2 = m.lower_link_mass;
+    b.I2 = m.lower_link_inertia;
+    b.M = m.platform_mass + m.payload_mass;
+  } else {
+    const real h = m.lower_link_mass / 2;
+    b.m1 = m.upper_arm_mass + h;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com + h * L;
+    b.I1 = m.upper_arm_inertia + h * L * L;
+    b.m2 = 0;
+    b.I2 = 0;
+    b.M = m.platform_mass + m.payload_mass + 3 * h;
+  }
+  return b;
 }
 
 // The base wrench by momentum (docs/dynamics.md, "Base wrench by momentum"), at a pose that
 // passed pose_check, for inertia m that passed validate:
 //   force_D  = sum_b m_b (g - a_b)
-//   torque_D = sum_b c_b x m_b g - dH_O/dt
-// per arm, upper arm about its fixed hinge: B x m1 (g - a1) + m1 (l1c/L) (E - B) x g - I1 thetaddot u;
-// rod (full only): c2 x m2 (g - a2) - I2 s x sddot / l^2; platform group: c_p x M (g - a).
+//   torque_D = sum_b c_b x m_b g - dH_O/dt = S x g - dH_O/dt,  S = sum_b m_b c_b
+// In arm i's plane (r_i, z) the elbow's acceleration is Edd_i = L (alpha_i r_i + beta_i z),
+//   alpha_i = -(s thetaddot + c thetadot^2),  beta_i = s thetadot^2 - c thetaddot,
+// so with r_i x z = -u_i and n1 = m1 l1c the upper arm's first moment about its hinge:
+//   upper arm:  m1 c1_i = (m1 R + n1 c) r_i - n1 s z,  m1 a1_i = n1 (alpha_i r_i + beta_i z),
+//               dH_O/dt = B_i x m1 a1_i + I1 thetaddot_i u_i = (I1 thetaddot_i - R n1 beta_i) u_i
+//   rod (full): m2 c2_i = 2 h_i, h_i = (m2/4)(E_i + P_i),  m2 a2_i = (m2/2)(Edd_i + a),
+//               dH_O/dt = c2 x m2 a2 + I2 s x (a - Edd)/l^2 = (h - q) x Edd_i + (h + q) x a,
+//               q_i = (I2/l^2) s_i
+//   platform group: M c_p = M p + m_payload offset,  dH_O/dt = M c_p x a
+// The "x a" terms are summed into one cross product, the weights into one.
 // thesis: the lumped force and -sum_i tau_i u_i (tau by virtual work, lumped_tau).
 Status wrench_at(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& thd,
                  const Vec3& thdd, const Vec3& a_D, const Vec3& gv, DeltaModel model, Vec3& force_D,
                  Vec3& torque_D) {
-  const real L = g.upper_arm;
-  const Bodies b = bodies_of(m, L, model);
-  const real k1 = b.l1c / L, mk = b.m1 * k1;
+  const real L = g.upper_arm, R = g.base_radius;
+  const Moments b = moments_of(m, L, model);
   const bool full = model == DeltaModel::full, thesis = model == DeltaModel::thesis;
-  const Vec3 fM = b.M * (gv - a_D);  // the platform group's weight minus M a
-  Vec3 F = fM;
-  Vec3 T = thesis ? Vec3(Vec3::Zero()) : Vec3((pose.p_D + b.c_off).cross(fM));
+  const real h2L = b.m2 / 2 * L;  // rod: m2 a2 = (m2/2)(Edd + a), 0 unless full
+  const real m2_4 = b.m2 / 4;
   const real I2_l2 = full ? b.I2 / (g.lower_arm * g.lower_arm) : real(0);
+  const real n1 = b.m1l1c, m1R = b.m1 * R, n1R = n1 * R;
+  const real kE = n1 + h2L;  // the arm's m a: kE (alpha r + beta z) + ...
+  const real M_a = b.M + 3 * (b.m2 / 2);  // ... + M_a a
+  const Vec3 Mc = b.M * pose.p_D + b.Mc_off;  // the platform group's first moment
+  Vec3 S = Mc, A = Mc;  // first moment; sum of the vectors crossed with a
+  Vec3 Ma_E = Vec3::Zero();  // sum_i kE (alpha_i r_i + beta_i z)
+  Vec3 T = Vec3::Zero();  // minus the terms of dH_O/dt not in A x a
+  const Vec3 fa = b.M * (a_D - gv);  // thesis: the platform group's M (a - g)
   for (int i = 0; i < 3; ++i) {
     const real c = pose.cos_theta[i], s = pose.sin_theta[i];
     const real td = thd[i], tdd = thdd[i];
-    const Vec3 r = radial(i), u = hinge_axis(i);
-    const Vec3 e1 = L * (-s * r - c * Vec3::UnitZ());  // d E / d theta
-    const Vec3 e2 = L * (-c * r + s * Vec3::UnitZ());  // d^2 E / d theta^2 = B - E
-    const Vec3 Edd = e1 * tdd + e2 * (td * td);
-    const Vec3 f1 = b.m1 * (gv - k1 * Edd);  // upper arm: m1 (g - a1)
-    F += f1;
+    const real rx = kDeltaCos[i], ry = kDeltaSin[i];  // r_i; u_i = (-ry, rx, 0)
+    const real td2 = td * td;
+    const real alpha = -(s * tdd + c * td2), beta = s * td2 - c * tdd;
+    const real ka = kE * alpha;
+    Ma_E += Vec3(ka * rx, ka * ry, kE * beta);
     if (thesis) {
       // eq. 3.9: the reaction of the actuator torques on the stators
-      T -= lumped_tau(pose, i, b.I1, mk, e1, tdd, gv, -fM) * u;
+      T -= lumped_tau(pose, i, b.I1, n1, tdd, gv, fa) * Vec3(-ry, rx, 0);
       continue;
     }
-    const Vec3 B = g.base_radius * r;
-    // c1 x m1 g - B x m1 a1 - I1 thetaddot u, c1 - B = (l1c/L)(E - B) = -(l1c/L) e2
-    T += B.cross(f1) - mk * e2.cross(gv) - (b.I1 * tdd) * u;
+    // upper arm
+    const real ar = m1R + n1 * c;
+    S += Vec3(ar * rx, ar * ry, -n1 * s);
+    const real w = b.I1 * tdd - n1R * beta;
+    T -= w * Vec3(-ry, rx, 0);
     if (full) {
       const Vec3 si = pose.parts.Jp.row(i).transpose();  // P_i - E_i
-      const Vec3 f2 = b.m2 * (gv - (Edd + a_D) / 2);
-      F += f2;
-      const Vec3 c2 = pose.p_D + g.platform_radius * r - si / 2;  // (E_i + P_i) / 2
-      T += c2.cross(f2) - I2_l2 * si.cross(a_D - Edd);
+      const real ep = R + L * c + g.platform_radius;    // E_i + P_i = p + ep r_i - L s z
+      const Vec3 EP(pose.p_D.x() + ep * rx, pose.p_D.y() + ep * ry, pose.p_D.z() - L * s);
+      const Vec3 h = m2_4 * EP, q = I2_l2 * si;
+      const real La = L * alpha;
+      S += 2 * h;
+      A += h + q;
+      T -= (h - q).cross(Vec3(La * rx, La * ry, L * beta));
     }
   }
+  const real Mtot = b.M + 3 * (b.m1 + b.m2);
+  const Vec3 F = Mtot * gv - M_a * a_D - Ma_E;
+  if (!thesis) T += S.cross(gv) - A.cross(a_D);
   // Finite inputs can still overflow: out of the domain, not a finite answer.
   if (!(F.allFinite() && T.allFinite())) {
     force_D.setConstant(kNaN);
@@ -359,16 +410,10 @@ Status delta_lumped_torques(const DeltaGeometry& g, const DeltaInertia& m, const
     return Status::invalid_input;
   const Status sg = pose_check(g, pose);
   if (sg != Status::ok) return sg;
-  const real L = g.upper_arm;
-  const Bodies b = bodies_of(m, L, DeltaModel::lumped);
-  const real mk = b.m1 * (b.l1c / L);
+  const Moments b = moments_of(m, g.upper_arm, DeltaModel::lumped);
   const Vec3 fa = b.M * (a_D - gravity_D);
   Vec3 t;
-  for (int i = 0; i < 3; ++i) {
-    const real c = pose.cos_theta[i], s = pose.sin_theta[i];
-    const Vec3 e1 = L * (-s * radial(i) - c * Vec3::UnitZ());
-    t[i] = lumped_tau(pose, i, b.I1, mk, e1, theta_ddot[i], gravity_D, fa);
-  }
+  for (int i = 0; i < 3; ++i) t[i] = lumped_tau(pose, i, b.I1, b.m1l1c, theta_ddot[i], gravity_D, fa);
   if (!t.allFinite()) return Status::invalid_input;
   tau = t;
   return Status::ok;
@@ -459,6 +504,11 @@ Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, 
     tau_I.setConstant(kNaN);
     return Status::invalid_input;
   }
+  return delta_inertia_cancellation_unchecked(m, pose, a_D, tau_I);
+}
+
+Status delta_inertia_cancellation_unchecked(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D,
+                                            Vec3& tau_I) {
   Mat3 J;
   const Status sj = delta_jacobian(pose, J);
   if (sj != Status::ok) {

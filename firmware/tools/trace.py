@@ -132,8 +132,8 @@ STAGES = [
     ("attitude cascade (besides the PIDs)", re.compile(r"attitude_update|wrap_pi")),
     ("position loop (besides the PIDs)", re.compile(r"position_update|com_hold")),
     ("L1, two axes", re.compile(r"l1_")),
-    ("Delta dynamics (Newton-Euler)", re.compile(r"dynamics_at|delta_dynamics|DeltaInertia|delta_wrench_to_body|"
-                                                 r"bodies_of")),
+    ("Delta dynamics (base wrench by momentum)", re.compile(r"dynamics_at|delta_dynamics|DeltaInertia|delta_wrench_to_body|"
+                                                            r"bodies_of|(?<!arm_)wrench_at|pose_check|lumped_t")),
     ("inertia cancellation", re.compile(r"inertia_cancellation")),
     ("CTF: servo model, pose, platform motion", re.compile(r"ctf_update|servo_update|delta_pose|fk_point|fk_from|"
                                                             r"delta_platform_motion|delta_arm_wrench|delta_jacobian|"

@@ -169,6 +169,10 @@ Status delta_inertia_cancellation(const DeltaGeometry& g, const DeltaInertia& m,
 // The same at a pose (delta_pose) with the platform's acceleration already in D, a_D:
 // tau_I = J^T (mp + m_payload) a_D; singular where delta_jacobian is.
 Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D, Vec3& tau_I);
+// The same without the input checks, for a caller whose m passed validate and whose a_D is
+// finite (the CTF, its parameters checked by validate(CtfParams)).
+Status delta_inertia_cancellation_unchecked(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D,
+                                            Vec3& tau_I);
 
 }  // namespace DQ_PRECISION_NS
 }  // namespace dq

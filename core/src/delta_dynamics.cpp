@@ -268,10 +268,12 @@ Status pose_check(const DeltaGeometry& g, const DeltaPose& pose) {
 //   tau_i = I1 thetaddot_i - m1 (l1c/L) (g . e_i) + (J^T M (a - g))_i,
 // m1 (l1c/L) e_i = n1 (-s r_i - c z) with n1 = m1 l1c; (J^T F)_i = J_q_i (J_p^-T F)_i, J_p^-T's
 // row i J_p^-1's column i; fa = M (a - g).
+// g . e_i / L = g . (-s r_i - c z)
+inline real g_dot_e(const DeltaPose& pose, int i, const Vec3& gv) {
+  return -pose.sin_theta[i] * (kDeltaCos[i] * gv.x() + kDeltaSin[i] * gv.y()) - pose.cos_theta[i] * gv.z();
+}
 inline real lumped_tau(const DeltaPose& pose, int i, real I1, real n1, real tdd, const Vec3& gv, const Vec3& fa) {
-  const real c = pose.cos_theta[i], s = pose.sin_theta[i];
-  const real ge = -s * (kDeltaCos[i] * gv.x() + kDeltaSin[i] * gv.y()) - c * gv.z();
-  return I1 * tdd - n1 * ge + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
+  return I1 * tdd - n1 * g_dot_e(pose, i, gv) + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
 }
 
 // The bodies of bodies_of without its divisions: the upper arm's first moment about its
@@ -460,20 +462,27 @@ Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Ve
   DeltaPose pose;
   Status st = delta_pose(g, theta, pose);
   if (st != Status::ok) return st;
-  Mat3 J;
-  st = delta_jacobian(pose, J);
-  if (st != Status::ok) return st;
+  if (pose.jacobian != Status::ok) return pose.jacobian;  // delta_jacobian's verdict
   DeltaInertia arm = m;
   arm.payload_mass = 0;
   arm.payload_offset.setZero();
-  // at rest the lumped bodies are exact for every variant (the weight of a uniform link acts
-  // at its middle, whose virtual displacement is the mean of its ends'): virtual work
-  (void)model;
-  Vec3 t;
-  st = delta_lumped_torques(g, arm, pose, Vec3::Zero(), Vec3::Zero(), gravity_D, t);
+  if (validate(arm) != Status::ok) return Status::invalid_input;
+  st = pose_check(g, pose);
   if (st != Status::ok) return st;
+  // at rest the lumped bodies are exact for every variant (the weight of a uniform link acts
+  // at its middle, whose virtual displacement is the mean of its ends'): by virtual work
+  //   s_i = -(J^T g)_i = -J_q_i (J_p^-1 column i . g),  tau_arm_i = M' s_i - m1' (l1c'/L) (g . e_i)
+  // (delta_lumped_torques at rest; primes: the lumped bodies without the payload)
+  (void)model;
+  const Moments b = moments_of(arm, g.upper_arm, DeltaModel::lumped);
+  Vec3 sv, t;
+  for (int i = 0; i < 3; ++i) {
+    sv[i] = -pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(gravity_D);
+    t[i] = b.M * sv[i] - b.m1l1c * g_dot_e(pose, i, gravity_D);
+  }
+  if (!(sv.allFinite() && t.allFinite())) return Status::singular;  // J not finite
   tau_arm = t;
-  s = -(J.transpose() * gravity_D);
+  s = sv;
   return Status::ok;
 }
 
@@ -509,13 +518,16 @@ Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, 
 
 Status delta_inertia_cancellation_unchecked(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D,
                                             Vec3& tau_I) {
-  Mat3 J;
-  const Status sj = delta_jacobian(pose, J);
-  if (sj != Status::ok) {
+  // J^T F without forming J = J_p^-1 J_q: (J^T F)_i = J_q_i (J_p^-1 column i . F); singular
+  // where delta_jacobian is (the pose's verdict, or a J that is not finite)
+  const Vec3 F_I = (m.platform_mass + m.payload_mass) * a_D;
+  Vec3 t;
+  for (int i = 0; i < 3; ++i) t[i] = pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(F_I);
+  if (pose.jacobian != Status::ok || !t.allFinite()) {
     tau_I.setConstant(kNaN);
-    return sj;
+    return Status::singular;
   }
-  tau_I = inertia_torques(m, J, a_D);
+  tau_I = t;
   return Status::ok;
 }
 

@@ -177,3 +177,30 @@ def test_parameters_carry_units_and_sources():
     for obj in (dq.DeltaInertia(), dq.SerialArm()):
         for row in describe(obj):
             assert row["unit"] and row["source"], row
+
+
+def test_ctf_step_is_the_checked_wrench_and_refuses_bad_parameters():
+    """The CTF step (its parameters not checked again per step) gives the checked arm
+    reaction's torque at its predicted joint state; the binding refuses parameters that
+    ctf_validate rejects, by name, and the checked reaction says invalid_input."""
+    from deltaquad import _core
+
+    p = _core.reference_flight_controller_params().ctf
+    s = _core.CtfState()
+    i = _core.CtfInput()
+    i.theta_cmd = np.array([0.3, 0.5, 0.2])
+    i.gravity_B = np.array([0.4, -0.2, -9.8])
+    i.accel_B = np.zeros(3)
+    for _ in range(20):
+        o = _core.ctf_update(p, s, i, 0.002)
+        assert o.status == _core.Status.ok
+        st, T = _core.ctf_arm_reaction(p, o.theta, o.theta_dot, o.theta_ddot, i.gravity_B)
+        assert st == _core.Status.ok
+        np.testing.assert_array_equal(T, o.torque_arm_B)
+    m = p.inertia
+    m.platform_mass = -1.0
+    p.inertia = m
+    with pytest.raises(ValueError, match=r"CtfParams\.inertia"):
+        _core.ctf_update(p, s, i, 0.002)
+    st, T = _core.ctf_arm_reaction(p, o.theta, o.theta_dot, o.theta_ddot, i.gravity_B)
+    assert st == _core.Status.invalid_input

@@ -1,5 +1,6 @@
 #include "dq/ctf.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
 
@@ -84,8 +85,9 @@ Status arm_wrench_at(const CtfParams& p, const DeltaPose& pose, const Vec3& thd,
   else
     st = delta_base_wrench_unchecked(p.geom, p.inertia, pose, thd, thdd, aD, g_B, p.model, fD, tD);
   if (st != Status::ok) return st;
-  // torque_B = torque_D + r_BD x force_D
-  delta_wrench_to_body(fD, tD, p.mount_B, force_B, torque_B);
+  // delta_wrench_to_body, inline: torque_B = torque_D + r_BD x force_D
+  force_B = fD;
+  torque_B = tD + p.mount_B.cross(fD);
   return Status::ok;
 }
 }  // namespace

@@ -319,7 +319,11 @@ inline Moments moments_of(const DeltaInertia& m, real L, DeltaModel model) {
 //   platform group: M c_p = M p + m_payload offset,  dH_O/dt = M c_p x a
 // The "x a" terms are summed into one cross product, the weights into one.
 // thesis: the lumped force and -sum_i tau_i u_i (tau by virtual work, lumped_tau).
-Status wrench_at(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& thd,
+// (one caller, delta_base_wrench_unchecked: inlined there, no call per step)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+inline Status wrench_at(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& thd,
                  const Vec3& thdd, const Vec3& a_D, const Vec3& gv, DeltaModel model, Vec3& force_D,
                  Vec3& torque_D) {
   const real L = g.upper_arm, R = g.base_radius;

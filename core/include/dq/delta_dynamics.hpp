@@ -35,7 +35,9 @@
 //   c1_i x m1 g - B_i x m1 a1_i = B_i x m1 (g - a1_i) + m1 (l1c/L) (E_i - B_i) x g;
 // rod: m2 at (E_i + P_i)/2, a2_i = (Edd_i + a)/2, dH_c/dt = I2 wdot_i = I2 s_i x sddot_i / l^2;
 // platform group: M at c_p = p + c_off, translating (a). No 3x3 solve: the tensions and
-// couples are not needed for the wrench. The tests check both routes agree to 1e-12 of
+// couples are not needed for the wrench. As computed, the weights' moments are one cross
+// product S x g (S = sum_b m_b c_b) and the terms in the platform's acceleration one more
+// (delta_dynamics.cpp, wrench_at). The tests check both routes agree to 1e-12 of
 // the wrench's scale (double) and the momentum route against finite differences of the
 // momentum along a trajectory.
 //

@@ -24,6 +24,10 @@ from collections import Counter, defaultdict
 
 _IN = re.compile(r"^0x([0-9a-f]+):\s+([0-9a-f]{4}(?: [0-9a-f]{4})?)\s+(\S+)\s*(.*)$")
 _TRACE = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/[0-9a-f]+/([0-9a-f]+)\] ?(.*)$")
+# QEMU logs a block's "Trace" line on entry; when it then leaves the block before its first
+# instruction (an icount deadline or an interrupt request checked at the block's start) it
+# logs this line, and the block runs again later: the entry just logged did not execute.
+_STOPPED = re.compile(r"^Stopped execution of TB chain before 0x[0-9a-f]+ \[([0-9a-f]+)\]")
 
 
 def insn_cycles(mnem: str, ops: str) -> int:
@@ -79,6 +83,7 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
     steps = []
     cur = None
     prev_last = None  # (pc, size) of the last instruction of the previous block
+    last = None  # (pc, what it added, prev_last before it) of the block last logged
     with open(log_path, errors="replace") as f:
         for line in f:
             if line.startswith("IN:"):
@@ -92,6 +97,18 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
                     continue
             t = _TRACE.match(line)
             if not t:
+                stop = _STOPPED.match(line)
+                if stop and last is not None and last[0] == int(stop.group(1), 16):
+                    # the block last logged did not run: its counts and its branch penalty undone
+                    _, counted, prev_last = last
+                    if counted is not None and cur is counted[0]:
+                        _, sym_c, n_c, cyc_c, dbl_c = counted
+                        cur["double"] -= dbl_c
+                        cur["insns"] -= n_c
+                        cur["cycles"] -= cyc_c
+                        cur["func"][sym_c] -= n_c
+                        cur["func_cycles"][sym_c] -= cyc_c
+                    last = None
                 continue
             pc, cf, sym = int(t.group(1), 16), t.group(2), t.group(3).strip()
             key = (pc, cf)
@@ -106,18 +123,22 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
             elif sym == end_sym and cur is not None:
                 steps.append(cur)
                 cur = None
+            counted = None
             if cur is not None:
+                n_b, cyc_b, dbl_b = 0, 0, 0
                 if prev_last is not None and prev_last[0] + prev_last[1] != pc:
-                    cur["cycles"] += 2  # the previous block ended in a taken branch
-                    cur["func_cycles"][sym or "?"] += 2
+                    cyc_b += 2  # the previous block ended in a taken branch
                 for _, _, mn, ops in insns:
-                    c = insn_cycles(mn, ops)
-                    cur["insns"] += 1
-                    cur["cycles"] += c
-                    cur["func"][sym or "?"] += 1
-                    cur["func_cycles"][sym or "?"] += c
-                    if _is_float_double(mn, ops):
-                        cur["double"] += 1
+                    n_b += 1
+                    cyc_b += insn_cycles(mn, ops)
+                    dbl_b += _is_float_double(mn, ops)
+                cur["double"] += dbl_b
+                cur["insns"] += n_b
+                cur["cycles"] += cyc_b
+                cur["func"][sym or "?"] += n_b
+                cur["func_cycles"][sym or "?"] += cyc_b
+                counted = (cur, sym or "?", n_b, cyc_b, dbl_b)
+            last = (pc, counted, prev_last)
             prev_last = (insns[-1][0], insns[-1][1])
     return steps
 

@@ -260,6 +260,35 @@ def test_the_step_calls_the_float_kernels_not_newlib(fw):
     assert set().union(*(calls[f] for f in kernels)) & libm <= {"sinf", "cosf"}
 
 
+def test_the_trace_does_not_count_a_block_qemu_stopped_before(tmp_path):
+    # QEMU logs a block's entry, then "Stopped execution of TB chain before" it when it
+    # leaves before the block's first instruction (an icount deadline, an interrupt): the
+    # block runs again afterwards and is counted once, with one taken-branch penalty.
+    import trace as tr
+
+    def block(pc, sym, insns):
+        lines = ["----------------", f"IN: {sym}"]
+        for i, (code, text) in enumerate(insns):
+            lines.append(f"0x{pc + 4 * i:08x}:  {code}  {text}")
+        return lines + [""]
+
+    def entry(pc, sym):
+        return f"Trace 0: 0x7f0000000000 [00800400/{pc:08x}/00000010/ff020200] {sym}"
+
+    body = [("ee20 0a20", "vmul.f32 s0, s0, s1"), ("ed90 0a00", "vldr     s0, [r0]"), ("e7fe", "b        #0x0")]
+    log = block(0x100, "begin", [("bf00", "nop")]) + [entry(0x100, "begin")]
+    log += block(0x200, "work", body) + [entry(0x200, "work")]
+    log += [entry(0x200, "work"), "Stopped execution of TB chain before 0x7f0000000000 [00000200] work"]
+    log += [entry(0x200, "work")]
+    log += block(0x300, "end", [("bf00", "nop")]) + [entry(0x300, "end")]
+    path = tmp_path / "t.log"
+    path.write_text("\n".join(log) + "\n")
+    (step,) = tr.analyse(path, begin_sym="begin", end_sym="end")
+    # work ran twice: 2 x (3 instructions, 1 + 2 + 1 cycles, +2 for the branch into it)
+    assert step["func"]["work"] == 6 and step["func_cycles"]["work"] == 2 * (4 + 2)
+    assert step["insns"] == 1 + 6
+
+
 def test_the_cost_report_puts_each_function_in_its_stage():
     import trace as tr
 

@@ -89,29 +89,26 @@ inline bool ik_arm(const DeltaGeometry& g, int i, const Vec3& p_D, real& theta_i
   return true;
 }
 
-inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real passive_bound) {
-  for (int i = 0; i < 3; ++i) {
-    if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (!(std::fabs(y_local[i]) <= passive_bound)) return Status::passive_limit;
-  }
-  return Status::ok;
-}
-
 inline real passive_bound(const DeltaGeometry& g);
 
-// The same verdicts, the bound l sin(passive_max) made only when a joint is beyond 0.63 l x
-// (x = passive_max): below that every joint is within it, as sin(x) >= 2x/pi on [0, pi/2]
-// (2/pi = 0.6366: a margin far beyond float rounding).
-inline Status limits_status_lazy(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local) {
+// Joint limits, then |y_local| <= pbound. pbound < 0: the bound
+// l sin(passive_max) made only when a joint is beyond 0.63 l x (x = passive_max): below that
+// every joint is within it, as sin(x) >= 2x/pi on [0, pi/2] (2/pi = 0.6366: a margin far
+// beyond float rounding), so the verdicts are those with the bound made first.
+inline Status limits_status(const DeltaGeometry& g, const Vec3& theta, const Vec3& y_local, real pbound) {
   for (int i = 0; i < 3; ++i) {
     if (!(theta[i] >= g.theta_min && theta[i] <= g.theta_max)) return Status::joint_limit;
   }
-  const real lx = g.lower_arm * g.passive_max;
+  real bound = pbound;
+  if (bound < 0) {
+    const real within = real(0.63) * (g.lower_arm * g.passive_max);
+    bool all_within = true;
+    for (int i = 0; i < 3; ++i) all_within = all_within && std::fabs(y_local[i]) <= within;  // (NaN: not)
+    if (all_within) return Status::ok;
+    bound = passive_bound(g);
+  }
   for (int i = 0; i < 3; ++i) {
-    const real y = std::fabs(y_local[i]);
-    if (!(y <= real(0.63) * lx)) return limits_status(g, theta, y_local, passive_bound(g));  // (NaN too)
+    if (!(std::fabs(y_local[i]) <= bound)) return Status::passive_limit;
   }
   return Status::ok;
 }
@@ -145,7 +142,7 @@ inline bool lower_assembly(const DeltaGeometry& g, const Vec3& p_D, const real* 
   return n.z() > 0 ? side <= tol : side >= -tol;
 }
 
-// pbound < 0: the passive bound made only when a joint needs it (limits_status_lazy).
+// pbound < 0: the passive bound made only when a joint needs it (limits_status).
 inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, bool check_limits, real pbound) {
   Vec3 y_local;
   real c[3], s[3];
@@ -171,7 +168,7 @@ inline Status ik_point(const DeltaGeometry& g, const Vec3& p_D, Vec3& theta, boo
     return Status::unreachable;
   }
   if (!check_limits) return Status::ok;
-  return pbound < 0 ? limits_status_lazy(g, theta, y_local) : limits_status(g, theta, y_local, pbound);
+  return limits_status(g, theta, y_local, pbound);
 }
 
 // Sphere centres C_i = elbow_i - Rz(phi_i)[r, 0, 0] and their trilateration.

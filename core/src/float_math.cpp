@@ -10,6 +10,7 @@ namespace {
 // pi/2 split for Cody-Waite reduction: kP1 has 8 significant bits and kP2 11, so k kP1
 // and k kP2 are exact for |k| < 2^13 (|x| <= 8192)
 constexpr float kReduceMax = 8192.0f;
+constexpr float kNoReduce = 0.78f;
 constexpr float kTwoOverPi = 6.366197466850281e-01f;
 constexpr float kP1 = 1.5703125f;
 constexpr float kP2 = 4.837512969970703e-04f;
@@ -40,17 +41,27 @@ inline float atan01(float t) {
   for (int k = 7; k >= 0; --k) p = kA[k] + z * p;
   return t + t * z * p;
 }
+
+// sin r and cos r on |r| <= pi/4
+inline void sincos_poly(float r, float& s, float& c) {
+  const float z = r * r;
+  s = r + r * z * (kS1 + z * (kS2 + z * kS3));
+  c = (1.0f - 0.5f * z) + z * z * (kC1 + z * (kC2 + z * kC3));
+}
 }  // namespace
 
 void sincos(float x, float& s, float& c) {
-  if (!(std::fabs(x) <= kReduceMax)) return sincos_libm(x, s, c);  // large, infinite or NaN
+  const float ax = std::fabs(x);
+  // |x| < 0.78: the nearest quadrant is 0 (|x 2/pi| < 0.4966, so k = 0 below) and the
+  // reduction gives r = x exactly: the same values without it (attitude angles, joints)
+  if (ax < kNoReduce) return sincos_poly(x, s, c);
+  if (!(ax <= kReduceMax)) return sincos_libm(x, s, c);  // large, infinite or NaN
   const float q = x * kTwoOverPi;
   const int k = static_cast<int>(q + (q >= 0 ? 0.5f : -0.5f));  // nearest quadrant
   const float fk = static_cast<float>(k);
   const float r = ((x - fk * kP1) - fk * kP2) - fk * kP3;
-  const float z = r * r;
-  const float sr = r + r * z * (kS1 + z * (kS2 + z * kS3));
-  const float cr = (1.0f - 0.5f * z) + z * z * (kC1 + z * (kC2 + z * kC3));
+  float sr, cr;
+  sincos_poly(r, sr, cr);
   switch (k & 3) {
     case 0: s = sr; c = cr; break;
     case 1: s = cr; c = -sr; break;

@@ -260,7 +260,8 @@ L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
 }
 
 namespace {
-// The filters of a design in another form (not the flight path of l1_design's: kept small).
+// The filters of a design in another form (not the flight path of l1_design's: kept small):
+// reads o.sigma_m, o.sigma_um, writes o.u_matched, o.u_unmatched.
 DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State& s, L1Output& o) {
   // (loops, not unrolled: z+ = F z + G u, y = H . z+ + D . u)
   real zc[2], zu[5];
@@ -282,46 +283,58 @@ DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State&
 }
 }  // namespace
 
+// x, x_tilde and [s1; s2] are locals (fixed-size expressions: in registers), the outputs
+// stored once at the end: no store to o between the loads of the design's coefficients,
+// so none is loaded again.
 void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o) {
-  o.limited = false;
   const Vec6 x = l1_measured_state(s, in);
   if (!s.primed) {
     s.x_hat = x;  // xh(0) = x0
     s.primed = true;
   }
   // x_tilde = xh - x
-  o.x_tilde = s.x_hat - x;
+  const Vec6 xt = s.x_hat - x;
   // [s1; s2] = -[B_m B_um]^-1 Phi^-1 e^{A Ts} x_tilde   (eq. 4.2)
-  const Vec6 sig = d.K * o.x_tilde;
-  o.sigma_m = sig(0);
-  o.sigma_um = sig.tail<5>();
+  const Vec6 sig = d.K * xt;
+  const real s1 = sig(0);
+  const Vec5 s2 = sig.tail<5>();
   // u_a = -C(s) s1 - C(s) H1^-1 H2 s2   (eq. 4.3)
+  real um, uu;
   if (d.cascade) {
     // chains of first-order sections: z_k+ = F_kk z_k + z_{k-1} + G_k . u, y = z_{n-1}+
-    const real c0 = s.zc[0];
-    s.zc[0] = d.Fc(0, 0) * c0 + d.Gc[0] * o.sigma_m;
-    s.zc[1] = d.Fc(1, 1) * s.zc[1] + c0 + d.Gc[1] * o.sigma_m;
-    o.u_matched = -s.zc[1];
-    real prev = s.zu[0];
-    s.zu[0] = d.Fu(0, 0) * prev + d.Gu.row(0).dot(o.sigma_um);
-    for (int k = 1; k < 5; ++k) {
-      const real zk = s.zu[k];
-      s.zu[k] = d.Fu(k, k) * zk + prev + d.Gu.row(k).dot(o.sigma_um);
-      prev = zk;
-    }
-    o.u_unmatched = -(s.zu[4] + d.Du.dot(o.sigma_um));
+    const real c0 = s.zc[0], c1 = s.zc[1];
+    const real zc0 = d.Fc(0, 0) * c0 + d.Gc[0] * s1;
+    const real zc1 = d.Fc(1, 1) * c1 + c0 + d.Gc[1] * s1;
+    s.zc = Vec2(zc0, zc1);
+    um = -zc1;
+    Vec5 zn;
+    zn[0] = d.Fu(0, 0) * s.zu[0] + d.Gu.row(0).dot(s2);
+    for (int k = 1; k < 5; ++k) zn[k] = d.Fu(k, k) * s.zu[k] + s.zu[k - 1] + d.Gu.row(k).dot(s2);
+    s.zu = zn;
+    uu = -(zn[4] + d.Du.dot(s2));
   } else {
+    o.sigma_m = s1;
+    o.sigma_um = s2;
     dense_filters(d, s, o);
+    um = o.u_matched;
+    uu = o.u_unmatched;
   }
-  real ua = o.u_matched + o.u_unmatched;
-  if (ua > d.u_limit) ua = d.u_limit, o.limited = true;
-  if (ua < -d.u_limit) ua = -d.u_limit, o.limited = true;
-  o.u_a = ua;
+  real ua = um + uu;
+  bool limited = false;
+  if (ua > d.u_limit) ua = d.u_limit, limited = true;
+  if (ua < -d.u_limit) ua = -d.u_limit, limited = true;
   // xh(k+1) = e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2); with [s1; s2] = K x_tilde
   // and Phi [B_m B_um] K = -e^{A Ts}, Phi (B_m s1 + B_um s2) = -e^{A Ts} x_tilde, so
   //   xh(k+1) = e^{A Ts} x + Phi B_r r + Phi B_m u_a
   // (the adaptation resets the prediction onto the measured state; tests/cpp check the two forms)
   s.x_hat = d.eAT * x + d.PhiBr * in.r + d.PhiBm * ua;
+  o.x_tilde = xt;
+  o.sigma_m = s1;
+  o.sigma_um = s2;
+  o.u_matched = um;
+  o.u_unmatched = uu;
+  o.u_a = ua;
+  o.limited = limited;
 }
 
 void l1_commit(const L1Design& d, L1State& s, real u_total) {

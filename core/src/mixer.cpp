@@ -46,20 +46,25 @@ MixerOutput mixer_update(const MixerParams& p, const Mat4& A, const Mat4& Ai, co
   return o;
 }
 
+namespace {
+// A non-finite wrench: idle speeds (out of the step's line)
+DQ_COLD __attribute__((noinline)) void mixer_idle(const QuadParams& q, const Mat4& A, MixerOutput& o) {
+  o = MixerOutput{};
+  o.omega.setConstant(q.omega_min);
+  o.omega_norm = o.omega / q.omega_max;
+  o.wrench_achieved = A * o.omega.cwiseProduct(o.omega);
+  o.saturated = true;
+  o.thrust_limited = true;
+  o.rp_scale = 0;
+  o.yaw_scale = 0;
+}
+}  // namespace
+
+// Every field of o written once, at the end (no default-constructed output copied first).
 void mixer_update_into(const MixerParams& p, const Mat4& A, const Mat4& Ai, const Vec4& wrench, MixerOutput& o) {
   const QuadParams& q = p.quad;
-  o = MixerOutput{};
+  if (!wrench.allFinite()) return mixer_idle(q, A, o);
   const real nmin = q.omega_min * q.omega_min, nmax = q.omega_max * q.omega_max;
-  if (!wrench.allFinite()) {
-    o.omega.setConstant(q.omega_min);
-    o.omega_norm = o.omega / q.omega_max;
-    o.wrench_achieved = A * o.omega.cwiseProduct(o.omega);
-    o.saturated = true;
-    o.thrust_limited = true;
-    o.rp_scale = 0;
-    o.yaw_scale = 0;
-    return;
-  }
   // n = A^-1 u, split into collective, roll/pitch and yaw parts
   const real c0 = Ai(0, 0) * wrench[0];
   Vec4 n_rp = Ai.col(1) * wrench[1] + Ai.col(2) * wrench[2];
@@ -67,18 +72,19 @@ void mixer_update_into(const MixerParams& p, const Mat4& A, const Mat4& Ai, cons
   const real span = nmax - nmin;
   // 1. roll/pitch alone must fit in the band
   const real rp_spread = n_rp.maxCoeff() - n_rp.minCoeff();
-  real c = c0;
+  real c = c0, rp_scale = 1, yaw_scale = 1;
+  bool thrust_limited;
   if (rp_spread > span) {
-    o.rp_scale = span / rp_spread;
-    n_rp *= o.rp_scale;
+    rp_scale = span / rp_spread;
+    n_rp *= rp_scale;
     c = nmin - n_rp.minCoeff();  // centred: fills the band exactly
-    o.thrust_limited = true;
-    o.yaw_scale = 0;
+    thrust_limited = true;
+    yaw_scale = 0;
   } else {
     // 2. collective moved to keep roll/pitch whole
     const real c_lo = nmin - n_rp.minCoeff(), c_hi = nmax - n_rp.maxCoeff();
     c = std::min(std::max(c0, c_lo), c_hi);
-    o.thrust_limited = c != c0;
+    thrust_limited = c != c0;
     // 3. yaw scaled last: largest k in [0,1] with nmin <= c + n_rp + k n_y <= nmax
     // (the smallest ratio num / den, den > 0, chosen by cross-multiplying: one division)
     real num = 1, den = 1;
@@ -99,14 +105,17 @@ void mixer_update_into(const MixerParams& p, const Mat4& A, const Mat4& Ai, cons
         den = b;
       }
     }
-    o.yaw_scale = std::max(real(0), num / den);
+    yaw_scale = std::max(real(0), num / den);
   }
-  Vec4 n = Vec4::Constant(c) + n_rp + o.yaw_scale * n_y;
+  Vec4 n = Vec4::Constant(c) + n_rp + yaw_scale * n_y;
   n = n.cwiseMax(nmin).cwiseMin(nmax);  // rounding only
   o.omega = n.cwiseSqrt();
   o.omega_norm = o.omega * (1 / q.omega_max);
   o.wrench_achieved = A * n;
-  o.saturated = o.thrust_limited || o.rp_scale < 1 || o.yaw_scale < 1;
+  o.rp_scale = rp_scale;
+  o.yaw_scale = yaw_scale;
+  o.thrust_limited = thrust_limited;
+  o.saturated = thrust_limited || rp_scale < 1 || yaw_scale < 1;
 }
 
 real esc_command(real omega, real omega_max, real voltage, real v_nominal) {

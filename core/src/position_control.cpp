@@ -73,7 +73,9 @@ PositionOutput position_update(const PositionParams& p, PositionState& s, const 
   real sn, c;
   sin_cos(in.yaw_ref, sn, c);
   const real fx = c * F.x() + sn * F.y(), fy = -sn * F.x() + c * F.y();
-  o.att_cmd = Vec3(asin_r(-fy / Fn), atan2_r(fx, F.z()), in.yaw_ref);
+  // roll asin(-fy / |F|) as atan2(-fy, sqrt(fx^2 + F_z^2)) (|f'| = |F|): no division, no
+  // arcsine's own square root and division
+  o.att_cmd = Vec3(atan2_r(-fy, std::sqrt(fx * fx + F.z() * F.z())), atan2_r(fx, F.z()), in.yaw_ref);
   return o;
 }
 

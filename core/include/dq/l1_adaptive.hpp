@@ -70,22 +70,26 @@ struct L1Plant {
   real motor_tau;  // rotor-speed time constant [s]
 };
 
+// The matrices the update reads come first: within 1020 bytes of the struct's start, which
+// a VLDR reaches from one base register (the M4's offset range), so the update loads each
+// coefficient with one instruction.
 struct L1Design {
-  Mat6 Am;
-  Vec6 Bm, Br;
-  Mat65 Bum;
-  Mat6 eAT;              // e^{A_m Ts}
-  Mat6 Phi;              // int_0^Ts e^{A_m t} dt
   Mat6 K;                // -[B_m B_um]^-1 Phi^-1 e^{A_m Ts}: [s1; s2] = K x_tilde
+  Mat6 eAT;              // e^{A_m Ts}
   Vec6 PhiBr, PhiBm;
-  Mat65 PhiBum;
   Mat2 Fc;  Vec2 Gc;  Vec2 Hc;     // C(s), ZOH: z+ = Fc z + Gc u, y = Hc . z+
   Mat5 Fu;  Mat5 Gu;  Vec5 Hu;  Vec5 Du;  // C H1^-1 H2 (5 inputs): y = Hu . z+ + Du . s2
-  bool cascade = false;  // Fc, Fu lower bidiagonal with unit subdiagonal, Hc, Hu the last unit vector
-  int origin_zeros[5];   // zeros at s = 0 of H2_j shared with H1 (0..2)
   real motor_alpha;      // 1 - exp(-Ts / motor_tau)
   real Ts;
   real u_limit;
+  bool cascade = false;  // Fc, Fu lower bidiagonal with unit subdiagonal, Hc, Hu the last unit vector
+  int origin_zeros[5];   // zeros at s = 0 of H2_j shared with H1 (0..2)
+  // the design's own (not read by the update)
+  Mat6 Am;
+  Vec6 Bm, Br;
+  Mat65 Bum;
+  Mat6 Phi;              // int_0^Ts e^{A_m t} dt
+  Mat65 PhiBum;
 };
 
 struct L1State {

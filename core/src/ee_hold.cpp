@@ -18,9 +18,13 @@ namespace {
 // The arm's target in D for the hold (eq. 3.11 and the correction authority); false on a
 // non-finite input.
 bool hold_target(const EeHoldParams& p, const EeHoldInput& in, EeHoldOutput& o) {
-  if (!in.target_W.allFinite() || !in.pos_W.allFinite() || !in.R_WB.allFinite()) return false;
   // x_e = (R_B^W)^-1 (x_d - x_q)   (eq. 3.11, full attitude); p_D = x_e - mount
-  o.target_D = in.R_WB.transpose() * (in.target_W - in.pos_W) - p.delta_mount_B;
+  const Vec3 t = in.R_WB.transpose() * (in.target_W - in.pos_W) - p.delta_mount_B;
+  // not finite when an input is not (a NaN or an infinity in x_d - x_q or R_WB makes the rows
+  // it enters NaN or infinite: no product or sum makes it finite again) or when finite inputs
+  // overflow, which the IK refuses as well (invalid_input): three checks instead of fifteen
+  if (!t.allFinite()) return false;
+  o.target_D = t;
   // p_D = n_D + c min(1, max_correction / |c|),  c = p_D - n_D   (correction authority)
   if (p.max_correction > 0 && in.nominal_D.allFinite()) {
     const Vec3 c = o.target_D - in.nominal_D;

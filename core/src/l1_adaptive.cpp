@@ -163,7 +163,10 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
     for (int k = 0; k < kz; ++k) num = cm::poly_mul(num, cm::poly_linear(eps));
     for (auto& c : num) c *= wc * wc / lead;
     if (cm::poly_degree(num, 0) > n) return Status::singular;
-    Do(j) = num[n];
+    // the s^5 coefficient of N2_j is B_um(0, j) (the traces of A - b C_m and A differ by b_0):
+    // a channel whose input does not enter phi' (B_um(0, j) = 0, every one but phi's) is
+    // strictly proper, D_j = 0 exactly (the update's cascade form skips those four products)
+    Do(j) = Bum(0, j) == 0 ? 0 : num[n];
     for (int i = 0; i < n; ++i) Bo(i, j) = num[n - 1 - i] - Do(j) * den[n - 1 - i];
   }
   Eigen::Matrix<double, 5, 5> Fu, Gu;
@@ -244,6 +247,7 @@ DQ_COLD void l1_detect_form(L1Design& d) {
     for (int j = 0; j < 5; ++j)
       if (j != i) c = c && d.Fu(i, j) == (j == i - 1 ? real(1) : real(0));
   c = c && d.Fc(0, 1) == 0 && d.Fc(1, 0) == 1;
+  for (int j = 1; j < 5; ++j) c = c && d.Du[j] == 0;
   d.cascade = c;
 }
 
@@ -288,12 +292,14 @@ DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State&
 // so none is loaded again.
 void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o) {
   const Vec6 x = l1_measured_state(s, in);
-  if (!s.primed) {
-    s.x_hat = x;  // xh(0) = x0
+  // x_tilde = xh - x, with xh(0) = x0 (x_hat itself is written below)
+  Vec6 xt;
+  if (__builtin_expect(s.primed, 1)) {
+    xt = s.x_hat - x;
+  } else {
+    xt = x - x;
     s.primed = true;
   }
-  // x_tilde = xh - x
-  const Vec6 xt = s.x_hat - x;
   // [s1; s2] = -[B_m B_um]^-1 Phi^-1 e^{A Ts} x_tilde   (eq. 4.2)
   const Vec6 sig = d.K * xt;
   const real s1 = sig(0);
@@ -311,7 +317,7 @@ void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& 
     zn[0] = d.Fu(0, 0) * s.zu[0] + d.Gu.row(0).dot(s2);
     for (int k = 1; k < 5; ++k) zn[k] = d.Fu(k, k) * s.zu[k] + s.zu[k - 1] + d.Gu.row(k).dot(s2);
     s.zu = zn;
-    uu = -(zn[4] + d.Du.dot(s2));
+    uu = -(zn[4] + d.Du[0] * s2[0]);  // (D_j = 0 for j > 0 in this form)
   } else {
     o.sigma_m = s1;
     o.sigma_um = s2;

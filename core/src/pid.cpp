@@ -18,34 +18,38 @@ DQ_COLD Status validate(const PidParams& p) {
 namespace {
 inline real clampr(real v, real lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
 
-// The step with the filter factor and the integrator bound cached in s.
+// The step with the filter factor and the integrator bound cached in s. (The common case,
+// a primed filter, not saturated, falls through: no taken branch on its path.)
 inline void pid_step(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt, PidOutput& o) {
-  o.i_clamped = false;
   // x_D' = (rate_meas - x_D)/tau_d, exact for a rate held over dt
-  if (!s.primed) {
-    s.d_filt = rate_meas;
-    s.primed = true;
+  real xd = rate_meas;
+  if (__builtin_expect(s.primed, 1)) {
+    xd = s.d_filt + s.alpha * (rate_meas - s.d_filt);
   } else {
-    s.d_filt += s.alpha * (rate_meas - s.d_filt);
+    s.primed = true;
   }
+  s.d_filt = xd;
   o.p = p.kp * error;
   o.i = p.ki * s.integral;
   // D on measurement: -kd x_D (no derivative kick on a command step)
-  o.d = -p.kd * s.d_filt;
+  o.d = -p.kd * xd;
   o.ff = ff;
   const real raw = o.p + o.i + o.d + o.ff;
-  o.out = clampr(raw, p.out_limit);
-  o.saturated = o.out != raw;
+  const real out = clampr(raw, p.out_limit);
+  o.out = out;
+  const bool saturated = out != raw;
+  o.saturated = saturated;
   // conditional integration: hold x_I while saturated and e pushes further
-  const bool winding = o.saturated && ((raw > 0) == (error > 0)) && error != 0;
-  if (winding) {
-    o.i_clamped = true;
+  bool i_clamped = false;
+  if (__builtin_expect(saturated, 0) && ((raw > 0) == (error > 0)) && error != 0) {
+    i_clamped = true;
   } else if (p.ki > 0) {
     // x_I(k+1) = x_I(k) + e dt, with |ki x_I| <= i_limit
     const real next = s.integral + error * dt;
     s.integral = clampr(next, s.bound);
-    o.i_clamped = s.integral != next;
+    i_clamped = s.integral != next;
   }
+  o.i_clamped = i_clamped;
 }
 
 // The cached factors for (dt, tau_d) and (ki, i_limit).
@@ -78,7 +82,9 @@ DQ_COLD void pid_prepare(const PidParams& p, PidState& s, real dt) {
 }
 
 void pid_update_into(const PidParams& p, PidState& s, real error, real rate_meas, real ff, real dt, PidOutput& o) {
-  if ((s.primed && !(dt == s.alpha_dt && p.tau_d == s.alpha_tau)) || !(p.ki == s.bound_ki && p.i_limit == s.bound_limit))
+  // (the first step, unprimed, needs no filter factor: primed is looked at only on a new dt)
+  if (__builtin_expect(!(dt == s.alpha_dt && p.tau_d == s.alpha_tau) && s.primed, 0) ||
+      __builtin_expect(!(p.ki == s.bound_ki && p.i_limit == s.bound_limit), 0))
     return pid_refresh(p, s, error, rate_meas, ff, dt, o);
   pid_step(p, s, error, rate_meas, ff, dt, o);
 }

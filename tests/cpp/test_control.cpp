@@ -230,6 +230,40 @@ TEST(L1, CascadeFiltersGiveTheDenseFormsOutputs) {
   }
 }
 
+// C H1^-1 H2 is biproper in phi's channel only (the other inputs do not enter phi'): the
+// design's D is zero past its first entry, exactly, and the cascade form includes that. A
+// design with another D (here a nonzero second entry) is not taken for the cascade form and
+// runs the dense update, which reads every entry of D.
+TEST(L1, OnlyPhisChannelIsBiproperAndAnotherDRunsDense) {
+  for (int axis = 0; axis < 2; ++axis) {
+    L1Design dc = reference_l1(axis);
+    ASSERT_TRUE(dc.cascade);
+    EXPECT_NE(dc.Du[0], 0);
+    for (int j = 1; j < 5; ++j) EXPECT_EQ(dc.Du[j], 0) << j;
+    L1Design dx = dc;
+    dx.Du[1] = real(0.5);
+    l1_detect_form(dx);
+    EXPECT_FALSE(dx.cascade);
+    // from the same state (a few steps of the design's own), one step of each: the same
+    // estimates, and u_unmatched apart by exactly the extra D's share, -0.5 s2[1]
+    L1State sc;
+    sc.tau_model = real(0.001);
+    for (int k = 0; k < 4; ++k) {
+      const L1Input in{real(0.01 * k), real(0.02 - 0.01 * k), real(-0.1 + 0.03 * k), real(0.001 * k),
+                       real(0.002), real(-0.05 + 0.02 * k)};
+      l1_update(dc, sc, in);
+    }
+    L1State sx = sc;
+    const L1Input in{real(0.03), real(-0.01), real(-0.02), real(0.004), real(0.002), real(0.01)};
+    const L1Output oc = l1_update(dc, sc, in), ox = l1_update(dx, sx, in);
+    EXPECT_EQ(ox.sigma_m, oc.sigma_m);
+    EXPECT_EQ(ox.sigma_um, oc.sigma_um);
+    ASSERT_GT(std::abs(ox.sigma_um[1]), real(1e-6));
+    const real scale = std::abs(oc.u_unmatched) + std::abs(ox.sigma_um[1]) + std::abs(dc.Du[0] * ox.sigma_um[0]);
+    EXPECT_NEAR(ox.u_unmatched - oc.u_unmatched, -real(0.5) * ox.sigma_um[1], (kDouble ? 1e-12 : 1e-6) * scale);
+  }
+}
+
 // The same step response of the augmented loop (a reference step and a matched
 // disturbance) with either realisation (measured: 2e-8 of u_a in double, 3e-6 in float).
 TEST(L1, CascadeFiltersGiveTheDenseFormsStepResponse) {

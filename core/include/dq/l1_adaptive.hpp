@@ -82,7 +82,8 @@ struct L1Design {
   real motor_alpha;      // 1 - exp(-Ts / motor_tau)
   real Ts;
   real u_limit;
-  bool cascade = false;  // Fc, Fu lower bidiagonal with unit subdiagonal, Hc, Hu the last unit vector
+  bool cascade = false;  // Fc, Fu lower bidiagonal with unit subdiagonal, Hc, Hu the last unit vector,
+                         // Du zero past its first entry (only phi's channel is biproper)
   int origin_zeros[5];   // zeros at s = 0 of H2_j shared with H1 (0..2)
   // the design's own (not read by the update)
   Mat6 Am;

@@ -1,8 +1,9 @@
 // Single-precision sine/cosine, arctangent and arcsine for the flight step on the
 // Cortex-M4F: range reduction and minimax polynomials (coefficients derived by
-// firmware/tools/minimax.py), no tables: on the M4 about 70 cycles for a sine and cosine
-// pair and 57 for an arctangent, where newlib's sinf and cosf take about 120 together at the
-// step's arguments (more for large ones) and its atanf 120 (docs/firmware.md).
+// firmware/tools/minimax.py), no tables: on the M4 48 cycles for a sine and cosine pair
+// below |x| = 0.78 (no reduction there), about 70 above, and 57 for an arctangent, where
+// newlib's sinf and cosf take about 120 together at the step's arguments (more for large
+// ones) and its atanf 120 (docs/firmware.md).
 //
 // Accuracy, against the host's double-precision libm (tests/cpp/test_float_math.cpp
 // asserts these bounds):

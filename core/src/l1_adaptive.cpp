@@ -221,19 +221,24 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
 #endif  // !DQ_NO_DOUBLE
 
 namespace {
-// One loop over a matrix's coefficients (init-time: kept small rather than unrolled).
-template <class M>
-bool all_finite(const M& m) {
-  for (int i = 0; i < int(m.size()); ++i)
-    if (!std::isfinite(m.data()[i])) return false;
+// The coefficients of the matrices the update reads, one table and one loop (init-time:
+// kept small rather than a loop per matrix type)
+DQ_COLD bool design_finite(const L1Design& d) {
+  const real* const data[] = {d.K.data(),  d.eAT.data(), d.PhiBr.data(), d.PhiBm.data(), d.PhiBum.data(),
+                              d.Fc.data(), d.Gc.data(),  d.Hc.data(),    d.Fu.data(),    d.Gu.data(),
+                              d.Hu.data(), d.Du.data()};
+  const int size[] = {int(d.K.size()),  int(d.eAT.size()), int(d.PhiBr.size()), int(d.PhiBm.size()),
+                      int(d.PhiBum.size()), int(d.Fc.size()), int(d.Gc.size()), int(d.Hc.size()),
+                      int(d.Fu.size()),  int(d.Gu.size()),  int(d.Hu.size()),    int(d.Du.size())};
+  for (int k = 0; k < 12; ++k)
+    for (int i = 0; i < size[k]; ++i)
+      if (!std::isfinite(data[k][i])) return false;
   return true;
 }
 }  // namespace
 
 DQ_COLD Status validate(const L1Design& d, const L1Params& p) {
-  const bool finite = all_finite(d.K) && all_finite(d.eAT) && all_finite(d.PhiBr) && all_finite(d.PhiBm) &&
-                      all_finite(d.PhiBum) && all_finite(d.Fc) && all_finite(d.Gc) && all_finite(d.Hc) &&
-                      all_finite(d.Fu) && all_finite(d.Gu) && all_finite(d.Hu) && all_finite(d.Du);
+  const bool finite = design_finite(d);
   if (!finite || !(d.motor_alpha > 0 && d.motor_alpha < 1)) return Status::invalid_input;
   const real tol = real(1e-6);
   if (!(std::abs(d.Ts - p.Ts) <= tol * p.Ts) || !(std::abs(d.u_limit - p.u_limit) <= tol * p.u_limit))

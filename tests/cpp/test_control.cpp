@@ -264,6 +264,38 @@ TEST(L1, OnlyPhisChannelIsBiproperAndAnotherDRunsDense) {
   }
 }
 
+// validate(L1Design) refuses a NaN or an infinity in any coefficient the update reads (the
+// last of each matrix, its first and one inside), and takes the design as made.
+TEST(L1, ValidateRefusesANonFiniteCoefficientOfEachMatrix) {
+  const FlightControllerParams p = reference_flight_controller_params();
+  const L1Design d0 = reference_l1(0);
+  ASSERT_EQ(validate(d0, p.l1), Status::ok);
+  auto refuses = [&](auto member, int i, real v) {
+    L1Design d = d0;
+    (d.*member).data()[i] = v;
+    return validate(d, p.l1) == Status::invalid_input;
+  };
+  const real bad[] = {std::numeric_limits<real>::quiet_NaN(), std::numeric_limits<real>::infinity()};
+  for (real v : bad) {
+    for (int i : {0, 7, 35}) {
+      EXPECT_TRUE(refuses(&L1Design::K, i, v)) << i;
+      EXPECT_TRUE(refuses(&L1Design::eAT, i, v)) << i;
+    }
+    for (int i : {0, 5}) {
+      EXPECT_TRUE(refuses(&L1Design::PhiBr, i, v)) << i;
+      EXPECT_TRUE(refuses(&L1Design::PhiBm, i, v)) << i;
+    }
+    EXPECT_TRUE(refuses(&L1Design::PhiBum, 29, v));
+    EXPECT_TRUE(refuses(&L1Design::Fc, 3, v));
+    EXPECT_TRUE(refuses(&L1Design::Gc, 1, v));
+    EXPECT_TRUE(refuses(&L1Design::Hc, 1, v));
+    EXPECT_TRUE(refuses(&L1Design::Fu, 24, v));
+    EXPECT_TRUE(refuses(&L1Design::Gu, 24, v));
+    EXPECT_TRUE(refuses(&L1Design::Hu, 4, v));
+    EXPECT_TRUE(refuses(&L1Design::Du, 4, v));
+  }
+}
+
 // The same step response of the augmented loop (a reference step and a matched
 // disturbance) with either realisation (measured: 2e-8 of u_a in double, 3e-6 in float).
 TEST(L1, CascadeFiltersGiveTheDenseFormsStepResponse) {

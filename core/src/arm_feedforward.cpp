@@ -27,6 +27,41 @@ DQ_COLD void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstima
   s.primed = true;
 }
 
+namespace {
+
+// 0 when every element of v is finite, NaN otherwise (x - x is 0 for a finite x and NaN
+// for an infinite or NaN one): the finiteness checks of several vectors summed into one
+// comparison.
+template <int N>
+real nonfinite_mark(const Eigen::Matrix<real, N, 1>& v) {
+  real z = v[0] - v[0];
+  for (int i = 1; i < N; ++i) z += v[i] - v[i];
+  return z;
+}
+real nonfinite_mark(const Mat3& m) {
+  real z = 0;
+  for (int i = 0; i < 9; ++i) z += m.data()[i] - m.data()[i];
+  return z;
+}
+
+// One row h of the RLS update with measurement y: the gain P h / (r + h.P h), r the
+// residual variance (2 mN m)^2, then theta and P. Scalar, with the sums in Eigen's
+// order for three terms (a0 + (a1 + a2)); out of line, once per row (the two rows
+// share the code).
+__attribute__((noinline)) void rls_row(Mat3& P, Vec3& th, const Vec3& h, real y) {
+  real Ph[3];
+  for (int i = 0; i < 3; ++i) Ph[i] = P(i, 0) * h[0] + (P(i, 1) * h[1] + P(i, 2) * h[2]);
+  const real den = real(4e-6) + (h[0] * Ph[0] + (h[1] * Ph[1] + h[2] * Ph[2]));
+  real gain[3];
+  for (int i = 0; i < 3; ++i) gain[i] = Ph[i] / den;
+  const real e = y - (h[0] * th[0] + (h[1] * th[1] + h[2] * th[2]));
+  for (int i = 0; i < 3; ++i) th[i] += gain[i] * e;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) P(i, j) -= gain[i] * Ph[j];
+}
+
+}  // namespace
+
 PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEstimatorState& s,
                                         const Vec3& residual_B, const Vec3& model_payload_B, const Vec3& r_B,
                                         const Vec3& g_B, bool quasi_static, real dt) {
@@ -34,8 +69,10 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
   // y = residual + what the model already attributes to the payload (x, y);
   // regressor phi = r x g_B, and g_z for the offset terms
   const Vec3 phi = r_B.cross(g_B);
-  const bool finite = residual_B.allFinite() && model_payload_B.allFinite() && r_B.allFinite() && g_B.allFinite() &&
-                      std::isfinite(dt) && dt > 0;
+  const bool finite = nonfinite_mark(residual_B) + nonfinite_mark(model_payload_B) + nonfinite_mark(r_B) +
+                              nonfinite_mark(g_B) + (dt - dt) ==
+                          0 &&
+                      dt > 0;
   if (finite) {
     const Vec2 y(residual_B.x() + model_payload_B.x(), residual_B.y() + model_payload_B.y());
     const Vec3 h(phi.x(), phi.y(), g_B.z());
@@ -51,28 +88,24 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
     // the filtered signals describe a static pose after ~3 filter time constants
     if (s.static_time > 3 * p.payload_tau) {
       const real lam = std::exp(-dt / p.payload_forget);
-      const Vec3 rows[2] = {Vec3(s.phi_f.x(), 0, s.phi_f.z()), Vec3(s.phi_f.y(), -s.phi_f.z(), 0)};
       Mat3 P = s.P / lam;
       Vec3 th = s.theta;
-      for (int k = 0; k < 2; ++k) {
-        const Vec3& hk = rows[k];
-        const Vec3 Ph = P * hk;
-        const real den = real(4e-6) + hk.dot(Ph);  // residual variance: (2 mN m)^2
-        const Vec3 gain = Ph / den;
-        th += gain * (s.y_f[k] - hk.dot(th));
-        P -= gain * Ph.transpose();
-      }
-      // keep P symmetric and within the prior (no wind-up along unexcited directions)
-      P = real(0.5) * (P + P.transpose());
+      rls_row(P, th, Vec3(s.phi_f.x(), 0, s.phi_f.z()), s.y_f[0]);
+      rls_row(P, th, Vec3(s.phi_f.y(), -s.phi_f.z(), 0), s.y_f[1]);
+      // keep P symmetric and within the prior (no wind-up along unexcited directions); in
+      // place, column by column: an element above the diagonal averages with its mirror as
+      // already averaged
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) P(i, j) = real(0.5) * (P(i, j) + P(j, i));
       const real P0[3] = {p.payload_sigma_m * p.payload_sigma_m, p.payload_sigma_mc * p.payload_sigma_mc,
                           p.payload_sigma_mc * p.payload_sigma_mc};
       for (int i = 0; i < 3; ++i)
         if (!(P(i, i) <= P0[i])) {
           const real k = std::sqrt(P0[i] / (P(i, i) > 0 ? P(i, i) : P0[i]));
-          P.row(i) *= k;
-          P.col(i) *= k;
+          for (int j = 0; j < 3; ++j) P(i, j) *= k;
+          for (int j = 0; j < 3; ++j) P(j, i) *= k;
         }
-      if (th.allFinite() && P.allFinite()) {
+      if (nonfinite_mark(th) + nonfinite_mark(P) == 0) {
         th[0] = std::fmin(std::fmax(th[0], real(0)), p.payload_max);
         s.theta = th;
         s.P = P;
@@ -90,14 +123,15 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
     Vec3 c(s.theta[1] / e.mass, s.theta[2] / e.mass, 0);
     const real n = c.norm();
     if (n > p.payload_offset_max) c *= p.payload_offset_max / n;
-    if (c.allFinite()) e.offset_D = c;
+    if (nonfinite_mark(c) == 0) e.offset_D = c;
   }
   return e;
 }
 
 real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,
                          const Vec3& tau_arm, const Vec3& s_reg, bool slow, real dt) {
-  const bool finite = tau_load.allFinite() && tau_arm.allFinite() && s_reg.allFinite() && std::isfinite(dt) && dt > 0;
+  const bool finite =
+      nonfinite_mark(tau_load) + nonfinite_mark(tau_arm) + nonfinite_mark(s_reg) + (dt - dt) == 0 && dt > 0;
   if (finite && slow) {
     const real y = s_reg.dot(tau_load - tau_arm), h = s_reg.squaredNorm();
     if (s.samples == 0) {

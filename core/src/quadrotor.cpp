@@ -24,7 +24,9 @@ DQ_COLD Status validate(const QuadParams& q) {
   for (real v : pos)
     if (!std::isfinite(v) || !(v > 0)) return Status::invalid_input;
   if (!std::isfinite(q.omega_min) || q.omega_min < 0 || !(q.omega_min < q.omega_max)) return Status::invalid_input;
-  if (!q.delta_mount_B.allFinite()) return Status::invalid_input;
+  // element by element: Eigen's allFinite is not inlined where this file is optimised for size
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(q.delta_mount_B[i])) return Status::invalid_input;
   // Triangle inequality of a physical inertia tensor.
   const Vec3& I = q.inertia;
   if (I[0] + I[1] < I[2] || I[1] + I[2] < I[0] || I[0] + I[2] < I[1]) return Status::invalid_input;

@@ -76,11 +76,11 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
   if (finite) {
     const Vec2 y(residual_B.x() + model_payload_B.x(), residual_B.y() + model_payload_B.y());
     const Vec3 h(phi.x(), phi.y(), g_B.z());
-    const real a = real(1) - std::exp(-dt / p.payload_tau);
     if (s.samples == 0 && s.static_time == 0) {
       s.y_f = y;
       s.phi_f = h;
     } else {
+      const real a = real(1) - std::exp(-dt / p.payload_tau);
       s.y_f += a * (y - s.y_f);
       s.phi_f += a * (h - s.phi_f);
     }

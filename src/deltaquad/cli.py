@@ -57,9 +57,14 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .sim.scenario import ScenarioError
     from .studies.reproduce import reproduce
 
-    rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    try:
+        rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress, overwrite=args.overwrite)
+    except ScenarioError as e:  # --out unusable (not empty, not a reproduction, not writable)
+        print(f"deltaquad reproduce: {e}", file=sys.stderr)
+        return 2
     print(f"reproduce: wrote {Path(args.out) / 'index.md'} and metrics.json "
           f"({len(rep.sections)} sections, {rep.metrics['_run']['wall_time_s']:.1f} s)")
     return 0
@@ -76,6 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, help="output directory")
     r.add_argument("--quick", action="store_true", help="shortened runs (for tests)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier reproduction in --out (a directory holding anything else is refused)")
     r.set_defaults(func=_cmd_reproduce)
     from .run import add_parsers  # `run` (any scenario file) and `plot` (a run's quick look)
 

@@ -25,3 +25,44 @@ def test_reproduce_quick_writes_report(tmp_path):
     for stem in ("anim_6_5", "anim_pick_shelf"):
         assert f"{stem}.gif" in index and f"({stem}.html)" in index
         assert (tmp_path / f"{stem}.gif").stat().st_size > 1000 and (tmp_path / f"{stem}.html").exists()
+
+
+def test_reproduce_refuses_a_non_empty_out_before_running(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "is not empty" in err and "--overwrite" in err and "Traceback" not in err
+    # a directory that holds no reproduction is not cleared, even with --overwrite
+    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--no-progress", "--overwrite"]) == 2
+    assert "holds no reproduction" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+    (tmp_path / "notes.txt").unlink()
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["reproduce", "--out", str(f), "--quick", "--no-progress"]) == 2
+    assert "is a file" in capsys.readouterr().err
+
+
+def test_prepare_report_out_replaces_an_earlier_reproduction(tmp_path):
+    from deltaquad.sim.outcome import OutputDirError
+    from deltaquad.studies.reproduce import MARKER, prepare_report_out
+
+    out = tmp_path / "r"
+    prepare_report_out(out)
+    assert [p.name for p in out.iterdir()] == [MARKER]
+    (out / "ch6").mkdir()
+    (out / "ch6" / "old.png").write_bytes(b"1")  # an interrupted reproduction: marker, no index
+    try:
+        prepare_report_out(out)
+    except OutputDirError as e:
+        assert "is not empty" in str(e)
+    else:
+        raise AssertionError("a non-empty --out was accepted without overwrite")
+    prepare_report_out(out, overwrite=True)
+    assert [p.name for p in out.iterdir()] == [MARKER]
+    # a finished reproduction without the marker (index.md and metrics.json) is one too
+    (out / MARKER).unlink()
+    (out / "index.md").write_text("#")
+    (out / "metrics.json").write_text("{}")
+    prepare_report_out(out, overwrite=True)
+    assert [p.name for p in out.iterdir()] == [MARKER]

@@ -3,10 +3,14 @@
 Runs each experiment in turn, adds its section to the report as soon as it
 finishes (``DIR/index.md`` with figures as PNG and SVG, ``DIR/metrics.json``),
 and shows progress. ``quick=True`` runs shortened versions (for tests).
+
+The output directory is the reproduction's own: it must be empty or absent, or hold
+an earlier reproduction, which ``overwrite=True`` clears first (:func:`prepare_report_out`).
 """
 
 from __future__ import annotations
 
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -18,6 +22,39 @@ from deltaquad.analysis.report import Report, Section, markdown_table
 
 Experiment = Callable[[Path, bool], tuple[Section, dict]]
 _PROGRESS = True  # inner progress bars (set by reproduce())
+#: Written first into the output directory: it marks a reproduction, finished or not.
+MARKER = ".deltaquad-reproduction"
+
+
+def prepare_report_out(out_dir: str | Path, overwrite: bool = False) -> Path:
+    """Create ``out_dir`` for a reproduction and mark it; OutputDirError (a ScenarioError)
+    when it is a file, is not empty (without ``overwrite``), or is not empty and holds no
+    earlier reproduction (never cleared, even with ``overwrite``)."""
+    from deltaquad.sim.outcome import OutputDirError, os_error_message, prepare_out
+
+    p = Path(out_dir)
+    try:
+        if p.exists() and not p.is_dir():
+            raise OutputDirError(f"--out {str(p)!r} is a file, not a directory")
+        if p.is_dir() and any(p.iterdir()):
+            if not overwrite:
+                raise OutputDirError(f"--out {str(p)!r} is not empty (a previous reproduction?): give --overwrite "
+                                     "to replace it, or choose another directory")
+            if not ((p / MARKER).is_file() or ((p / "index.md").is_file() and (p / "metrics.json").is_file())):
+                raise OutputDirError(f"--out {str(p)!r} is not empty and holds no reproduction (no {MARKER}, "
+                                     "index.md or metrics.json): not cleared, even with --overwrite")
+            for c in p.iterdir():
+                if c.is_dir() and not c.is_symlink():
+                    shutil.rmtree(c)
+                else:
+                    c.unlink()
+        prepare_out(p)
+        (p / MARKER).write_text("deltaquad reproduce writes here; --overwrite replaces it\n")
+    except OutputDirError:
+        raise
+    except OSError as e:
+        raise OutputDirError(os_error_message(p, e)) from None
+    return p
 
 
 def workspace_experiment(out: Path, quick: bool) -> tuple[Section, dict]:
@@ -174,8 +211,9 @@ def experiments() -> list[tuple[str, Experiment]]:
             ("pick and place", pick_place_experiment), ("animations", visual_experiment)]
 
 
-def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> Report:
-    """Run every experiment into ``out_dir``; returns the report (already written)."""
+def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True, overwrite: bool = False) -> Report:
+    """Run every experiment into ``out_dir`` (:func:`prepare_report_out`: empty, or an earlier
+    reproduction replaced with ``overwrite``); returns the report (already written)."""
     from tqdm import tqdm
 
     global _PROGRESS
@@ -183,8 +221,7 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, progress: bool = True
     # codes (nested bars) would litter the output; there one plain line per experiment is printed
     tty = sys.stderr.isatty()
     _PROGRESS = progress and tty
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_report_out(out_dir, overwrite)
     rep = Report(out, "deltaquad: reproduction of Haberfeld 2017",
                  intro=("Each section reproduces part of the thesis with deltaquad's models and states where and "
                         "why the numbers differ. " + ("**Quick mode**: shortened runs." if quick else "")))

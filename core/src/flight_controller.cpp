@@ -12,14 +12,66 @@ namespace {
 L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.inertia_total[axis], p.quad.motor_tau}; }
 #endif
 
+// Destroys obj and constructs in its place the T that make() returns: no temporary to copy
+// from (the returned value is constructed in place), and a copy is made by the copy
+// constructor, which for Eigen copies a matrix's storage whole where its assignment goes
+// coefficient by coefficient (more code).
+template <class T, class Make>
+inline void construct_in_place(T& obj, Make&& make) {
+  obj.~T();
+  ::new (static_cast<void*>(&obj)) T(make());
+}
+
+// x - x is 0 for a finite x and NaN for an infinite or NaN one, so a sum of such terms is 0
+// exactly when every value is finite: one compare for a group of values, no branch per value.
+inline real nonfinite_sum(real x) { return x - x; }
+template <int N>
+inline real nonfinite_sum(const Eigen::Matrix<real, N, 1>& v) {
+  real s = v[0] - v[0];
+  for (int i = 1; i < N; ++i) s += v[i] - v[i];
+  return s;
+}
+// Whether every value (scalars, vectors) is finite.
+template <class... T>
+inline bool all_finite(const T&... v) {
+  return (nonfinite_sum(v) + ...) == 0;
+}
+
 // Copy v into held when finite, else keep held; returns whether v was finite.
-inline bool take(const Vec3& v, Vec3& held) {
-  // x - x is 0 for a finite x and NaN for an infinite or NaN one
-  if ((v[0] - v[0]) + (v[1] - v[1]) + (v[2] - v[2]) == 0) {
+template <class V>
+bool take(const V& v, V& held) {
+  if (all_finite(v)) {
     held = v;
     return true;
   }
   return false;
+}
+// The held inputs field by field (a non-finite field keeps its last finite value); the step
+// takes them whole when every field is finite. Returns the fields' groups that were finite.
+struct SensorsTaken {
+  bool att_rate, nav, accel;
+};
+DQ_COLD __attribute__((noinline)) SensorsTaken take_each(const Sensors& in, Sensors& held) {
+  SensorsTaken t;
+  t.att_rate = take(in.att, held.att);
+  t.att_rate &= take(in.rate_B, held.rate_B);
+  t.nav = take(in.pos_W, held.pos_W);
+  t.nav &= take(in.vel_W, held.vel_W);
+  t.accel = take(in.accel_B, held.accel_B);
+  return t;
+}
+DQ_COLD __attribute__((noinline)) bool take_each(const Setpoints& in, Setpoints& held) {
+  bool ok = take(in.pos_W, held.pos_W);
+  ok &= take(in.vel_W, held.vel_W);
+  ok &= take(in.acc_W, held.acc_W);
+  ok &= take(in.yaw, held.yaw);
+  ok &= take(in.att, held.att);
+  ok &= take(in.thrust, held.thrust);
+  ok &= take(in.ee_target_W, held.ee_target_W);
+  ok &= take(in.theta, held.theta);
+  ok &= take(in.torque_ff_B, held.torque_ff_B);
+  ok &= take(in.force_ff_B, held.force_ff_B);
+  return ok;
 }
 // Attitude steps in a duration t >= 0, to the nearest, a half step rounded up with a
 // 1e-3 step margin: a lead of exactly n + 1/2 steps (0.037 s at 2 ms) gives the same count
@@ -29,19 +81,25 @@ int steps_in(real t, real dt) { return int(std::floor(t / dt + real(0.5) + real(
 // last servo command held, every other field at its default; out of the step's line
 DQ_COLD __attribute__((noinline)) void idle_output(bool ok, const QuadParams& q, const Vec3& theta_cmd,
                                                    FlightControllerOutput& out) {
-  out.~FlightControllerOutput();
-  ::new (&out) FlightControllerOutput();
+  construct_in_place(out, [] { return FlightControllerOutput(); });
   out.omega.setConstant(ok ? q.omega_min : real(0));
   out.omega_norm = ok ? Vec4(out.omega / q.omega_max) : Vec4(Vec4::Zero());
   out.theta_cmd = theta_cmd;
   out.telemetry.flags |= ok ? kFlagInvalidDt : kFlagNotInitialised;
 }
-bool take_s(real v, real& held) {
-  if (std::isfinite(v)) {
-    held = v;
-    return true;
-  }
-  return false;
+// The telemetry of the parts that did not run or failed (defaults), out of the step's line
+DQ_COLD __attribute__((noinline)) void clear_l1(L1Output (&l1)[2]) {
+  for (L1Output& o : l1) construct_in_place(o, [] { return L1Output(); });
+}
+DQ_COLD __attribute__((noinline)) void reset_l1(L1State& s, L1Output& o) {
+  l1_reset(s);
+  construct_in_place(o, [] { return L1Output(); });
+}
+DQ_COLD __attribute__((noinline)) void clear_ctf(CtfOutput& o) {
+  construct_in_place(o, [] { return CtfOutput(); });
+}
+DQ_COLD __attribute__((noinline)) void reset_ctf_if_not_finite(CtfState& s) {
+  if (!all_finite(s.servo.theta, s.servo.theta_dot)) construct_in_place(s, [] { return CtfState(); });
 }
 }  // namespace
 
@@ -227,17 +285,10 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   if (st != Status::ok) return st;
   for (int i = 0; i < 2; ++i)
     if (validate(l1[i], p.l1) != Status::ok) return Status::invalid_input;
-  // copy-constructed in place: Eigen's copy constructor copies a matrix's storage whole,
-  // its assignment coefficient by coefficient (more code); (a caller may pass our own)
-  if (&p != &p_) {
-    p_.~FlightControllerParams();
-    ::new (&p_) FlightControllerParams(p);
-  }
+  // copy-constructed in place (a caller may pass our own)
+  if (&p != &p_) construct_in_place(p_, [&] { return p; });
   if (&l1 != &l1d_)
-    for (int i = 0; i < 2; ++i) {
-      l1d_[i].~L1Design();
-      ::new (&l1d_[i]) L1Design(l1[i]);
-    }
+    for (int i = 0; i < 2; ++i) construct_in_place(l1d_[i], [&] { return l1[i]; });
   for (int i = 0; i < 2; ++i)
     l1_detect_form(l1d_[i]);  // (a design loaded from parameters: its form from its matrices)
   mix_p_ = MixerParams{p_.quad};
@@ -245,6 +296,21 @@ DQ_COLD Status FlightController::init(const FlightControllerParams& p, const L1D
   mix_Ai_ = mixer_inverse(p_.quad);
   pos_period_ = real(1) / p_.pos_rate_hz;
   servo_period_ = real(1) / p_.servo_rate_hz;
+  construct_in_place(ctf_p_, [&] { return p_.ctf; });
+  if (p_.enable_servo_feedback) ctf_p_.servo = p_.arm_ff.servo;
+  const DeltaInertia& mi = p_.ctf.inertia;
+  m_arm_ = 3 * mi.upper_arm_mass + mi.lower_link_mass * 3 + mi.platform_mass;
+  // (arm_ff is validated, so finite, when one of its parts is on)
+  ff_dt_ = real(1) / p_.att_rate_hz;
+  ff_lead_steps_ = ff_lag_steps_[0] = ff_lag_steps_[1] = 0;
+  ff_gain_ = 0;
+  if (p_.enable_preview || p_.enable_servo_feedback) {
+    const ArmFeedforwardParams& f = p_.arm_ff;
+    ff_lead_steps_ = steps_in(f.preview_lead, ff_dt_);
+    ff_lag_steps_[0] = steps_in(real(0) + f.feedback_latency, ff_dt_);
+    ff_lag_steps_[1] = steps_in(f.preview_lead + f.feedback_latency, ff_dt_);
+    ff_gain_ = real(1) - std::exp(-f.feedback_rate * ff_dt_);
+  }
   reset();
   ok_ = true;
   return Status::ok;
@@ -282,9 +348,7 @@ void FlightController::com_hold(const Sensors& sn, const Vec3& theta_meas, real 
 }
 
 DQ_COLD void FlightController::reset() {
-  // constructed in place (no temporary to copy from: smaller code)
-  s_.~FlightControllerState();
-  ::new (&s_) FlightControllerState();
+  construct_in_place(s_, [] { return FlightControllerState(); });
   payload_estimate_reset(p_.arm_ff, s_.payload);
   // the factors the loops' first steps would make (the filters' exponentials, the bounds,
   // tan(tilt_max)) made here for steps of 1/att_rate_hz, so that the first full steps cost
@@ -321,52 +385,59 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     return;
   }
   // the telemetry of the parts that run only on some steps (the rest is written below, in
-  // place: the L1, the CTF and the mixer write theirs directly, or reset it when they do not run)
+  // place: the blocks write theirs directly, or reset it when they do not run)
   tm.flags = 0;
   tm.pos_tick = tm.servo_tick = false;
-  tm.ee = EeHoldOutput{};
-  // --- inputs: a non-finite value is replaced by the last finite one
-  Sensors& sn = s_.last_sensors;  // updated in place: the held values
-  bool sens_ok = take(sensors.att, sn.att);
-  sens_ok &= take(sensors.rate_B, sn.rate_B);
-  bool nav_ok = take(sensors.pos_W, sn.pos_W);
-  nav_ok &= take(sensors.vel_W, sn.vel_W);
-  const bool acc_ok = take(sensors.accel_B, sn.accel_B);
-  if (s_.first && !(sens_ok && nav_ok)) {
-    // nothing to hold yet: zeros stand in for the missing values
+  // --- inputs: a non-finite value is replaced by the last finite one (held in place; with
+  // nothing held yet, zeros stand in for the missing values). Every field finite (the usual
+  // step): all taken at once after one check
+  Sensors& sn = s_.last_sensors;
+  SensorsTaken st{true, true, true};
+  if (all_finite(sensors.att, sensors.rate_B, sensors.pos_W, sensors.vel_W, sensors.accel_B)) {
+    sn.att = sensors.att;
+    sn.rate_B = sensors.rate_B;
+    sn.pos_W = sensors.pos_W;
+    sn.vel_W = sensors.vel_W;
+    sn.accel_B = sensors.accel_B;
+  } else {
+    st = take_each(sensors, sn);
   }
-  if (!(sens_ok && nav_ok && acc_ok)) {
+  if (!(st.att_rate && st.nav && st.accel)) {
     tm.flags |= kFlagSensorHold;
     s_.sensor_bad_time += dt;
   } else {
     s_.sensor_bad_time = 0;
   }
-  const bool failsafe = !sens_ok && s_.sensor_bad_time > p_.sensor_timeout;
+  const bool failsafe = !st.att_rate && s_.sensor_bad_time > p_.sensor_timeout;
   // R_WB of the attitude held above, made on first use (the position loop, the hold, the CTF)
   Mat3 R_WB;
   bool have_R = false;
   auto rot = [&]() -> const Mat3& {
     if (!have_R) {
-      R_WB = rotation_from_euler(sn.att);
+      construct_in_place(R_WB, [&] { return rotation_from_euler(sn.att); });
       have_R = true;
     }
     return R_WB;
   };
   Setpoints& sp = s_.last_setpoints;
-  bool sp_ok = take(setpoints.pos_W, sp.pos_W);
-  sp_ok &= take(setpoints.vel_W, sp.vel_W);
-  sp_ok &= take(setpoints.acc_W, sp.acc_W);
-  sp_ok &= take_s(setpoints.yaw, sp.yaw);
-  sp_ok &= take(setpoints.att, sp.att);
-  sp_ok &= take_s(setpoints.thrust, sp.thrust);
-  sp_ok &= take(setpoints.ee_target_W, sp.ee_target_W);
-  sp_ok &= take(setpoints.theta, sp.theta);
-  sp_ok &= take(setpoints.torque_ff_B, sp.torque_ff_B);
-  sp_ok &= take(setpoints.force_ff_B, sp.force_ff_B);
-  if (!sp_ok) tm.flags |= kFlagSetpointHold;
+  if (all_finite(setpoints.pos_W, setpoints.vel_W, setpoints.acc_W, setpoints.yaw, setpoints.att, setpoints.thrust,
+                 setpoints.ee_target_W, setpoints.theta, setpoints.torque_ff_B, setpoints.force_ff_B)) {
+    sp.pos_W = setpoints.pos_W;
+    sp.vel_W = setpoints.vel_W;
+    sp.acc_W = setpoints.acc_W;
+    sp.yaw = setpoints.yaw;
+    sp.att = setpoints.att;
+    sp.thrust = setpoints.thrust;
+    sp.ee_target_W = setpoints.ee_target_W;
+    sp.theta = setpoints.theta;
+    sp.torque_ff_B = setpoints.torque_ff_B;
+    sp.force_ff_B = setpoints.force_ff_B;
+  } else if (!take_each(setpoints, sp)) {
+    tm.flags |= kFlagSetpointHold;
+  }
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
-  const bool preview = p_.enable_preview && setpoints.theta_ahead.allFinite();
+  const bool preview = p_.enable_preview && all_finite(setpoints.theta_ahead);
   Vec3 th_ahead = sp.theta;
   if (preview) {
     th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
@@ -374,7 +445,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     tm.flags |= kFlagPreview;
   }
 
-  // --- position loop (100 Hz)
+  // --- position loop (100 Hz); its output written in place into the telemetry and held
   real thrust = sp.thrust;
   Vec3 att_cmd = sp.att;
   s_.pos_accum += dt;
@@ -389,7 +460,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
         const Vec3 f_B = (p_.enable_force_ff ? s_.force_ff_B : Vec3(Vec3::Zero())) + sp.force_ff_B;
         if ((f_B.array() != 0).any()) {  // (a zero force adds nothing)
           const Vec3 a_ff = rot() * f_B / p_.position.mass;
-          if (a_ff.allFinite()) pin.acc_ref_W += a_ff;
+          if (all_finite(a_ff)) pin.acc_ref_W += a_ff;
         }
       }
       pin.yaw_ref = sp.yaw;
@@ -399,23 +470,26 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
 #if !defined(DQ_NO_COM_HOLD)
       if (p_.enable_com_hold) com_hold(sn, sensors.theta_meas, dt_pos, pin);
 #endif
-      const PositionOutput po = position_update(p_.position, s_.position, pin, dt_pos);
-      if (std::isfinite(po.thrust) && po.att_cmd.allFinite()) {
-        s_.last_pos = po;
+      construct_in_place(tm.position, [&] { return position_update(p_.position, s_.position, pin, dt_pos); });
+      if (all_finite(tm.position.thrust, tm.position.att_cmd)) {
+        construct_in_place(s_.last_pos, [&] { return tm.position; });
       } else {
         position_reset(s_.position);
         tm.flags |= kFlagOutputGuard;
+        construct_in_place(tm.position, [&] { return s_.last_pos; });
       }
       s_.pos_accum = 0;
       tm.pos_tick = true;
+    } else {
+      construct_in_place(tm.position, [&] { return s_.last_pos; });
     }
     thrust = s_.last_pos.thrust;
     att_cmd = s_.last_pos.att_cmd;
     if (s_.last_pos.tilt_limited) tm.flags |= kFlagTiltLimited;
   } else {
     s_.pos_accum = 0;
+    construct_in_place(tm.position, [&] { return s_.last_pos; });
   }
-  tm.position = s_.last_pos;
 
   // --- attitude cascade (500 Hz); integrator states at the start of the step for the L1
   real xI1[2], xI2[2];
@@ -425,7 +499,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   }
   AttitudeInput ain{att_cmd, sn.att, sn.rate_B};
   attitude_update_into(p_.attitude, s_.attitude, ain, dt, tm.attitude);
-  if (!tm.attitude.torque_B.allFinite()) {
+  if (!all_finite(tm.attitude.torque_B)) {
     attitude_reset(s_.attitude);
     tm.attitude.torque_B.setZero();
     tm.flags |= kFlagOutputGuard;
@@ -445,9 +519,8 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
         L1Input lin{att_cmd[i], sn.att[i], sn.rate_B[i], xI1[i], xI2[i], s_.attitude.angle[i].d_filt};
         L1Output& lo = tm.l1[i];
         l1_update_into(l1d_[i], s_.l1[i], lin, lo);
-        if (!std::isfinite(lo.u_a) || !s_.l1[i].x_hat.allFinite()) {
-          l1_reset(s_.l1[i]);
-          lo = L1Output{};
+        if (!all_finite(lo.u_a, s_.l1[i].x_hat)) {
+          reset_l1(s_.l1[i], lo);
           tm.flags |= kFlagL1Reset;
         }
         if (lo.limited) tm.flags |= kFlagL1Limited;
@@ -455,11 +528,13 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       }
     }
   }
-  if (!l1_ran) tm.l1[0] = tm.l1[1] = L1Output{};
+  if (!l1_ran) clear_l1(tm.l1);
   tm.torque_l1_B = ua;
 
-  // --- servo commands at the bus rate (end-effector hold or direct)
+  // --- servo commands at the bus rate (end-effector hold or direct); the hold's output
+  // written in place into the telemetry (its defaults on the other steps)
   s_.servo_accum += dt;
+  bool held = false;
   if (s_.first || s_.servo_accum >= servo_period_ - real(0.25) * dt) {
     s_.servo_accum = 0;
     tm.servo_tick = true;
@@ -471,14 +546,15 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       if (ee_serial_) {
         n_D = serial_fk(*ee_serial_, sp.theta);
         if (p_.ee_hold.max_correction > 0 && n_D.allFinite()) ein.nominal_D = n_D;
-        tm.ee = serial_ee_hold_update(*ee_serial_, p_.ee_hold, s_.ee, ein);
+        construct_in_place(tm.ee, [&] { return serial_ee_hold_update(*ee_serial_, p_.ee_hold, s_.ee, ein); });
       } else
 #endif
       {
         if (p_.ee_hold.max_correction > 0 && delta_fk(p_.ee_hold.geom, sp.theta, n_D, false) == Status::ok)
           ein.nominal_D = n_D;
-        tm.ee = ee_hold_update(p_.ee_hold, s_.ee, ein);
+        construct_in_place(tm.ee, [&] { return ee_hold_update(p_.ee_hold, s_.ee, ein); });
       }
+      held = true;
       s_.theta_cmd = tm.ee.theta_cmd;
       // the previewed goal: the hold's command moved by the reference's change ahead
       s_.theta_ahead_cmd = preview ? Vec3((s_.theta_cmd + th_ahead - sp.theta).cwiseMax(jg.theta_min)
@@ -486,15 +562,19 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
                                    : s_.theta_cmd;
     } else if (preview) {
       // goal = the preview preview_lead ago = the reference servo_lead ahead
-      s_.theta_cmd = s_.ahead.ago(steps_in(p_.arm_ff.preview_lead, dt));
+      s_.theta_cmd = s_.ahead.ago(dt == ff_dt_ ? ff_lead_steps_ : steps_in(p_.arm_ff.preview_lead, dt));
       s_.theta_ahead_cmd = th_ahead;
     } else {
       s_.theta_cmd = sp.theta.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
       s_.theta_ahead_cmd = s_.theta_cmd;
     }
   }
-  if (tm.ee.held) tm.flags |= kFlagEeHeld;
-  if (tm.ee.clipped) tm.flags |= kFlagEeClipped;
+  if (held) {
+    if (tm.ee.held) tm.flags |= kFlagEeHeld;
+    if (tm.ee.clipped) tm.flags |= kFlagEeClipped;
+  } else {
+    construct_in_place(tm.ee, [] { return EeHoldOutput(); });
+  }
 
   // --- CTF (every attitude step: the servo model integrates at this rate)
   Vec3 ff = Vec3::Zero();
@@ -504,34 +584,29 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     const Vec3 g_B = -p_.position.gravity * rot().row(2).transpose();
     // servo feedback: offset of the model against the present positions, compared with the
     // model's own prediction of the same instant (preview_lead + latency back)
-    if (p_.enable_servo_feedback && sensors.theta_meas.allFinite() && !s_.model_hist.empty()) {
-      const int k = steps_in((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency, dt);
+    if (p_.enable_servo_feedback && all_finite(sensors.theta_meas) && !s_.model_hist.empty()) {
+      const bool cached = dt == ff_dt_;
+      const int k = cached ? ff_lag_steps_[preview]
+                           : steps_in((preview ? p_.arm_ff.preview_lead : real(0)) + p_.arm_ff.feedback_latency, dt);
       const Vec3 e = sensors.theta_meas - s_.model_hist.ago(k) - s_.theta_offset;
-      const real a = real(1) - std::exp(-p_.arm_ff.feedback_rate * dt);
-      if (e.allFinite()) {
+      const real a = cached ? ff_gain_ : real(1) - std::exp(-p_.arm_ff.feedback_rate * dt);
+      if (all_finite(e)) {
         s_.theta_offset += a * e;
         s_.theta_offset = s_.theta_offset.cwiseMax(-p_.arm_ff.offset_max).cwiseMin(p_.arm_ff.offset_max);
       }
     }
-    // the CTF's parameters, changed by the servo feedback and the payload estimate
-    CtfParams cp_changed;
-    const CtfParams* cp = &p_.ctf;
-    if (p_.enable_servo_feedback || p_.enable_payload_estimate) {
-      cp_changed = p_.ctf;
-      if (p_.enable_servo_feedback) cp_changed.servo = p_.arm_ff.servo;
-      if (p_.enable_payload_estimate) {
-        cp_changed.inertia.payload_mass = s_.payload_est.mass;
-        cp_changed.inertia.payload_offset = s_.payload_est.offset_D;
-      }
-      cp = &cp_changed;
+    // the CTF's parameters (ctf_p_): the payload estimate fed into its model
+    if (p_.enable_payload_estimate) {
+      ctf_p_.inertia.payload_mass = s_.payload_est.mass;
+      ctf_p_.inertia.payload_offset = s_.payload_est.offset_D;
     }
     CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
                  p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
-    ctf_update_into(*cp, s_.ctf, arm_model_, cin, dt, tm.ctf);
+    ctf_update_into(ctf_p_, s_.ctf, arm_model_, cin, dt, tm.ctf);
     if (p_.enable_servo_feedback) s_.model_hist.push(tm.ctf.theta - cin.theta_offset);  // (read only there)
-    if (tm.ctf.status != Status::ok || !tm.ctf.torque_ff_B.allFinite()) {
+    if (tm.ctf.status != Status::ok || !all_finite(tm.ctf.torque_ff_B)) {
       tm.flags |= kFlagCtfFailed;
-      if (!s_.ctf.servo.theta.allFinite() || !s_.ctf.servo.theta_dot.allFinite()) s_.ctf = CtfState{};
+      reset_ctf_if_not_finite(s_.ctf);
     } else {
       ff = tm.ctf.torque_ff_B;
     }
@@ -540,49 +615,47 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     // the arm's reaction force beyond the weight of its own moving parts (which the
     // position loop's mass holds): F_ff = -(F_arm - m_arm g_B)
     if (p_.enable_force_ff && !tm.ctf.external_model && tm.ctf.status == Status::ok) {
-      const DeltaInertia& mi = p_.ctf.inertia;
-      const real m_arm = 3 * mi.upper_arm_mass + mi.lower_link_mass * 3 + mi.platform_mass;
-      const Vec3 f = -(tm.ctf.force_arm_B - m_arm * g_B);
-      if (f.allFinite() && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
+      const Vec3 f = -(tm.ctf.force_arm_B - m_arm_ * g_B);
+      if (all_finite(f) && f.norm() < real(0.5) * p_.position.mass * p_.position.gravity) s_.force_ff_B = f;
     }
 #if !defined(DQ_NO_PAYLOAD_ESTIMATE)
-    // the CTF model's joint rates and the body rates below `rate`
-    const auto turning_slower_than = [&](real rate) {
-      return tm.ctf.status == Status::ok && tm.ctf.theta_dot.cwiseAbs().maxCoeff() < rate &&
-             sn.rate_B.cwiseAbs().maxCoeff() < rate;
-    };
-    const bool slow = turning_slower_than(p_.arm_ff.static_rate);
-    // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
-    // built-in Delta model's static load at the present positions, in the gravity the arm feels.
-    // Slow: the CTF model's joint rates and the body rates below load_rate (a planned move and
-    // a fast swing are left out; the end-effector hold's small corrections average out)
-    const bool load_slow = turning_slower_than(p_.arm_ff.load_rate);
-    // (the static model is evaluated only on the readings the gate lets through)
-    if (p_.enable_payload_estimate && !failsafe && arm_model_.fn == nullptr && tm.servo_tick && load_slow &&
-        sensors.tau_load.allFinite() && sensors.theta_meas.allFinite()) {
-      Vec3 tau_arm, s_reg;
-      if (delta_static_load(p_.ctf.geom, p_.ctf.inertia, sensors.theta_meas, g_B - sn.accel_B, p_.ctf.model,
-                            tau_arm, s_reg) == Status::ok) {
-        s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg, true,
-                                                  real(1) / p_.servo_rate_hz);
-        s_.payload_est.offset_D.setZero();  // not observable from the loads
+    if (p_.enable_payload_estimate && !failsafe) {
+      // the CTF model's joint rates and the body rates below `rate`
+      const auto turning_slower_than = [&](real rate) {
+        return tm.ctf.status == Status::ok && tm.ctf.theta_dot.cwiseAbs().maxCoeff() < rate &&
+               sn.rate_B.cwiseAbs().maxCoeff() < rate;
+      };
+      // payload from the servos' present load at each bus reading (arm_feedforward.hpp): the
+      // built-in Delta model's static load at the present positions, in the gravity the arm
+      // feels. Slow: the CTF model's joint rates and the body rates below load_rate (a planned
+      // move and a fast swing are left out; the end-effector hold's small corrections average
+      // out). (The static model is evaluated only on the readings the gate lets through.)
+      if (arm_model_.fn == nullptr && tm.servo_tick && turning_slower_than(p_.arm_ff.load_rate) &&
+          all_finite(sensors.tau_load, sensors.theta_meas)) {
+        Vec3 tau_arm, s_reg;
+        if (delta_static_load(p_.ctf.geom, p_.ctf.inertia, sensors.theta_meas, g_B - sn.accel_B, p_.ctf.model,
+                              tau_arm, s_reg) == Status::ok) {
+          s_.payload_est.mass = payload_load_update(p_.arm_ff, s_.payload_load, sensors.tau_load, tau_arm, s_reg,
+                                                    true, real(1) / p_.servo_rate_hz);
+          s_.payload_est.offset_D.setZero();  // not observable from the loads
+        }
       }
-    }
-    // payload: residual torque beyond the model at a quasi-static hover -> RLS (without load readings)
-    if (p_.enable_payload_estimate && !failsafe && tm.ctf.status == Status::ok && s_.payload_load.samples == 0 &&
-        !sensors.tau_load.allFinite()) {
-      Vec3 pD = tm.ctf.platform_D;  // the built-in model's FK of its joint angles
-      if (!tm.ctf.external_model || delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
-        const Vec3 r_B = p_.ctf.mount_B + pD;
-        const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
-        const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
-        s_.payload_est = payload_estimate_update(p_.arm_ff, s_.payload, Vec3(resid.x(), resid.y(), 0),
-                                                 model_payload, r_B, g_B, slow, dt);
+      // payload: residual torque beyond the model at a quasi-static hover -> RLS (without load readings)
+      if (tm.ctf.status == Status::ok && s_.payload_load.samples == 0 && !all_finite(sensors.tau_load)) {
+        Vec3 pD = tm.ctf.platform_D;  // the built-in model's FK of its joint angles
+        if (!tm.ctf.external_model || delta_fk(p_.ctf.geom, tm.ctf.theta, pD, false) == Status::ok) {
+          const Vec3 r_B = p_.ctf.mount_B + pD;
+          const Vec3 model_payload = s_.payload_est.mass * (r_B + s_.payload_est.offset_D).cross(g_B);
+          const Vec3 resid = -(tm.torque_baseline_B + ua + sp.torque_ff_B);
+          s_.payload_est =
+              payload_estimate_update(p_.arm_ff, s_.payload, Vec3(resid.x(), resid.y(), 0), model_payload, r_B, g_B,
+                                      turning_slower_than(p_.arm_ff.static_rate), dt);
+        }
       }
     }
 #endif
   } else {
-    tm.ctf = CtfOutput{};
+    clear_ctf(tm.ctf);
   }
   tm.torque_ff_B = ff;
   tm.force_ff_B = s_.force_ff_B;
@@ -597,7 +670,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     thrust = p_.position.mass * p_.position.gravity;
     att_cmd.setZero();
   }
-  if (!torque.allFinite() || !std::isfinite(thrust)) {
+  if (!all_finite(torque, thrust)) {
     torque.setZero();
     thrust = p_.position.mass * p_.position.gravity;
     tm.flags |= kFlagOutputGuard;
@@ -616,7 +689,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   out.omega = tm.mixer.omega;
   out.omega_norm = tm.mixer.omega_norm;
   out.theta_cmd = s_.theta_cmd;
-  if (!out.omega.allFinite() || !out.theta_cmd.allFinite()) {
+  if (!all_finite(out.omega, out.theta_cmd)) {
     out.omega.setConstant(p_.quad.omega_min);
     out.omega_norm = out.omega / p_.quad.omega_max;
     out.theta_cmd.setZero();

@@ -241,6 +241,17 @@ class FlightController {
   MixerParams mix_p_{};
   Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
   real pos_period_ = 0, servo_period_ = 0;  // 1 / pos_rate_hz, 1 / servo_rate_hz of p_
+  // the CTF's parameters: p_.ctf, with the servo feedback's servo model (enable_servo_feedback)
+  // and the payload estimate (written each step, enable_payload_estimate)
+  CtfParams ctf_p_{};
+  // the arm feedforward's factors for steps of ff_dt_ = 1 / att_rate_hz, made at init with the
+  // expressions step() would use (a step of another length makes its own): the preview's
+  // lead in steps, the servo feedback's history lag in steps without and with the preview
+  // and its observer gain 1 - exp(-feedback_rate dt)
+  real ff_dt_ = 0;
+  int ff_lead_steps_ = 0, ff_lag_steps_[2] = {0, 0};
+  real ff_gain_ = 0;
+  real m_arm_ = 0;  // the arm's moving mass of p_.ctf.inertia (the force feedforward) [kg]
   bool ok_ = false;
 };
 

@@ -22,6 +22,21 @@ inline void construct_in_place(T& obj, Make&& make) {
   ::new (static_cast<void*>(&obj)) T(make());
 }
 
+// The position loop's output copied field by field (its parts per axis, plain structs, whole):
+// inline loads and stores where a copy of the whole struct is a library call
+inline void copy_position(const PositionOutput& from, PositionOutput& to) {
+  to.thrust = from.thrust;
+  to.att_cmd = from.att_cmd;
+  to.acc_des_W = from.acc_des_W;
+  for (int j = 0; j < 3; ++j) to.axis[j] = from.axis[j];
+  to.tilt_limited = from.tilt_limited;
+  to.thrust_limited = from.thrust_limited;
+}
+// (every field: 7 reals, 3 PidOutput, 2 bools)
+static_assert(sizeof(PositionOutput) == (7 * sizeof(real) + 3 * sizeof(PidOutput) + 2 + alignof(PositionOutput) - 1) /
+                                            alignof(PositionOutput) * alignof(PositionOutput),
+              "copy_position copies every field of PositionOutput");
+
 // x - x is 0 for a finite x and NaN for an infinite or NaN one, so a sum of such terms is 0
 // exactly when every value is finite: one compare for a group of values, no branch per value.
 inline real nonfinite_sum(real x) { return x - x; }
@@ -39,12 +54,40 @@ inline bool all_finite(const T&... v) {
 
 // Copy v into held when finite, else keep held; returns whether v was finite.
 template <class V>
-bool take(const V& v, V& held) {
+DQ_COLD __attribute__((noinline)) bool take(const V& v, V& held) {
   if (all_finite(v)) {
     held = v;
     return true;
   }
   return false;
+}
+// The held inputs taken whole when every field is finite (the usual step: one check, then
+// the copy; out of the step's line, so that the two structs' fields are at short offsets
+// from their pointers); false, held untouched, otherwise.
+__attribute__((noinline)) bool take_all(const Sensors& in, Sensors& held) {
+  if (!all_finite(in.att, in.rate_B, in.pos_W, in.vel_W, in.accel_B)) return false;
+  held.att = in.att;
+  held.rate_B = in.rate_B;
+  held.pos_W = in.pos_W;
+  held.vel_W = in.vel_W;
+  held.accel_B = in.accel_B;
+  return true;
+}
+__attribute__((noinline)) bool take_all(const Setpoints& in, Setpoints& held) {
+  if (!all_finite(in.pos_W, in.vel_W, in.acc_W, in.yaw, in.att, in.thrust, in.ee_target_W, in.theta, in.torque_ff_B,
+                  in.force_ff_B))
+    return false;
+  held.pos_W = in.pos_W;
+  held.vel_W = in.vel_W;
+  held.acc_W = in.acc_W;
+  held.yaw = in.yaw;
+  held.att = in.att;
+  held.thrust = in.thrust;
+  held.ee_target_W = in.ee_target_W;
+  held.theta = in.theta;
+  held.torque_ff_B = in.torque_ff_B;
+  held.force_ff_B = in.force_ff_B;
+  return true;
 }
 // The held inputs field by field (a non-finite field keeps its last finite value); the step
 // takes them whole when every field is finite. Returns the fields' groups that were finite.
@@ -76,7 +119,13 @@ DQ_COLD __attribute__((noinline)) bool take_each(const Setpoints& in, Setpoints&
 // Attitude steps in a duration t >= 0, to the nearest, a half step rounded up with a
 // 1e-3 step margin: a lead of exactly n + 1/2 steps (0.037 s at 2 ms) gives the same count
 // in float and double and from parameters rounded to float.
-int steps_in(real t, real dt) { return int(std::floor(t / dt + real(0.5) + real(1e-3))); }
+DQ_COLD __attribute__((noinline)) int steps_in(real t, real dt) {
+  return int(std::floor(t / dt + real(0.5) + real(1e-3)));
+}
+// v within the joints' range [theta_min, theta_max]
+__attribute__((noinline)) Vec3 clamp_joints(const Vec3& v, const DeltaGeometry& g) {
+  return v.cwiseMax(g.theta_min).cwiseMin(g.theta_max);
+}
 // step()'s output when it does not run (not initialised, an invalid dt): idle rotors, the
 // last servo command held, every other field at its default; out of the step's line
 DQ_COLD __attribute__((noinline)) void idle_output(bool ok, const QuadParams& q, const Vec3& theta_cmd,
@@ -389,19 +438,11 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   tm.flags = 0;
   tm.pos_tick = tm.servo_tick = false;
   // --- inputs: a non-finite value is replaced by the last finite one (held in place; with
-  // nothing held yet, zeros stand in for the missing values). Every field finite (the usual
+  // nothing held yet, zeros stand in for the missing values); every field finite (the usual
   // step): all taken at once after one check
   Sensors& sn = s_.last_sensors;
   SensorsTaken st{true, true, true};
-  if (all_finite(sensors.att, sensors.rate_B, sensors.pos_W, sensors.vel_W, sensors.accel_B)) {
-    sn.att = sensors.att;
-    sn.rate_B = sensors.rate_B;
-    sn.pos_W = sensors.pos_W;
-    sn.vel_W = sensors.vel_W;
-    sn.accel_B = sensors.accel_B;
-  } else {
-    st = take_each(sensors, sn);
-  }
+  if (!take_all(sensors, sn)) st = take_each(sensors, sn);
   if (!(st.att_rate && st.nav && st.accel)) {
     tm.flags |= kFlagSensorHold;
     s_.sensor_bad_time += dt;
@@ -420,27 +461,13 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     return R_WB;
   };
   Setpoints& sp = s_.last_setpoints;
-  if (all_finite(setpoints.pos_W, setpoints.vel_W, setpoints.acc_W, setpoints.yaw, setpoints.att, setpoints.thrust,
-                 setpoints.ee_target_W, setpoints.theta, setpoints.torque_ff_B, setpoints.force_ff_B)) {
-    sp.pos_W = setpoints.pos_W;
-    sp.vel_W = setpoints.vel_W;
-    sp.acc_W = setpoints.acc_W;
-    sp.yaw = setpoints.yaw;
-    sp.att = setpoints.att;
-    sp.thrust = setpoints.thrust;
-    sp.ee_target_W = setpoints.ee_target_W;
-    sp.theta = setpoints.theta;
-    sp.torque_ff_B = setpoints.torque_ff_B;
-    sp.force_ff_B = setpoints.force_ff_B;
-  } else if (!take_each(setpoints, sp)) {
-    tm.flags |= kFlagSetpointHold;
-  }
+  if (!take_all(setpoints, sp) && !take_each(setpoints, sp)) tm.flags |= kFlagSetpointHold;
   // preview: used while the previewed reference is finite (no hold: without it, today's path)
   const DeltaGeometry& jg = p_.ee_hold.geom;
   const bool preview = p_.enable_preview && all_finite(setpoints.theta_ahead);
   Vec3 th_ahead = sp.theta;
   if (preview) {
-    th_ahead = setpoints.theta_ahead.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
+    th_ahead = clamp_joints(setpoints.theta_ahead, jg);
     s_.ahead.push(th_ahead);
     tm.flags |= kFlagPreview;
   }
@@ -472,23 +499,23 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
 #endif
       construct_in_place(tm.position, [&] { return position_update(p_.position, s_.position, pin, dt_pos); });
       if (all_finite(tm.position.thrust, tm.position.att_cmd)) {
-        construct_in_place(s_.last_pos, [&] { return tm.position; });
+        copy_position(tm.position, s_.last_pos);
       } else {
         position_reset(s_.position);
         tm.flags |= kFlagOutputGuard;
-        construct_in_place(tm.position, [&] { return s_.last_pos; });
+        copy_position(s_.last_pos, tm.position);
       }
       s_.pos_accum = 0;
       tm.pos_tick = true;
     } else {
-      construct_in_place(tm.position, [&] { return s_.last_pos; });
+      copy_position(s_.last_pos, tm.position);
     }
     thrust = s_.last_pos.thrust;
     att_cmd = s_.last_pos.att_cmd;
     if (s_.last_pos.tilt_limited) tm.flags |= kFlagTiltLimited;
   } else {
     s_.pos_accum = 0;
-    construct_in_place(tm.position, [&] { return s_.last_pos; });
+    copy_position(s_.last_pos, tm.position);
   }
 
   // --- attitude cascade (500 Hz); integrator states at the start of the step for the L1
@@ -557,15 +584,13 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       held = true;
       s_.theta_cmd = tm.ee.theta_cmd;
       // the previewed goal: the hold's command moved by the reference's change ahead
-      s_.theta_ahead_cmd = preview ? Vec3((s_.theta_cmd + th_ahead - sp.theta).cwiseMax(jg.theta_min)
-                                              .cwiseMin(jg.theta_max))
-                                   : s_.theta_cmd;
+      s_.theta_ahead_cmd = preview ? clamp_joints(s_.theta_cmd + th_ahead - sp.theta, jg) : s_.theta_cmd;
     } else if (preview) {
       // goal = the preview preview_lead ago = the reference servo_lead ahead
       s_.theta_cmd = s_.ahead.ago(dt == ff_dt_ ? ff_lead_steps_ : steps_in(p_.arm_ff.preview_lead, dt));
       s_.theta_ahead_cmd = th_ahead;
     } else {
-      s_.theta_cmd = sp.theta.cwiseMax(jg.theta_min).cwiseMin(jg.theta_max);
+      s_.theta_cmd = clamp_joints(sp.theta, jg);
       s_.theta_ahead_cmd = s_.theta_cmd;
     }
   }

@@ -474,7 +474,9 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
 
   // --- position loop (100 Hz); its output written in place into the telemetry and held
   real thrust = sp.thrust;
-  Vec3 att_cmd = sp.att;
+  AttitudeInput ain;  // (the attitude command made in place)
+  Vec3& att_cmd = ain.att_cmd;
+  att_cmd = sp.att;
   s_.pos_accum += dt;
   if (p_.enable_position) {
     if (s_.first || s_.pos_accum >= pos_period_ - real(0.25) * dt) {
@@ -524,7 +526,8 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
     xI1[i] = s_.attitude.rate[i].integral;
     xI2[i] = s_.attitude.angle[i].integral;
   }
-  AttitudeInput ain{att_cmd, sn.att, sn.rate_B};
+  ain.att = sn.att;
+  ain.rate_B = sn.rate_B;
   attitude_update_into(p_.attitude, s_.attitude, ain, dt, tm.attitude);
   if (!all_finite(tm.attitude.torque_B)) {
     attitude_reset(s_.attitude);
@@ -605,8 +608,10 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   Vec3 ff = Vec3::Zero();
   s_.force_ff_B.setZero();
   if (p_.enable_ctf) {
-    // g_B = R_WB^T (0, 0, -g): the last row of R_WB scaled
-    const Vec3 g_B = -p_.position.gravity * rot().row(2).transpose();
+    // the CTF's input made in place; g_B = R_WB^T (0, 0, -g): the last row of R_WB scaled
+    CtfInput cin;
+    cin.gravity_B = -p_.position.gravity * rot().row(2).transpose();
+    const Vec3& g_B = cin.gravity_B;
     // servo feedback: offset of the model against the present positions, compared with the
     // model's own prediction of the same instant (preview_lead + latency back)
     if (p_.enable_servo_feedback && all_finite(sensors.theta_meas) && !s_.model_hist.empty()) {
@@ -625,8 +630,9 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       ctf_p_.inertia.payload_mass = s_.payload_est.mass;
       ctf_p_.inertia.payload_offset = s_.payload_est.offset_D;
     }
-    CtfInput cin{preview ? s_.theta_ahead_cmd : s_.theta_cmd, g_B, sn.accel_B,
-                 p_.enable_servo_feedback ? s_.theta_offset : Vec3(Vec3::Zero())};
+    cin.theta_cmd = preview ? s_.theta_ahead_cmd : s_.theta_cmd;
+    cin.accel_B = sn.accel_B;
+    if (p_.enable_servo_feedback) cin.theta_offset = s_.theta_offset;  // (else zero)
     ctf_update_into(ctf_p_, s_.ctf, arm_model_, cin, dt, tm.ctf);
     if (p_.enable_servo_feedback) s_.model_hist.push(tm.ctf.theta - cin.theta_offset);  // (read only there)
     if (tm.ctf.status != Status::ok || !all_finite(tm.ctf.torque_ff_B)) {

@@ -153,31 +153,31 @@ struct FlightControllerOutput {
   Telemetry telemetry;
 };
 
+// (the fields the step reads most come first: a float load reaches 1020 bytes past its base)
 struct FlightControllerState {
-  AttitudeState attitude;
-  PositionState position;
-  L1State l1[2];
-  CtfState ctf;
-  EeHoldState ee;
-  Sensors last_sensors;
-  Setpoints last_setpoints;
   real sensor_bad_time = 0;
   real pos_accum = 0, servo_accum = 0;
   bool first = true;
-  PositionOutput last_pos;
+  bool com_primed = false;
   Vec3 theta_cmd = Vec3::Zero();
-  Vec3 last_ff = Vec3::Zero();
   Vec3 theta_ahead_cmd = Vec3::Zero();  // the previewed goal latched at the servo tick
-  Vec3Ring ahead;                       // previewed references, one per step
-  Vec3Ring model_hist;                  // the CTF model's joint angles, one per step
   Vec3 theta_offset = Vec3::Zero();
-  PayloadEstimatorState payload;
-  PayloadEstimate payload_est;
-  PayloadLoadState payload_load;        // the estimate from the servos' load (Sensors::tau_load)
   Vec3 force_ff_B = Vec3::Zero();       // the CTF's reaction-force feedforward, last step [N]
+  PayloadEstimate payload_est;
+  Sensors last_sensors;
+  Setpoints last_setpoints;
+  PositionOutput last_pos;
+  AttitudeState attitude;
+  L1State l1[2];
+  PositionState position;
+  CtfState ctf;
+  EeHoldState ee;
   Vec3 com_lp_B = Vec3::Zero();         // the arm's centre-of-mass share, low-passed [m]
   Vec3 com_dev_W = Vec3::Zero();        // its fast part in W at the last position step [m]
-  bool com_primed = false;
+  PayloadEstimatorState payload;
+  PayloadLoadState payload_load;        // the estimate from the servos' load (Sensors::tau_load)
+  Vec3Ring ahead;                       // previewed references, one per step
+  Vec3Ring model_hist;                  // the CTF model's joint angles, one per step
 };
 
 // The reference vehicle's defaults (QuadParams defaults, the tuned gains).
@@ -228,22 +228,10 @@ class FlightController {
   // loop's measured position and velocity (the built-in Delta model only)
   void com_hold(const Sensors& sn, const Vec3& theta_meas, real dt_pos, PositionInput& pin);
 
-  FlightControllerParams p_{};
-  FlightControllerState s_{};
-  L1Design l1d_[2]{};
-#if defined(DQ_DELTA_ONLY)
-  // the built-in Delta only (the firmware build): no external arm model, no serial arm
-  static constexpr ArmReactionModel arm_model_{};
-#else
-  ArmReactionModel arm_model_{};
-  const SerialArmParams* ee_serial_ = nullptr;
-#endif
-  MixerParams mix_p_{};
-  Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
+  // (the scalars and the state the step reads first, then the parameters: a float load
+  // reaches 1020 bytes past its base)
+  bool ok_ = false;
   real pos_period_ = 0, servo_period_ = 0;  // 1 / pos_rate_hz, 1 / servo_rate_hz of p_
-  // the CTF's parameters: p_.ctf, with the servo feedback's servo model (enable_servo_feedback)
-  // and the payload estimate (written each step, enable_payload_estimate)
-  CtfParams ctf_p_{};
   // the arm feedforward's factors for steps of ff_dt_ = 1 / att_rate_hz, made at init with the
   // expressions step() would use (a step of another length makes its own): the preview's
   // lead in steps, the servo feedback's history lag in steps without and with the preview
@@ -252,7 +240,21 @@ class FlightController {
   int ff_lead_steps_ = 0, ff_lag_steps_[2] = {0, 0};
   real ff_gain_ = 0;
   real m_arm_ = 0;  // the arm's moving mass of p_.ctf.inertia (the force feedforward) [kg]
-  bool ok_ = false;
+  FlightControllerState s_{};
+  FlightControllerParams p_{};
+  // the CTF's parameters: p_.ctf, with the servo feedback's servo model (enable_servo_feedback)
+  // and the payload estimate (written each step, enable_payload_estimate)
+  CtfParams ctf_p_{};
+  MixerParams mix_p_{};
+  Mat4 mix_A_ = Mat4::Zero(), mix_Ai_ = Mat4::Zero();  // mixer_matrix, mixer_inverse of p_.quad
+  L1Design l1d_[2]{};
+#if defined(DQ_DELTA_ONLY)
+  // the built-in Delta only (the firmware build): no external arm model, no serial arm
+  static constexpr ArmReactionModel arm_model_{};
+#else
+  ArmReactionModel arm_model_{};
+  const SerialArmParams* ee_serial_ = nullptr;
+#endif
 };
 
 }  // namespace DQ_PRECISION_NS

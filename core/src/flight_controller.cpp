@@ -23,8 +23,8 @@ inline void construct_in_place(T& obj, Make&& make) {
 }
 
 // The position loop's output copied field by field (its parts per axis, plain structs, whole):
-// inline loads and stores where a copy of the whole struct is a library call
-inline void copy_position(const PositionOutput& from, PositionOutput& to) {
+// loads and stores where a copy of the whole struct is a library call
+__attribute__((noinline)) void copy_position(const PositionOutput& from, PositionOutput& to) {
   to.thrust = from.thrust;
   to.att_cmd = from.att_cmd;
   to.acc_des_W = from.acc_des_W;
@@ -478,6 +478,7 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
   Vec3& att_cmd = ain.att_cmd;
   att_cmd = sp.att;
   s_.pos_accum += dt;
+  bool pos_written = false;  // tm.position holds this step's output (else the held one is copied in)
   if (p_.enable_position) {
     if (s_.first || s_.pos_accum >= pos_period_ - real(0.25) * dt) {
       PositionInput pin;
@@ -502,23 +503,21 @@ void FlightController::step(real dt, const Sensors& sensors, const Setpoints& se
       construct_in_place(tm.position, [&] { return position_update(p_.position, s_.position, pin, dt_pos); });
       if (all_finite(tm.position.thrust, tm.position.att_cmd)) {
         copy_position(tm.position, s_.last_pos);
+        pos_written = true;
       } else {
         position_reset(s_.position);
         tm.flags |= kFlagOutputGuard;
-        copy_position(s_.last_pos, tm.position);
       }
       s_.pos_accum = 0;
       tm.pos_tick = true;
-    } else {
-      copy_position(s_.last_pos, tm.position);
     }
     thrust = s_.last_pos.thrust;
     att_cmd = s_.last_pos.att_cmd;
     if (s_.last_pos.tilt_limited) tm.flags |= kFlagTiltLimited;
   } else {
     s_.pos_accum = 0;
-    copy_position(s_.last_pos, tm.position);
   }
+  if (!pos_written) copy_position(s_.last_pos, tm.position);
 
   // --- attitude cascade (500 Hz); integrator states at the start of the step for the L1
   real xI1[2], xI2[2];

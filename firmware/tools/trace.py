@@ -142,7 +142,9 @@ STAGES = [
     ("mixer", re.compile(r"mixer_")),
     ("rotation R_WB", re.compile(r"rotation_from_euler")),
     ("controller glue: inputs, holds, telemetry, C interface", re.compile(r"FlightController|dq_fc_|memcpy|memset|"
-                                                                         r"take|steps_in")),
+                                                                         r"memmove|take|steps_in|copy_position|"
+                                                                         r"clamp_joints|clear_l1|reset_l1|clear_ctf|"
+                                                                         r"reset_ctf")),
 ]
 
 

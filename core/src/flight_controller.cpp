@@ -52,6 +52,23 @@ inline bool all_finite(const T&... v) {
   return (nonfinite_sum(v) + ...) == 0;
 }
 
+// Whether the sum of the values is finite: false when one is not (an infinity or a NaN makes
+// the sum infinite or NaN), false too when finite ones overflow (a caller for which that
+// changes nothing: the held inputs' fast path, whose fallback takes each field that is
+// finite). One add per value.
+inline real sum_of(real x) { return x; }
+template <int N>
+inline real sum_of(const Eigen::Matrix<real, N, 1>& v) {
+  real s = v[0];
+  for (int i = 1; i < N; ++i) s += v[i];
+  return s;
+}
+template <class... T>
+inline bool sum_finite(const T&... v) {
+  const real s = (sum_of(v) + ...);
+  return s - s == 0;
+}
+
 // Copy v into held when finite, else keep held; returns whether v was finite.
 template <class V>
 DQ_COLD __attribute__((noinline)) bool take(const V& v, V& held) {
@@ -61,11 +78,12 @@ DQ_COLD __attribute__((noinline)) bool take(const V& v, V& held) {
   }
   return false;
 }
-// The held inputs taken whole when every field is finite (the usual step: one check, then
-// the copy; out of the step's line, so that the two structs' fields are at short offsets
-// from their pointers); false, held untouched, otherwise.
+// The held inputs taken whole when every field is finite (the usual step: one check of their
+// sum, then the copy; out of the step's line, so that the two structs' fields are at short
+// offsets from their pointers); false, held untouched, otherwise (then the step takes them
+// field by field: a sum that overflowed gives the same result that way).
 __attribute__((noinline)) bool take_all(const Sensors& in, Sensors& held) {
-  if (!all_finite(in.att, in.rate_B, in.pos_W, in.vel_W, in.accel_B)) return false;
+  if (!sum_finite(in.att, in.rate_B, in.pos_W, in.vel_W, in.accel_B)) return false;
   held.att = in.att;
   held.rate_B = in.rate_B;
   held.pos_W = in.pos_W;
@@ -74,7 +92,7 @@ __attribute__((noinline)) bool take_all(const Sensors& in, Sensors& held) {
   return true;
 }
 __attribute__((noinline)) bool take_all(const Setpoints& in, Setpoints& held) {
-  if (!all_finite(in.pos_W, in.vel_W, in.acc_W, in.yaw, in.att, in.thrust, in.ee_target_W, in.theta, in.torque_ff_B,
+  if (!sum_finite(in.pos_W, in.vel_W, in.acc_W, in.yaw, in.att, in.thrust, in.ee_target_W, in.theta, in.torque_ff_B,
                   in.force_ff_B))
     return false;
   held.pos_W = in.pos_W;

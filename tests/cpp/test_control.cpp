@@ -432,6 +432,66 @@ TEST(FlightController, NonFiniteInputsNeverReachTheOutputs) {
   EXPECT_FALSE(o.telemetry.flags & (kFlagSensorHold | kFlagFailsafe | kFlagSetpointHold));
 }
 
+// The held inputs, field by field: a step with one setpoint field and one sensor field not
+// finite gives what the same step gives with the last finite values of those two fields and
+// the new values of every other (only the hold flags differ), and holds the two; finite
+// values whose sum overflows are taken as they are.
+TEST(FlightController, InputsAreHeldFieldByField) {
+  FlightControllerParams p = reference_flight_controller_params();
+  p.enable_ee_hold = true;
+  FlightController a, b;
+  ASSERT_EQ(a.init(p), Status::ok);
+  ASSERT_EQ(b.init(p), Status::ok);
+  const auto inputs = [](int k, Sensors& sn, Setpoints& sp) {
+    const real t = real(0.002) * k;
+    sn.pos_W = Vec3(real(0.01) * std::sin(3 * t), 0, real(-0.01) * t);
+    sn.vel_W = Vec3(real(0.03) * std::cos(3 * t), real(0.01), 0);
+    sn.att = Vec3(real(0.02) * std::sin(5 * t), real(-0.01), real(0.1));
+    sn.rate_B = Vec3(real(0.1) * std::cos(5 * t), 0, 0);
+    sn.accel_B = Vec3(0, real(0.1), real(-0.2));
+    sp.pos_W = Vec3(real(0.05) * t, 0, 0);
+    sp.acc_W = Vec3(real(0.1) * std::sin(t), 0, 0);
+    sp.ee_target_W = Vec3(real(0.01), 0, real(-0.25));
+    sp.theta = Vec3::Constant(real(0.4) + real(0.1) * t);
+  };
+  Sensors sn;
+  Setpoints sp;
+  for (int k = 0; k < 20; ++k) {
+    inputs(k, sn, sp);
+    a.step(real(0.002), sn, sp);
+    b.step(real(0.002), sn, sp);
+  }
+  const Vec3 vel_last = sn.vel_W, acc_last = sp.acc_W;
+  for (int k = 20; k < 30; ++k) {
+    inputs(k, sn, sp);
+    Sensors bad_sn = sn, held_sn = sn;
+    Setpoints bad_sp = sp, held_sp = sp;
+    bad_sn.vel_W[1] = kNaN;
+    held_sn.vel_W = vel_last;
+    bad_sp.acc_W[0] = std::numeric_limits<real>::infinity();
+    held_sp.acc_W = acc_last;
+    const FlightControllerOutput oa = a.step(real(0.002), bad_sn, bad_sp);
+    const FlightControllerOutput ob = b.step(real(0.002), held_sn, held_sp);
+    ASSERT_EQ(oa.telemetry.flags, ob.telemetry.flags | kFlagSensorHold | kFlagSetpointHold);
+    ASSERT_FALSE(ob.telemetry.flags & (kFlagSensorHold | kFlagSetpointHold));
+    ASSERT_EQ(oa.omega, ob.omega);
+    ASSERT_EQ(oa.theta_cmd, ob.theta_cmd);
+    ASSERT_EQ(oa.telemetry.torque_cmd_B, ob.telemetry.torque_cmd_B);
+    ASSERT_EQ(oa.telemetry.position.acc_des_W, ob.telemetry.position.acc_des_W);
+    ASSERT_EQ(a.state().last_sensors.vel_W, vel_last);
+    ASSERT_EQ(a.state().last_sensors.att, sn.att);
+    ASSERT_EQ(a.state().last_setpoints.acc_W, acc_last);
+    ASSERT_EQ(a.state().last_setpoints.theta, sp.theta);
+  }
+  // finite, their sum not: taken, no hold
+  Setpoints big = sp;
+  big.pos_W = Vec3::Constant(std::numeric_limits<real>::max());
+  const FlightControllerOutput o = a.step(real(0.002), sn, big);
+  EXPECT_FALSE(o.telemetry.flags & kFlagSetpointHold);
+  EXPECT_EQ(a.state().last_setpoints.pos_W, big.pos_W);
+  EXPECT_TRUE(o.omega.allFinite());
+}
+
 TEST(ArmFeedforward, PreviewDelaysTheGoalAndLeadsTheModel) {
   // a joint reference ramp; the preview is the reference H = servo_lead + preview_lead ahead
   FlightControllerParams p = reference_flight_controller_params();

@@ -1,4 +1,5 @@
-// Delta dynamics (Haberfeld 2017, section 3.3), Newton-Euler of every body.
+// Delta dynamics (Haberfeld 2017, section 3.3): Newton-Euler of every body, and the base
+// wrench by momentum and the lumped torques by virtual work.
 // Equations and variants: delta_dynamics.hpp and docs/dynamics.md.
 #include "dq/delta_dynamics.hpp"
 
@@ -35,7 +36,7 @@ struct Bodies {
 };
 
 Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
-  Bodies b{};
+  Bodies b;  // (every field set below)
   if (model == DeltaModel::full) {
     b.m1 = m.upper_arm_mass;
     b.l1c = m.upper_arm_com;
@@ -69,7 +70,7 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
 }  // namespace
 
 Status validate(const DeltaInertia& m) {
-  // (run every step by the CTF: finite and > 0, finite and >= 0 as one range test each,
+  // (finite and > 0, finite and >= 0 as one range test each,
   // false for NaN)
   constexpr real big = std::numeric_limits<real>::max();
   const auto pos = [](real v) { return v > 0 && v <= big; };
@@ -240,7 +241,189 @@ Status dynamics_at(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& p_
   return Status::ok;
 }
 
+// The status delta_dynamics finds at a pose before the Newton-Euler solves: singular when
+// an arm is stretched or folded (|J_q_i| ~ 0), the rod directions are coplanar (det J_p /
+// l^3 ~ 0) or the couple axes are (det [u_i x s^_i] ~ 0; the platform's orientation is then
+// not held and the model of a translating platform fails). The determinants are taken
+// unnormalised, det [u_i x s_i] = l^3 det [u_i x s^_i], against the same bound times l^3.
+Status pose_check(const DeltaGeometry& g, const DeltaPose& pose) {
+  const real tol = coplanar_tol();
+  const real tq = tol * g.upper_arm * g.lower_arm;
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(pose.parts.Jq[i]) > tq)) return Status::singular;
+  const real l = g.lower_arm, tl3 = tol * (l * l * l);
+  if (!(std::fabs(pose.det_Jp) > tl3)) return Status::singular;
+  // w_i = u_i x s_i with u_i = (-sin phi_i, cos phi_i, 0)
+  Vec3 w[3];
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 si = pose.parts.Jp.row(i).transpose();
+    const real ux = -kDeltaSin[i], uy = kDeltaCos[i];
+    w[i] = Vec3(uy * si.z(), -ux * si.z(), ux * si.y() - uy * si.x());
+  }
+  if (!(std::fabs(w[0].dot(w[1].cross(w[2]))) > tl3)) return Status::singular;
+  return Status::ok;
+}
+
+// Actuator torque of arm i for the lumped bodies (massless rods) by virtual work:
+//   tau_i = I1 thetaddot_i - m1 (l1c/L) (g . e_i) + (J^T M (a - g))_i,
+// m1 (l1c/L) e_i = n1 (-s r_i - c z) with n1 = m1 l1c; (J^T F)_i = J_q_i (J_p^-T F)_i, J_p^-T's
+// row i J_p^-1's column i; fa = M (a - g).
+// g . e_i / L = g . (-s r_i - c z)
+inline real g_dot_e(const DeltaPose& pose, int i, const Vec3& gv) {
+  return -pose.sin_theta[i] * (kDeltaCos[i] * gv.x() + kDeltaSin[i] * gv.y()) - pose.cos_theta[i] * gv.z();
+}
+inline real lumped_tau(const DeltaPose& pose, int i, real I1, real n1, real tdd, const Vec3& gv, const Vec3& fa) {
+  return I1 * tdd - n1 * g_dot_e(pose, i, gv) + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
+}
+
+// The bodies of bodies_of without its divisions: the upper arm's first moment about its
+// hinge m1 l1c for its CoM, the platform group's first moment for its CoM.
+struct Moments {
+  real m1, m1l1c, I1, m2, I2, M;
+  Vec3 Mc_off;  // M (c_p - p) = m_payload offset
+};
+inline Moments moments_of(const DeltaInertia& m, real L, DeltaModel model) {
+  Moments b;
+  b.Mc_off = m.payload_mass * m.payload_offset;
+  if (model == DeltaModel::full) {
+    b.m1 = m.upper_arm_mass;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com;
+    b.I1 = m.upper_arm_inertia;
+    b.m2 = m.lower_link_mass;
+    b.I2 = m.lower_link_inertia;
+    b.M = m.platform_mass + m.payload_mass;
+  } else {
+    const real h = m.lower_link_mass / 2;
+    b.m1 = m.upper_arm_mass + h;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com + h * L;
+    b.I1 = m.upper_arm_inertia + h * L * L;
+    b.m2 = 0;
+    b.I2 = 0;
+    b.M = m.platform_mass + m.payload_mass + 3 * h;
+  }
+  return b;
+}
+
+// The base wrench by momentum (docs/dynamics.md, "Base wrench by momentum"), at a pose that
+// passed pose_check, for inertia m that passed validate:
+//   force_D  = sum_b m_b (g - a_b)
+//   torque_D = sum_b c_b x m_b g - dH_O/dt = S x g - dH_O/dt,  S = sum_b m_b c_b
+// In arm i's plane (r_i, z) the elbow's acceleration is Edd_i = L (alpha_i r_i + beta_i z),
+//   alpha_i = -(s thetaddot + c thetadot^2),  beta_i = s thetadot^2 - c thetaddot,
+// so with r_i x z = -u_i and n1 = m1 l1c the upper arm's first moment about its hinge:
+//   upper arm:  m1 c1_i = (m1 R + n1 c) r_i - n1 s z,  m1 a1_i = n1 (alpha_i r_i + beta_i z),
+//               dH_O/dt = B_i x m1 a1_i + I1 thetaddot_i u_i = (I1 thetaddot_i - R n1 beta_i) u_i
+//   rod (full): m2 c2_i = 2 h_i, h_i = (m2/4)(E_i + P_i),  m2 a2_i = (m2/2)(Edd_i + a),
+//               dH_O/dt = c2 x m2 a2 + I2 s x (a - Edd)/l^2 = (h - q) x Edd_i + (h + q) x a,
+//               q_i = (I2/l^2) s_i
+//   platform group: M c_p = M p + m_payload offset,  dH_O/dt = M c_p x a
+// The "x a" terms are summed into one cross product, the weights into one.
+// thesis: the lumped force and -sum_i tau_i u_i (tau by virtual work, lumped_tau).
+// (one caller, delta_base_wrench_unchecked: inlined there, no call per step)
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+inline Status wrench_at(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& thd,
+                 const Vec3& thdd, const Vec3& a_D, const Vec3& gv, DeltaModel model, Vec3& force_D,
+                 Vec3& torque_D) {
+  const real L = g.upper_arm, R = g.base_radius;
+  const Moments b = moments_of(m, L, model);
+  const bool full = model == DeltaModel::full, thesis = model == DeltaModel::thesis;
+  const real h2L = b.m2 / 2 * L;  // rod: m2 a2 = (m2/2)(Edd + a), 0 unless full
+  const real m2_4 = b.m2 / 4;
+  const real I2_l2 = full ? b.I2 / (g.lower_arm * g.lower_arm) : real(0);
+  const real n1 = b.m1l1c, m1R = b.m1 * R, n1R = n1 * R;
+  const real kE = n1 + h2L;  // the arm's m a: kE (alpha r + beta z) + ...
+  const real M_a = b.M + 3 * (b.m2 / 2);  // ... + M_a a
+  const Vec3 Mc = b.M * pose.p_D + b.Mc_off;  // the platform group's first moment
+  Vec3 S = Mc, A = Mc;  // first moment; sum of the vectors crossed with a
+  Vec3 Ma_E = Vec3::Zero();  // sum_i kE (alpha_i r_i + beta_i z)
+  Vec3 T = Vec3::Zero();  // minus the terms of dH_O/dt not in A x a
+  const Vec3 fa = b.M * (a_D - gv);  // thesis: the platform group's M (a - g)
+  for (int i = 0; i < 3; ++i) {
+    const real c = pose.cos_theta[i], s = pose.sin_theta[i];
+    const real td = thd[i], tdd = thdd[i];
+    const real rx = kDeltaCos[i], ry = kDeltaSin[i];  // r_i; u_i = (-ry, rx, 0)
+    const real td2 = td * td;
+    const real alpha = -(s * tdd + c * td2), beta = s * td2 - c * tdd;
+    const real ka = kE * alpha;
+    Ma_E += Vec3(ka * rx, ka * ry, kE * beta);
+    if (thesis) {
+      // eq. 3.9: the reaction of the actuator torques on the stators
+      T -= lumped_tau(pose, i, b.I1, n1, tdd, gv, fa) * Vec3(-ry, rx, 0);
+      continue;
+    }
+    // upper arm
+    const real ar = m1R + n1 * c;
+    S += Vec3(ar * rx, ar * ry, -n1 * s);
+    const real w = b.I1 * tdd - n1R * beta;
+    T -= w * Vec3(-ry, rx, 0);
+    if (full) {
+      const Vec3 si = pose.parts.Jp.row(i).transpose();  // P_i - E_i
+      const real ep = R + L * c + g.platform_radius;    // E_i + P_i = p + ep r_i - L s z
+      const Vec3 EP(pose.p_D.x() + ep * rx, pose.p_D.y() + ep * ry, pose.p_D.z() - L * s);
+      const Vec3 h = m2_4 * EP, q = I2_l2 * si;
+      const real La = L * alpha;
+      S += 2 * h;
+      A += h + q;
+      T -= (h - q).cross(Vec3(La * rx, La * ry, L * beta));
+    }
+  }
+  const real Mtot = b.M + 3 * (b.m1 + b.m2);
+  const Vec3 F = Mtot * gv - M_a * a_D - Ma_E;
+  if (!thesis) T += S.cross(gv) - A.cross(a_D);
+  // Finite inputs can still overflow: out of the domain, not a finite answer.
+  if (!(F.allFinite() && T.allFinite())) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  force_D = F;
+  torque_D = T;
+  return Status::ok;
+}
+
 }  // namespace
+
+Status delta_base_wrench(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose, const Vec3& theta_dot,
+                         const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, DeltaModel model,
+                         Vec3& force_D, Vec3& torque_D) {
+  if (!gravity_D.allFinite() || !theta_dot.allFinite() || !theta_ddot.allFinite() || !a_D.allFinite() ||
+      validate(m) != Status::ok) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return Status::invalid_input;
+  }
+  return delta_base_wrench_unchecked(g, m, pose, theta_dot, theta_ddot, a_D, gravity_D, model, force_D, torque_D);
+}
+
+Status delta_base_wrench_unchecked(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                                   const Vec3& theta_dot, const Vec3& theta_ddot, const Vec3& a_D,
+                                   const Vec3& gravity_D, DeltaModel model, Vec3& force_D, Vec3& torque_D) {
+  const Status sg = pose_check(g, pose);
+  if (sg != Status::ok) {
+    force_D.setConstant(kNaN);
+    torque_D.setConstant(kNaN);
+    return sg;
+  }
+  return wrench_at(g, m, pose, theta_dot, theta_ddot, a_D, gravity_D, model, force_D, torque_D);
+}
+
+Status delta_lumped_torques(const DeltaGeometry& g, const DeltaInertia& m, const DeltaPose& pose,
+                            const Vec3& theta_ddot, const Vec3& a_D, const Vec3& gravity_D, Vec3& tau) {
+  tau.setConstant(kNaN);
+  if (!gravity_D.allFinite() || !theta_ddot.allFinite() || !a_D.allFinite() || validate(m) != Status::ok)
+    return Status::invalid_input;
+  const Status sg = pose_check(g, pose);
+  if (sg != Status::ok) return sg;
+  const Moments b = moments_of(m, g.upper_arm, DeltaModel::lumped);
+  const Vec3 fa = b.M * (a_D - gravity_D);
+  Vec3 t;
+  for (int i = 0; i < 3; ++i) t[i] = lumped_tau(pose, i, b.I1, b.m1l1c, theta_ddot[i], gravity_D, fa);
+  if (!t.allFinite()) return Status::invalid_input;
+  tau = t;
+  return Status::ok;
+}
 
 Status delta_moving_first_moment(const DeltaGeometry& g, const DeltaInertia& m, const Vec3& theta, Vec3& moment_D) {
   Vec3 p;
@@ -283,17 +466,27 @@ Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Ve
   DeltaPose pose;
   Status st = delta_pose(g, theta, pose);
   if (st != Status::ok) return st;
-  Mat3 J;
-  st = delta_jacobian(pose, J);
-  if (st != Status::ok) return st;
+  if (pose.jacobian != Status::ok) return pose.jacobian;  // delta_jacobian's verdict
   DeltaInertia arm = m;
   arm.payload_mass = 0;
   arm.payload_offset.setZero();
-  DeltaDynamics d;
-  st = delta_dynamics(g, arm, pose, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), gravity_D, model, d);
+  if (validate(arm) != Status::ok) return Status::invalid_input;
+  st = pose_check(g, pose);
   if (st != Status::ok) return st;
-  tau_arm = d.tau;
-  s = -(J.transpose() * gravity_D);
+  // at rest the lumped bodies are exact for every variant (the weight of a uniform link acts
+  // at its middle, whose virtual displacement is the mean of its ends'): by virtual work
+  //   s_i = -(J^T g)_i = -J_q_i (J_p^-1 column i . g),  tau_arm_i = M' s_i - m1' (l1c'/L) (g . e_i)
+  // (delta_lumped_torques at rest; primes: the lumped bodies without the payload)
+  (void)model;
+  const Moments b = moments_of(arm, g.upper_arm, DeltaModel::lumped);
+  Vec3 sv, t;
+  for (int i = 0; i < 3; ++i) {
+    sv[i] = -pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(gravity_D);
+    t[i] = b.M * sv[i] - b.m1l1c * g_dot_e(pose, i, gravity_D);
+  }
+  if (!(sv.allFinite() && t.allFinite())) return Status::singular;  // J not finite
+  tau_arm = t;
+  s = sv;
   return Status::ok;
 }
 
@@ -324,13 +517,21 @@ Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, 
     tau_I.setConstant(kNaN);
     return Status::invalid_input;
   }
-  Mat3 J;
-  const Status sj = delta_jacobian(pose, J);
-  if (sj != Status::ok) {
+  return delta_inertia_cancellation_unchecked(m, pose, a_D, tau_I);
+}
+
+Status delta_inertia_cancellation_unchecked(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D,
+                                            Vec3& tau_I) {
+  // J^T F without forming J = J_p^-1 J_q: (J^T F)_i = J_q_i (J_p^-1 column i . F); singular
+  // where delta_jacobian is (the pose's verdict, or a J that is not finite)
+  const Vec3 F_I = (m.platform_mass + m.payload_mass) * a_D;
+  Vec3 t;
+  for (int i = 0; i < 3; ++i) t[i] = pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(F_I);
+  if (pose.jacobian != Status::ok || !t.allFinite()) {
     tau_I.setConstant(kNaN);
-    return sj;
+    return Status::singular;
   }
-  tau_I = inertia_torques(m, J, a_D);
+  tau_I = t;
   return Status::ok;
 }
 

@@ -163,7 +163,10 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
     for (int k = 0; k < kz; ++k) num = cm::poly_mul(num, cm::poly_linear(eps));
     for (auto& c : num) c *= wc * wc / lead;
     if (cm::poly_degree(num, 0) > n) return Status::singular;
-    Do(j) = num[n];
+    // the s^5 coefficient of N2_j is B_um(0, j) (the traces of A - b C_m and A differ by b_0):
+    // a channel whose input does not enter phi' (B_um(0, j) = 0, every one but phi's) is
+    // strictly proper, D_j = 0 exactly (the update's cascade form skips those four products)
+    Do(j) = Bum(0, j) == 0 ? 0 : num[n];
     for (int i = 0; i < n; ++i) Bo(i, j) = num[n - 1 - i] - Do(j) * den[n - 1 - i];
   }
   Eigen::Matrix<double, 5, 5> Fu, Gu;
@@ -218,19 +221,24 @@ Status l1_design(const L1Params& p, const L1Plant& plant, const AttitudeAxisPara
 #endif  // !DQ_NO_DOUBLE
 
 namespace {
-// One loop over a matrix's coefficients (init-time: kept small rather than unrolled).
-template <class M>
-bool all_finite(const M& m) {
-  for (int i = 0; i < int(m.size()); ++i)
-    if (!std::isfinite(m.data()[i])) return false;
+// The coefficients of the matrices the update reads, one table and one loop (init-time:
+// kept small rather than a loop per matrix type)
+DQ_COLD bool design_finite(const L1Design& d) {
+  const real* const data[] = {d.K.data(),  d.eAT.data(), d.PhiBr.data(), d.PhiBm.data(), d.PhiBum.data(),
+                              d.Fc.data(), d.Gc.data(),  d.Hc.data(),    d.Fu.data(),    d.Gu.data(),
+                              d.Hu.data(), d.Du.data()};
+  const int size[] = {int(d.K.size()),  int(d.eAT.size()), int(d.PhiBr.size()), int(d.PhiBm.size()),
+                      int(d.PhiBum.size()), int(d.Fc.size()), int(d.Gc.size()), int(d.Hc.size()),
+                      int(d.Fu.size()),  int(d.Gu.size()),  int(d.Hu.size()),    int(d.Du.size())};
+  for (int k = 0; k < 12; ++k)
+    for (int i = 0; i < size[k]; ++i)
+      if (!std::isfinite(data[k][i])) return false;
   return true;
 }
 }  // namespace
 
 DQ_COLD Status validate(const L1Design& d, const L1Params& p) {
-  const bool finite = all_finite(d.K) && all_finite(d.eAT) && all_finite(d.PhiBr) && all_finite(d.PhiBm) &&
-                      all_finite(d.PhiBum) && all_finite(d.Fc) && all_finite(d.Gc) && all_finite(d.Hc) &&
-                      all_finite(d.Fu) && all_finite(d.Gu) && all_finite(d.Hu) && all_finite(d.Du);
+  const bool finite = design_finite(d);
   if (!finite || !(d.motor_alpha > 0 && d.motor_alpha < 1)) return Status::invalid_input;
   const real tol = real(1e-6);
   if (!(std::abs(d.Ts - p.Ts) <= tol * p.Ts) || !(std::abs(d.u_limit - p.u_limit) <= tol * p.u_limit))
@@ -244,6 +252,7 @@ DQ_COLD void l1_detect_form(L1Design& d) {
     for (int j = 0; j < 5; ++j)
       if (j != i) c = c && d.Fu(i, j) == (j == i - 1 ? real(1) : real(0));
   c = c && d.Fc(0, 1) == 0 && d.Fc(1, 0) == 1;
+  for (int j = 1; j < 5; ++j) c = c && d.Du[j] == 0;
   d.cascade = c;
 }
 
@@ -260,7 +269,8 @@ L1Output l1_update(const L1Design& d, L1State& s, const L1Input& in) {
 }
 
 namespace {
-// The filters of a design in another form (not the flight path of l1_design's: kept small).
+// The filters of a design in another form (not the flight path of l1_design's: kept small):
+// reads o.sigma_m, o.sigma_um, writes o.u_matched, o.u_unmatched.
 DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State& s, L1Output& o) {
   // (loops, not unrolled: z+ = F z + G u, y = H . z+ + D . u)
   real zc[2], zu[5];
@@ -282,46 +292,60 @@ DQ_COLD __attribute__((noinline)) void dense_filters(const L1Design& d, L1State&
 }
 }  // namespace
 
+// x, x_tilde and [s1; s2] are locals (fixed-size expressions: in registers), the outputs
+// stored once at the end: no store to o between the loads of the design's coefficients,
+// so none is loaded again.
 void l1_update_into(const L1Design& d, L1State& s, const L1Input& in, L1Output& o) {
-  o.limited = false;
   const Vec6 x = l1_measured_state(s, in);
-  if (!s.primed) {
-    s.x_hat = x;  // xh(0) = x0
+  // x_tilde = xh - x, with xh(0) = x0 (x_hat itself is written below)
+  Vec6 xt;
+  if (__builtin_expect(s.primed, 1)) {
+    xt = s.x_hat - x;
+  } else {
+    xt = x - x;
     s.primed = true;
   }
-  // x_tilde = xh - x
-  o.x_tilde = s.x_hat - x;
   // [s1; s2] = -[B_m B_um]^-1 Phi^-1 e^{A Ts} x_tilde   (eq. 4.2)
-  const Vec6 sig = d.K * o.x_tilde;
-  o.sigma_m = sig(0);
-  o.sigma_um = sig.tail<5>();
+  const Vec6 sig = d.K * xt;
+  const real s1 = sig(0);
+  const Vec5 s2 = sig.tail<5>();
   // u_a = -C(s) s1 - C(s) H1^-1 H2 s2   (eq. 4.3)
+  real um, uu;
   if (d.cascade) {
     // chains of first-order sections: z_k+ = F_kk z_k + z_{k-1} + G_k . u, y = z_{n-1}+
-    const real c0 = s.zc[0];
-    s.zc[0] = d.Fc(0, 0) * c0 + d.Gc[0] * o.sigma_m;
-    s.zc[1] = d.Fc(1, 1) * s.zc[1] + c0 + d.Gc[1] * o.sigma_m;
-    o.u_matched = -s.zc[1];
-    real prev = s.zu[0];
-    s.zu[0] = d.Fu(0, 0) * prev + d.Gu.row(0).dot(o.sigma_um);
-    for (int k = 1; k < 5; ++k) {
-      const real zk = s.zu[k];
-      s.zu[k] = d.Fu(k, k) * zk + prev + d.Gu.row(k).dot(o.sigma_um);
-      prev = zk;
-    }
-    o.u_unmatched = -(s.zu[4] + d.Du.dot(o.sigma_um));
+    const real c0 = s.zc[0], c1 = s.zc[1];
+    const real zc0 = d.Fc(0, 0) * c0 + d.Gc[0] * s1;
+    const real zc1 = d.Fc(1, 1) * c1 + c0 + d.Gc[1] * s1;
+    s.zc = Vec2(zc0, zc1);
+    um = -zc1;
+    Vec5 zn;
+    zn[0] = d.Fu(0, 0) * s.zu[0] + d.Gu.row(0).dot(s2);
+    for (int k = 1; k < 5; ++k) zn[k] = d.Fu(k, k) * s.zu[k] + s.zu[k - 1] + d.Gu.row(k).dot(s2);
+    s.zu = zn;
+    uu = -(zn[4] + d.Du[0] * s2[0]);  // (D_j = 0 for j > 0 in this form)
   } else {
+    o.sigma_m = s1;
+    o.sigma_um = s2;
     dense_filters(d, s, o);
+    um = o.u_matched;
+    uu = o.u_unmatched;
   }
-  real ua = o.u_matched + o.u_unmatched;
-  if (ua > d.u_limit) ua = d.u_limit, o.limited = true;
-  if (ua < -d.u_limit) ua = -d.u_limit, o.limited = true;
-  o.u_a = ua;
+  real ua = um + uu;
+  bool limited = false;
+  if (ua > d.u_limit) ua = d.u_limit, limited = true;
+  if (ua < -d.u_limit) ua = -d.u_limit, limited = true;
   // xh(k+1) = e^{A Ts} xh + Phi (B_r r + B_m (u_a + s1) + B_um s2); with [s1; s2] = K x_tilde
   // and Phi [B_m B_um] K = -e^{A Ts}, Phi (B_m s1 + B_um s2) = -e^{A Ts} x_tilde, so
   //   xh(k+1) = e^{A Ts} x + Phi B_r r + Phi B_m u_a
   // (the adaptation resets the prediction onto the measured state; tests/cpp check the two forms)
   s.x_hat = d.eAT * x + d.PhiBr * in.r + d.PhiBm * ua;
+  o.x_tilde = xt;
+  o.sigma_m = s1;
+  o.sigma_um = s2;
+  o.u_matched = um;
+  o.u_unmatched = uu;
+  o.u_a = ua;
+  o.limited = limited;
 }
 
 void l1_commit(const L1Design& d, L1State& s, real u_total) {

@@ -260,6 +260,35 @@ def test_the_step_calls_the_float_kernels_not_newlib(fw):
     assert set().union(*(calls[f] for f in kernels)) & libm <= {"sinf", "cosf"}
 
 
+def test_the_trace_does_not_count_a_block_qemu_stopped_before(tmp_path):
+    # QEMU logs a block's entry, then "Stopped execution of TB chain before" it when it
+    # leaves before the block's first instruction (an icount deadline, an interrupt): the
+    # block runs again afterwards and is counted once, with one taken-branch penalty.
+    import trace as tr
+
+    def block(pc, sym, insns):
+        lines = ["----------------", f"IN: {sym}"]
+        for i, (code, text) in enumerate(insns):
+            lines.append(f"0x{pc + 4 * i:08x}:  {code}  {text}")
+        return lines + [""]
+
+    def entry(pc, sym):
+        return f"Trace 0: 0x7f0000000000 [00800400/{pc:08x}/00000010/ff020200] {sym}"
+
+    body = [("ee20 0a20", "vmul.f32 s0, s0, s1"), ("ed90 0a00", "vldr     s0, [r0]"), ("e7fe", "b        #0x0")]
+    log = block(0x100, "begin", [("bf00", "nop")]) + [entry(0x100, "begin")]
+    log += block(0x200, "work", body) + [entry(0x200, "work")]
+    log += [entry(0x200, "work"), "Stopped execution of TB chain before 0x7f0000000000 [00000200] work"]
+    log += [entry(0x200, "work")]
+    log += block(0x300, "end", [("bf00", "nop")]) + [entry(0x300, "end")]
+    path = tmp_path / "t.log"
+    path.write_text("\n".join(log) + "\n")
+    (step,) = tr.analyse(path, begin_sym="begin", end_sym="end")
+    # work ran twice: 2 x (3 instructions, 1 + 2 + 1 cycles, +2 for the branch into it)
+    assert step["func"]["work"] == 6 and step["func_cycles"]["work"] == 2 * (4 + 2)
+    assert step["insns"] == 1 + 6
+
+
 def test_the_cost_report_puts_each_function_in_its_stage():
     import trace as tr
 
@@ -274,3 +303,36 @@ def test_the_cost_report_puts_each_function_in_its_stage():
     step = {"func": {"_ZN2dq3f322fm6sincosEfRfS2_": 10, "memcpy": 4}, "func_cycles": {"_ZN2dq3f322fm6sincosEfRfS2_": 15,
                                                                                      "memcpy": 8}}
     assert tr.stage_split(step)[0] == ("float kernels (sincos, atan, asin)", 10, 15)
+
+
+def test_build_configures_a_directory_again_when_its_options_differ(tmp_path, monkeypatch):
+    """fwtools.build on a directory configured with other options sets them on it (cmake -D on
+    the existing directory, the firmware's options not given back at their defaults); with the
+    same options it configures nothing. CMake configures for real; the compile is skipped."""
+    real = subprocess.run
+    calls = []
+
+    def run(cmd, *a, **k):
+        if cmd[:2] == ["cmake", "--build"]:
+            calls.append("compile")
+            return subprocess.CompletedProcess(cmd, 0, "", "")
+        calls.append(cmd)
+        return real(cmd, *a, **k)
+
+    monkeypatch.setattr(fwtools.subprocess, "run", run)
+    d = tmp_path / "fw"
+    fwtools.build(d, options=("-DDQ_FW_COM_HOLD=OFF",))
+    assert len(calls) == 2 and any(c.startswith("-DCMAKE_TOOLCHAIN_FILE=") for c in calls[0])
+    opts = lambda: {k: v for k, v in fwtools.configured_options(d).items() if k.startswith("DQ_FW_")}  # noqa: E731
+    assert opts() == {"DQ_FW_COM_HOLD": "OFF", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "ON"}
+    n = len(calls)
+    fwtools.build(d, options=("-DDQ_FW_COM_HOLD:BOOL=off",))  # the same options: compiled only
+    assert calls[n:] == ["compile"]
+    n = len(calls)
+    fwtools.build(d)  # the default build: the hold back on
+    assert calls[n:] == [["cmake", "-S", str(fwtools.FIRMWARE), "-B", str(d), "-DDQ_FW_COM_HOLD=ON"], "compile"]
+    assert opts() == {"DQ_FW_COM_HOLD": "ON", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "ON"}
+    fwtools.build(d, options=("-DDQ_FW_PAYLOAD_ESTIMATE=OFF", "-DDQ_FW_COM_HOLD=OFF"))
+    assert opts() == {"DQ_FW_COM_HOLD": "OFF", "DQ_FW_DELTA_ONLY": "ON", "DQ_FW_PAYLOAD_ESTIMATE": "OFF"}
+    with pytest.raises(ValueError, match="'DQ_FW_COM_HOLD' is invalid: must be -DNAME=VALUE"):
+        fwtools.build(d, options=("DQ_FW_COM_HOLD",))

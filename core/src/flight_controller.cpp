@@ -7,6 +7,10 @@
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
+// the default members, made out of the step's line (init, reset, the idle output)
+DQ_COLD FlightControllerOutput::FlightControllerOutput() = default;
+DQ_COLD FlightControllerState::FlightControllerState() = default;
+
 namespace {
 #if !defined(DQ_NO_DOUBLE)
 L1Plant l1_plant(const FlightControllerParams& p, int axis) { return L1Plant{p.inertia_total[axis], p.quad.motor_tau}; }

@@ -151,6 +151,8 @@ struct FlightControllerOutput {
   Vec4 omega_norm = Vec4::Zero(); // omega / omega_max
   Vec3 theta_cmd = Vec3::Zero();  // servo commands [rad]
   Telemetry telemetry;
+  // (made at init and for the idle output only: defined out of line, cold, optimised for size)
+  FlightControllerOutput();
 };
 
 // (the fields the step reads most come first: a float load reaches 1020 bytes past its base)
@@ -178,6 +180,8 @@ struct FlightControllerState {
   PayloadLoadState payload_load;        // the estimate from the servos' load (Sensors::tau_load)
   Vec3Ring ahead;                       // previewed references, one per step
   Vec3Ring model_hist;                  // the CTF model's joint angles, one per step
+  // (made at init and reset only: defined out of line, cold, optimised for size)
+  FlightControllerState();
 };
 
 // The reference vehicle's defaults (QuadParams defaults, the tuned gains).

@@ -54,7 +54,7 @@ def _sizes(elf: Path) -> dict:
     for line in subprocess.run(["arm-none-eabi-size", "-A", str(elf)], capture_output=True, text=True,
                                check=True).stdout.splitlines():
         p = line.split()
-        if len(p) >= 2 and p[0].startswith("."):
+        if len(p) >= 2 and p[0].startswith(".") and p[1].isdigit():  # (not the header: the file's name)
             sec[p[0]] = int(p[1])
     groups["image_flash"] = sec.get(".isr_vector", 0) + sec.get(".text", 0) + sec.get(".data", 0)
     groups["image_ram_static"] = sec.get(".data", 0) + sec.get(".bss", 0)

@@ -148,7 +148,7 @@ def analyse(log_path, begin_sym="dq_mark_step_begin", end_sym="dq_mark_step_end"
 STAGES = [
     ("libm (newlib)", re.compile(r"^(__ieee754_|__kernel_|__math_|sinf$|cosf$|sincosf$|tanf$|atanf$|atan2f$|asinf$|"
                                  r"acosf$|expf$|hypotf$|fmodf$|floorf$|sqrtf$|__aeabi_|__adddf|__muldf|__divdf)")),
-    ("float kernels (sincos, atan, asin)", re.compile(r"2fm\d")),
+    ("float kernels (sincos, atan, atan2)", re.compile(r"2fm\d")),
     ("PIDs (9 per full step)", re.compile(r"pid_update|pid_refresh|pid_step")),
     ("attitude cascade (besides the PIDs)", re.compile(r"attitude_update|wrap_pi")),
     ("position loop (besides the PIDs)", re.compile(r"position_update|com_hold")),

@@ -119,7 +119,7 @@ def fly_pick_place(raw: dict, path: Path, out: Path, *, max_time=None, progress=
     (the mission's termination and metrics, docs/missions.md) and ``OUT/mission.png``.
     ``--duration`` caps the flight's simulated time (a mission cut short is ``mission_failed``)."""
     from .plan.pick_place import pick_place_from_dict, plan_pick_place
-    from .sim.mission import fly_mission
+    from .sim.mission import flown_plan, fly_mission
     from .sim.outcome import prepare_out
     from .studies.pick_place.figures import plot_mission
 
@@ -131,7 +131,8 @@ def fly_pick_place(raw: dict, path: Path, out: Path, *, max_time=None, progress=
          "plans": {k: {"status": r.status, "time_s": float(r.t[-1])} for k, r in mp.plans.items()},
          "flight": {k: fm.get(k) for k in ("termination", "sim_time_s", "wall_time_s", "max_position_error_m",
                                             "rms_attitude_error_deg", "energy_used_J", "metrics_window")}}
-    plot_mission(mp, out / "flight", out / "mission.png")
+    # the references the arm flew (the serial arm's are offset from the Delta's plan)
+    plot_mission(flown_plan(mp, jm["arm"])[0], out / "flight", out / "mission.png", arm=jm["arm"])
     m["figure"] = "mission.png"
     _write_json(out / "metrics.json", m)
     return m

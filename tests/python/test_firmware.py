@@ -302,7 +302,7 @@ def test_the_cost_report_puts_each_function_in_its_stage():
     assert tr.stage_of("no_such_function") == "other"
     step = {"func": {"_ZN2dq3f322fm6sincosEfRfS2_": 10, "memcpy": 4}, "func_cycles": {"_ZN2dq3f322fm6sincosEfRfS2_": 15,
                                                                                      "memcpy": 8}}
-    assert tr.stage_split(step)[0] == ("float kernels (sincos, atan, asin)", 10, 15)
+    assert tr.stage_split(step)[0] == ("float kernels (sincos, atan, atan2)", 10, 15)
 
 
 def test_build_configures_a_directory_again_when_its_options_differ(tmp_path, monkeypatch):

@@ -179,6 +179,24 @@ def test_the_arm_is_the_flights_arm(tmp_path):
         assert tr["py"][0] == pytest.approx(start[1], abs=1e-12)
 
 
+def test_the_flown_plan_is_the_arms(raw):
+    """The references the judge and the figure compare against are the ones the arm flew:
+    the Delta's are the plan's; the serial arm's vehicle SERIAL_TOOL_OFFSET_D behind, its tool
+    point the pad's radius higher, the end effector on the plan's path raised by that radius."""
+    from deltaquad.sim.mission import SERIAL_TOOL_OFFSET_D, flown_plan
+
+    mp = plan_pick_place(pick_place_from_dict(copy.deepcopy(raw)))
+    same, below = flown_plan(mp, "delta")
+    assert same is mp and below == 0.0
+    ser, below = flown_plan(mp, "serial")
+    r = float(raw["gripper"]["radius"])
+    assert below == r > 0
+    np.testing.assert_array_equal(ser.reference.s_W, mp.reference.s_W - np.asarray(SERIAL_TOOL_OFFSET_D))
+    np.testing.assert_array_equal(ser.reference.x_W, mp.reference.x_W + np.array([0.0, 0.0, r]))
+    np.testing.assert_array_equal(ser.reference.p_D,
+                                  mp.reference.p_D + np.asarray(SERIAL_TOOL_OFFSET_D) + np.array([0.0, 0.0, r]))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [2, 3, 4, 5])
 def test_seeds_with_every_sensor_model_complete(tmp_path, seed):

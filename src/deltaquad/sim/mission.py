@@ -310,6 +310,23 @@ def check_flight(flight: dict, source: str, payload: dict) -> None:
         raise MissionError(f"{source}: {where}{m[2]}" if m else f"{source}: [flight]: {msg}") from None
 
 
+def flown_plan(mp: MissionPlan, arm: str) -> tuple[MissionPlan, float]:
+    """The plan as the arm flies it, and the pad's depth below the end-effector site: the
+    Delta flies ``mp`` itself (0); the serial arm its tool SERIAL_TOOL_OFFSET_D forward of the
+    Delta's platform and the vehicle as far behind, the tool point the ball pad's radius higher
+    (D is parallel to W at the plan's yaw 0), which is also the depth returned."""
+    if arm != "serial":
+        return mp, 0.0
+    import dataclasses
+
+    pad_below = float(mp.mission.gripper["radius"])
+    off = np.asarray(SERIAL_TOOL_OFFSET_D, float)
+    up = np.array([0.0, 0.0, pad_below])
+    ref = dataclasses.replace(mp.reference, s_W=mp.reference.s_W - off, p_D=mp.reference.p_D + off + up,
+                              x_W=mp.reference.x_W + up)
+    return dataclasses.replace(mp, reference=ref), pad_below
+
+
 def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrides=(), max_time=None,
                 progress=False, overwrite=False) -> tuple[dict, dict]:
     """Fly ``mp`` into ``out``; (the flight's metrics, the mission's judgement with the arm
@@ -322,18 +339,7 @@ def fly_mission(mp: MissionPlan, key: str, base_dir: Path, out: Path, *, overrid
 
     mi = mp.mission
     fl = apply_overrides(flight_dict(mp, key), list(overrides))
-    pad_below = 0.0
-    if fl.get("arm") == "serial":
-        import dataclasses
-
-        # D is parallel to W at the plan's yaw 0; the ball pad's lowest point is its radius below
-        # the tool point, so the tool point flies that much higher than the Delta's platform
-        pad_below = float(mi.gripper["radius"])
-        off = np.asarray(SERIAL_TOOL_OFFSET_D, float)
-        up = np.array([0.0, 0.0, pad_below])
-        ref = dataclasses.replace(mp.reference, s_W=mp.reference.s_W - off, p_D=mp.reference.p_D + off + up,
-                                  x_W=mp.reference.x_W + up)
-        mp = dataclasses.replace(mp, reference=ref)
+    mp, pad_below = flown_plan(mp, fl.get("arm", "delta"))
     s = scenario_from_dict(fl, base_dir=base_dir, name=f"{mi.name}-flight", plans={key: (mp.reference, mi)})
     gripper = Gripper(**{k: float(v) for k, v in mi.gripper.items()})
     model = build_model(s, boxes=mi.boxes, envelope_B=(-mi.extent_below, mi.extent_above),
@@ -365,5 +371,6 @@ def _payload_estimate(out: Path, mp: MissionPlan, settle: float) -> float | None
     return float(np.median(tel["payload_mass"][sel]) * 1000) if sel.any() else None
 
 
-__all__ = ["MissionWatch", "judge", "flight_dict", "flight_tables", "check_flight", "FLIGHT_BASE", "fly_mission",
+__all__ = ["MissionWatch", "judge", "flight_dict", "flight_tables", "check_flight", "FLIGHT_BASE", "flown_plan",
+           "fly_mission",
            "planned_contact", "LEGS"]

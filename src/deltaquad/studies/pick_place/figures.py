@@ -37,8 +37,10 @@ def _legs(ax, mp: MissionPlan, top: bool) -> None:
                     transform=ax.get_xaxis_transform())
 
 
-def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path) -> Path:
-    """Draw the mission flown into ``flight_dir`` (its ``mission_watch.npz``) to ``path``."""
+def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path, arm: str = "delta") -> Path:
+    """Draw the mission flown into ``flight_dir`` (its ``mission_watch.npz``) to ``path``;
+    ``mp`` holds the references as the arm flew them (``sim.mission.flown_plan``), and the
+    title names the arm when it is not the Delta the mission's title speaks of."""
     flight_dir, path = Path(flight_dir), Path(path)
     with np.load(flight_dir / "mission_watch.npz") as d:
         w = {k: d[k] for k in d.files}
@@ -64,7 +66,7 @@ def plot_mission(mp: MissionPlan, flight_dir: str | Path, path: str | Path) -> P
     hi = np.max([b[2] for b in mi.boxes] + [w["vehicle"].max(axis=0)], axis=0)
     ax.set_box_aspect(hi - lo)
     ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(mi.title, fontsize=9)
+    ax.set_title(mi.title if arm == "delta" else f"{mi.title}\n(flown with the {arm} arm)", fontsize=9)
     e_v = 1000 * np.linalg.norm(w["vehicle"] - s_ref, axis=1)
     e_x = 1000 * np.linalg.norm(w["ee"] - x_ref, axis=1)
     axes = [fig.add_subplot(3, 2, k) for k in (2, 4, 6)]

@@ -92,11 +92,10 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
       Vec3 th = s.theta;
       rls_row(P, th, Vec3(s.phi_f.x(), 0, s.phi_f.z()), s.y_f[0]);
       rls_row(P, th, Vec3(s.phi_f.y(), -s.phi_f.z(), 0), s.y_f[1]);
-      // keep P symmetric and within the prior (no wind-up along unexcited directions); in
-      // place, column by column: an element above the diagonal averages with its mirror as
-      // already averaged
+      // keep P symmetric (each pair of mirrored elements set to their mean, exactly equal) and
+      // within the prior (no wind-up along unexcited directions)
       for (int j = 0; j < 3; ++j)
-        for (int i = 0; i < 3; ++i) P(i, j) = real(0.5) * (P(i, j) + P(j, i));
+        for (int i = j + 1; i < 3; ++i) P(i, j) = P(j, i) = real(0.5) * (P(i, j) + P(j, i));
       const real P0[3] = {p.payload_sigma_m * p.payload_sigma_m, p.payload_sigma_mc * p.payload_sigma_mc,
                           p.payload_sigma_mc * p.payload_sigma_mc};
       for (int i = 0; i < 3; ++i)

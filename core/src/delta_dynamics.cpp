@@ -15,6 +15,9 @@ inline namespace DQ_PRECISION_NS {
 
 namespace {
 
+// J_p^-1 and J_q finite: a result that is not comes from the inputs, not the pose
+inline bool jacobian_finite(const DeltaPose& pose) { return pose.Jp_inv.allFinite() && pose.parts.Jq.allFinite(); }
+
 const real kNaN = std::numeric_limits<real>::quiet_NaN();
 
 inline Vec3 radial(int i) { return Vec3(kDeltaCos[i], kDeltaSin[i], 0); }
@@ -484,7 +487,8 @@ Status delta_static_load(const DeltaGeometry& g, const DeltaInertia& m, const Ve
     sv[i] = -pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(gravity_D);
     t[i] = b.M * sv[i] - b.m1l1c * g_dot_e(pose, i, gravity_D);
   }
-  if (!(sv.allFinite() && t.allFinite())) return Status::singular;  // J not finite
+  if (!(sv.allFinite() && t.allFinite()))  // J not finite: singular; else finite inputs that overflow
+    return jacobian_finite(pose) ? Status::invalid_input : Status::singular;
   tau_arm = t;
   s = sv;
   return Status::ok;
@@ -523,13 +527,14 @@ Status delta_inertia_cancellation(const DeltaInertia& m, const DeltaPose& pose, 
 Status delta_inertia_cancellation_unchecked(const DeltaInertia& m, const DeltaPose& pose, const Vec3& a_D,
                                             Vec3& tau_I) {
   // J^T F without forming J = J_p^-1 J_q: (J^T F)_i = J_q_i (J_p^-1 column i . F); singular
-  // where delta_jacobian is (the pose's verdict, or a J that is not finite)
+  // where delta_jacobian is (the pose's verdict, or a J that is not finite), invalid_input for
+  // finite inputs whose torques overflow
   const Vec3 F_I = (m.platform_mass + m.payload_mass) * a_D;
   Vec3 t;
   for (int i = 0; i < 3; ++i) t[i] = pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(F_I);
   if (pose.jacobian != Status::ok || !t.allFinite()) {
     tau_I.setConstant(kNaN);
-    return Status::singular;
+    return pose.jacobian == Status::ok && jacobian_finite(pose) ? Status::invalid_input : Status::singular;
   }
   tau_I = t;
   return Status::ok;

@@ -22,7 +22,8 @@ bool hold_target(const EeHoldParams& p, const EeHoldInput& in, EeHoldOutput& o) 
   const Vec3 t = in.R_WB.transpose() * (in.target_W - in.pos_W) - p.delta_mount_B;
   // not finite when an input is not (a NaN or an infinity in x_d - x_q or R_WB makes the rows
   // it enters NaN or infinite: no product or sum makes it finite again) or when finite inputs
-  // overflow, which the IK refuses as well (invalid_input): three checks instead of fifteen
+  // overflow, which the IK refuses as well (invalid_input): one check of the target covers
+  // every input
   if (!t.allFinite()) return false;
   o.target_D = t;
   // p_D = n_D + c min(1, max_correction / |c|),  c = p_D - n_D   (correction authority)

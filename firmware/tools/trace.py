@@ -155,7 +155,6 @@ STAGES = [
     ("L1, two axes", re.compile(r"l1_")),
     ("Delta dynamics (base wrench by momentum)", re.compile(r"dynamics_at|delta_dynamics|DeltaInertia|delta_wrench_to_body|"
                                                             r"bodies_of|(?<!arm_)wrench_at|pose_check|lumped_t")),
-    ("inertia cancellation", re.compile(r"inertia_cancellation")),
     ("CTF: servo model, pose, platform motion", re.compile(r"ctf_update|servo_update|delta_pose|fk_point|fk_from|"
                                                             r"delta_platform_motion|delta_arm_wrench|delta_jacobian|"
                                                             r"jacobian")),

@@ -104,8 +104,9 @@ Sim::Sim(mjModel* m, mjData* d, const SimConfig& cfg, const PropulsionParams& pr
 void Sim::configure_gate() {
   // every geom that can collide; none (the gate off) when the contact parameters are overridden
   // (mjENBL_OVERRIDE: o_margin for every pair), or when a geom has no bounding sphere the test
-  // can use (height fields, SDFs) or is a plane on a moving body (the test takes planes as fixed
-  // half-spaces). What the test needs of a geom and of a pair that does not change from tick
+  // can use (height fields, SDFs), is a plane on a moving body (the test takes planes as fixed
+  // half-spaces) or rides on a mocap body (moved by mocap_pos between ticks: its cvel is 0, so
+  // the test's travel bound would not hold). What the test needs of a geom and of a pair that does not change from tick
   // to tick is worked out here, once per run() (a caller may edit the model between runs:
   // margins, contype, pairs), not in every tick's test.
   const mjModel* m = m_;
@@ -125,7 +126,7 @@ void Sim::configure_gate() {
     if (!(m->geom_contype[g] || m->geom_conaffinity[g] || gate_in_pair_[g])) continue;
     const int type = m->geom_type[g], b = m->geom_bodyid[g];
     if (type == mjGEOM_HFIELD || type == mjGEOM_SDF || (type != mjGEOM_PLANE && !(m->geom_rbound[g] > 0)) ||
-        (type == mjGEOM_PLANE && m->body_weldid[b] != 0)) {
+        (type == mjGEOM_PLANE && m->body_weldid[b] != 0) || m->body_mocapid[m->body_weldid[b]] >= 0) {
       gate_.clear();
       return;
     }

@@ -57,12 +57,12 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .sim.scenario import ScenarioError
+    from .sim.outcome import OutputDirError
     from .studies.reproduce import reproduce
 
     try:
         rep = reproduce(args.out, quick=args.quick, progress=not args.no_progress, overwrite=args.overwrite)
-    except ScenarioError as e:  # --out unusable (not empty, not a reproduction, not writable)
+    except OutputDirError as e:  # --out (or a run's directory under it) unusable: not empty, not writable
         print(f"deltaquad reproduce: {e}", file=sys.stderr)
         return 2
     print(f"reproduce: wrote {Path(args.out) / 'index.md'} and metrics.json "

@@ -756,6 +756,24 @@ TEST(FlightController, PayloadEstimateFromTheServoLoad) {
   EXPECT_NEAR(o.telemetry.payload.mass, real(0.05), real(0.003));
 }
 
+TEST(ArmFeedforward, PayloadEstimateCovarianceMadeSymmetric) {
+  // a covariance off symmetry by 1e-6 (rounding of the updates) comes out of a quasi-static
+  // update exactly symmetric: each mirrored pair set to its mean
+  ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
+  p.payload_sigma_mc = real(1e-3);
+  PayloadEstimatorState s;
+  payload_estimate_reset(p, s);
+  s.static_time = 10 * p.payload_tau;  // past the filters' settling: the update runs
+  s.samples = 1;
+  s.P(0, 1) += real(1e-6);
+  s.P(2, 0) -= real(2e-6);
+  const Vec3 g(0, 0, real(-9.81)), r(0, real(0.08), real(-0.22));
+  const PayloadEstimate e = payload_estimate_update(p, s, Vec3(real(0.01), real(0.002), 0), Vec3::Zero(), r, g,
+                                                    true, real(0.002));
+  ASSERT_TRUE(std::isfinite(e.mass));
+  EXPECT_TRUE(s.P == s.P.transpose()) << s.P;
+}
+
 TEST(ArmFeedforward, PayloadEstimateConvergesAndStaysBounded) {
   ArmFeedforwardParams p = reference_flight_controller_params().arm_ff;
   p.payload_sigma_mc = real(1e-3);  // the offset estimated: two poses make it observable

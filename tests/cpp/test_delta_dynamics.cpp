@@ -534,6 +534,24 @@ TEST(DeltaDynamics, StaticLoadIsTheNewtonEulerTorqueAtRest) {
   EXPECT_EQ(n, 300);
 }
 
+// Finite inputs whose torques overflow: invalid_input (the pose is fine), NaN; singular stays
+// the pose's verdict.
+TEST(DeltaDynamics, OverflowFromFiniteInputsIsInvalidInput) {
+  const DeltaGeometry g = geometry();
+  DeltaInertia m = inertia(Vec3::Zero());
+  m.platform_mass = real(1e30);  // valid, and times the largest finite accelerations: no finite torque
+  DeltaPose pose;
+  ASSERT_EQ(delta_pose(g, Vec3(real(0.5), real(0.6), real(0.7)), pose), Status::ok);
+  const real big = std::numeric_limits<real>::max() / 2;
+  Vec3 tau_arm, s, tau_I;
+  EXPECT_EQ(delta_static_load(g, m, pose.theta, Vec3(0, 0, -big), DeltaModel::full, tau_arm, s),
+            Status::invalid_input);
+  EXPECT_EQ(delta_inertia_cancellation(m, pose, Vec3(big, big, big), tau_I), Status::invalid_input);
+  EXPECT_TRUE(tau_I.array().isNaN().all());
+  ASSERT_EQ(delta_inertia_cancellation(m, pose, Vec3(1, 2, 3), tau_I), Status::ok);
+  EXPECT_TRUE(tau_I.allFinite());
+}
+
 // Status and outputs where the Newton-Euler fails: the same status, NaN.
 TEST(DeltaDynamics, BaseWrenchFailsWhereTheNewtonEulerDoes) {
   const DeltaGeometry g = geometry();

@@ -541,9 +541,12 @@ def test_runs_go_out_longest_first(tmp_path):
 
 def test_a_local_cluster_gives_the_environment_back(tmp_path, monkeypatch):
     """A nanny writes its pre-spawn variables (OMP_NUM_THREADS=1, ...; with Dask's defaults
-    MALLOC_TRIM_THRESHOLD_ too) into this process's environment before it spawns a worker:
-    the engine's close_cluster puts back what was there (unset where nothing was), for a
-    cluster of local_cluster and for the one run_campaign makes itself."""
+    MALLOC_TRIM_THRESHOLD_ too) and PYTHONHASHSEED, __DASK_PARENT_PID into this process's
+    environment before it spawns a worker: the engine's close_cluster puts back the whole
+    environment (unset where nothing was), for a cluster of local_cluster and for the one
+    run_campaign makes itself (the test passes alone: nothing left by an earlier cluster)."""
+    for k in ("PYTHONHASHSEED", "__DASK_PARENT_PID"):
+        monkeypatch.delenv(k, raising=False)
     from dask.distributed import Client
 
     from deltaquad.campaign import engine

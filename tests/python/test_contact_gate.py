@@ -173,7 +173,8 @@ def test_gate_margin_grows_with_the_speed():
 def test_gate_honours_explicit_pairs_overrides_and_moving_planes():
     """At rest 4 cm above the floor the gate is closed (above); it opens for an explicit
     payload-floor pair of 10 cm margin, an explicit pair within the payload's body, the
-    override of the contact parameters (o_margin 10 cm) and a plane on a moving (mocap) body."""
+    override of the contact parameters (o_margin 10 cm), a plane on a moving (mocap) body and
+    a sphere on a mocap body far from everything (mocap_pos can move it between ticks)."""
     s = load_scenario(HOVER, PAYLOAD_FREE)
     assert not _gate_above_floor(_payload_plant(s), 0.0)
     floor = "floor"
@@ -191,6 +192,10 @@ def test_gate_honours_explicit_pairs_overrides_and_moving_planes():
         deck = spec.worldbody.add_body(name="deck", pos=[0.0, 0.0, -1.0], mocap=True)
         deck.add_geom(name="deck", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.1, 0.1, 0.01], contype=1, conaffinity=1)
 
+    def mocap_sphere(spec):  # 1 m away from everything: only its being a mocap body's opens the gate
+        puck = spec.worldbody.add_body(name="puck", pos=[3.0, 0.0, 1.0], mocap=True)
+        puck.add_geom(name="puck", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02, 0, 0], contype=1, conaffinity=1)
+
     def override(model):
         model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_OVERRIDE
         model.opt.o_margin = 0.1
@@ -198,6 +203,7 @@ def test_gate_honours_explicit_pairs_overrides_and_moving_planes():
     got = {"floor_pair": _gate_above_floor(_payload_plant(s, floor_pair), 0.0),
            "body_pair": _gate_above_floor(_payload_plant(s, body_pair), 0.0),
            "moving_plane": _gate_above_floor(_payload_plant(s, moving_plane), 0.0),
+           "mocap_sphere": _gate_above_floor(_payload_plant(s, mocap_sphere), 0.0),
            "override": _gate_above_floor(_payload_plant(s, model_edit=override), 0.0)}
     assert got == dict.fromkeys(got, True)
 
@@ -255,5 +261,5 @@ def test_gate_follows_the_model_edited_mid_run(tmp_path):
 
     _run(s, plant, load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller),
          tmp_path, False, False, Widen(), (), None)
-    assert seen[9] > 0.9 * 9 * 5  # before: skipped on nearly every tick (5 ticks per 10 ms)
+    assert seen[9] == 9 * 5  # before: skipped on every tick (5 ticks per 10 ms, far from everything)
     assert seen[10:] == [seen[9]] * (len(seen) - 10)  # after: none skipped

@@ -217,6 +217,8 @@ def test_trajectory_values_are_bounded(raw, msg):
     ('flight.controller.kind="pid"', "[flight.controller].kind = 'pid' is invalid: must be 'baseline', 'ctf', "
                                      "'ctf_l1' or 'python'"),
     ("flight.logging.part_s=0", "[flight.logging].part_s = 0.0 is invalid: must be > 0"),
+    ("flight.duration=5", "[flight].duration = 5 is not allowed: the mission sets it (the plan's length)"),
+    ("flight.trajectory.vehicle={segments=[]}", "[flight.trajectory].vehicle is not allowed: the mission sets it"),
 ])
 def test_cli_bad_pick_place_override(tmp_path, override, msg):
     """``deltaquad run missions/pick_place --set ...`` with a bad value of the mission's own

@@ -179,6 +179,18 @@ def test_the_arm_is_the_flights_arm(tmp_path):
         assert tr["py"][0] == pytest.approx(start[1], abs=1e-12)
 
 
+def test_the_flight_tables_leave_their_base_as_it_is():
+    """A flight's tables are its own: an override written into them (the flight's ``--set``,
+    applied in place) does not reach FLIGHT_BASE, which every later mission starts from."""
+    from deltaquad.sim.mission import FLIGHT_BASE, flight_tables
+
+    before = copy.deepcopy(FLIGHT_BASE)
+    fl = flight_tables({}, {"segments": []}, {"segments": []}, {"mass": 0.05})
+    fl["controller"]["kind"] = "baseline"
+    fl["trajectory"]["settle"] = 9.0
+    assert FLIGHT_BASE == before
+
+
 def test_the_flown_plan_is_the_arms(raw):
     """The references the judge and the figure compare against are the ones the arm flew:
     the Delta's are the plan's; the serial arm's vehicle SERIAL_TOOL_OFFSET_D behind, its tool

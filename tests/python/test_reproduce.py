@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from deltaquad.cli import main
 
 
@@ -31,8 +33,8 @@ def test_reproduce_refuses_a_non_empty_out_before_running(tmp_path, capsys):
     (tmp_path / "notes.txt").write_text("mine")
     assert main(["reproduce", "--out", str(tmp_path), "--quick", "--no-progress"]) == 2
     err = capsys.readouterr().err
-    assert "is not empty" in err and "--overwrite" in err and "Traceback" not in err
-    # a directory that holds no reproduction is not cleared, even with --overwrite
+    assert "holds no reproduction" in err and "choose another directory" in err and "Traceback" not in err
+    # not cleared, even with --overwrite
     assert main(["reproduce", "--out", str(tmp_path), "--quick", "--no-progress", "--overwrite"]) == 2
     assert "holds no reproduction" in capsys.readouterr().err
     assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
@@ -52,13 +54,13 @@ def test_prepare_report_out_replaces_an_earlier_reproduction(tmp_path):
     assert [p.name for p in out.iterdir()] == [MARKER]
     (out / "ch6").mkdir()
     (out / "ch6" / "old.png").write_bytes(b"1")  # an interrupted reproduction: marker, no index
-    try:
+    with pytest.raises(OutputDirError, match="holds an earlier reproduction: give --overwrite"):
         prepare_report_out(out)
-    except OutputDirError as e:
-        assert "is not empty" in str(e)
-    else:
-        raise AssertionError("a non-empty --out was accepted without overwrite")
+    (out / "link").symlink_to(tmp_path / "kept", target_is_directory=True)  # a link is removed, not followed
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "kept" / "data").write_text("mine")
     prepare_report_out(out, overwrite=True)
+    assert (tmp_path / "kept" / "data").read_text() == "mine"
     assert [p.name for p in out.iterdir()] == [MARKER]
     # a finished reproduction without the marker (index.md and metrics.json) is one too
     (out / MARKER).unlink()

@@ -151,7 +151,8 @@ struct FlightControllerOutput {
   Vec4 omega_norm = Vec4::Zero(); // omega / omega_max
   Vec3 theta_cmd = Vec3::Zero();  // servo commands [rad]
   Telemetry telemetry;
-  // (made at init and for the idle output only: defined out of line, cold, optimised for size)
+  // (made at init, for the idle output and by the value-returning step(), not by the step in
+  // place: defined out of line, cold, optimised for size)
   FlightControllerOutput();
 };
 

@@ -14,8 +14,9 @@
 //               [2^-20, 2^21)); other cases std::atan2
 //   fm::asin    [-1, 1]: within 2.5 ulps, absolute <= 2.4e-7; outside: std::asin (NaN)
 //
-// dq::sin_cos, dq::atan_r, dq::atan2_r, dq::asin_r are what the core calls: these kernels
-// in the float build, the standard library's functions in the double build.
+// dq::sin_cos, dq::atan_r, dq::atan2_r, dq::asin_r are the core's entry points: these kernels
+// in the float build, the standard library's functions in the double build. The flight step
+// calls the first three (the position loop's roll is an arctangent: docs/firmware.md).
 #pragma once
 
 #include <cmath>

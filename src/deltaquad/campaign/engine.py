@@ -47,7 +47,12 @@ def _client(scheduler: str | None, workers: int):
 
     if scheduler:
         return Client(scheduler, timeout="30s"), None
-    return Client(cluster := local_cluster(workers)), cluster
+    cluster = local_cluster(workers)
+    try:
+        return Client(cluster), cluster
+    except BaseException:
+        close_cluster(cluster)
+        raise
 
 
 # The local cluster's Dask settings. A run is single-threaded C++ that releases the GIL,
@@ -92,9 +97,10 @@ def local_cluster(workers: int, config: dict | None = None):
 
     with dask.config.set(CLUSTER_CONFIG if config is None else config):
         # each nanny writes its pre-spawn environment (OMP_NUM_THREADS=1, ...; Dask's defaults
-        # also MALLOC_TRIM_THRESHOLD_) into this process's os.environ before it spawns a worker,
-        # at the start and at every restart; the values before the cluster, to put back
-        saved = _environ_of(_pre_spawn_names())
+        # also MALLOC_TRIM_THRESHOLD_) and PYTHONHASHSEED, __DASK_PARENT_PID into this
+        # process's os.environ before it spawns a worker, at the start and at every restart;
+        # the whole environment before the cluster, to put back
+        saved = dict(os.environ)
         try:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                                    silence_logs=logging.ERROR)
@@ -105,24 +111,12 @@ def local_cluster(workers: int, config: dict | None = None):
     return cluster
 
 
-def _pre_spawn_names() -> list[str]:
-    """The variables a nanny sets in the parent process before spawning (Dask's config)."""
-    import dask
-
-    return [k for k, v in (dask.config.get("distributed.nanny.pre-spawn-environ", None) or {}).items()
-            if v is not None]
-
-
-def _environ_of(names: list[str]) -> dict[str, str | None]:
-    return {k: os.environ.get(k) for k in names}
-
-
-def _restore_environ(saved: dict[str, str | None]) -> None:
-    """Each variable of ``saved`` back to its value there (None: unset)."""
+def _restore_environ(saved: dict[str, str]) -> None:
+    """os.environ back to ``saved``: the variables added since unset, the changed ones reset."""
+    for k in [k for k in os.environ if k not in saved]:
+        del os.environ[k]
     for k, v in saved.items():
-        if v is None:
-            os.environ.pop(k, None)
-        elif os.environ.get(k) != v:
+        if os.environ.get(k) != v:
             os.environ[k] = v
 
 

@@ -24,6 +24,7 @@ per onset).
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -255,7 +256,7 @@ def flight_tables(flight: dict, vehicle: dict, arm: dict, payload: dict) -> dict
     ``vehicle`` and ``arm`` tables and the ``payload`` table the mission's (not the file's)."""
     from ..scenarios import merge
 
-    fl = merge(FLIGHT_BASE, flight)
+    fl = merge(copy.deepcopy(FLIGHT_BASE), flight)  # (merge copies one level: the base stays as it is)
     traj = dict(fl.get("trajectory", {}))
     traj.update({"vehicle": vehicle, "arm": arm})
     fl["trajectory"] = traj
@@ -292,6 +293,16 @@ def check_flight(flight: dict, source: str, payload: dict) -> None:
     from .scenario import ScenarioError, scenario_from_dict
 
     p = Path(source)
+    # what the mission sets itself: a value in the file would be dropped without a word
+    owned = {"duration": "the plan's length", "payload": "the [object] table and the gripper's events"}
+    for k, why in owned.items():
+        if k in flight:
+            raise MissionError(f"{source}: [flight].{k} = {flight[k]!r} is not allowed: the mission sets it "
+                               f"({why})")
+    for k in ("vehicle", "arm"):
+        if k in (flight.get("trajectory") or {}):
+            raise MissionError(f"{source}: [flight.trajectory].{k} is not allowed: the mission sets it (the "
+                               "plan's track)")
     try:
         fl = flight_tables(flight, {}, {}, payload)
         fl.pop("duration", None)

@@ -37,13 +37,15 @@ def prepare_report_out(out_dir: str | Path, overwrite: bool = False) -> Path:
         if p.exists() and not p.is_dir():
             raise OutputDirError(f"--out {str(p)!r} is a file, not a directory")
         if p.is_dir() and any(p.iterdir()):
-            if not overwrite:
-                raise OutputDirError(f"--out {str(p)!r} is not empty (a previous reproduction?): give --overwrite "
-                                     "to replace it, or choose another directory")
             if not ((p / MARKER).is_file() or ((p / "index.md").is_file() and (p / "metrics.json").is_file())):
                 raise OutputDirError(f"--out {str(p)!r} is not empty and holds no reproduction (no {MARKER}, "
-                                     "index.md or metrics.json): not cleared, even with --overwrite")
-            for c in p.iterdir():
+                                     "index.md or metrics.json): choose another directory (it is not cleared, "
+                                     "even with --overwrite)")
+            if not overwrite:
+                raise OutputDirError(f"--out {str(p)!r} holds an earlier reproduction: give --overwrite to "
+                                     "replace it, or choose another directory")
+            # the marker last: a clear cut short still leaves the directory a reproduction's
+            for c in sorted(p.iterdir(), key=lambda c: c.name == MARKER):
                 if c.is_dir() and not c.is_symlink():
                     shutil.rmtree(c)
                 else:

@@ -15,8 +15,14 @@ inline namespace DQ_PRECISION_NS {
 
 namespace {
 
-// J_p^-1 and J_q finite: a result that is not comes from the inputs, not the pose
-inline bool jacobian_finite(const DeltaPose& pose) { return pose.Jp_inv.allFinite() && pose.parts.Jq.allFinite(); }
+// J_p^-1 and J_q finite: a result that is not comes from the inputs, not the pose (asked on
+// the failure paths only: out of line, one sum of x - x, 0 for finite values)
+DQ_COLD __attribute__((noinline)) bool jacobian_finite(const DeltaPose& pose) {
+  real z = 0;
+  for (int k = 0; k < 9; ++k) z += pose.Jp_inv.data()[k] - pose.Jp_inv.data()[k];
+  for (int k = 0; k < 3; ++k) z += pose.parts.Jq[k] - pose.parts.Jq[k];
+  return z == 0;
+}
 
 const real kNaN = std::numeric_limits<real>::quiet_NaN();
 

@@ -57,9 +57,9 @@ DEFAULT_IMAGE = ROOT / "build" / "firmware" / "dq_pil.elf"
 #: The links the image speaks (firmware/pil/pil_main.c); $DELTAQUAD_MCU_LINK picks one.
 LINKS = ("semihost", "uart")
 #: The cost model's time per instruction at 168 MHz: firmware/report's traced full step
-#: (5 996 instructions, 8 887 cycles, 52.9 us with zero flash wait states; the chip may add
+#: (6 001 instructions, 8 898 cycles, 53.0 us with zero flash wait states; the chip may add
 #: 0-40 %). Regenerate from `firmware/report` when the step's code changes.
-US_PER_INSN_168MHZ = 52.9 / 5996
+US_PER_INSN_168MHZ = 53.0 / 6001
 CAL_INSNS = 200000
 
 PARAMS, STEP, QUIT = 0x01, 0x02, 0x03

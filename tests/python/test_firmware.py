@@ -182,6 +182,15 @@ def _run_probe(b, tmp_path, name):
     return fwtools.run_qemu(elf, none)
 
 
+def test_the_default_builds_flight_core_fits_32_kb(fw):
+    """The flight core (firmware/report's count: core/ and its Eigen code in the flight image)
+    of the default build, every option on, within the 32 KB goal."""
+    import report
+
+    b, _, _ = fw
+    assert report._sizes(b / "dq_flight.elf")["core"] <= 32 * 1024
+
+
 def test_a_lean_build_leaves_out_the_payload_estimate_and_com_hold(fw, tmp_path):
     """DQ_FW_PAYLOAD_ESTIMATE=OFF DQ_FW_COM_HOLD=OFF: the flight core fits the 32 KB goal
     (firmware/report's count) without the payload estimators and the centre-of-mass hold, and

@@ -107,6 +107,8 @@ def build(build_dir: Path, python: str | None = None, jobs: int = 2, options: tu
 
     build_dir = Path(build_dir)
     want = {**firmware_options(), **_defines(options)}
+    if python:
+        want["DQ_PYTHON"] = python  # (Eigen's headers come from that Python's cmeel-eigen)
     if not (build_dir / "CMakeCache.txt").exists():
         gen = ["-G", "Ninja"] if shutil.which("ninja") else []
         cmd = ["cmake", "-S", str(FIRMWARE), "-B", str(build_dir), *gen, f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}",
@@ -118,6 +120,8 @@ def build(build_dir: Path, python: str | None = None, jobs: int = 2, options: tu
     if cmd is not None:
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
+            # no half-configured cache left behind: the next call configures from the start
+            (build_dir / "CMakeCache.txt").unlink(missing_ok=True)
             raise RuntimeError(f"firmware configure failed ({' '.join(cmd)}):\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
     r = subprocess.run(["cmake", "--build", str(build_dir), "-j", str(jobs)], capture_output=True, text=True)
     if r.returncode != 0:

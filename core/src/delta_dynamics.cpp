@@ -37,18 +37,20 @@ void fill_nan(DeltaDynamics& out) {
   out.couple.setConstant(kNaN);
 }
 
-// The bodies' parameters after the variant's lumping (thesis table 3.1: m2 is half
-// a link; half rides at the elbow on the upper arm, half on the platform).
-struct Bodies {
-  real m1, l1c, I1, m2, I2, M;  // M: platform + payload (+ lumped link halves)
-  Vec3 c_off;                   // platform group CoM - p [m]
+// The bodies' parameters after the variant's lumping (thesis table 3.1: m2 is half a link;
+// half rides at the elbow on the upper arm, half on the platform), without divisions: the
+// upper arm's first moment about its hinge m1 l1c for its CoM, the platform group's first
+// moment for its CoM (the base wrench by momentum's form).
+struct Moments {
+  real m1, m1l1c, I1, m2, I2, M;
+  Vec3 Mc_off;  // M (c_p - p) = m_payload offset
 };
-
-Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
-  Bodies b;  // (every field set below)
+inline Moments moments_of(const DeltaInertia& m, real L, DeltaModel model) {
+  Moments b;
+  b.Mc_off = m.payload_mass * m.payload_offset;
   if (model == DeltaModel::full) {
     b.m1 = m.upper_arm_mass;
-    b.l1c = m.upper_arm_com;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com;
     b.I1 = m.upper_arm_inertia;
     b.m2 = m.lower_link_mass;
     b.I2 = m.lower_link_inertia;
@@ -56,12 +58,31 @@ Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
   } else {
     const real h = m.lower_link_mass / 2;
     b.m1 = m.upper_arm_mass + h;
-    b.l1c = (m.upper_arm_mass * m.upper_arm_com + h * L) / b.m1;
+    b.m1l1c = m.upper_arm_mass * m.upper_arm_com + h * L;
     b.I1 = m.upper_arm_inertia + h * L * L;
     b.m2 = 0;
     b.I2 = 0;
     b.M = m.platform_mass + m.payload_mass + 3 * h;  // halves at P_i: their CoM is p
   }
+  return b;
+}
+
+// The same bodies with their CoMs (the Newton-Euler's form): l1c and the platform group's
+// offset from p.
+struct Bodies {
+  real m1, l1c, I1, m2, I2, M;  // M: platform + payload (+ lumped link halves)
+  Vec3 c_off;                   // platform group CoM - p [m]
+};
+
+Bodies bodies_of(const DeltaInertia& m, real L, DeltaModel model) {
+  const Moments w = moments_of(m, L, model);
+  Bodies b;
+  b.m1 = w.m1;
+  b.l1c = model == DeltaModel::full ? m.upper_arm_com : w.m1l1c / w.m1;
+  b.I1 = w.I1;
+  b.m2 = w.m2;
+  b.I2 = w.I2;
+  b.M = w.M;
   b.c_off = m.payload_offset * (m.payload_mass / b.M);
   return b;
 }
@@ -285,33 +306,6 @@ inline real lumped_tau(const DeltaPose& pose, int i, real I1, real n1, real tdd,
   return I1 * tdd - n1 * g_dot_e(pose, i, gv) + pose.parts.Jq[i] * pose.Jp_inv.col(i).dot(fa);
 }
 
-// The bodies of bodies_of without its divisions: the upper arm's first moment about its
-// hinge m1 l1c for its CoM, the platform group's first moment for its CoM.
-struct Moments {
-  real m1, m1l1c, I1, m2, I2, M;
-  Vec3 Mc_off;  // M (c_p - p) = m_payload offset
-};
-inline Moments moments_of(const DeltaInertia& m, real L, DeltaModel model) {
-  Moments b;
-  b.Mc_off = m.payload_mass * m.payload_offset;
-  if (model == DeltaModel::full) {
-    b.m1 = m.upper_arm_mass;
-    b.m1l1c = m.upper_arm_mass * m.upper_arm_com;
-    b.I1 = m.upper_arm_inertia;
-    b.m2 = m.lower_link_mass;
-    b.I2 = m.lower_link_inertia;
-    b.M = m.platform_mass + m.payload_mass;
-  } else {
-    const real h = m.lower_link_mass / 2;
-    b.m1 = m.upper_arm_mass + h;
-    b.m1l1c = m.upper_arm_mass * m.upper_arm_com + h * L;
-    b.I1 = m.upper_arm_inertia + h * L * L;
-    b.m2 = 0;
-    b.I2 = 0;
-    b.M = m.platform_mass + m.payload_mass + 3 * h;
-  }
-  return b;
-}
 
 // The base wrench by momentum (docs/dynamics.md, "Base wrench by momentum"), at a pose that
 // passed pose_check, for inertia m that passed validate:

@@ -176,7 +176,7 @@ def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
     against :data:`~deltaquad.plan.validate.PICK_PLACE` (its kind and range), then the checks
     across fields (a box's min below its max, the object on its shelf, ...), then the
     ``[flight]`` tables as the flight scenario reads them
-    (:func:`deltaquad.sim.mission.check_flight`: ``[flight].key``, the value, the limit)."""
+    (:func:`deltaquad.sim.mission_flight.check_flight`: ``[flight].key``, the value, the limit)."""
     mission = {k: v for k, v in data.items() if k != "flight"}
     check_sections(mission, source, {k: v for k, v in _KEYS.items() if v is not None}, _REQUIRED)
     check_values(mission, source, PICK_PLACE)
@@ -184,7 +184,7 @@ def pick_place_from_dict(data: dict, source: str = "<dict>") -> PickPlace:
     if not isinstance(flight, dict):
         raise MissionError(f"{source}: flight = {flight!r} is invalid: must be a table of flight fields")
     mp = built(source, _pick_place, data, flight)
-    from ..sim.mission import check_flight
+    from ..sim.mission_flight import check_flight
 
     # the [flight] tables as the flight will read them, the object as its payload (its events
     # come with the plan)

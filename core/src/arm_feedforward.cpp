@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "finite.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -29,21 +31,6 @@ DQ_COLD void payload_estimate_reset(const ArmFeedforwardParams& p, PayloadEstima
 
 namespace {
 
-// 0 when every element of v is finite, NaN otherwise (x - x is 0 for a finite x and NaN
-// for an infinite or NaN one): the finiteness checks of several vectors summed into one
-// comparison.
-template <int N>
-real nonfinite_mark(const Eigen::Matrix<real, N, 1>& v) {
-  real z = v[0] - v[0];
-  for (int i = 1; i < N; ++i) z += v[i] - v[i];
-  return z;
-}
-real nonfinite_mark(const Mat3& m) {
-  real z = 0;
-  for (int i = 0; i < 9; ++i) z += m.data()[i] - m.data()[i];
-  return z;
-}
-
 // One row h of the RLS update with measurement y: the gain P h / (r + h.P h), r the
 // residual variance (2 mN m)^2, then theta and P. Scalar, with the sums in Eigen's
 // order for three terms (a0 + (a1 + a2)); out of line, once per row (the two rows
@@ -69,10 +56,7 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
   // y = residual + what the model already attributes to the payload (x, y);
   // regressor phi = r x g_B, and g_z for the offset terms
   const Vec3 phi = r_B.cross(g_B);
-  const bool finite = nonfinite_mark(residual_B) + nonfinite_mark(model_payload_B) + nonfinite_mark(r_B) +
-                              nonfinite_mark(g_B) + (dt - dt) ==
-                          0 &&
-                      dt > 0;
+  const bool finite = all_finite(residual_B, model_payload_B, r_B, g_B, dt) && dt > 0;
   if (finite) {
     const Vec2 y(residual_B.x() + model_payload_B.x(), residual_B.y() + model_payload_B.y());
     const Vec3 h(phi.x(), phi.y(), g_B.z());
@@ -104,7 +88,7 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
           for (int j = 0; j < 3; ++j) P(i, j) *= k;
           for (int j = 0; j < 3; ++j) P(j, i) *= k;
         }
-      if (nonfinite_mark(th) + nonfinite_mark(P) == 0) {
+      if (all_finite(th, P)) {
         th[0] = std::fmin(std::fmax(th[0], real(0)), p.payload_max);
         s.theta = th;
         s.P = P;
@@ -122,15 +106,14 @@ PayloadEstimate payload_estimate_update(const ArmFeedforwardParams& p, PayloadEs
     Vec3 c(s.theta[1] / e.mass, s.theta[2] / e.mass, 0);
     const real n = c.norm();
     if (n > p.payload_offset_max) c *= p.payload_offset_max / n;
-    if (nonfinite_mark(c) == 0) e.offset_D = c;
+    if (all_finite(c)) e.offset_D = c;
   }
   return e;
 }
 
 real payload_load_update(const ArmFeedforwardParams& p, PayloadLoadState& s, const Vec3& tau_load,
                          const Vec3& tau_arm, const Vec3& s_reg, bool slow, real dt) {
-  const bool finite =
-      nonfinite_mark(tau_load) + nonfinite_mark(tau_arm) + nonfinite_mark(s_reg) + (dt - dt) == 0 && dt > 0;
+  const bool finite = all_finite(tau_load, tau_arm, s_reg, dt) && dt > 0;
   if (finite && slow) {
     const real y = s_reg.dot(tau_load - tau_arm), h = s_reg.squaredNorm();
     if (s.samples == 0) {

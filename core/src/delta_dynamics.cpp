@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "dq/float_math.hpp"
+#include "finite.hpp"
 
 namespace dq {
 inline namespace DQ_PRECISION_NS {
@@ -18,10 +19,7 @@ namespace {
 // J_p^-1 and J_q finite: a result that is not comes from the inputs, not the pose (asked on
 // the failure paths only: out of line, one sum of x - x, 0 for finite values)
 DQ_COLD __attribute__((noinline)) bool jacobian_finite(const DeltaPose& pose) {
-  real z = 0;
-  for (int k = 0; k < 9; ++k) z += pose.Jp_inv.data()[k] - pose.Jp_inv.data()[k];
-  for (int k = 0; k < 3; ++k) z += pose.parts.Jq[k] - pose.parts.Jq[k];
-  return z == 0;
+  return all_finite(pose.Jp_inv, pose.parts.Jq);
 }
 
 const real kNaN = std::numeric_limits<real>::quiet_NaN();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <new>
 
+#include "finite.hpp"
+
 namespace dq {
 inline namespace DQ_PRECISION_NS {
 
@@ -40,21 +42,6 @@ __attribute__((noinline)) void copy_position(const PositionOutput& from, Positio
 static_assert(sizeof(PositionOutput) == (7 * sizeof(real) + 3 * sizeof(PidOutput) + 2 + alignof(PositionOutput) - 1) /
                                             alignof(PositionOutput) * alignof(PositionOutput),
               "copy_position copies every field of PositionOutput");
-
-// x - x is 0 for a finite x and NaN for an infinite or NaN one, so a sum of such terms is 0
-// exactly when every value is finite: one compare for a group of values, no branch per value.
-inline real nonfinite_sum(real x) { return x - x; }
-template <int N>
-inline real nonfinite_sum(const Eigen::Matrix<real, N, 1>& v) {
-  real s = v[0] - v[0];
-  for (int i = 1; i < N; ++i) s += v[i] - v[i];
-  return s;
-}
-// Whether every value (scalars, vectors) is finite.
-template <class... T>
-inline bool all_finite(const T&... v) {
-  return (nonfinite_sum(v) + ...) == 0;
-}
 
 // Whether the sum of the values is finite: false when one is not (an infinity or a NaN makes
 // the sum infinite or NaN), false too when finite ones overflow (a caller for which that

@@ -261,5 +261,5 @@ def test_gate_follows_the_model_edited_mid_run(tmp_path):
 
     _run(s, plant, load_controller(s.controller.kind, s.controller.entry, plant.context, spec=s.controller),
          tmp_path, False, False, Widen(), (), None)
-    assert seen[9] == 9 * 5  # before: skipped on every tick (5 ticks per 10 ms, far from everything)
+    assert seen[9] == 9 * 5  # until the widening: skipped on every tick (5 ticks per 10 ms, far from everything)
     assert seen[10:] == [seen[9]] * (len(seen) - 10)  # after: none skipped
